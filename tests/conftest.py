@@ -1,0 +1,30 @@
+"""Shared fixtures: the CB robot, its controller model and its nominal stance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wbc.config.robot import RobotConfig, load_robot
+from wbc.model.robot_model import RobotModel
+from wbc.model.stance import solve_stance
+
+REPO = Path(__file__).resolve().parents[1]
+SCENARIOS = REPO / "scenarios"
+
+
+@pytest.fixture(scope="session")
+def robot_config() -> RobotConfig:
+    return load_robot("cb")
+
+
+@pytest.fixture(scope="session")
+def robot(robot_config: RobotConfig) -> RobotModel:
+    return RobotModel(robot_config)
+
+
+@pytest.fixture(scope="session")
+def stance_q(robot: RobotModel, robot_config: RobotConfig) -> np.ndarray:
+    return solve_stance(robot, robot_config.nominal_stance)

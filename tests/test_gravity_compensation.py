@@ -1,0 +1,111 @@
+"""Section II: at rest, eq. (16) with f_P = M g is exact gravity compensation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from tasks.attitude import AttitudeGains
+from tasks.balance import GRAVITY, BalanceGains
+from tasks.controller import BalanceController, ControllerSettings
+from wbc.contact.contact_set import build_contact_set
+from wbc.distribution.closed_form import ClosedFormDistribution, closed_form_forces
+from wbc.distribution.types import DistributionRequest
+from wbc.model.robot_model import RobotModel
+from wbc.sensors import SensorReading
+from wbc.torque_map import build_torque_map, joint_torques
+
+
+def static_residual(
+    robot: RobotModel, q: np.ndarray, tau: np.ndarray, forces, frames
+) -> np.ndarray:
+    """g(q) - S^T tau - sum_j J_j^T f_j: zero iff (q, tau, forces) is a static equilibrium."""
+    gravity = robot.gravity(q)
+    pin.computeJointJacobians(robot.model, robot.data, q)
+    pin.updateFramePlacements(robot.model, robot.data)
+    generalized = np.zeros(robot.nv)
+    generalized[robot.actuated_v] = tau
+    for frame, force in zip(frames, forces, strict=True):
+        generalized += robot.point_jacobian(frame).T @ force
+    return gravity - generalized
+
+
+def test_closed_form_torques_are_gravity_torques_at_rest(robot, stance_q):
+    q, v = stance_q, np.zeros(robot.nv)
+    kin = robot.update(q, v)
+    contacts = build_contact_set(robot, kin, ("left", "right"))
+    weight = robot.total_mass * GRAVITY
+    request = DistributionRequest(
+        contact_points=contacts.points_local,
+        foot_of_point=contacts.foot_of_point,
+        gaf_des=np.array([0.0, 0.0, weight]),  # f_P = f_u + M g with f_u = 0
+        cop_des=(kin.com - contacts.support_centre)[:2],  # CoM above the centre
+        mu=1.0,
+    )
+    forces = closed_form_forces(request)
+    n_a = len(robot.actuated_joints)
+    torque_map = build_torque_map(
+        contacts, robot.actuated_v, np.zeros(n_a), robot.damping, robot.effort_limit
+    )
+    tau = joint_torques(torque_map, forces)
+    frames = [f for feet in robot.contact_frames for f in feet]
+    residual = static_residual(robot, q, tau, forces, frames)
+    # Joint rows: the commanded torques are pinocchio's gravity torques net of the contact
+    # forces; base rows: the contact forces balance the weight and its moment.
+    assert np.max(np.abs(residual[6:])) < 1e-6
+    assert np.max(np.abs(residual[:6])) < 1e-6
+    # Not trivially zero: the legs carry real gravity torques.
+    assert np.max(np.abs(tau)) > 10.0
+
+
+def test_wrong_support_force_breaks_equilibrium(robot, stance_q):
+    """The same check fails when f_P is not the weight: the test can fail."""
+    kin = robot.update(stance_q, np.zeros(robot.nv))
+    contacts = build_contact_set(robot, kin, ("left", "right"))
+    request = DistributionRequest(
+        contact_points=contacts.points_local,
+        foot_of_point=contacts.foot_of_point,
+        gaf_des=np.array([0.0, 0.0, 0.9 * robot.total_mass * GRAVITY]),
+        cop_des=(kin.com - contacts.support_centre)[:2],
+        mu=1.0,
+    )
+    forces = closed_form_forces(request)
+    n_a = len(robot.actuated_joints)
+    torque_map = build_torque_map(
+        contacts, robot.actuated_v, np.zeros(n_a), robot.damping, robot.effort_limit
+    )
+    tau = joint_torques(torque_map, forces)
+    frames = [f for feet in robot.contact_frames for f in feet]
+    residual = static_residual(robot, stance_q, tau, forces, frames)
+    assert abs(residual[2]) > 50.0  # vertical base row: 10 % of the weight unbalanced
+
+
+def test_balance_controller_at_rest_commands_gravity_compensation(robot, stance_q):
+    """The whole tick (balance law, distribution, torque map, attitude) at the stance."""
+    n_a = len(robot.actuated_joints)
+    settings = ControllerSettings(
+        gains=BalanceGains.per_unit_mass(
+            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
+        ),
+        com_height=0.85,
+        attitude=AttitudeGains(kp=10.0, kd=10.0),
+        mu=1.0,
+        damping=robot.damping,
+    )
+    controller = BalanceController(robot, ClosedFormDistribution(), settings)
+    q = stance_q
+    reading = SensorReading(
+        time=0.0,
+        joint_position=q[robot.actuated_q],
+        joint_velocity=np.zeros(n_a),
+        base_quaternion_wxyz=np.array([q[6], q[3], q[4], q[5]]),
+        base_angular_velocity=np.zeros(3),
+        base_position=q[:3],
+        base_linear_velocity=np.zeros(3),
+    )
+    out = controller.step(reading, ("left", "right"))
+    assert np.allclose(out.balance.f_u, 0.0, atol=1e-4)  # stance IK put the CoM on target
+    frames = [f for feet in robot.contact_frames for f in feet]
+    residual = static_residual(robot, q, out.tau_commanded, out.distribution.forces, frames)
+    assert np.max(np.abs(residual)) < 1e-3  # f_u ~ 1e-5 N leaves ~1e-5 N m
+    assert np.allclose(out.tau, out.tau_commanded)  # no saturation at rest

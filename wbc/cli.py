@@ -1,0 +1,67 @@
+"""`wbc` command line: run a scenario (and, later, compare distributions).
+
+Bad input ends with one line naming the field and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from wbc.config.scenario import DistributionKind, load_scenario
+from wbc.errors import WbcError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
+
+EXIT_BAD_INPUT = 2
+EXIT_NOT_RECOVERED = 1
+
+
+def fail(message: str) -> typer.Exit:
+    typer.echo(f"error: {message}", err=True)
+    return typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.callback()
+def _root() -> None:
+    """Passivity-based disturbance rejection for biped humanoids."""
+
+
+@app.command()
+def run(
+    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory [default: runs/<scenario name>].")
+    ] = None,
+    distribution: Annotated[
+        DistributionKind | None,
+        typer.Option(help="Override the scenario's contact-force distribution."),
+    ] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Simulate SCENARIO and write summary.json, log.npz, timing.npz and plot.png."""
+    from wbc.runner.run import run_scenario  # heavy imports after argument parsing
+
+    try:
+        config = load_scenario(scenario)
+        out_dir = out or Path("runs") / (config.name or scenario.stem)
+        result = run_scenario(config, scenario.parent, out_dir, distribution, progress=progress)
+    except WbcError as err:
+        raise fail(str(err)) from None
+    summary = result.summary
+    keys = ("recovered", "fallen", "steps", "max_com_error_m", "controller_tick_us_median")
+    typer.echo(json.dumps({k: summary.to_json_dict()[k] for k in keys}))
+    if summary.error:
+        typer.echo(f"run stopped: {summary.error} (log kept in {out_dir})", err=True)
+    typer.echo(f"results in {out_dir}")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""Everything the controller needs to know about one robot, from its robot.yaml.
+
+No robot-specific name or number lives in controller code: a new robot is a new
+MJCF (or URDF converted to MJCF) plus one of these files.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, model_validator
+
+from wbc.config.loading import load_yaml_model
+from wbc.errors import ConfigError
+
+
+class Frozen(BaseModel):
+    """Base of every config object: immutable, unknown keys rejected."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class FootConfig(Frozen):
+    """One foot: its body, the site at the sole centre and the sole's contact sites."""
+
+    body: str
+    sole_site: str
+    contact_sites: Annotated[tuple[str, ...], Field(min_length=3)]
+
+
+class JointGroup(Frozen):
+    """Joints sharing one damping coefficient d of eq. (10) [N m s/rad]."""
+
+    joints: Annotated[tuple[str, ...], Field(min_length=1)]
+    damping: Annotated[float, Field(ge=0.0)]
+
+
+FootPlacement = tuple[float, float, float]
+"""Sole centre x, y [m] and yaw [deg], world frame."""
+
+
+class StanceConfig(Frozen):
+    """Initial double-support stance: where the soles are and how high the CoM is."""
+
+    left_foot: FootPlacement
+    right_foot: FootPlacement
+    com_height: PositiveFloat
+
+
+class RobotConfig(Frozen):
+    """A robot as the controller sees it (see wbc/robots/cb/robot.yaml)."""
+
+    name: str
+    model: Path
+    base_body: str
+    torso_body: str
+    torso_joints: tuple[str, ...]
+    feet: dict[str, FootConfig]
+    joint_groups: dict[str, JointGroup]
+    effort_limits: dict[str, PositiveFloat]
+    nominal_stance: StanceConfig
+    stance_seed: dict[str, float] = Field(default_factory=dict)
+    """Joint angles [rad] the stance inverse kinematics starts from (picks the branch)."""
+
+    @model_validator(mode="after")
+    def _check_names(self) -> RobotConfig:
+        if set(self.feet) != {"left", "right"}:
+            raise ValueError(f"feet must name exactly 'left' and 'right', got {sorted(self.feet)}")
+        grouped = [j for g in self.joint_groups.values() for j in g.joints]
+        duplicated = sorted({j for j in grouped if grouped.count(j) > 1})
+        if duplicated:
+            raise ValueError(f"joints in more than one joint group: {duplicated}")
+        missing = sorted(set(self.effort_limits) ^ set(grouped))
+        if missing:
+            raise ValueError(
+                f"effort_limits and joint_groups must name the same joints; differing: {missing}"
+            )
+        unknown = sorted(set(self.stance_seed) - set(grouped))
+        if unknown:
+            raise ValueError(f"stance_seed names joints in no joint group: {unknown}")
+        return self
+
+    @property
+    def actuated_joints(self) -> tuple[str, ...]:
+        """Every actuated joint, in joint-group order."""
+        return tuple(j for g in self.joint_groups.values() for j in g.joints)
+
+    def damping_of(self, joint: str) -> float:
+        """Damping d of eq. (10) for one joint [N m s/rad]."""
+        for group in self.joint_groups.values():
+            if joint in group.joints:
+                return group.damping
+        raise ConfigError(f"joint {joint!r} is in no joint group")
+
+
+BUILTIN_ROBOTS = {"cb": "robots/cb/robot.yaml"}
+
+
+def resolve_robot_path(name_or_path: str, relative_to: Path | None = None) -> Path:
+    """A built-in robot name (e.g. 'cb') or a path to a robot.yaml."""
+    if name_or_path in BUILTIN_ROBOTS:
+        return Path(str(resources.files("wbc") / BUILTIN_ROBOTS[name_or_path]))
+    path = Path(name_or_path)
+    if not path.is_absolute() and relative_to is not None:
+        path = relative_to / path
+    if not path.is_file():
+        raise ConfigError(
+            f"robot: {name_or_path!r} is neither a built-in robot "
+            f"({', '.join(sorted(BUILTIN_ROBOTS))}) nor an existing file"
+        )
+    return path
+
+
+def load_robot(name_or_path: str, relative_to: Path | None = None) -> RobotConfig:
+    """Load and validate a robot config; the model path becomes absolute."""
+    path = resolve_robot_path(name_or_path, relative_to)
+    config = load_yaml_model(path, RobotConfig)
+    model = config.model if config.model.is_absolute() else path.parent / config.model
+    if not model.is_file():
+        raise ConfigError(f"{path}: model: file not found: {model}")
+    return config.model_copy(update={"model": model.resolve()})

@@ -1,0 +1,128 @@
+"""A scenario: robot, stance, pushes, controller options, expected outcome (YAML)."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import Field, NonNegativeFloat, PositiveFloat, model_validator
+
+from wbc.config.loading import load_yaml_model
+from wbc.config.robot import Frozen, StanceConfig
+
+Vector3 = tuple[float, float, float]
+
+
+class DistributionKind(StrEnum):
+    """How the desired GAF is split over the contact points."""
+
+    CLOSED_FORM = "closed-form"  # eqs. (13)-(15)
+    QP = "qp"
+
+
+class CopLimit(StrEnum):
+    """Where the desired CoP of eq. (19) is limited to."""
+
+    REALISABLE = "realisable"
+    """What the chosen distribution can realise without pulling on the floor: the
+    closed-form-nonnegative region for the closed form, the support polygon for the QP."""
+    SUPPORT_POLYGON = "support-polygon"
+    """The paper's literal choice: the supporting convex hull."""
+    CLOSED_FORM_NONNEGATIVE = "closed-form-nonnegative"
+    """The CoPs for which eq. (14) gives a non-negative normal force at every point."""
+
+
+class PushConfig(Frozen):
+    """An external push: a force at a point of a body, for a while."""
+
+    body: str
+    point: Vector3 = (0.0, 0.0, 0.0)
+    """On the body, body frame [m]."""
+    force: Vector3
+    """World frame [N]."""
+    start: NonNegativeFloat
+    """[s]"""
+    duration: PositiveFloat
+    """[s]"""
+
+
+class BalanceConfig(Frozen):
+    """Eq. (17) gains, as multiples of the total mass (the paper's "x 93")."""
+
+    kp_per_mass: Vector3 = (100.0, 100.0, 50.0)
+    """K_PC / M for x, y, z [1/s^2]."""
+    kd_per_mass: Vector3 = (50.0, 50.0, 5.0)
+    """K_DC / M for x, y, z [1/s]."""
+    com_height: PositiveFloat | None = None
+    """Desired CoM height [m]; default: the robot's nominal stance (0.85 m for CB)."""
+    cop_limit: CopLimit = CopLimit.REALISABLE
+    """Region the desired CoP is limited to (Section III-A)."""
+
+    @model_validator(mode="after")
+    def _positive(self) -> BalanceConfig:
+        for name in ("kp_per_mass", "kd_per_mass"):
+            if min(getattr(self, name)) <= 0.0:
+                raise ValueError(f"{name} must be positive on every axis (K_PC, K_DC > 0)")
+        return self
+
+
+class AttitudeConfig(Frozen):
+    """Superimposed upper-body attitude PD; the paper's gains are all 10."""
+
+    kp: NonNegativeFloat = 10.0
+    """[N m/rad]"""
+    kd: NonNegativeFloat = 10.0
+    """[N m s/rad]"""
+
+
+class ControllerConfig(Frozen):
+    """Controller options and gain overrides."""
+
+    distribution: DistributionKind = DistributionKind.CLOSED_FORM
+    balance: BalanceConfig = BalanceConfig()
+    attitude: AttitudeConfig = AttitudeConfig()
+    damping: dict[str, NonNegativeFloat] = Field(default_factory=dict)
+    """Override D of eq. (10) per joint group of the robot config [N m s/rad]."""
+
+
+class FloorConfig(Frozen):
+    friction: PositiveFloat = 1.0
+    """Coulomb coefficient mu, known to the controller too."""
+
+
+class ExpectConfig(Frozen):
+    """What the smoke test asserts about the outcome of this scenario."""
+
+    recovered: bool
+    steps: Annotated[int, Field(ge=0)] | None = None
+
+
+class ScenarioConfig(Frozen):
+    """One run."""
+
+    name: str | None = None
+    """Default: the file's stem."""
+    description: str = ""
+    robot: str = "cb"
+    """A built-in robot name or a path to a robot.yaml (relative to the scenario)."""
+    duration: PositiveFloat
+    """Simulated time [s]."""
+    control_period: PositiveFloat = 0.001
+    """[s]"""
+    physics_substeps: Annotated[int, Field(ge=1)] = 1
+    """Physics steps per control period."""
+    stance: StanceConfig | None = None
+    """Initial double-support stance; default: the robot's nominal stance."""
+    floor: FloorConfig = FloorConfig()
+    pushes: tuple[PushConfig, ...] = ()
+    controller: ControllerConfig = ControllerConfig()
+    expect: ExpectConfig | None = None
+
+
+def load_scenario(path: Path) -> ScenarioConfig:
+    """Parse and validate a scenario file; the name defaults to the file's stem."""
+    scenario = load_yaml_model(path, ScenarioConfig)
+    if scenario.name is None:
+        scenario = scenario.model_copy(update={"name": path.stem})
+    return scenario

@@ -1,0 +1,61 @@
+"""Contact points of the supporting feet and the CoM-to-contact Jacobian J_S (eq. 16)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wbc.model.robot_model import KinematicState, RobotModel
+
+
+@dataclass(frozen=True)
+class ContactSet:
+    """The supporting contact points of one tick, world frame.
+
+    Attributes:
+        supporting: names of the feet in support, e.g. ('left', 'right').
+        points_world: (k, 3) contact point positions r_Sj [m].
+        foot_of_point: (k,) index into `supporting` of each point's foot.
+        support_centre: (3,) centre of the supporting soles, the paper's origin of
+            Sigma_W (Section III-A) [m].
+        contact_jacobian: (3 k, nv) J_S: derivative of r_Sj - r_C, stacked per point.
+    """
+
+    supporting: tuple[str, ...]
+    points_world: np.ndarray
+    foot_of_point: np.ndarray
+    support_centre: np.ndarray
+    contact_jacobian: np.ndarray
+
+    @property
+    def n_points(self) -> int:
+        return int(self.points_world.shape[0])
+
+    @property
+    def points_local(self) -> np.ndarray:
+        """(k, 3) contact points relative to the support centre [m]."""
+        return self.points_world - self.support_centre
+
+
+def build_contact_set(
+    robot: RobotModel, kin: KinematicState, supporting: tuple[str, ...]
+) -> ContactSet:
+    """Gather the supporting feet's contact points after `robot.update`.
+
+    The Jacobian is the paper's "contact Jacobian from CoM to supporting contact
+    points": J_S = J_point - J_com, so that it does not depend on the base translation.
+    """
+    feet = [robot.foot_names.index(name) for name in supporting]
+    frames = [f for i in feet for f in robot.contact_frames[i]]
+    foot_of_point = np.array([n for n, i in enumerate(feet) for _ in robot.contact_frames[i]])
+    points = np.array([robot.point_position(f) for f in frames])
+    jac = np.vstack([robot.point_jacobian(f) - kin.com_jacobian for f in frames])
+    centre = np.mean([robot.point_position(robot.sole_frames[i]) for i in feet], axis=0)
+    return ContactSet(
+        supporting=tuple(supporting),
+        points_world=points,
+        foot_of_point=foot_of_point,
+        support_centre=centre,
+        contact_jacobian=jac,
+    )

@@ -1,0 +1,112 @@
+"""Typed inputs and outputs shared by every contact-force distribution.
+
+Sign convention (see docs/equations.md): every force here is the force the ground exerts
+on the robot, world frame, z up, so a supporting normal force is positive. The paper's
+equations (6), (17)-(19) use f_P in this direction (f_P = f_u + M g balances gravity);
+its GAF is the negative of these forces.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TorqueMap:
+    """Affine map from contact forces to actuated joint torques, eq. (16).
+
+    tau = tau_bias + force_to_torque @ forces.ravel(), with
+    force_to_torque = -J_S[:, actuated]^T (reaction convention) and tau_bias the damping
+    (eq. 10) and superimposed attitude terms.
+
+    Attributes:
+        force_to_torque: (n_actuated, 3 k) [m].
+        tau_bias: (n_actuated,) [N m].
+        effort_limit: (n_actuated,) symmetric actuator limits [N m], > 0.
+    """
+
+    force_to_torque: np.ndarray
+    tau_bias: np.ndarray
+    effort_limit: np.ndarray
+
+
+@dataclass(frozen=True)
+class DistributionRequest:
+    """What a distribution needs to know at one control tick.
+
+    Attributes:
+        contact_points: (k, 3) world positions of the supporting contact points [m],
+            expressed with the origin at the centre of the support (the paper's Sigma_W).
+        foot_of_point: (k,) index of the foot each point belongs to (0, 1, ...).
+        gaf_des: (3,) desired total force f_P [N], reaction convention.
+        cop_des: (2,) desired centre of pressure (x_P, y_P) [m], same origin.
+        mu: Coulomb friction coefficient of the floor.
+        torque_map: the affine force-to-torque map, for constraints on torques; may be
+            None where a distribution does not use it.
+    """
+
+    contact_points: np.ndarray
+    foot_of_point: np.ndarray
+    gaf_des: np.ndarray
+    cop_des: np.ndarray
+    mu: float
+    torque_map: TorqueMap | None = None
+
+    @property
+    def n_points(self) -> int:
+        return int(self.contact_points.shape[0])
+
+
+class DistributionStatus(enum.IntEnum):
+    """Outcome of one distribution, logged per tick as an integer."""
+
+    SOLVED = 0
+    CLOSED_FORM = 1
+    FALLBACK_LAST_GOOD = 2
+    FALLBACK_PROJECTED = 3
+
+
+@dataclass(frozen=True)
+class ForceDistribution:
+    """The desired contact forces f_S of one tick and how they were obtained.
+
+    Attributes:
+        forces: (k, 3) desired force at each contact point [N], reaction convention.
+        status: how the forces were obtained.
+        solve_time_s: wall time spent in the solver [s] (0 for the closed form).
+        iterations: solver iterations (0 for the closed form).
+        active_constraints: number of inequality constraints active at the solution.
+        slack: largest slack used to relax conflicting hard constraints (0 if none).
+    """
+
+    forces: np.ndarray
+    status: DistributionStatus
+    solve_time_s: float = 0.0
+    iterations: int = 0
+    active_constraints: int = 0
+    slack: float = 0.0
+
+    @property
+    def total_force(self) -> np.ndarray:
+        """Sum of the contact forces, eq. (11) [N]."""
+        return self.forces.sum(axis=0)
+
+
+def cop_of(contact_points: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Centre of pressure (x_P, y_P) of contact forces, eq. (12).
+
+    Args:
+        contact_points: (k, 3) [m].
+        forces: (k, 3) [N].
+
+    Returns:
+        (2,) CoP [m]; NaN where the total normal force is not positive.
+    """
+    fz = forces[:, 2]
+    total = fz.sum()
+    if not total > 0.0:
+        return np.full(2, np.nan)
+    return contact_points[:, :2].T @ fz / total

@@ -1,0 +1,285 @@
+"""Run one scenario closed loop: plant <-> controller at the control period, log, summarise.
+
+This is the top layer: it is the only place (with the CLI) that imports `tasks`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from tasks.attitude import AttitudeGains
+from tasks.balance import BalanceGains
+from tasks.controller import BalanceController, ControllerSettings, Distribution
+from wbc.config.robot import RobotConfig, load_robot
+from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig
+from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.distribution.types import DistributionStatus
+from wbc.errors import ConfigError, DivergenceError
+from wbc.model.robot_model import RobotModel
+from wbc.model.stance import solve_stance, to_mujoco_qpos
+from wbc.plant.mujoco_plant import MujocoPlant, Push
+from wbc.runner.log import RunLog
+from wbc.runner.summary import (
+    RECOVERED_SPEED_MPS,
+    RunSummary,
+    com_inside_support,
+    horizontal_speed,
+    max_foot_slip,
+)
+
+FALL_BASE_HEIGHT_M = 0.5
+"""Below this base height the robot has fallen [m]."""
+
+FALLBACK_STATUSES = (DistributionStatus.FALLBACK_LAST_GOOD, DistributionStatus.FALLBACK_PROJECTED)
+
+
+@dataclass
+class RunResult:
+    summary: RunSummary
+    log: RunLog
+    out_dir: Path | None
+
+
+def make_distribution(kind: DistributionKind) -> Distribution:
+    if kind is DistributionKind.CLOSED_FORM:
+        return ClosedFormDistribution()
+    raise ConfigError(
+        "controller.distribution: 'qp' is not available yet (tracked in the QP issue); "
+        "use 'closed-form'"
+    )
+
+
+def resolve_cop_limit(limit: CopLimit, kind: DistributionKind) -> CopLimit:
+    """The concrete CoP region for a distribution (see CopLimit.REALISABLE)."""
+    if limit is not CopLimit.REALISABLE:
+        return limit
+    if kind is DistributionKind.CLOSED_FORM:
+        return CopLimit.CLOSED_FORM_NONNEGATIVE
+    return CopLimit.SUPPORT_POLYGON
+
+
+def controller_settings(
+    scenario: ScenarioConfig, robot_config: RobotConfig, robot: RobotModel, kind: DistributionKind
+) -> ControllerSettings:
+    ctrl = scenario.controller
+    unknown = sorted(set(ctrl.damping) - set(robot_config.joint_groups))
+    if unknown:
+        raise ConfigError(
+            f"controller.damping: unknown joint group(s) {unknown}; "
+            f"groups of {robot_config.name}: {sorted(robot_config.joint_groups)}"
+        )
+    damping_of_group = {
+        name: ctrl.damping.get(name, group.damping)
+        for name, group in robot_config.joint_groups.items()
+    }
+    damping = np.array(
+        [
+            damping_of_group[g]
+            for g, group in robot_config.joint_groups.items()
+            for _ in group.joints
+        ]
+    )
+    stance = scenario.stance or robot_config.nominal_stance
+    com_height = ctrl.balance.com_height or stance.com_height
+    return ControllerSettings(
+        gains=BalanceGains.per_unit_mass(
+            np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
+        ),
+        com_height=com_height,
+        attitude=AttitudeGains(kp=ctrl.attitude.kp, kd=ctrl.attitude.kd),
+        mu=scenario.floor.friction,
+        damping=damping,
+        cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind).value,
+    )
+
+
+def run_scenario(
+    scenario: ScenarioConfig,
+    scenario_dir: Path,
+    out_dir: Path | None,
+    distribution: DistributionKind | None = None,
+    progress: bool = False,
+) -> RunResult:
+    """Simulate `scenario`; write summary.json, log.npz, timing.npz (and plot.png) to out_dir.
+
+    A fall or a non-finite state ends the run early; what was computed is kept.
+    """
+    kind = distribution or scenario.controller.distribution
+    robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
+    robot = RobotModel(robot_config)
+    settings = controller_settings(scenario, robot_config, robot, kind)
+    controller = BalanceController(robot, make_distribution(kind), settings)
+    stance = scenario.stance or robot_config.nominal_stance
+    q0 = solve_stance(robot, stance)
+
+    dt = scenario.control_period
+    plant = MujocoPlant(
+        robot_config.model,
+        robot.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=scenario.floor.friction,
+        timestep=dt / scenario.physics_substeps,
+    )
+    pushes = []
+    for n, p in enumerate(scenario.pushes):
+        if not plant.has_body(p.body):
+            raise ConfigError(
+                f"pushes[{n}].body: {p.body!r} is not a body of {robot_config.name}; "
+                f"bodies: {', '.join(plant.body_names())}"
+            )
+        pushes.append(Push(p.body, np.array(p.point), np.array(p.force), p.start, p.duration))
+    plant.set_pushes(pushes)
+    plant.reset(to_mujoco_qpos(q0))
+
+    n_ticks = math.ceil(round(scenario.duration / dt, 9))
+    all_frames = [f for frames in robot.contact_frames for f in frames]
+    points_per_foot = [len(frames) for frames in robot.contact_frames]
+    offsets = np.concatenate([[0], np.cumsum(points_per_foot)])
+    log = RunLog(n_ticks, len(robot.actuated_joints), len(all_frames))
+    s = log.signals
+    supporting = tuple(robot.foot_names)
+    error: str | None = None
+    fallen = False
+    wall_start = time.perf_counter()
+    ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
+    try:
+        for i in ticks:
+            reading = plant.read_sensors()
+            t = reading.time
+            tick_start = time.perf_counter_ns()
+            out = controller.step(reading, supporting)
+            tick_ns = time.perf_counter_ns() - tick_start
+            plant.apply(out.tau, t)
+
+            contact = plant.foot_contact()
+            origin = out.contacts.support_centre
+            s["t"][i] = t
+            s["com"][i] = out.com_world
+            s["com_vel"][i] = out.com_vel
+            s["com_des"][i] = out.com_des_world
+            s["cop"][i] = contact.cop
+            s["cop_des"][i] = out.balance.cop_des + origin[:2]
+            s["cop_des_unlimited"][i] = out.balance.cop_unlimited + origin[:2]
+            s["gaf_des"][i] = out.balance.gaf_des
+            s["grf_left"][i] = contact.grf[0]
+            s["grf_right"][i] = contact.grf[1]
+            for n, name in enumerate(out.contacts.supporting):
+                foot = robot.foot_names.index(name)
+                mask = out.contacts.foot_of_point == n
+                s["contact_forces_des"][i, offsets[foot] : offsets[foot + 1]] = (
+                    out.distribution.forces[mask]
+                )
+            s["contact_points"][i] = [robot.point_position(f) for f in all_frames]
+            s["foot_left"][i] = robot.point_position(robot.sole_frames[0])
+            s["foot_right"][i] = robot.point_position(robot.sole_frames[1])
+            s["support_centre"][i] = origin
+            s["base_position"][i] = reading.base_position
+            s["tau"][i] = out.tau
+            s["tau_commanded"][i] = out.tau_commanded
+            s["phase"][i] = 0
+            s["distribution_status"][i] = int(out.distribution.status)
+            s["qp_iterations"][i] = out.distribution.iterations
+            s["qp_active_constraints"][i] = out.distribution.active_constraints
+            s["qp_slack"][i] = out.distribution.slack
+            log.timing["controller_tick_us"][i] = tick_ns * 1e-3
+            log.timing["distribution_solve_us"][i] = out.distribution.solve_time_s * 1e6
+            log.n = i + 1
+
+            plant.step(scenario.physics_substeps)
+            state = plant.data.qpos
+            if not np.all(np.isfinite(state)):
+                raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
+            if state[2] < FALL_BASE_HEIGHT_M:
+                fallen = True
+                raise DivergenceError(
+                    f"fell at t = {plant.time:.3f} s: base height {state[2]:.3f} m "
+                    f"< {FALL_BASE_HEIGHT_M} m"
+                )
+            if contact.other_contact is not None:
+                fallen = True
+                raise DivergenceError(
+                    f"fell at t = {t:.3f} s: {contact.other_contact} touched the floor"
+                )
+    except DivergenceError as err:
+        error = str(err)
+    except KeyboardInterrupt:
+        error = f"interrupted at t = {plant.time:.3f} s"
+    wall = time.perf_counter() - wall_start
+
+    summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, offsets)
+    if out_dir is not None:
+        write_outputs(out_dir, summary, log)
+    return RunResult(summary=summary, log=log, out_dir=out_dir)
+
+
+def summarise(
+    scenario: ScenarioConfig,
+    robot_config: RobotConfig,
+    kind: DistributionKind,
+    log: RunLog,
+    wall_s: float,
+    fallen: bool,
+    error: str | None,
+    offsets: np.ndarray,
+) -> RunSummary:
+    n = log.n
+    com, com_des, com_vel = log["com"], log["com_des"], log["com_vel"]
+    simulated = round(n * scenario.control_period, 9)
+    com_error = np.linalg.norm(com[:, :2] - com_des[:, :2], axis=1) if n else np.array([np.nan])
+    phase = log["phase"]
+    in_support = [(phase == 0) | (phase == 1), (phase == 0) | (phase == 2)]
+    slip = max(
+        max_foot_slip(log["foot_left"][:, :2], in_support[0]),
+        max_foot_slip(log["foot_right"][:, :2], in_support[1]),
+    )
+    final_speed = horizontal_speed(com_vel)
+    inside = False
+    if n:
+        last_points = log["contact_points"][-1]
+        loaded = ~np.isnan(log["contact_forces_des"][-1, :, 0])
+        inside = com_inside_support(com[-1, :2], last_points[loaded, :2])
+    complete = error is None
+    recovered = bool(complete and not fallen and final_speed < RECOVERED_SPEED_MPS and inside)
+    tick_us = log.timing["controller_tick_us"][:n]
+    status = log["distribution_status"]
+    return RunSummary(
+        scenario=scenario.name or "",
+        robot=robot_config.name,
+        distribution=kind.value,
+        duration_s=scenario.duration,
+        simulated_s=simulated,
+        fallen=fallen,
+        recovered=recovered,
+        steps=0,
+        trigger_times_s=[],
+        touchdown_times_s=[],
+        max_com_error_m=float(np.max(com_error)),
+        final_com_error_m=float(com_error[-1]),
+        com_drift_m=float(np.linalg.norm(com[-1, :2] - com[0, :2])) if n else float("nan"),
+        final_com_speed_mps=final_speed,
+        min_base_height_m=float(np.min(log["base_position"][:, 2])) if n else float("nan"),
+        max_foot_slip_m=slip,
+        ticks=n,
+        controller_tick_us_median=float(np.median(tick_us)) if n else float("nan"),
+        controller_tick_us_p90=float(np.percentile(tick_us, 90)) if n else float("nan"),
+        realtime_factor=simulated / wall_s if wall_s > 0 else float("nan"),
+        distribution_fallbacks=int(np.isin(status, [int(s) for s in FALLBACK_STATUSES]).sum()),
+        error=error,
+    )
+
+
+def write_outputs(out_dir: Path, summary: RunSummary, log: RunLog) -> None:
+    """Write summary.json, log.npz, timing.npz and plot.png."""
+    from wbc.runner.plot import plot_run  # matplotlib only when writing
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    log.save(out_dir)
+    (out_dir / "summary.json").write_text(json.dumps(summary.to_json_dict(), indent=2) + "\n")
+    plot_run(log, summary, out_dir / "plot.png")

@@ -1,0 +1,74 @@
+"""summary.json: the outcome of a run, computed from its log (schema in docs/outputs.md)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from wbc.distribution.polygon import support_polygon
+
+RECOVERED_SPEED_MPS = 0.05
+"""A run has recovered when the CoM ground speed at the end is below this [m/s]."""
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """The fields of summary.json (units in the names)."""
+
+    scenario: str
+    robot: str
+    distribution: str
+    duration_s: float
+    simulated_s: float
+    fallen: bool
+    recovered: bool
+    steps: int
+    trigger_times_s: list[float]
+    touchdown_times_s: list[float]
+    max_com_error_m: float
+    final_com_error_m: float
+    com_drift_m: float
+    final_com_speed_mps: float
+    min_base_height_m: float
+    max_foot_slip_m: float
+    ticks: int
+    controller_tick_us_median: float
+    controller_tick_us_p90: float
+    realtime_factor: float
+    distribution_fallbacks: int
+    error: str | None
+    extra: dict = field(default_factory=dict)
+
+    def to_json_dict(self) -> dict:
+        data = asdict(self)
+        extra = data.pop("extra")
+        data.update(extra)
+        return data
+
+
+def horizontal_speed(com_vel: np.ndarray) -> float:
+    return float(np.linalg.norm(com_vel[-1, :2])) if len(com_vel) else float("nan")
+
+
+def max_foot_slip(foot_xy: np.ndarray, in_support: np.ndarray) -> float:
+    """Largest horizontal sole displacement within any interval the foot is in support [m]."""
+    worst = 0.0
+    start = None
+    for i, supporting in enumerate(in_support):
+        if supporting and start is None:
+            start = i
+        if start is not None:
+            if supporting:
+                worst = max(worst, float(np.linalg.norm(foot_xy[i] - foot_xy[start])))
+            else:
+                start = None
+    return worst
+
+
+def com_inside_support(com_xy: np.ndarray, support_points_xy: np.ndarray) -> bool:
+    """Whether the CoM ground projection lies inside the support polygon."""
+    finite = support_points_xy[np.all(np.isfinite(support_points_xy), axis=1)]
+    if len(finite) < 3:
+        return False
+    return bool(support_polygon(finite).contains(com_xy))
