@@ -14,6 +14,7 @@ import numpy as np
 from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
 from tasks.balance import BalanceCommand, BalanceGains, balance_command
 from tasks.cop_region import ClosedFormRegion
+from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import support_polygon
 from wbc.distribution.types import DistributionRequest, ForceDistribution, TorqueMap
@@ -40,8 +41,8 @@ class ControllerSettings:
         attitude: superimposed torso attitude PD.
         mu: floor friction the distribution may assume.
         damping: (n_a,) diagonal of D in eq. (10) [N m s/rad].
-        cop_limit: 'support-polygon' (the paper) or 'closed-form-nonnegative' (the part
-            of the polygon where eq. (14) gives no pulling force).
+        cop_limit: the support polygon (the paper) or the part of it where eq. (14)
+            gives no pulling force; REALISABLE must be resolved before (runner).
     """
 
     gains: BalanceGains
@@ -49,7 +50,7 @@ class ControllerSettings:
     attitude: AttitudeGains
     mu: float
     damping: np.ndarray
-    cop_limit: str = "support-polygon"
+    cop_limit: CopLimit
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,8 @@ class BalanceController:
     def __init__(
         self, robot: RobotModel, distribution: Distribution, settings: ControllerSettings
     ) -> None:
+        if settings.cop_limit is CopLimit.REALISABLE:
+            raise ValueError("resolve CopLimit.REALISABLE for the distribution first")
         self.robot = robot
         self.distribution = distribution
         self.settings = settings
@@ -104,7 +107,7 @@ class BalanceController:
         contacts = build_contact_set(robot, kin, supporting)
         origin = contacts.support_centre
         points_local = contacts.points_local
-        if settings.cop_limit == "closed-form-nonnegative":
+        if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
             cop_region = ClosedFormRegion(points_local[:, :2])
         else:
             cop_region = support_polygon(points_local[:, :2])

@@ -8,6 +8,7 @@ import pinocchio as pin
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import BalanceController, ControllerSettings
+from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import build_contact_set
 from wbc.distribution.closed_form import ClosedFormDistribution, closed_form_forces
 from wbc.distribution.types import DistributionRequest
@@ -91,6 +92,7 @@ def test_balance_controller_at_rest_commands_gravity_compensation(robot, stance_
         attitude=AttitudeGains(kp=10.0, kd=10.0),
         mu=1.0,
         damping=robot.damping,
+        cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE,
     )
     controller = BalanceController(robot, ClosedFormDistribution(), settings)
     q = stance_q

@@ -17,7 +17,7 @@ from wbc.errors import WbcError
 app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
 
 EXIT_BAD_INPUT = 2
-EXIT_NOT_RECOVERED = 1
+"""Exit status for malformed input; a run that completes exits 0 whatever its outcome."""
 
 
 def fail(message: str) -> typer.Exit:
@@ -34,7 +34,7 @@ def _root() -> None:
 def run(
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
     out: Annotated[
-        Path | None, typer.Option(help="Output directory [default: runs/<scenario name>].")
+        Path | None, typer.Option(help="Output directory (default: runs/<scenario name>).")
     ] = None,
     distribution: Annotated[
         DistributionKind | None,

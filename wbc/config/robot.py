@@ -77,6 +77,9 @@ class RobotConfig(Frozen):
             raise ValueError(
                 f"effort_limits and joint_groups must name the same joints; differing: {missing}"
             )
+        stray = sorted(set(self.torso_joints) - set(grouped))
+        if stray:
+            raise ValueError(f"torso_joints not in any joint group: {stray}")
         unknown = sorted(set(self.stance_seed) - set(grouped))
         if unknown:
             raise ValueError(f"stance_seed names joints in no joint group: {unknown}")

@@ -62,6 +62,7 @@ class RobotModel:
             tuple(self._frame(s) for s in f.contact_sites) for f in config.feet.values()
         )
         self.foot_body_frames = tuple(self._frame(f.body) for f in config.feet.values())
+        self.leg_rows = tuple(self._chain_rows(f) for f in self.foot_body_frames)
         self.torso_frame = self._frame(config.torso_body)
         self.base_frame = self._frame(config.base_body)
         self.nv = self.model.nv
@@ -78,6 +79,12 @@ class RobotModel:
             valid = ", ".join(f.name for f in self.model.frames if f.name != "universe")
             raise ModelError(f"frame {name!r} is not in {self.config.model.name}; frames: {valid}")
         return self.model.getFrameId(name)
+
+    def _chain_rows(self, frame: int) -> np.ndarray:
+        """Actuated-joint rows of the chain from the base to a frame (a leg, for a foot)."""
+        joint = self.model.frames[frame].parentJoint
+        names = {self.model.names[j] for j in self.model.supports[joint]}
+        return np.array([i for i, j in enumerate(self.actuated_joints) if j in names], dtype=int)
 
     def has_body(self, name: str) -> bool:
         """Whether `name` is a body (frame) of the model."""

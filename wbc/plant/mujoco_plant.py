@@ -66,6 +66,9 @@ class MujocoPlant:
             type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], name=FLOOR
         )
         floor.friction = [friction, 0.005, 0.0001]
+        # MuJoCo mixes two geoms' friction by taking the maximum unless their priorities
+        # differ: the floor's higher priority makes its mu the contact's mu.
+        floor.priority = 1
         floor.rgba = [0.8, 0.8, 0.8, 1.0]
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
         spec.option.timestep = timestep

@@ -96,7 +96,7 @@ def controller_settings(
         attitude=AttitudeGains(kp=ctrl.attitude.kp, kd=ctrl.attitude.kd),
         mu=scenario.floor.friction,
         damping=damping,
-        cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind).value,
+        cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
     )
 
 
@@ -199,8 +199,8 @@ def run_scenario(
             if state[2] < FALL_BASE_HEIGHT_M:
                 fallen = True
                 raise DivergenceError(
-                    f"fell at t = {plant.time:.3f} s: base height {state[2]:.3f} m "
-                    f"< {FALL_BASE_HEIGHT_M} m"
+                    f"fell at t = {plant.time:.3f} s: base height {state[2]:.4f} m "
+                    f"below {FALL_BASE_HEIGHT_M} m"
                 )
             if contact.other_contact is not None:
                 fallen = True

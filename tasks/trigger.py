@@ -1,0 +1,83 @@
+"""Trigger to stepping, Section III-C, with the debouncing the paper's experiment lacked.
+
+The paper starts a step with the foot whose *measured* vertical contact force crosses a
+small threshold. Its Fig. 12 shows the to-be-lifted foot chattering just after the
+trigger. The rule here, per foot:
+
+* armed: a foot may trigger only after its measured normal force has exceeded
+  `rearm_force` since it last entered the support (so a foot that has just touched down,
+  still lightly loaded, cannot trigger at once);
+* debounced: the force must stay below `lift_force` for `debounce_time` without
+  interruption; one sample above the threshold restarts the count.
+
+The measured force is used for this decision only, never by the balance law.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class TriggerSettings:
+    """Thresholds of the trigger.
+
+    Attributes:
+        lift_force: normal force below which a foot is unloaded [N].
+        rearm_force: normal force a foot must carry to become armed again [N].
+        debounce_time: how long the force must stay below `lift_force` [s].
+    """
+
+    lift_force: float
+    rearm_force: float
+    debounce_time: float
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.lift_force < self.rearm_force:
+            raise ValueError(
+                f"need 0 < lift_force < rearm_force, got {self.lift_force}, {self.rearm_force}"
+            )
+        if self.debounce_time < 0.0:
+            raise ValueError(f"debounce_time must be >= 0, got {self.debounce_time}")
+
+
+class StepTrigger:
+    """Decides, tick by tick in double support, whether a foot starts a step."""
+
+    def __init__(self, feet: tuple[str, ...], settings: TriggerSettings) -> None:
+        self.settings = settings
+        self.feet = feet
+        self._armed = dict.fromkeys(feet, False)
+        self._below_since: dict[str, float | None] = dict.fromkeys(feet, None)
+
+    def reset(self) -> None:
+        """Forget the history: call when the support set changes."""
+        for foot in self.feet:
+            self._armed[foot] = False
+            self._below_since[foot] = None
+
+    def armed(self, foot: str) -> bool:
+        return self._armed[foot]
+
+    def update(self, time: float, normal_force: dict[str, float]) -> str | None:
+        """Feed one sample of the measured normal force per foot [N]; the foot to lift, or None.
+
+        When both feet qualify at once, the less loaded one steps.
+        """
+        s = self.settings
+        ready: list[tuple[float, str]] = []
+        for foot in self.feet:
+            force = normal_force[foot]
+            if force > s.rearm_force:
+                self._armed[foot] = True
+            if force >= s.lift_force:
+                self._below_since[foot] = None
+                continue
+            if self._below_since[foot] is None:
+                self._below_since[foot] = time
+            since = self._below_since[foot]
+            if self._armed[foot] and since is not None and time - since >= s.debounce_time - 1e-12:
+                ready.append((force, foot))
+        if not ready:
+            return None
+        return min(ready)[1]

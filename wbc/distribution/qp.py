@@ -1,0 +1,255 @@
+"""Constrained-QP contact-force distribution: eq. (15) with the physics it ignores.
+
+:class:`QPDistribution` builds the tick's QP (:mod:`wbc.distribution.qp_problem`),
+solves it with one reused proxsuite dense object (or any qpsolvers solver, for
+cross-checks), checks the answer against the QP's own constraints, and never raises on a
+solver failure: it falls back to the last good forces if they still meet this tick's
+constraints, else to the closed form repaired by
+:func:`~wbc.distribution.constraints.project_onto_constraints`, and says so in
+:attr:`ForceDistribution.status`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple, Protocol
+
+import numpy as np
+import qpsolvers
+from proxsuite import proxqp
+
+from wbc.distribution.closed_form import closed_form_forces
+from wbc.distribution.constraints import constraint_violation, project_onto_constraints
+from wbc.distribution.qp_problem import (
+    PROXSUITE,
+    ForceQP,
+    ForceQPBuilder,
+    QPSettings,
+)
+from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
+
+#: proxsuite dense objects kept per problem shape before the cache is cleared.
+MAX_CACHED_SHAPES = 16
+
+
+class SolverOutput(NamedTuple):
+    """What a solver backend returns for one ForceQP.
+
+    Attributes:
+        x: (n,) primal solution, or None if the solver gave none.
+        converged: the solver's own status says solved.
+        iterations: solver iterations (0 where the solver does not report them).
+        status: the solver's status, for logs.
+    """
+
+    x: np.ndarray | None
+    converged: bool
+    iterations: int
+    status: str
+
+
+class SolverBackend(Protocol):
+    """A way of solving a :class:`ForceQP`."""
+
+    def solve(self, qp: ForceQP) -> SolverOutput: ...
+
+
+def available_solvers() -> list[str]:
+    """Valid values of :attr:`QPSettings.solver` on this machine."""
+    return [PROXSUITE, *qpsolvers.available_solvers]
+
+
+class ProxsuiteBackend:
+    """proxsuite dense QP objects, one per problem shape, reused with warm start.
+
+    A shape (variables, equalities, inequalities) changes only with the number of
+    contact points, of hull edges or of slacks; within a shape, ``update()`` refreshes
+    the matrices without re-running the preconditioner and the previous result seeds the
+    next solve. The infeasibility tolerances are tightened: at proxsuite 0.8's defaults
+    many of these always-feasible QPs were reported primal infeasible.
+    """
+
+    def __init__(self, settings: QPSettings) -> None:
+        self._settings = settings
+        self._qps: dict[tuple[int, int, int], proxqp.dense.QP] = {}
+        self._minus_inf: dict[int, np.ndarray] = {}
+
+    def _new_qp(self, n: int, n_eq: int, n_in: int) -> proxqp.dense.QP:
+        qp = proxqp.dense.QP(n, n_eq, n_in, True)
+        st = qp.settings
+        st.eps_abs = self._settings.eps_abs
+        st.eps_rel = 0.0
+        st.eps_primal_inf = 1e-12
+        st.eps_dual_inf = 1e-12
+        st.max_iter = self._settings.max_iter
+        st.verbose = False
+        # Must be set before init(): changing it between init() and solve() segfaults.
+        st.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        return qp
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        n = qp.q.shape[0]
+        n_eq = 0 if qp.A is None else qp.A.shape[0]
+        n_in = qp.G.shape[0]
+        key = (n, n_eq, n_in)
+        lower = self._minus_inf.get(n_in)
+        if lower is None:
+            lower = self._minus_inf[n_in] = np.full(n_in, -np.inf)
+        solver = self._qps.get(key)
+        if solver is None:
+            if len(self._qps) >= MAX_CACHED_SHAPES:
+                self._qps.clear()
+            solver = self._qps[key] = self._new_qp(n, n_eq, n_in)
+            solver.init(qp.P, qp.q, qp.A, qp.b, qp.G, lower, qp.h, qp.lb, qp.ub)
+        else:
+            solver.update(qp.P, qp.q, qp.A, qp.b, qp.G, lower, qp.h, qp.lb, qp.ub)
+        solver.solve()
+        info = solver.results.info
+        converged = info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
+        return SolverOutput(solver.results.x.copy(), converged, int(info.iter), info.status.name)
+
+
+#: Tolerances given to qpsolvers backends so that their answers pass the post-check.
+_QPSOLVERS_OPTIONS: dict[str, dict[str, float | bool]] = {
+    "proxqp": {"eps_rel": 0.0, "eps_primal_inf": 1e-12, "eps_dual_inf": 1e-12},
+    "daqp": {"primal_tol": 1e-10},
+    "osqp": {"eps_rel": 0.0, "polish": True},
+    "clarabel": {"tol_gap_rel": 1e-12, "tol_feas": 1e-12},
+    "piqp": {"eps_rel": 0.0},
+}
+
+
+class QpsolversBackend:
+    """Any solver installed for qpsolvers, through ``qpsolvers.solve_problem``."""
+
+    def __init__(self, settings: QPSettings) -> None:
+        self._name = settings.solver
+        self._options: dict[str, float | bool] = dict(_QPSOLVERS_OPTIONS.get(self._name, {}))
+        if self._name in ("proxqp", "osqp", "piqp"):
+            self._options["eps_abs"] = settings.eps_abs
+            self._options["max_iter"] = settings.max_iter
+        self._last_x: np.ndarray | None = None
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        initvals = self._last_x
+        if initvals is not None and initvals.shape != qp.q.shape:
+            initvals = None
+        try:
+            sol = qpsolvers.solve_problem(
+                qp.problem(), solver=self._name, initvals=initvals, **self._options
+            )
+        except Exception as err:  # a solver's own error is a failed tick, not a crash
+            return SolverOutput(None, False, 0, f"{type(err).__name__}: {err}")
+        x = sol.x if sol.found else None
+        if x is not None:
+            self._last_x = np.array(x)
+        iterations = _iterations(sol.extras or {})
+        return SolverOutput(x, bool(sol.found), iterations, "found" if sol.found else "not found")
+
+
+def _iterations(extras: dict) -> int:
+    """Iteration count from a qpsolvers Solution's extras, 0 if the solver has none."""
+    info = extras.get("info")
+    count = getattr(info, "iter", None)
+    if count is None:
+        count = extras.get("iterations", 0)
+    count = np.asarray(count).ravel()
+    return int(count[0]) if count.size else 0
+
+
+def make_backend(settings: QPSettings) -> SolverBackend:
+    """The backend named by ``settings.solver``.
+
+    Raises:
+        ValueError: naming the valid choices, if the solver is not installed.
+    """
+    if settings.solver == PROXSUITE:
+        return ProxsuiteBackend(settings)
+    if settings.solver in qpsolvers.available_solvers:
+        return QpsolversBackend(settings)
+    raise ValueError(f"solver must be one of {available_solvers()}, got {settings.solver!r}")
+
+
+class QPDistribution:
+    """Contact-force distribution by a constrained QP, one :meth:`solve` per tick.
+
+    Args:
+        settings: QP configuration; the default is proxsuite in tracking (COST) mode.
+        backend: a custom solver backend (tests use one that fails on purpose);
+            default: the one named by ``settings.solver``.
+    """
+
+    name = "qp"
+
+    def __init__(
+        self, settings: QPSettings | None = None, backend: SolverBackend | None = None
+    ) -> None:
+        self.settings = settings or QPSettings()
+        self._builder = ForceQPBuilder(self.settings)
+        self._backend = backend if backend is not None else make_backend(self.settings)
+        self._last_good: np.ndarray | None = None
+        self.last_qp: ForceQP | None = None
+        self.last_solver_output: SolverOutput | None = None
+
+    def reset(self) -> None:
+        """Forget the last good solution (e.g. after a change of support)."""
+        self._last_good = None
+
+    def solve(self, request: DistributionRequest) -> ForceDistribution:
+        """Contact forces f_S (k, 3) [N] realising the request's GAF and CoP, eq. (15).
+
+        Returns:
+            SOLVED with the QP's forces, or FALLBACK_LAST_GOOD / FALLBACK_PROJECTED if
+            the solver failed, gave non-finite numbers, or broke a QP constraint by more
+            than ``settings.residual_tol``.
+        """
+        qp = self._builder.build(request)
+        start = time.perf_counter()
+        out = self._backend.solve(qp)
+        solve_time = time.perf_counter() - start
+        self.last_qp = qp
+        self.last_solver_output = out
+        x = out.x
+        if (
+            out.converged
+            and x is not None
+            and x.shape == qp.q.shape
+            and np.isfinite(x).all()
+            and qp.primal_residual(x) <= self.settings.residual_tol
+        ):
+            forces = qp.forces(x)
+            self._last_good = forces
+            return ForceDistribution(
+                forces=forces,
+                status=DistributionStatus.SOLVED,
+                solve_time_s=solve_time,
+                iterations=out.iterations,
+                active_constraints=qp.active_constraints(x),
+                slack=qp.max_slack(x),
+            )
+        return self._fallback(request, solve_time, out.iterations)
+
+    def _fallback(
+        self, request: DistributionRequest, solve_time: float, iterations: int
+    ) -> ForceDistribution:
+        constraints = self.settings.constraints
+        tol = self.settings.residual_tol
+        last = self._last_good
+        if (
+            last is not None
+            and last.shape == request.contact_points.shape
+            and constraint_violation(request, last, constraints).is_satisfied(tol)
+        ):
+            return ForceDistribution(
+                forces=last.copy(),
+                status=DistributionStatus.FALLBACK_LAST_GOOD,
+                solve_time_s=solve_time,
+                iterations=iterations,
+            )
+        forces = project_onto_constraints(request, closed_form_forces(request), constraints)
+        return ForceDistribution(
+            forces=forces,
+            status=DistributionStatus.FALLBACK_PROJECTED,
+            solve_time_s=solve_time,
+            iterations=iterations,
+        )
