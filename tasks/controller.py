@@ -1,7 +1,8 @@
-"""The disturbance-rejection controller of Fig. 1, balance part (Section III-A).
+"""The disturbance-rejection controller of Fig. 1: balancing, stepping and the trigger.
 
-One tick: sensors -> kinematics -> contact set -> balance law (17)-(19) ->
-distribution (15) or the QP -> torques (16) + damping (10) + attitude PD.
+One tick: sensors -> kinematics -> phase (trigger / touchdown, III-C) -> contact set of the
+supporting feet -> balance law (17)-(19) -> distribution (15) or the QP -> torques (16) +
+damping (10) + torso attitude PD + swing-foot PD (III-B).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
 from tasks.balance import BalanceCommand, BalanceGains, balance_command
 from tasks.cop_region import ClosedFormRegion
+from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTarget, swing_torques
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import support_polygon
@@ -66,6 +68,8 @@ class ControlOutput:
         balance: the balance command (support frame).
         distribution: the forces of eq. (15) or the QP.
         torque_map: the affine map used for eq. (16).
+        phase: which feet were in support.
+        swing_target: the swing foot's target this tick, if one swings.
     """
 
     tau: np.ndarray
@@ -77,6 +81,8 @@ class ControlOutput:
     balance: BalanceCommand
     distribution: ForceDistribution
     torque_map: TorqueMap
+    phase: Phase
+    swing_target: SwingTarget | None
 
 
 def heading_of(rotations: list[np.ndarray]) -> float:
@@ -85,25 +91,72 @@ def heading_of(rotations: list[np.ndarray]) -> float:
     return float(np.arctan2(np.sin(yaws).sum(), np.cos(yaws).sum()))
 
 
-class BalanceController:
-    """Balancing by contact-force control: the always-on layer of Fig. 1."""
+class DisturbanceRejectionController:
+    """Balancing always on (III-A); stepping (III-B) when the trigger (III-C) fires.
+
+    Args:
+        robot: the controller's model.
+        distribution: closed form (eq. 15) or the QP.
+        settings: balance numbers.
+        stepping: stepping numbers, or None for balancing alone.
+    """
 
     def __init__(
-        self, robot: RobotModel, distribution: Distribution, settings: ControllerSettings
+        self,
+        robot: RobotModel,
+        distribution: Distribution,
+        settings: ControllerSettings,
+        stepping: SteppingSettings | None = None,
     ) -> None:
         if settings.cop_limit is CopLimit.REALISABLE:
             raise ValueError("resolve CopLimit.REALISABLE for the distribution first")
         self.robot = robot
         self.distribution = distribution
         self.settings = settings
-        torso_v = robot.actuated_v[robot.torso_joint_rows]
-        self._torso_v = torso_v
+        self.stepping = (
+            SteppingController(robot.foot_names, stepping) if stepping is not None else None
+        )
+        self._torso_v = robot.actuated_v[robot.torso_joint_rows]
+        self._leg_v = tuple(robot.actuated_v[rows] for rows in robot.leg_rows)
+        self._last_cop_world: np.ndarray | None = None
 
-    def step(self, reading: SensorReading, supporting: tuple[str, ...]) -> ControlOutput:
-        """One control tick with the given feet in support."""
+    @property
+    def phase(self) -> Phase:
+        return self.stepping.phase if self.stepping is not None else Phase.DOUBLE_SUPPORT
+
+    def step(
+        self, reading: SensorReading, measured_normal_force: dict[str, float] | None = None
+    ) -> ControlOutput:
+        """One control tick.
+
+        Args:
+            reading: the robot's sensors.
+            measured_normal_force: measured vertical GRF per foot [N], used only by the
+                trigger and the touchdown detection; required when stepping.
+        """
         robot, settings = self.robot, self.settings
         q, v = to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
         kin = robot.update(q, v)
+        sole_world = {
+            name: robot.point_position(robot.sole_frames[i])
+            for i, name in enumerate(robot.foot_names)
+        }
+        stepping = self.stepping
+        if stepping is not None:
+            if measured_normal_force is None:
+                raise ValueError("stepping needs the measured normal force of each foot")
+            cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
+            stepping.update_phase(
+                reading.time,
+                measured_normal_force,
+                sole_world,
+                kin.com[:2],
+                kin.com_vel[:2],
+                cop,
+            )
+            supporting = stepping.supporting
+        else:
+            supporting = robot.foot_names
         contacts = build_contact_set(robot, kin, supporting)
         origin = contacts.support_centre
         points_local = contacts.points_local
@@ -127,6 +180,34 @@ class BalanceController:
             yaw_rotation(heading),
             settings.attitude,
         )
+        swing_target = None
+        if stepping is not None and stepping.swing_foot is not None:
+            swing = robot.foot_names.index(stepping.swing_foot)
+            stance = feet[0]
+            swing_frame = robot.sole_frames[swing]
+            swing_target = stepping.swing_target(
+                reading.time,
+                kin.com[:2],
+                kin.com_vel[:2],
+                command.cop_des + origin[:2],
+                sole_world[robot.foot_names[stance]][:2],
+                heading,
+                sole_world[stepping.swing_foot][:2],
+            )
+            jacobian = robot.frame_jacobian(swing_frame)
+            extra[robot.leg_rows[swing]] += swing_torques(
+                swing_target,
+                sole_world[stepping.swing_foot],
+                robot.frame_rotation(swing_frame),
+                jacobian[:, self._leg_v[swing]],
+                jacobian @ v,
+                stepping.settings.gains,
+            )
+        if swing_target is not None:
+            # The swing leg is not part of the supporting chain: its joints get their own
+            # gravity compensation and the swing PD, not the distribution's torques.
+            contacts = contacts.without_columns(self._leg_v[swing])
+            extra[robot.leg_rows[swing]] += robot.gravity(q)[self._leg_v[swing]]
         torque_map = build_torque_map(
             contacts,
             robot.actuated_v,
@@ -146,6 +227,7 @@ class BalanceController:
         distribution = self.distribution.solve(request)
         tau_commanded = joint_torques(torque_map, distribution.forces)
         tau = np.clip(tau_commanded, -robot.effort_limit, robot.effort_limit)
+        self._last_cop_world = command.cop_des + origin[:2]
         return ControlOutput(
             tau=tau,
             tau_commanded=tau_commanded,
@@ -156,4 +238,6 @@ class BalanceController:
             balance=command,
             distribution=distribution,
             torque_map=torque_map,
+            phase=self.phase,
+            swing_target=swing_target,
         )

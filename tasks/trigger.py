@@ -4,9 +4,9 @@ The paper starts a step with the foot whose *measured* vertical contact force cr
 small threshold. Its Fig. 12 shows the to-be-lifted foot chattering just after the
 trigger. The rule here, per foot:
 
-* armed: a foot may trigger only after its measured normal force has exceeded
-  `rearm_force` since it last entered the support (so a foot that has just touched down,
-  still lightly loaded, cannot trigger at once);
+* armed: a foot that has just touched down may trigger only after its measured normal
+  force has exceeded `rearm_force` (so it cannot trigger while still lightly loaded); the
+  foot that carried the robot through the step is armed at once;
 * debounced: the force must stay below `lift_force` for `debounce_time` without
   interruption; one sample above the threshold restarts the count.
 
@@ -47,13 +47,13 @@ class StepTrigger:
     def __init__(self, feet: tuple[str, ...], settings: TriggerSettings) -> None:
         self.settings = settings
         self.feet = feet
-        self._armed = dict.fromkeys(feet, False)
+        self._armed = dict.fromkeys(feet, True)  # standing: both feet carry weight
         self._below_since: dict[str, float | None] = dict.fromkeys(feet, None)
 
-    def reset(self) -> None:
-        """Forget the history: call when the support set changes."""
+    def reset(self, armed: tuple[str, ...] = ()) -> None:
+        """Forget the history when the support set changes; `armed` feet may trigger at once."""
         for foot in self.feet:
-            self._armed[foot] = False
+            self._armed[foot] = foot in armed
             self._below_since[foot] = None
 
     def armed(self, foot: str) -> bool:

@@ -76,12 +76,59 @@ class AttitudeConfig(Frozen):
     """[N m s/rad]"""
 
 
+class SteppingConfig(Frozen):
+    """Stepping controller (III-B) and trigger (III-C); forces as fractions of the weight."""
+
+    enabled: bool = False
+    design_stride: PositiveFloat = 0.4
+    """d-bar_xy: stride at which the swing foot touches down [m]."""
+    apex: PositiveFloat = 0.06
+    """Swing-foot height half-way [m]."""
+    lift_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.03
+    """Trigger when a foot's measured normal force falls below this x M g."""
+    rearm_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.15
+    """A foot re-arms once it carries more than this x M g (hysteresis)."""
+    debounce_time: NonNegativeFloat = 0.01
+    """The force must stay below the threshold this long [s]."""
+    touchdown_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.05
+    """Touchdown when the swing foot's measured normal force exceeds this x M g."""
+    min_lateral_gap: PositiveFloat = 0.16
+    """Least lateral distance between the sole centres, stance-foot frame [m]."""
+    max_reach: PositiveFloat = 0.5
+    """Largest distance between the sole centres [m]."""
+    kp: PositiveFloat = 3000.0
+    """Swing-foot position gain [N/m]."""
+    kd: NonNegativeFloat = 100.0
+    """[N s/m]"""
+    kp_rot: PositiveFloat = 200.0
+    """Swing-foot orientation gain [N m/rad]."""
+    kd_rot: NonNegativeFloat = 10.0
+    """[N m s/rad]"""
+    min_swing_time: NonNegativeFloat = 0.1
+    """[s]"""
+    max_swing_time: PositiveFloat = 1.0
+    """[s]"""
+    descent_speed: PositiveFloat = 1.0
+    """Speed at which the foot is pressed down once the stride is reached [m/s]."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SteppingConfig:
+        if not self.lift_fraction < self.rearm_fraction:
+            raise ValueError("lift_fraction must be below rearm_fraction (hysteresis)")
+        if not self.min_lateral_gap < self.max_reach:
+            raise ValueError("min_lateral_gap must be below max_reach")
+        if not self.min_swing_time < self.max_swing_time:
+            raise ValueError("min_swing_time must be below max_swing_time")
+        return self
+
+
 class ControllerConfig(Frozen):
     """Controller options and gain overrides."""
 
     distribution: DistributionKind = DistributionKind.CLOSED_FORM
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()
+    stepping: SteppingConfig = SteppingConfig()
     damping: dict[str, NonNegativeFloat] = Field(default_factory=dict)
     """Override D of eq. (10) per joint group of the robot config [N m s/rad]."""
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -31,6 +31,12 @@ class ContactSet:
     @property
     def n_points(self) -> int:
         return int(self.points_world.shape[0])
+
+    def without_columns(self, v_indices: np.ndarray) -> ContactSet:
+        """The same set with J_S's columns `v_indices` zeroed (joints outside the chain)."""
+        jac = self.contact_jacobian.copy()
+        jac[:, v_indices] = 0.0
+        return replace(self, contact_jacobian=jac)
 
     @property
     def points_local(self) -> np.ndarray:

@@ -111,6 +111,10 @@ class RobotModel:
         """(3, 3) world rotation of a frame (after update)."""
         return self.data.oMf[frame].rotation.copy()
 
+    def frame_jacobian(self, frame: int) -> np.ndarray:
+        """(6, nv) world-aligned Jacobian of a frame, linear rows first (after update)."""
+        return pin.getFrameJacobian(self.model, self.data, frame, LWA)
+
     def angular_jacobian(self, frame: int) -> np.ndarray:
         """(3, nv) world-frame angular velocity Jacobian of a frame (after update)."""
         return pin.getFrameJacobian(self.model, self.data, frame, LWA)[3:]

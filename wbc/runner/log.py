@@ -38,6 +38,7 @@ class RunLog:
             "foot_right": np.full((n_ticks, 3), nan),
             "support_centre": np.full((n_ticks, 3), nan),
             "base_position": np.full((n_ticks, 3), nan),
+            "swing_target": np.full((n_ticks, 3), nan),
             "tau": np.full((n_ticks, n_actuated), nan),
             "tau_commanded": np.full((n_ticks, n_actuated), nan),
             "phase": np.full(n_ticks, -1, dtype=np.int8),

@@ -15,10 +15,13 @@ import numpy as np
 from tqdm import tqdm
 
 from tasks.attitude import AttitudeGains
-from tasks.balance import BalanceGains
-from tasks.controller import BalanceController, ControllerSettings, Distribution
+from tasks.balance import GRAVITY, BalanceGains
+from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
+from tasks.stepping import Step, SteppingSettings, SwingGains
+from tasks.swing import FootGuard
+from tasks.trigger import TriggerSettings
 from wbc.config.robot import RobotConfig, load_robot
-from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig
+from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig, SteppingConfig
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
@@ -50,10 +53,9 @@ class RunResult:
 def make_distribution(kind: DistributionKind) -> Distribution:
     if kind is DistributionKind.CLOSED_FORM:
         return ClosedFormDistribution()
-    raise ConfigError(
-        "controller.distribution: 'qp' is not available yet (tracked in the QP issue); "
-        "use 'closed-form'"
-    )
+    from wbc.distribution.qp import QPDistribution
+
+    return QPDistribution()
 
 
 def resolve_cop_limit(limit: CopLimit, kind: DistributionKind) -> CopLimit:
@@ -100,6 +102,27 @@ def controller_settings(
     )
 
 
+def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings | None:
+    """Stepping numbers from the scenario; None when stepping is disabled."""
+    if not config.enabled:
+        return None
+    return SteppingSettings(
+        trigger=TriggerSettings(
+            lift_force=config.lift_fraction * weight,
+            rearm_force=config.rearm_fraction * weight,
+            debounce_time=config.debounce_time,
+        ),
+        design_stride=config.design_stride,
+        apex=config.apex,
+        guard=FootGuard(min_lateral_gap=config.min_lateral_gap, max_reach=config.max_reach),
+        gains=SwingGains(kp=config.kp, kd=config.kd, kp_rot=config.kp_rot, kd_rot=config.kd_rot),
+        touchdown_force=config.touchdown_fraction * weight,
+        min_swing_time=config.min_swing_time,
+        max_swing_time=config.max_swing_time,
+        descent_speed=config.descent_speed,
+    )
+
+
 def run_scenario(
     scenario: ScenarioConfig,
     scenario_dir: Path,
@@ -115,7 +138,13 @@ def run_scenario(
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
     robot = RobotModel(robot_config)
     settings = controller_settings(scenario, robot_config, robot, kind)
-    controller = BalanceController(robot, make_distribution(kind), settings)
+    weight = robot.total_mass * GRAVITY
+    controller = DisturbanceRejectionController(
+        robot,
+        make_distribution(kind),
+        settings,
+        stepping_settings(scenario.controller.stepping, weight),
+    )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
 
@@ -144,7 +173,6 @@ def run_scenario(
     offsets = np.concatenate([[0], np.cumsum(points_per_foot)])
     log = RunLog(n_ticks, len(robot.actuated_joints), len(all_frames))
     s = log.signals
-    supporting = tuple(robot.foot_names)
     error: str | None = None
     fallen = False
     wall_start = time.perf_counter()
@@ -153,12 +181,13 @@ def run_scenario(
         for i in ticks:
             reading = plant.read_sensors()
             t = reading.time
+            contact = plant.foot_contact()
+            normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
             tick_start = time.perf_counter_ns()
-            out = controller.step(reading, supporting)
+            out = controller.step(reading, normal)
             tick_ns = time.perf_counter_ns() - tick_start
             plant.apply(out.tau, t)
 
-            contact = plant.foot_contact()
             origin = out.contacts.support_centre
             s["t"][i] = t
             s["com"][i] = out.com_world
@@ -183,7 +212,9 @@ def run_scenario(
             s["base_position"][i] = reading.base_position
             s["tau"][i] = out.tau
             s["tau_commanded"][i] = out.tau_commanded
-            s["phase"][i] = 0
+            s["phase"][i] = int(out.phase)
+            if out.swing_target is not None:
+                s["swing_target"][i] = out.swing_target.position
             s["distribution_status"][i] = int(out.distribution.status)
             s["qp_iterations"][i] = out.distribution.iterations
             s["qp_active_constraints"][i] = out.distribution.active_constraints
@@ -213,7 +244,8 @@ def run_scenario(
         error = f"interrupted at t = {plant.time:.3f} s"
     wall = time.perf_counter() - wall_start
 
-    summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, offsets)
+    steps = controller.stepping.steps if controller.stepping is not None else []
+    summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
     if out_dir is not None:
         write_outputs(out_dir, summary, log)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
@@ -227,7 +259,7 @@ def summarise(
     wall_s: float,
     fallen: bool,
     error: str | None,
-    offsets: np.ndarray,
+    steps: list[Step],
 ) -> RunSummary:
     n = log.n
     com, com_des, com_vel = log["com"], log["com_des"], log["com_vel"]
@@ -257,9 +289,11 @@ def summarise(
         simulated_s=simulated,
         fallen=fallen,
         recovered=recovered,
-        steps=0,
-        trigger_times_s=[],
-        touchdown_times_s=[],
+        steps=sum(1 for step in steps if step.touchdown_time is not None),
+        trigger_times_s=[round(step.trigger_time, 6) for step in steps],
+        touchdown_times_s=[
+            round(step.touchdown_time, 6) for step in steps if step.touchdown_time is not None
+        ],
         max_com_error_m=float(np.max(com_error)),
         final_com_error_m=float(com_error[-1]),
         com_drift_m=float(np.linalg.norm(com[-1, :2] - com[0, :2])) if n else float("nan"),
@@ -272,6 +306,15 @@ def summarise(
         realtime_factor=simulated / wall_s if wall_s > 0 else float("nan"),
         distribution_fallbacks=int(np.isin(status, [int(s) for s in FALLBACK_STATUSES]).sum()),
         error=error,
+        extra={
+            "stepping_feet": [step.foot for step in steps],
+            "step_lengths_m": [step.length for step in steps if step.touchdown_time is not None],
+            "final_stance": {
+                "left_foot_m": log["foot_left"][-1].tolist() if n else None,
+                "right_foot_m": log["foot_right"][-1].tolist() if n else None,
+            },
+            "in_swing_at_end": bool(steps and steps[-1].touchdown_time is None),
+        },
     )
 
 
