@@ -7,7 +7,7 @@ import pinocchio as pin
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
-from tasks.controller import BalanceController, ControllerSettings
+from tasks.controller import ControllerSettings, DisturbanceRejectionController
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import build_contact_set
 from wbc.distribution.closed_form import ClosedFormDistribution, closed_form_forces
@@ -94,7 +94,7 @@ def test_balance_controller_at_rest_commands_gravity_compensation(robot, stance_
         damping=robot.damping,
         cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE,
     )
-    controller = BalanceController(robot, ClosedFormDistribution(), settings)
+    controller = DisturbanceRejectionController(robot, ClosedFormDistribution(), settings)
     q = stance_q
     reading = SensorReading(
         time=0.0,
@@ -105,7 +105,7 @@ def test_balance_controller_at_rest_commands_gravity_compensation(robot, stance_
         base_position=q[:3],
         base_linear_velocity=np.zeros(3),
     )
-    out = controller.step(reading, ("left", "right"))
+    out = controller.step(reading)
     assert np.allclose(out.balance.f_u, 0.0, atol=1e-4)  # stance IK put the CoM on target
     frames = [f for feet in robot.contact_frames for f in feet]
     residual = static_residual(robot, q, out.tau_commanded, out.distribution.forces, frames)

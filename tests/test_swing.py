@@ -1,0 +1,153 @@
+"""SWC swing-foot geometry (eq. 20), the stride-height curve, the feet guard, the phases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingGains
+from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
+from tasks.trigger import TriggerSettings
+
+
+def test_swc_target_mirrors_the_cop_through_the_com():
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        com, cop = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
+        target = swc_foot_target(com, cop)
+        r_p, r_q = cop - com, target - com  # vectors from the CoM, as in eq. (20)
+        assert np.allclose(r_p + r_q, 0.0, atol=1e-12)
+
+
+def test_signed_stride_is_negative_while_the_foot_trails():
+    heading = np.array([-1.0, 0.0])  # moving backward
+    cop = np.array([-0.075, 0.04])
+    assert signed_stride(np.array([0.1, -0.09]), cop, heading) == pytest.approx(-0.175)
+    assert signed_stride(np.array([-0.475, -0.09]), cop, heading) == pytest.approx(0.4)
+
+
+def test_swing_height_starts_and_ends_at_zero_with_the_apex_half_way():
+    start, stride, apex = -0.2, 0.4, 0.06
+    assert swing_height(start, start, stride, apex) == 0.0
+    assert swing_height(stride, start, stride, apex) == pytest.approx(0.0, abs=1e-18)
+    assert swing_height(0.1, start, stride, apex) == pytest.approx(apex)
+    assert swing_height(0.9, start, stride, apex) == pytest.approx(0.0, abs=1e-18)
+    assert swing_height(-0.5, start, stride, apex) == 0.0
+    s = np.linspace(start, stride, 201)
+    h = np.array([swing_height(x, start, stride, apex) for x in s])
+    assert np.all(h >= 0.0) and np.all(h <= apex + 1e-15)
+    # Smooth: zero slope at both ends (finite difference).
+    ds = s[1] - s[0]
+    assert abs(h[1] - h[0]) / ds < 1e-2 and abs(h[-1] - h[-2]) / ds < 1e-2
+
+
+GUARD = FootGuard(min_lateral_gap=0.16, max_reach=0.5)
+
+
+def test_guard_keeps_the_swing_foot_on_its_side():
+    stance = np.array([0.0, 0.09])  # left foot stands; right foot swings (side -1)
+    crossing = np.array([-0.2, 0.25])  # target beyond the left foot
+    guarded = GUARD.apply(crossing, stance, 0.0, swing_side=-1.0)
+    assert guarded[1] == pytest.approx(0.09 - 0.16)
+    assert guarded[0] == pytest.approx(-0.2)
+
+
+def test_guard_works_in_the_stance_foot_frame():
+    yaw = np.deg2rad(30.0)
+    stance = np.array([0.3, -0.1])
+    target = stance + np.array([0.0, 0.0])  # on top of the stance foot
+    guarded = GUARD.apply(target, stance, yaw, swing_side=1.0)
+    left_axis = np.array([-np.sin(yaw), np.cos(yaw)])
+    assert (guarded - stance) @ left_axis == pytest.approx(0.16)
+
+
+def test_guard_limits_the_reach():
+    stance = np.array([0.0, 0.0])
+    far = np.array([-2.0, -0.3])
+    guarded = GUARD.apply(far, stance, 0.0, swing_side=-1.0)
+    assert np.linalg.norm(guarded - stance) == pytest.approx(0.5)
+    assert guarded[1] == pytest.approx(-0.3)  # the lateral part is kept
+    assert guarded[0] < 0.0
+
+
+def test_guard_rejects_inconsistent_numbers():
+    with pytest.raises(ValueError):
+        FootGuard(min_lateral_gap=0.6, max_reach=0.5)
+
+
+def settings() -> SteppingSettings:
+    return SteppingSettings(
+        trigger=TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.005),
+        design_stride=0.4,
+        apex=0.06,
+        guard=GUARD,
+        gains=SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0),
+        touchdown_force=50.0,
+        min_swing_time=0.1,
+        max_swing_time=1.0,
+        descent_speed=1.0,
+    )
+
+
+def test_phase_machine_goes_double_single_double():
+    stepping = SteppingController(("left", "right"), settings())
+    soles = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+    com, vel, cop = np.array([0.0, 0.0]), np.array([-0.5, 0.0]), np.array([-0.075, 0.05])
+
+    def tick(time, left, right):
+        stepping.update_phase(time, {"left": left, "right": right}, soles, com, vel, cop)
+
+    for n in range(20):
+        tick(n * 1e-3, 800.0, 100.0)
+    assert stepping.phase is Phase.DOUBLE_SUPPORT
+    for n in range(20, 40):
+        tick(n * 1e-3, 900.0, 5.0)
+    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.swing_foot == "right"
+    assert stepping.supporting == ("left",)
+    trigger_time = stepping.steps[-1].trigger_time
+    assert trigger_time == pytest.approx(0.025)
+    # Contact right after lift-off (within min_swing_time) is not a touchdown.
+    tick(trigger_time + 0.05, 900.0, 80.0)
+    assert stepping.phase is Phase.LEFT_SUPPORT
+    soles["right"] = np.array([-0.45, -0.09, 0.0])
+    tick(trigger_time + 0.3, 600.0, 300.0)
+    assert stepping.phase is Phase.DOUBLE_SUPPORT
+    step = stepping.steps[-1]
+    assert step.touchdown_time == pytest.approx(trigger_time + 0.3)
+    assert step.length == pytest.approx(0.55)
+    # The foot that carried the step may trigger again; the landed one must rearm.
+    assert stepping.trigger.armed("left") and not stepping.trigger.armed("right")
+
+
+def test_swing_target_follows_swc_and_descends_after_the_stride():
+    stepping = SteppingController(("left", "right"), settings())
+    soles = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+    cop = np.array([-0.075, 0.05])
+    for n in range(10):
+        stepping.update_phase(
+            n * 1e-3,
+            {"left": 900.0, "right": 0.0},
+            soles,
+            np.zeros(2),
+            np.array([-0.5, 0.0]),
+            cop,
+        )
+    assert stepping.swing_foot == "right"
+    com = np.array([-0.05, 0.0])
+    target = stepping.swing_target(
+        0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, soles["right"][:2]
+    )
+    assert target.position[0] == pytest.approx(2 * com[0] - cop[0])
+    assert target.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing
+    assert 0.0 < target.position[2] <= 0.06
+    # Once the stride is reached the foot is pressed down where it is.
+    far = np.array([-0.3, 0.0])
+    here = np.array([-0.5, -0.08])
+    target = stepping.swing_target(
+        0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here
+    )
+    later = stepping.swing_target(
+        0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here
+    )
+    assert np.allclose(later.position[:2], here)
+    assert later.position[2] < target.position[2] <= 0.0

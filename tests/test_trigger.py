@@ -1,0 +1,71 @@
+"""Trigger to stepping (III-C): threshold, debouncing, re-arming."""
+
+from __future__ import annotations
+
+import pytest
+
+from tasks.trigger import StepTrigger, TriggerSettings
+
+SETTINGS = TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.01)
+DT = 0.001
+
+
+def feed(trigger: StepTrigger, samples: list[tuple[float, float]], start: float = 0.0):
+    """Feed (left, right) normal forces at 1 kHz; return (time, foot) of every trigger."""
+    fired = []
+    for n, (left, right) in enumerate(samples):
+        time = start + n * DT
+        foot = trigger.update(time, {"left": left, "right": right})
+        if foot is not None:
+            fired.append((round(time, 6), foot))
+    return fired
+
+
+def test_unloaded_foot_triggers_after_the_debounce_time():
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    samples = [(450.0, 450.0)] * 5 + [(900.0, 10.0)] * 20
+    fired = feed(trigger, samples)
+    # Below the threshold from tick 5 (t = 5 ms); 10 ms later it fires, and every tick after.
+    assert fired[0] == (0.015, "right")
+
+
+def test_loaded_feet_never_trigger():
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    assert feed(trigger, [(450.0, 31.0)] * 200) == []
+
+
+def test_chattering_force_restarts_the_debounce():
+    """A force that pops above the threshold every few ticks (the paper's Fig. 12) waits."""
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    chatter = [(900.0, 10.0)] * 8 + [(880.0, 40.0)]
+    fired = feed(trigger, chatter * 10)
+    assert fired == []
+    settled = feed(trigger, [(900.0, 5.0)] * 12, start=1.0)
+    assert settled and settled[0] == (1.01, "right")
+
+
+def test_just_landed_foot_must_rearm_before_it_can_trigger():
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    trigger.reset(armed=("left",))  # right just touched down, left carried the step
+    assert not trigger.armed("right") and trigger.armed("left")
+    # The landed foot is lightly loaded: no trigger however long.
+    assert feed(trigger, [(850.0, 20.0)] * 50) == []
+    # Once it has carried more than rearm_force it is armed, and unloading it triggers.
+    feed(trigger, [(500.0, 400.0)] * 5, start=1.0)
+    assert trigger.armed("right")
+    fired = feed(trigger, [(900.0, 5.0)] * 15, start=2.0)
+    assert fired[0] == (2.01, "right")
+
+
+def test_less_loaded_foot_wins_a_tie():
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    fired = feed(trigger, [(20.0, 10.0)] * 15)
+    assert fired[0][1] == "right"
+
+
+@pytest.mark.parametrize(
+    ("lift", "rearm", "debounce"), [(0.0, 10.0, 0.01), (50.0, 40.0, 0.01), (10.0, 50.0, -1.0)]
+)
+def test_invalid_settings_are_rejected(lift, rearm, debounce):
+    with pytest.raises(ValueError):
+        TriggerSettings(lift_force=lift, rearm_force=rearm, debounce_time=debounce)
