@@ -193,6 +193,7 @@ class DisturbanceRejectionController:
                 sole_world[robot.foot_names[stance]][:2],
                 heading,
                 sole_world[stepping.swing_foot][:2],
+                kin.com[2] - origin[2],
             )
             jacobian = robot.frame_jacobian(swing_frame)
             extra[robot.leg_rows[swing]] += swing_torques(

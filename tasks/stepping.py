@@ -14,8 +14,21 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from tasks.balance import GRAVITY
 from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
 from tasks.trigger import StepTrigger, TriggerSettings
+
+
+class Placement(enum.StrEnum):
+    """Where the swing foot is sent."""
+
+    SWC = "swc"
+    """The paper's Symmetric Walking Control, eq. (20): mirror the CoP through the CoM and
+    touch down at the design stride. It keeps the orbital energy (Lyapunov-stable
+    symmetric orbits, III-B); only the balancing controller removes energy."""
+    CAPTURE_POINT = "capture-point"
+    """Not in the paper: the instantaneous capture point x_C + v/omega of the linear
+    inverted pendulum, predicted to the planned touchdown, with a fixed swing time."""
 
 
 class Phase(enum.IntEnum):
@@ -55,6 +68,8 @@ class SteppingSettings:
         min_swing_time: no touchdown is accepted earlier (lift-off transients) [s].
         max_swing_time: after this the foot is set down where it is [s].
         descent_speed: speed the target sinks at once the stride is reached [m/s].
+        placement: the foot-placement law.
+        swing_time: planned swing duration for the capture-point law [s].
     """
 
     trigger: TriggerSettings
@@ -66,6 +81,8 @@ class SteppingSettings:
     min_swing_time: float
     max_swing_time: float
     descent_speed: float
+    placement: Placement = Placement.SWC
+    swing_time: float = 0.3
 
 
 @dataclass
@@ -174,23 +191,41 @@ class SteppingController:
         stance_xy: np.ndarray,
         stance_yaw: float,
         swing_xy: np.ndarray,
+        com_height: float,
     ) -> SwingTarget:
-        """SWC target of the swing foot (eq. 20), guarded, with the stride-height curve."""
+        """Target of the swing foot by the placement law, guarded, with its height curve.
+
+        Args:
+            com_height: CoM height above the stance sole [m] (capture-point law only).
+        """
         s = self.settings
         step = self.steps[-1]
         step.heading = heading_of(com_vel_xy, step.heading)
-        target_xy = swc_foot_target(com_xy, cop_xy)
-        target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
+        elapsed = time - step.trigger_time
+        if s.placement is Placement.SWC:
+            target_xy = swc_foot_target(com_xy, cop_xy)
+            target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
+            stride = signed_stride(target_xy, cop_xy, step.heading)
+            reached = stride >= s.design_stride
+            progress = (stride, step.stride_start, s.design_stride)
+        else:
+            omega = np.sqrt(GRAVITY / com_height)
+            capture = com_xy + com_vel_xy / omega
+            remaining = max(s.swing_time - elapsed, 0.0)
+            # The capture point diverges from the CoP as exp(omega t) (LIPM).
+            target_xy = cop_xy + (capture - cop_xy) * np.exp(omega * remaining)
+            target_vel = np.zeros(2)
+            reached = elapsed >= s.swing_time
+            progress = (elapsed, 0.0, s.swing_time)
         side = 1.0 if step.foot == self.feet[0] else -1.0
         guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, side)
         if np.any(guarded != target_xy):
             target_vel = np.zeros(2)
-        stride = signed_stride(target_xy, cop_xy, step.heading)
-        reached = stride >= s.design_stride or time - step.trigger_time >= s.max_swing_time
+        reached = reached or elapsed >= s.max_swing_time
         if reached and step.descending_since is None:
             step.descending_since = time
         if step.descending_since is None:
-            height = swing_height(stride, step.stride_start, s.design_stride, s.apex)
+            height = swing_height(*progress, s.apex)
             z_vel = 0.0
         else:
             # Stride reached: hold the foot where it is and press it down to the floor.

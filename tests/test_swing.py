@@ -135,7 +135,7 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     assert stepping.swing_foot == "right"
     com = np.array([-0.05, 0.0])
     target = stepping.swing_target(
-        0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, soles["right"][:2]
+        0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, soles["right"][:2], 0.85
     )
     assert target.position[0] == pytest.approx(2 * com[0] - cop[0])
     assert target.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing

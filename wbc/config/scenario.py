@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, NonNegativeFloat, PositiveFloat, model_validator
 
@@ -110,6 +110,10 @@ class SteppingConfig(Frozen):
     """[s]"""
     descent_speed: PositiveFloat = 1.0
     """Speed at which the foot is pressed down once the stride is reached [m/s]."""
+    placement: Literal["swc", "capture-point"] = "swc"
+    """Foot placement: the paper's SWC (eq. 20) or the LIPM capture point (not in the paper)."""
+    swing_time: PositiveFloat = 0.3
+    """Planned swing duration of the capture-point law [s]."""
 
     @model_validator(mode="after")
     def _ordered(self) -> SteppingConfig:

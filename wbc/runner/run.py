@@ -17,7 +17,7 @@ from tqdm import tqdm
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
-from tasks.stepping import Step, SteppingSettings, SwingGains
+from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import FootGuard
 from tasks.trigger import TriggerSettings
 from wbc.config.robot import RobotConfig, load_robot
@@ -120,6 +120,8 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         min_swing_time=config.min_swing_time,
         max_swing_time=config.max_swing_time,
         descent_speed=config.descent_speed,
+        placement=Placement(config.placement),
+        swing_time=config.swing_time,
     )
 
 

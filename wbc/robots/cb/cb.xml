@@ -74,7 +74,7 @@
           <inertial pos="0 0 0" mass="1" diaginertia="0.0015 0.0015 0.0013"/>
           <body name="left_thigh" pos="0 0 0">
             <joint name="left_hip_pitch" type="hinge" axis="0 1 0" limited="true"
-                   range="-2.0943951024 0.5235987756" armature="0.05"/> <!-- -120..+30 deg -->
+                   range="-2.0943951024 0.7853981634" armature="0.05"/> <!-- -120..+45 deg (HRP-2-like extension) -->
             <inertial pos="0 0 -0.15" mass="8" diaginertia="0.10 0.10 0.02"/>
             <geom name="left_thigh_col" type="capsule" fromto="0 0 -0.10 0 0 -0.30" size="0.06"/>
             <body name="left_shank" pos="0 0 -0.37">
@@ -120,7 +120,7 @@
           <inertial pos="0 0 0" mass="1" diaginertia="0.0015 0.0015 0.0013"/>
           <body name="right_thigh" pos="0 0 0">
             <joint name="right_hip_pitch" type="hinge" axis="0 1 0" limited="true"
-                   range="-2.0943951024 0.5235987756" armature="0.05"/> <!-- -120..+30 deg -->
+                   range="-2.0943951024 0.7853981634" armature="0.05"/> <!-- -120..+45 deg (HRP-2-like extension) -->
             <inertial pos="0 0 -0.15" mass="8" diaginertia="0.10 0.10 0.02"/>
             <geom name="right_thigh_col" type="capsule" fromto="0 0 -0.10 0 0 -0.30" size="0.06"/>
             <body name="right_shank" pos="0 0 -0.37">
