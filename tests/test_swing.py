@@ -144,10 +144,10 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     far = np.array([-0.3, 0.0])
     here = np.array([-0.5, -0.08])
     target = stepping.swing_target(
-        0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here
+        0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here, 0.85
     )
     later = stepping.swing_target(
-        0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here
+        0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here, 0.85
     )
     assert np.allclose(later.position[:2], here)
     assert later.position[2] < target.position[2] <= 0.0
