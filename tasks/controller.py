@@ -11,11 +11,13 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+import pinocchio as pin
 
 from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
-from tasks.balance import BalanceCommand, BalanceGains, balance_command
+from tasks.balance import GRAVITY, BalanceCommand, BalanceGains, balance_command
 from tasks.cop_region import ClosedFormRegion
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTarget, swing_torques
+from tasks.swing import capture_point, hull_excess
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import support_polygon
@@ -91,6 +93,56 @@ def heading_of(rotations: list[np.ndarray]) -> float:
     return float(np.arctan2(np.sin(yaws).sum(), np.cos(yaws).sum()))
 
 
+def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
+    """Largest a in [0, 1] with |base + a extra| <= limit in every joint.
+
+    Scaling the swing PD as a whole, instead of clipping joint by joint, keeps the
+    direction of the commanded foot force when a joint saturates: per-joint clipping
+    of the hip alone turns a backward pull into a lift and a yaw of the foot.
+    """
+    scale = 1.0
+    for b, e, lim in zip(base, extra, limit, strict=True):
+        if e == 0.0:
+            continue
+        bound = (lim - b) / e if e > 0.0 else (-lim - b) / e
+        scale = min(scale, max(bound, 0.0))
+    return scale
+
+
+def pelvis_hold_torques(
+    sole_jacobian: np.ndarray,
+    leg_v: np.ndarray,
+    base_rotation: np.ndarray,
+    base_angular_velocity_local: np.ndarray,
+    rotation_des: np.ndarray,
+    gains: AttitudeGains,
+) -> np.ndarray:
+    """Stance-leg torques that put a yaw PD moment on the pelvis, foot on the ground.
+
+    In single support nothing in eqs. (16)-(19) holds the pelvis: the CoM force leaves its
+    rotation about the stance hip free, and the swing leg's reaction (its foot pulled back
+    0.09 m beside the pelvis centre) yaws the light trunk. With the
+    sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole Jacobian), so
+    by virtual work the leg torques that apply the generalized base force W_b are
+    tau = -J_fl^T J_fb^-T W_b, with W_b = [0, R^T M] for a world moment M.
+
+    Args:
+        sole_jacobian: (6, nv) world-aligned Jacobian of the stance sole (linear first).
+        leg_v: velocity indices of the stance leg's joints.
+        base_rotation: (3, 3) pelvis to world.
+        base_angular_velocity_local: (3,) pelvis angular velocity, pelvis frame (gyro).
+        rotation_des: desired pelvis orientation (upright at the stance heading).
+        gains: PD gains [N m/rad], [N m s/rad].
+    """
+    error = pin.log3(base_rotation @ rotation_des.T)
+    omega_world = base_rotation @ base_angular_velocity_local
+    # About the vertical only: a yaw moment is taken by the sole's friction without
+    # moving the CoP, whereas pitch and roll moments would tip the stance foot.
+    moment = np.array([0.0, 0.0, -gains.kp * error[2] - gains.kd * omega_world[2]])
+    wrench = np.concatenate([np.zeros(3), base_rotation.T @ moment])
+    return -sole_jacobian[:, leg_v].T @ np.linalg.solve(sole_jacobian[:, :6].T, wrench)
+
+
 class DisturbanceRejectionController:
     """Balancing always on (III-A); stepping (III-B) when the trigger (III-C) fires.
 
@@ -119,6 +171,35 @@ class DisturbanceRejectionController:
         self._torso_v = robot.actuated_v[robot.torso_joint_rows]
         self._leg_v = tuple(robot.actuated_v[rows] for rows in robot.leg_rows)
         self._last_cop_world: np.ndarray | None = None
+        self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
+
+    def _foot_to_keep(
+        self, com: np.ndarray, com_vel: np.ndarray, supporting: tuple[str, ...]
+    ) -> str | None:
+        """In double support, the foot nearest the capture point if a step is needed.
+
+        A step is needed when the LIPM capture point x_C + v / omega lies outside the
+        support polygon by more than `capture_tolerance`: inside it the balance law can hold
+        its CoP at the capture point and stop the CoM; outside it no CoP can. None when
+        no step is needed or a foot is already swinging.
+        """
+        robot = self.robot
+        assert self.stepping is not None
+        if len(supporting) < 2:
+            return None
+        points = {
+            name: np.array([robot.point_position(f) for f in robot.contact_frames[i]])
+            for i, name in enumerate(robot.foot_names)
+            if name in supporting
+        }
+        every = np.vstack(list(points.values()))
+        height = com[2] - float(every[:, 2].mean())
+        omega = float(np.sqrt(GRAVITY / max(height, 1e-3)))
+        capture = capture_point(com[:2], com_vel[:2], omega)
+        if hull_excess(every[:, :2], capture) <= self.stepping.settings.capture_tolerance:
+            return None
+        excess = {name: hull_excess(p[:, :2], capture) for name, p in points.items()}
+        return min(excess, key=excess.__getitem__)
 
     @property
     def phase(self) -> Phase:
@@ -146,6 +227,7 @@ class DisturbanceRejectionController:
             if measured_normal_force is None:
                 raise ValueError("stepping needs the measured normal force of each foot")
             cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
+            keep = self._foot_to_keep(kin.com, kin.com_vel, stepping.supporting)
             stepping.update_phase(
                 reading.time,
                 measured_normal_force,
@@ -153,8 +235,18 @@ class DisturbanceRejectionController:
                 kin.com[:2],
                 kin.com_vel[:2],
                 cop,
+                step_needed=keep is not None,
+                released=None
+                if keep is None
+                else next(f for f in stepping.supporting if f != keep),
             )
             supporting = stepping.supporting
+            if keep is not None and len(supporting) > 1:
+                # A step is needed: the far foot is released from the distribution (zero
+                # desired force, what the QP gives it anyway with the CoP on the near
+                # foot's edge; the closed form would pull on it). It unloads, and the
+                # measured-force trigger (III-C) lifts it.
+                supporting = (keep,)
         else:
             supporting = robot.foot_names
         contacts = build_contact_set(robot, kin, supporting)
@@ -165,6 +257,9 @@ class DisturbanceRejectionController:
         else:
             cop_region = support_polygon(points_local[:, :2])
         com_des = np.array([0.0, 0.0, settings.com_height])
+        if stepping is not None:
+            # Crouch while stepping: a lower hip lets the swing leg reach further.
+            com_des[2] -= stepping.crouch_depth(reading.time)
         command = balance_command(
             kin.com - origin, kin.com_vel, com_des, robot.total_mass, settings.gains, cop_region
         )
@@ -196,19 +291,49 @@ class DisturbanceRejectionController:
                 kin.com[2] - origin[2],
             )
             jacobian = robot.frame_jacobian(swing_frame)
-            extra[robot.leg_rows[swing]] += swing_torques(
+            leg_v = self._leg_v[swing]
+            leg_mass = None
+            if stepping.settings.gains.frequency is not None:
+                mass = pin.crba(robot.model, self._inertia_data, q)  # upper triangle
+                leg_mass = np.triu(mass)[np.ix_(leg_v, leg_v)]
+                leg_mass = leg_mass + np.triu(leg_mass, 1).T
+            pd = swing_torques(
                 swing_target,
                 sole_world[stepping.swing_foot],
                 robot.frame_rotation(swing_frame),
-                jacobian[:, self._leg_v[swing]],
+                jacobian[:, leg_v],
                 jacobian @ v,
                 stepping.settings.gains,
+                leg_mass,
             )
-        if swing_target is not None:
             # The swing leg is not part of the supporting chain: its joints get their own
             # gravity compensation and the swing PD, not the distribution's torques.
-            contacts = contacts.without_columns(self._leg_v[swing])
-            extra[robot.leg_rows[swing]] += robot.gravity(q)[self._leg_v[swing]]
+            rows = robot.leg_rows[swing]
+            gravity = robot.gravity(q)[leg_v]
+            base = extra[rows] + gravity - settings.damping[rows] * reading.joint_velocity[rows]
+            extra[rows] = (
+                gravity + extra[rows] + pd * saturation_scale(base, pd, robot.effort_limit[rows])
+            )
+            contacts = contacts.without_columns(leg_v)
+            trunk = stepping.settings.trunk
+            if trunk is not None:
+                # Stiffen the torso joints: the swing hip's reaction then turns the whole
+                # trunk (torso + pelvis) instead of the light pelvis alone.
+                torso_rows = robot.torso_joint_rows
+                extra[torso_rows] += -trunk.kp * reading.joint_position[torso_rows] - (
+                    trunk.kd * reading.joint_velocity[torso_rows]
+                )
+            pelvis = stepping.settings.pelvis
+            if pelvis is not None:
+                stance_v = self._leg_v[stance]
+                extra[robot.leg_rows[stance]] += pelvis_hold_torques(
+                    robot.frame_jacobian(robot.sole_frames[stance]),
+                    stance_v,
+                    robot.frame_rotation(robot.base_frame),
+                    v[3:6],
+                    yaw_rotation(heading),
+                    pelvis,
+                )
         torque_map = build_torque_map(
             contacts,
             robot.actuated_v,

@@ -14,8 +14,21 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY
-from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
+from tasks.swing import (
+    CrossoverRule,
+    FootGuard,
+    capture_point,
+    min_jerk,
+    place_foot,
+    predict_lipm,
+    signed_stride,
+    stance_frame,
+    swc_foot_target,
+    swing_height,
+    swing_height_in_time,
+)
 from tasks.trigger import StepTrigger, TriggerSettings
 
 
@@ -27,8 +40,9 @@ class Placement(enum.StrEnum):
     touch down at the design stride. It keeps the orbital energy (Lyapunov-stable
     symmetric orbits, III-B); only the balancing controller removes energy."""
     CAPTURE_POINT = "capture-point"
-    """Not in the paper: the instantaneous capture point x_C + v/omega of the linear
-    inverted pendulum, predicted to the planned touchdown, with a fixed swing time."""
+    """Not in the paper: the capture point x_C + v/omega of the linear inverted pendulum,
+    predicted to the planned touchdown (CoP held where the balance law puts it), plus a
+    landing margin along the motion, within the leg's reach; minimum-jerk path in time."""
 
 
 class Phase(enum.IntEnum):
@@ -43,15 +57,31 @@ class Phase(enum.IntEnum):
 class SwingGains:
     """Task-space PD of the swing foot through the swing leg's Jacobian transpose.
 
+    Two forms of the same law tau = J_leg^T [force; moment] (+ the leg's gravity torques):
+
+    * plain (`frequency` None): constant gains kp, kd, kp_rot, kd_rot;
+    * inertia-shaped (`frequency` set): the PD acts through the sole's task-space inertia
+      Lambda = (J M_leg^-1 J^T)^-1 of the leg, [force; moment] = Lambda (a_ref +
+      omega^2 e + 2 zeta omega e'), so every direction tracks with the same natural
+      frequency and the hip-knee coupling no longer lifts the foot when it is pulled
+      back. The leg's mass matrix M_leg is its block of the full one (fixed hip).
+
     Attributes:
-        kp, kd: position gains [N/m], [N s/m].
-        kp_rot, kd_rot: orientation gains keeping the sole flat [N m/rad], [N m s/rad].
+        kp, kd: position gains of the plain form [N/m], [N s/m].
+        kp_rot, kd_rot: orientation gains of the plain form [N m/rad], [N m s/rad].
+        frequency: natural frequency omega of the inertia-shaped form [rad/s].
+        damping_ratio: zeta of the inertia-shaped form.
+        max_mass: cap on the task-space inertia near a stretched leg (regularisation of
+            Lambda) [kg]; the rotational block is capped at max_mass x (0.1 m)^2.
     """
 
     kp: float
     kd: float
     kp_rot: float
     kd_rot: float
+    frequency: float | None = None
+    damping_ratio: float = 1.0
+    max_mass: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -70,6 +100,24 @@ class SteppingSettings:
         descent_speed: speed the target sinks at once the stride is reached [m/s].
         placement: the foot-placement law.
         swing_time: planned swing duration for the capture-point law [s].
+        landing_margin: the capture-point law puts the sole centre this far beyond the
+            predicted capture point, along the motion [m].
+        max_step_from_com: largest horizontal distance of the touchdown target from the
+            predicted CoM (leg reach) [m].
+        capture_tolerance: a step is needed (the trigger may fire) only when the capture
+            point is outside the support polygon shrunk by this [m].
+        crossover: how a foot crosses the stance foot; None clamps it to its own side.
+        pelvis: PD holding the pelvis upright through the stance leg in single
+            support; None leaves it to the joint damping.
+        trunk: joint PD holding the torso joints at zero in single support, so that
+            torso and pelvis turn as one body; None leaves them to the attitude PD.
+        crouch: the CoM height target is lowered by this from the first trigger until
+            the robot has settled (leg reach grows as the hip comes down) [m].
+        crouch_rate: speed at which the CoM target goes down and up [m/s].
+        settle_speed: in double support, below this CoM speed with the capture point
+            inside the support the recovery is over and the crouch ends [m/s].
+        landing_depth: the timed swing aims this far below the floor at the planned
+            touchdown, so the foot lands on time [m].
     """
 
     trigger: TriggerSettings
@@ -83,6 +131,16 @@ class SteppingSettings:
     descent_speed: float
     placement: Placement = Placement.SWC
     swing_time: float = 0.3
+    landing_margin: float = 0.0
+    max_step_from_com: float = 0.3
+    capture_tolerance: float = 0.0
+    crossover: CrossoverRule | None = None
+    landing_depth: float = 0.02
+    pelvis: AttitudeGains | None = None
+    trunk: AttitudeGains | None = None
+    crouch: float = 0.0
+    crouch_rate: float = 0.5
+    settle_speed: float = 0.1
 
 
 @dataclass
@@ -98,6 +156,8 @@ class Step:
     stride_start: float = 0.0
     heading: np.ndarray = field(default_factory=lambda: np.zeros(2))
     descending_since: float | None = None
+    crosses: bool = False
+    final_target_xy: np.ndarray | None = None
 
     @property
     def length(self) -> float:
@@ -114,6 +174,7 @@ class SwingTarget:
     position: np.ndarray
     velocity: np.ndarray
     rotation: np.ndarray
+    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 class SteppingController:
@@ -127,6 +188,20 @@ class SteppingController:
         self.trigger = StepTrigger(feet, settings.trigger)
         self.phase = Phase.DOUBLE_SUPPORT
         self.steps: list[Step] = []
+        self.recovering = False
+        self._crouch = 0.0
+        self._crouch_time: float | None = None
+
+    def crouch_depth(self, time: float) -> float:
+        """How far the CoM target is lowered now [m]: towards `crouch` while recovering,
+        back to 0 after, at `crouch_rate` (a step in the target would unload the feet)."""
+        s = self.settings
+        dt = 0.0 if self._crouch_time is None else max(time - self._crouch_time, 0.0)
+        self._crouch_time = time
+        goal = s.crouch if self.recovering else 0.0
+        step = s.crouch_rate * dt
+        self._crouch += float(np.clip(goal - self._crouch, -step, step))
+        return self._crouch
 
     @property
     def swing_foot(self) -> str | None:
@@ -152,13 +227,32 @@ class SteppingController:
         com_xy: np.ndarray,
         com_vel_xy: np.ndarray,
         cop_xy: np.ndarray,
+        step_needed: bool = True,
+        released: str | None = None,
     ) -> None:
-        """Advance the phase from the measured normal forces [N] (trigger and touchdown)."""
+        """Advance the phase from the measured normal forces [N] (trigger and touchdown).
+
+        Args:
+            step_needed: whether balancing alone cannot stop the CoM (the capture point
+                is outside the support); an unloaded foot starts a step only then.
+            released: a foot the controller has taken out of the distribution because a
+                step is needed; it is armed at once (a foot that has just landed would
+                otherwise wait to be loaded, which a released foot never is).
+        """
         s = self.settings
         if self.phase is Phase.DOUBLE_SUPPORT:
+            if (
+                self.recovering
+                and not step_needed
+                and float(np.linalg.norm(com_vel_xy)) < s.settle_speed
+            ):
+                self.recovering = False
+            if released is not None:
+                self.trigger.arm(released)
             foot = self.trigger.update(time, normal_force)
-            if foot is None:
+            if foot is None or not step_needed:
                 return
+            self.recovering = True
             self.phase = Phase.RIGHT_SUPPORT if foot == self.feet[0] else Phase.LEFT_SUPPORT
             heading = heading_of(com_vel_xy, com_xy - cop_xy)
             target = swc_foot_target(com_xy, cop_xy)
@@ -208,35 +302,130 @@ class SteppingController:
             stride = signed_stride(target_xy, cop_xy, step.heading)
             reached = stride >= s.design_stride
             progress = (stride, step.stride_start, s.design_stride)
+            side = 1.0 if step.foot == self.feet[0] else -1.0
+            guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, side)
+            if np.any(guarded != target_xy):
+                target_vel = np.zeros(2)
+            reached = reached or elapsed >= s.max_swing_time
+            if reached and step.descending_since is None:
+                step.descending_since = time
+            if step.descending_since is None:
+                height = swing_height(*progress, s.apex)
+                z_vel = 0.0
+            else:
+                # Stride reached: hold the foot where it is and press it down to the floor.
+                guarded = swing_xy
+                target_vel = np.zeros(2)
+                height = -s.descent_speed * (time - step.descending_since)
+                z_vel = -s.descent_speed
         else:
-            omega = np.sqrt(GRAVITY / com_height)
-            capture = com_xy + com_vel_xy / omega
-            remaining = max(s.swing_time - elapsed, 0.0)
-            # The capture point diverges from the CoP as exp(omega t) (LIPM).
-            target_xy = cop_xy + (capture - cop_xy) * np.exp(omega * remaining)
-            target_vel = np.zeros(2)
-            reached = elapsed >= s.swing_time
-            progress = (elapsed, 0.0, s.swing_time)
-        side = 1.0 if step.foot == self.feet[0] else -1.0
-        guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, side)
-        if np.any(guarded != target_xy):
-            target_vel = np.zeros(2)
-        reached = reached or elapsed >= s.max_swing_time
-        if reached and step.descending_since is None:
-            step.descending_since = time
-        if step.descending_since is None:
-            height = swing_height(*progress, s.apex)
-            z_vel = 0.0
-        else:
-            # Stride reached: hold the foot where it is and press it down to the floor.
-            guarded = swing_xy
-            target_vel = np.zeros(2)
-            height = -s.descent_speed * (time - step.descending_since)
-            z_vel = -s.descent_speed
+            return self._capture_point_reference(
+                time, com_xy, com_vel_xy, cop_xy, stance_xy, stance_yaw, com_height
+            )
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
         return SwingTarget(position=position, velocity=velocity, rotation=yaw_matrix(stance_yaw))
+
+    def _capture_point_reference(
+        self,
+        time: float,
+        com_xy: np.ndarray,
+        com_vel_xy: np.ndarray,
+        cop_xy: np.ndarray,
+        stance_xy: np.ndarray,
+        stance_yaw: float,
+        com_height: float,
+    ) -> SwingTarget:
+        """Swing-foot reference of the capture-point law (world).
+
+        The touchdown target is re-planned every tick from the current state; the
+        reference blends from the lift-off point to it by a minimum-jerk phase in time,
+        so it starts and ends at rest. After the planned swing time the target is frozen
+        and the foot is pressed down until touchdown.
+        """
+        s = self.settings
+        step = self.steps[-1]
+        elapsed = time - step.trigger_time
+        duration = s.swing_time
+        if step.final_target_xy is None:
+            target, crosses = self.touchdown_target(
+                time, com_xy, com_vel_xy, cop_xy, stance_xy, stance_yaw, com_height
+            )
+            step.crosses = step.crosses or crosses
+            if elapsed >= duration:
+                step.final_target_xy = target
+        else:
+            target = step.final_target_xy
+        start = step.lift_off_xy
+        phase = elapsed / duration
+        delta = target - start
+        if step.crosses and s.crossover is not None:
+            # Forward first, sideways later: pass ahead of the stance foot.
+            forward, left = stance_frame(stance_yaw)
+            delay = s.crossover.lateral_delay
+            along = np.array(min_jerk(phase / (1.0 - delay))) * (1.0, 1.0, 1.0)
+            across = np.array(min_jerk((phase - delay) / (1.0 - delay)))
+            scale = np.array([1.0, 1.0 / (1.0 - delay), 1.0 / (1.0 - delay) ** 2])
+            # along is a function of phase / (1 - delay): same chain-rule scale.
+            along, across = along * scale, across * scale
+            d_along, d_across = float(delta @ forward), float(delta @ left)
+            terms = [
+                a * d_along * forward + b * d_across * left
+                for a, b in zip(along, across, strict=True)
+            ]
+        else:
+            terms = [c * delta for c in min_jerk(phase)]
+        reference = start + terms[0]
+        velocity = terms[1] / duration
+        acceleration = terms[2] / duration**2
+        if elapsed < duration:
+            z, z_vel, z_acc = swing_height_in_time(elapsed, duration, s.apex, s.landing_depth)
+        else:
+            if step.descending_since is None:
+                step.descending_since = time
+            reference, velocity, acceleration = target, np.zeros(2), np.zeros(2)
+            sink = s.landing_depth + s.descent_speed * (time - step.descending_since)
+            z, z_vel, z_acc = -sink, -s.descent_speed, 0.0
+        return SwingTarget(
+            position=np.array([reference[0], reference[1], step.ground_z + z]),
+            velocity=np.array([velocity[0], velocity[1], z_vel]),
+            rotation=yaw_matrix(stance_yaw),
+            acceleration=np.array([acceleration[0], acceleration[1], z_acc]),
+        )
+
+    def touchdown_target(
+        self,
+        time: float,
+        com_xy: np.ndarray,
+        com_vel_xy: np.ndarray,
+        cop_xy: np.ndarray,
+        stance_xy: np.ndarray,
+        stance_yaw: float,
+        com_height: float,
+    ) -> tuple[np.ndarray, bool]:
+        """Capture-point touchdown target (world) and whether it crosses the stance foot.
+
+        LIPM with the CoP held at `cop_xy` until the planned touchdown: the predicted
+        capture point, plus `landing_margin` along the predicted CoM velocity (so that the
+        new foot's CoP range extends beyond the capture point and the balance law can
+        decelerate), limited to `max_step_from_com` from the predicted CoM, then guarded.
+        """
+        s = self.settings
+        step = self.steps[-1]
+        omega = float(np.sqrt(GRAVITY / max(com_height, 1e-3)))
+        remaining = max(s.swing_time - (time - step.trigger_time), 0.0)
+        com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
+        # Per axis, beyond the capture point in the direction of motion (full margin from
+        # 0.1 m/s on), so that the new foot's CoP range extends past it on both axes.
+        direction = np.clip(vel_td / 0.1, -1.0, 1.0)
+        target = capture_point(com_td, vel_td, omega) + s.landing_margin * direction
+        rel = target - com_td
+        distance = float(np.linalg.norm(rel))
+        if distance > s.max_step_from_com:
+            target = com_td + rel * (s.max_step_from_com / distance)
+        side = 1.0 if step.foot == self.feet[0] else -1.0
+        return place_foot(target, stance_xy, stance_yaw, side, s.guard, s.crossover)
 
 
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -259,19 +448,38 @@ def swing_torques(
     jacobian_leg: np.ndarray,
     velocity_twist: np.ndarray,
     gains: SwingGains,
+    leg_mass_matrix: np.ndarray | None = None,
 ) -> np.ndarray:
     """Swing-leg joint torques of the task-space PD: J_leg^T [force; moment].
 
     Args:
-        target: desired sole pose and velocity (world).
+        target: desired sole pose, velocity and acceleration (world).
         position, rotation: sole centre and orientation (world).
         jacobian_leg: (6, n_leg) world-aligned Jacobian of the sole site, leg columns.
         velocity_twist: (6,) sole linear and angular velocity (world-aligned).
         gains: PD gains.
+        leg_mass_matrix: (n_leg, n_leg) the leg's block of the mass matrix; required by
+            the inertia-shaped form.
     """
-    force = gains.kp * (target.position - position) + gains.kd * (
-        target.velocity - velocity_twist[:3]
-    )
+    e_pos = target.position - position
+    e_vel = target.velocity - velocity_twist[:3]
     rot_error = pin.log3(rotation @ target.rotation.T)
-    moment = -gains.kp_rot * rot_error - gains.kd_rot * velocity_twist[3:]
-    return jacobian_leg.T @ np.concatenate([force, moment])
+    if gains.frequency is None:
+        force = gains.kp * e_pos + gains.kd * e_vel
+        moment = -gains.kp_rot * rot_error - gains.kd_rot * velocity_twist[3:]
+        return jacobian_leg.T @ np.concatenate([force, moment])
+    if leg_mass_matrix is None:
+        raise ValueError("the inertia-shaped swing law needs the leg's mass matrix")
+    w, z = gains.frequency, gains.damping_ratio
+    acc = np.concatenate(
+        [
+            target.acceleration + w * w * e_pos + 2.0 * z * w * e_vel,
+            -w * w * rot_error - 2.0 * z * w * velocity_twist[3:],
+        ]
+    )
+    inverse_inertia = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T)
+    cap = np.concatenate(
+        [np.full(3, 1.0 / gains.max_mass), np.full(3, 1.0 / (gains.max_mass * 0.01))]
+    )
+    task_inertia = np.linalg.inv(inverse_inertia + np.diag(cap))
+    return jacobian_leg.T @ (task_inertia @ acc)

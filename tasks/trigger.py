@@ -56,6 +56,10 @@ class StepTrigger:
             self._armed[foot] = foot in armed
             self._below_since[foot] = None
 
+    def arm(self, foot: str) -> None:
+        """Arm a foot now (the controller has released it from the distribution)."""
+        self._armed[foot] = True
+
     def armed(self, foot: str) -> bool:
         return self._armed[foot]
 

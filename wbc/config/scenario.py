@@ -94,12 +94,33 @@ class SteppingConfig(Frozen):
     """Touchdown when the swing foot's measured normal force exceeds this x M g."""
     min_lateral_gap: PositiveFloat = 0.16
     """Least lateral distance between the sole centres, stance-foot frame [m]."""
-    max_reach: PositiveFloat = 0.5
+    max_reach: PositiveFloat = 0.8
     """Largest distance between the sole centres [m]."""
     kp: PositiveFloat = 3000.0
     """Swing-foot position gain [N/m]."""
     kd: NonNegativeFloat = 100.0
     """[N s/m]"""
+    swing_frequency: PositiveFloat | None = 30.0
+    """Natural frequency of the inertia-shaped swing PD [rad/s]; null: plain kp, kd gains."""
+    swing_damping_ratio: PositiveFloat = 1.0
+    """Damping ratio of the inertia-shaped swing PD."""
+    swing_max_mass: PositiveFloat = 30.0
+    """Cap on the swing foot's task-space inertia near a stretched leg [kg]."""
+    crouch: NonNegativeFloat = 0.1
+    """CoM target lowered by this while recovering: the straight-leg reach from the hip,
+    sqrt(0.72^2 - (z_C - 0.16)^2), grows from 0.21 m at z_C = 0.85 to 0.41 m at 0.75 [m]."""
+    crouch_rate: PositiveFloat = 0.5
+    """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
+    settle_speed: PositiveFloat = 0.1
+    """Recovery (crouch) ends in double support below this CoM speed [m/s]."""
+    trunk_kp: NonNegativeFloat = 2000.0
+    """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]."""
+    trunk_kd: NonNegativeFloat = 150.0
+    """[N m s/rad]"""
+    pelvis_kp: NonNegativeFloat = 150.0
+    """Single support: pelvis attitude PD through the stance leg [N m/rad]; 0 disables."""
+    pelvis_kd: NonNegativeFloat = 20.0
+    """[N m s/rad]"""
     kp_rot: PositiveFloat = 200.0
     """Swing-foot orientation gain [N m/rad]."""
     kd_rot: NonNegativeFloat = 10.0
@@ -110,10 +131,22 @@ class SteppingConfig(Frozen):
     """[s]"""
     descent_speed: PositiveFloat = 1.0
     """Speed at which the foot is pressed down once the stride is reached [m/s]."""
-    placement: Literal["swc", "capture-point"] = "swc"
+    placement: Literal["swc", "capture-point"] = "capture-point"
     """Foot placement: the paper's SWC (eq. 20) or the LIPM capture point (not in the paper)."""
     swing_time: PositiveFloat = 0.3
     """Planned swing duration of the capture-point law [s]."""
+    landing_margin: NonNegativeFloat = 0.08
+    """Capture-point law: sole centre this far beyond the predicted capture point [m]."""
+    max_step_from_com: PositiveFloat = 0.4
+    """Largest touchdown distance from the predicted CoM (leg reach) [m]."""
+    capture_tolerance: float = 0.03
+    """A step is needed once the capture point leaves the support polygon shrunk by this [m]."""
+    crossover: bool = True
+    """Let a foot cross in front of the stance foot (sideways pushes); else clamp it."""
+    crossover_clearance: PositiveFloat = 0.2
+    """Least distance ahead of the stance foot for a crossing foot's sole centre [m]."""
+    crossover_lateral_delay: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.4
+    """Fraction of the swing time before a crossing foot moves sideways."""
 
     @model_validator(mode="after")
     def _ordered(self) -> SteppingConfig:

@@ -190,3 +190,40 @@ class MujocoPlant:
 
     def body_position(self, name: str) -> np.ndarray:
         return self.data.xpos[self.body_id(name)].copy()
+
+    def leg_contacts(self) -> list[tuple[str, str]]:
+        """Active MuJoCo contacts between geoms of two different legs (legs colliding).
+
+        A leg is the subtree hanging from the floating base that holds a foot; a geom
+        belongs to it if its body is in that subtree. With CB's capsules that covers the
+        thighs, the shanks and the feet's corner spheres.
+
+        Returns:
+            One (geom, geom) name pair per contact, the first foot's leg first.
+        """
+        m, d = self.model, self.data
+        if not hasattr(self, "_leg_of_geom"):
+            base = int(m.body_rootid[self.foot_bodies[0]])  # the floating base
+            roots = []
+            for foot in self.foot_bodies:
+                b = int(foot)
+                while int(m.body_parentid[b]) != base:
+                    b = int(m.body_parentid[b])
+                roots.append(b)
+            leg_of_body = np.full(m.nbody, -1)
+            for body in range(m.nbody):
+                b = body
+                while b not in roots and m.body_parentid[b] != b:
+                    b = int(m.body_parentid[b])
+                if b in roots:
+                    leg_of_body[body] = roots.index(b)
+            self._leg_of_geom = leg_of_body[m.geom_bodyid]
+        leg = self._leg_of_geom
+        pairs = []
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact[i].geom1), int(d.contact[i].geom2)
+            if leg[g1] >= 0 and leg[g2] >= 0 and leg[g1] != leg[g2]:
+                if leg[g1] > leg[g2]:
+                    g1, g2 = g2, g1
+                pairs.append((m.geom(g1).name, m.geom(g2).name))
+        return pairs

@@ -18,7 +18,7 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
-from tasks.swing import FootGuard
+from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
 from wbc.config.robot import RobotConfig, load_robot
 from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig, SteppingConfig
@@ -28,6 +28,7 @@ from wbc.errors import ConfigError, DivergenceError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import MujocoPlant, Push
+from wbc.runner.audit import audit_log
 from wbc.runner.log import RunLog
 from wbc.runner.summary import (
     RECOVERED_SPEED_MPS,
@@ -115,13 +116,39 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         design_stride=config.design_stride,
         apex=config.apex,
         guard=FootGuard(min_lateral_gap=config.min_lateral_gap, max_reach=config.max_reach),
-        gains=SwingGains(kp=config.kp, kd=config.kd, kp_rot=config.kp_rot, kd_rot=config.kd_rot),
+        gains=SwingGains(
+            kp=config.kp,
+            kd=config.kd,
+            kp_rot=config.kp_rot,
+            kd_rot=config.kd_rot,
+            frequency=config.swing_frequency,
+            damping_ratio=config.swing_damping_ratio,
+            max_mass=config.swing_max_mass,
+        ),
         touchdown_force=config.touchdown_fraction * weight,
         min_swing_time=config.min_swing_time,
         max_swing_time=config.max_swing_time,
         descent_speed=config.descent_speed,
         placement=Placement(config.placement),
         swing_time=config.swing_time,
+        landing_margin=config.landing_margin,
+        max_step_from_com=config.max_step_from_com,
+        capture_tolerance=config.capture_tolerance,
+        crossover=CrossoverRule(
+            clearance=config.crossover_clearance,
+            lateral_delay=config.crossover_lateral_delay,
+        )
+        if config.crossover
+        else None,
+        crouch=config.crouch,
+        crouch_rate=config.crouch_rate,
+        settle_speed=config.settle_speed,
+        trunk=AttitudeGains(kp=config.trunk_kp, kd=config.trunk_kd)
+        if config.trunk_kp > 0.0
+        else None,
+        pelvis=AttitudeGains(kp=config.pelvis_kp, kd=config.pelvis_kd)
+        if config.pelvis_kp > 0.0
+        else None,
     )
 
 
@@ -177,6 +204,8 @@ def run_scenario(
     s = log.signals
     error: str | None = None
     fallen = False
+    leg_collision_ticks = 0
+    leg_collision_pairs: set[tuple[str, str]] = set()
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
     try:
@@ -184,6 +213,10 @@ def run_scenario(
             reading = plant.read_sensors()
             t = reading.time
             contact = plant.foot_contact()
+            legs_touching = plant.leg_contacts()
+            if legs_touching:
+                leg_collision_ticks += 1
+                leg_collision_pairs.update(legs_touching)
             normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
             tick_start = time.perf_counter_ns()
             out = controller.step(reading, normal)
@@ -248,6 +281,13 @@ def run_scenario(
 
     steps = controller.stepping.steps if controller.stepping is not None else []
     summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
+    summary.extra["leg_collisions"] = leg_collision_ticks
+    summary.extra["leg_collision_geoms"] = sorted(f"{a}/{b}" for a, b in leg_collision_pairs)
+    foot_of_point = np.repeat(np.arange(len(points_per_foot)), points_per_foot)
+    signals = {name: log[name] for name in log.signals}
+    summary.extra.update(
+        audit_log(signals, foot_of_point, scenario.floor.friction, robot.effort_limit)
+    )
     if out_dir is not None:
         write_outputs(out_dir, summary, log)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
