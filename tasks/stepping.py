@@ -158,6 +158,7 @@ class Step:
     descending_since: float | None = None
     crosses: bool = False
     final_target_xy: np.ndarray | None = None
+    frame_yaw: float | None = None
 
     @property
     def length(self) -> float:
@@ -296,6 +297,11 @@ class SteppingController:
         step = self.steps[-1]
         step.heading = heading_of(com_vel_xy, step.heading)
         elapsed = time - step.trigger_time
+        if step.frame_yaw is None:
+            # The stance foot's yaw at lift-off frames the whole step: a stance foot that
+            # twists on the floor during the swing must not swing the target around.
+            step.frame_yaw = stance_yaw
+        stance_yaw = step.frame_yaw
         if s.placement is Placement.SWC:
             target_xy = swc_foot_target(com_xy, cop_xy)
             target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
