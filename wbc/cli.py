@@ -59,6 +59,26 @@ def run(
     typer.echo(f"results in {out_dir}")
 
 
+@app.command()
+def compare(
+    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default: runs/<name>-compare).")
+    ] = None,
+) -> None:
+    """Run SCENARIO with the closed form and with the QP; write compare.md and compare.png."""
+    from wbc.runner.compare import compare as run_compare
+
+    try:
+        config = load_scenario(scenario)
+        out_dir = out or Path("runs") / f"{config.name or scenario.stem}-compare"
+        result = run_compare(config, scenario.parent, out_dir)
+    except WbcError as err:
+        raise fail(str(err)) from None
+    typer.echo(result.report.read_text())
+    typer.echo(f"report in {result.report}, figure in {result.figure}")
+
+
 def main() -> None:
     app()
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
@@ -43,6 +45,10 @@ class ClosedFormDistribution:
     name = "closed-form"
 
     def solve(self, request: DistributionRequest) -> ForceDistribution:
+        start = time.perf_counter()
+        forces = closed_form_forces(request)
         return ForceDistribution(
-            forces=closed_form_forces(request), status=DistributionStatus.CLOSED_FORM
+            forces=forces,
+            status=DistributionStatus.CLOSED_FORM,
+            solve_time_s=time.perf_counter() - start,
         )
