@@ -176,7 +176,10 @@ class DisturbanceRejectionController:
     def _foot_to_keep(
         self, com: np.ndarray, com_vel: np.ndarray, supporting: tuple[str, ...]
     ) -> str | None:
-        """In double support, the foot nearest the capture point if a step is needed.
+        """In double support, the foot that keeps the weight when a step is needed.
+
+        Normally the foot nearest the capture point (the far one unloads and steps, as
+        the paper's trigger would have it); for a sideways exit, the far one (see below).
 
         A step is needed when the LIPM capture point x_C + v / omega lies outside the
         support polygon by more than `capture_tolerance`: inside it the balance law can hold
@@ -199,7 +202,25 @@ class DisturbanceRejectionController:
         if hull_excess(every[:, :2], capture) <= self.stepping.settings.capture_tolerance:
             return None
         excess = {name: hull_excess(p[:, :2], capture) for name, p in points.items()}
-        return min(excess, key=excess.__getitem__)
+        near = min(excess, key=excess.__getitem__)
+        far = next(name for name in supporting if name != near)
+        threshold = self.stepping.settings.side_step_offset
+        if threshold is None:
+            return near
+        # Lateral exit: the capture point lies beyond the near foot's outer edge. The far
+        # foot would have to cross in front of or behind the near leg, and CB's thigh
+        # capsules (0.12 m thick, 0.06 m apart at the hips) collide in any crossing. The
+        # near foot steps out sideways instead (hip abduction): keep the far foot.
+        i_near = robot.foot_names.index(near)
+        i_far = robot.foot_names.index(far)
+        rotation = robot.frame_rotation(robot.sole_frames[i_near])
+        left = rotation[:2, 1] / max(float(np.linalg.norm(rotation[:2, 1])), 1e-9)
+        near_xy = robot.point_position(robot.sole_frames[i_near])[:2]
+        far_xy = robot.point_position(robot.sole_frames[i_far])[:2]
+        outward = 1.0 if float((near_xy - far_xy) @ left) > 0.0 else -1.0
+        if outward * float((capture - near_xy) @ left) > threshold:
+            return far
+        return near
 
     @property
     def phase(self) -> Phase:

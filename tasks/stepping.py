@@ -113,6 +113,9 @@ class SteppingSettings:
             torso and pelvis turn as one body; None leaves them to the attitude PD.
         crouch: the CoM height target is lowered by this from the first trigger until
             the robot has settled (leg reach grows as the hip comes down) [m].
+        side_step_offset: when the capture point lies more than this beyond the outer
+            edge line of the near sole's centre (sideways exit), the near foot steps out
+            instead of the far foot crossing over [m]; None: always the far foot.
         crouch_rate: speed at which the CoM target goes down and up [m/s].
         settle_speed: in double support, below this CoM speed with the capture point
             inside the support the recovery is over and the crouch ends [m/s].
@@ -140,6 +143,7 @@ class SteppingSettings:
     trunk: AttitudeGains | None = None
     crouch: float = 0.0
     crouch_rate: float = 0.5
+    side_step_offset: float | None = None
     settle_speed: float = 0.1
 
 

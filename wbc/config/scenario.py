@@ -79,7 +79,8 @@ class AttitudeConfig(Frozen):
 class SteppingConfig(Frozen):
     """Stepping controller (III-B) and trigger (III-C); forces as fractions of the weight."""
 
-    enabled: bool = False
+    enabled: bool = True
+    """Stepping (III-B, III-C) on; it steps only when the capture point leaves the support."""
     design_stride: PositiveFloat = 0.4
     """d-bar_xy: stride at which the swing foot touches down [m]."""
     apex: PositiveFloat = 0.06
@@ -109,6 +110,10 @@ class SteppingConfig(Frozen):
     crouch: NonNegativeFloat = 0.1
     """CoM target lowered by this while recovering: the straight-leg reach from the hip,
     sqrt(0.72^2 - (z_C - 0.16)^2), grows from 0.21 m at z_C = 0.85 to 0.41 m at 0.75 [m]."""
+    side_step_offset: NonNegativeFloat | None = 0.05
+    """Sideways exit: capture point beyond the near sole's centre by more than this (its
+    half-width) makes the near foot step out instead of the far foot crossing [m]; null:
+    always the far foot (then `crossover` decides how it crosses)."""
     crouch_rate: PositiveFloat = 0.5
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
     settle_speed: PositiveFloat = 0.1
