@@ -69,3 +69,23 @@ def test_less_loaded_foot_wins_a_tie():
 def test_invalid_settings_are_rejected(lift, rearm, debounce):
     with pytest.raises(ValueError):
         TriggerSettings(lift_force=lift, rearm_force=rearm, debounce_time=debounce)
+
+
+def test_arm_lets_an_unloaded_just_landed_foot_trigger():
+    """The controller releases a foot from the distribution when a step is needed: armed."""
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    trigger.reset(armed=("left",))
+    assert feed(trigger, [(880.0, 5.0)] * 30) == []
+    trigger.arm("right")
+    fired = feed(trigger, [(880.0, 5.0)] * 15, start=1.0)
+    assert fired[0] == (1.0, "right")  # the force was already below for the debounce time
+
+
+def test_threshold_is_strict_and_rearm_needs_more_than_rearm_force():
+    trigger = StepTrigger(("left", "right"), SETTINGS)
+    assert feed(trigger, [(870.0, 30.0)] * 30) == []  # at lift_force: still loaded
+    trigger.reset()
+    feed(trigger, [(760.0, 150.0)] * 5)  # exactly rearm_force: not enough
+    assert not trigger.armed("right")
+    feed(trigger, [(760.0, 150.1)] * 1)
+    assert trigger.armed("right")

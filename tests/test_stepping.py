@@ -1,0 +1,356 @@
+"""Stepping beyond the paper's SWC: capture-point placement, timed swing, gate, release, crouch.
+
+Unit tests of the pieces in tasks/swing.py, tasks/stepping.py and the stepping helpers of
+tasks/controller.py, plus the MuJoCo leg-collision count. The closed-loop outcomes are in
+tests/test_scenarios.py (every file in scenarios/ with its `expect`).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from tasks.attitude import AttitudeGains
+from tasks.balance import GRAVITY
+from tasks.controller import pelvis_hold_torques, saturation_scale
+from tasks.stepping import (
+    Phase,
+    Placement,
+    SteppingController,
+    SteppingSettings,
+    SwingGains,
+    SwingTarget,
+    swing_torques,
+)
+from tasks.swing import (
+    CrossoverRule,
+    FootGuard,
+    capture_point,
+    hull_excess,
+    min_jerk,
+    place_foot,
+    predict_lipm,
+    swing_height_in_time,
+)
+from tasks.trigger import TriggerSettings
+from wbc.config.robot import load_robot
+from wbc.plant.mujoco_plant import MujocoPlant
+
+OMEGA = float(np.sqrt(GRAVITY / 0.85))
+GUARD = FootGuard(min_lateral_gap=0.16, max_reach=0.8)
+CROSS = CrossoverRule(clearance=0.2, lateral_delay=0.4)
+
+
+def settings(**changes) -> SteppingSettings:
+    base = dict(
+        trigger=TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.005),
+        design_stride=0.4,
+        apex=0.06,
+        guard=GUARD,
+        gains=SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0),
+        touchdown_force=50.0,
+        min_swing_time=0.1,
+        max_swing_time=1.0,
+        descent_speed=1.0,
+        placement=Placement.CAPTURE_POINT,
+        swing_time=0.3,
+        landing_margin=0.08,
+        max_step_from_com=0.4,
+        crossover=CROSS,
+        landing_depth=0.02,
+        crouch=0.1,
+        crouch_rate=0.5,
+        settle_speed=0.1,
+    )
+    base.update(changes)
+    return SteppingSettings(**base)
+
+
+SOLES = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+
+
+def lift_right(stepping: SteppingController, vel=(-0.5, 0.0), start: float = 0.0) -> float:
+    """Unload the right foot with a step needed until the trigger fires; its time."""
+    for n in range(50):
+        t = start + n * 1e-3
+        stepping.update_phase(
+            t,
+            {"left": 900.0, "right": 0.0},
+            SOLES,
+            np.zeros(2),
+            np.array(vel),
+            np.array([-0.075, 0.09]),
+            step_needed=True,
+        )
+        if stepping.phase is not Phase.DOUBLE_SUPPORT:
+            return t
+    raise AssertionError("no trigger")
+
+
+# --- LIPM: capture point and prediction ---------------------------------------------
+
+
+def test_prediction_solves_the_linear_inverted_pendulum():
+    x0, v0, p = np.array([0.02, -0.01]), np.array([-0.9, 0.2]), np.array([-0.07, 0.05])
+    x, v, dt = x0.copy(), v0.copy(), 1e-5
+    for _ in range(int(0.3 / dt)):  # x'' = omega^2 (x - p), semi-implicit Euler
+        v = v + OMEGA**2 * (x - p) * dt
+        x = x + v * dt
+    px, pv = predict_lipm(x0, v0, p, OMEGA, 0.3)
+    assert np.allclose(px, x, atol=1e-4) and np.allclose(pv, v, atol=1e-3)
+
+
+def test_cop_on_the_capture_point_brings_the_com_to_rest_there():
+    x0, v0 = np.array([0.0, 0.0]), np.array([-1.0, 0.3])
+    xi = capture_point(x0, v0, OMEGA)
+    assert np.allclose(xi, x0 + v0 / OMEGA)
+    x, v = predict_lipm(x0, v0, xi, OMEGA, 3.0)
+    assert np.linalg.norm(x - xi) < 1e-4 and np.linalg.norm(v) < 1e-3
+    # A CoP short of the capture point lets the CoM run away.
+    x, v = predict_lipm(x0, v0, xi + np.array([0.05, 0.0]), OMEGA, 3.0)
+    assert np.linalg.norm(v) > 1.0
+
+
+def test_hull_excess_is_the_signed_distance_to_the_support_edges():
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])
+    assert hull_excess(square, np.array([0.5, 0.5])) == pytest.approx(-0.5)
+    assert hull_excess(square, np.array([0.9, 0.5])) == pytest.approx(-0.1)
+    assert hull_excess(square, np.array([1.03, 0.5])) == pytest.approx(0.03)
+    assert hull_excess(square, np.array([0.5, -0.2])) == pytest.approx(0.2)
+
+
+# --- timed swing: minimum jerk and height --------------------------------------------
+
+
+def test_min_jerk_starts_and_ends_at_rest_and_its_derivatives_are_consistent():
+    assert min_jerk(0.0) == (0.0, 0.0, 0.0)
+    assert min_jerk(1.0) == (1.0, 0.0, 0.0)
+    assert min_jerk(-0.5)[0] == 0.0 and min_jerk(2.0)[0] == 1.0
+    s, h = np.linspace(0.01, 0.99, 99), 1e-6
+    for u in s:
+        f, df, ddf = min_jerk(u)
+        assert (min_jerk(u + h)[0] - min_jerk(u - h)[0]) / (2 * h) == pytest.approx(df, abs=1e-6)
+        assert (min_jerk(u + h)[1] - min_jerk(u - h)[1]) / (2 * h) == pytest.approx(ddf, abs=1e-5)
+        assert 0.0 <= f <= 1.0
+
+
+def test_timed_height_rises_to_the_apex_and_aims_below_the_floor_at_touchdown():
+    duration, apex, depth = 0.3, 0.06, 0.02
+    assert swing_height_in_time(0.0, duration, apex, depth) == (0.0, 0.0, 0.0)
+    z, dz, _ = swing_height_in_time(duration / 2, duration, apex, depth)
+    assert z == pytest.approx(apex) and dz == pytest.approx(0.0, abs=1e-12)
+    z, dz, _ = swing_height_in_time(duration, duration, apex, depth)
+    assert z == pytest.approx(-depth) and dz == pytest.approx(0.0, abs=1e-12)
+    t = np.linspace(1e-4, duration - 1e-4, 400)
+    z = np.array([swing_height_in_time(x, duration, apex, depth)[0] for x in t])
+    dz = np.array([swing_height_in_time(x, duration, apex, depth)[1] for x in t])
+    assert np.all(z <= apex + 1e-12) and np.all(z >= -depth - 1e-12)
+    assert np.allclose(np.gradient(z, t)[1:-1], dz[1:-1], atol=2e-3)  # rate matches, no jump
+    # It crosses the floor before the planned touchdown, moving down.
+    crossing = t[np.argmax((t > duration / 2) & (z < 0.0))]
+    assert duration / 2 < crossing < duration
+    assert swing_height_in_time(crossing, duration, apex, depth)[1] < -0.1
+
+
+# --- foot placement ------------------------------------------------------------------
+
+
+def test_target_on_the_own_side_keeps_the_lateral_gap():
+    stance = np.array([0.0, 0.09])
+    target, crosses = place_foot(np.array([-0.4, 0.0]), stance, 0.0, -1.0, GUARD, CROSS)
+    assert not crosses
+    assert target[1] == pytest.approx(0.09 - 0.16) and target[0] == pytest.approx(-0.4)
+
+
+def test_crossing_target_is_moved_ahead_of_the_stance_foot():
+    stance = np.array([0.0, 0.09])
+    target, crosses = place_foot(np.array([0.05, 0.3]), stance, 0.0, -1.0, GUARD, CROSS)
+    assert crosses
+    assert target[0] == pytest.approx(0.2) and target[1] == pytest.approx(0.3)
+
+
+def test_crossing_behind_the_stance_leg_is_clamped_to_the_own_side():
+    stance = np.array([0.0, 0.09])
+    target, crosses = place_foot(np.array([-0.4, 0.3]), stance, 0.0, -1.0, GUARD, CROSS)
+    assert not crosses and target[1] == pytest.approx(0.09 - 0.16)
+    target, crosses = place_foot(np.array([0.05, 0.3]), stance, 0.0, -1.0, GUARD, None)
+    assert not crosses and target[1] == pytest.approx(0.09 - 0.16)
+
+
+def test_capture_point_target_lies_beyond_the_predicted_capture_point():
+    stepping = SteppingController(("left", "right"), settings())
+    trigger = lift_right(stepping, vel=(-0.5, 0.0))
+    com, vel, cop = np.array([0.0, -0.02]), np.array([-0.5, 0.0]), np.array([-0.075, -0.02])
+    target, crosses = stepping.touchdown_target(
+        trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85
+    )
+    x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
+    xi_td = capture_point(x_td, v_td, OMEGA)
+    assert not crosses
+    assert target[0] == pytest.approx(xi_td[0] - 0.08, abs=1e-9)  # margin along -x
+    assert target[1] == pytest.approx(0.09 - 0.16)  # lateral gap to the stance foot
+    # A faster CoM asks for more than the leg reaches: limited to 0.4 m from the CoM.
+    fast = np.array([-1.0, 0.0])
+    far, _ = stepping.touchdown_target(trigger, com, fast, cop, SOLES["left"][:2], 0.0, 0.85)
+    x_td, v_td = predict_lipm(com, fast, cop, OMEGA, 0.3)
+    assert np.linalg.norm(capture_point(x_td, v_td, OMEGA) - x_td) + 0.08 > 0.4
+    assert np.linalg.norm(far - x_td) == pytest.approx(0.4, abs=0.01)
+
+
+def test_timed_reference_goes_from_lift_off_to_the_target_and_lands_at_rest():
+    stepping = SteppingController(("left", "right"), settings())
+    trigger = lift_right(stepping)
+    args = (np.zeros(2), np.array([-0.5, 0.0]), np.array([-0.075, 0.09]), SOLES["left"][:2])
+    start = stepping.swing_target(trigger, *args, 0.0, SOLES["right"][:2], 0.85)
+    assert np.allclose(start.position[:2], SOLES["right"][:2])
+    assert start.position[2] == pytest.approx(0.0)
+    middle = stepping.swing_target(trigger + 0.15, *args, 0.0, SOLES["right"][:2], 0.85)
+    assert middle.position[2] == pytest.approx(0.06)
+    assert middle.velocity[0] < -1.0  # moving back fast half-way
+    end = stepping.swing_target(trigger + 0.3, *args, 0.0, SOLES["right"][:2], 0.85)
+    target = stepping.steps[-1].final_target_xy
+    assert target is not None and np.allclose(end.position[:2], target)
+    assert np.allclose(end.velocity[:2], 0.0)  # no horizontal speed at touchdown
+    later = stepping.swing_target(trigger + 0.4, *args, 0.0, SOLES["right"][:2], 0.85)
+    assert np.allclose(later.position[:2], target)  # frozen after the planned swing
+    assert later.position[2] == pytest.approx(-0.02 - 0.1)  # pressed down at 1 m/s
+
+
+# --- phases: gate, release, recovery ---------------------------------------------------
+
+
+def test_unloaded_foot_does_not_step_while_balancing_can_stop_the_com():
+    stepping = SteppingController(("left", "right"), settings())
+    for n in range(100):
+        stepping.update_phase(
+            n * 1e-3,
+            {"left": 900.0, "right": 0.0},
+            SOLES,
+            np.zeros(2),
+            np.zeros(2),
+            np.zeros(2),
+            step_needed=False,
+        )
+    assert stepping.phase is Phase.DOUBLE_SUPPORT and not stepping.steps
+    # The debounce has already run: once a step is needed it fires at once.
+    stepping.update_phase(
+        0.1, {"left": 900.0, "right": 0.0}, SOLES, np.zeros(2), np.zeros(2), np.zeros(2)
+    )
+    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.recovering
+
+
+def test_released_foot_is_armed_even_if_it_just_landed():
+    stepping = SteppingController(("left", "right"), settings())
+    stepping.trigger.reset(armed=("left",))  # right just landed, lightly loaded
+    forces = {"left": 900.0, "right": 0.0}
+    for n in range(20):
+        stepping.update_phase(n * 1e-3, forces, SOLES, np.zeros(2), np.zeros(2), np.zeros(2))
+    assert stepping.phase is Phase.DOUBLE_SUPPORT  # not armed: never triggers
+    for n in range(20, 40):
+        stepping.update_phase(
+            n * 1e-3, forces, SOLES, np.zeros(2), np.zeros(2), np.zeros(2), released="right"
+        )
+    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.swing_foot == "right"
+
+
+def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
+    stepping = SteppingController(("left", "right"), settings())
+    trigger = lift_right(stepping)
+    # The CoM target goes down at crouch_rate, not at once.
+    assert stepping.crouch_depth(trigger) == pytest.approx(0.0)
+    assert stepping.crouch_depth(trigger + 0.1) == pytest.approx(0.05)
+    assert stepping.crouch_depth(trigger + 0.5) == pytest.approx(0.1)
+    # Early contact is lift-off noise; later contact is the touchdown.
+    soles = dict(SOLES, right=np.array([-0.45, -0.09, 0.0]))
+    args = (soles, np.zeros(2), np.array([-0.3, 0.0]), np.zeros(2))
+    stepping.update_phase(trigger + 0.05, {"left": 900.0, "right": 80.0}, *args)
+    assert stepping.phase is Phase.LEFT_SUPPORT
+    stepping.update_phase(trigger + 0.3, {"left": 600.0, "right": 300.0}, *args)
+    assert stepping.phase is Phase.DOUBLE_SUPPORT
+    assert stepping.steps[-1].length == pytest.approx(0.55)
+    assert stepping.recovering  # still moving at 0.3 m/s
+    stepping.update_phase(
+        trigger + 0.6,
+        {"left": 450.0, "right": 450.0},
+        soles,
+        np.zeros(2),
+        np.array([0.02, 0.0]),
+        np.zeros(2),
+        step_needed=False,
+    )
+    assert not stepping.recovering
+    assert stepping.crouch_depth(trigger + 0.6) == pytest.approx(0.05)  # rising again
+
+
+# --- swing-leg and stance-leg torques --------------------------------------------------
+
+
+def test_inertia_shaped_swing_pd_is_lambda_times_the_desired_acceleration():
+    mass = 4.0
+    gains = SwingGains(kp=0, kd=0, kp_rot=0, kd_rot=0, frequency=30.0, max_mass=1e9)
+    target = SwingTarget(
+        position=np.array([0.1, 0.0, 0.05]),
+        velocity=np.array([0.5, 0.0, 0.0]),
+        rotation=np.eye(3),
+        acceleration=np.array([2.0, 0.0, 0.0]),
+    )
+    tau = swing_torques(
+        target, np.zeros(3), np.eye(3), np.eye(6), np.zeros(6), gains, mass * np.eye(6)
+    )
+    w = 30.0
+    expected = mass * (target.acceleration + w * w * target.position + 2 * w * target.velocity)
+    assert np.allclose(tau[:3], expected, rtol=1e-6)
+    with pytest.raises(ValueError):
+        swing_torques(target, np.zeros(3), np.eye(3), np.eye(6), np.zeros(6), gains)
+
+
+def test_saturation_scale_keeps_every_joint_within_its_limit():
+    base, extra, limit = np.array([100.0, -50.0, 0.0]), np.array([300.0, -30.0, 10.0]), 250.0
+    scale = saturation_scale(base, extra, np.full(3, limit))
+    assert scale == pytest.approx(0.5)
+    assert np.all(np.abs(base + scale * extra) <= limit + 1e-9)
+    assert saturation_scale(base, 0.1 * extra, np.full(3, limit)) == 1.0
+
+
+def test_pelvis_hold_is_a_yaw_moment_by_virtual_work():
+    rng = np.random.default_rng(3)
+    jacobian = rng.normal(size=(6, 12))
+    leg_v = np.arange(6, 12)
+    rotation = np.eye(3)
+    yawed = np.array([[np.cos(0.2), -np.sin(0.2), 0], [np.sin(0.2), np.cos(0.2), 0], [0, 0, 1]])
+    gains = AttitudeGains(kp=150.0, kd=0.0)
+    tau = pelvis_hold_torques(jacobian, leg_v, yawed, np.zeros(3), rotation, gains)
+    qdot = rng.normal(size=6)
+    base_twist = -np.linalg.solve(jacobian[:, :6], jacobian[:, leg_v] @ qdot)
+    moment = np.array([0.0, 0.0, -150.0 * 0.2])
+    assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
+    # Pitch errors give no moment: they would tip the stance foot.
+    pitched = np.array([[np.cos(0.2), 0, np.sin(0.2)], [0, 1, 0], [-np.sin(0.2), 0, np.cos(0.2)]])
+    assert np.allclose(
+        pelvis_hold_torques(jacobian, leg_v, pitched, np.zeros(3), rotation, gains), 0
+    )
+
+
+# --- MuJoCo: legs touching -----------------------------------------------------------------
+
+
+def test_leg_contacts_reports_crossed_legs_only():
+    config = load_robot("cb")
+    plant = MujocoPlant(
+        config.model,
+        config.actuated_joints,
+        tuple(f.body for f in config.feet.values()),
+        friction=1.0,
+        timestep=0.001,
+    )
+    model = plant.model
+    key = model.key("stand").id
+    plant.reset(model.key_qpos[key].copy())
+    assert plant.leg_contacts() == []
+    qpos = model.key_qpos[key].copy()
+    for joint, angle in (("left_hip_roll", -0.45), ("right_hip_roll", 0.45)):
+        qpos[model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)]] = angle
+    plant.reset(qpos)
+    pairs = plant.leg_contacts()
+    assert pairs and all(a.startswith("left_") and b.startswith("right_") for a, b in pairs)
