@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbc.distribution.polygon import hull_indices
+from wbc.distribution.polygon import hull_of_subset
 from wbc.distribution.types import DistributionRequest
 
 #: A configured margin is capped at this fraction of the distance from the polygon's
@@ -82,9 +82,14 @@ class SupportEdges(NamedTuple):
         tail: (r,) index of the point an edge starts from.
         head: (r,) index of the point it ends at (counter-clockwise).
         polygon: (r,) polygon of each edge.
-        member: (r, k) True where point j belongs to the edge's polygon.
+        member: (r, k) 1.0 where point j belongs to the edge's polygon, else 0.0.
         margin: (r,) configured margin of the edge's polygon [m].
-        foot_of_point: (k,) the foot assignment the hulls were computed for.
+        group_start: (g,) first row of each polygon that has edges.
+        group_of_row: (r,) index into group_start of each row.
+        neg_inv_members: (r,) -1 / number of points of the row's polygon.
+        line_index: (4, 3 r) flat indices into the (k, 3) homogeneous points [x, y, 1]
+            such that the line of edge i, head_i x tail_i, is a[0] a[2] - a[1] a[3].
+        foot_key: bytes of the (k,) foot assignment the hulls were computed for.
         cacheable: False when a degenerate hull makes reuse unsafe.
     """
 
@@ -93,7 +98,11 @@ class SupportEdges(NamedTuple):
     polygon: np.ndarray
     member: np.ndarray
     margin: np.ndarray
-    foot_of_point: np.ndarray
+    group_start: np.ndarray
+    group_of_row: np.ndarray
+    neg_inv_members: np.ndarray
+    line_index: np.ndarray
+    foot_key: bytes
     cacheable: bool
 
 
@@ -129,65 +138,100 @@ def support_edges(
         foot_of_point: (k,) foot index of each point.
     """
     k = points.shape[0]
-    feet = np.unique(foot_of_point)
-    groups = [np.arange(k)] + [np.flatnonzero(foot_of_point == f) for f in feet]
-    margins = [constraints.cop_margin] + [constraints.sole_margin] * len(feet)
-    tails, heads, polys, rows_margin = [], [], [], []
-    member_rows = []
+    xy = np.asarray(points, dtype=float)[:, :2].tolist()
+    feet_of = np.asarray(foot_of_point).tolist()
+    feet = sorted(set(feet_of))
+    foot_groups = [[j for j in range(k) if feet_of[j] == f] for f in feet]
+    # Sole hulls first; the support hull is the hull of their vertices.
+    foot_hulls = [hull_of_subset(xy, idx) for idx in foot_groups]
+    everyone = list(range(k))
+    if len(feet) == 1:
+        # Single support: the sole is the whole support; keep the stricter margin.
+        margin = max(constraints.cop_margin, constraints.sole_margin)
+        polygons = [(foot_hulls[0], everyone, margin)]
+    else:
+        total = hull_of_subset(xy, [j for hull in foot_hulls for j in hull])
+        polygons = [(total, everyone, constraints.cop_margin)]
+        polygons += [
+            (hull, idx, constraints.sole_margin)
+            for hull, idx in zip(foot_hulls, foot_groups, strict=True)
+        ]
+    tails: list[int] = []
+    heads: list[int] = []
+    polys: list[int] = []
+    rows_margin: list[float] = []
+    member_rows: list[list[float]] = []
+    neg_inv: list[float] = []
+    group_start: list[int] = []
+    group_of_row: list[int] = []
     cacheable = True
-    for pid, (idx, margin) in enumerate(zip(groups, margins, strict=True)):
-        if len(feet) == 1 and pid == 1:
-            # Single support: the sole is the whole support; keep the stricter margin.
-            if margin > margins[0]:
-                rows_margin[:] = [margin] * len(rows_margin)
-            break
-        hull = idx[hull_indices(points[idx])]
-        if hull.shape[0] < 3:
+    for pid, (hull, idx, margin) in enumerate(polygons):
+        m = len(hull)
+        if m < 3:
             cacheable = False
             continue
-        mask = np.zeros(k, dtype=bool)
-        mask[idx] = True
-        tails.extend(hull.tolist())
-        heads.extend(np.roll(hull, -1).tolist())
-        polys.extend([pid] * hull.shape[0])
-        rows_margin.extend([margin] * hull.shape[0])
-        member_rows.extend([mask] * hull.shape[0])
+        mask = [0.0] * k
+        for j in idx:
+            mask[j] = 1.0
+        group_of_row += [len(group_start)] * m
+        group_start.append(len(tails))
+        tails += hull
+        heads += hull[1:] + hull[:1]
+        polys += [pid] * m
+        rows_margin += [margin] * m
+        member_rows += [mask] * m
+        neg_inv += [-1.0 / len(idx)] * m
+    head = np.array(heads, dtype=np.intp)
+    tail = np.array(tails, dtype=np.intp)
+    # head x tail in homogeneous coordinates, component c: h[c+1] t[c+2] - h[c+2] t[c+1].
+    ends = np.stack([head, head, tail, tail])[:, :, None]
+    line_index = (3 * ends + _LINE_COMPONENTS[:, None, :]).reshape(4, -1)
     return SupportEdges(
-        tail=np.array(tails, dtype=np.intp),
-        head=np.array(heads, dtype=np.intp),
+        tail=tail,
+        head=head,
         polygon=np.array(polys, dtype=np.intp),
-        member=np.array(member_rows, dtype=bool).reshape(-1, k),
+        member=np.array(member_rows, dtype=float).reshape(-1, k),
         margin=np.array(rows_margin, dtype=float),
-        foot_of_point=np.array(foot_of_point, copy=True),
+        group_start=np.array(group_start, dtype=np.intp),
+        group_of_row=np.array(group_of_row, dtype=np.intp),
+        neg_inv_members=np.array(neg_inv, dtype=float),
+        line_index=line_index,
+        foot_key=np.ascontiguousarray(foot_of_point).tobytes(),
         cacheable=cacheable,
     )
 
 
-def _rows_from_edges(points_xy: np.ndarray, edges: SupportEdges) -> CopRows | None:
-    """Constraint rows for given edges, or None if they are no longer the hulls."""
-    if edges.tail.shape[0] == 0:
-        k = points_xy.shape[0]
-        empty = np.zeros((0, k))
+#: Coordinates combined by head x tail: a[0] a[2] - a[1] a[3], component by component.
+_LINE_COMPONENTS = np.array([[1, 2, 0], [2, 0, 1], [2, 0, 1], [1, 2, 0]])
+
+
+def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
+    """Rows for given edges; with `check`, None if they are no longer the hulls.
+
+    Args:
+        points_h: (k, 3) homogeneous points [x, y, 1] [m].
+    """
+    r = edges.tail.shape[0]
+    if r == 0:
+        empty = np.zeros((0, points_h.shape[0]))
         return CopRows(empty, empty, edges.polygon, edges.margin, edges)
-    tail = points_xy[edges.tail]
-    delta = points_xy[edges.head] - tail
-    length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
-    if not np.all(length > EDGE_REUSE_TOLERANCE):
+    a = points_h.ravel()[edges.line_index]
+    line = (a[0] * a[2] - a[1] * a[3]).reshape(r, 3)  # (d_y, -d_x, c): outward for CCW
+    length = np.hypot(line[:, 0], line[:, 1])
+    if check and length.min() <= EDGE_REUSE_TOLERANCE:
         return None
-    normal = np.column_stack([delta[:, 1], -delta[:, 0]]) / length[:, None]
-    offset = np.einsum("ij,ij->i", normal, tail)
-    distance = normal @ points_xy.T - offset[:, None]  # (r, k)
-    distance *= edges.member
-    if distance.max() > EDGE_REUSE_TOLERANCE:
+    distance = line @ points_h.T
+    distance *= edges.member / length[:, None]  # (r, k) [m], zero outside the polygon
+    if check and distance.max() > EDGE_REUSE_TOLERANCE:
         return None  # a point left its polygon's cached hull: recompute the hulls
     # Cap each polygon's margin by the depth of its point centroid (an affine function of
     # the points, so it is the mean of the member distances).
-    depth = -distance.sum(axis=1) / edges.member.sum(axis=1)
-    starts = np.flatnonzero(np.r_[True, edges.polygon[1:] != edges.polygon[:-1]])
-    poly_depth = np.minimum.reduceat(depth, starts)
-    counts = np.diff(np.r_[starts, depth.shape[0]])
-    margin = np.minimum(edges.margin, MARGIN_CAP_FRACTION * np.repeat(poly_depth, counts))
-    coefficients = (distance + margin[:, None]) * edges.member
+    depth = distance.sum(axis=1)
+    depth *= edges.neg_inv_members
+    poly_depth = np.minimum.reduceat(depth, edges.group_start)
+    margin = np.minimum(edges.margin, MARGIN_CAP_FRACTION * poly_depth[edges.group_of_row])
+    coefficients = distance + margin[:, None]
+    coefficients *= edges.member
     return CopRows(coefficients, distance, edges.polygon, margin, edges)
 
 
@@ -207,19 +251,30 @@ def cop_rows(
         foot_of_point: (k,) foot index of each point.
         previous: edges returned by the previous call, for the same feet.
     """
-    xy = np.ascontiguousarray(points[:, :2], dtype=float)
+    points_h = np.ones((points.shape[0], 3))
+    points_h[:, :2] = points[:, :2]
+    return cop_rows_homogeneous(points_h, foot_of_point, constraints, previous)
+
+
+def cop_rows_homogeneous(
+    points_h: np.ndarray,
+    foot_of_point: np.ndarray,
+    constraints: ContactConstraints,
+    previous: SupportEdges | None = None,
+) -> CopRows:
+    """:func:`cop_rows` for (k, 3) homogeneous points [x, y, 1] (a caller's buffer)."""
     if (
         previous is not None
         and previous.cacheable
-        and previous.foot_of_point.shape == foot_of_point.shape
-        and np.array_equal(previous.foot_of_point, foot_of_point)
+        and previous.foot_key == np.ascontiguousarray(foot_of_point).tobytes()
     ):
-        rows = _rows_from_edges(xy, previous)
+        rows = _rows_from_edges(points_h, previous, check=True)
         if rows is not None:
             return rows
-    rows = _rows_from_edges(xy, support_edges(xy, foot_of_point, constraints))
-    if rows is None:  # cannot happen for fresh hulls, bar round-off on near-duplicates
-        raise ValueError("contact points too close together to form a support polygon")
+    edges = support_edges(points_h, foot_of_point, constraints)
+    rows = _rows_from_edges(points_h, edges, check=False)
+    if rows is None:  # unreachable: rows are only refused when checking cached edges
+        raise RuntimeError("fresh support edges were refused")
     return rows
 
 

@@ -8,6 +8,7 @@ The paper requires the CoP r_P to lie in the "supporting convex hull composed of
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from typing import NamedTuple
 
 import numpy as np
@@ -151,8 +152,7 @@ class Polygon(NamedTuple):
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
     """Andrew's monotone chain: indices of the hull vertices, counter-clockwise.
 
-    Collinear and duplicate points are dropped. Plain Python floats on purpose: for the
-    <= 16 points of a biped's soles this is several times faster than numpy scalars.
+    Collinear and duplicate points are dropped.
 
     Args:
         points_xy: (n, 2) [m], n >= 1.
@@ -161,38 +161,47 @@ def hull_indices(points_xy: np.ndarray) -> np.ndarray:
         (m,) int indices into points_xy, m <= n, starting from the lowest (x, y) point.
     """
     xy = np.asarray(points_xy, dtype=float)[:, :2].tolist()
-    order = sorted(range(len(xy)), key=xy.__getitem__)
-    # Drop duplicates (within tolerance of the previous point in sorted order).
+    return np.array(hull_of_subset(xy, range(len(xy))), dtype=np.intp)
+
+
+def hull_of_subset(xy: list[list[float]], subset: Iterable[int]) -> list[int]:
+    """:func:`hull_indices` of the points xy[i], i in subset, as indices into xy.
+
+    Plain Python floats on purpose: for the <= 16 points of a biped's soles this is
+    several times faster than numpy scalars.
+    """
+    order = sorted(subset, key=xy.__getitem__)
     uniq = [order[0]]
+    px, py = xy[order[0]]
     for i in order[1:]:
-        px, py = xy[uniq[-1]]
-        if abs(xy[i][0] - px) > HULL_TOLERANCE or abs(xy[i][1] - py) > HULL_TOLERANCE:
+        x, y = xy[i]
+        if abs(x - px) > HULL_TOLERANCE or abs(y - py) > HULL_TOLERANCE:
             uniq.append(i)
+            px, py = x, y
     if len(uniq) <= 2:
-        return np.array(uniq, dtype=np.intp)
-    xs = [xy[i][0] for i in uniq]
+        return uniq
     ys = [xy[i][1] for i in uniq]
     # Cross products are areas: scale the tolerance by the extent to keep it a length.
-    eps = HULL_TOLERANCE * max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
+    extent = max(xy[uniq[-1]][0] - xy[uniq[0]][0], max(ys) - min(ys), 1.0)
+    eps = HULL_TOLERANCE * extent
 
-    def turns_left(o: int, a: int, b: int) -> bool:
-        (ox, oy), (ax, ay), (bx, by) = xy[o], xy[a], xy[b]
-        return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > eps
+    def chain(sequence: list[int]) -> list[int]:
+        out: list[int] = []
+        for i in sequence:
+            bx, by = xy[i]
+            while len(out) >= 2:
+                ox, oy = xy[out[-2]]
+                ax, ay = xy[out[-1]]
+                if (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > eps:
+                    break  # strict left turn: keep
+                out.pop()
+            out.append(i)
+        return out
 
-    lower: list[int] = []
-    for i in uniq:
-        while len(lower) >= 2 and not turns_left(lower[-2], lower[-1], i):
-            lower.pop()
-        lower.append(i)
-    upper: list[int] = []
-    for i in reversed(uniq):
-        while len(upper) >= 2 and not turns_left(upper[-2], upper[-1], i):
-            upper.pop()
-        upper.append(i)
-    hull = lower[:-1] + upper[:-1]
+    hull = chain(uniq)[:-1] + chain(uniq[::-1])[:-1]
     if len(hull) < 3:  # all collinear: keep the two extreme points
         hull = [uniq[0], uniq[-1]]
-    return np.array(hull, dtype=np.intp)
+    return hull
 
 
 def convex_hull(points_xy: np.ndarray) -> np.ndarray:

@@ -1,10 +1,10 @@
 """Constrained-QP contact-force distribution: eq. (15) with the physics it ignores.
 
 :class:`QPDistribution` builds the tick's QP (:mod:`wbc.distribution.qp_problem`),
-solves it with one reused proxsuite dense object (or any qpsolvers solver, for
-cross-checks), checks the answer against the QP's own constraints, and never raises on a
-solver failure: it falls back to the last good forces if they still meet this tick's
-constraints, else to the closed form repaired by
+solves it with one reused proxsuite dense object (or DAQP called directly, or any
+qpsolvers solver for cross-checks), checks the answer against the QP's own
+constraints, and never raises on a solver failure: it falls back to the last good
+forces if they still meet this tick's constraints, else to the closed form repaired by
 :func:`~wbc.distribution.constraints.project_onto_constraints`, and says so in
 :attr:`ForceDistribution.status`.
 """
@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from typing import NamedTuple, Protocol
 
+import daqp
 import numpy as np
 import qpsolvers
 from proxsuite import proxqp
@@ -21,15 +22,13 @@ from proxsuite import proxqp
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.constraints import constraint_violation, project_onto_constraints
 from wbc.distribution.qp_problem import (
+    DAQP_DIRECT,
     PROXSUITE,
     ForceQP,
     ForceQPBuilder,
     QPSettings,
 )
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
-
-#: proxsuite dense objects kept per problem shape before the cache is cleared.
-MAX_CACHED_SHAPES = 16
 
 
 class SolverOutput(NamedTuple):
@@ -56,23 +55,38 @@ class SolverBackend(Protocol):
 
 def available_solvers() -> list[str]:
     """Valid values of :attr:`QPSettings.solver` on this machine."""
-    return [PROXSUITE, *qpsolvers.available_solvers]
+    return [PROXSUITE, DAQP_DIRECT, *qpsolvers.available_solvers]
+
+
+#: proxsuite's proximal parameters at the start of every solve (defaults 1e-6, 1e-1).
+#: Measured on the test sequences: mu_in 1e-1 took 9 iterations a tick, 1e-2 five, 1e-3
+#: two to three with no max_iter failure; 1e-4 failed on a few ticks. rho 1e-5 gave rare
+#: ticks of thousands of inner iterations.
+PROXSUITE_RHO = 1e-6
+PROXSUITE_MU_IN = 1e-3
+PROXSUITE_MU_EQ = 1e-3
 
 
 class ProxsuiteBackend:
-    """proxsuite dense QP objects, one per problem shape, reused with warm start.
+    """One proxsuite dense QP object, reused from tick to tick with warm start.
 
-    A shape (variables, equalities, inequalities) changes only with the number of
-    contact points, of hull edges or of slacks; within a shape, ``update()`` refreshes
-    the matrices without re-running the preconditioner and the previous result seeds the
-    next solve. The infeasibility tolerances are tightened: at proxsuite 0.8's defaults
-    many of these always-feasible QPs were reported primal infeasible.
+    It is re-initialised (and its preconditioner recomputed) only when the problem's
+    shape (variables, equalities, inequalities) changes, with the number of contact
+    points, of hull edges or of slacks, or after a failed solve. Otherwise ``update()``
+    refreshes the matrices without re-running the preconditioner and the previous
+    result seeds the solve. The
+    infeasibility tolerances are tightened: at proxsuite 0.8's defaults many of these
+    always-feasible QPs were reported primal infeasible.
     """
 
     def __init__(self, settings: QPSettings) -> None:
         self._settings = settings
-        self._qps: dict[tuple[int, int, int], proxqp.dense.QP] = {}
-        self._minus_inf: dict[int, np.ndarray] = {}
+        self._qp: proxqp.dense.QP | None = None
+        self._shape: tuple[int, int, int] | None = None
+        self._lower = np.zeros(0)
+        self._failed = False
+        #: How many times a QP object was created and initialised (for logs and tests).
+        self.init_count = 0
 
     def _new_qp(self, n: int, n_eq: int, n_in: int) -> proxqp.dense.QP:
         qp = proxqp.dense.QP(n, n_eq, n_in, True)
@@ -82,36 +96,115 @@ class ProxsuiteBackend:
         st.eps_primal_inf = 1e-12
         st.eps_dual_inf = 1e-12
         st.max_iter = self._settings.max_iter
+        st.default_rho = PROXSUITE_RHO
+        st.default_mu_in = PROXSUITE_MU_IN
+        st.default_mu_eq = PROXSUITE_MU_EQ
         st.verbose = False
         # Must be set before init(): changing it between init() and solve() segfaults.
         st.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         return qp
 
     def solve(self, qp: ForceQP) -> SolverOutput:
-        n = qp.q.shape[0]
-        n_eq = 0 if qp.A is None else qp.A.shape[0]
         n_in = qp.G.shape[0]
-        key = (n, n_eq, n_in)
-        lower = self._minus_inf.get(n_in)
-        if lower is None:
-            lower = self._minus_inf[n_in] = np.full(n_in, -np.inf)
-        solver = self._qps.get(key)
-        if solver is None:
-            if len(self._qps) >= MAX_CACHED_SHAPES:
-                self._qps.clear()
-            solver = self._qps[key] = self._new_qp(n, n_eq, n_in)
-            solver.init(qp.P, qp.q, qp.A, qp.b, qp.G, lower, qp.h, qp.lb, qp.ub)
+        shape = (qp.q.shape[0], 0 if qp.A is None else qp.A.shape[0], n_in)
+        # A failed solve leaves a useless warm start: start the next tick afresh.
+        if shape != self._shape or self._qp is None or self._failed:
+            self._qp = self._new_qp(*shape)
+            self._shape = shape
+            self.init_count += 1
+            self._lower = np.full(n_in, -np.inf)
+            self._qp.init(qp.P, qp.q, qp.A, qp.b, qp.G, self._lower, qp.h, qp.lb, qp.ub)
         else:
-            solver.update(qp.P, qp.q, qp.A, qp.b, qp.G, lower, qp.h, qp.lb, qp.ub)
-        solver.solve()
-        info = solver.results.info
-        converged = info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
-        return SolverOutput(solver.results.x.copy(), converged, int(info.iter), info.status.name)
+            # Warm starting "with previous result" also inherits the previous proximal
+            # parameters: after one hard tick mu_in stayed near 1 and every later tick hit
+            # max_iter (150 of 400 ticks of one test sequence). Reset them each tick.
+            self._qp.update(
+                qp.P,
+                qp.q,
+                qp.A,
+                qp.b,
+                qp.G,
+                self._lower,
+                qp.h,
+                qp.lb,
+                qp.ub,
+                rho=PROXSUITE_RHO,
+                mu_eq=PROXSUITE_MU_EQ,
+                mu_in=PROXSUITE_MU_IN,
+            )
+        self._qp.solve()
+        res = self._qp.results
+        converged = res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
+        self._failed = not converged
+        return SolverOutput(res.x.copy(), converged, int(res.info.iter), res.info.status.name)
+
+
+#: DAQP's infinity for absent bounds.
+_DAQP_INF = 1e30
+
+
+class DaqpBackend:
+    """DAQP called directly (no qpsolvers layer), warm-started from the last active set.
+
+    DAQP is a dual active-set solver: its answers are exact to round-off, and on these
+    small dense problems it was several times faster than proxsuite here (see
+    benchmarks/distribution.py). Bounds are passed only when the QP has finite ones.
+    """
+
+    def __init__(self, settings: QPSettings) -> None:
+        self._iter_limit = max(1000, settings.max_iter)
+        self._lam: np.ndarray | None = None
+        self._shape: tuple[int, int, int, bool] | None = None
+        self._sense = np.zeros(0, dtype=np.int32)
+        self._upper = np.zeros(0)
+        self._lower = np.zeros(0)
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        n = qp.q.shape[0]
+        m_in = qp.G.shape[0]
+        m_eq = 0 if qp.A is None else qp.A.shape[0]
+        nb = n if qp.layout.has_bounds else 0
+        shape = (n, m_in, m_eq, nb > 0)
+        if shape != self._shape:
+            total = nb + m_in + m_eq
+            self._upper = np.empty(total)
+            self._lower = np.full(total, -_DAQP_INF)
+            self._sense = np.zeros(total, dtype=np.int32)
+            self._sense[nb + m_in :] = 5  # equality rows
+            self._shape = shape
+            self._lam = None
+        # DAQP reads the first nb bounds as simple bounds on x, then the rows of [G; A].
+        if nb:
+            np.minimum(qp.ub, _DAQP_INF, out=self._upper[:nb])
+            np.maximum(qp.lb, -_DAQP_INF, out=self._lower[:nb])
+        self._upper[nb : nb + m_in] = qp.h
+        rows = qp.G
+        if m_eq:
+            self._upper[nb + m_in :] = qp.b
+            self._lower[nb + m_in :] = qp.b
+            rows = np.vstack([qp.G, qp.A])
+        x, _, exitflag, info = daqp.solve(
+            qp.P,
+            qp.q,
+            rows,
+            self._upper,
+            self._lower,
+            self._sense,
+            primal_tol=1e-10,
+            iter_limit=self._iter_limit,
+            dual_start=self._lam,
+        )
+        converged = exitflag == 1
+        self._lam = info["lam"] if converged else None
+        return SolverOutput(
+            x if converged else None, converged, int(info["iterations"]), f"exitflag {exitflag}"
+        )
 
 
 #: Tolerances given to qpsolvers backends so that their answers pass the post-check.
 _QPSOLVERS_OPTIONS: dict[str, dict[str, float | bool]] = {
-    "proxqp": {"eps_rel": 0.0, "eps_primal_inf": 1e-12, "eps_dual_inf": 1e-12},
+    # proxsuite's functional solve() takes no infeasibility tolerances.
+    "proxqp": {"eps_rel": 0.0},
     "daqp": {"primal_tol": 1e-10},
     "osqp": {"eps_rel": 0.0, "polish": True},
     "clarabel": {"tol_gap_rel": 1e-12, "tol_feas": 1e-12},
@@ -165,6 +258,8 @@ def make_backend(settings: QPSettings) -> SolverBackend:
     """
     if settings.solver == PROXSUITE:
         return ProxsuiteBackend(settings)
+    if settings.solver == DAQP_DIRECT:
+        return DaqpBackend(settings)
     if settings.solver in qpsolvers.available_solvers:
         return QpsolversBackend(settings)
     raise ValueError(f"solver must be one of {available_solvers()}, got {settings.solver!r}")
@@ -205,28 +300,27 @@ class QPDistribution:
         """
         qp = self._builder.build(request)
         start = time.perf_counter()
-        out = self._backend.solve(qp)
+        try:
+            out = self._backend.solve(qp)
+        except Exception as err:  # a solver that raises is a failed tick, not a crash
+            out = SolverOutput(None, False, 0, f"{type(err).__name__}: {err}")
         solve_time = time.perf_counter() - start
         self.last_qp = qp
         self.last_solver_output = out
         x = out.x
-        if (
-            out.converged
-            and x is not None
-            and x.shape == qp.q.shape
-            and np.isfinite(x).all()
-            and qp.primal_residual(x) <= self.settings.residual_tol
-        ):
-            forces = qp.forces(x)
-            self._last_good = forces
-            return ForceDistribution(
-                forces=forces,
-                status=DistributionStatus.SOLVED,
-                solve_time_s=solve_time,
-                iterations=out.iterations,
-                active_constraints=qp.active_constraints(x),
-                slack=qp.max_slack(x),
-            )
+        if out.converged and x is not None and x.shape == qp.q.shape and np.isfinite(x).all():
+            residual, active = qp.check(x)
+            if residual <= self.settings.residual_tol:
+                forces = qp.forces(x)
+                self._last_good = forces
+                return ForceDistribution(
+                    forces=forces,
+                    status=DistributionStatus.SOLVED,
+                    solve_time_s=solve_time,
+                    iterations=out.iterations,
+                    active_constraints=active,
+                    slack=qp.max_slack(x),
+                )
         return self._fallback(request, solve_time, out.iterations)
 
     def _fallback(

@@ -16,13 +16,13 @@ Cost (:attr:`TrackingMode.COST`), with F = f-bar_P and (x_P, y_P) = r-bar_P:
     + sum rho s + w_s s^2                                    exact penalty on the slacks
 
 In :attr:`TrackingMode.MIN_NORM` the two tracking terms become the equalities of
-eqs. (11)-(13) and the cost is eps ||f_S||^2 alone: the QP is then the paper's
+eqs. (11)-(13) and the force cost is ||f_S||^2 alone: the QP is then the paper's
 minimum-norm distribution, eq. (15), plus inequality constraints, and returns exactly the
 closed form whenever that already satisfies them.
 
 Hard constraints (see :mod:`wbc.distribution.constraints`): f_zj >= f_min - s_min,j with
-0 <= s_min,j <= f_min (so f_zj >= 0 always); the inner friction pyramid; the CoP of the
-total force and of every foot inside its shrunk polygon; |tau_bias + T f| <= e + s_tau.
+0 <= s_min,j <= f_min; the inner friction pyramid (which implies f_zj >= 0); the CoP of
+the total force and of every foot inside its shrunk polygon; |tau_bias + T f| <= e + s_tau.
 """
 
 from __future__ import annotations
@@ -39,13 +39,15 @@ from wbc.distribution.constraints import (
     ContactConstraints,
     CopRows,
     SupportEdges,
-    cop_rows,
+    cop_rows_homogeneous,
     friction_faces,
 )
 from wbc.distribution.types import DistributionRequest
 
-#: Solvers reached without qpsolvers: one proxsuite dense object reused across ticks.
+#: Solvers reached without qpsolvers: one proxsuite dense object reused across ticks...
 PROXSUITE = "proxsuite"
+#: ... and DAQP called directly, warm-started from the previous active set.
+DAQP_DIRECT = "daqp_direct"
 
 
 class TrackingMode(enum.Enum):
@@ -53,7 +55,7 @@ class TrackingMode(enum.Enum):
 
     #: Weighted least squares in the cost: always feasible (the default, for control).
     COST = "cost"
-    #: Equality constraints, cost eps ||f||^2 only: the paper's eq. (15) criterion. The
+    #: Equality constraints, cost ||f||^2 only: the paper's eq. (15) criterion. The
     #: equalities are infeasible when the wrench cannot be produced within the hard
     #: constraints; the distribution then reports a fallback.
     MIN_NORM = "min_norm"
@@ -71,12 +73,17 @@ class QPWeights:
     Attributes:
         force: (3,) weights w_F of the GAF error components [1/N^2].
         moment: weight w_m of the moment about the desired CoP [1/(N m)^2].
-        regularisation: eps on ||f_S||^2 [1/N^2]: makes the cost strictly convex (unique
-            solution) and picks the minimum-norm forces among equally good ones. Its bias
-            on the tracking is about eps / (w_F k) relative: 1e-5 for 8 points.
+        regularisation: eps on ||f_S||^2 [1/N^2] in COST mode: makes the cost strictly
+            convex (unique solution) and picks the minimum-norm forces among equally good
+            ones. Its bias on the tracking is about eps / (w_F k) relative: 1e-5 for 8
+            points. In MIN_NORM mode ||f_S||^2 is the whole force cost, with weight 1.
         fmin_slack: linear penalty on relaxing f_min [1/N].
         torque_slack: linear penalty on exceeding an effort limit [1/(N m)]; above
-            fmin_slack so that f_min gives way first.
+            fmin_slack so that f_min gives way first. A linear penalty is exact: the
+            slack stays 0 while the constraint's multiplier is below it, and in COST
+            mode that multiplier is about 2 w_F times the tracking error it would buy
+            back (per N of f_z; per lever arm for torques): the defaults hold the limits
+            until the GAF error would exceed ~500 N, i.e. whenever they do not conflict.
         slack_quadratic: quadratic penalty on every slack [1/N^2, 1/(N m)^2], keeping
             the Hessian positive definite for active-set solvers.
     """
@@ -106,12 +113,15 @@ class QPSettings:
     """Everything that configures the QP distribution.
 
     Attributes:
-        solver: "proxsuite" (dense, one object reused with warm start) or the name of
-            any solver installed for qpsolvers ("daqp", "quadprog", "proxqp", ...).
+        solver: "proxsuite" (dense, one object reused with warm start), "daqp_direct"
+            (DAQP without the qpsolvers layer) or the name of any solver installed for
+            qpsolvers ("daqp", "quadprog", "proxqp", ...), e.g. for cross-checks.
         mode: how the wrench is tracked.
         constraints: f_min, friction pyramid faces, CoP margins.
         weights: cost weights.
-        eps_abs: absolute tolerance given to iterative solvers.
+        eps_abs: absolute tolerance given to iterative solvers (primal and dual
+            residuals, N and N m). 1e-8 measured best for proxsuite here: 1e-9 is close
+            to round-off on gradients of ~1e3 and ended in max_iter on some sequences.
         max_iter: iteration limit of iterative solvers.
         residual_tol: a solution whose QP constraints are broken by more than this
             (N, N m) is rejected by the post-check.
@@ -121,8 +131,8 @@ class QPSettings:
     mode: TrackingMode = TrackingMode.COST
     constraints: ContactConstraints = field(default_factory=ContactConstraints)
     weights: QPWeights = field(default_factory=QPWeights)
-    eps_abs: float = 1e-9
-    max_iter: int = 200
+    eps_abs: float = 1e-8
+    max_iter: int = 100
     residual_tol: float = 1e-6
 
     def __post_init__(self) -> None:
@@ -155,16 +165,17 @@ def slack_needed(request: DistributionRequest, constraints: ContactConstraints) 
     if tm is None:
         return SlackNeed(False, False)
     f_min = constraints.f_min
+    bias_ok = bool((np.abs(tm.tau_bias) <= tm.effort_limit).all())
+    if f_min == 0.0:
+        return SlackNeed(False, not bias_ok)
     tau = tm.tau_bias + f_min * tm.force_to_torque[:, 2::3].sum(axis=1)
-    if np.all(np.abs(tau) <= tm.effort_limit):
+    if (np.abs(tau) <= tm.effort_limit).all():
         return SlackNeed(False, False)
-    if f_min > 0.0 and np.all(np.abs(tm.tau_bias) <= tm.effort_limit):
-        return SlackNeed(True, False)
-    return SlackNeed(f_min > 0.0, True)
+    return SlackNeed(True, not bias_ok)
 
 
 class QPLayout(NamedTuple):
-    """Where each block sits in x and in the rows of G."""
+    """Where each block sits in x and in the rows of G; has_bounds: any finite lb/ub."""
 
     n_points: int
     forces: slice
@@ -174,6 +185,7 @@ class QPLayout(NamedTuple):
     cop_rows: slice
     fmin_rows: slice
     torque_rows: slice
+    has_bounds: bool
 
     @property
     def n_variables(self) -> int:
@@ -214,11 +226,24 @@ class ForceQP(NamedTuple):
 
     def primal_residual(self, x: np.ndarray) -> float:
         """Worst violation of any constraint of this QP by x (like qpsolvers' Solution)."""
-        worst = max(0.0, float(np.max(self.G @ x - self.h)))
+        return self.check(x)[0]
+
+    def check(self, x: np.ndarray, active_tol: float = 1e-6) -> tuple[float, int]:
+        """Worst constraint violation by x and number of active inequalities at x.
+
+        Active: inequality rows and finite bounds within ``active_tol`` of their limit.
+        """
+        row_slack = self.h - self.G @ x
+        worst = -min(float(row_slack.min(initial=0.0)), 0.0)
+        active = np.count_nonzero(row_slack <= active_tol)
+        if self.layout.has_bounds:
+            below = x - self.lb
+            above = self.ub - x
+            worst = max(worst, -float(below.min()), -float(above.min()))
+            active += np.count_nonzero(below <= active_tol) + np.count_nonzero(above <= active_tol)
         if self.A is not None:
-            worst = max(worst, float(np.max(np.abs(self.A @ x - self.b))))
-        worst = max(worst, float(np.max(self.lb - x)), float(np.max(x - self.ub)))
-        return worst
+            worst = max(worst, float(np.abs(self.A @ x - self.b).max()))
+        return float(worst), int(active)
 
     def objective(self, x: np.ndarray) -> float:
         """1/2 x^T P x + q^T x."""
@@ -226,10 +251,7 @@ class ForceQP(NamedTuple):
 
     def active_constraints(self, x: np.ndarray, tol: float = 1e-6) -> int:
         """Inequality rows and finite bounds within tol of being active at x."""
-        rows = int(np.count_nonzero(self.h - self.G @ x <= tol))
-        lower = int(np.count_nonzero(x - self.lb <= tol))
-        upper = int(np.count_nonzero(self.ub - x <= tol))
-        return rows + lower + upper
+        return self.check(x, tol)[1]
 
     def problem(self) -> Problem:
         """The same QP as a qpsolvers Problem (arrays copied)."""
@@ -250,6 +272,11 @@ class ForceQPBuilder:
         self.settings = settings
         self._key: tuple | None = None
         self._edges: SupportEdges | None = None
+        self._points_h = np.ones((0, 3))
+        self._cost_mode = settings.mode is TrackingMode.COST
+        self._two_wm = 2.0 * settings.weights.moment
+        self._neg_two_wf = -2.0 * np.asarray(settings.weights.force, dtype=float)
+        self._mu_coefficient = -math.cos(math.pi / settings.constraints.n_faces)
 
     def build(self, request: DistributionRequest) -> ForceQP:
         """The QP of one tick; see the module docstring for its terms."""
@@ -260,7 +287,10 @@ class ForceQPBuilder:
         if not request.mu > 0.0:
             raise ValueError(f"mu must be > 0, got {request.mu}")
         constraints = self.settings.constraints
-        cop = cop_rows(points, request.foot_of_point, constraints, self._edges)
+        if self._points_h.shape[0] != k:
+            self._points_h = np.ones((k, 3))
+        self._points_h[:, :2] = points[:, :2]
+        cop = cop_rows_homogeneous(self._points_h, request.foot_of_point, constraints, self._edges)
         self._edges = cop.edges
         need = slack_needed(request, constraints)
         tm = request.torque_map
@@ -274,42 +304,32 @@ class ForceQPBuilder:
         if key != self._key:
             self._allocate(k, cop.coefficients.shape[0], na, need)
             self._key = key
-        s = self.settings
-        w = s.weights
-        lay = self._layout
-        nf3 = 3 * k
         dxy = points[:, :2] - request.cop_des  # (k, 2) lever arms about the desired CoP
-        gaf = np.asarray(request.gaf_des, dtype=float)
-
-        P, q = self._P, self._q
-        if s.mode is TrackingMode.COST:
+        if self._cost_mode:
             # Eq. (12) x f_zP as a moment: its Gram matrix fills the f_z-f_z block.
-            np.add(self._Pzz0, (2.0 * w.moment) * (dxy @ dxy.T), out=self._Pzz)
-            q[:nf3].reshape(k, 3)[:] = -2.0 * self._wf * gaf
+            np.add(self._Pzz0, self._two_wm * (dxy @ dxy.T), out=self._Pzz)
+            np.multiply(self._neg_two_wf, request.gaf_des, out=self._q_forces)
         else:
-            A, b = self._A, self._b
-            A[3:5, 2:nf3:3] = dxy.T
-            b[:3] = gaf
-
-        G, h = self._G, self._h
-        self._G_flat[self._mu_index] = -request.mu * math.cos(math.pi / constraints.n_faces)
-        G[lay.cop_rows, 2:nf3:3] = cop.coefficients
+            self._A_moment[:] = dxy.T
+            self._b[:3] = request.gaf_des
+        self._G_flat[self._mu_index] = self._mu_coefficient * request.mu
+        self._G_cop[:] = cop.coefficients
         if tm is not None:
-            rows = lay.torque_rows
-            G[rows.start : rows.start + na, :nf3] = tm.force_to_torque
-            np.negative(tm.force_to_torque, out=G[rows.start + na : rows.stop, :nf3])
-            h[rows.start : rows.start + na] = tm.effort_limit - tm.tau_bias
-            h[rows.start + na : rows.stop] = tm.effort_limit + tm.tau_bias
+            self._G_tau_up[:] = tm.force_to_torque
+            np.negative(tm.force_to_torque, out=self._G_tau_lo)
+            np.subtract(tm.effort_limit, tm.tau_bias, out=self._h_tau_up)
+            np.add(tm.effort_limit, tm.tau_bias, out=self._h_tau_lo)
+        P, q, G, h = self._P, self._q, self._G, self._h
         return ForceQP(
             P,
             q,
             G,
             h,
-            self._A if s.mode is TrackingMode.MIN_NORM else None,
-            self._b if s.mode is TrackingMode.MIN_NORM else None,
+            self._A,
+            self._b,
             self._lb,
             self._ub,
-            lay,
+            self._layout,
             cop,
         )
 
@@ -333,6 +353,7 @@ class ForceQPBuilder:
             cop_rows=slice(n_fric, n_fric + n_cop),
             fmin_rows=slice(n_fric + n_cop, n_fric + n_cop + n_fmin),
             torque_rows=slice(n_fric + n_cop + n_fmin, m),
+            has_bounds=n > nf3 or c.f_min > 0.0,
         )
         self._layout = lay
         self._wf = np.asarray(w.force, dtype=float)
@@ -341,7 +362,11 @@ class ForceQPBuilder:
         if s.mode is TrackingMode.COST:
             # Force sum, eq. (11): S^T W S with S = [I3 ... I3].
             P[:nf3, :nf3] = 2.0 * np.kron(np.ones((k, k)), np.diag(self._wf))
-        P[:nf3, :nf3] += 2.0 * w.regularisation * np.eye(nf3)
+        # MIN_NORM: ||f||^2 is the whole force cost, so its weight is only a scale; unit
+        # weight keeps the curvature, hence the solution error per unit dual residual of
+        # iterative solvers, at 1 / 2 N per unit instead of 1 / (2 eps).
+        reg = w.regularisation if s.mode is TrackingMode.COST else 1.0
+        P[:nf3, :nf3] += 2.0 * reg * np.eye(nf3)
         P[nf3:, nf3:] = 2.0 * w.slack_quadratic * np.eye(n - nf3)
         self._P = P
         self._Pzz = P[2:nf3:3, 2:nf3:3]  # strided view on the f_z-f_z block
@@ -350,11 +375,13 @@ class ForceQPBuilder:
         q[lay.fmin_slack] = w.fmin_slack
         q[lay.torque_slack] = w.torque_slack
         self._q = q
+        self._q_forces = q[:nf3].reshape(k, 3)
 
         if s.mode is TrackingMode.MIN_NORM:
             A = np.zeros((5, n))
             A[:3, :nf3] = np.kron(np.ones((1, k)), np.eye(3))
             self._A, self._b = A, np.zeros(5)
+            self._A_moment = A[3:5, 2:nf3:3]
         else:
             self._A = self._b = None
 
@@ -381,10 +408,20 @@ class ForceQPBuilder:
             G[lay.torque_rows.start + joints, lay.torque_slack.start + joints] = -1.0
             G[lay.torque_rows.start + na + joints, lay.torque_slack.start + joints] = -1.0
         self._G, self._h = G, h
+        self._G_cop = G[lay.cop_rows, 2:nf3:3]
+        t0 = lay.torque_rows.start
+        self._G_tau_up = G[t0 : t0 + na, :nf3]
+        self._G_tau_lo = G[t0 + na : t0 + 2 * na, :nf3]
+        self._h_tau_up = h[t0 : t0 + na]
+        self._h_tau_lo = h[t0 + na : t0 + 2 * na]
 
         lb = np.full(n, -np.inf)
         ub = np.full(n, np.inf)
-        lb[2:nf3:3] = 0.0 if need.fmin else c.f_min
+        # f_zj >= 0 is not a bound: the pyramid implies it (mu > 0), and stating it twice
+        # makes every unloaded point degenerate (5 active rows on 3 variables), which
+        # slowed proxsuite by orders of magnitude on some ticks.
+        if c.f_min > 0.0 and not need.fmin:
+            lb[2:nf3:3] = c.f_min
         lb[nf3:] = 0.0
         ub[lay.fmin_slack] = c.f_min
         self._lb, self._ub = lb, ub

@@ -1,0 +1,240 @@
+"""Time the contact-force distributions: closed form, QP build, QP solvers.
+
+Usage:
+    .venv/bin/python benchmarks/distribution.py [--n 300] [--seed 0] [--json out.json]
+
+Two request sets of double support (two 0.15 m x 0.10 m soles, 4 corners each: 8
+points, 24 force variables) with a dense (15, 24) torque map:
+
+- "sequence": what a 1 kHz controller produces: a few stances, each held for 50 ticks
+  while the desired GAF and CoP drift smoothly (warm starts and cached hulls apply);
+- "independent": every request a new random stance and command (worst case for warm
+  starts; the hulls are recomputed every call).
+
+Per call it prints the median and 90th percentile [us] of: the closed form (eq. 15, the
+package's vectorised ``closed_form_forces``), the QP build alone, every solver on the
+same prebuilt QPs (proxsuite reused with warm start, DAQP called directly, and every
+solver installed for qpsolvers), and the full ``QPDistribution.solve`` (build, solve,
+post-check), each also as a ratio to the closed form measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import math
+import platform
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+import qpsolvers
+
+from wbc.distribution.closed_form import closed_form_forces
+from wbc.distribution.qp import (
+    DaqpBackend,
+    ProxsuiteBackend,
+    QPDistribution,
+    QpsolversBackend,
+    SolverBackend,
+)
+from wbc.distribution.qp_problem import DAQP_DIRECT, ForceQP, ForceQPBuilder, QPSettings
+from wbc.distribution.types import DistributionRequest, TorqueMap
+
+SOLE = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
+N_JOINTS = 15
+#: qpsolvers solvers too slow for a few hundred calls to be worth waiting for.
+SKIP_SLOW = ("cvxopt", "ecos", "scs", "gurobi", "mosek", "cplex")
+
+
+def stance(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """8 corner points of two soles, relative to their centre; foot index per point."""
+    half = np.array([rng.uniform(-0.08, 0.08), rng.uniform(0.08, 0.16)])
+    points = []
+    for centre in (half, -half):
+        a = rng.uniform(-0.4, 0.4)
+        rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        points.append(np.column_stack([SOLE @ rot.T + centre, np.zeros(4)]))
+    return np.vstack(points), np.repeat([0, 1], 4)
+
+
+def torque_map(rng: np.random.Generator) -> TorqueMap:
+    """Dense (15, 24) map, lever arms ~0.1 m: ~40 N m at body weight, limits 150 N m."""
+    return TorqueMap(
+        force_to_torque=rng.normal(0.0, 0.1, (N_JOINTS, 24)),
+        tau_bias=rng.normal(0.0, 5.0, N_JOINTS),
+        effort_limit=np.full(N_JOINTS, 150.0),
+    )
+
+
+def command(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    gaf = np.array([rng.uniform(-150, 150), rng.uniform(-150, 150), rng.uniform(500, 1200)])
+    return gaf, rng.uniform(-0.06, 0.06, 2)
+
+
+def sequence_requests(rng: np.random.Generator, n: int, hold: int = 50) -> list:
+    out: list[DistributionRequest] = []
+    while len(out) < n:
+        points, feet = stance(rng)
+        tm = torque_map(rng)
+        gaf0, cop0 = command(rng)
+        mu = float(rng.uniform(0.4, 1.0))
+        phase = rng.uniform(0, 2 * np.pi, 4)
+        for i in range(hold):
+            t = i * 1e-3
+            wobble = np.sin(2 * np.pi * np.array([1.3, 0.7, 1.1, 0.9]) * t + phase)
+            gaf = gaf0 + np.array([40.0, 40.0, 80.0]) * wobble[:3]
+            cop = cop0 + 0.01 * wobble[2:]
+            jitter = 1e-5 * np.sin(2 * np.pi * 5 * t)  # kinematics noise on the points
+            out.append(DistributionRequest(points + jitter, feet, gaf, cop, mu, tm))
+    return out[:n]
+
+
+def independent_requests(rng: np.random.Generator, n: int) -> list:
+    out: list[DistributionRequest] = []
+    for _ in range(n):
+        points, feet = stance(rng)
+        gaf, cop = command(rng)
+        mu = float(rng.uniform(0.4, 1.0))
+        out.append(DistributionRequest(points, feet, gaf, cop, mu, torque_map(rng)))
+    return out
+
+
+def time_calls(fn: Callable, args: Sequence) -> np.ndarray:
+    """Wall time of fn(a) for each a [us], after one untimed warm-up pass."""
+    for a in args[: min(20, len(args))]:
+        fn(a)
+    times = np.empty(len(args))
+    gc_was = gc.isenabled()
+    gc.disable()
+    try:
+        clock = time.perf_counter
+        for i, a in enumerate(args):
+            t0 = clock()
+            fn(a)
+            times[i] = clock() - t0
+    finally:
+        if gc_was:
+            gc.enable()
+    return times * 1e6
+
+
+def frozen_qps(reqs: Sequence[DistributionRequest], settings: QPSettings) -> list[ForceQP]:
+    """The requests' QPs in independent arrays (the builder reuses its own)."""
+    builder = ForceQPBuilder(settings)
+    out = []
+    for r in reqs:
+        qp = builder.build(r)
+        out.append(
+            qp._replace(
+                **{
+                    f: None if getattr(qp, f) is None else getattr(qp, f).copy()
+                    for f in ("P", "q", "G", "h", "A", "b", "lb", "ub")
+                }
+            )
+        )
+    return out
+
+
+def backends(settings: QPSettings) -> dict[str, Callable[[], SolverBackend]]:
+    out: dict[str, Callable[[], SolverBackend]] = {
+        "proxsuite (reused, warm)": lambda: ProxsuiteBackend(settings),
+        "daqp direct (warm)": lambda: DaqpBackend(settings),
+    }
+    for name in qpsolvers.available_solvers:
+        if name in SKIP_SLOW:
+            continue
+        s = QPSettings(solver=name, constraints=settings.constraints)
+        out[f"qpsolvers:{name}"] = lambda s=s: QpsolversBackend(s)
+    return out
+
+
+def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
+    rows: dict[str, dict] = {}
+
+    def record(name: str, times: np.ndarray, **extra) -> None:
+        rows[name] = {
+            "median_us": float(np.median(times)),
+            "p90_us": float(np.percentile(times, 90)),
+            **extra,
+        }
+
+    record("closed form (eq. 15)", time_calls(closed_form_forces, reqs))
+    builder = ForceQPBuilder(settings)
+    record("QP build", time_calls(builder.build, reqs))
+    qps = frozen_qps(reqs, settings)
+    reference = None
+    for name, make in backends(settings).items():
+        backend = make()
+        outputs = []
+        times = time_calls(lambda qp, b=backend, o=outputs: o.append(b.solve(qp)), qps)
+        outputs = outputs[-len(qps) :]
+        xs = [o.x if o.converged and o.x is not None else None for o in outputs]
+        if name.startswith("daqp direct"):
+            reference = xs
+        iterations = float(np.median([o.iterations for o in outputs]))
+        record(name, times, failures=sum(x is None for x in xs), iterations=iterations, _xs=xs)
+    for solver in ("proxsuite", DAQP_DIRECT):
+        dist = QPDistribution(QPSettings(solver=solver, constraints=settings.constraints))
+        outcomes: list = []
+        times = time_calls(lambda r, d=dist, o=outcomes: o.append(d.solve(r).status.name), reqs)
+        statuses = Counter(outcomes[-len(reqs) :])
+        record(f"QPDistribution.solve [{solver}]", times, statuses=dict(statuses))
+    # Agreement with DAQP (exact active set) on the same QPs [N].
+    for row in rows.values():
+        xs = row.pop("_xs", None)
+        if xs is None or reference is None:
+            continue
+        diffs = [np.abs(a - b).max() for a, b in zip(xs, reference, strict=True) if a is not None]
+        row["max_diff_vs_daqp_N"] = float(max(diffs)) if diffs else None
+    base = rows["closed form (eq. 15)"]["median_us"]
+    for row in rows.values():
+        row["ratio_to_closed_form"] = row["median_us"] / base
+    print(f"\n{label}: {len(reqs)} requests, 8 points, 24 forces, torque map (15, 24)")
+    print(f"{'':38s} {'median us':>10s} {'p90 us':>9s} {'x closed':>9s}  notes")
+    for name, row in rows.items():
+        notes = []
+        if row.get("failures"):
+            notes.append(f"{row['failures']} failed")
+        if row.get("iterations"):
+            notes.append(f"{row['iterations']:.0f} it")
+        if row.get("max_diff_vs_daqp_N") is not None and "daqp direct" not in name:
+            notes.append(f"max |f - f_daqp| {row['max_diff_vs_daqp_N']:.1e} N")
+        if "statuses" in row:
+            notes.append(", ".join(f"{k} {v}" for k, v in row["statuses"].items()))
+        print(
+            f"{name:38s} {row['median_us']:10.1f} {row['p90_us']:9.1f} "
+            f"{row['ratio_to_closed_form']:9.1f}  {'; '.join(notes)}"
+        )
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=300, help="requests per set")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None, help="write the results here")
+    args = parser.parse_args(argv)
+    settings = QPSettings()
+    rng = np.random.default_rng(args.seed)
+    results = {
+        "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
+        "n": args.n,
+        "seed": args.seed,
+        "sets": {
+            "sequence": run_set("sequence", sequence_requests(rng, args.n), settings),
+            "independent": run_set("independent", independent_requests(rng, args.n), settings),
+        },
+    }
+    if args.json is not None:
+        args.json.write_text(json.dumps(results, indent=2))
+        print(f"\nwrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,239 @@
+"""Support polygon helper: hull, half-planes, containment, shrinking and projection.
+
+References are brute force: a point is a hull vertex iff it lies in no (possibly
+degenerate) triangle of the other points (Caratheodory in 2-D), and a point p* is the
+projection of p onto a convex polygon iff (p - p*) . (v - p*) <= 0 for every vertex v.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from wbc.distribution.polygon import Polygon, convex_hull, hull_indices, support_polygon
+
+# Micrometre grid: features far above the hull's 1e-12 m tolerance, collinearity exact
+# enough for the brute-force reference.
+coordinate = st.integers(-500_000, 500_000).map(lambda i: i * 1e-6)
+point_sets = arrays(np.float64, st.tuples(st.integers(3, 12), st.just(2)), elements=coordinate)
+# Grid points: many exact collinearities and duplicates.
+grid_sets = arrays(
+    np.float64,
+    st.tuples(st.integers(3, 14), st.just(2)),
+    elements=st.integers(-3, 3).map(lambda i: 0.05 * i),
+)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z of the 2-D cross product, for (2,) or (n, 2) arrays."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def in_triangle(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+    """p in the closed triangle abc (also when abc is degenerate), by barycentrics."""
+    tol = 1e-12
+    if abs(cross(b - a, c - a)) < tol:
+        # Degenerate: p on one of the three segments.
+        return any(on_segment(p, u, v) for u, v in ((a, b), (b, c), (a, c)))
+    d1, d2, d3 = cross(b - a, p - a), cross(c - b, p - b), cross(a - c, p - c)
+    has_neg = min(d1, d2, d3) < -tol
+    has_pos = max(d1, d2, d3) > tol
+    return not (has_neg and has_pos)
+
+
+def on_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+    ab = b - a
+    length2 = ab @ ab
+    if length2 < 1e-24:
+        return bool(np.linalg.norm(p - a) < 1e-12)
+    t = np.clip((p - a) @ ab / length2, 0.0, 1.0)
+    return bool(np.linalg.norm(a + t * ab - p) < 1e-12)
+
+
+def brute_extreme(points: np.ndarray) -> set[tuple[float, float]]:
+    """Extreme points: in no triangle of the other (distinct) points."""
+    distinct = np.unique(points, axis=0)
+    out = set()
+    for i, p in enumerate(distinct):
+        others = np.delete(distinct, i, axis=0)
+        if len(others) < 3:
+            inside = (len(others) == 2 and on_segment(p, *others)) or (
+                len(others) == 1 and np.allclose(p, others[0])
+            )
+        else:
+            inside = any(in_triangle(p, *tri) for tri in itertools.combinations(others, 3))
+        if not inside:
+            out.add(tuple(p))
+    return out
+
+
+def brute_inside(polygon_points: np.ndarray, p: np.ndarray) -> bool:
+    """p in the hull of the points: in some triangle of them."""
+    return any(in_triangle(p, *tri) for tri in itertools.combinations(polygon_points, 3))
+
+
+@settings(max_examples=150, deadline=None)
+@given(point_sets)
+def test_hull_vertices_are_the_extreme_points(points: np.ndarray) -> None:
+    vertices = convex_hull(points)
+    extreme = brute_extreme(points)
+    if len(extreme) >= 3:
+        assert {tuple(v) for v in vertices} == extreme
+        # Counter-clockwise, strictly convex.
+        edge = np.roll(vertices, -1, axis=0) - vertices
+        turn = cross(edge, np.roll(edge, -1, axis=0))
+        assert np.all(turn > 0.0)
+
+
+@settings(max_examples=150, deadline=None)
+@given(grid_sets)
+def test_hull_drops_collinear_and_duplicate_points(points: np.ndarray) -> None:
+    vertices = convex_hull(points)
+    assert {tuple(v) for v in vertices} == brute_extreme(points)
+    assert len(np.unique(vertices, axis=0)) == len(vertices)
+
+
+@settings(max_examples=100, deadline=None)
+@given(point_sets)
+def test_halfplanes_contain_every_point_and_touch_the_vertices(points: np.ndarray) -> None:
+    poly = support_polygon(points)
+    assert np.allclose(np.linalg.norm(poly.normals, axis=1), 1.0)
+    slack = points @ poly.normals.T - poly.offsets
+    assert slack.max() <= 1e-12
+    if not poly.is_degenerate:
+        # Edge i passes through vertices i and i + 1, with the polygon on its inner side.
+        v = poly.vertices
+        on_edge = np.einsum("ij,ij->i", poly.normals, v) - poly.offsets
+        on_next = np.einsum("ij,ij->i", poly.normals, np.roll(v, -1, axis=0)) - poly.offsets
+        assert np.abs(on_edge).max() < 1e-12 and np.abs(on_next).max() < 1e-12
+        centroid = v.mean(axis=0)
+        assert np.all(poly.normals @ centroid - poly.offsets < 0.0)
+
+
+@settings(max_examples=80, deadline=None)
+@given(point_sets, arrays(np.float64, (6, 2), elements=st.floats(-0.7, 0.7, width=64)))
+def test_contains_matches_brute_force(points: np.ndarray, queries: np.ndarray) -> None:
+    poly = support_polygon(points)
+    if poly.is_degenerate or poly.area < 1e-6:
+        return
+    inside = poly.contains(queries, tol=0.0)
+    for q, flag in zip(queries, inside, strict=True):
+        excess = poly.edge_excess(q)
+        if abs(excess) < 1e-9:
+            continue  # on the boundary: either answer is right to round-off
+        assert flag == brute_inside(points, q)
+
+
+@settings(max_examples=80, deadline=None)
+@given(point_sets, st.floats(0.0, 0.05))
+def test_shrink_is_the_inward_offset(points: np.ndarray, margin: float) -> None:
+    poly = support_polygon(points)
+    if poly.is_degenerate or poly.area < 1e-6:
+        return
+    try:
+        inner = poly.shrink(margin)
+    except ValueError:
+        # Only allowed when no point is `margin` inside: check at the vertex centroid's
+        # best case with a fine sample of candidate points.
+        rng = np.random.default_rng(0)
+        w = rng.dirichlet(np.ones(len(poly.vertices)), size=4000)
+        samples = w @ poly.vertices
+        assert not np.any(poly.contains(samples, margin=margin, tol=0.0))
+        return
+    rng = np.random.default_rng(1)
+    lo, hi = points.min(axis=0) - 0.01, points.max(axis=0) + 0.01
+    samples = rng.uniform(lo, hi, size=(2000, 2))
+    a = inner.contains(samples, tol=1e-12)
+    b = poly.contains(samples, margin=margin, tol=1e-12)
+    near = np.abs(poly.edge_excess(samples) + margin) < 1e-9
+    assert np.array_equal(a[~near], b[~near])
+
+
+def check_projection(target: Polygon, p: np.ndarray, proj: np.ndarray) -> None:
+    assert target.contains(proj, tol=1e-9)
+    if target.contains(p, tol=0.0):
+        assert np.array_equal(proj, p)
+    # Variational inequality of the projection onto the convex hull of the vertices.
+    assert np.max((target.vertices - proj) @ (p - proj)) <= 1e-12
+
+
+@settings(max_examples=120, deadline=None)
+@given(point_sets, arrays(np.float64, (5, 2), elements=st.floats(-1.0, 1.0, width=64)))
+def test_project_is_the_nearest_point(points: np.ndarray, queries: np.ndarray) -> None:
+    poly = support_polygon(points)
+    projected = poly.project(queries)
+    assert projected.shape == queries.shape
+    for q, proj in zip(queries, projected, strict=True):
+        check_projection(poly, q, proj)
+        assert np.allclose(poly.project(q), proj)
+
+
+@settings(max_examples=60, deadline=None)
+@given(point_sets, st.floats(0.001, 0.03))
+def test_project_with_margin(points: np.ndarray, margin: float) -> None:
+    poly = support_polygon(points)
+    if poly.is_degenerate:
+        with pytest.raises(ValueError, match="degenerate"):
+            poly.project(np.zeros(2), margin=margin)
+        return
+    try:
+        inner = poly.shrink(margin)
+    except ValueError:
+        return
+    rng = np.random.default_rng(2)
+    for q in rng.uniform(-1.0, 1.0, size=(10, 2)):
+        proj = poly.project(q, margin=margin)
+        check_projection(inner, q, proj)
+        assert poly.edge_excess(proj) <= -margin + 1e-9
+
+
+def test_rectangle_sole() -> None:
+    sole = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
+    poly = support_polygon(sole)
+    assert poly.area == pytest.approx(0.015)
+    assert poly.contains(np.zeros(2), margin=0.049)
+    assert not poly.contains(np.zeros(2), margin=0.051)
+    assert poly.inradius_at(np.zeros(2)) == pytest.approx(0.05)
+    assert np.allclose(poly.project(np.array([0.2, 0.0])), [0.075, 0.0])
+    assert np.allclose(poly.project(np.array([0.2, 0.2])), [0.075, 0.05])
+    assert np.allclose(poly.project(np.array([0.2, 0.2]), margin=0.01), [0.065, 0.04])
+    assert poly.edge_excess(np.array([0.1, 0.0])) == pytest.approx(0.025)
+    with pytest.raises(ValueError, match="empties"):
+        poly.shrink(0.06)
+
+
+def test_degenerate_hulls() -> None:
+    point = support_polygon(np.array([[0.1, 0.2], [0.1, 0.2]]))
+    assert point.is_degenerate and point.vertices.shape == (1, 2) and point.area == 0.0
+    assert point.contains(np.array([0.1, 0.2]))
+    assert not point.contains(np.array([0.1, 0.2 + 1e-6]))
+    assert np.allclose(point.project(np.array([1.0, 1.0])), [0.1, 0.2])
+
+    segment = support_polygon(np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]))
+    assert segment.vertices.shape == (2, 2)
+    assert segment.contains(np.array([0.15, 0.0]))
+    assert not segment.contains(np.array([0.15, 1e-6]))
+    assert not segment.contains(np.array([0.2 + 1e-6, 0.0]))
+    assert np.allclose(segment.project(np.array([0.05, 0.3])), [0.05, 0.0])
+    assert np.allclose(segment.project(np.array([-1.0, 0.3])), [0.0, 0.0])
+
+
+def test_hull_indices_point_into_the_input() -> None:
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-0.2, 0.2, size=(16, 2))
+    idx = hull_indices(points)
+    assert idx.dtype.kind == "i"
+    assert np.array_equal(points[idx], convex_hull(points))
+
+
+@pytest.mark.parametrize(
+    "bad", [np.zeros((0, 2)), np.zeros(3), np.array([[0.0, np.nan], [1.0, 0.0], [0.0, 1.0]])]
+)
+def test_bad_input_is_rejected(bad: np.ndarray) -> None:
+    with pytest.raises(ValueError, match="points_xy"):
+        support_polygon(bad)
