@@ -205,20 +205,25 @@ class DisturbanceRejectionController:
         near = min(excess, key=excess.__getitem__)
         far = next(name for name in supporting if name != near)
         threshold = self.stepping.settings.side_step_offset
-        if threshold is None:
+        if threshold is None or self.stepping.recovering:
+            # Only from a standing stance: once stepping, the feet stand in tandem and a
+            # plain step (the legs passing side by side) takes the far foot past the near.
             return near
         # Lateral exit: the capture point lies beyond the near foot's outer edge. The far
         # foot would have to cross in front of or behind the near leg, and CB's thigh
         # capsules (0.12 m thick, 0.06 m apart at the hips) collide in any crossing. The
         # near foot steps out sideways instead (hip abduction): keep the far foot.
+        # "Sideways" is along the line between the feet, beyond the near foot: the far foot
+        # would have to pass it. With the feet in tandem after a step, a capture point
+        # behind the rear foot is across that line: a plain step, no crossing.
         i_near = robot.foot_names.index(near)
         i_far = robot.foot_names.index(far)
-        rotation = robot.frame_rotation(robot.sole_frames[i_near])
-        left = rotation[:2, 1] / max(float(np.linalg.norm(rotation[:2, 1])), 1e-9)
         near_xy = robot.point_position(robot.sole_frames[i_near])[:2]
         far_xy = robot.point_position(robot.sole_frames[i_far])[:2]
-        outward = 1.0 if float((near_xy - far_xy) @ left) > 0.0 else -1.0
-        if outward * float((capture - near_xy) @ left) > threshold:
+        line = (near_xy - far_xy) / max(float(np.linalg.norm(near_xy - far_xy)), 1e-9)
+        beyond = capture - near_xy
+        along, across = float(beyond @ line), float(beyond @ np.array([-line[1], line[0]]))
+        if along > threshold and along >= abs(across):
             return far
         return near
 
@@ -297,6 +302,7 @@ class DisturbanceRejectionController:
             settings.attitude,
         )
         swing_target = None
+        superimposed = np.zeros(len(robot.actuated_joints))
         if stepping is not None and stepping.swing_foot is not None:
             swing = robot.foot_names.index(stepping.swing_foot)
             stance = feet[0]
@@ -339,9 +345,12 @@ class DisturbanceRejectionController:
             trunk = stepping.settings.trunk
             if trunk is not None:
                 # Stiffen the torso joints: the swing hip's reaction then turns the whole
-                # trunk (torso + pelvis) instead of the light pelvis alone.
+                # trunk (torso + pelvis) instead of the light pelvis alone. Superimposed
+                # after the distribution, like the attitude PD in the paper, so that the
+                # QP does not bend the contact forces to make room for it in the torso's
+                # effort limits.
                 torso_rows = robot.torso_joint_rows
-                extra[torso_rows] += -trunk.kp * reading.joint_position[torso_rows] - (
+                superimposed[torso_rows] = -trunk.kp * reading.joint_position[torso_rows] - (
                     trunk.kd * reading.joint_velocity[torso_rows]
                 )
             pelvis = stepping.settings.pelvis
@@ -372,7 +381,7 @@ class DisturbanceRejectionController:
             torque_map=torque_map,
         )
         distribution = self.distribution.solve(request)
-        tau_commanded = joint_torques(torque_map, distribution.forces)
+        tau_commanded = joint_torques(torque_map, distribution.forces) + superimposed
         tau = np.clip(tau_commanded, -robot.effort_limit, robot.effort_limit)
         self._last_cop_world = command.cop_des + origin[:2]
         return ControlOutput(

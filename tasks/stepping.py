@@ -257,6 +257,8 @@ class SteppingController:
             foot = self.trigger.update(time, normal_force)
             if foot is None or not step_needed:
                 return
+            if released is not None and foot != released:
+                return  # the kept foot bounced off the floor: it carries the step
             self.recovering = True
             self.phase = Phase.RIGHT_SUPPORT if foot == self.feet[0] else Phase.LEFT_SUPPORT
             heading = heading_of(com_vel_xy, com_xy - cop_xy)
