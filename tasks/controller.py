@@ -47,6 +47,8 @@ class ControllerSettings:
         damping: (n_a,) diagonal of D in eq. (10) [N m s/rad].
         cop_limit: the support polygon (the paper) or the part of it where eq. (14)
             gives no pulling force; REALISABLE must be resolved before (runner).
+        cop_margin: the support polygon is shrunk by this before limiting the CoP, so
+            the desired CoP is one the distribution can realise (the QP's own margin) [m].
     """
 
     gains: BalanceGains
@@ -55,6 +57,7 @@ class ControllerSettings:
     mu: float
     damping: np.ndarray
     cop_limit: CopLimit
+    cop_margin: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -281,7 +284,7 @@ class DisturbanceRejectionController:
         if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
             cop_region = ClosedFormRegion(points_local[:, :2])
         else:
-            cop_region = support_polygon(points_local[:, :2])
+            cop_region = support_polygon(points_local[:, :2]).shrink(settings.cop_margin)
         com_des = np.array([0.0, 0.0, settings.com_height])
         if stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.

@@ -396,7 +396,7 @@ def test_failure_reuses_the_last_good_solution_when_it_still_fits() -> None:
 
 def test_iteration_limit_is_a_reported_failure() -> None:
     c = ContactConstraints()
-    dist = QPDistribution(QPSettings(max_iter=1, constraints=c))
+    dist = QPDistribution(QPSettings(solver="proxsuite", max_iter=1, constraints=c))
     statuses = []
     for req in requests(71, 30, cop_inside=False):
         out = dist.solve(req)
@@ -437,7 +437,7 @@ def test_proxsuite_object_is_reused_and_reinitialised_only_on_shape_changes() ->
         assert out.status is DistributionStatus.SOLVED
         assert out.solve_time_s > 0.0
         warm.append(out.iterations)
-        cold.append(QPDistribution().solve(req).iterations)
+        cold.append(QPDistribution(QPSettings(solver="proxsuite")).solve(req).iterations)
     assert backend.init_count == 1
     # Warm start from the previous tick: clearly fewer iterations than a cold start.
     assert np.median(warm[1:]) < 0.6 * np.median(cold[1:])

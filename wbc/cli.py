@@ -11,13 +11,22 @@ from typing import Annotated
 
 import typer
 
-from wbc.config.scenario import DistributionKind, load_scenario
+from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
 from wbc.errors import WbcError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
 
 EXIT_BAD_INPUT = 2
 """Exit status for malformed input; a run that completes exits 0 whatever its outcome."""
+
+
+def with_solver(config: ScenarioConfig, solver: str | None) -> ScenarioConfig:
+    """The scenario with its QP solver replaced by the command line's, if given."""
+    if solver is None:
+        return config
+    qp = config.controller.qp.model_copy(update={"solver": solver})
+    controller = config.controller.model_copy(update={"qp": qp})
+    return config.model_copy(update={"controller": controller})
 
 
 def fail(message: str) -> typer.Exit:
@@ -40,13 +49,17 @@ def run(
         DistributionKind | None,
         typer.Option(help="Override the scenario's contact-force distribution."),
     ] = None,
+    solver: Annotated[
+        str | None,
+        typer.Option(help="QP solver: proxsuite, daqp_direct, or any qpsolvers solver."),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Simulate SCENARIO and write summary.json, log.npz, timing.npz and plot.png."""
     from wbc.runner.run import run_scenario  # heavy imports after argument parsing
 
     try:
-        config = load_scenario(scenario)
+        config = with_solver(load_scenario(scenario), solver)
         out_dir = out or Path("runs") / (config.name or scenario.stem)
         result = run_scenario(config, scenario.parent, out_dir, distribution, progress=progress)
     except WbcError as err:
@@ -65,12 +78,13 @@ def compare(
     out: Annotated[
         Path | None, typer.Option(help="Output directory (default: runs/<name>-compare).")
     ] = None,
+    solver: Annotated[str | None, typer.Option(help="QP solver (see `wbc run --help`).")] = None,
 ) -> None:
     """Run SCENARIO with the closed form and with the QP; write compare.md and compare.png."""
     from wbc.runner.compare import compare as run_compare
 
     try:
-        config = load_scenario(scenario)
+        config = with_solver(load_scenario(scenario), solver)
         out_dir = out or Path("runs") / f"{config.name or scenario.stem}-compare"
         result = run_compare(config, scenario.parent, out_dir)
     except WbcError as err:

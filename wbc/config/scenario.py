@@ -164,10 +164,32 @@ class SteppingConfig(Frozen):
         return self
 
 
+class QPConfig(Frozen):
+    """The constrained-QP distribution (used when distribution is 'qp')."""
+
+    solver: str = "daqp_direct"
+    """'daqp_direct' (DAQP called directly: active-set, exact, bounded work per tick),
+    'proxsuite' (dense object reused with warm start), or any solver qpsolvers knows
+    ('daqp', 'quadprog', 'proxqp', 'osqp', ...). daqp is the default because proxsuite's
+    worst tick was unbounded here (a 1.3 s solve in a 5 s push run; see docs/qp.md)."""
+    mode: Literal["cost", "min_norm"] = "cost"
+    """'cost': GAF and CoP tracked in the cost (always feasible); 'min_norm': the paper's
+    eq. (15) criterion with tracking as equalities (falls back when infeasible)."""
+    f_min: NonNegativeFloat = 0.0
+    """Least normal force per supporting point [N]."""
+    friction_faces: Annotated[int, Field(ge=3)] = 4
+    """Faces of the inner friction pyramid."""
+    cop_margin: NonNegativeFloat = 0.01
+    """The total CoP stays this far inside the support polygon [m]."""
+    sole_margin: NonNegativeFloat = 0.005
+    """Each foot's CoP stays this far inside its sole [m]."""
+
+
 class ControllerConfig(Frozen):
     """Controller options and gain overrides."""
 
     distribution: DistributionKind = DistributionKind.CLOSED_FORM
+    qp: QPConfig = QPConfig()
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()
     stepping: SteppingConfig = SteppingConfig()

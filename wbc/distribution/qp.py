@@ -96,6 +96,9 @@ class ProxsuiteBackend:
         st.eps_primal_inf = 1e-12
         st.eps_dual_inf = 1e-12
         st.max_iter = self._settings.max_iter
+        # max_iter bounds the outer loop only; without a bound on the inner one a single
+        # tick once took 51761 iterations (1.3 s). A capped, unconverged solve falls back.
+        st.max_iter_in = self._settings.max_iter_in
         st.default_rho = PROXSUITE_RHO
         st.default_mu_in = PROXSUITE_MU_IN
         st.default_mu_eq = PROXSUITE_MU_EQ

@@ -123,16 +123,18 @@ class QPSettings:
             residuals, N and N m). 1e-8 measured best for proxsuite here: 1e-9 is close
             to round-off on gradients of ~1e3 and ended in max_iter on some sequences.
         max_iter: iteration limit of iterative solvers.
+        max_iter_in: proxsuite's inner-loop limit per outer iteration.
         residual_tol: a solution whose QP constraints are broken by more than this
             (N, N m) is rejected by the post-check.
     """
 
-    solver: str = PROXSUITE
+    solver: str = DAQP_DIRECT
     mode: TrackingMode = TrackingMode.COST
     constraints: ContactConstraints = field(default_factory=ContactConstraints)
     weights: QPWeights = field(default_factory=QPWeights)
     eps_abs: float = 1e-8
     max_iter: int = 100
+    max_iter_in: int = 50
     residual_tol: float = 1e-6
 
     def __post_init__(self) -> None:

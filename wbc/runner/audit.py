@@ -19,6 +19,9 @@ from wbc.distribution.types import cop_of
 TOLERANCE = 1e-6
 """A constraint counts as broken beyond this [N], [m] or [N m]."""
 
+MIN_LOAD = 1.0
+"""A CoP is only placed for a normal load above this [N]; an unloaded foot has none."""
+
 
 @dataclass(frozen=True)
 class ConstraintAudit:
@@ -41,9 +44,9 @@ class ConstraintAudit:
 
 def polygon_excess(points: np.ndarray, forces: np.ndarray) -> float:
     """How far the CoP of `forces` lies outside the hull of `points` (<= 0 inside) [m]."""
-    cop = cop_of(points, forces)
-    if not np.all(np.isfinite(cop)):
+    if not forces[:, 2].sum() > MIN_LOAD:
         return 0.0  # unloaded: no CoP to place (the normal-force check covers pulling)
+    cop = cop_of(points, forces)
     return float(support_polygon(points[:, :2]).edge_excess(cop))
 
 

@@ -21,7 +21,7 @@ from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
 from wbc.config.robot import RobotConfig, load_robot
-from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig, SteppingConfig
+from wbc.config.scenario import CopLimit, DistributionKind, QPConfig, ScenarioConfig, SteppingConfig
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
@@ -51,12 +51,29 @@ class RunResult:
     out_dir: Path | None
 
 
-def make_distribution(kind: DistributionKind) -> Distribution:
+def make_distribution(kind: DistributionKind, config: QPConfig) -> Distribution:
+    """The closed form (eq. 15) or the QP configured by `config`."""
     if kind is DistributionKind.CLOSED_FORM:
         return ClosedFormDistribution()
-    from wbc.distribution.qp import QPDistribution
+    from wbc.distribution.constraints import ContactConstraints
+    from wbc.distribution.qp import QPDistribution, available_solvers
+    from wbc.distribution.qp_problem import QPSettings, TrackingMode
 
-    return QPDistribution()
+    if config.solver not in available_solvers():
+        raise ConfigError(
+            f"controller.qp.solver: {config.solver!r} is not available; "
+            f"choose one of {', '.join(available_solvers())}"
+        )
+    constraints = ContactConstraints(
+        f_min=config.f_min,
+        n_faces=config.friction_faces,
+        cop_margin=config.cop_margin,
+        sole_margin=config.sole_margin,
+    )
+    settings = QPSettings(
+        solver=config.solver, mode=TrackingMode(config.mode), constraints=constraints
+    )
+    return QPDistribution(settings)
 
 
 def resolve_cop_limit(limit: CopLimit, kind: DistributionKind) -> CopLimit:
@@ -100,6 +117,7 @@ def controller_settings(
         mu=scenario.floor.friction,
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
+        cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
     )
 
 
@@ -171,7 +189,7 @@ def run_scenario(
     weight = robot.total_mass * GRAVITY
     controller = DisturbanceRejectionController(
         robot,
-        make_distribution(kind),
+        make_distribution(kind, scenario.controller.qp),
         settings,
         stepping_settings(scenario.controller.stepping, weight),
     )
