@@ -93,8 +93,10 @@ class SteppingConfig(Frozen):
     """The force must stay below the threshold this long [s]."""
     touchdown_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.05
     """Touchdown when the swing foot's measured normal force exceeds this x M g."""
-    min_lateral_gap: PositiveFloat = 0.16
-    """Least lateral distance between the sole centres, stance-foot frame [m]."""
+    min_lateral_gap: PositiveFloat = 0.2
+    """Least lateral distance between the sole centres, stance-foot frame [m]: at 0.16 m the
+    0.12 m thick thigh capsules (hips 0.18 m apart) touched in tandem stances; 0.2 m keeps
+    the legs slightly abducted and apart."""
     max_reach: PositiveFloat = 0.8
     """Largest distance between the sole centres [m]."""
     kp: PositiveFloat = 3000.0
