@@ -354,3 +354,42 @@ def test_leg_contacts_reports_crossed_legs_only():
     plant.reset(qpos)
     pairs = plant.leg_contacts()
     assert pairs and all(a.startswith("left_") and b.startswith("right_") for a, b in pairs)
+
+
+# --- controller: the capture-point gate and which foot keeps the weight -------------------
+
+
+@pytest.fixture(scope="module")
+def controller(robot):
+    from tasks.controller import DisturbanceRejectionController
+    from wbc.config.scenario import ScenarioConfig
+    from wbc.distribution.closed_form import ClosedFormDistribution
+    from wbc.runner.run import DistributionKind, controller_settings, stepping_settings
+
+    scenario = ScenarioConfig(duration=1.0)
+    config = load_robot("cb")
+    weight = robot.total_mass * GRAVITY
+    return DisturbanceRejectionController(
+        robot,
+        ClosedFormDistribution(),
+        controller_settings(scenario, config, robot, DistributionKind.CLOSED_FORM),
+        stepping_settings(scenario.controller.stepping, weight),
+    )
+
+
+@pytest.mark.parametrize(
+    ("velocity", "kept"),
+    [
+        ((0.2, 0.0), None),  # capture point 0.06 m ahead: inside the polygon
+        ((0.0, 0.45), None),  # 0.13 m sideways: inside (half-width 0.14 m + 0.03 m)
+        ((-0.6, 0.25), "left"),  # behind, to the left: the right foot steps back
+        ((-0.6, -0.25), "right"),  # behind, to the right: the left foot steps back
+        ((0.0, 0.9), "right"),  # far to the left: the left foot steps out, no crossing
+        ((0.0, -0.9), "left"),  # far to the right: the right foot steps out
+    ],
+)
+def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, velocity, kept):
+    kin = robot.update(stance_q, np.zeros(robot.nv))
+    com_vel = np.array([velocity[0], velocity[1], 0.0])
+    assert controller._foot_to_keep(kin.com, com_vel, robot.foot_names) == kept
+    assert controller._foot_to_keep(kin.com, com_vel, ("left",)) is None  # already swinging
