@@ -54,6 +54,9 @@ def run(
         typer.Option(help="QP solver: proxsuite, daqp_direct, or any qpsolvers solver."),
     ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+    video: Annotated[
+        bool, typer.Option(help="Also write video.mp4 and filmstrip.png (offscreen).")
+    ] = False,
 ) -> None:
     """Simulate SCENARIO and write summary.json, log.npz, timing.npz and plot.png."""
     from wbc.runner.run import run_scenario  # heavy imports after argument parsing
@@ -61,7 +64,9 @@ def run(
     try:
         config = with_solver(load_scenario(scenario), solver)
         out_dir = out or Path("runs") / (config.name or scenario.stem)
-        result = run_scenario(config, scenario.parent, out_dir, distribution, progress=progress)
+        result = run_scenario(
+            config, scenario.parent, out_dir, distribution, progress=progress, video=video
+        )
     except WbcError as err:
         raise fail(str(err)) from None
     summary = result.summary

@@ -18,7 +18,7 @@ PHASE_NAMES = {0: "double_support", 1: "left_support", 2: "right_support"}
 class RunLog:
     """Arrays for every logged signal (shapes in docs/outputs.md)."""
 
-    def __init__(self, n_ticks: int, n_actuated: int, n_points: int) -> None:
+    def __init__(self, n_ticks: int, n_actuated: int, n_points: int, nq: int) -> None:
         nan = np.nan
         self.n = 0
         self.signals: dict[str, np.ndarray] = {
@@ -38,6 +38,7 @@ class RunLog:
             "foot_right": np.full((n_ticks, 3), nan),
             "support_centre": np.full((n_ticks, 3), nan),
             "base_position": np.full((n_ticks, 3), nan),
+            "qpos": np.full((n_ticks, nq), nan),
             "swing_target": np.full((n_ticks, 3), nan),
             "tau": np.full((n_ticks, n_actuated), nan),
             "tau_commanded": np.full((n_ticks, n_actuated), nan),

@@ -177,6 +177,7 @@ def run_scenario(
     out_dir: Path | None,
     distribution: DistributionKind | None = None,
     progress: bool = False,
+    video: bool = False,
 ) -> RunResult:
     """Simulate `scenario`; write summary.json, log.npz, timing.npz (and plot.png) to out_dir.
 
@@ -219,7 +220,7 @@ def run_scenario(
     all_frames = [f for frames in robot.contact_frames for f in frames]
     points_per_foot = [len(frames) for frames in robot.contact_frames]
     offsets = np.concatenate([[0], np.cumsum(points_per_foot)])
-    log = RunLog(n_ticks, len(robot.actuated_joints), len(all_frames))
+    log = RunLog(n_ticks, len(robot.actuated_joints), len(all_frames), plant.model.nq)
     s = log.signals
     error: str | None = None
     fallen = False
@@ -264,6 +265,7 @@ def run_scenario(
             s["foot_right"][i] = robot.point_position(robot.sole_frames[1])
             s["support_centre"][i] = origin
             s["base_position"][i] = reading.base_position
+            s["qpos"][i] = plant.data.qpos
             s["tau"][i] = out.tau
             s["tau_commanded"][i] = out.tau_commanded
             s["phase"][i] = int(out.phase)
@@ -309,6 +311,10 @@ def run_scenario(
     )
     if out_dir is not None:
         write_outputs(out_dir, summary, log)
+        if video:
+            from wbc.runner.video import render_run  # rendering only when asked
+
+            render_run(plant, log, summary, out_dir)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
 
 
