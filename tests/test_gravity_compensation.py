@@ -31,15 +31,18 @@ def static_residual(
     return gravity - generalized
 
 
-def test_closed_form_torques_are_gravity_torques_at_rest(robot, stance_q):
-    q, v = stance_q, np.zeros(robot.nv)
-    kin = robot.update(q, v)
+def closed_form_at_rest(robot, q, support_force: float):
+    """Eq. (15) then eq. (16) at rest for a vertical f_P, CoP under the CoM.
+
+    Returns:
+        (tau, forces, residual of the static equilibrium).
+    """
+    kin = robot.update(q, np.zeros(robot.nv))
     contacts = build_contact_set(robot, kin, ("left", "right"))
-    weight = robot.total_mass * GRAVITY
     request = DistributionRequest(
         contact_points=contacts.points_local,
         foot_of_point=contacts.foot_of_point,
-        gaf_des=np.array([0.0, 0.0, weight]),  # f_P = f_u + M g with f_u = 0
+        gaf_des=np.array([0.0, 0.0, support_force]),
         cop_des=(kin.com - contacts.support_centre)[:2],  # CoM above the centre
         mu=1.0,
     )
@@ -50,7 +53,12 @@ def test_closed_form_torques_are_gravity_torques_at_rest(robot, stance_q):
     )
     tau = joint_torques(torque_map, forces)
     frames = [f for feet in robot.contact_frames for f in feet]
-    residual = static_residual(robot, q, tau, forces, frames)
+    return tau, forces, static_residual(robot, q, tau, forces, frames)
+
+
+def test_closed_form_torques_are_gravity_torques_at_rest(robot, stance_q):
+    # f_P = f_u + M g with f_u = 0.
+    tau, _, residual = closed_form_at_rest(robot, stance_q, robot.total_mass * GRAVITY)
     # Joint rows: the commanded torques are pinocchio's gravity torques net of the contact
     # forces; base rows: the contact forces balance the weight and its moment.
     assert np.max(np.abs(residual[6:])) < 1e-6
@@ -61,23 +69,7 @@ def test_closed_form_torques_are_gravity_torques_at_rest(robot, stance_q):
 
 def test_wrong_support_force_breaks_equilibrium(robot, stance_q):
     """The same check fails when f_P is not the weight: the test can fail."""
-    kin = robot.update(stance_q, np.zeros(robot.nv))
-    contacts = build_contact_set(robot, kin, ("left", "right"))
-    request = DistributionRequest(
-        contact_points=contacts.points_local,
-        foot_of_point=contacts.foot_of_point,
-        gaf_des=np.array([0.0, 0.0, 0.9 * robot.total_mass * GRAVITY]),
-        cop_des=(kin.com - contacts.support_centre)[:2],
-        mu=1.0,
-    )
-    forces = closed_form_forces(request)
-    n_a = len(robot.actuated_joints)
-    torque_map = build_torque_map(
-        contacts, robot.actuated_v, np.zeros(n_a), robot.damping, robot.effort_limit
-    )
-    tau = joint_torques(torque_map, forces)
-    frames = [f for feet in robot.contact_frames for f in feet]
-    residual = static_residual(robot, stance_q, tau, forces, frames)
+    _, _, residual = closed_form_at_rest(robot, stance_q, 0.9 * robot.total_mass * GRAVITY)
     assert abs(residual[2]) > 50.0  # vertical base row: 10 % of the weight unbalanced
 
 
