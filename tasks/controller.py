@@ -284,7 +284,13 @@ class DisturbanceRejectionController:
         if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
             cop_region = ClosedFormRegion(points_local[:, :2])
         else:
-            cop_region = support_polygon(points_local[:, :2]).shrink(settings.cop_margin)
+            polygon = support_polygon(points_local[:, :2])
+            try:
+                cop_region = polygon.shrink(settings.cop_margin)
+            except ValueError:
+                # A sole tipped onto its edge (a landing gone wrong) projects to a sliver
+                # thinner than twice the margin: limit to the sliver itself, not crash.
+                cop_region = polygon
         com_des = np.array([0.0, 0.0, settings.com_height])
         if stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.
