@@ -82,33 +82,43 @@ class SteppingConfig(Frozen):
     enabled: bool = True
     """Stepping (III-B, III-C) on; it steps only when the capture point leaves the support."""
     design_stride: PositiveFloat = 0.4
-    """d-bar_xy: stride at which the swing foot touches down [m]."""
+    """SWC only: d-bar_xy, stride at which the swing foot touches down [m] (about half the
+    0.82 m hip height, a normal walking stride)."""
     apex: PositiveFloat = 0.06
-    """Swing-foot height half-way [m]."""
+    """Swing-foot height half-way [m]: clears the 0.005 m corner spheres and floor
+    unevenness with margin, low enough to land on time."""
     lift_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.03
-    """Trigger when a foot's measured normal force falls below this x M g."""
+    """Trigger when a foot's measured normal force falls below this x M g (27 N: the paper's
+    "close to zero", above the contact solver's noise)."""
     rearm_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.15
-    """A foot re-arms once it carries more than this x M g (hysteresis)."""
+    """A foot re-arms once it carries more than this x M g (hysteresis: 5 x the trigger
+    level, so a lightly touching foot cannot chatter into a step, the paper's Fig. 12)."""
     debounce_time: NonNegativeFloat = 0.01
-    """The force must stay below the threshold this long [s]."""
+    """The force must stay below the threshold this long [s] (10 control ticks; the CoM
+    moves < 1.5 cm in it even at 1.4 m/s)."""
     touchdown_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.05
-    """Touchdown when the swing foot's measured normal force exceeds this x M g."""
+    """Touchdown when the swing foot's measured normal force exceeds this x M g (46 N: a
+    real contact, not the swing leg's own weight brushing the floor)."""
     min_lateral_gap: PositiveFloat = 0.2
     """Least lateral distance between the sole centres, stance-foot frame [m]: at 0.16 m the
     0.12 m thick thigh capsules (hips 0.18 m apart) touched in tandem stances; 0.2 m keeps
     the legs slightly abducted and apart."""
     max_reach: PositiveFloat = 0.8
-    """Largest distance between the sole centres [m]."""
+    """Largest distance between the sole centres [m]: two legs each reaching 0.4 m from the
+    CoM (`max_step_from_com`)."""
     kp: PositiveFloat = 3000.0
-    """Swing-foot position gain [N/m]."""
+    """Plain swing PD only (`swing_frequency: null`): position gain [N/m], ~27 rad/s on the
+    ~4 kg effective mass of the foot."""
     kd: NonNegativeFloat = 100.0
-    """[N s/m]"""
+    """[N s/m] (damping ratio ~0.45 on that mass)."""
     swing_frequency: PositiveFloat | None = 30.0
-    """Natural frequency of the inertia-shaped swing PD [rad/s]; null: plain kp, kd gains."""
+    """Natural frequency of the inertia-shaped swing PD [rad/s]: period 0.21 s, fast enough to
+    follow a 0.3 s swing; null: plain kp, kd gains."""
     swing_damping_ratio: PositiveFloat = 1.0
-    """Damping ratio of the inertia-shaped swing PD."""
+    """Damping ratio of the inertia-shaped swing PD (critical: no overshoot into the floor)."""
     swing_max_mass: PositiveFloat = 30.0
-    """Cap on the swing foot's task-space inertia near a stretched leg [kg]."""
+    """Cap on the swing foot's task-space inertia near a stretched leg [kg] (about twice the
+    16 kg leg: the singular radial direction would otherwise ask for unbounded force)."""
     crouch: NonNegativeFloat = 0.1
     """CoM target lowered by this while recovering: the straight-leg reach from the hip,
     sqrt(0.72^2 - (z_C - 0.16)^2), grows from 0.21 m at z_C = 0.85 to 0.41 m at 0.75 [m]."""
@@ -119,41 +129,52 @@ class SteppingConfig(Frozen):
     crouch_rate: PositiveFloat = 0.5
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
     settle_speed: PositiveFloat = 0.1
-    """Recovery (crouch) ends in double support below this CoM speed [m/s]."""
+    """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
+    then within 0.03 m of the CoM)."""
     trunk_kp: NonNegativeFloat = 2000.0
-    """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]."""
+    """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]
+    (0.1 rad of bend takes the 200 N m of the swing hip's reaction)."""
     trunk_kd: NonNegativeFloat = 150.0
-    """[N m s/rad]"""
+    """[N m s/rad] (damping ratio ~0.75 on the torso's ~5 kg m^2 about its joint)."""
     pelvis_kp: NonNegativeFloat = 150.0
-    """Single support: pelvis attitude PD through the stance leg [N m/rad]; 0 disables."""
+    """Single support: pelvis yaw PD through the stance leg [N m/rad]; 0 disables. 0.3 rad
+    of yaw -> 45 N m, what the sole's friction holds (mu F_z x 0.05 m)."""
     pelvis_kd: NonNegativeFloat = 20.0
-    """[N m s/rad]"""
+    """[N m s/rad] (damping ratio ~0.8 on the trunk's ~1 kg m^2 about the vertical)."""
     kp_rot: PositiveFloat = 200.0
-    """Swing-foot orientation gain [N m/rad]."""
+    """Plain swing PD only: sole orientation gain [N m/rad] (0.05 rad -> 10 N m, a flat sole
+    against the foot's ~0.01 kg m^2)."""
     kd_rot: NonNegativeFloat = 10.0
     """[N m s/rad]"""
     min_swing_time: NonNegativeFloat = 0.1
-    """[s]"""
+    """No touchdown is accepted earlier [s]: the lift-off transient of the contact force."""
     max_swing_time: PositiveFloat = 1.0
-    """[s]"""
+    """After this the foot is set down where it is [s] (3 x the planned swing)."""
     descent_speed: PositiveFloat = 1.0
-    """Speed at which the foot is pressed down once the stride is reached [m/s]."""
+    """Speed at which the foot is pressed down after the planned swing [m/s]: lands within
+    20-60 ms from the usual tracking lag of 0.02-0.06 m."""
     placement: Literal["swc", "capture-point"] = "capture-point"
     """Foot placement: the paper's SWC (eq. 20) or the LIPM capture point (not in the paper)."""
     swing_time: PositiveFloat = 0.3
-    """Planned swing duration of the capture-point law [s]."""
+    """Planned swing duration of the capture-point law [s]: 0.25 s needed more than the
+    250 N m of hip pitch; every 0.1 s longer moves the capture point e^(0.34) = 1.4 x away."""
     landing_margin: NonNegativeFloat = 0.08
-    """Capture-point law: sole centre this far beyond the predicted capture point [m]."""
+    """Capture-point law: sole centre this far beyond the predicted capture point, per axis
+    along the motion [m] (about the sole's half length: the heel then lies behind it)."""
     max_step_from_com: PositiveFloat = 0.4
-    """Largest touchdown distance from the predicted CoM (leg reach) [m]."""
+    """Largest touchdown distance from the predicted CoM [m]: straight-leg reach from the hip
+    at the crouched CoM height, sqrt(0.72^2 - (0.75 - 0.16)^2) = 0.41 m."""
     capture_tolerance: float = 0.03
-    """A step is needed once the capture point leaves the support polygon shrunk by this [m]."""
+    """A step is needed once the capture point lies more than this outside the support
+    polygon [m]: the CoP tracking error and the torso's share of the momentum."""
     crossover: bool = True
     """Let a foot cross in front of the stance foot (sideways pushes); else clamp it."""
     crossover_clearance: PositiveFloat = 0.2
-    """Least distance ahead of the stance foot for a crossing foot's sole centre [m]."""
+    """Least distance ahead of the stance foot for a crossing foot's sole centre [m]: the
+    0.15 m sole plus the shank capsules' 0.045 m radius."""
     crossover_lateral_delay: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.4
-    """Fraction of the swing time before a crossing foot moves sideways."""
+    """Fraction of the swing time before a crossing foot moves sideways (by then it is ~80 %
+    of the way forward, past the stance foot's toe)."""
 
     @model_validator(mode="after")
     def _ordered(self) -> SteppingConfig:
