@@ -86,9 +86,11 @@ class SupportEdges(NamedTuple):
         margin: (r,) configured margin of the edge's polygon [m].
         group_start: (g,) first row of each polygon that has edges.
         group_of_row: (r,) index into group_start of each row.
-        neg_inv_members: (r,) -1 / number of points of the row's polygon.
-        line_index: (4, 3 r) flat indices into the (k, 3) homogeneous points [x, y, 1]
-            such that the line of edge i, head_i x tail_i, is a[0] a[2] - a[1] a[3].
+        neg_cap_weight: (r,) -MARGIN_CAP_FRACTION / number of points of the row's
+            polygon: the cap on its margin is the mean member distance times this.
+        line_index: (2, 2, 3 r) flat indices into the (k, 3) homogeneous points
+            [x, y, 1] such that the line of edge i, head_i x tail_i, is
+            a[0, 0] a[0, 1] - a[1, 0] a[1, 1].
         foot_key: bytes of the (k,) foot assignment the hulls were computed for.
         cacheable: False when a degenerate hull makes reuse unsafe.
     """
@@ -100,7 +102,7 @@ class SupportEdges(NamedTuple):
     margin: np.ndarray
     group_start: np.ndarray
     group_of_row: np.ndarray
-    neg_inv_members: np.ndarray
+    neg_cap_weight: np.ndarray
     line_index: np.ndarray
     foot_key: bytes
     cacheable: bool
@@ -180,12 +182,12 @@ def support_edges(
         polys += [pid] * m
         rows_margin += [margin] * m
         member_rows += [mask] * m
-        neg_inv += [-1.0 / len(idx)] * m
+        neg_inv += [-MARGIN_CAP_FRACTION / len(idx)] * m
     head = np.array(heads, dtype=np.intp)
     tail = np.array(tails, dtype=np.intp)
     # head x tail in homogeneous coordinates, component c: h[c+1] t[c+2] - h[c+2] t[c+1].
-    ends = np.stack([head, head, tail, tail])[:, :, None]
-    line_index = (3 * ends + _LINE_COMPONENTS[:, None, :]).reshape(4, -1)
+    ends = np.stack([head, tail, head, tail])[:, :, None]
+    line_index = (3 * ends + _LINE_COMPONENTS[:, None, :]).reshape(2, 2, -1)
     return SupportEdges(
         tail=tail,
         head=head,
@@ -194,19 +196,23 @@ def support_edges(
         margin=np.array(rows_margin, dtype=float),
         group_start=np.array(group_start, dtype=np.intp),
         group_of_row=np.array(group_of_row, dtype=np.intp),
-        neg_inv_members=np.array(neg_inv, dtype=float),
+        neg_cap_weight=np.array(neg_inv, dtype=float),
         line_index=line_index,
         foot_key=np.ascontiguousarray(foot_of_point).tobytes(),
         cacheable=cacheable,
     )
 
 
-#: Coordinates combined by head x tail: a[0] a[2] - a[1] a[3], component by component.
+#: Coordinates combined by head x tail, component by component: h[c+1] t[c+2] - h[c+2] t[c+1]
+#: as a[0, 0] a[0, 1] - a[1, 0] a[1, 1], rows (head, tail, head, tail).
 _LINE_COMPONENTS = np.array([[1, 2, 0], [2, 0, 1], [2, 0, 1], [1, 2, 0]])
 
 
 def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
     """Rows for given edges; with `check`, None if they are no longer the hulls.
+
+    Runs every tick on cached edges, so it is written as few whole-array numpy calls
+    (each costs about a microsecond on arrays this small).
 
     Args:
         points_h: (k, 3) homogeneous points [x, y, 1] [m].
@@ -216,20 +222,22 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
         empty = np.zeros((0, points_h.shape[0]))
         return CopRows(empty, empty, edges.polygon, edges.margin, edges)
     a = points_h.ravel()[edges.line_index]
-    line = (a[0] * a[2] - a[1] * a[3]).reshape(r, 3)  # (d_y, -d_x, c): outward for CCW
-    length = np.hypot(line[:, 0], line[:, 1])
-    if check and length.min() <= EDGE_REUSE_TOLERANCE:
-        return None
+    products = a[:, 0] * a[:, 1]
+    line = (products[0] - products[1]).reshape(r, 3)  # (d_y, -d_x, c): outward for CCW
+    line /= np.hypot(line[:, 0], line[:, 1])[:, None]  # unit normal n and -b
     distance = line @ points_h.T
-    distance *= edges.member / length[:, None]  # (r, k) [m], zero outside the polygon
-    if check and distance.max() > EDGE_REUSE_TOLERANCE:
+    distance *= edges.member  # (r, k) [m], zero outside the polygon
+    # `not <=` also refuses NaN, i.e. an edge whose two ends now coincide. An edge
+    # shorter than the tolerance but with every point inside still supports the hull,
+    # so its row (margin included) is still implied by the shrunk polygon.
+    if check and not distance.max() <= EDGE_REUSE_TOLERANCE:
         return None  # a point left its polygon's cached hull: recompute the hulls
     # Cap each polygon's margin by the depth of its point centroid (an affine function of
     # the points, so it is the mean of the member distances).
-    depth = distance.sum(axis=1)
-    depth *= edges.neg_inv_members
-    poly_depth = np.minimum.reduceat(depth, edges.group_start)
-    margin = np.minimum(edges.margin, MARGIN_CAP_FRACTION * poly_depth[edges.group_of_row])
+    cap = distance.sum(axis=1)
+    cap *= edges.neg_cap_weight
+    margin = np.minimum.reduceat(cap, edges.group_start)[edges.group_of_row]
+    np.minimum(margin, edges.margin, out=margin)
     coefficients = distance + margin[:, None]
     coefficients *= edges.member
     return CopRows(coefficients, distance, edges.polygon, margin, edges)

@@ -11,6 +11,7 @@ forces if they still meet this tick's constraints, else to the closed form repai
 
 from __future__ import annotations
 
+import math
 import time
 from typing import NamedTuple, Protocol
 
@@ -147,61 +148,95 @@ _DAQP_INF = 1e30
 
 
 class DaqpBackend:
-    """DAQP called directly (no qpsolvers layer), warm-started from the last active set.
+    """DAQP through one reused ``daqp.Model``, warm-started from the last working set.
 
     DAQP is a dual active-set solver: its answers are exact to round-off, and on these
     small dense problems it was several times faster than proxsuite here (see
-    benchmarks/distribution.py). Bounds are passed only when the QP has finite ones.
+    benchmarks/distribution.py). ``daqp.solve`` allocates, sets up and frees a workspace
+    on every call; the model keeps its workspace and its working set from tick to tick,
+    so a tick is one ``update`` (DAQP refactors P and forms G R^-1 in C) and one
+    ``solve``. The model is set up again when the shape changes (points, hull edges,
+    slacks). Bounds are passed only when the QP has finite ones.
+
+    A tick the model does not solve is solved again by ``daqp.solve`` from scratch: on
+    a degenerate QP (all points loaded alike, many multipliers equal) the model ended
+    in exitflag 4 after 85 iterations, warm or cold, where ``daqp.solve`` took 49.
     """
 
     def __init__(self, settings: QPSettings) -> None:
-        self._iter_limit = max(1000, settings.max_iter)
-        self._lam: np.ndarray | None = None
-        self._shape: tuple[int, int, int, bool] | None = None
-        self._sense = np.zeros(0, dtype=np.int32)
+        self._settings = {"primal_tol": 1e-10, "iter_limit": max(1000, settings.max_iter)}
+        self._model: daqp.Model | None = None
+        self._shape: tuple[int, int, int, int] | None = None
         self._upper = np.zeros(0)
         self._lower = np.zeros(0)
+        self._sense = np.zeros(0, dtype=np.intc)
+        self._rows = np.zeros((0, 0))
 
-    def solve(self, qp: ForceQP) -> SolverOutput:
-        n = qp.q.shape[0]
+    def _arrays(self, qp: ForceQP, nb: int) -> tuple[np.ndarray, np.ndarray]:
+        """This tick's constraint rows and upper limits, in the layout DAQP reads.
+
+        DAQP takes the first nb limits as simple bounds on x, then one per row of
+        [G; A]; equality rows have equal limits. Without bounds and equalities, G and h
+        go in as they are (no copy) and the lower limits stay constant.
+        """
+        if not nb and qp.A is None:
+            return qp.G, qp.h
         m_in = qp.G.shape[0]
-        m_eq = 0 if qp.A is None else qp.A.shape[0]
-        nb = n if qp.layout.has_bounds else 0
-        shape = (n, m_in, m_eq, nb > 0)
-        if shape != self._shape:
-            total = nb + m_in + m_eq
-            self._upper = np.empty(total)
-            self._lower = np.full(total, -_DAQP_INF)
-            self._sense = np.zeros(total, dtype=np.int32)
-            self._sense[nb + m_in :] = 5  # equality rows
-            self._shape = shape
-            self._lam = None
-        # DAQP reads the first nb bounds as simple bounds on x, then the rows of [G; A].
         if nb:
             np.minimum(qp.ub, _DAQP_INF, out=self._upper[:nb])
             np.maximum(qp.lb, -_DAQP_INF, out=self._lower[:nb])
         self._upper[nb : nb + m_in] = qp.h
-        rows = qp.G
-        if m_eq:
-            self._upper[nb + m_in :] = qp.b
-            self._lower[nb + m_in :] = qp.b
-            rows = np.vstack([qp.G, qp.A])
+        if qp.A is None:
+            return qp.G, self._upper
+        np.concatenate((qp.G, qp.A), out=self._rows)
+        self._upper[nb + m_in :] = qp.b
+        self._lower[nb + m_in :] = qp.b
+        return self._rows, self._upper
+
+    def _allocate(self, shape: tuple[int, int, int, int]) -> None:
+        n, m_in, m_eq, nb = shape
+        total = nb + m_in + m_eq
+        self._upper = np.empty(total)
+        self._lower = np.full(total, -_DAQP_INF)
+        self._rows = np.empty((m_in + m_eq, n))
+        self._sense = np.zeros(total, dtype=np.intc)
+        self._sense[nb + m_in :] = 5  # equality rows
+        self._shape = shape
+        self._model = None
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        n = qp.q.shape[0]
+        m_eq = 0 if qp.A is None else qp.A.shape[0]
+        nb = n if qp.layout.has_bounds else 0
+        shape = (n, qp.G.shape[0], m_eq, nb)
+        if shape != self._shape:
+            self._allocate(shape)
+        rows, upper = self._arrays(qp, nb)
+        model = self._model
+        if model is None:
+            model = daqp.Model()
+            flag, _ = model.setup(qp.P, qp.q, rows, upper, self._lower, self._sense)
+            model.settings = self._settings
+        elif nb or m_eq:
+            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=self._lower)
+        else:  # the model still reads the constant lower limits given at setup
+            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper)
+        iterations = 0
+        if flag >= 0:
+            x, _, exitflag, info = model.solve()
+            iterations = int(info["iterations"])
+            if exitflag == 1:
+                self._model = model
+                return SolverOutput(x, True, iterations, "exitflag 1")
+        # Not solved (or P not positive definite): once more from scratch, and a fresh
+        # model next tick.
+        self._model = None
         x, _, exitflag, info = daqp.solve(
-            qp.P,
-            qp.q,
-            rows,
-            self._upper,
-            self._lower,
-            self._sense,
-            primal_tol=1e-10,
-            iter_limit=self._iter_limit,
-            dual_start=self._lam,
+            qp.P, qp.q, rows, upper, self._lower, self._sense, **self._settings
         )
         converged = exitflag == 1
-        self._lam = info["lam"] if converged else None
-        return SolverOutput(
-            x if converged else None, converged, int(info["iterations"]), f"exitflag {exitflag}"
-        )
+        iterations += int(info["iterations"])
+        return SolverOutput(x if converged else None, converged, iterations, f"exitflag {exitflag}")
 
 
 #: Tolerances given to qpsolvers backends so that their answers pass the post-check.
@@ -311,18 +346,19 @@ class QPDistribution:
         self.last_qp = qp
         self.last_solver_output = out
         x = out.x
-        if out.converged and x is not None and x.shape == qp.q.shape and np.isfinite(x).all():
+        # x @ x is finite iff every entry is (an overflow beyond 1e154 N is garbage too).
+        if out.converged and x is not None and x.shape == qp.q.shape and math.isfinite(x @ x):
             residual, active = qp.check(x)
             if residual <= self.settings.residual_tol:
                 forces = qp.forces(x)
                 self._last_good = forces
                 return ForceDistribution(
-                    forces=forces,
-                    status=DistributionStatus.SOLVED,
-                    solve_time_s=solve_time,
-                    iterations=out.iterations,
-                    active_constraints=active,
-                    slack=qp.max_slack(x),
+                    forces,
+                    DistributionStatus.SOLVED,
+                    solve_time,
+                    out.iterations,
+                    active,
+                    qp.max_slack(x),
                 )
         return self._fallback(request, solve_time, out.iterations)
 

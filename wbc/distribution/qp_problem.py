@@ -235,8 +235,8 @@ class ForceQP(NamedTuple):
 
         Active: inequality rows and finite bounds within ``active_tol`` of their limit.
         """
-        row_slack = self.h - self.G @ x
-        worst = -min(float(row_slack.min(initial=0.0)), 0.0)
+        row_slack = self.h - self.G @ x  # one matvec for every row
+        worst = -min(float(row_slack.min()), 0.0) if row_slack.size else 0.0
         active = np.count_nonzero(row_slack <= active_tol)
         if self.layout.has_bounds:
             below = x - self.lb
@@ -279,6 +279,7 @@ class ForceQPBuilder:
         self._two_wm = 2.0 * settings.weights.moment
         self._neg_two_wf = -2.0 * np.asarray(settings.weights.force, dtype=float)
         self._mu_coefficient = -math.cos(math.pi / settings.constraints.n_faces)
+        self._mu: float | None = None  # mu written into the pyramid rows, None: not yet
 
     def build(self, request: DistributionRequest) -> ForceQP:
         """The QP of one tick; see the module docstring for its terms."""
@@ -306,15 +307,20 @@ class ForceQPBuilder:
         if key != self._key:
             self._allocate(k, cop.coefficients.shape[0], na, need)
             self._key = key
+            self._mu = None
         dxy = points[:, :2] - request.cop_des  # (k, 2) lever arms about the desired CoP
         if self._cost_mode:
             # Eq. (12) x f_zP as a moment: its Gram matrix fills the f_z-f_z block.
-            np.add(self._Pzz0, self._two_wm * (dxy @ dxy.T), out=self._Pzz)
+            gram = np.dot(dxy, dxy.T)
+            gram *= self._two_wm
+            np.add(self._Pzz0, gram, out=self._Pzz)
             np.multiply(self._neg_two_wf, request.gaf_des, out=self._q_forces)
         else:
             self._A_moment[:] = dxy.T
             self._b[:3] = request.gaf_des
-        self._G_flat[self._mu_index] = self._mu_coefficient * request.mu
+        if request.mu != self._mu:  # the floor's friction: the same from tick to tick
+            self._G_flat[self._mu_index] = self._mu_coefficient * request.mu
+            self._mu = request.mu
         self._G_cop[:] = cop.coefficients
         if tm is not None:
             self._G_tau_up[:] = tm.force_to_torque
