@@ -98,6 +98,44 @@ def compare(
     typer.echo(f"report in {result.report}, figure in {result.figure}")
 
 
+@app.command()
+def sweep(
+    sweep_file: Annotated[Path, typer.Argument(metavar="SWEEP", help="Sweep YAML file.")],
+    out: Annotated[
+        Path | None, typer.Option(help="Output directory (default: runs/sweeps/<name>).")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Parallel runs (default: all local cores; 1: in process).")
+    ] = None,
+    backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
+    address: Annotated[
+        str | None, typer.Option(help="Ray cluster address (with --backend ray).")
+    ] = None,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Push-recovery envelope: bisect the largest recoverable impulse per variant and
+    direction; write envelope.json, envelope.md, envelope.png (resumes from runs.jsonl)."""
+    from wbc.sweep.main import sweep as run_sweep  # heavy imports after argument parsing
+
+    try:
+        env, result, out_dir = run_sweep(
+            sweep_file, out, workers, backend, address, progress=progress
+        )
+    except WbcError as err:
+        raise fail(str(err)) from None
+    typer.echo(
+        f"{env['runs']} runs ({result.runs_new} new, {result.runs_cached} cached) in "
+        f"{result.wall_s:.1f} s on {result.workers} worker(s), backend {result.backend}"
+    )
+    if result.interrupted:
+        typer.echo(
+            f"interrupted: finished runs kept in {out_dir / 'runs.jsonl'}; rerun to resume",
+            err=True,
+        )
+        raise typer.Exit(130)
+    typer.echo(f"results in {out_dir}")
+
+
 def main() -> None:
     app()
 

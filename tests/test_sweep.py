@@ -1,0 +1,314 @@
+"""Envelope sweep: bisection, bound, resume, determinism across workers, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from wbc.cli import EXIT_BAD_INPUT, app
+from wbc.sweep.adapter import Job
+from wbc.sweep.backends import LocalBackend, SerialBackend
+from wbc.sweep.bisection import Bisection, expected_runs
+from wbc.sweep.config import load_sweep
+from wbc.sweep.driver import run_sweep
+from wbc.sweep.envelope import bounds_of, edge_distance, envelope
+from wbc.sweep.main import sweep as sweep_main
+from wbc.sweep.oracle import SyntheticOracle
+
+REPO = Path(__file__).resolve().parents[1]
+SWEEPS = REPO / "scenarios" / "sweeps"
+
+SYNTHETIC = """\
+base: {base}
+directions: 4
+push: {{body: torso, point: [0.0, 0.0, 0.1], start: 1.0, duration: 0.2}}
+impulse: {{upper: 100.0, resolution: 2.0}}
+variants:
+  - {{name: a, stepping: false}}
+  - {{name: b, stepping: true, distribution: qp}}
+"""
+
+
+def synthetic_sweep(tmp_path: Path, text: str = SYNTHETIC) -> Path:
+    path = tmp_path / "sweep.yaml"
+    path.write_text(text.format(base=SWEEPS / "paper_stance_base.yaml"))
+    return path
+
+
+def bisect(oracle, lower: float, upper: float, resolution: float, checks: int = 0) -> Bisection:
+    b = Bisection(lower, upper, resolution, checks)
+    while (j := b.next_impulse()) is not None:
+        b.record(j, oracle(j))
+    return b
+
+
+@pytest.mark.parametrize("threshold", [0.3, 1.0, 17.0, 33.3, 49.99, 50.0, 77.7, 99.0])
+def test_bisection_brackets_the_threshold(threshold: float):
+    b = bisect(lambda j: j <= threshold, 0.0, 100.0, 2.0)
+    assert b.largest_recovered is not None and b.failing is not None
+    assert b.largest_recovered <= threshold < b.failing
+    assert b.failing - b.largest_recovered <= 2.0
+    assert len(b.runs) == expected_runs(0.0, 100.0, 2.0, 0) == 1 + math.ceil(math.log2(50))
+    assert b.censored is None and not b.non_monotone
+
+
+def test_bisection_censored_at_the_bounds():
+    up = bisect(lambda j: True, 10.0, 100.0, 2.0)
+    assert up.runs == [(100.0, True)] and up.censored == "upper"
+    assert up.largest_recovered == 100.0 and up.failing is None
+    low = bisect(lambda j: j < 5.0, 10.0, 100.0, 2.0)
+    assert low.runs == [(100.0, False), (10.0, False)] and low.censored == "lower"
+    assert low.largest_recovered is None and low.failing == 10.0
+    mid = bisect(lambda j: j < 40.0, 10.0, 100.0, 5.0)
+    assert mid.runs[:2] == [(100.0, False), (10.0, True)]
+    assert mid.largest_recovered < 40.0 <= mid.failing
+
+
+def test_bisection_detects_non_monotone_evidence():
+    def oracle(j: float) -> bool:
+        return j <= 60.0 and not 20.0 <= j <= 30.0
+
+    plain = bisect(oracle, 0.0, 100.0, 2.0)
+    checked = bisect(oracle, 0.0, 100.0, 2.0, checks=4)
+    assert plain.runs == checked.runs[: len(plain.runs)]
+    assert plain.largest_recovered == checked.largest_recovered  # the bisection's reading
+    assert not plain.non_monotone  # 50, 75, 62.5, ... never lands in the hole
+    assert checked.non_monotone  # a check below the envelope failed
+    assert all(f < r for f, r in checked.non_monotone)
+
+
+def test_bound_matches_the_reference_figures():
+    square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    assert edge_distance(np.zeros(2), square, 0.0) == pytest.approx(1.0)
+    assert edge_distance(np.zeros(2), square, 45.0) == pytest.approx(math.sqrt(2.0))
+    assert edge_distance(np.array([0.5, 0.0]), square, 180.0) == pytest.approx(1.5)
+    # Nominal stance (feet side by side): the heel edge is 0.075 m behind the CoM,
+    # omega = sqrt(9.81 / 0.85) = 3.40 1/s: about 24 N s (reference README).
+    path = SWEEPS / "tiny.yaml"
+    sweep = load_sweep(path)
+    nominal = sweep.variants["balance-closed-form"].model_copy(update={"stance": None})
+    sweep.variants["balance-closed-form"] = nominal
+    bound = bounds_of(sweep)["balance-closed-form"]
+    assert bound.omega == pytest.approx(3.397, abs=1e-3)
+    assert bound.edge_distance(180.0) == pytest.approx(0.075, abs=1e-6)
+    assert bound.impulse(180.0) == pytest.approx(23.7, abs=0.1)
+    assert bound.edge_distance(90.0) == pytest.approx(0.14, abs=1e-6)
+
+
+class Interrupting:
+    """The oracle, interrupted (Ctrl-C) at its k+1-th call; counts the keys it ran."""
+
+    def __init__(self, oracle: SyntheticOracle, k: int | None) -> None:
+        self.oracle, self.k, self.keys = oracle, k, []
+        self.cache_tag = oracle.cache_tag
+
+    def __call__(self, job: Job) -> dict:
+        if self.k is not None and len(self.keys) >= self.k:
+            raise KeyboardInterrupt
+        self.keys.append(job.key)
+        return self.oracle(job)
+
+
+def test_resume_after_interrupt_repeats_no_run(tmp_path: Path):
+    path = synthetic_sweep(tmp_path)
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0})
+    env_full, full, _ = sweep_main(
+        path, tmp_path / "full", workers=1, runner=oracle, progress=False
+    )
+    total = env_full["runs"]
+    assert full.runs_new == total == 2 * 4 * expected_runs(0.0, 100.0, 2.0, 0)
+
+    first = Interrupting(oracle, k=11)
+    env_part, part, out = sweep_main(
+        path, tmp_path / "resume", workers=1, runner=first, progress=False
+    )
+    assert part.interrupted and not env_part["complete"]
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 11
+    second = Interrupting(oracle, k=None)
+    env_again, again, _ = sweep_main(path, out, workers=1, runner=second, progress=False)
+    assert again.runs_cached == 11 and again.runs_new == total - 11
+    assert not set(first.keys) & set(second.keys)
+    assert env_again == env_full
+    keys = [json.loads(line)["key"] for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert len(keys) == len(set(keys)) == total
+    third = Interrupting(oracle, k=0)  # everything cached: no run at all
+    env_third, _, _ = sweep_main(path, out, workers=1, runner=third, progress=False)
+    assert env_third == env_full and not third.keys
+
+
+def test_torn_last_line_is_ignored(tmp_path: Path):
+    path = synthetic_sweep(tmp_path)
+    oracle = SyntheticOracle()
+    env, _, out = sweep_main(path, tmp_path / "o", workers=1, runner=oracle, progress=False)
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    (out / "runs.jsonl").write_text("\n".join(lines[:-1]) + "\n" + lines[-1][:20])
+    env2, rerun, _ = sweep_main(path, out, workers=1, runner=oracle, progress=False)
+    assert rerun.runs_new == 1 and env2 == env
+
+
+def test_envelope_does_not_depend_on_workers(tmp_path: Path):
+    path = synthetic_sweep(tmp_path)
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0})
+    sweep = load_sweep(path)
+    bounds = bounds_of(sweep)
+    serial = envelope(run_sweep(sweep, SerialBackend(), None, oracle, progress=False), bounds)
+    pooled = envelope(run_sweep(sweep, LocalBackend(2), None, oracle, progress=False), bounds)
+    assert json.dumps(serial) == json.dumps(pooled)
+    for v in serial["variants"]:
+        for row in v["directions"]:
+            threshold = oracle.threshold(v["name"], row["direction_deg"])
+            assert row["largest_recovered_Ns"] <= threshold < row["first_failing_Ns"]
+            assert row["delta_v_mps"] == pytest.approx(row["largest_recovered_Ns"] / 93.0, 1e-3)
+            assert row["ratio_to_bound"] == pytest.approx(
+                row["largest_recovered_Ns"] / row["bound_Ns"]
+            )
+
+
+def test_ray_backend_agrees_with_local(tmp_path: Path):
+    ray = pytest.importorskip("ray")
+    small = SYNTHETIC.replace("directions: 4", "directions: 3").replace(
+        "resolution: 2.0", "resolution: 10.0"
+    )
+    path = synthetic_sweep(tmp_path, small)
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0})
+    local, _, out_local = sweep_main(
+        path, tmp_path / "local", workers=2, runner=oracle, progress=False
+    )
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        remote, result, out_ray = sweep_main(
+            path, tmp_path / "ray", backend="ray", runner=oracle, progress=False
+        )
+    finally:
+        ray.shutdown()
+    assert result.backend == "ray" and result.workers == 2
+    assert (out_local / "envelope.json").read_bytes() == (out_ray / "envelope.json").read_bytes()
+    assert remote == local
+
+
+def test_cli_tiny_real_sweep(tmp_path: Path):
+    out = tmp_path / "tiny"
+    result = CliRunner().invoke(
+        app,
+        ["sweep", str(SWEEPS / "tiny.yaml"), "--out", str(out), "--workers", "2", "--no-progress"],
+    )
+    assert result.exit_code == 0, result.output
+    env = json.loads((out / "envelope.json").read_text())
+    assert {p.name for p in out.iterdir()} >= {
+        "envelope.json",
+        "envelope.md",
+        "envelope.png",
+        "runs.jsonl",
+        "timing.json",
+    }
+    rows = env["variants"][0]["directions"]
+    assert [row["direction_deg"] for row in rows] == [0.0, 90.0]
+    for row in rows:
+        assert row["runs"][0]["impulse_Ns"] == 40.0
+        assert row["largest_recovered_Ns"] is not None
+    again = CliRunner().invoke(
+        app, ["sweep", str(SWEEPS / "tiny.yaml"), "--out", str(out), "--no-progress"]
+    )
+    assert again.exit_code == 0 and "0 new" in again.output
+    assert json.loads((out / "envelope.json").read_text()) == env
+
+
+def test_shipped_sweeps_load():
+    for path in [*sorted(SWEEPS.glob("envelope_*.yaml")), SWEEPS / "tiny.yaml"]:
+        sweep = load_sweep(path)
+        assert sweep.config.variants
+    paper = load_sweep(SWEEPS / "envelope_paper_stance.yaml")
+    assert len(paper.config.direction_angles()) == 16
+    kinds = {
+        (s.controller.stepping.enabled, s.controller.distribution.value)
+        for s in paper.variants.values()
+    }
+    assert kinds == {(False, "closed-form"), (False, "qp"), (True, "closed-form"), (True, "qp")}
+
+
+BASE = "base: {base}\n"
+OK_IMPULSE = "impulse: {{upper: 50.0}}\n"
+OK_VARIANTS = "variants:\n  - {{name: a}}\n"
+BAD = {
+    "unknown_key": (BASE + OK_IMPULSE + OK_VARIANTS + "colour: red\n", "colour: unknown key"),
+    "missing_upper": (BASE + "impulse: {{resolution: 2.0}}\n" + OK_VARIANTS, "impulse.upper"),
+    "bounds_ordered": (
+        BASE + "impulse: {{lower: 60.0, upper: 50.0}}\n" + OK_VARIANTS,
+        "lower must be below upper",
+    ),
+    "negative_resolution": (
+        BASE + "impulse: {{upper: 50.0, resolution: -1}}\n" + OK_VARIANTS,
+        "impulse.resolution",
+    ),
+    "no_variants": (BASE + OK_IMPULSE + "variants: []\n", "variants"),
+    "duplicate_variant": (
+        BASE + OK_IMPULSE + "variants:\n  - {{name: a}}\n  - {{name: a}}\n",
+        "variant names must be unique",
+    ),
+    "bad_distribution": (
+        BASE + OK_IMPULSE + "variants:\n  - {{name: a, distribution: magic}}\n",
+        "variants.0.distribution",
+    ),
+    "unknown_variant_key": (
+        BASE + OK_IMPULSE + "variants:\n  - {{name: a, steping: true}}\n",
+        "variants.0.steping: unknown key",
+    ),
+    "bad_override": (
+        BASE
+        + OK_IMPULSE
+        + "variants:\n  - name: a\n    overrides:\n"
+        + "      {{controller: {{balance: {{kp_per_mass: 3}}}}}}\n",
+        "variants.0.overrides.controller.balance.kp_per_mass",
+    ),
+    "unknown_override": (
+        BASE + OK_IMPULSE + "variants:\n  - name: a\n    overrides: {{floor: {{ice: 1}}}}\n",
+        "variants.0.overrides.floor.ice: unknown key",
+    ),
+    "duration_without_force": (
+        BASE + "push: {{vary: duration}}\n" + OK_IMPULSE + OK_VARIANTS,
+        "force is required",
+    ),
+    "bad_directions": (BASE + "directions: 0\n" + OK_IMPULSE + OK_VARIANTS, "directions"),
+    "missing_base": ("base: nowhere.yaml\n" + OK_IMPULSE + OK_VARIANTS, "base:"),
+    "unknown_body": (
+        BASE + "push: {{body: nose}}\n" + OK_IMPULSE + OK_VARIANTS,
+        "push.body: 'nose' is not a body",
+    ),
+    "push_after_run": (
+        BASE + "duration: 0.5\npush: {{start: 0.4}}\n" + OK_IMPULSE + OK_VARIANTS,
+        "push: ends at",
+    ),
+    "not_a_mapping": ("- 1\n", "top level must be a mapping"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_sweep_gives_one_line_and_exit_2(case: str, tmp_path: Path):
+    text, expected = BAD[case]
+    path = tmp_path / f"{case}.yaml"
+    path.write_text(text.format(base=SWEEPS / "paper_stance_base.yaml"))
+    result = CliRunner().invoke(
+        app, ["sweep", str(path), "--out", str(tmp_path / "o"), "--no-progress"]
+    )
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1, result.output
+    assert expected in lines[0]
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [(["--workers", "0"], "--workers"), (["--backend", "slurm"], "--backend")],
+)
+def test_bad_options_exit_2(args: list[str], expected: str, tmp_path: Path):
+    result = CliRunner().invoke(
+        app, ["sweep", str(SWEEPS / "tiny.yaml"), "--out", str(tmp_path / "o"), *args]
+    )
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert expected in result.output

@@ -1,0 +1,92 @@
+"""The one place the sweep calls the runner: a resolved scenario in, an outcome out.
+
+Kept small so that changes in wbc.runner stay out of the sweep; the synthetic oracle of
+the tests has the same signature (`Job -> dict`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import wbc
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run of a sweep."""
+
+    key: str
+    variant: str
+    direction_deg: float
+    impulse: float
+    scenario_json: str
+    """The fully resolved ScenarioConfig as JSON."""
+    scenario_dir: str
+    """Where the scenario's relative paths (robot) are resolved."""
+
+
+@cache
+def code_version() -> str:
+    """Hash of the simulation code (wbc without the sweep, tasks, the robot files) and of
+    the versions of the physics and model libraries: a change invalidates cached runs."""
+    import mujoco
+    import pinocchio
+
+    root = Path(wbc.__file__).resolve().parent
+    digest = hashlib.sha256()
+    digest.update(f"wbc {wbc.__version__} mujoco {mujoco.__version__}".encode())
+    digest.update(f" pinocchio {pinocchio.__version__}".encode())
+    files = sorted(
+        p
+        for base in (root, root.parent / "tasks")
+        for p in base.rglob("*")
+        if p.is_file()
+        and p.suffix in {".py", ".xml", ".yaml", ".stl", ".obj"}
+        and "sweep" not in p.relative_to(base).parts
+        and p.name != "cli.py"
+    )
+    for path in files:
+        digest.update(str(path.relative_to(root.parent)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def run_key(scenario_json: str, scenario_dir: str, robot: str, tag: str) -> str:
+    """Cache key of a run: the resolved scenario, where it resolves paths (only for a robot
+    given as a path), the code version and the evaluator's tag."""
+    where = scenario_dir if robot.endswith((".yaml", ".yml")) or "/" in robot else ""
+    payload = json.dumps(
+        {"scenario": json.loads(scenario_json), "dir": where, "code": tag},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(payload.encode()).hexdigest()[:24]
+
+
+class InterruptedRunError(RuntimeError):
+    """The run was interrupted: its outcome is not stored."""
+
+
+def simulate(job: Job) -> dict:
+    """Run the scenario of `job` (no files written) and reduce it to the sweep's outcome."""
+    from wbc.config.scenario import ScenarioConfig
+    from wbc.runner.run import run_scenario
+
+    scenario = ScenarioConfig.model_validate_json(job.scenario_json)
+    summary = run_scenario(scenario, Path(job.scenario_dir), None).summary
+    error = summary.error
+    if error is not None and error.startswith("interrupted"):
+        raise InterruptedRunError(error)
+    return {
+        "recovered": bool(summary.recovered),
+        "fallen": bool(summary.fallen),
+        "steps": int(summary.steps),
+        "error": error,
+    }
+
+
+simulate.cache_tag = "simulate"  # type: ignore[attr-defined]
