@@ -11,11 +11,12 @@ points, 24 force variables) with a dense (15, 24) torque map:
 - "independent": every request a new random stance and command (worst case for warm
   starts; the hulls are recomputed every call).
 
-Per call it prints the median and 90th percentile [us] of: the closed form (eq. 15, the
-package's vectorised ``closed_form_forces``), the QP build alone, every solver on the
-same prebuilt QPs (proxsuite reused with warm start, DAQP called directly, and every
-solver installed for qpsolvers), and the full ``QPDistribution.solve`` (build, solve,
-post-check), each also as a ratio to the closed form measured in the same run.
+Per call it prints the median, 90th percentile and maximum [us] of: the closed form
+(eq. 15, the package's vectorised ``closed_form_forces``), the QP build alone, every
+solver on the same prebuilt QPs (proxsuite reused with warm start, DAQP through one
+reused ``daqp.Model``, and every solver installed for qpsolvers), and the full
+``QPDistribution.solve`` (build, solve, post-check), each also as a median ratio to the
+closed form measured in the same run (the machine is shared: compare ratios).
 """
 
 from __future__ import annotations
@@ -160,6 +161,7 @@ def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
         rows[name] = {
             "median_us": float(np.median(times)),
             "p90_us": float(np.percentile(times, 90)),
+            "max_us": float(times.max()),
             **extra,
         }
 
@@ -195,7 +197,7 @@ def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
     for row in rows.values():
         row["ratio_to_closed_form"] = row["median_us"] / base
     print(f"\n{label}: {len(reqs)} requests, 8 points, 24 forces, torque map (15, 24)")
-    print(f"{'':38s} {'median us':>10s} {'p90 us':>9s} {'x closed':>9s}  notes")
+    print(f"{'':38s} {'median us':>10s} {'p90 us':>9s} {'max us':>9s} {'x closed':>9s}  notes")
     for name, row in rows.items():
         notes = []
         if row.get("failures"):
@@ -207,7 +209,7 @@ def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
         if "statuses" in row:
             notes.append(", ".join(f"{k} {v}" for k, v in row["statuses"].items()))
         print(
-            f"{name:38s} {row['median_us']:10.1f} {row['p90_us']:9.1f} "
+            f"{name:38s} {row['median_us']:10.1f} {row['p90_us']:9.1f} {row['max_us']:9.0f} "
             f"{row['ratio_to_closed_form']:9.1f}  {'; '.join(notes)}"
         )
     return rows

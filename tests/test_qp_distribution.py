@@ -624,3 +624,49 @@ def test_settings_are_validated() -> None:
         QPSettings(mode="cost")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="mu"):
         build_force_qp(replace(requests(1, 1)[0], mu=0.0))
+
+
+def test_reused_daqp_model_agrees_with_a_fresh_solve_every_tick() -> None:
+    """Warm-started daqp.Model ticks (sequences and jumps) against daqp.solve from scratch."""
+    import daqp
+
+    c = ContactConstraints(f_min=5.0)
+    backend = DaqpBackend(QPSettings(constraints=c))
+    rng = np.random.default_rng(151)
+    base = sample_request(rng, double=True, torque=True, cop_inside=True)
+    sequence = [
+        replace(base, gaf_des=base.gaf_des + np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)]))
+        for i in range(20)
+    ]
+    jumps = requests(152, 40, saturating=True)
+    for req in sequence + jumps + requests(153, 10, torque=False):
+        qp = build_force_qp(req, QPSettings(constraints=c))
+        out = backend.solve(qp)
+        assert out.converged and out.x is not None
+        residual, _ = qp.check(out.x)
+        assert residual <= TOL
+        # The same QP handed to daqp.solve with a fresh workspace.
+        n = qp.q.shape[0]
+        upper = np.concatenate([np.minimum(qp.ub, 1e30), qp.h])
+        lower = np.concatenate([np.maximum(qp.lb, -1e30), np.full(qp.h.shape, -1e30)])
+        x, _, exitflag, _ = daqp.solve(
+            qp.P,
+            qp.q,
+            qp.G,
+            upper,
+            lower,
+            np.zeros(n + qp.h.shape[0], dtype=np.intc),
+            primal_tol=1e-10,
+        )
+        assert exitflag == 1
+        np.testing.assert_allclose(out.x, x, rtol=0, atol=AGREE_ACTIVE_SET)
+
+
+def test_daqp_backend_solves_what_its_reused_model_does_not() -> None:
+    """The degenerate tick where daqp.Model stops unsolved (exitflag 4): solved anyway."""
+    c = CONSTRAINT_SETS["default"]
+    reqs = requests(11, 100, saturating=True) + requests(111, 60)
+    qp = build_force_qp(reqs[146], QPSettings(constraints=c))
+    out = DaqpBackend(QPSettings(constraints=c)).solve(qp)
+    assert out.converged and out.x is not None
+    assert qp.check(out.x)[0] <= TOL

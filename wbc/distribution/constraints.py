@@ -212,7 +212,8 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
     """Rows for given edges; with `check`, None if they are no longer the hulls.
 
     Runs every tick on cached edges, so it is written as few whole-array numpy calls
-    (each costs about a microsecond on arrays this small).
+    (each costs about a microsecond on arrays this small; ufunc reductions are called
+    directly, skipping the ndarray-method wrappers).
 
     Args:
         points_h: (k, 3) homogeneous points [x, y, 1] [m].
@@ -225,16 +226,16 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
     products = a[:, 0] * a[:, 1]
     line = (products[0] - products[1]).reshape(r, 3)  # (d_y, -d_x, c): outward for CCW
     line /= np.hypot(line[:, 0], line[:, 1])[:, None]  # unit normal n and -b
-    distance = line @ points_h.T
+    distance = np.dot(line, points_h.T)
     distance *= edges.member  # (r, k) [m], zero outside the polygon
     # `not <=` also refuses NaN, i.e. an edge whose two ends now coincide. An edge
     # shorter than the tolerance but with every point inside still supports the hull,
     # so its row (margin included) is still implied by the shrunk polygon.
-    if check and not distance.max() <= EDGE_REUSE_TOLERANCE:
+    if check and not np.maximum.reduce(distance, axis=None) <= EDGE_REUSE_TOLERANCE:
         return None  # a point left its polygon's cached hull: recompute the hulls
     # Cap each polygon's margin by the depth of its point centroid (an affine function of
     # the points, so it is the mean of the member distances).
-    cap = distance.sum(axis=1)
+    cap = np.add.reduce(distance, axis=1)
     cap *= edges.neg_cap_weight
     margin = np.minimum.reduceat(cap, edges.group_start)[edges.group_of_row]
     np.minimum(margin, edges.margin, out=margin)

@@ -235,9 +235,12 @@ class ForceQP(NamedTuple):
 
         Active: inequality rows and finite bounds within ``active_tol`` of their limit.
         """
-        row_slack = self.h - self.G @ x  # one matvec for every row
-        worst = -min(float(row_slack.min()), 0.0) if row_slack.size else 0.0
-        active = np.count_nonzero(row_slack <= active_tol)
+        # One matvec for every row; the ufunc reductions skip ndarray-method wrappers,
+        # which cost as much as the work on arrays this small (this runs every tick).
+        row_slack = np.dot(self.G, x)
+        np.subtract(self.h, row_slack, out=row_slack)
+        worst = -min(float(np.minimum.reduce(row_slack, initial=0.0)), 0.0)
+        active = np.count_nonzero(np.less_equal(row_slack, active_tol))
         if self.layout.has_bounds:
             below = x - self.lb
             above = self.ub - x
