@@ -82,15 +82,18 @@ class SupportEdges(NamedTuple):
         tail: (r,) index of the point an edge starts from.
         head: (r,) index of the point it ends at (counter-clockwise).
         polygon: (r,) polygon of each edge.
-        member: (r, k) 1.0 where point j belongs to the edge's polygon, else 0.0.
+        member: (r, k) 1.0 where point j belongs to the edge's polygon, else 0.0;
+            column-major, so that member.T is the C-contiguous (k, r) layout in which
+            the rows are computed.
         margin: (r,) configured margin of the edge's polygon [m].
         group_start: (g,) first row of each polygon that has edges.
         group_of_row: (r,) index into group_start of each row.
         neg_cap_weight: (r,) -MARGIN_CAP_FRACTION / number of points of the row's
             polygon: the cap on its margin is the mean member distance times this.
-        line_index: (2, 2, 3 r) flat indices into the (k, 3) homogeneous points
-            [x, y, 1] such that the line of edge i, head_i x tail_i, is
-            a[0, 0] a[0, 1] - a[1, 0] a[1, 1].
+        line_index: (2, 2, 3, r) flat indices into the (k, 3) homogeneous points
+            [x, y, 1]: with a = points.ravel()[line_index], the line of edge i,
+            head_i x tail_i, is component by component a[0, 0] a[1, 0] - a[0, 1] a[1, 1]
+            (left factors a[0], right factors a[1], each contiguous).
         foot_key: bytes of the (k,) foot assignment the hulls were computed for.
         cacheable: False when a degenerate hull makes reuse unsafe.
     """
@@ -186,13 +189,14 @@ def support_edges(
     head = np.array(heads, dtype=np.intp)
     tail = np.array(tails, dtype=np.intp)
     # head x tail in homogeneous coordinates, component c: h[c+1] t[c+2] - h[c+2] t[c+1].
-    ends = np.stack([head, tail, head, tail])[:, :, None]
-    line_index = (3 * ends + _LINE_COMPONENTS[:, None, :]).reshape(2, 2, -1)
+    # Component c of head x tail: h[c+1] t[c+2] - h[c+2] t[c+1] (indices mod 3).
+    ends = np.stack([head, head, tail, tail]).reshape(2, 2, 1, -1)
+    line_index = 3 * ends + _LINE_COMPONENTS.reshape(2, 2, 3, 1)
     return SupportEdges(
         tail=tail,
         head=head,
         polygon=np.array(polys, dtype=np.intp),
-        member=np.array(member_rows, dtype=float).reshape(-1, k),
+        member=np.asfortranarray(np.array(member_rows, dtype=float).reshape(-1, k)),
         margin=np.array(rows_margin, dtype=float),
         group_start=np.array(group_start, dtype=np.intp),
         group_of_row=np.array(group_of_row, dtype=np.intp),
@@ -203,17 +207,19 @@ def support_edges(
     )
 
 
-#: Coordinates combined by head x tail, component by component: h[c+1] t[c+2] - h[c+2] t[c+1]
-#: as a[0, 0] a[0, 1] - a[1, 0] a[1, 1], rows (head, tail, head, tail).
+#: Coordinates taken for component c = 0, 1, 2 of head x tail: left factors h[c+1] and
+#: h[c+2], right factors t[c+2] and t[c+1].
 _LINE_COMPONENTS = np.array([[1, 2, 0], [2, 0, 1], [2, 0, 1], [1, 2, 0]])
 
 
 def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
     """Rows for given edges; with `check`, None if they are no longer the hulls.
 
-    Runs every tick on cached edges, so it is written as few whole-array numpy calls
-    (each costs about a microsecond on arrays this small; ufunc reductions are called
-    directly, skipping the ndarray-method wrappers).
+    Runs every tick on cached edges, so it is written as few whole-array numpy calls,
+    each costing about a microsecond on arrays this small. The work is done on
+    transposed, (k, r) distances and (3, r) lines: every operation is then on
+    contiguous operands or broadcasts along the leading axis, which measured about half
+    the cost of the strided and trailing-axis variants. Rows are returned as views.
 
     Args:
         points_h: (k, 3) homogeneous points [x, y, 1] [m].
@@ -223,11 +229,12 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
         empty = np.zeros((0, points_h.shape[0]))
         return CopRows(empty, empty, edges.polygon, edges.margin, edges)
     a = points_h.ravel()[edges.line_index]
-    products = a[:, 0] * a[:, 1]
-    line = (products[0] - products[1]).reshape(r, 3)  # (d_y, -d_x, c): outward for CCW
-    line /= np.hypot(line[:, 0], line[:, 1])[:, None]  # unit normal n and -b
-    distance = np.dot(line, points_h.T)
-    distance *= edges.member  # (r, k) [m], zero outside the polygon
+    products = a[0] * a[1]
+    line = products[0] - products[1]  # (3, r): (d_y, -d_x, c), outward for CCW
+    line /= np.hypot(line[0], line[1])  # unit normal n and -b
+    member = edges.member.T
+    distance = np.dot(points_h, line)
+    distance *= member  # (k, r) [m], zero outside the polygon
     # `not <=` also refuses NaN, i.e. an edge whose two ends now coincide. An edge
     # shorter than the tolerance but with every point inside still supports the hull,
     # so its row (margin included) is still implied by the shrunk polygon.
@@ -235,13 +242,13 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
         return None  # a point left its polygon's cached hull: recompute the hulls
     # Cap each polygon's margin by the depth of its point centroid (an affine function of
     # the points, so it is the mean of the member distances).
-    cap = np.add.reduce(distance, axis=1)
+    cap = np.add.reduce(distance, axis=0)
     cap *= edges.neg_cap_weight
     margin = np.minimum.reduceat(cap, edges.group_start)[edges.group_of_row]
     np.minimum(margin, edges.margin, out=margin)
-    coefficients = distance + margin[:, None]
-    coefficients *= edges.member
-    return CopRows(coefficients, distance, edges.polygon, margin, edges)
+    coefficients = distance + margin
+    coefficients *= member
+    return CopRows(coefficients.T, distance.T, edges.polygon, margin, edges)
 
 
 def cop_rows(
