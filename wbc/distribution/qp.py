@@ -154,9 +154,12 @@ class DaqpBackend:
     small dense problems it was several times faster than proxsuite here (see
     benchmarks/distribution.py). ``daqp.solve`` allocates, sets up and frees a workspace
     on every call; the model keeps its workspace and its working set from tick to tick,
-    so a tick is one ``update`` (DAQP refactors P and forms G R^-1 in C) and one
-    ``solve``. The model is set up again when the shape changes (points, hull edges,
-    slacks). Bounds are passed only when the QP has finite ones.
+    so a tick is one ``update`` and one ``solve``. The update is most of the tick: DAQP
+    refactors P and forms G R^-1 in C, about 4 us plus 0.1 us per row here, so without
+    torque slacks, where the lower torque rows of G are the upper ones negated
+    (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one two-sided row.
+    The model is set up again when the shape changes (points, hull edges, slacks).
+    Bounds are passed only when the QP has finite ones.
 
     A tick the model does not solve is solved again by ``daqp.solve`` from scratch: on
     a degenerate QP (all points loaded alike, many multipliers equal) the model ended
@@ -166,35 +169,39 @@ class DaqpBackend:
     def __init__(self, settings: QPSettings) -> None:
         self._settings = {"primal_tol": 1e-10, "iter_limit": max(1000, settings.max_iter)}
         self._model: daqp.Model | None = None
-        self._shape: tuple[int, int, int, int] | None = None
+        self._shape: tuple[int, int, int, int, int] | None = None
         self._upper = np.zeros(0)
         self._lower = np.zeros(0)
         self._sense = np.zeros(0, dtype=np.intc)
         self._rows = np.zeros((0, 0))
 
-    def _arrays(self, qp: ForceQP, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    def _arrays(self, qp: ForceQP, nb: int, paired: int) -> tuple[np.ndarray, np.ndarray]:
         """This tick's constraint rows and upper limits, in the layout DAQP reads.
 
         DAQP takes the first nb limits as simple bounds on x, then one per row of
-        [G; A]; equality rows have equal limits. Without bounds and equalities, G and h
-        go in as they are (no copy) and the lower limits stay constant.
+        [G; A], here G without its last `paired` rows (the negated torque rows, whose
+        limits become lower limits); equality rows have equal limits. Without bounds
+        and equalities, G and h go in as views (no copy).
         """
+        m_in = qp.G.shape[0] - paired
+        G, h = qp.G[:m_in], qp.h[:m_in]
+        if paired:  # -T f <= e + tau_bias  <=>  T f >= -(e + tau_bias)
+            np.negative(qp.h[m_in:], out=self._lower[nb + m_in - paired : nb + m_in])
         if not nb and qp.A is None:
-            return qp.G, qp.h
-        m_in = qp.G.shape[0]
+            return G, h
         if nb:
             np.minimum(qp.ub, _DAQP_INF, out=self._upper[:nb])
             np.maximum(qp.lb, -_DAQP_INF, out=self._lower[:nb])
-        self._upper[nb : nb + m_in] = qp.h
+        self._upper[nb : nb + m_in] = h
         if qp.A is None:
-            return qp.G, self._upper
-        np.concatenate((qp.G, qp.A), out=self._rows)
+            return G, self._upper
+        np.concatenate((G, qp.A), out=self._rows)
         self._upper[nb + m_in :] = qp.b
         self._lower[nb + m_in :] = qp.b
         return self._rows, self._upper
 
-    def _allocate(self, shape: tuple[int, int, int, int]) -> None:
-        n, m_in, m_eq, nb = shape
+    def _allocate(self, shape: tuple[int, int, int, int, int]) -> None:
+        n, m_in, m_eq, nb, _ = shape
         total = nb + m_in + m_eq
         self._upper = np.empty(total)
         self._lower = np.full(total, -_DAQP_INF)
@@ -205,22 +212,25 @@ class DaqpBackend:
         self._model = None
 
     def solve(self, qp: ForceQP) -> SolverOutput:
+        lay = qp.layout
         n = qp.q.shape[0]
         m_eq = 0 if qp.A is None else qp.A.shape[0]
-        nb = n if qp.layout.has_bounds else 0
-        shape = (n, qp.G.shape[0], m_eq, nb)
+        nb = n if lay.has_bounds else 0
+        paired = 0
+        if lay.torque_slack.start == lay.torque_slack.stop:
+            paired = (lay.torque_rows.stop - lay.torque_rows.start) // 2
+        shape = (n, qp.G.shape[0] - paired, m_eq, nb, paired)
         if shape != self._shape:
             self._allocate(shape)
-        rows, upper = self._arrays(qp, nb)
+        rows, upper = self._arrays(qp, nb, paired)
+        lower = self._lower
         model = self._model
         if model is None:
             model = daqp.Model()
-            flag, _ = model.setup(qp.P, qp.q, rows, upper, self._lower, self._sense)
+            flag, _ = model.setup(qp.P, qp.q, rows, upper, lower, self._sense)
             model.settings = self._settings
-        elif nb or m_eq:
-            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=self._lower)
-        else:  # the model still reads the constant lower limits given at setup
-            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper)
+        else:
+            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=lower)
         iterations = 0
         if flag >= 0:
             x, _, exitflag, info = model.solve()
@@ -232,7 +242,7 @@ class DaqpBackend:
         # model next tick.
         self._model = None
         x, _, exitflag, info = daqp.solve(
-            qp.P, qp.q, rows, upper, self._lower, self._sense, **self._settings
+            qp.P, qp.q, rows, upper, lower, self._sense, **self._settings
         )
         converged = exitflag == 1
         iterations += int(info["iterations"])
