@@ -132,12 +132,21 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
             b = run.bisections[(v.name, d)]
             best = b.largest_recovered
             j_bound = bound.impulse(d)
+            failing_fell = next(
+                (
+                    bool(rec.get("fallen"))
+                    for (j, _), rec in zip(b.runs, run.records[(v.name, d)], strict=True)
+                    if j == b.failing
+                ),
+                None,
+            )
             rows.append(
                 {
                     "direction_deg": d,
                     "largest_recovered_Ns": r(best),
                     "delta_v_mps": r(best / bound.mass) if best is not None else None,
                     "first_failing_Ns": r(b.failing),
+                    "first_failing_fell": failing_fell,
                     "censored": b.censored,
                     "bound_Ns": r(j_bound),
                     "ratio_to_bound": r(best / j_bound) if best is not None and j_bound else None,
@@ -227,8 +236,9 @@ def markdown(env: dict) -> str:
         f"criterion `{env['criterion']}`.",
         "",
         "Each cell: largest recovered impulse [N s] (CoM velocity change [m/s]) / first "
-        "failing impulse [N s] / ratio to the LIPM capture-point bound. `>=` marks a "
-        "variant that recovered at the upper bound.",
+        "failing impulse [N s] (`*`: it did not fall but had not settled by the end of "
+        "the run) / ratio to the LIPM capture-point bound. `>=` marks a variant that "
+        "recovered at the upper bound.",
         "",
         "| direction [deg] | LIPM bound [N s] | " + " | ".join(names) + " |",
         "| ---: | ---: | " + " | ".join("---" for _ in names) + " |",
@@ -240,9 +250,11 @@ def markdown(env: dict) -> str:
             row = v["directions"][k]
             prefix = ">=" if row["censored"] == "upper" else ""
             flag = " (non-monotone)" if row["non_monotone"] else ""
+            unsettled = "*" if row["first_failing_fell"] is False else ""
             cells.append(
                 f"{prefix}{fmt(row['largest_recovered_Ns'])} ({fmt(row['delta_v_mps'], '.2f')})"
-                f" / {fmt(row['first_failing_Ns'])} / {fmt(row['ratio_to_bound'], '.2f')}{flag}"
+                f" / {fmt(row['first_failing_Ns'])}{unsettled}"
+                f" / {fmt(row['ratio_to_bound'], '.2f')}{flag}"
             )
         lines.append(
             f"| {brow['direction_deg']:g} | {brow['impulse_Ns']:.1f} | " + " | ".join(cells) + " |"
@@ -277,25 +289,23 @@ def plot(env: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(7, 7))
+    fig = plt.figure(figsize=(7, 8))
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_zero_location("N")  # forward (+x) up, left (+y) to the left
 
     def closed(values: list[float]) -> list[float]:
         return [*values, values[0]]
 
+    curves: dict[tuple, list[str]] = {}  # variants sharing a stance share the bound
     for name, b in env["bound"].items():
-        theta = [math.radians(p["direction_deg"]) for p in b["per_direction"]]
-        label = "LIPM capture-point bound" + (f" ({name})" if len(env["bound"]) > 1 else "")
-        ax.plot(
-            closed(theta),
-            closed([p["impulse_Ns"] for p in b["per_direction"]]),
-            "k--",
-            lw=1.5,
-            label=label,
-        )
-        if len(env["bound"]) > 1:
-            continue
+        key = tuple((p["direction_deg"], p["impulse_Ns"]) for p in b["per_direction"])
+        curves.setdefault(key, []).append(name)
+    for key, names in curves.items():
+        theta = [math.radians(d) for d, _ in key]
+        label = "LIPM capture-point bound"
+        if len(curves) > 1:
+            label += f" ({', '.join(names)})"
+        ax.plot(closed(theta), closed([j for _, j in key]), "k--", lw=1.5, label=label)
     for v in env["variants"]:
         theta = [math.radians(row["direction_deg"]) for row in v["directions"]]
         values = [row["largest_recovered_Ns"] or 0.0 for row in v["directions"]]
@@ -305,7 +315,7 @@ def plot(env: dict, path: Path) -> None:
         "90 deg = to the left)",
         fontsize=10,
     )
-    ax.legend(loc="upper right", bbox_to_anchor=(1.12, 1.12), fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=2, fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
