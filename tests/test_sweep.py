@@ -216,6 +216,21 @@ def test_cli_tiny_real_sweep(tmp_path: Path):
     )
     assert again.exit_code == 0 and "0 new" in again.output
     assert json.loads((out / "envelope.json").read_text()) == env
+    serial = tmp_path / "serial"  # real runs in process: the same bytes
+    once = CliRunner().invoke(
+        app,
+        [
+            "sweep",
+            str(SWEEPS / "tiny.yaml"),
+            "--out",
+            str(serial),
+            "--workers",
+            "1",
+            "--no-progress",
+        ],
+    )
+    assert once.exit_code == 0 and "4 new" in once.output, once.output
+    assert (serial / "envelope.json").read_bytes() == (out / "envelope.json").read_bytes()
 
 
 def test_shipped_sweeps_load():
