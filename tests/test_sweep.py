@@ -141,6 +141,17 @@ def test_resume_after_interrupt_repeats_no_run(tmp_path: Path):
     assert env_third == env_full and not third.keys
 
 
+def test_renamed_variant_reuses_its_runs(tmp_path: Path):
+    oracle = SyntheticOracle()
+    _, first, out = sweep_main(
+        synthetic_sweep(tmp_path), tmp_path / "o", workers=1, runner=oracle, progress=False
+    )
+    renamed = synthetic_sweep(tmp_path, SYNTHETIC.replace("name: a,", "name: alpha,"))
+    env2, again, _ = sweep_main(renamed, out, workers=1, runner=oracle, progress=False)
+    assert again.runs_new == 0 and again.runs_cached == first.runs_new
+    assert [v["name"] for v in env2["variants"]] == ["alpha", "b"]
+
+
 def test_torn_last_line_is_ignored(tmp_path: Path):
     path = synthetic_sweep(tmp_path)
     oracle = SyntheticOracle()

@@ -55,12 +55,18 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
+NOT_SIMULATED = ("name", "description", "expect")
+"""Scenario fields that do not change a run: left out of the cache key."""
+
+
 def run_key(scenario_json: str, scenario_dir: str, robot: str, tag: str) -> str:
-    """Cache key of a run: the resolved scenario, where it resolves paths (only for a robot
-    given as a path), the code version and the evaluator's tag."""
+    """Cache key of a run: the resolved scenario (but its name, description and expect),
+    where it resolves paths (only for a robot given as a path), the code version and the
+    evaluator's tag."""
     where = scenario_dir if robot.endswith((".yaml", ".yml")) or "/" in robot else ""
+    scenario = {k: v for k, v in json.loads(scenario_json).items() if k not in NOT_SIMULATED}
     payload = json.dumps(
-        {"scenario": json.loads(scenario_json), "dir": where, "code": tag},
+        {"scenario": scenario, "dir": where, "code": tag},
         sort_keys=True,
         separators=(",", ":"),
     )

@@ -166,6 +166,9 @@ def run_sweep(
     except (KeyboardInterrupt, InterruptedRunError):
         interrupted = True
         backend.close(cancel=True)
+    except BaseException:
+        backend.close(cancel=True)
+        raise
     finally:
         bar.close()
     return SweepRun(
