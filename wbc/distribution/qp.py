@@ -1,9 +1,9 @@
 """Constrained-QP contact-force distribution: eq. (15) with the physics it ignores.
 
 :class:`QPDistribution` builds the tick's QP (:mod:`wbc.distribution.qp_problem`),
-solves it with one reused proxsuite dense object (or DAQP called directly, or any
-qpsolvers solver for cross-checks), checks the answer against the QP's own
-constraints, and never raises on a solver failure: it falls back to the last good
+solves it with one reused DAQP model (the default), one reused proxsuite dense object,
+or any qpsolvers solver for cross-checks, checks the answer against the QP's own
+constraints (one matvec), and never raises on a solver failure: it falls back to the last good
 forces if they still meet this tick's constraints, else to the closed form repaired by
 :func:`~wbc.distribution.constraints.project_onto_constraints`, and says so in
 :attr:`ForceDistribution.status`.
@@ -317,7 +317,7 @@ class QPDistribution:
     """Contact-force distribution by a constrained QP, one :meth:`solve` per tick.
 
     Args:
-        settings: QP configuration; the default is proxsuite in tracking (COST) mode.
+        settings: QP configuration; the default is DAQP in tracking (COST) mode.
         backend: a custom solver backend (tests use one that fails on purpose);
             default: the one named by ``settings.solver``.
     """

@@ -46,7 +46,8 @@ from wbc.distribution.types import DistributionRequest
 
 #: Solvers reached without qpsolvers: one proxsuite dense object reused across ticks...
 PROXSUITE = "proxsuite"
-#: ... and DAQP called directly, warm-started from the previous active set.
+#: ... and DAQP without qpsolvers: one daqp.Model reused, warm-started from its last
+#: working set.
 DAQP_DIRECT = "daqp_direct"
 
 
