@@ -189,7 +189,6 @@ def support_edges(
     head = np.array(heads, dtype=np.intp)
     tail = np.array(tails, dtype=np.intp)
     # head x tail in homogeneous coordinates, component c: h[c+1] t[c+2] - h[c+2] t[c+1].
-    # Component c of head x tail: h[c+1] t[c+2] - h[c+2] t[c+1] (indices mod 3).
     ends = np.stack([head, head, tail, tail]).reshape(2, 2, 1, -1)
     line_index = 3 * ends + _LINE_COMPONENTS.reshape(2, 2, 3, 1)
     return SupportEdges(
@@ -231,14 +230,14 @@ def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> 
     a = points_h.ravel()[edges.line_index]
     products = a[0] * a[1]
     line = products[0] - products[1]  # (3, r): (d_y, -d_x, c), outward for CCW
-    line /= np.hypot(line[0], line[1])  # unit normal n and -b
+    length = np.hypot(line[0], line[1])
+    if check and np.minimum.reduce(length) <= EDGE_REUSE_TOLERANCE:
+        return None  # two hull vertices (nearly) merged: recompute the hulls
+    line /= length  # unit normal n and -b
     member = edges.member.T
     distance = np.dot(points_h, line)
     distance *= member  # (k, r) [m], zero outside the polygon
-    # `not <=` also refuses NaN, i.e. an edge whose two ends now coincide. An edge
-    # shorter than the tolerance but with every point inside still supports the hull,
-    # so its row (margin included) is still implied by the shrunk polygon.
-    if check and not np.maximum.reduce(distance, axis=None) <= EDGE_REUSE_TOLERANCE:
+    if check and np.maximum.reduce(distance, axis=None) > EDGE_REUSE_TOLERANCE:
         return None  # a point left its polygon's cached hull: recompute the hulls
     # Cap each polygon's margin by the depth of its point centroid (an affine function of
     # the points, so it is the mean of the member distances).
