@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -242,6 +247,40 @@ def test_cli_tiny_real_sweep(tmp_path: Path):
     )
     assert once.exit_code == 0 and "4 new" in once.output, once.output
     assert (serial / "envelope.json").read_bytes() == (out / "envelope.json").read_bytes()
+
+
+def test_ctrl_c_keeps_finished_runs_and_resumes(tmp_path: Path):
+    """Ctrl-C at a terminal (SIGINT to the whole process group) during a pooled sweep."""
+    text = (SWEEPS / "tiny.yaml").read_text().replace("directions: [0.0, 90.0]", "directions: 8")
+    path = tmp_path / "eight.yaml"
+    path.write_text(text.replace("base: ", f"base: {SWEEPS}/"))
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "wbc.cli", "sweep", str(path), "--out", str(out)]
+    proc = subprocess.Popen(
+        [*cmd, "--workers", "2", "--no-progress"],
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    cache = out / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while not (cache.is_file() and cache.read_text().strip()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    kept = len(cache.read_text().splitlines())
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert 1 <= kept < 16
+    env = json.loads((out / "envelope.json").read_text())
+    assert not env["complete"]
+    again = subprocess.run(
+        [*cmd, "--workers", "2", "--no-progress"], capture_output=True, text=True, timeout=120
+    )
+    assert again.returncode == 0, again.stderr
+    assert f"({16 - kept} new, {kept} cached)" in again.stdout
+    assert json.loads((out / "envelope.json").read_text())["complete"]
 
 
 def test_shipped_sweeps_load():
