@@ -3,7 +3,8 @@
     python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--json out.json]
 
 Prints, per distribution: the whole controller tick (sensors to torques), the distribution
-alone (the solver call of the QP; the closed form is measured the same way), their 90th
+alone (the whole distribution call: for the QP build, solve and post-check; eq. 15 for the
+closed form), their 90th
 percentiles, the closed-loop real-time factor, and the ratio QP / closed form. Numbers are
 medians over every tick of the scenario (pushed, not standing still). Not a test: machines
 here are shared and noisy; compare ratios taken in the same run.
@@ -32,7 +33,7 @@ def measure(path: Path, kind: DistributionKind, repeats: int) -> dict:
     for _ in range(repeats):
         result = run_scenario(scenario, path.parent, None, kind)
         tick = result.log.timing["controller_tick_us"][: result.log.n]
-        solve = result.log.timing["distribution_solve_us"][: result.log.n]
+        solve = result.log.timing["distribution_call_us"][: result.log.n]
         stats = {
             "tick_us_median": float(np.median(tick)),
             "tick_us_p90": float(np.percentile(tick, 90)),

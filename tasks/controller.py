@@ -7,6 +7,7 @@ damping (10) + torso attitude PD + swing-foot PD (III-B).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -75,6 +76,8 @@ class ControlOutput:
         torque_map: the affine map used for eq. (16).
         phase: which feet were in support.
         swing_target: the swing foot's target this tick, if one swings.
+        distribution_call_s: wall time of the whole distribution call (for the QP: build,
+            solve, post-check) [s]; timing only, never logged in log.npz.
     """
 
     tau: np.ndarray
@@ -88,6 +91,7 @@ class ControlOutput:
     torque_map: TorqueMap
     phase: Phase
     swing_target: SwingTarget | None
+    distribution_call_s: float = 0.0
 
 
 def heading_of(rotations: list[np.ndarray]) -> float:
@@ -389,7 +393,9 @@ class DisturbanceRejectionController:
             mu=settings.mu,
             torque_map=torque_map,
         )
+        call_start = time.perf_counter()
         distribution = self.distribution.solve(request)
+        distribution_call_s = time.perf_counter() - call_start
         tau_commanded = joint_torques(torque_map, distribution.forces) + superimposed
         tau = np.clip(tau_commanded, -robot.effort_limit, robot.effort_limit)
         self._last_cop_world = command.cop_des + origin[:2]
@@ -405,4 +411,5 @@ class DisturbanceRejectionController:
             torque_map=torque_map,
             phase=self.phase,
             swing_target=swing_target,
+            distribution_call_s=distribution_call_s,
         )

@@ -46,7 +46,11 @@ class Placement(enum.StrEnum):
 
 
 class Phase(enum.IntEnum):
-    """Which feet carry the distribution; logged per tick as `phase`."""
+    """The stepping phase, logged per tick as `phase`.
+
+    In double support a foot may already be released from the distribution for the few
+    ticks between the capture-point gate and the measured-force trigger (docs/equations.md).
+    """
 
     DOUBLE_SUPPORT = 0
     LEFT_SUPPORT = 1  # right foot swinging

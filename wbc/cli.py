@@ -1,4 +1,4 @@
-"""`wbc` command line: run a scenario (and, later, compare distributions).
+"""`wbc` command line: run a scenario, compare the two distributions, sweep pushes.
 
 Bad input ends with one line naming the field and exit status 2, never a traceback.
 """

@@ -76,7 +76,7 @@ class ForceDistribution:
     Attributes:
         forces: (k, 3) desired force at each contact point [N], reaction convention.
         status: how the forces were obtained.
-        solve_time_s: wall time spent in the solver [s] (0 for the closed form).
+        solve_time_s: wall time spent in the solver [s] (for the closed form: eq. 15 itself).
         iterations: solver iterations (0 for the closed form).
         active_constraints: number of inequality constraints active at the solution.
         slack: largest slack used to relax conflicting hard constraints (0 if none).

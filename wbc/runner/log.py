@@ -51,6 +51,7 @@ class RunLog:
         self.timing: dict[str, np.ndarray] = {
             "controller_tick_us": np.full(n_ticks, nan),
             "distribution_solve_us": np.full(n_ticks, nan),
+            "distribution_call_us": np.full(n_ticks, nan),
         }
 
     def __getitem__(self, name: str) -> np.ndarray:

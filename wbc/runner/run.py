@@ -277,6 +277,7 @@ def run_scenario(
             s["qp_slack"][i] = out.distribution.slack
             log.timing["controller_tick_us"][i] = tick_ns * 1e-3
             log.timing["distribution_solve_us"][i] = out.distribution.solve_time_s * 1e6
+            log.timing["distribution_call_us"][i] = out.distribution_call_s * 1e6
             log.n = i + 1
 
             plant.step(scenario.physics_substeps)
@@ -391,5 +392,7 @@ def write_outputs(out_dir: Path, summary: RunSummary, log: RunLog) -> None:
 
     out_dir.mkdir(parents=True, exist_ok=True)
     log.save(out_dir)
-    (out_dir / "summary.json").write_text(json.dumps(summary.to_json_dict(), indent=2) + "\n")
+    (out_dir / "summary.json").write_text(
+        json.dumps(summary.to_json_dict(), indent=2, allow_nan=False) + "\n"
+    )
     plot_run(log, summary, out_dir / "plot.png")

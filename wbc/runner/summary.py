@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -41,10 +42,22 @@ class RunSummary:
     extra: dict = field(default_factory=dict)
 
     def to_json_dict(self) -> dict:
+        """The summary as strict JSON data: NaN and infinities become null."""
         data = asdict(self)
         extra = data.pop("extra")
         data.update(extra)
-        return data
+        return finite_or_none(data)
+
+
+def finite_or_none(value):
+    """Replace non-finite floats, at any depth, by None (JSON has no NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: finite_or_none(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [finite_or_none(item) for item in value]
+    return value
 
 
 def horizontal_speed(com_vel: np.ndarray) -> float:

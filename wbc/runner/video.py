@@ -78,13 +78,17 @@ def render_frames(plant: MujocoPlant, log: RunLog, ticks: np.ndarray) -> list[np
 def filmstrip_ticks(log: RunLog, summary: RunSummary, count: int) -> np.ndarray:
     """Ticks for the filmstrip: the start, triggers and touchdowns, the end, evenly filled."""
     times = log["t"]
-    events = [times[0], *summary.trigger_times_s, *summary.touchdown_times_s, times[-1]]
-    picks = set(np.searchsorted(times, events).clip(0, len(times) - 1).tolist())
-    for i in np.linspace(0, len(times) - 1, count).astype(int):
+    last = len(times) - 1
+    events = sorted({*summary.trigger_times_s, *summary.touchdown_times_s})
+    inner = np.searchsorted(times, events).clip(0, last).tolist()
+    if len(inner) > count - 2:  # too many events: keep an even selection of them
+        inner = [inner[i] for i in np.linspace(0, len(inner) - 1, count - 2).astype(int)]
+    picks = {0, last, *inner}
+    for i in np.linspace(0, last, count).astype(int):
         if len(picks) >= count:
             break
         picks.add(int(i))
-    return np.array(sorted(picks)[:count] if len(picks) > count else sorted(picks))
+    return np.array(sorted(picks))
 
 
 def render_run(plant: MujocoPlant, log: RunLog, summary: RunSummary, out_dir: Path) -> None:
