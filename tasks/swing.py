@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wbc.distribution.polygon import support_polygon
+
 
 def swc_foot_target(com_xy: np.ndarray, cop_xy: np.ndarray) -> np.ndarray:
     """Horizontal swing-foot target of eq. (20): r_Q = -r_P, i.e. 2 r_C - r_P (world) [m]."""
@@ -218,28 +220,7 @@ def place_foot(
 def hull_excess(points_xy: np.ndarray, point: np.ndarray) -> float:
     """How far `point` lies outside the convex hull of `points_xy` [m] (negative inside).
 
-    The largest signed distance to the hull's edge lines (Andrew's monotone chain); it
-    equals the distance to the hull outside it unless the nearest hull point is a vertex.
+    The largest signed distance to the hull's edge lines; it equals the distance to the
+    hull outside it unless the nearest hull point is a vertex.
     """
-    pts = sorted({(round(float(x), 12), round(float(y), 12)) for x, y in points_xy})
-    if len(pts) < 3:
-        return float(np.min(np.linalg.norm(np.asarray(pts) - point, axis=1)))
-
-    def cross(o: tuple, a: tuple, b: tuple) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple] = []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 1e-15:
-            lower.pop()
-        lower.append(q)
-    upper: list[tuple] = []
-    for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 1e-15:
-            upper.pop()
-        upper.append(q)
-    hull = np.array(lower[:-1] + upper[:-1])  # counter-clockwise
-    edges = np.roll(hull, -1, axis=0) - hull
-    normals = np.column_stack([edges[:, 1], -edges[:, 0]])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return float(np.max(np.einsum("ij,ij->i", normals, point - hull)))
+    return float(support_polygon(points_xy).edge_excess(point))
