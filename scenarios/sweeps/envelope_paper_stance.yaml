@@ -3,7 +3,7 @@ description: >
   the torso (abdomen height), impulse bisected to 2 N s in [0, 160] N s; balancing only
   and with stepping, each with the closed-form and the QP distribution.
 base: paper_stance_base.yaml
-duration: 3.5
+duration: 6.0   # stepping needs the time to settle (docs/sweep.md: 3.5 s cut it short)
 directions: 16
 push:
   body: torso
