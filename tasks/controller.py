@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
 from tasks.balance import GRAVITY, BalanceCommand, BalanceGains, balance_command
-from tasks.cop_region import ClosedFormRegion
+from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTarget, swing_torques
 from tasks.swing import capture_point, hull_excess
 from wbc.config.scenario import CopLimit
@@ -288,13 +288,7 @@ class DisturbanceRejectionController:
         if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
             cop_region = ClosedFormRegion(points_local[:, :2])
         else:
-            polygon = support_polygon(points_local[:, :2])
-            try:
-                cop_region = polygon.shrink(settings.cop_margin)
-            except ValueError:
-                # A sole tipped onto its edge (a landing gone wrong) projects to a sliver
-                # thinner than twice the margin: limit to the sliver itself, not crash.
-                cop_region = polygon
+            cop_region = ShrunkPolygon(support_polygon(points_local[:, :2]), settings.cop_margin)
         com_des = np.array([0.0, 0.0, settings.com_height])
         if stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.

@@ -10,9 +10,29 @@ combination of the points.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from wbc.distribution.polygon import Polygon, support_polygon
+
+
+@dataclass(frozen=True)
+class ShrunkPolygon:
+    """The support polygon shrunk by a margin, built only when a CoP must be moved.
+
+    A sole tipped onto its edge (a landing gone wrong) projects to a sliver thinner than
+    twice the margin; the CoP is then limited to the sliver itself rather than failing.
+    """
+
+    polygon: Polygon
+    margin: float
+
+    def project(self, cop: np.ndarray) -> np.ndarray:
+        try:
+            return self.polygon.project(cop, self.margin)
+        except ValueError:
+            return self.polygon.project(cop)
 
 
 class ClosedFormRegion:

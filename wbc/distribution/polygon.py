@@ -132,8 +132,10 @@ class Polygon(NamedTuple):
         Raises:
             ValueError: if the shrunk polygon is empty (see :meth:`shrink`).
         """
-        target = self.shrink(margin)
         p = np.asarray(p, dtype=float)
+        if p.ndim == 1 and not self.is_degenerate and self.edge_excess(p) <= -margin:
+            return p.copy()  # already inside the shrunk polygon: no need to build it
+        target = self.shrink(margin)
         pts = np.atleast_2d(p)
         a = target.vertices
         edge = np.roll(a, -1, axis=0) - a  # zero for a single-point hull
