@@ -7,18 +7,19 @@ tests/test_scenarios.py (every file in scenarios/ with its `expect`).
 
 from __future__ import annotations
 
+from functools import partial
+
 import mujoco
 import numpy as np
 import pytest
+from stepping_settings import stepping_settings
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY
 from tasks.controller import pelvis_hold_torques, saturation_scale
 from tasks.stepping import (
     Phase,
-    Placement,
     SteppingController,
-    SteppingSettings,
     SwingGains,
     SwingTarget,
     swing_torques,
@@ -33,7 +34,6 @@ from tasks.swing import (
     predict_lipm,
     swing_height_in_time,
 )
-from tasks.trigger import TriggerSettings
 from wbc.config.robot import load_robot
 from wbc.plant.mujoco_plant import MujocoPlant
 
@@ -42,29 +42,7 @@ GUARD = FootGuard(min_lateral_gap=0.16, max_reach=0.8)
 CROSS = CrossoverRule(clearance=0.2, lateral_delay=0.4)
 
 
-def settings(**changes) -> SteppingSettings:
-    base = dict(
-        trigger=TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.005),
-        design_stride=0.4,
-        apex=0.06,
-        guard=GUARD,
-        gains=SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0),
-        touchdown_force=50.0,
-        min_swing_time=0.1,
-        max_swing_time=1.0,
-        descent_speed=1.0,
-        placement=Placement.CAPTURE_POINT,
-        swing_time=0.3,
-        landing_margin=0.08,
-        max_step_from_com=0.4,
-        crossover=CROSS,
-        landing_depth=0.02,
-        crouch=0.1,
-        crouch_rate=0.5,
-        settle_speed=0.1,
-    )
-    base.update(changes)
-    return SteppingSettings(**base)
+settings = partial(stepping_settings, guard=GUARD, crossover=CROSS)
 
 
 SOLES = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stepping_settings import stepping_settings
 
-from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingGains
+from tasks.stepping import Phase, Placement, SteppingController, SteppingSettings
 from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
-from tasks.trigger import TriggerSettings
 
 
 def test_swc_target_mirrors_the_cop_through_the_com():
@@ -76,16 +76,14 @@ def test_guard_rejects_inconsistent_numbers():
 
 
 def settings() -> SteppingSettings:
-    return SteppingSettings(
-        trigger=TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.005),
-        design_stride=0.4,
-        apex=0.06,
+    """The paper's SWC with the dataclass defaults for everything beyond it."""
+    return stepping_settings(
         guard=GUARD,
-        gains=SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0),
-        touchdown_force=50.0,
-        min_swing_time=0.1,
-        max_swing_time=1.0,
-        descent_speed=1.0,
+        placement=Placement.SWC,
+        landing_margin=0.0,
+        max_step_from_com=0.3,
+        crossover=None,
+        crouch=0.0,
     )
 
 
