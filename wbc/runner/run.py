@@ -5,6 +5,7 @@ This is the top layer: it is the only place (with the CLI) that imports `tasks`.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import time
@@ -333,8 +334,12 @@ def summarise(
     com, com_des, com_vel = log["com"], log["com_des"], log["com_vel"]
     simulated = round(n * scenario.control_period, 9)
     com_error = np.linalg.norm(com[:, :2] - com_des[:, :2], axis=1) if n else np.array([np.nan])
-    phase = log["phase"]
-    in_support = [(phase == 0) | (phase == 1), (phase == 0) | (phase == 2)]
+    # A foot is in support while its points carry desired forces (not NaN): this also
+    # excludes a foot released from the distribution just before its step (phase still 0).
+    sizes = [len(foot.contact_sites) for foot in robot_config.feet.values()]
+    bounds = np.cumsum([0, *sizes])
+    carrying = ~np.isnan(log["contact_forces_des"][:, :, 2])
+    in_support = [carrying[:, a:b].any(axis=1) for a, b in itertools.pairwise(bounds)]
     slip = max(
         max_foot_slip(log["foot_left"][:, :2], in_support[0]),
         max_foot_slip(log["foot_right"][:, :2], in_support[1]),
