@@ -188,9 +188,6 @@ class MujocoPlant:
         cop = moment_xy / total if total > 0.0 else np.full(2, np.nan)
         return FootContact(grf=grf, cop=cop, other_contact=other)
 
-    def body_position(self, name: str) -> np.ndarray:
-        return self.data.xpos[self.body_id(name)].copy()
-
     def leg_contacts(self) -> list[tuple[str, str]]:
         """Active MuJoCo contacts between geoms of two different legs (legs colliding).
 

@@ -11,8 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-PHASE_NAMES = {0: "double_support", 1: "left_support", 2: "right_support"}
-"""Phase codes of the `phase` signal: which feet carry the distribution."""
+from tasks.stepping import Phase
+
+PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
+"""Phase codes of the `phase` signal (tasks.stepping.Phase), e.g. 0: double_support."""
 
 
 class RunLog:
