@@ -82,16 +82,21 @@ def balance_command(
         The command. The CoP is limited to the region and the horizontal GAF
         recomputed from eq. (18) so that the force line still passes through the CoM.
     """
-    vel_des = np.zeros(3) if com_vel_des is None else com_vel_des
-    acc_des = np.zeros(3) if com_acc_des is None else com_acc_des
-    f_u = mass * acc_des - gains.kp * (com - com_des) - gains.kd * (com_vel - vel_des)  # (17)
-    f_z = max(mass * GRAVITY + f_u[2], min_normal_force)
-    z_p = -com[2]  # z-bar_P = -z_C: the CoP lies on the ground, below the CoM
-    cop_unlimited = com[:2] + z_p * f_u[:2] / f_z  # (19), made absolute
+    error_vel = com_vel if com_vel_des is None else com_vel - com_vel_des
+    f_u = -gains.kp * (com - com_des) - gains.kd * error_vel  # (17)
+    if com_acc_des is not None:
+        f_u += mass * com_acc_des
+    f_ux, f_uy, f_uz = f_u.tolist()
+    c_x, c_y, c_z = com.tolist()
+    f_z = max(mass * GRAVITY + f_uz, min_normal_force)
+    # (19), made absolute; z-bar_P = -z_C: the CoP lies on the ground, below the CoM
+    cop_unlimited = np.array([c_x - c_z * f_ux / f_z, c_y - c_z * f_uy / f_z])
     cop_des = cop_region.project(cop_unlimited)
-    limited = bool(np.any(cop_des != cop_unlimited))
-    f_xy = (cop_des - com[:2]) * f_z / z_p if limited else f_u[:2]  # (18) inverted
-    gaf_des = np.array([f_xy[0], f_xy[1], f_z])
+    limited = bool((cop_des != cop_unlimited).any())
+    if limited:  # (18) inverted: the force line from the limited CoP through the CoM
+        p_x, p_y = cop_des.tolist()
+        f_ux, f_uy = (c_x - p_x) * f_z / c_z, (c_y - p_y) * f_z / c_z
+    gaf_des = np.array([f_ux, f_uy, f_z])
     return BalanceCommand(
         f_u=f_u,
         gaf_des=gaf_des,

@@ -7,6 +7,7 @@ damping (10) + torso attitude PD + swing-foot PD (III-B).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -21,9 +22,9 @@ from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTar
 from tasks.swing import capture_point, hull_excess
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
-from wbc.distribution.polygon import support_polygon
+from wbc.distribution.polygon import Polygon, support_polygon
 from wbc.distribution.types import DistributionRequest, ForceDistribution, TorqueMap
-from wbc.model.robot_model import RobotModel
+from wbc.model.robot_model import KinematicState, RobotModel
 from wbc.sensors import SensorReading, to_configuration
 from wbc.torque_map import build_torque_map, joint_torques
 
@@ -76,6 +77,7 @@ class ControlOutput:
         torque_map: the affine map used for eq. (16).
         phase: which feet were in support.
         swing_target: the swing foot's target this tick, if one swings.
+        kinematics: the tick's kinematics (every foot's contact points and soles).
         distribution_call_s: wall time of the whole distribution call (for the QP: build,
             solve, post-check) [s]; timing only, never logged in log.npz.
     """
@@ -91,13 +93,15 @@ class ControlOutput:
     torque_map: TorqueMap
     phase: Phase
     swing_target: SwingTarget | None
+    kinematics: KinematicState
     distribution_call_s: float = 0.0
 
 
-def heading_of(rotations: list[np.ndarray]) -> float:
-    """Mean yaw of a set of frames [rad]."""
-    yaws = np.array([np.arctan2(r[1, 0], r[0, 0]) for r in rotations])
-    return float(np.arctan2(np.sin(yaws).sum(), np.cos(yaws).sum()))
+def mean_angle(angles: list[float]) -> float:
+    """Circular mean of angles, e.g. the heading of the supporting soles [rad]."""
+    if len(angles) == 1:
+        return angles[0]
+    return math.atan2(sum(map(math.sin, angles)), sum(map(math.cos, angles)))
 
 
 def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
@@ -181,7 +185,12 @@ class DisturbanceRejectionController:
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
 
     def _foot_to_keep(
-        self, com: np.ndarray, com_vel: np.ndarray, supporting: tuple[str, ...]
+        self,
+        com: np.ndarray,
+        com_vel: np.ndarray,
+        contacts: ContactSet,
+        support: Polygon,
+        soles: np.ndarray,
     ) -> str | None:
         """In double support, the foot that keeps the weight when a step is needed.
 
@@ -192,23 +201,27 @@ class DisturbanceRejectionController:
         support polygon by more than `capture_tolerance`: inside it the balance law can hold
         its CoP at the capture point and stop the CoM; outside it no CoP can. None when
         no step is needed or a foot is already swinging.
+
+        Args:
+            com, com_vel: CoM relative to the support centre, and its velocity.
+            contacts: the supporting contact set (two feet).
+            support: the support polygon of `contacts`, support frame.
+            soles: (F, 3) every sole centre, world [m].
         """
-        robot = self.robot
         assert self.stepping is not None
+        supporting = contacts.supporting
         if len(supporting) < 2:
             return None
-        points = {
-            name: np.array([robot.point_position(f) for f in robot.contact_frames[i]])
-            for i, name in enumerate(robot.foot_names)
-            if name in supporting
-        }
-        every = np.vstack(list(points.values()))
-        height = com[2] - float(every[:, 2].mean())
-        omega = float(np.sqrt(GRAVITY / max(height, 1e-3)))
+        local = contacts.points_world - contacts.support_centre
+        height = com[2] - float(local[:, 2].sum()) / len(local)
+        omega = math.sqrt(GRAVITY / max(height, 1e-3))
         capture = capture_point(com[:2], com_vel[:2], omega)
-        if hull_excess(every[:, :2], capture) <= self.stepping.settings.capture_tolerance:
+        if support.edge_excess(capture) <= self.stepping.settings.capture_tolerance:
             return None
-        excess = {name: hull_excess(p[:, :2], capture) for name, p in points.items()}
+        excess = {
+            name: hull_excess(local[contacts.foot_of_point == n, :2], capture)
+            for n, name in enumerate(supporting)
+        }
         near = min(excess, key=excess.__getitem__)
         far = next(name for name in supporting if name != near)
         threshold = self.stepping.settings.side_step_offset
@@ -223,10 +236,8 @@ class DisturbanceRejectionController:
         # "Sideways" is along the line between the feet, beyond the near foot: the far foot
         # would have to pass it. With the feet in tandem after a step, a capture point
         # behind the rear foot is across that line: a plain step, no crossing.
-        i_near = robot.foot_names.index(near)
-        i_far = robot.foot_names.index(far)
-        near_xy = robot.point_position(robot.sole_frames[i_near])[:2]
-        far_xy = robot.point_position(robot.sole_frames[i_far])[:2]
+        near_xy = soles[self.robot.foot_names.index(near)][:2] - contacts.support_centre[:2]
+        far_xy = soles[self.robot.foot_names.index(far)][:2] - contacts.support_centre[:2]
         line = (near_xy - far_xy) / max(float(np.linalg.norm(near_xy - far_xy)), 1e-9)
         beyond = capture - near_xy
         along, across = float(beyond @ line), float(beyond @ np.array([-line[1], line[0]]))
@@ -251,20 +262,22 @@ class DisturbanceRejectionController:
         robot, settings = self.robot, self.settings
         q, v = to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
         kin = robot.update(q, v)
-        sole_world = {
-            name: robot.point_position(robot.sole_frames[i])
-            for i, name in enumerate(robot.foot_names)
-        }
         stepping = self.stepping
+        supporting = robot.foot_names if stepping is None else stepping.supporting
+        contacts = build_contact_set(robot, kin, supporting)
+        origin = contacts.support_centre
+        points_local = contacts.points_world - origin
+        polygon = support_polygon(points_local[:, :2])
+        com_local = kin.com - origin
         if stepping is not None:
             if measured_normal_force is None:
                 raise ValueError("stepping needs the measured normal force of each foot")
             cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
-            keep = self._foot_to_keep(kin.com, kin.com_vel, stepping.supporting)
+            keep = self._foot_to_keep(com_local, kin.com_vel, contacts, polygon, kin.soles)
             stepping.update_phase(
                 reading.time,
                 measured_normal_force,
-                sole_world,
+                dict(zip(robot.foot_names, kin.soles, strict=True)),
                 kin.com[:2],
                 kin.com_vel[:2],
                 cop,
@@ -273,32 +286,34 @@ class DisturbanceRejectionController:
                 if keep is None
                 else next(f for f in stepping.supporting if f != keep),
             )
-            supporting = stepping.supporting
-            if keep is not None and len(supporting) > 1:
+            if keep is not None and len(stepping.supporting) > 1:
                 # A step is needed: the far foot is released from the distribution (zero
                 # desired force, what the QP gives it anyway with the CoP on the near
                 # foot's edge; the closed form would pull on it). It unloads, and the
                 # measured-force trigger (III-C) lifts it.
                 supporting = (keep,)
-        else:
-            supporting = robot.foot_names
-        contacts = build_contact_set(robot, kin, supporting)
-        origin = contacts.support_centre
-        points_local = contacts.points_local
+            else:
+                supporting = stepping.supporting
+            if supporting != contacts.supporting:
+                contacts = build_contact_set(robot, kin, supporting)
+                origin = contacts.support_centre
+                points_local = contacts.points_world - origin
+                polygon = support_polygon(points_local[:, :2])
+                com_local = kin.com - origin
         if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
             cop_region = ClosedFormRegion(points_local[:, :2])
         else:
-            cop_region = ShrunkPolygon(support_polygon(points_local[:, :2]), settings.cop_margin)
+            cop_region = ShrunkPolygon(polygon, settings.cop_margin)
         com_des = np.array([0.0, 0.0, settings.com_height])
         if stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.
             com_des[2] -= stepping.crouch_depth(reading.time)
         command = balance_command(
-            kin.com - origin, kin.com_vel, com_des, robot.total_mass, settings.gains, cop_region
+            com_local, kin.com_vel, com_des, robot.total_mass, settings.gains, cop_region
         )
 
-        feet = [robot.foot_names.index(name) for name in supporting]
-        heading = heading_of([robot.frame_rotation(robot.sole_frames[i]) for i in feet])
+        feet = robot.support_rows(supporting).feet.tolist()
+        heading = mean_angle([kin.sole_yaw[i] for i in feet])
         torso_jac = robot.angular_jacobian(robot.torso_frame)
         extra = np.zeros(len(robot.actuated_joints))
         extra[robot.torso_joint_rows] = attitude_torques(
@@ -319,9 +334,9 @@ class DisturbanceRejectionController:
                 kin.com[:2],
                 kin.com_vel[:2],
                 command.cop_des + origin[:2],
-                sole_world[robot.foot_names[stance]][:2],
+                kin.soles[stance][:2],
                 heading,
-                sole_world[stepping.swing_foot][:2],
+                kin.soles[swing][:2],
                 kin.com[2] - origin[2],
             )
             jacobian = robot.frame_jacobian(swing_frame)
@@ -333,7 +348,7 @@ class DisturbanceRejectionController:
                 leg_mass = leg_mass + np.triu(leg_mass, 1).T
             pd = swing_torques(
                 swing_target,
-                sole_world[stepping.swing_foot],
+                kin.soles[swing],
                 robot.frame_rotation(swing_frame),
                 jacobian[:, leg_v],
                 jacobian @ v,
@@ -391,7 +406,7 @@ class DisturbanceRejectionController:
         distribution = self.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
         tau_commanded = joint_torques(torque_map, distribution.forces) + superimposed
-        tau = np.clip(tau_commanded, -robot.effort_limit, robot.effort_limit)
+        tau = tau_commanded.clip(-robot.effort_limit, robot.effort_limit)
         self._last_cop_world = command.cop_des + origin[:2]
         return ControlOutput(
             tau=tau,
@@ -405,5 +420,6 @@ class DisturbanceRejectionController:
             torque_map=torque_map,
             phase=self.phase,
             swing_target=swing_target,
+            kinematics=kin,
             distribution_call_s=distribution_call_s,
         )

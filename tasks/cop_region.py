@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wbc.distribution.polygon import Polygon, support_polygon
+from wbc.distribution.polygon import Polygon
 
 
 @dataclass(frozen=True)
@@ -38,28 +38,46 @@ class ShrunkPolygon:
 class ClosedFormRegion:
     """CoPs whose eq. (14) forces are all non-negative; projection along rays from the centroid.
 
+    Eq. (14) gives, per unit total normal force F, the weights f_zj / F = A^T (A A^T)^-1
+    [c; 1], A = [x; y; 1] (3, k), for a CoP c. That minimum-norm solution does not depend
+    on where the origin is, so take it at the points' centroid: there the rows of A are
+    orthogonal to its row of ones, A A^T = blockdiag(S, k) with S = X^T X the (2, 2)
+    second moment of the centred points X, and the weights are 1/k + X S^-1 (c -
+    centroid): uniform at the centroid, changing linearly along any ray from it.
+
     Args:
         points_xy: (k, 2) supporting contact points [m].
     """
 
     def __init__(self, points_xy: np.ndarray) -> None:
         k = points_xy.shape[0]
-        a_z = np.vstack([points_xy.T, np.ones(k)])
-        self._pinv_xy = np.linalg.pinv(a_z)[:, :2]  # d f_z / (F d c), (k, 2)
-        self.centroid = points_xy.mean(axis=0)  # eq. (14) is uniform there
+        self.centroid = points_xy.sum(axis=0) / k
+        self._centred = points_xy - self.centroid  # X
+        (s_xx, s_xy), (_, s_yy) = (self._centred.T @ self._centred).tolist()
+        self._moment = (s_xx, s_xy, s_yy)
         self._uniform = 1.0 / k
-        self.polygon: Polygon = support_polygon(points_xy)
+
+    def _rate(self, direction: np.ndarray) -> np.ndarray:
+        """(k,) change of f_zj / F per unit of `direction`: X S^-1 d."""
+        s_xx, s_xy, s_yy = self._moment
+        d_x, d_y = direction.tolist()
+        det = s_xx * s_yy - s_xy * s_xy
+        if det <= 1e-12 * (s_xx + s_yy) ** 2:  # collinear points (a foot on its edge)
+            z = np.linalg.pinv(np.array([[s_xx, s_xy], [s_xy, s_yy]])) @ direction
+        else:
+            z = np.array([s_yy * d_x - s_xy * d_y, s_xx * d_y - s_xy * d_x]) / det
+        return self._centred @ z
 
     def project(self, cop: np.ndarray) -> np.ndarray:
         """The point of the region on the segment centroid -> `cop` closest to `cop` [m]."""
         direction = cop - self.centroid
-        rate = self._pinv_xy @ direction  # change of f_zj / F per unit of the segment
-        falling = rate < 0.0
-        if not np.any(falling):
+        lowest = float(self._rate(direction).min())  # per unit of the segment
+        if lowest >= 0.0:
             return cop
-        scale = min(1.0, float(np.min(self._uniform / -rate[falling])))
+        # f_zj / F = 1/k + s rate_j >= 0 for every j while s <= (1/k) / -min(rate).
+        scale = self._uniform / -lowest
         return cop if scale >= 1.0 else self.centroid + scale * direction
 
     def contains(self, cop: np.ndarray, margin: float = 0.0) -> bool:
-        weights = self._uniform + self._pinv_xy @ (cop - self.centroid)
+        weights = self._uniform + self._rate(cop - self.centroid)
         return bool(np.all(weights >= -1e-12))

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 
 @dataclass(frozen=True)
@@ -40,15 +39,32 @@ def to_configuration(
     reading: SensorReading, nq: int, nv: int, actuated_q: np.ndarray, actuated_v: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio (q, v) from a reading: quaternion as (x, y, z, w), base velocity in base frame."""
-    q = np.zeros(nq)
-    v = np.zeros(nv)
-    w, x, y, z = reading.base_quaternion_wxyz
-    quat = np.array([x, y, z, w])
+    w, x, y, z = reading.base_quaternion_wxyz.tolist()
+    q = np.empty(nq)
     q[:3] = reading.base_position
-    q[3:7] = quat
+    q[3:7] = x, y, z, w
     q[actuated_q] = reading.joint_position
-    rotation = pin.Quaternion(quat).toRotationMatrix()
-    v[:3] = rotation.T @ reading.base_linear_velocity
+    v = np.empty(nv)
+    v[:3] = rotate_into_frame((w, x, y, z), reading.base_linear_velocity.tolist())
     v[3:6] = reading.base_angular_velocity
     v[actuated_v] = reading.joint_velocity
     return q, v
+
+
+def rotate_into_frame(
+    quaternion_wxyz: tuple[float, float, float, float], vector: list[float]
+) -> tuple[float, float, float]:
+    """R^T a for the rotation R of a unit quaternion: a world vector in the body frame.
+
+    With u the quaternion's vector part, R^T a = a - 2 w (u x a) + 2 u x (u x a).
+    Scalar arithmetic: for one 3-vector it is cheaper than building R.
+    """
+    w, x, y, z = quaternion_wxyz
+    a_x, a_y, a_z = vector
+    t_x, t_y, t_z = y * a_z - z * a_y, z * a_x - x * a_z, x * a_y - y * a_x  # u x a
+    s_x, s_y, s_z = y * t_z - z * t_y, z * t_x - x * t_z, x * t_y - y * t_x  # u x (u x a)
+    return (
+        a_x - 2.0 * (w * t_x - s_x),
+        a_y - 2.0 * (w * t_y - s_y),
+        a_z - 2.0 * (w * t_z - s_z),
+    )

@@ -47,21 +47,22 @@ class ContactSet:
 def build_contact_set(
     robot: RobotModel, kin: KinematicState, supporting: tuple[str, ...]
 ) -> ContactSet:
-    """Gather the supporting feet's contact points after `robot.update`.
+    """The supporting feet's contact points, picked from `robot.update`'s kinematics.
 
     The Jacobian is the paper's "contact Jacobian from CoM to supporting contact
     points": J_S = J_point - J_com, so that it does not depend on the base translation.
     """
-    feet = [robot.foot_names.index(name) for name in supporting]
-    frames = [f for i in feet for f in robot.contact_frames[i]]
-    foot_of_point = np.array([n for n, i in enumerate(feet) for _ in robot.contact_frames[i]])
-    points = np.array([robot.point_position(f) for f in frames])
-    jac = np.vstack([robot.point_jacobian(f) - kin.com_jacobian for f in frames])
-    centre = np.mean([robot.point_position(robot.sole_frames[i]) for i in feet], axis=0)
+    rows = robot.support_rows(supporting)
+    if rows.every_foot:
+        points, jac = kin.points, kin.contact_jacobian
+    else:
+        points = kin.points.take(rows.points, 0)
+        jac = kin.contact_jacobian.take(rows.jacobian, 0)
+    soles = kin.soles.take(rows.feet, 0)
     return ContactSet(
         supporting=tuple(supporting),
         points_world=points,
-        foot_of_point=foot_of_point,
-        support_centre=centre,
+        foot_of_point=rows.foot_of_point,
+        support_centre=soles.sum(0) / len(rows.feet),
         contact_jacobian=jac,
     )

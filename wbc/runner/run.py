@@ -261,9 +261,9 @@ def run_scenario(
                 s["contact_forces_des"][i, offsets[foot] : offsets[foot + 1]] = (
                     out.distribution.forces[mask]
                 )
-            s["contact_points"][i] = [robot.point_position(f) for f in all_frames]
-            s["foot_left"][i] = robot.point_position(robot.sole_frames[0])
-            s["foot_right"][i] = robot.point_position(robot.sole_frames[1])
+            s["contact_points"][i] = out.kinematics.points
+            s["foot_left"][i] = out.kinematics.soles[0]
+            s["foot_right"][i] = out.kinematics.soles[1]
             s["support_centre"][i] = origin
             s["base_position"][i] = reading.base_position
             s["qpos"][i] = plant.data.qpos
