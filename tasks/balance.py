@@ -47,6 +47,7 @@ class BalanceCommand:
         cop_des: (2,) desired CoP, limited to the support polygon [m].
         cop_unlimited: (2,) desired CoP of eq. (19) before the limit [m].
         cop_limited: whether the limit moved the CoP.
+        com_des: (3,) the target r_C-bar the command was computed for [m].
     """
 
     f_u: np.ndarray
@@ -54,6 +55,7 @@ class BalanceCommand:
     cop_des: np.ndarray
     cop_unlimited: np.ndarray
     cop_limited: bool
+    com_des: np.ndarray
 
 
 def balance_command(
@@ -103,4 +105,5 @@ def balance_command(
         cop_des=cop_des,
         cop_unlimited=cop_unlimited,
         cop_limited=limited,
+        com_des=com_des,
     )

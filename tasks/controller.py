@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -95,6 +95,46 @@ class ControlOutput:
     swing_target: SwingTarget | None
     kinematics: KinematicState
     distribution_call_s: float = 0.0
+
+
+class Support(NamedTuple):
+    """The supporting feet of one tick and their polygon, support frame (Sigma_W).
+
+    Attributes:
+        contacts: the supporting contact set (world positions, J_S).
+        points_local: (k, 3) contact points relative to the support centre [m].
+        polygon: their convex hull in x, y: the support polygon.
+        com: (3,) CoM relative to the support centre [m].
+    """
+
+    contacts: ContactSet
+    points_local: np.ndarray
+    polygon: Polygon
+    com: np.ndarray
+
+
+def support_of(robot: RobotModel, kin: KinematicState, supporting: tuple[str, ...]) -> Support:
+    """The contact set, local points and polygon of the feet `supporting`."""
+    contacts = build_contact_set(robot, kin, supporting)
+    origin = contacts.support_centre
+    local = contacts.points_world - origin
+    return Support(contacts, local, support_polygon(local[:, :2]), kin.com - origin)
+
+
+class Posture(NamedTuple):
+    """Torques superimposed on the distribution's, and the chain the distribution drives.
+
+    Attributes:
+        extra: (n_a,) added inside eq. (16)'s bias: attitude PD, swing leg [N m].
+        after_distribution: (n_a,) added after the distribution (trunk hold), or None.
+        contacts: the supporting set, a swinging leg's columns zeroed.
+        swing_target: the swing foot's target, if one swings.
+    """
+
+    extra: np.ndarray
+    after_distribution: np.ndarray | None
+    contacts: ContactSet
+    swing_target: SwingTarget | None
 
 
 def mean_angle(angles: list[float]) -> float:
@@ -182,6 +222,8 @@ class DisturbanceRejectionController:
         self._torso_v = robot.actuated_v[robot.torso_joint_rows]
         self._leg_v = tuple(robot.actuated_v[rows] for rows in robot.leg_rows)
         self._last_cop_world: np.ndarray | None = None
+        self._com_des = np.array([0.0, 0.0, settings.com_height])
+        self._tau_low = -robot.effort_limit
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
 
     def _foot_to_keep(
@@ -249,70 +291,81 @@ class DisturbanceRejectionController:
     def phase(self) -> Phase:
         return self.stepping.phase if self.stepping is not None else Phase.DOUBLE_SUPPORT
 
-    def step(
-        self, reading: SensorReading, measured_normal_force: dict[str, float] | None = None
-    ) -> ControlOutput:
-        """One control tick.
+    def sense(self, reading: SensorReading) -> tuple[np.ndarray, np.ndarray]:
+        """Stage 1: pinocchio's (q, v) from the sensors."""
+        robot = self.robot
+        return to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
 
-        Args:
-            reading: the robot's sensors.
-            measured_normal_force: measured vertical GRF per foot [N], used only by the
-                trigger and the touchdown detection; required when stepping.
-        """
-        robot, settings = self.robot, self.settings
-        q, v = to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
-        kin = robot.update(q, v)
-        stepping = self.stepping
+    def support(
+        self, kin: KinematicState, time: float, measured_normal_force: dict[str, float] | None
+    ) -> Support:
+        """Stage 3: which feet support (trigger and touchdown, III-C) and their polygon."""
+        robot, stepping = self.robot, self.stepping
         supporting = robot.foot_names if stepping is None else stepping.supporting
-        contacts = build_contact_set(robot, kin, supporting)
-        origin = contacts.support_centre
-        points_local = contacts.points_world - origin
-        polygon = support_polygon(points_local[:, :2])
-        com_local = kin.com - origin
-        if stepping is not None:
-            if measured_normal_force is None:
-                raise ValueError("stepping needs the measured normal force of each foot")
-            cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
-            keep = self._foot_to_keep(com_local, kin.com_vel, contacts, polygon, kin.soles)
-            stepping.update_phase(
-                reading.time,
-                measured_normal_force,
-                dict(zip(robot.foot_names, kin.soles, strict=True)),
-                kin.com[:2],
-                kin.com_vel[:2],
-                cop,
-                step_needed=keep is not None,
-                released=None
-                if keep is None
-                else next(f for f in stepping.supporting if f != keep),
-            )
-            if keep is not None and len(stepping.supporting) > 1:
-                # A step is needed: the far foot is released from the distribution (zero
-                # desired force, what the QP gives it anyway with the CoP on the near
-                # foot's edge; the closed form would pull on it). It unloads, and the
-                # measured-force trigger (III-C) lifts it.
-                supporting = (keep,)
-            else:
-                supporting = stepping.supporting
-            if supporting != contacts.supporting:
-                contacts = build_contact_set(robot, kin, supporting)
-                origin = contacts.support_centre
-                points_local = contacts.points_world - origin
-                polygon = support_polygon(points_local[:, :2])
-                com_local = kin.com - origin
-        if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
-            cop_region = ClosedFormRegion(points_local[:, :2])
+        support = support_of(robot, kin, supporting)
+        if stepping is None:
+            return support
+        if measured_normal_force is None:
+            raise ValueError("stepping needs the measured normal force of each foot")
+        cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
+        keep = self._foot_to_keep(
+            support.com, kin.com_vel, support.contacts, support.polygon, kin.soles
+        )
+        stepping.update_phase(
+            time,
+            measured_normal_force,
+            dict(zip(robot.foot_names, kin.soles, strict=True)),
+            kin.com[:2],
+            kin.com_vel[:2],
+            cop,
+            step_needed=keep is not None,
+            released=None if keep is None else next(f for f in stepping.supporting if f != keep),
+        )
+        if keep is not None and len(stepping.supporting) > 1:
+            # A step is needed: the far foot is released from the distribution (zero
+            # desired force, what the QP gives it anyway with the CoP on the near
+            # foot's edge; the closed form would pull on it). It unloads, and the
+            # measured-force trigger (III-C) lifts it.
+            supporting = (keep,)
         else:
-            cop_region = ShrunkPolygon(polygon, settings.cop_margin)
-        com_des = np.array([0.0, 0.0, settings.com_height])
-        if stepping is not None:
+            supporting = stepping.supporting
+        if supporting == support.contacts.supporting:
+            return support
+        return support_of(robot, kin, supporting)
+
+    def balance(self, kin: KinematicState, support: Support, time: float) -> BalanceCommand:
+        """Stage 4: the balance law, eqs. (17)-(19), with the CoP limited to its region."""
+        settings = self.settings
+        if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
+            cop_region = ClosedFormRegion(support.points_local[:, :2])
+        else:
+            cop_region = ShrunkPolygon(support.polygon, settings.cop_margin)
+        com_des = self._com_des.copy()
+        if self.stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.
-            com_des[2] -= stepping.crouch_depth(reading.time)
-        command = balance_command(
-            com_local, kin.com_vel, com_des, robot.total_mass, settings.gains, cop_region
+            com_des[2] -= self.stepping.crouch_depth(time)
+        return balance_command(
+            support.com,
+            kin.com_vel,
+            com_des,
+            self.robot.total_mass,
+            settings.gains,
+            cop_region,
         )
 
-        feet = robot.support_rows(supporting).feet.tolist()
+    def posture(
+        self,
+        reading: SensorReading,
+        q: np.ndarray,
+        v: np.ndarray,
+        kin: KinematicState,
+        support: Support,
+        command: BalanceCommand,
+    ) -> Posture:
+        """Stage 5: torques superimposed on eq. (16): the torso attitude PD (III-A) and,
+        while a foot swings, its PD (III-B), its gravity and the trunk and pelvis holds."""
+        robot, settings, stepping = self.robot, self.settings, self.stepping
+        feet = robot.support_rows(support.contacts.supporting).feet.tolist()
         heading = mean_angle([kin.sole_yaw[i] for i in feet])
         torso_jac = robot.angular_jacobian(robot.torso_frame)
         extra = np.zeros(len(robot.actuated_joints))
@@ -323,103 +376,124 @@ class DisturbanceRejectionController:
             yaw_rotation(heading),
             settings.attitude,
         )
-        swing_target = None
+        if stepping is None or stepping.swing_foot is None:
+            return Posture(extra, None, support.contacts, None)
         superimposed = np.zeros(len(robot.actuated_joints))
-        if stepping is not None and stepping.swing_foot is not None:
-            swing = robot.foot_names.index(stepping.swing_foot)
-            stance = feet[0]
-            swing_frame = robot.sole_frames[swing]
-            swing_target = stepping.swing_target(
-                reading.time,
-                kin.com[:2],
-                kin.com_vel[:2],
-                command.cop_des + origin[:2],
-                kin.soles[stance][:2],
-                heading,
-                kin.soles[swing][:2],
-                kin.com[2] - origin[2],
+        origin = support.contacts.support_centre
+        swing = robot.foot_names.index(stepping.swing_foot)
+        stance = feet[0]
+        swing_frame = robot.sole_frames[swing]
+        swing_target = stepping.swing_target(
+            reading.time,
+            kin.com[:2],
+            kin.com_vel[:2],
+            command.cop_des + origin[:2],
+            kin.soles[stance][:2],
+            heading,
+            kin.soles[swing][:2],
+            kin.com[2] - origin[2],
+        )
+        jacobian = robot.frame_jacobian(swing_frame)
+        leg_v = self._leg_v[swing]
+        leg_mass = None
+        if stepping.settings.gains.frequency is not None:
+            mass = pin.crba(robot.model, self._inertia_data, q)  # upper triangle
+            leg_mass = np.triu(mass)[np.ix_(leg_v, leg_v)]
+            leg_mass = leg_mass + np.triu(leg_mass, 1).T
+        pd = swing_torques(
+            swing_target,
+            kin.soles[swing],
+            robot.frame_rotation(swing_frame),
+            jacobian[:, leg_v],
+            jacobian @ v,
+            stepping.settings.gains,
+            leg_mass,
+        )
+        # The swing leg is not part of the supporting chain: its joints get their own
+        # gravity compensation and the swing PD, not the distribution's torques.
+        rows = robot.leg_rows[swing]
+        gravity = robot.gravity(q)[leg_v]
+        base = extra[rows] + gravity - settings.damping[rows] * reading.joint_velocity[rows]
+        extra[rows] = (
+            gravity + extra[rows] + pd * saturation_scale(base, pd, robot.effort_limit[rows])
+        )
+        trunk = stepping.settings.trunk
+        if trunk is not None:
+            # Stiffen the torso joints: the swing hip's reaction then turns the whole
+            # trunk (torso + pelvis) instead of the light pelvis alone. Superimposed
+            # after the distribution, like the attitude PD in the paper, so that the
+            # QP does not bend the contact forces to make room for it in the torso's
+            # effort limits.
+            torso_rows = robot.torso_joint_rows
+            superimposed[torso_rows] = -trunk.kp * reading.joint_position[torso_rows] - (
+                trunk.kd * reading.joint_velocity[torso_rows]
             )
-            jacobian = robot.frame_jacobian(swing_frame)
-            leg_v = self._leg_v[swing]
-            leg_mass = None
-            if stepping.settings.gains.frequency is not None:
-                mass = pin.crba(robot.model, self._inertia_data, q)  # upper triangle
-                leg_mass = np.triu(mass)[np.ix_(leg_v, leg_v)]
-                leg_mass = leg_mass + np.triu(leg_mass, 1).T
-            pd = swing_torques(
-                swing_target,
-                kin.soles[swing],
-                robot.frame_rotation(swing_frame),
-                jacobian[:, leg_v],
-                jacobian @ v,
-                stepping.settings.gains,
-                leg_mass,
+        pelvis = stepping.settings.pelvis
+        if pelvis is not None:
+            stance_v = self._leg_v[stance]
+            extra[robot.leg_rows[stance]] += pelvis_hold_torques(
+                robot.frame_jacobian(robot.sole_frames[stance]),
+                stance_v,
+                robot.frame_rotation(robot.base_frame),
+                v[3:6],
+                yaw_rotation(heading),
+                pelvis,
             )
-            # The swing leg is not part of the supporting chain: its joints get their own
-            # gravity compensation and the swing PD, not the distribution's torques.
-            rows = robot.leg_rows[swing]
-            gravity = robot.gravity(q)[leg_v]
-            base = extra[rows] + gravity - settings.damping[rows] * reading.joint_velocity[rows]
-            extra[rows] = (
-                gravity + extra[rows] + pd * saturation_scale(base, pd, robot.effort_limit[rows])
-            )
-            contacts = contacts.without_columns(leg_v)
-            trunk = stepping.settings.trunk
-            if trunk is not None:
-                # Stiffen the torso joints: the swing hip's reaction then turns the whole
-                # trunk (torso + pelvis) instead of the light pelvis alone. Superimposed
-                # after the distribution, like the attitude PD in the paper, so that the
-                # QP does not bend the contact forces to make room for it in the torso's
-                # effort limits.
-                torso_rows = robot.torso_joint_rows
-                superimposed[torso_rows] = -trunk.kp * reading.joint_position[torso_rows] - (
-                    trunk.kd * reading.joint_velocity[torso_rows]
-                )
-            pelvis = stepping.settings.pelvis
-            if pelvis is not None:
-                stance_v = self._leg_v[stance]
-                extra[robot.leg_rows[stance]] += pelvis_hold_torques(
-                    robot.frame_jacobian(robot.sole_frames[stance]),
-                    stance_v,
-                    robot.frame_rotation(robot.base_frame),
-                    v[3:6],
-                    yaw_rotation(heading),
-                    pelvis,
-                )
-        torque_map = build_torque_map(
-            contacts,
+        return Posture(extra, superimposed, support.contacts.without_columns(leg_v), swing_target)
+
+    def step(
+        self, reading: SensorReading, measured_normal_force: dict[str, float] | None = None
+    ) -> ControlOutput:
+        """One control tick: the stages above in order, then eq. (16) and the limits.
+
+        Args:
+            reading: the robot's sensors.
+            measured_normal_force: measured vertical GRF per foot [N], used only by the
+                trigger and the touchdown detection; required when stepping.
+        """
+        robot, settings = self.robot, self.settings
+        q, v = self.sense(reading)
+        kin = robot.update(q, v)  # stage 2
+        support = self.support(kin, reading.time, measured_normal_force)
+        command = self.balance(kin, support, reading.time)
+        posture = self.posture(reading, q, v, kin, support, command)
+        torque_map = build_torque_map(  # stage 6
+            posture.contacts,
             robot.actuated_v,
             reading.joint_velocity,
             settings.damping,
             robot.effort_limit,
-            extra,
+            posture.extra,
         )
         request = DistributionRequest(
-            contact_points=points_local,
-            foot_of_point=contacts.foot_of_point,
+            contact_points=support.points_local,
+            foot_of_point=support.contacts.foot_of_point,
             gaf_des=command.gaf_des,
             cop_des=command.cop_des,
             mu=settings.mu,
             torque_map=torque_map,
         )
         call_start = time.perf_counter()
-        distribution = self.distribution.solve(request)
+        distribution = self.distribution.solve(request)  # stage 7
         distribution_call_s = time.perf_counter() - call_start
-        tau_commanded = joint_torques(torque_map, distribution.forces) + superimposed
-        tau = tau_commanded.clip(-robot.effort_limit, robot.effort_limit)
+        tau_commanded = joint_torques(torque_map, distribution.forces)  # stage 8
+        if posture.after_distribution is not None:
+            tau_commanded += posture.after_distribution
+        tau = tau_commanded.clip(self._tau_low, robot.effort_limit)
+        origin = support.contacts.support_centre
         self._last_cop_world = command.cop_des + origin[:2]
         return ControlOutput(
             tau=tau,
             tau_commanded=tau_commanded,
             com_world=kin.com,
             com_vel=kin.com_vel,
-            com_des_world=origin + com_des,
-            contacts=contacts,
+            com_des_world=origin + command.com_des,
+            contacts=posture.contacts,
             balance=command,
             distribution=distribution,
             torque_map=torque_map,
             phase=self.phase,
-            swing_target=swing_target,
+            swing_target=posture.swing_target,
             kinematics=kin,
             distribution_call_s=distribution_call_s,
         )

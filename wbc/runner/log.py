@@ -20,7 +20,9 @@ PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 class RunLog:
     """Arrays for every logged signal (shapes in docs/outputs.md)."""
 
-    def __init__(self, n_ticks: int, n_actuated: int, n_points: int, nq: int) -> None:
+    def __init__(
+        self, n_ticks: int, n_actuated: int, n_points: int, nq: int, nv: int
+    ) -> None:
         nan = np.nan
         self.n = 0
         self.signals: dict[str, np.ndarray] = {
@@ -41,6 +43,7 @@ class RunLog:
             "support_centre": np.full((n_ticks, 3), nan),
             "base_position": np.full((n_ticks, 3), nan),
             "qpos": np.full((n_ticks, nq), nan),
+            "qvel": np.full((n_ticks, nv), nan),
             "swing_target": np.full((n_ticks, 3), nan),
             "tau": np.full((n_ticks, n_actuated), nan),
             "tau_commanded": np.full((n_ticks, n_actuated), nan),

@@ -221,7 +221,9 @@ def run_scenario(
     all_frames = [f for frames in robot.contact_frames for f in frames]
     points_per_foot = [len(frames) for frames in robot.contact_frames]
     offsets = np.concatenate([[0], np.cumsum(points_per_foot)])
-    log = RunLog(n_ticks, len(robot.actuated_joints), len(all_frames), plant.model.nq)
+    log = RunLog(
+        n_ticks, len(robot.actuated_joints), len(all_frames), plant.model.nq, plant.model.nv
+    )
     s = log.signals
     error: str | None = None
     fallen = False
@@ -267,6 +269,7 @@ def run_scenario(
             s["support_centre"][i] = origin
             s["base_position"][i] = reading.base_position
             s["qpos"][i] = plant.data.qpos
+            s["qvel"][i] = plant.data.qvel
             s["tau"][i] = out.tau
             s["tau_commanded"][i] = out.tau_commanded
             s["phase"][i] = int(out.phase)
