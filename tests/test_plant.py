@@ -1,0 +1,324 @@
+"""MujocoPlant: the vectorised contact readout gives what MuJoCo's per-contact calls give, on
+states of a real closed loop, and sensors and actuation pass values through unchanged."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import mujoco
+import numpy as np
+import pytest
+
+from tasks.balance import GRAVITY
+from wbc.config.robot import RobotConfig
+from wbc.model.robot_model import RobotModel
+from wbc.model.stance import to_mujoco_qpos
+from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
+
+# Joint-space PD that holds a configuration well enough to stand (it is not the controller).
+HOLD_KP = 3000.0  # [N m/rad]
+HOLD_KD = 60.0  # [N m s/rad]
+FORCE_TOL = 1e-9  # [N]
+
+
+@pytest.fixture
+def plant(robot_config: RobotConfig) -> MujocoPlant:
+    return MujocoPlant(
+        robot_config.model,
+        robot_config.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=0.8,  # not 1: a tangential force must show its mu
+        timestep=0.001,
+    )
+
+
+@pytest.fixture(scope="module")
+def stance_qpos(stance_q: np.ndarray) -> np.ndarray:
+    return to_mujoco_qpos(stance_q)
+
+
+def qpos_address(plant: MujocoPlant, joint: str) -> int:
+    return int(plant.model.jnt_qposadr[plant.model.joint(joint).id])
+
+
+def reset_pressed(plant: MujocoPlant, qpos: np.ndarray, depth: float = 0.002) -> None:
+    """Start at `qpos` lowered by `depth` [m]: the feet's 8 corners press into the floor."""
+    pressed = qpos.copy()
+    pressed[2] -= depth
+    plant.reset(pressed)
+
+
+def hold(plant: MujocoPlant, target: np.ndarray, ticks: int) -> Iterator[None]:
+    """Step 1 ms ticks under the holding PD towards `target` (qpos); yield after each."""
+    joints = plant.joint_qpos
+    for _ in range(ticks):
+        reading = plant.read_sensors()
+        error = target[joints] - reading.joint_position
+        plant.apply(HOLD_KP * error - HOLD_KD * reading.joint_velocity, reading.time)
+        plant.step(1)
+        yield
+
+
+def ancestors(model: mujoco.MjModel, body: int) -> list[int]:
+    """`body`, its parent, and so on up to the world body."""
+    chain = [body]
+    while chain[-1] != 0:
+        chain.append(int(model.body_parentid[chain[-1]]))
+    return chain
+
+
+def geom_owner(model: mujoco.MjModel, geom: int, bodies: list[int]) -> int:
+    """Index in `bodies` of the body at or above `geom`'s body, or -1."""
+    owners = [
+        bodies.index(b) for b in ancestors(model, int(model.geom_bodyid[geom])) if b in bodies
+    ]
+    return owners[0] if owners else -1
+
+
+def reference_foot_contact(plant: MujocoPlant) -> FootContact:
+    """What foot_contact must return, one contact at a time through mj_contactForce."""
+    m, d = plant.model, plant.data
+    floor = m.geom("floor").id
+    grf = np.zeros((len(plant.foot_bodies), 3))
+    moment = np.zeros(2)
+    other = None
+    wrench = np.zeros(6)
+    for i in range(d.ncon):
+        g1, g2 = d.contact.geom[i]
+        if floor not in (g1, g2):
+            continue
+        robot_geom = g2 if g1 == floor else g1
+        foot = geom_owner(m, robot_geom, plant.foot_bodies.tolist())
+        if foot < 0:
+            other = m.body(m.geom_bodyid[robot_geom]).name
+            continue
+        mujoco.mj_contactForce(m, d, i, wrench)
+        # MuJoCo's contact force acts on geom2, along the rows of the contact frame.
+        force = d.contact.frame[i].reshape(3, 3).T @ wrench[:3]
+        if robot_geom == g1:
+            force = -force
+        grf[foot] += force
+        moment += d.contact.pos[i, :2] * force[2]
+    total = grf[:, 2].sum()
+    cop = moment / total if total > 0.0 else np.full(2, np.nan)
+    return FootContact(grf=grf, cop=cop, other_contact=other)
+
+
+def assert_same_contact(plant: MujocoPlant) -> FootContact:
+    measured = plant.foot_contact()
+    expected = reference_foot_contact(plant)
+    np.testing.assert_allclose(measured.grf, expected.grf, rtol=0.0, atol=FORCE_TOL)
+    # The CoP is a moment over a force: compare the moment.
+    total = expected.grf[:, 2].sum()
+    if total > 0.0:
+        np.testing.assert_allclose(measured.cop * total, expected.cop * total, atol=FORCE_TOL)
+    else:
+        assert np.all(np.isnan(measured.cop))
+    assert measured.other_contact == expected.other_contact
+    return measured
+
+
+def test_foot_contact_equals_mj_contact_force_standing_pushed_and_on_one_foot(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    plant.reset(stance_qpos)
+    loaded = []  # (left, right) carry weight, per tick
+    for _ in hold(plant, stance_qpos, 400):
+        loaded.append(assert_same_contact(plant).grf[:, 2] > 1.0)
+    push = Push("torso", np.array([0.0, 0.0, 0.1]), np.array([0.0, 150.0, 0.0]), plant.time, 0.2)
+    plant.set_pushes([push])
+    for _ in hold(plant, stance_qpos, 300):
+        loaded.append(assert_same_contact(plant).grf[:, 2] > 1.0)
+    # The left foot lifted: the robot drops onto the right one and tips over it.
+    lifted = stance_qpos.copy()
+    for joint, change in (("left_hip_pitch", -0.3), ("left_knee", 0.6), ("left_ankle_pitch", -0.3)):
+        lifted[qpos_address(plant, joint)] += change
+    plant.set_pushes([])
+    plant.reset(lifted)
+    for _ in hold(plant, lifted, 300):
+        loaded.append(assert_same_contact(plant).grf[:, 2] > 1.0)
+    loaded = np.array(loaded)
+    assert np.any(loaded[:, 0] & loaded[:, 1])  # double support
+    assert np.any(~loaded[:, 0] & loaded[:, 1])  # single support on the right foot
+    assert np.any(~loaded[:, 0] & ~loaded[:, 1])  # nothing carries (falling, unloaded)
+
+
+def test_static_standing_feet_carry_the_weight(
+    plant: MujocoPlant, robot: RobotModel, stance_qpos: np.ndarray
+):
+    plant.reset(stance_qpos)
+    for _ in hold(plant, stance_qpos, 1500):
+        pass
+    contact = plant.foot_contact()
+    weight = robot.total_mass * GRAVITY
+    assert robot.total_mass == pytest.approx(93.0)
+    assert contact.grf[:, 2].sum() == pytest.approx(weight, rel=0.02)
+    # Symmetric stance: each foot about half, the CoP between the feet.
+    np.testing.assert_allclose(contact.grf[:, 2], weight / 2, rtol=0.05)
+    assert abs(contact.cop[1]) < 0.01
+    assert contact.other_contact is None
+
+
+@pytest.mark.parametrize("base_height", [0.1, 0.08, 0.02])
+def test_foot_contact_names_a_body_lying_on_the_floor(
+    plant: MujocoPlant, stance_qpos: np.ndarray, base_height: float
+):
+    lying = stance_qpos.copy()
+    lying[2] = base_height
+    lying[3:7] = [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]  # pitched 90 deg
+    plant.reset(lying)
+    contact = assert_same_contact(plant)
+    assert contact.other_contact is not None
+    assert plant.body_id(contact.other_contact) not in plant.foot_bodies
+    assert np.all(contact.grf[:, 2] > 0.0)  # the feet touch too
+
+
+def test_foot_contact_general_path_elliptic_cone(plant: MujocoPlant, stance_qpos: np.ndarray):
+    plant.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    plant.reset(stance_qpos)
+    for _ in hold(plant, stance_qpos, 100):
+        assert_same_contact(plant)
+    assert plant.data.ncon > 0
+    assert plant.data.nefc < 4 * plant.data.ncon  # the cone is elliptic: 3 rows per contact
+
+
+def test_foot_contact_general_path_mixed_contact_dimensions(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    m = plant.model
+    corners = [
+        m.geom(f"{side}_{corner}_col").id
+        for side in ("left", "right")
+        for corner in ("toe_outer", "toe_inner", "heel_inner", "heel_outer")
+    ]
+    # Equal priorities: a contact takes the larger condim of its two geoms. The condim-3
+    # corners take the fast path in the same call as the others.
+    m.geom_priority[m.geom("floor").id] = 0
+    m.geom_condim[m.geom("floor").id] = 1
+    m.geom_condim[corners] = [4, 6, 1, 3, 1, 6, 4, 3]
+    reset_pressed(plant, stance_qpos)
+    assert set(plant.data.contact.dim.tolist()) == {1, 3, 4, 6}
+    assert_same_contact(plant)
+
+
+def test_foot_contact_excluded_contacts_carry_nothing(plant: MujocoPlant, stance_qpos: np.ndarray):
+    reset_pressed(plant, stance_qpos)
+    full = plant.foot_contact()
+    # As MuJoCo marks a contact left out of the constraints (in the margin's gap).
+    plant.data.contact.efc_address[[0, 3]] = -1
+    partial = assert_same_contact(plant)
+    assert partial.grf[:, 2].sum() < full.grf[:, 2].sum() - 10.0
+
+
+def test_foot_contact_floor_listed_second_flips_the_force(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    reset_pressed(plant, stance_qpos)
+    floor_first = plant.foot_contact()
+    geom = plant.data.contact.geom
+    listed = geom.copy()
+    assert np.all(listed[:, 0] == plant.model.geom("floor").id)
+    # MuJoCo puts the plane first; listed second, the same force acts on the floor.
+    geom[[1, 6]] = listed[[1, 6], ::-1]
+    mixed = assert_same_contact(plant)
+    assert not np.allclose(mixed.grf, floor_first.grf)
+    geom[:] = listed[:, ::-1]
+    floor_second = assert_same_contact(plant)
+    np.testing.assert_array_equal(floor_second.grf, -floor_first.grf)
+
+
+def test_foot_contact_fast_path_calls_no_mj_contact_force(
+    plant: MujocoPlant, stance_qpos: np.ndarray, monkeypatch: pytest.MonkeyPatch
+):
+    rolled = stance_qpos.copy()
+    rolled[3:7] = [np.cos(0.002), np.sin(0.002), 0.0, 0.0]  # 0.004 rad: unequal corners
+    reset_pressed(plant, rolled)
+    expected = reference_foot_contact(plant)
+
+    def per_contact(*args):
+        raise AssertionError("mj_contactForce called on a condim-3 pyramidal contact")
+
+    monkeypatch.setattr(mujoco, "mj_contactForce", per_contact)
+    measured = plant.foot_contact()
+    assert plant.data.ncon == 8
+    np.testing.assert_allclose(measured.grf, expected.grf, rtol=0.0, atol=FORCE_TOL)
+
+
+def reference_leg_contacts(plant: MujocoPlant) -> list[tuple[str, str]]:
+    """Contacts between geoms under different children of the base that hold a foot."""
+    m, d = plant.model, plant.data
+    base = int(m.body_rootid[plant.foot_bodies[0]])
+    chains = [ancestors(m, int(foot)) for foot in plant.foot_bodies]
+    roots = [chain[chain.index(base) - 1] for chain in chains]
+    pairs = []
+    for g1, g2 in d.contact.geom.tolist():
+        legs = (geom_owner(m, g1, roots), geom_owner(m, g2, roots))
+        if min(legs) >= 0 and legs[0] != legs[1]:
+            first, second = (g1, g2) if legs[0] < legs[1] else (g2, g1)
+            pairs.append((m.geom(first).name, m.geom(second).name))
+    return pairs
+
+
+def test_leg_contacts_equal_the_reference_as_the_legs_cross(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    plant.reset(stance_qpos)
+    assert plant.leg_contacts() == []
+    found = 0
+    for roll in np.linspace(0.0, 0.6, 13):
+        crossed = stance_qpos.copy()
+        crossed[qpos_address(plant, "left_hip_roll")] = -roll
+        crossed[qpos_address(plant, "right_hip_roll")] = roll * 0.8
+        crossed[qpos_address(plant, "right_hip_yaw")] = roll * 0.5
+        plant.reset(crossed)
+        pairs = plant.leg_contacts()
+        assert pairs == reference_leg_contacts(plant)
+        found += bool(pairs)
+        # Whichever geom MuJoCo lists first, the first foot's leg comes first.
+        geom = plant.data.contact.geom
+        geom[:] = geom[:, ::-1].copy()
+        assert plant.leg_contacts() == pairs
+    assert found >= 3
+
+
+def test_read_sensors_copies_the_state(plant: MujocoPlant, stance_qpos: np.ndarray):
+    plant.reset(stance_qpos)
+    for _ in hold(plant, stance_qpos, 20):
+        pass
+    d = plant.data
+    reading = plant.read_sensors()
+    fields = {
+        "joint_position": d.qpos[plant.joint_qpos],
+        "joint_velocity": d.qvel[plant.joint_dof],
+        "base_quaternion_wxyz": d.qpos[3:7],
+        "base_angular_velocity": d.qvel[3:6],
+        "base_position": d.qpos[:3],
+        "base_linear_velocity": d.qvel[:3],
+    }
+    assert reading.time == d.time
+    before = {name: getattr(reading, name).copy() for name in fields}
+    for name, value in fields.items():
+        np.testing.assert_array_equal(getattr(reading, name), value)
+    plant.step(5)
+    for name, value in before.items():
+        np.testing.assert_array_equal(getattr(reading, name), value)
+    assert not np.array_equal(reading.joint_velocity, d.qvel[plant.joint_dof])
+
+
+def test_apply_sets_torques_and_the_push_wrench_only_while_it_lasts(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    plant.reset(stance_qpos)
+    point, force = np.array([-0.1, 0.02, 0.1]), np.array([40.0, -30.0, 5.0])
+    plant.set_pushes([Push("torso", point, force, start=0.5, duration=0.2)])
+    torso = plant.body_id("torso")
+    d = plant.data
+    tau = np.linspace(-1.0, 1.0, len(plant.joint_qpos))
+    for time, pushing in ((0.1, False), (0.5, True), (0.69, True), (0.7, False), (0.8, False)):
+        plant.apply(tau, time)
+        np.testing.assert_array_equal(d.ctrl[plant.actuator_of_joint], tau)
+        expected = np.zeros_like(d.xfrc_applied)
+        if pushing:
+            lever = d.xpos[torso] + d.xmat[torso].reshape(3, 3) @ point - d.xipos[torso]
+            expected[torso] = np.concatenate([force, np.cross(lever, force)])
+        np.testing.assert_allclose(d.xfrc_applied, expected, rtol=0.0, atol=1e-12)
