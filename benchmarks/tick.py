@@ -1,80 +1,229 @@
-"""Controller tick cost, closed form vs QP, measured on a real push scenario in one run.
+"""Where a controller tick's time goes: per stage, whole, against its library calls, in one run.
 
-    python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--json out.json]
+    python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--json PATH]
 
-Prints, per distribution: the whole controller tick (sensors to torques), the distribution
-alone (the whole distribution call: for the QP build, solve and post-check; eq. 15 for the
-closed form), their 90th
-percentiles, the closed-loop real-time factor, and the ratio QP / closed form. Numbers are
-medians over every tick of the scenario (pushed, not standing still). Not a test: machines
-here are shared and noisy; compare ratios taken in the same run.
+1. Closed loop: the push scenario with each distribution through `run_scenario`, logging
+   on, nothing written: the whole controller tick as the runner times it
+   (`controller.step`) and the real-time factor of the run (docs/performance.md).
+2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
+   a fresh controller of each distribution, every stage of the tick timed on the way
+   (`DisturbanceRejectionController.step(..., clock=...)`, stages in `STAGES`).
+3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass, CoM
+   Jacobian, two foot placements and Jacobians, the torso frame), one QP solve (the
+   default solver's own time), the distribution with every installed solver on the QP
+   controller's requests, and `mj_step`.
+
+Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
+whole tick / sum of its stage medians, QP tick / (pinocchio calls + one QP solve), and
+the targets of issue #6. Not a test: the machine is shared and noisy; compare ratios
+taken in the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import platform
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
+import pinocchio as pin
 
-from wbc.config.scenario import DistributionKind, load_scenario
-from wbc.runner.run import run_scenario
+from tasks.controller import STAGES
+from wbc.config.scenario import DistributionKind, QPConfig, ScenarioConfig, load_scenario
+from wbc.distribution.qp import available_solvers
+from wbc.distribution.types import DistributionRequest
+from wbc.runner.run import RunResult, make_distribution, make_setup, run_scenario
 
 REPO = Path(__file__).resolve().parents[1]
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Issue #6 targets [us] and real-time factors.
+TARGET_QP_TICK_US, TARGET_CF_TICK_US, TARGET_QP_OVER_LIBRARY = 50.0, 30.0, 1.5
+TARGET_RTF = {"qp": 12.0, "closed-form": 20.0}
 
 
-def measure(path: Path, kind: DistributionKind, repeats: int) -> dict:
-    """Run the scenario `repeats` times; keep the fastest run's statistics (least noise)."""
-    scenario = load_scenario(path)
-    best: dict | None = None
-    for _ in range(repeats):
-        result = run_scenario(scenario, path.parent, None, kind)
-        tick = result.log.timing["controller_tick_us"][: result.log.n]
-        solve = result.log.timing["distribution_call_us"][: result.log.n]
-        stats = {
-            "tick_us_median": float(np.median(tick)),
-            "tick_us_p90": float(np.percentile(tick, 90)),
-            "solve_us_median": float(np.median(solve)),
-            "solve_us_p90": float(np.percentile(solve, 90)),
-            "realtime_factor": result.summary.realtime_factor,
-            "recovered": result.summary.recovered,
-            "fallbacks": result.summary.distribution_fallbacks,
+def stats(samples_ns: np.ndarray | list[float], scale: float = 1e-3) -> dict[str, float]:
+    """Median and 90th percentile [us] of samples [ns] (or [s] with scale=1e6)."""
+    us = np.asarray(samples_ns, dtype=float) * scale
+    return {"median": float(np.median(us)), "p90": float(np.percentile(us, 90))}
+
+
+def closed_loop(scenario: ScenarioConfig, directory: Path, kind: DistributionKind) -> RunResult:
+    """The scenario closed loop, as `wbc run` does it (logging on, no files)."""
+    gc.collect()
+    return run_scenario(scenario, directory, None, kind)
+
+
+def replay(
+    scenario: ScenarioConfig, directory: Path, kind: DistributionKind, states: RunResult
+) -> tuple[dict[str, list[int]], list[DistributionRequest], dict[str, list[int]]]:
+    """Drive a fresh controller through the logged plant states, timing every stage.
+
+    Returns:
+        ns per stage per tick; the distribution requests; ns of the library calls alone
+        per tick ('pinocchio', 'mj_step').
+    """
+    setup = make_setup(scenario, directory, kind)
+    robot, controller, plant = setup.robot, setup.controller, setup.plant
+    model, data = robot.model, robot.data
+    qpos, qvel = states.log["qpos"], states.log["qvel"]
+    stage_ns: dict[str, list[int]] = {name: [] for name in STAGES}
+    alone_ns: dict[str, list[int]] = {"pinocchio": [], "mj_step": []}
+    requests = []
+    clock: list[int] = []
+    for i in range(states.log.n):
+        plant.data.qpos[:], plant.data.qvel[:] = qpos[i], qvel[i]
+        plant.data.time = float(states.log["t"][i])
+        mujoco.mj_forward(plant.model, plant.data)
+        reading = plant.read_sensors()
+        contact = plant.foot_contact()
+        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
+        clock.clear()
+        out = controller.step(reading, normal, clock)
+        for name, start, end in zip(STAGES, clock[:-1], clock[1:], strict=True):
+            stage_ns[name].append(end - start)
+        requests.append(out.request)
+        # The pinocchio calls of the tick, alone.
+        q, _ = controller.sense(reading)
+        start = time.perf_counter_ns()
+        pin.computeJointJacobians(model, data, q)
+        pin.jacobianCenterOfMass(model, data, False)
+        for joint in robot.foot_joints:
+            _ = data.oMi[joint].homogeneous
+            pin.getJointJacobian(model, data, joint, LWA)
+        pin.updateFramePlacement(model, data, robot.torso_frame)
+        pin.getFrameJacobian(model, data, robot.torso_frame, LWA)
+        alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
+        start = time.perf_counter_ns()
+        mujoco.mj_step(plant.model, plant.data)
+        alone_ns["mj_step"].append(time.perf_counter_ns() - start)
+    return stage_ns, requests, alone_ns
+
+
+def distribution_alone(
+    scenario: ScenarioConfig, requests: list[DistributionRequest]
+) -> dict[str, dict[str, float]]:
+    """Every distribution on the same sequence of requests: whole call, and solver alone."""
+    variants: dict[str, tuple[DistributionKind, QPConfig]] = {
+        "closed form": (DistributionKind.CLOSED_FORM, scenario.controller.qp)
+    }
+    for solver in available_solvers():
+        config = scenario.controller.qp.model_copy(update={"solver": solver})
+        variants[f"QP {solver}"] = (DistributionKind.QP, config)
+    results = {}
+    for name, (kind, config) in variants.items():
+        distribution = make_distribution(kind, config)
+        call_ns, solve_s, fallbacks = [], [], 0
+        for request in requests:
+            start = time.perf_counter_ns()
+            out = distribution.solve(request)
+            call_ns.append(time.perf_counter_ns() - start)
+            solve_s.append(out.solve_time_s)
+            fallbacks += int(out.status) >= 2
+        results[name] = {
+            "call": stats(call_ns),
+            "solver_alone": stats(solve_s, 1e6),
+            "fallbacks": fallbacks,
         }
-        if best is None or stats["tick_us_median"] < best["tick_us_median"]:
-            best = stats
-    assert best is not None
-    return best
+    return results
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/side_push_hip_20Ns.yaml")
-    parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     started = time.time()
-    results = {kind.value: measure(args.scenario, kind, args.repeats) for kind in DistributionKind}
-    cf, qp = results["closed-form"], results["qp"]
-    ratios = {
-        "qp_over_closed_form_tick": qp["tick_us_median"] / cf["tick_us_median"],
-        "qp_over_closed_form_solve": qp["solve_us_median"] / max(cf["solve_us_median"], 1e-9),
+    scenario = load_scenario(args.scenario)
+    directory = args.scenario.parent
+    kinds = {"closed-form": DistributionKind.CLOSED_FORM, "qp": DistributionKind.QP}
+    loops = {name: closed_loop(scenario, directory, kind) for name, kind in kinds.items()}
+    whole = {
+        name: stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0)
+        for name, run in loops.items()
     }
-    print(f"scenario: {args.scenario.name}  machine: {platform.processor() or platform.machine()}")
-    print(f"{'':14}{'tick med':>10}{'tick p90':>10}{'dist med':>10}{'dist p90':>10}{'RTF':>7}")
-    for name, r in results.items():
+    stages, alone, requests = {}, {}, []
+    for name, kind in kinds.items():
+        stage_ns, reqs, alone_ns = replay(scenario, directory, kind, loops["qp"])
+        stages[name] = {stage: stats(ns) for stage, ns in stage_ns.items()}
+        alone[name] = {call: stats(ns) for call, ns in alone_ns.items()}
+        if kind is DistributionKind.QP:
+            requests = reqs
+    distributions = distribution_alone(scenario, requests)
+    default = f"QP {scenario.controller.qp.solver}"
+    library = {
+        "pinocchio": alone["qp"]["pinocchio"]["median"],
+        "qp_solve": distributions[default]["solver_alone"]["median"],
+        "mj_step": alone["qp"]["mj_step"]["median"],
+    }
+    sums = {name: sum(s["median"] for s in stages[name].values()) for name in kinds}
+    ratios = {
+        "qp_over_closed_form_tick": whole["qp"]["median"] / whole["closed-form"]["median"],
+        "closed_form_whole_over_sum_of_stages": whole["closed-form"]["median"]
+        / sums["closed-form"],
+        "qp_whole_over_sum_of_stages": whole["qp"]["median"] / sums["qp"],
+        "qp_tick_over_library_calls": whole["qp"]["median"]
+        / (library["pinocchio"] + library["qp_solve"]),
+        "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
+    }
+    rtf = {name: run.summary.realtime_factor for name, run in loops.items()}
+
+    print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks, {platform.machine()}")
+    print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
+    print(f"{'stage':16}{'closed form':>18}{'QP':>18}")
+    for stage in STAGES:
+        cf, qp = stages["closed-form"][stage], stages["qp"][stage]
+        print(f"{stage:16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}")
+    print(f"{'sum of stages':16}{sums['closed-form']:10.1f}{'':8}{sums['qp']:10.1f}")
+    print(
+        f"{'whole tick':16}{whole['closed-form']['median']:10.1f}"
+        f"{whole['closed-form']['p90']:8.1f}{whole['qp']['median']:10.1f}{whole['qp']['p90']:8.1f}"
+        "   (closed loop, controller.step)"
+    )
+    print("\nalone, same ticks (medians) [us]")
+    print(f"  pinocchio calls of a tick   {library['pinocchio']:8.1f}")
+    print(f"  mj_step                     {library['mj_step']:8.1f}")
+    print(f"  {'distribution':26}{'call':>9}{'p90':>8}{'solver':>9}{'fallbacks':>11}")
+    for name, d in distributions.items():
         print(
-            f"{name:14}{r['tick_us_median']:10.1f}{r['tick_us_p90']:10.1f}"
-            f"{r['solve_us_median']:10.1f}{r['solve_us_p90']:10.1f}{r['realtime_factor']:7.2f}"
+            f"  {name:26}{d['call']['median']:9.1f}{d['call']['p90']:8.1f}"
+            f"{d['solver_alone']['median']:9.1f}{d['fallbacks']:11d}"
         )
-    print("(microseconds; dist = the distribution call alone)")
+    print("\nclosed loop, logging on: real-time factor")
+    for name, value in rtf.items():
+        print(f"  {name:12}{value:8.2f}")
+    print("\nratios")
     for key, value in ratios.items():
-        print(f"{key}: {value:.2f}")
+        print(f"  {key:40}{value:6.2f}")
+    checks = {
+        f"QP tick median <= {TARGET_QP_TICK_US:g} us": whole["qp"]["median"] <= TARGET_QP_TICK_US,
+        f"QP tick <= {TARGET_QP_OVER_LIBRARY:g} x (pinocchio + QP solve)": ratios[
+            "qp_tick_over_library_calls"
+        ]
+        <= TARGET_QP_OVER_LIBRARY,
+        f"closed-form tick median <= {TARGET_CF_TICK_US:g} us": whole["closed-form"]["median"]
+        <= TARGET_CF_TICK_US,
+        **{f"RTF {name} >= {target:g}": rtf[name] >= target for name, target in TARGET_RTF.items()},
+    }
+    print("\nissue #6 targets")
+    for label, ok in checks.items():
+        print(f"  {'met ' if ok else 'MISS'}  {label}")
     if args.json:
-        payload = {"scenario": str(args.scenario), "results": results, "ratios": ratios}
-        payload["wall_s"] = time.time() - started
+        payload = {
+            "scenario": str(args.scenario),
+            "whole_tick_us": whole,
+            "stages_us": stages,
+            "library_us": library,
+            "distributions_us": distributions,
+            "realtime_factor": rtf,
+            "ratios": ratios,
+            "targets_met": checks,
+            "wall_s": time.time() - started,
+        }
+        args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(payload, indent=2) + "\n")
 
 

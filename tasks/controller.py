@@ -78,6 +78,7 @@ class ControlOutput:
         phase: which feet were in support.
         swing_target: the swing foot's target this tick, if one swings.
         kinematics: the tick's kinematics (every foot's contact points and soles).
+        request: what the distribution was asked (support frame).
         distribution_call_s: wall time of the whole distribution call (for the QP: build,
             solve, post-check) [s]; timing only, never logged in log.npz.
     """
@@ -94,6 +95,7 @@ class ControlOutput:
     phase: Phase
     swing_target: SwingTarget | None
     kinematics: KinematicState
+    request: DistributionRequest
     distribution_call_s: float = 0.0
 
 
@@ -135,6 +137,23 @@ class Posture(NamedTuple):
     after_distribution: np.ndarray | None
     contacts: ContactSet
     swing_target: SwingTarget | None
+
+
+STAGES = (
+    "sense",
+    "kinematics",
+    "support",
+    "balance",
+    "posture",
+    "torque map",
+    "distribution",
+    "torques",
+)
+"""The stages of `DisturbanceRejectionController.step`, in order (see its `clock`)."""
+
+
+def _no_mark(_: int) -> None:
+    """Stage clock when none is asked for."""
 
 
 def mean_angle(angles: list[float]) -> float:
@@ -442,7 +461,10 @@ class DisturbanceRejectionController:
         return Posture(extra, superimposed, support.contacts.without_columns(leg_v), swing_target)
 
     def step(
-        self, reading: SensorReading, measured_normal_force: dict[str, float] | None = None
+        self,
+        reading: SensorReading,
+        measured_normal_force: dict[str, float] | None = None,
+        clock: list[int] | None = None,
     ) -> ControlOutput:
         """One control tick: the stages above in order, then eq. (16) and the limits.
 
@@ -450,14 +472,23 @@ class DisturbanceRejectionController:
             reading: the robot's sensors.
             measured_normal_force: measured vertical GRF per foot [N], used only by the
                 trigger and the touchdown detection; required when stepping.
+            clock: if given, time.perf_counter_ns() is appended after each of `STAGES`
+                (benchmarks/tick.py times the stages of real ticks with it).
         """
         robot, settings = self.robot, self.settings
+        mark = _no_mark if clock is None else clock.append
+        mark(time.perf_counter_ns())
         q, v = self.sense(reading)
-        kin = robot.update(q, v)  # stage 2
+        mark(time.perf_counter_ns())
+        kin = robot.update(q, v)
+        mark(time.perf_counter_ns())
         support = self.support(kin, reading.time, measured_normal_force)
+        mark(time.perf_counter_ns())
         command = self.balance(kin, support, reading.time)
+        mark(time.perf_counter_ns())
         posture = self.posture(reading, q, v, kin, support, command)
-        torque_map = build_torque_map(  # stage 6
+        mark(time.perf_counter_ns())
+        torque_map = build_torque_map(
             posture.contacts,
             robot.actuated_v,
             reading.joint_velocity,
@@ -465,6 +496,7 @@ class DisturbanceRejectionController:
             robot.effort_limit,
             posture.extra,
         )
+        mark(time.perf_counter_ns())
         request = DistributionRequest(
             contact_points=support.points_local,
             foot_of_point=support.contacts.foot_of_point,
@@ -474,15 +506,16 @@ class DisturbanceRejectionController:
             torque_map=torque_map,
         )
         call_start = time.perf_counter()
-        distribution = self.distribution.solve(request)  # stage 7
+        distribution = self.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
-        tau_commanded = joint_torques(torque_map, distribution.forces)  # stage 8
+        mark(time.perf_counter_ns())
+        tau_commanded = joint_torques(torque_map, distribution.forces)
         if posture.after_distribution is not None:
             tau_commanded += posture.after_distribution
         tau = tau_commanded.clip(self._tau_low, robot.effort_limit)
         origin = support.contacts.support_centre
         self._last_cop_world = command.cop_des + origin[:2]
-        return ControlOutput(
+        output = ControlOutput(
             tau=tau,
             tau_commanded=tau_commanded,
             com_world=kin.com,
@@ -495,5 +528,8 @@ class DisturbanceRejectionController:
             phase=self.phase,
             swing_target=posture.swing_target,
             kinematics=kin,
+            request=request,
             distribution_call_s=distribution_call_s,
         )
+        mark(time.perf_counter_ns())
+        return output

@@ -11,6 +11,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from tqdm import tqdm
@@ -172,6 +173,50 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
     )
 
 
+class Setup(NamedTuple):
+    """Everything a run is made of, before its first tick."""
+
+    robot_config: RobotConfig
+    robot: RobotModel
+    controller: DisturbanceRejectionController
+    plant: MujocoPlant
+    q0: np.ndarray
+
+
+def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionKind) -> Setup:
+    """Robot, controller and plant of a scenario, the plant reset to the initial stance."""
+    robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
+    robot = RobotModel(robot_config)
+    settings = controller_settings(scenario, robot_config, robot, kind)
+    weight = robot.total_mass * GRAVITY
+    controller = DisturbanceRejectionController(
+        robot,
+        make_distribution(kind, scenario.controller.qp),
+        settings,
+        stepping_settings(scenario.controller.stepping, weight),
+    )
+    stance = scenario.stance or robot_config.nominal_stance
+    q0 = solve_stance(robot, stance)
+    plant = MujocoPlant(
+        robot_config.model,
+        robot.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=scenario.floor.friction,
+        timestep=scenario.control_period / scenario.physics_substeps,
+    )
+    pushes = []
+    for n, p in enumerate(scenario.pushes):
+        if not plant.has_body(p.body):
+            raise ConfigError(
+                f"pushes[{n}].body: {p.body!r} is not a body of {robot_config.name}; "
+                f"bodies: {', '.join(plant.body_names())}"
+            )
+        pushes.append(Push(p.body, np.array(p.point), np.array(p.force), p.start, p.duration))
+    plant.set_pushes(pushes)
+    plant.reset(to_mujoco_qpos(q0))
+    return Setup(robot_config, robot, controller, plant, q0)
+
+
 def run_scenario(
     scenario: ScenarioConfig,
     scenario_dir: Path,
@@ -185,44 +230,18 @@ def run_scenario(
     A fall or a non-finite state ends the run early; what was computed is kept.
     """
     kind = distribution or scenario.controller.distribution
-    robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
-    robot = RobotModel(robot_config)
-    settings = controller_settings(scenario, robot_config, robot, kind)
-    weight = robot.total_mass * GRAVITY
-    controller = DisturbanceRejectionController(
-        robot,
-        make_distribution(kind, scenario.controller.qp),
-        settings,
-        stepping_settings(scenario.controller.stepping, weight),
+    setup = make_setup(scenario, scenario_dir, kind)
+    robot_config, robot, controller, plant = (
+        setup.robot_config,
+        setup.robot,
+        setup.controller,
+        setup.plant,
     )
-    stance = scenario.stance or robot_config.nominal_stance
-    q0 = solve_stance(robot, stance)
-
     dt = scenario.control_period
-    plant = MujocoPlant(
-        robot_config.model,
-        robot.actuated_joints,
-        tuple(f.body for f in robot_config.feet.values()),
-        friction=scenario.floor.friction,
-        timestep=dt / scenario.physics_substeps,
-    )
-    pushes = []
-    for n, p in enumerate(scenario.pushes):
-        if not plant.has_body(p.body):
-            raise ConfigError(
-                f"pushes[{n}].body: {p.body!r} is not a body of {robot_config.name}; "
-                f"bodies: {', '.join(plant.body_names())}"
-            )
-        pushes.append(Push(p.body, np.array(p.point), np.array(p.force), p.start, p.duration))
-    plant.set_pushes(pushes)
-    plant.reset(to_mujoco_qpos(q0))
 
     n_ticks = math.ceil(round(scenario.duration / dt, 9))
-    all_frames = [f for frames in robot.contact_frames for f in frames]
-    points_per_foot = [len(frames) for frames in robot.contact_frames]
-    offsets = np.concatenate([[0], np.cumsum(points_per_foot)])
     log = RunLog(
-        n_ticks, len(robot.actuated_joints), len(all_frames), plant.model.nq, plant.model.nv
+        n_ticks, len(robot.actuated_joints), len(robot.point_foot), plant.model.nq, plant.model.nv
     )
     s = log.signals
     error: str | None = None
@@ -257,12 +276,8 @@ def run_scenario(
             s["gaf_des"][i] = out.balance.gaf_des
             s["grf_left"][i] = contact.grf[0]
             s["grf_right"][i] = contact.grf[1]
-            for n, name in enumerate(out.contacts.supporting):
-                foot = robot.foot_names.index(name)
-                mask = out.contacts.foot_of_point == n
-                s["contact_forces_des"][i, offsets[foot] : offsets[foot + 1]] = (
-                    out.distribution.forces[mask]
-                )
+            supporting_points = robot.support_rows(out.contacts.supporting).points
+            s["contact_forces_des"][i, supporting_points] = out.distribution.forces
             s["contact_points"][i] = out.kinematics.points
             s["foot_left"][i] = out.kinematics.soles[0]
             s["foot_right"][i] = out.kinematics.soles[1]
@@ -286,7 +301,7 @@ def run_scenario(
 
             plant.step(scenario.physics_substeps)
             state = plant.data.qpos
-            if not np.all(np.isfinite(state)):
+            if not math.isfinite(state.sum()):  # a NaN or an infinity anywhere
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
             if state[2] < FALL_BASE_HEIGHT_M:
                 fallen = True
@@ -309,7 +324,7 @@ def run_scenario(
     summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
     summary.extra["leg_collisions"] = leg_collision_ticks
     summary.extra["leg_collision_geoms"] = sorted(f"{a}/{b}" for a, b in leg_collision_pairs)
-    foot_of_point = np.repeat(np.arange(len(points_per_foot)), points_per_foot)
+    foot_of_point = robot.point_foot
     signals = {name: log[name] for name in log.signals}
     summary.extra.update(
         audit_log(signals, foot_of_point, scenario.floor.friction, robot.effort_limit)
