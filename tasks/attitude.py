@@ -1,15 +1,17 @@
 """Superimposed upper-body attitude PD (Section III-A, last paragraph).
 
 A low-gain PD on the world attitude of the torso, mapped onto the torso joints through
-the torso's angular Jacobian and added to the torques of eq. (16).
+the torso's angular Jacobian and added to the torques of eq. (16). Compiled: it runs
+every tick.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
-import pinocchio as pin
 
 
 @dataclass(frozen=True)
@@ -22,30 +24,112 @@ class AttitudeGains:
 
 def yaw_rotation(yaw: float) -> np.ndarray:
     """(3, 3) rotation about world z [rad]."""
-    c, s = np.cos(yaw), np.sin(yaw)
+    c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@numba.njit(cache=True)
+def rotation_vector(r: np.ndarray) -> np.ndarray:
+    """log(R) as a rotation vector theta * axis, theta in [0, pi] (like pinocchio's log3).
+
+    Through the unit quaternion (Shepperd's method, which divides by its largest
+    component), taken with w >= 0: theta = 2 atan2(|u|, w), axis = u / |u|.
+    """
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(trace + 1.0)
+        w, x, y, z = (
+            0.25 * s,
+            (r[2, 1] - r[1, 2]) / s,
+            (r[0, 2] - r[2, 0]) / s,
+            (r[1, 0] - r[0, 1]) / s,
+        )
+    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        w, x, y, z = (
+            (r[2, 1] - r[1, 2]) / s,
+            0.25 * s,
+            (r[0, 1] + r[1, 0]) / s,
+            (r[0, 2] + r[2, 0]) / s,
+        )
+    elif r[1, 1] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        w, x, y, z = (
+            (r[0, 2] - r[2, 0]) / s,
+            (r[0, 1] + r[1, 0]) / s,
+            0.25 * s,
+            (r[1, 2] + r[2, 1]) / s,
+        )
+    else:
+        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        w, x, y, z = (
+            (r[1, 0] - r[0, 1]) / s,
+            (r[0, 2] + r[2, 0]) / s,
+            (r[1, 2] + r[2, 1]) / s,
+            0.25 * s,
+        )
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    norm = math.sqrt(x * x + y * y + z * z)
+    out = np.empty(3)
+    # theta / |u| = 2 atan2(|u|, w) / |u|, which tends to 2 / w as |u| -> 0
+    scale = 2.0 / w if norm < 1e-12 else 2.0 * math.atan2(norm, w) / norm
+    out[0], out[1], out[2] = scale * x, scale * y, scale * z
+    return out
+
+
+@numba.njit(cache=True)
+def _attitude_torques(
+    rotation: np.ndarray,
+    angular_jacobian: np.ndarray,
+    v: np.ndarray,
+    torso_v: np.ndarray,
+    heading: float,
+    kp: float,
+    kd: float,
+) -> np.ndarray:
+    c, s = math.cos(heading), math.sin(heading)
+    # R R_des^T with R_des the rotation by `heading` about z: rotation desired -> actual
+    error_rotation = np.empty((3, 3))
+    for i in range(3):
+        error_rotation[i, 0] = rotation[i, 0] * c + rotation[i, 1] * -s
+        error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
+        error_rotation[i, 2] = rotation[i, 2]
+    error = rotation_vector(error_rotation)
+    moment = np.empty(3)
+    for i in range(3):
+        omega = 0.0
+        for col in range(v.shape[0]):
+            omega += angular_jacobian[i, col] * v[col]
+        moment[i] = -kp * error[i] - kd * omega
+    torques = np.zeros(torso_v.shape[0])
+    for n in range(torso_v.shape[0]):
+        for i in range(3):
+            torques[n] += angular_jacobian[i, torso_v[n]] * moment[i]
+    return torques
 
 
 def attitude_torques(
     rotation: np.ndarray,
-    angular_jacobian_torso_joints: np.ndarray,
-    angular_velocity: np.ndarray,
-    rotation_des: np.ndarray,
+    angular_jacobian: np.ndarray,
+    v: np.ndarray,
+    torso_v: np.ndarray,
+    heading: float,
     gains: AttitudeGains,
 ) -> np.ndarray:
-    """Torso joint torques that pull the torso's world attitude towards `rotation_des`.
+    """Torso joint torques that pull the torso's world attitude towards upright at `heading`.
+
+    moment = -kp log(R R_des^T) - kd omega (world), tau = J_torso^T moment.
 
     Args:
         rotation: (3, 3) torso rotation, world.
-        angular_jacobian_torso_joints: (3, n_torso) columns of the torso angular
-            Jacobian (world) for the torso joints.
-        angular_velocity: (3,) torso angular velocity, world [rad/s].
-        rotation_des: (3, 3) desired torso rotation (upright, heading of the support).
+        angular_jacobian: (3, nv) the torso's world angular-velocity Jacobian.
+        v: (nv,) generalized velocity (omega = angular_jacobian @ v).
+        torso_v: (n_torso,) velocity indices of the torso joints.
+        heading: desired yaw, that of the support [rad].
         gains: PD gains.
 
     Returns:
         (n_torso,) joint torques [N m].
     """
-    error_world = pin.log3(rotation @ rotation_des.T)  # rotation vector desired -> actual
-    moment = -gains.kp * error_world - gains.kd * angular_velocity
-    return angular_jacobian_torso_joints.T @ moment
+    return _attitude_torques(rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -37,8 +37,7 @@ class BalanceGains:
         return cls(kp=np.asarray(kp, float) * mass, kd=np.asarray(kd, float) * mass)
 
 
-@dataclass(frozen=True)
-class BalanceCommand:
+class BalanceCommand(NamedTuple):
     """Output of the balancing controller, support frame (origin at the support centre).
 
     Attributes:
@@ -93,8 +92,8 @@ def balance_command(
     f_z = max(mass * GRAVITY + f_uz, min_normal_force)
     # (19), made absolute; z-bar_P = -z_C: the CoP lies on the ground, below the CoM
     cop_unlimited = np.array([c_x - c_z * f_ux / f_z, c_y - c_z * f_uy / f_z])
-    cop_des = cop_region.project(cop_unlimited)
-    limited = bool((cop_des != cop_unlimited).any())
+    cop_des = cop_region.project(cop_unlimited)  # the same array when inside
+    limited = cop_des is not cop_unlimited and bool((cop_des != cop_unlimited).any())
     if limited:  # (18) inverted: the force line from the limited CoP through the CoM
         p_x, p_y = cop_des.tolist()
         f_ux, f_uy = (c_x - p_x) * f_z / c_z, (c_y - p_y) * f_z / c_z

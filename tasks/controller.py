@@ -62,8 +62,7 @@ class ControllerSettings:
     cop_margin: float = 0.0
 
 
-@dataclass(frozen=True)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     """Everything one tick decided, for the plant and the log (support frame unless noted).
 
     Attributes:
@@ -386,13 +385,13 @@ class DisturbanceRejectionController:
         robot, settings, stepping = self.robot, self.settings, self.stepping
         feet = robot.support_rows(support.contacts.supporting).feet.tolist()
         heading = mean_angle([kin.sole_yaw[i] for i in feet])
-        torso_jac = robot.angular_jacobian(robot.torso_frame)
         extra = np.zeros(len(robot.actuated_joints))
         extra[robot.torso_joint_rows] = attitude_torques(
             robot.frame_rotation(robot.torso_frame),
-            torso_jac[:, self._torso_v],
-            torso_jac @ v,
-            yaw_rotation(heading),
+            robot.angular_jacobian(robot.torso_frame),
+            v,
+            self._torso_v,
+            heading,
             settings.attitude,
         )
         if stepping is None or stepping.swing_foot is None:

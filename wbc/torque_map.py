@@ -2,10 +2,31 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from wbc.contact.contact_set import ContactSet
 from wbc.distribution.types import TorqueMap
+
+
+@numba.njit(cache=True)
+def _force_to_torque_and_bias(
+    contact_jacobian: np.ndarray,
+    actuated_v: np.ndarray,
+    joint_velocity: np.ndarray,
+    damping: np.ndarray,
+    extra_torque: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """-J_S[:, actuated]^T (n_a, 3 k) and extra - D q-dot (n_a,)."""
+    n_rows, n_a = contact_jacobian.shape[0], actuated_v.shape[0]
+    force_to_torque = np.empty((n_a, n_rows))
+    bias = np.empty(n_a)
+    for a in range(n_a):
+        column = actuated_v[a]
+        for r in range(n_rows):
+            force_to_torque[a, r] = -contact_jacobian[r, column]
+        bias[a] = extra_torque[a] - damping[a] * joint_velocity[a]
+    return force_to_torque, bias
 
 
 def build_torque_map(
@@ -29,10 +50,10 @@ def build_torque_map(
         effort_limit: (n_a,) [N m].
         extra_torque: (n_a,) superimposed torques (the attitude PD) [N m].
     """
-    force_to_torque = -contacts.contact_jacobian[:, actuated_v].T
-    tau_bias = -damping * joint_velocity
-    if extra_torque is not None:
-        tau_bias = tau_bias + extra_torque
+    extra = np.zeros(len(actuated_v)) if extra_torque is None else extra_torque
+    force_to_torque, tau_bias = _force_to_torque_and_bias(
+        contacts.contact_jacobian, actuated_v, joint_velocity, damping, extra
+    )
     return TorqueMap(force_to_torque=force_to_torque, tau_bias=tau_bias, effort_limit=effort_limit)
 
 

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
 from wbc.model.robot_model import KinematicState, RobotModel
 
 
-@dataclass(frozen=True)
-class ContactSet:
+class ContactSet(NamedTuple):
     """The supporting contact points of one tick, world frame.
 
     Attributes:
@@ -36,7 +35,7 @@ class ContactSet:
         """The same set with J_S's columns `v_indices` zeroed (joints outside the chain)."""
         jac = self.contact_jacobian.copy()
         jac[:, v_indices] = 0.0
-        return replace(self, contact_jacobian=jac)
+        return self._replace(contact_jacobian=jac)
 
     @property
     def points_local(self) -> np.ndarray:

@@ -7,8 +7,6 @@ joint rates]. The plant converts its own convention before calling in.
 
 from __future__ import annotations
 
-import itertools
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -16,6 +14,7 @@ import pinocchio as pin
 
 from wbc.config.robot import RobotConfig
 from wbc.errors import ModelError
+from wbc.model.foot_kinematics import place_feet
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -41,19 +40,6 @@ class KinematicState(NamedTuple):
     contact_jacobian: np.ndarray
     soles: np.ndarray
     sole_yaw: tuple[float, ...]
-
-
-def _cross_matrix_map() -> np.ndarray:
-    """(3, 9) L with (r @ L).reshape(3, 3) = [r]x, the cross-product matrix of r."""
-    lc = np.zeros((3, 3, 3))
-    for a, b, c in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        lc[a, b, c], lc[a, c, b] = 1.0, -1.0
-    # [r]x[i, j] = -sum_k eps_ijk r_k  =>  L[k, 3 i + j] = -eps_ijk
-    return -np.transpose(lc, (2, 0, 1)).reshape(3, 9)
-
-
-CROSS = -_cross_matrix_map()
-"""(3, 9): (r @ CROSS).reshape(3, 3) = -[r]x, the transport block of a point at arm r."""
 
 
 class SupportRows(NamedTuple):
@@ -111,14 +97,7 @@ class RobotModel:
         self._init_foot_kinematics()
 
     def _init_foot_kinematics(self) -> None:
-        """Constant data of the rigid feet, for `update` to place every point at once.
-
-        A contact point j on foot f is rigidly attached to f's parent joint: r_Sj =
-        p_f + R_f c_j, and its velocity is v_f + w_f x (R_f c_j). So the Jacobian of
-        r_Sj - r_C (J_S of eq. 16) is [I, -[R_f c_j]x] J_f - J_C, with J_f the joint's
-        6-row Jacobian (linear rows first): one product for all points, instead of one
-        pinocchio call per point.
-        """
+        """Constant data of the rigid feet for `update` (see wbc/model/foot_kinematics.py)."""
         frames = self.model.frames
         self.foot_joints = tuple(frames[f].parentJoint for f in self.sole_frames)
         for foot, joint, points in zip(
@@ -130,42 +109,20 @@ class RobotModel:
                     f"feet.{foot}: contact sites {sorted(others)} are not on the sole's body"
                 )
         counts = [len(points) for points in self.contact_frames]
-        k, n_feet = sum(counts), len(counts)
-        self.point_foot = np.repeat(np.arange(n_feet), counts)
-        # Per foot, homogeneous rows in the joint frame, mapped to world by one product
-        # with the joint placement: its points (w = 1), the same as arms R_f c_j (w = 0),
-        # the sole centre (w = 1) and the sole's x axis (w = 0, for the heading).
-        self._foot_rows = []
-        for points, sole in zip(self.contact_frames, self.sole_frames, strict=True):
-            offsets = np.array([frames[f].placement.translation for f in points])
-            n = len(points)
-            rows = np.zeros((2 * n + 2, 4))
-            rows[:n, :3], rows[:n, 3] = offsets, 1.0
-            rows[n : 2 * n, :3] = offsets
-            rows[2 * n, :3], rows[2 * n, 3] = frames[sole].placement.translation, 1.0
-            rows[2 * n + 1, :3] = frames[sole].placement.rotation[:, 0]
-            self._foot_rows.append(rows)
-        self._placed = np.zeros((sum(len(r) for r in self._foot_rows), 4))
-        starts = np.cumsum([0, *(len(r) for r in self._foot_rows)])
-        self._placed_slices = tuple(slice(int(a), int(b)) for a, b in itertools.pairwise(starts))
-        self._point_rows = np.concatenate(
-            [a + np.arange(n) for a, n in zip(starts[:-1], counts, strict=True)]
+        self.point_foot = np.repeat(np.arange(len(counts)), counts)
+        self._offsets = np.array(
+            [frames[f].placement.translation for points in self.contact_frames for f in points]
         )
-        self._arm_rows = self._point_rows + np.repeat(counts, counts)
-        self._sole_rows = starts[:-1] + 2 * np.array(counts)
-        self._axis_rows = self._sole_rows + 1
-        # J_S = transport @ [J_f ...; J_C]: point rows [.. I, -[r]x .. -I]; identity
-        # blocks constant, cross blocks written each tick at the flat indices below.
-        width = 6 * n_feet + 3
-        self._transport = np.zeros((3 * k, width))
-        flat = []  # in the order of (arms @ CROSS_MATRIX_MAP).ravel(): point, row, column
-        for j, f in enumerate(self.point_foot):
-            self._transport[3 * j : 3 * j + 3, 6 * f : 6 * f + 3] = np.eye(3)
-            self._transport[3 * j : 3 * j + 3, 6 * n_feet :] = -np.eye(3)
-            flat += [(3 * j + a) * width + 6 * f + 3 + b for a in range(3) for b in range(3)]
-        self._cross_flat = np.array(flat)
-        self._stacked_jacobians = np.zeros((width, self.nv))
+        self._sole_offsets = np.array([frames[f].placement.translation for f in self.sole_frames])
+        self._sole_axes = np.array([frames[f].placement.rotation[:, 0] for f in self.sole_frames])
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
+        self._placements = np.zeros((len(self.foot_joints), 4, 4))
+        self._chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
+        for f, joint in enumerate(self.foot_joints):
+            for j in self.model.supports[joint]:
+                if j > 0:
+                    moved = self.model.joints[j]
+                    self._chain[f, moved.idx_v : moved.idx_v + moved.nv] = True
 
     def _joint(self, name: str) -> pin.JointModel:
         if not self.model.existJointName(name):
@@ -216,26 +173,28 @@ class RobotModel:
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)  # includes the forward kinematics
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)  # from the pass above
-        stacked = self._stacked_jacobians
+        placements = self._placements
         for f, joint in enumerate(self.foot_joints):
-            np.matmul(
-                self._foot_rows[f],
-                data.oMi[joint].homogeneous.T,
-                out=self._placed[self._placed_slices[f]],
-            )
-            stacked[6 * f : 6 * f + 6] = pin.getJointJacobian(model, data, joint, LWA)
-        stacked[-3:] = com_jacobian
-        placed = self._placed
-        np.put(self._transport, self._cross_flat, placed.take(self._arm_rows, 0)[:, :3] @ CROSS)
-        axes = placed.take(self._axis_rows, 0).tolist()
+            placements[f] = data.oMi[joint].homogeneous
+        points, contact_jacobian, soles, yaw, com_vel = place_feet(
+            placements,
+            data.J,
+            self._chain,
+            com_jacobian,
+            v,
+            self._offsets,
+            self.point_foot,
+            self._sole_offsets,
+            self._sole_axes,
+        )
         return KinematicState(
             com=data.com[0].copy(),
-            com_vel=com_jacobian @ v,
+            com_vel=com_vel,
             com_jacobian=com_jacobian,
-            points=placed.take(self._point_rows, 0)[:, :3],
-            contact_jacobian=self._transport @ stacked,
-            soles=placed.take(self._sole_rows, 0)[:, :3],
-            sole_yaw=tuple(math.atan2(axis[1], axis[0]) for axis in axes),
+            points=points,
+            contact_jacobian=contact_jacobian,
+            soles=soles,
+            sole_yaw=tuple(yaw.tolist()),
         )
 
     def point_position(self, frame: int) -> np.ndarray:

@@ -1,0 +1,91 @@
+"""Every contact point, its block of J_S (eq. 16), and the soles, from the feet's joints.
+
+A contact point j of foot f is rigidly attached to the foot's parent joint: with the
+joint's world placement (R_f, p_f) and the point's constant offset c_j in that joint's
+frame, r_Sj = p_f + R_f c_j. Pinocchio's joint Jacobian `data.J` holds, per velocity
+coordinate c, the world twist (v_c, w_c) of that joint's axis expressed at the world
+origin, so a point r moves at v_c + w_c x r under coordinate c if c is in its foot's
+chain (zero otherwise). The paper's "contact Jacobian from CoM to supporting contact
+points" (eq. 16) is that minus the CoM Jacobian J_C:
+
+    J_S[3 j : 3 j + 3, c] = chain_f(c) (v_c + w_c x r_Sj) - J_C[:, c].
+
+One compiled pass does every point: pinocchio is asked for one placement per foot and
+its whole Jacobian once, not for one Jacobian per point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def place_feet(
+    placements: np.ndarray,
+    joint_jacobian: np.ndarray,
+    chain: np.ndarray,
+    com_jacobian: np.ndarray,
+    v: np.ndarray,
+    offsets: np.ndarray,
+    point_foot: np.ndarray,
+    sole_offsets: np.ndarray,
+    sole_axes: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Contact points, J_S, sole centres and headings of every foot, and the CoM velocity.
+
+    Args:
+        placements: (F, 4, 4) homogeneous world placement of each foot's joint.
+        joint_jacobian: (6, nv) pinocchio's data.J: world twists at the origin, linear
+            rows first.
+        chain: (F, nv) whether velocity coordinate c moves foot f.
+        com_jacobian: (3, nv) J_C.
+        v: (nv,) generalized velocity.
+        offsets: (K, 3) c_j, each point in its foot joint's frame [m].
+        point_foot: (K,) foot index of each point.
+        sole_offsets: (F, 3) sole centres in the joint frames [m].
+        sole_axes: (F, 3) the soles' x axes in the joint frames.
+
+    Returns:
+        points (K, 3) [m]; J_S (3 K, nv), rows 3 j .. 3 j + 2 for point j; soles (F, 3)
+        [m]; yaw (F,) of each sole's x axis about world z [rad]; CoM velocity (3,) [m/s].
+    """
+    k = offsets.shape[0]
+    n_feet = sole_offsets.shape[0]
+    nv = com_jacobian.shape[1]
+    points = np.empty((k, 3))
+    contact_jacobian = np.empty((3 * k, nv))
+    for j in range(k):
+        f = point_foot[j]
+        h, c = placements[f], offsets[j]
+        r = np.empty(3)
+        for i in range(3):
+            r[i] = h[i, 3] + h[i, 0] * c[0] + h[i, 1] * c[1] + h[i, 2] * c[2]
+            points[j, i] = r[i]
+        for col in range(nv):
+            if chain[f, col]:
+                w0, w1, w2 = joint_jacobian[3, col], joint_jacobian[4, col], joint_jacobian[5, col]
+                vx = joint_jacobian[0, col] + w1 * r[2] - w2 * r[1]  # v_c + w_c x r
+                vy = joint_jacobian[1, col] + w2 * r[0] - w0 * r[2]
+                vz = joint_jacobian[2, col] + w0 * r[1] - w1 * r[0]
+            else:
+                vx = vy = vz = 0.0
+            contact_jacobian[3 * j, col] = vx - com_jacobian[0, col]
+            contact_jacobian[3 * j + 1, col] = vy - com_jacobian[1, col]
+            contact_jacobian[3 * j + 2, col] = vz - com_jacobian[2, col]
+    soles = np.empty((n_feet, 3))
+    yaw = np.empty(n_feet)
+    for f in range(n_feet):
+        h, s, e = placements[f], sole_offsets[f], sole_axes[f]
+        for i in range(3):
+            soles[f, i] = h[i, 3] + h[i, 0] * s[0] + h[i, 1] * s[1] + h[i, 2] * s[2]
+        x_axis_x = h[0, 0] * e[0] + h[0, 1] * e[1] + h[0, 2] * e[2]
+        x_axis_y = h[1, 0] * e[0] + h[1, 1] * e[1] + h[1, 2] * e[2]
+        yaw[f] = math.atan2(x_axis_y, x_axis_x)
+    com_vel = np.zeros(3)
+    for i in range(3):
+        for col in range(nv):
+            com_vel[i] += com_jacobian[i, col] * v[col]
+    return points, contact_jacobian, soles, yaw, com_vel
