@@ -8,8 +8,8 @@
 2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
    a fresh controller of each distribution, every stage of the tick timed on the way
    (`DisturbanceRejectionController.step(..., clock=...)`, stages in `STAGES`).
-3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass, CoM
-   Jacobian, two foot placements and Jacobians, the torso frame), one QP solve (the
+3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass and joint
+   Jacobians, CoM and its Jacobian, two foot placements, the torso frame), one QP solve (the
    default solver's own time), the distribution with every installed solver on the QP
    controller's requests, and `mj_step`.
 
@@ -91,9 +91,9 @@ def replay(
         start = time.perf_counter_ns()
         pin.computeJointJacobians(model, data, q)
         pin.jacobianCenterOfMass(model, data, False)
+        _ = data.J, data.com[0]
         for joint in robot.foot_joints:
             _ = data.oMi[joint].homogeneous
-            pin.getJointJacobian(model, data, joint, LWA)
         pin.updateFramePlacement(model, data, robot.torso_frame)
         pin.getFrameJacobian(model, data, robot.torso_frame, LWA)
         alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
@@ -140,6 +140,9 @@ def main() -> None:
     scenario = load_scenario(args.scenario)
     directory = args.scenario.parent
     kinds = {"closed-form": DistributionKind.CLOSED_FORM, "qp": DistributionKind.QP}
+    warm_up = scenario.model_copy(update={"duration": 0.05})
+    for kind in kinds.values():  # compiled kernels, caches: not part of any tick
+        closed_loop(warm_up, directory, kind)
     loops = {name: closed_loop(scenario, directory, kind) for name, kind in kinds.items()}
     whole = {
         name: stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0)

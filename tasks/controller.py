@@ -19,7 +19,7 @@ from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
 from tasks.balance import GRAVITY, BalanceCommand, BalanceGains, balance_command
 from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTarget, swing_torques
-from tasks.swing import capture_point, hull_excess
+from tasks.swing import hull_excess
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import Polygon, support_polygon
@@ -244,14 +244,7 @@ class DisturbanceRejectionController:
         self._tau_low = -robot.effort_limit
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
 
-    def _foot_to_keep(
-        self,
-        com: np.ndarray,
-        com_vel: np.ndarray,
-        contacts: ContactSet,
-        support: Polygon,
-        soles: np.ndarray,
-    ) -> str | None:
+    def _foot_to_keep(self, support: Support, com_vel: np.ndarray, soles: np.ndarray) -> str | None:
         """In double support, the foot that keeps the weight when a step is needed.
 
         Normally the foot nearest the capture point (the far one unloads and steps, as
@@ -263,20 +256,21 @@ class DisturbanceRejectionController:
         no step is needed or a foot is already swinging.
 
         Args:
-            com, com_vel: CoM relative to the support centre, and its velocity.
-            contacts: the supporting contact set (two feet).
-            support: the support polygon of `contacts`, support frame.
+            support: the supporting feet (two of them for a step to be needed).
+            com_vel: CoM velocity [m/s].
             soles: (F, 3) every sole centre, world [m].
         """
         assert self.stepping is not None
+        contacts, local = support.contacts, support.points_local
         supporting = contacts.supporting
         if len(supporting) < 2:
             return None
-        local = contacts.points_world - contacts.support_centre
-        height = com[2] - float(local[:, 2].sum()) / len(local)
+        c_x, c_y, c_z = support.com.tolist()
+        v_x, v_y, _ = com_vel.tolist()
+        height = c_z - float(local[:, 2].sum()) / len(local)  # above the contact points
         omega = math.sqrt(GRAVITY / max(height, 1e-3))
-        capture = capture_point(com[:2], com_vel[:2], omega)
-        if support.edge_excess(capture) <= self.stepping.settings.capture_tolerance:
+        capture = np.array([c_x + v_x / omega, c_y + v_y / omega])  # x_C + v / omega
+        if support.polygon.edge_excess(capture) <= self.stepping.settings.capture_tolerance:
             return None
         excess = {
             name: hull_excess(local[contacts.foot_of_point == n, :2], capture)
@@ -326,9 +320,7 @@ class DisturbanceRejectionController:
         if measured_normal_force is None:
             raise ValueError("stepping needs the measured normal force of each foot")
         cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
-        keep = self._foot_to_keep(
-            support.com, kin.com_vel, support.contacts, support.polygon, kin.soles
-        )
+        keep = self._foot_to_keep(support, kin.com_vel, kin.soles)
         stepping.update_phase(
             time,
             measured_normal_force,

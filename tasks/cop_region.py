@@ -10,8 +10,10 @@ combination of the points.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from wbc.distribution.polygon import Polygon
@@ -35,6 +37,39 @@ class ShrunkPolygon:
             return self.polygon.project(cop)
 
 
+@numba.njit(cache=True)
+def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centroid, and the (k,) rate X S^-1 d of eq. (14)'s weights along d = cop - centroid."""
+    k = points_xy.shape[0]
+    centroid = np.zeros(2)
+    for j in range(k):
+        centroid[0] += points_xy[j, 0] / k
+        centroid[1] += points_xy[j, 1] / k
+    s_xx = s_xy = s_yy = 0.0  # S = X^T X
+    for j in range(k):
+        x, y = points_xy[j, 0] - centroid[0], points_xy[j, 1] - centroid[1]
+        s_xx += x * x
+        s_xy += x * y
+        s_yy += y * y
+    d_x, d_y = cop[0] - centroid[0], cop[1] - centroid[1]
+    det = s_xx * s_yy - s_xy * s_xy
+    if det <= 1e-12 * (s_xx + s_yy) ** 2:
+        # Collinear points (a foot on its edge): S is singular; its pseudo-inverse keeps
+        # the part of d along the line, z = S^+ d = u (u . d) / lambda, u the line.
+        trace = s_xx + s_yy
+        u_x, u_y = (s_xx / trace, s_xy / trace) if s_xx >= s_yy else (s_xy / trace, s_yy / trace)
+        norm = math.hypot(u_x, u_y)
+        u_x, u_y = u_x / norm, u_y / norm
+        along = (u_x * d_x + u_y * d_y) / trace if trace > 0.0 else 0.0
+        z_x, z_y = u_x * along, u_y * along
+    else:
+        z_x, z_y = (s_yy * d_x - s_xy * d_y) / det, (s_xx * d_y - s_xy * d_x) / det
+    rate = np.empty(k)
+    for j in range(k):
+        rate[j] = (points_xy[j, 0] - centroid[0]) * z_x + (points_xy[j, 1] - centroid[1]) * z_y
+    return centroid, rate
+
+
 class ClosedFormRegion:
     """CoPs whose eq. (14) forces are all non-negative; projection along rays from the centroid.
 
@@ -50,34 +85,26 @@ class ClosedFormRegion:
     """
 
     def __init__(self, points_xy: np.ndarray) -> None:
-        k = points_xy.shape[0]
-        self.centroid = points_xy.sum(axis=0) / k
-        self._centred = points_xy - self.centroid  # X
-        (s_xx, s_xy), (_, s_yy) = (self._centred.T @ self._centred).tolist()
-        self._moment = (s_xx, s_xy, s_yy)
-        self._uniform = 1.0 / k
-
-    def _rate(self, direction: np.ndarray) -> np.ndarray:
-        """(k,) change of f_zj / F per unit of `direction`: X S^-1 d."""
-        s_xx, s_xy, s_yy = self._moment
-        d_x, d_y = direction.tolist()
-        det = s_xx * s_yy - s_xy * s_xy
-        if det <= 1e-12 * (s_xx + s_yy) ** 2:  # collinear points (a foot on its edge)
-            z = np.linalg.pinv(np.array([[s_xx, s_xy], [s_xy, s_yy]])) @ direction
-        else:
-            z = np.array([s_yy * d_x - s_xy * d_y, s_xx * d_y - s_xy * d_x]) / det
-        return self._centred @ z
+        self._points = points_xy
+        self._uniform = 1.0 / points_xy.shape[0]
 
     def project(self, cop: np.ndarray) -> np.ndarray:
-        """The point of the region on the segment centroid -> `cop` closest to `cop` [m]."""
-        direction = cop - self.centroid
-        lowest = float(self._rate(direction).min())  # per unit of the segment
+        """The point of the region on the segment centroid -> `cop` closest to `cop` [m].
+
+        Returns `cop` itself when it is inside.
+        """
+        centroid, rate = _eq14_weights_along(self._points, cop)
+        lowest = float(rate.min())  # per unit of the segment centroid -> cop
         if lowest >= 0.0:
             return cop
         # f_zj / F = 1/k + s rate_j >= 0 for every j while s <= (1/k) / -min(rate).
         scale = self._uniform / -lowest
-        return cop if scale >= 1.0 else self.centroid + scale * direction
+        return cop if scale >= 1.0 else centroid + scale * (cop - centroid)
 
     def contains(self, cop: np.ndarray, margin: float = 0.0) -> bool:
-        weights = self._uniform + self._rate(cop - self.centroid)
-        return bool(np.all(weights >= -1e-12))
+        _, rate = _eq14_weights_along(self._points, cop)
+        return bool(np.all(self._uniform + rate >= -1e-12))
+
+    @property
+    def centroid(self) -> np.ndarray:
+        return self._points.sum(axis=0) / self._points.shape[0]

@@ -367,17 +367,13 @@ def controller(robot):
     ],
 )
 def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, velocity, kept):
-    from wbc.contact.contact_set import build_contact_set
-    from wbc.distribution.polygon import support_polygon
+    from tasks.controller import support_of
 
     kin = robot.update(stance_q, np.zeros(robot.nv))
     com_vel = np.array([velocity[0], velocity[1], 0.0])
 
     def gate(supporting: tuple[str, ...]) -> str | None:
-        contacts = build_contact_set(robot, kin, supporting)
-        polygon = support_polygon((contacts.points_world - contacts.support_centre)[:, :2])
-        com = kin.com - contacts.support_centre
-        return controller._foot_to_keep(com, com_vel, contacts, polygon, kin.soles)
+        return controller._foot_to_keep(support_of(robot, kin, supporting), com_vel, kin.soles)
 
     assert gate(robot.foot_names) == kept
     assert gate(("left",)) is None  # already swinging

@@ -57,11 +57,10 @@ def build_contact_set(
     else:
         points = kin.points.take(rows.points, 0)
         jac = kin.contact_jacobian.take(rows.jacobian, 0)
-    soles = kin.soles.take(rows.feet, 0)
     return ContactSet(
         supporting=tuple(supporting),
         points_world=points,
         foot_of_point=rows.foot_of_point,
-        support_centre=soles.sum(0) / len(rows.feet),
+        support_centre=rows.centre_weights @ kin.soles,
         contact_jacobian=jac,
     )

@@ -51,6 +51,8 @@ class SupportRows(NamedTuple):
         jacobian: (3 k,) rows of `KinematicState.contact_jacobian`.
         foot_of_point: (k,) index into the supporting names of each point's foot.
         every_foot: all feet, in config order (the rows are the identity).
+        centre_weights: (F,) 1 / F_s on the supporting feet, 0 elsewhere: the support
+            centre is centre_weights @ soles.
     """
 
     feet: np.ndarray
@@ -58,6 +60,7 @@ class SupportRows(NamedTuple):
     jacobian: np.ndarray
     foot_of_point: np.ndarray
     every_foot: bool
+    centre_weights: np.ndarray
 
 
 class RobotModel:
@@ -158,8 +161,9 @@ class RobotModel:
                     np.arange(len(feet)), [(self.point_foot == f).sum() for f in feet]
                 ),
                 every_foot=tuple(supporting) == self.foot_names,
+                centre_weights=np.bincount(feet, minlength=len(self.foot_names)) / len(feet),
             )
-            for array in rows[:4]:
+            for array in (*rows[:4], rows.centre_weights):
                 array.setflags(write=False)
             self._support_rows[supporting] = rows
         return rows
