@@ -6,6 +6,7 @@ kept apart (timing.npz) so the same scenario gives the same log.npz, bit for bit
 
 from __future__ import annotations
 
+import math
 import zipfile
 from pathlib import Path
 
@@ -17,47 +18,86 @@ PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 """Phase codes of the `phase` signal (tasks.stepping.Phase), e.g. 0: double_support."""
 
 
-class RunLog:
-    """Arrays for every logged signal (shapes in docs/outputs.md)."""
+def float_signals(n_actuated: int, n_points: int, nq: int, nv: int) -> dict[str, tuple[int, ...]]:
+    """Shape of one tick of every float signal, in the order `RunLog.record` takes them."""
+    return {
+        "t": (),
+        "com": (3,),
+        "com_vel": (3,),
+        "com_des": (3,),
+        "cop": (2,),
+        "cop_des": (2,),
+        "cop_des_unlimited": (2,),
+        "gaf_des": (3,),
+        "grf_left": (3,),
+        "grf_right": (3,),
+        "contact_forces_des": (n_points, 3),
+        "contact_points": (n_points, 3),
+        "foot_left": (3,),
+        "foot_right": (3,),
+        "support_centre": (3,),
+        "base_position": (3,),
+        "qpos": (nq,),
+        "qvel": (nv,),
+        "swing_target": (3,),
+        "tau": (n_actuated,),
+        "tau_commanded": (n_actuated,),
+        "qp_slack": (),
+    }
 
-    def __init__(
-        self, n_ticks: int, n_actuated: int, n_points: int, nq: int, nv: int
-    ) -> None:
-        nan = np.nan
+
+INT_SIGNALS = {
+    "phase": np.int8,
+    "distribution_status": np.int8,
+    "qp_iterations": np.int32,
+    "qp_active_constraints": np.int32,
+}
+"""Integer signals (one value per tick) and their dtypes; phase and status are -1 unset."""
+
+
+class RunLog:
+    """Arrays for every logged signal (shapes in docs/outputs.md).
+
+    The float signals are column blocks of one (n_ticks, width) table, so that a tick is
+    recorded by writing one row (`record`); `signals` holds views of the table shaped per
+    signal, and the integer signals.
+    """
+
+    def __init__(self, n_ticks: int, n_actuated: int, n_points: int, nq: int, nv: int) -> None:
         self.n = 0
-        self.signals: dict[str, np.ndarray] = {
-            "t": np.full(n_ticks, nan),
-            "com": np.full((n_ticks, 3), nan),
-            "com_vel": np.full((n_ticks, 3), nan),
-            "com_des": np.full((n_ticks, 3), nan),
-            "cop": np.full((n_ticks, 2), nan),
-            "cop_des": np.full((n_ticks, 2), nan),
-            "cop_des_unlimited": np.full((n_ticks, 2), nan),
-            "gaf_des": np.full((n_ticks, 3), nan),
-            "grf_left": np.full((n_ticks, 3), nan),
-            "grf_right": np.full((n_ticks, 3), nan),
-            "contact_forces_des": np.full((n_ticks, n_points, 3), nan),
-            "contact_points": np.full((n_ticks, n_points, 3), nan),
-            "foot_left": np.full((n_ticks, 3), nan),
-            "foot_right": np.full((n_ticks, 3), nan),
-            "support_centre": np.full((n_ticks, 3), nan),
-            "base_position": np.full((n_ticks, 3), nan),
-            "qpos": np.full((n_ticks, nq), nan),
-            "qvel": np.full((n_ticks, nv), nan),
-            "swing_target": np.full((n_ticks, 3), nan),
-            "tau": np.full((n_ticks, n_actuated), nan),
-            "tau_commanded": np.full((n_ticks, n_actuated), nan),
-            "phase": np.full(n_ticks, -1, dtype=np.int8),
-            "distribution_status": np.full(n_ticks, -1, dtype=np.int8),
-            "qp_iterations": np.zeros(n_ticks, dtype=np.int32),
-            "qp_active_constraints": np.zeros(n_ticks, dtype=np.int32),
-            "qp_slack": np.zeros(n_ticks),
-        }
+        shapes = float_signals(n_actuated, n_points, nq, nv)
+        sizes = [math.prod(shape) for shape in shapes.values()]
+        self.width = sum(sizes)
+        self.table = np.full((n_ticks, self.width), np.nan)
+        self.signals: dict[str, np.ndarray] = {}
+        start = 0
+        for (name, shape), size in zip(shapes.items(), sizes, strict=True):
+            view = self.table[:, start : start + size].view()
+            view.shape = (n_ticks, *shape)  # raises rather than copy: a view of the table
+            self.signals[name] = view
+            start += size
+        for name, dtype in INT_SIGNALS.items():
+            unset = -1 if name in ("phase", "distribution_status") else 0
+            self.signals[name] = np.full(n_ticks, unset, dtype=dtype)
+        self._int_arrays = tuple(self.signals[name] for name in INT_SIGNALS)
         self.timing: dict[str, np.ndarray] = {
-            "controller_tick_us": np.full(n_ticks, nan),
-            "distribution_solve_us": np.full(n_ticks, nan),
-            "distribution_call_us": np.full(n_ticks, nan),
+            "controller_tick_us": np.full(n_ticks, np.nan),
+            "distribution_solve_us": np.full(n_ticks, np.nan),
+            "distribution_call_us": np.full(n_ticks, np.nan),
         }
+
+    def record(
+        self, i: int, floats: tuple[np.ndarray | tuple[float], ...], ints: tuple[int, ...]
+    ) -> None:
+        """Tick i: every float signal in `float_signals` order (a scalar as a 1-tuple),
+        then the integer signals in `INT_SIGNALS` order."""
+        row = np.concatenate(floats, axis=None)
+        if row.shape[0] != self.width:
+            raise ValueError(f"a log row has {row.shape[0]} values, the layout {self.width}")
+        self.table[i] = row
+        for array, value in zip(self._int_arrays, ints, strict=True):
+            array[i] = value
+        self.n = i + 1
 
     def __getitem__(self, name: str) -> np.ndarray:
         """The recorded part of one signal."""

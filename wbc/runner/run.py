@@ -40,6 +40,9 @@ from wbc.runner.summary import (
     max_foot_slip,
 )
 
+NO_TARGET = np.full(3, np.nan)
+"""The swing target logged while no foot swings."""
+
 FALL_BASE_HEIGHT_M = 0.5
 """Below this base height the robot has fallen [m]."""
 
@@ -243,7 +246,6 @@ def run_scenario(
     log = RunLog(
         n_ticks, len(robot.actuated_joints), len(robot.point_foot), plant.model.nq, plant.model.nv
     )
-    s = log.signals
     error: str | None = None
     fallen = False
     leg_collision_ticks = 0
@@ -266,38 +268,46 @@ def run_scenario(
             plant.apply(out.tau, t)
 
             origin = out.contacts.support_centre
-            s["t"][i] = t
-            s["com"][i] = out.com_world
-            s["com_vel"][i] = out.com_vel
-            s["com_des"][i] = out.com_des_world
-            s["cop"][i] = contact.cop
-            s["cop_des"][i] = out.balance.cop_des + origin[:2]
-            s["cop_des_unlimited"][i] = out.balance.cop_unlimited + origin[:2]
-            s["gaf_des"][i] = out.balance.gaf_des
-            s["grf_left"][i] = contact.grf[0]
-            s["grf_right"][i] = contact.grf[1]
-            supporting_points = robot.support_rows(out.contacts.supporting).points
-            s["contact_forces_des"][i, supporting_points] = out.distribution.forces
-            s["contact_points"][i] = out.kinematics.points
-            s["foot_left"][i] = out.kinematics.soles[0]
-            s["foot_right"][i] = out.kinematics.soles[1]
-            s["support_centre"][i] = origin
-            s["base_position"][i] = reading.base_position
-            s["qpos"][i] = plant.data.qpos
-            s["qvel"][i] = plant.data.qvel
-            s["tau"][i] = out.tau
-            s["tau_commanded"][i] = out.tau_commanded
-            s["phase"][i] = int(out.phase)
-            if out.swing_target is not None:
-                s["swing_target"][i] = out.swing_target.position
-            s["distribution_status"][i] = int(out.distribution.status)
-            s["qp_iterations"][i] = out.distribution.iterations
-            s["qp_active_constraints"][i] = out.distribution.active_constraints
-            s["qp_slack"][i] = out.distribution.slack
+            rows = robot.support_rows(out.contacts.supporting)
+            if rows.every_foot:
+                forces_des = out.distribution.forces
+            else:  # a foot out of support carries no desired force: NaN
+                forces_des = np.full((len(robot.point_foot), 3), np.nan)
+                forces_des[rows.points] = out.distribution.forces
+            log.record(
+                i,
+                (
+                    (t,),
+                    out.com_world,
+                    out.com_vel,
+                    out.com_des_world,
+                    contact.cop,
+                    out.balance.cop_des + origin[:2],
+                    out.balance.cop_unlimited + origin[:2],
+                    out.balance.gaf_des,
+                    contact.grf,
+                    forces_des,
+                    out.kinematics.points,
+                    out.kinematics.soles[:2],
+                    origin,
+                    reading.base_position,
+                    plant.data.qpos,
+                    plant.data.qvel,
+                    NO_TARGET if out.swing_target is None else out.swing_target.position,
+                    out.tau,
+                    out.tau_commanded,
+                    (out.distribution.slack,),
+                ),
+                (
+                    out.phase,
+                    out.distribution.status,
+                    out.distribution.iterations,
+                    out.distribution.active_constraints,
+                ),
+            )
             log.timing["controller_tick_us"][i] = tick_ns * 1e-3
             log.timing["distribution_solve_us"][i] = out.distribution.solve_time_s * 1e6
             log.timing["distribution_call_us"][i] = out.distribution_call_s * 1e6
-            log.n = i + 1
 
             plant.step(scenario.physics_substeps)
             state = plant.data.qpos
