@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from wbc.distribution import polygon as polygon_module
 from wbc.distribution.polygon import Polygon, convex_hull, hull_indices, support_polygon
 
 # Micrometre grid: features far above the hull's 1e-12 m tolerance, collinearity exact
@@ -237,3 +238,152 @@ def test_hull_indices_point_into_the_input() -> None:
 def test_bad_input_is_rejected(bad: np.ndarray) -> None:
     with pytest.raises(ValueError, match="points_xy"):
         support_polygon(bad)
+
+
+def fresh_polygon(points: np.ndarray) -> Polygon:
+    """support_polygon without its cache of recent hulls: the reference for the cache."""
+    saved = dict(polygon_module._RECENT_HULLS)
+    polygon_module._RECENT_HULLS.clear()
+    try:
+        return support_polygon(points)
+    finally:
+        polygon_module._RECENT_HULLS.clear()
+        polygon_module._RECENT_HULLS.update(saved)
+
+
+def sole_layouts(rng: np.random.Generator) -> np.ndarray:
+    """Corners of one or two soles: rotated, aligned (collinear corners), or nearly."""
+    kind = rng.integers(4)
+    angles = rng.uniform(-0.5, 0.5, 2)
+    if kind == 1:
+        angles[:] = 0.0  # side by side, aligned: 4 points exactly on the hull's edges
+    elif kind == 2:
+        angles = rng.normal(0.0, 1e-15, 2)  # aligned to round-off: the tolerance decides
+    feet = []
+    for angle, centre in zip(angles, ([0.0, 0.09], [0.0, -0.09]), strict=True):
+        c, s = np.cos(angle), np.sin(angle)
+        sole = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
+        feet.append(sole @ np.array([[c, -s], [s, c]]).T + centre)
+    points = np.vstack(feet)
+    if kind == 3:
+        points = points[:4]  # single support
+    return points
+
+
+def test_recent_hulls_give_exactly_the_fresh_polygon(monkeypatch) -> None:
+    """Ticks of drifting soles: the cached hull is used and is bit for bit the fresh one."""
+    rng = np.random.default_rng(11)
+    fresh_calls = []
+    monkeypatch.setattr(
+        polygon_module,
+        "hull_of_subset",
+        lambda xy, subset, f=polygon_module.hull_of_subset: fresh_calls.append(1) or f(xy, subset),
+    )
+    calls = 0
+    for _ in range(150):
+        base = sole_layouts(rng)
+        scale = 10.0 ** rng.uniform(-17, -4)  # from round-off to a visible drift
+        for _ in range(20):
+            points = base + rng.normal(0.0, scale, base.shape)
+            poly = support_polygon(points)
+            reference = fresh_polygon(points)
+            calls += 1
+            for got, want in zip(poly, reference, strict=True):
+                assert np.array_equal(got, want)
+            # Points the hull drops as collinear lie within its tolerance of an edge: the
+            # turn they make, 1e-12 m^2, over the edge's length (>= 0.01 m here).
+            assert np.max(points @ poly.normals.T - poly.offsets) <= 1e-10
+    # Both paths ran: hulls taken from the cache and hulls computed afresh (the
+    # reference's own calls aside). Noise on aligned soles makes their edge points
+    # come and go, so misses are frequent here; the closed loop hits nearly always.
+    misses = len(fresh_calls) - calls
+    assert 0.1 * calls < misses < 0.9 * calls
+
+
+@settings(max_examples=200, deadline=None)
+@given(grid_sets, st.integers(-18, -10), st.integers(0, 2**32 - 1))
+def test_hull_of_points_perturbed_at_the_tolerance_contains_them(
+    points: np.ndarray, exponent: int, seed: int
+) -> None:
+    """Near-collinear, near-duplicate points: the hull still holds every point."""
+    rng = np.random.default_rng(seed)
+    points = points + rng.normal(0.0, 10.0**exponent, points.shape)
+    poly = support_polygon(points)
+    reference = fresh_polygon(points)
+    for got, want in zip(poly, reference, strict=True):
+        assert np.array_equal(got, want)
+    assert np.max(points @ poly.normals.T - poly.offsets) <= 1e-9
+    if not poly.is_degenerate:
+        edge = np.roll(poly.vertices, -1, axis=0) - poly.vertices
+        assert np.all(cross(edge, np.roll(edge, -1, axis=0)) > 0.0)
+
+
+def test_corner_of_a_nearly_vertical_edge_is_kept() -> None:
+    """x within the tolerance but y apart: sorting by x no longer orders the edge."""
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [-1e-18, 0.5]])
+    poly = support_polygon(square)
+    assert poly.area == pytest.approx(1.0)
+    assert {tuple(v) for v in poly.vertices} == {(0, 0), (1, 0), (1, 1), (0, 1)}
+    segment = support_polygon(np.array([[0.0, 0.0], [1e-15, 1.0], [-1e-15, 0.5]]))
+    assert segment.vertices.shape == (2, 2)
+    assert segment.contains(np.array([0.0, 0.25]), tol=1e-9)
+    # Two aligned soles as the closed loop had them: corners x apart by 4e-17 m.
+    x, y = 0.07499999999570911, 0.14000000000000107
+    soles = np.array(
+        [
+            [x, y],
+            [x - 3e-17, 0.04],
+            [-x + 4e-15, 0.04],
+            [-x + 4e-15, y],
+            [x - 4e-15, -y],
+            [x - 4e-15, -0.04],
+            [-x, -0.04],
+            [-x - 3e-17, -y],
+        ]
+    )
+    assert support_polygon(soles).area == pytest.approx(2 * x * 2 * y, rel=1e-9)
+
+
+@settings(max_examples=80, deadline=None)
+@given(point_sets, st.floats(0.0, 0.05), st.integers(0, 2**32 - 1))
+def test_one_point_paths_agree_with_the_array_paths(
+    points: np.ndarray, margin: float, seed: int
+) -> None:
+    """edge_excess, contains, project of one point (plain floats) against (1, 2) arrays."""
+    poly = support_polygon(points)
+    rng = np.random.default_rng(seed)
+    for q in rng.uniform(-0.8, 0.8, (8, 2)):
+        assert poly.edge_excess(q) == pytest.approx(poly.edge_excess(q[None])[0], abs=1e-15)
+        assert poly.contains(q, tol=0.0) == poly.contains(q[None], tol=0.0)[0] or (
+            abs(poly.edge_excess(q)) < 1e-15
+        )
+        m = 0.0 if poly.is_degenerate else margin
+        try:
+            one = poly.project(q, margin=m)
+        except ValueError:
+            with pytest.raises(ValueError):
+                poly.project(q[None], margin=m)
+            continue
+        np.testing.assert_allclose(one, poly.project(q[None], margin=m)[0], rtol=0, atol=1e-12)
+
+
+def test_shrink_keeps_every_edge_or_clips() -> None:
+    """The offset vertices are the clipped polygon's while every edge survives."""
+    poly = support_polygon(np.array([[0.0, 0.0], [0.3, 0.0], [0.3, 0.2], [0.0, 0.2]]))
+    inner = poly.shrink(0.05)
+    assert {tuple(np.round(v, 12)) for v in inner.vertices} == {
+        (0.05, 0.05),
+        (0.25, 0.05),
+        (0.25, 0.15),
+        (0.05, 0.15),
+    }
+    # A margin that removes the short edge of a sliver: clipped, one vertex fewer.
+    sliver = support_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.02], [0.0, 0.3]]))
+    clipped = sliver.shrink(0.1)
+    assert clipped.vertices.shape[0] == 3
+    samples = np.random.default_rng(4).uniform(-0.1, 1.1, (4000, 2))
+    near = np.abs(sliver.edge_excess(samples) + 0.1) < 1e-9
+    assert np.array_equal(
+        clipped.contains(samples, tol=1e-12)[~near],
+        sliver.contains(samples, margin=0.1, tol=1e-12)[~near],
+    )
