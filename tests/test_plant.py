@@ -1,8 +1,10 @@
-"""MujocoPlant: the vectorised contact readout gives what MuJoCo's per-contact calls give, on
+"""MujocoPlant: the compiled contact readout gives what MuJoCo's per-contact calls give, on
 states of a real closed loop, and sensors and actuation pass values through unchanged."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections.abc import Iterator
 
 import mujoco
@@ -13,12 +15,13 @@ from tasks.balance import GRAVITY
 from wbc.config.robot import RobotConfig
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import to_mujoco_qpos
+from wbc.plant.contact_kernels import read_contacts
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 
 # Joint-space PD that holds a configuration well enough to stand (it is not the controller).
 HOLD_KP = 3000.0  # [N m/rad]
 HOLD_KD = 60.0  # [N m s/rad]
-FORCE_TOL = 1e-9  # [N]
+FORCE_TOL = 1e-12  # [N]
 
 
 @pytest.fixture
@@ -46,6 +49,21 @@ def reset_pressed(plant: MujocoPlant, qpos: np.ndarray, depth: float = 0.002) ->
     pressed = qpos.copy()
     pressed[2] -= depth
     plant.reset(pressed)
+
+
+def reset_on_one_corner(plant: MujocoPlant, qpos: np.ndarray, depth: float = 0.0005) -> None:
+    """Start at `qpos` rolled and pitched, lowered until only the lowest foot corner (a
+    sphere) presses `depth` [m] into the floor."""
+    tilted = qpos.copy()
+    axis = np.array([0.4, 1.0, 0.0]) / np.linalg.norm([0.4, 1.0, 0.0])
+    tilted[3:7] = [np.cos(0.02), *(np.sin(0.02) * axis)]  # 0.04 rad about `axis`
+    plant.reset(tilted)
+    m, d = plant.model, plant.data
+    spheres = np.flatnonzero(m.geom_type == mujoco.mjtGeom.mjGEOM_SPHERE)
+    lowest = np.sort(d.geom_xpos[spheres, 2] - m.geom_size[spheres, 0])
+    assert lowest[1] - lowest[0] > 2.0 * depth
+    tilted[2] -= lowest[0] + depth
+    plant.reset(tilted)
 
 
 def hold(plant: MujocoPlant, target: np.ndarray, ticks: int) -> Iterator[None]:
@@ -244,6 +262,40 @@ def test_foot_contact_fast_path_calls_no_mj_contact_force(
     np.testing.assert_allclose(measured.grf, expected.grf, rtol=0.0, atol=FORCE_TOL)
 
 
+def test_contacts_one_compiled_signature_for_any_number_of_contacts(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    # MuJoCo's contact fields are strided views of its contact structs, contiguous for 0 or
+    # 1 contact: the kernel's one signature takes any layout, no state compiles another.
+    signatures = list(read_contacts.signatures)
+    assert len(signatures) == 1
+    lifted = stance_qpos.copy()
+    lifted[2] += 0.1
+    plant.reset(lifted)
+    assert plant.data.ncon == 0
+    assert not assert_same_contact(plant).grf.any()
+    reset_on_one_corner(plant, stance_qpos)
+    assert plant.data.ncon == 1
+    assert plant.data.contact.frame.flags.c_contiguous
+    assert assert_same_contact(plant).grf[:, 2].sum() > 0.0
+    reset_pressed(plant, stance_qpos)
+    assert plant.data.ncon == 8
+    assert not plant.data.contact.frame.flags.c_contiguous
+    assert_same_contact(plant)
+    assert read_contacts.signatures == signatures
+
+
+def test_contacts_kernel_loads_from_the_cache_in_a_fresh_process():
+    # This process imported the kernel, compiling it and saving it if the cache was stale:
+    # a new process loads the machine code from numba's cache instead of compiling.
+    code = (
+        "from wbc.plant.contact_kernels import read_contacts as k; "
+        "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert run.stdout.split() == ["1", "0"]  # hits, misses
+
+
 def reference_leg_contacts(plant: MujocoPlant) -> list[tuple[str, str]]:
     """Contacts between geoms under different children of the base that hold a foot."""
     m, d = plant.model, plant.data
@@ -264,7 +316,7 @@ def test_leg_contacts_equal_the_reference_as_the_legs_cross(
 ):
     plant.reset(stance_qpos)
     assert plant.leg_contacts() == []
-    found = 0
+    found = on_floor_too = 0
     for roll in np.linspace(0.0, 0.6, 13):
         crossed = stance_qpos.copy()
         crossed[qpos_address(plant, "left_hip_roll")] = -roll
@@ -273,12 +325,21 @@ def test_leg_contacts_equal_the_reference_as_the_legs_cross(
         plant.reset(crossed)
         pairs = plant.leg_contacts()
         assert pairs == reference_leg_contacts(plant)
+        # One pass gives both readouts, the same as the two calls.
+        foot, legs = plant.contacts()
+        assert legs == pairs
+        expected = assert_same_contact(plant)
+        np.testing.assert_array_equal(foot.grf, expected.grf)
+        np.testing.assert_array_equal(foot.cop, expected.cop)
+        assert foot.other_contact == expected.other_contact
         found += bool(pairs)
+        on_floor_too += bool(pairs) and foot.grf[:, 2].sum() > 0.0
         # Whichever geom MuJoCo lists first, the first foot's leg comes first.
         geom = plant.data.contact.geom
         geom[:] = geom[:, ::-1].copy()
         assert plant.leg_contacts() == pairs
     assert found >= 3
+    assert on_floor_too >= 1
 
 
 def test_read_sensors_copies_the_state(plant: MujocoPlant, stance_qpos: np.ndarray):
@@ -299,6 +360,8 @@ def test_read_sensors_copies_the_state(plant: MujocoPlant, stance_qpos: np.ndarr
     before = {name: getattr(reading, name).copy() for name in fields}
     for name, value in fields.items():
         np.testing.assert_array_equal(getattr(reading, name), value)
+        assert not np.shares_memory(getattr(reading, name), d.qpos)
+        assert not np.shares_memory(getattr(reading, name), d.qvel)
     plant.step(5)
     for name, value in before.items():
         np.testing.assert_array_equal(getattr(reading, name), value)
@@ -310,15 +373,21 @@ def test_apply_sets_torques_and_the_push_wrench_only_while_it_lasts(
 ):
     plant.reset(stance_qpos)
     point, force = np.array([-0.1, 0.02, 0.1]), np.array([40.0, -30.0, 5.0])
-    plant.set_pushes([Push("torso", point, force, start=0.5, duration=0.2)])
-    torso = plant.body_id("torso")
+    later = Push("pelvis", np.zeros(3), np.array([0.0, 20.0, 0.0]), start=0.9, duration=0.1)
+    plant.set_pushes([Push("torso", point, force, start=0.5, duration=0.2), later])
+    torso, pelvis = plant.body_id("torso"), plant.body_id("pelvis")
     d = plant.data
     tau = np.linspace(-1.0, 1.0, len(plant.joint_qpos))
-    for time, pushing in ((0.1, False), (0.5, True), (0.69, True), (0.7, False), (0.8, False)):
+    schedule = [(0.1, ()), (0.5, (torso,)), (0.69, (torso,)), (0.7, ()), (0.8, ())]
+    schedule += [(0.95, (pelvis,)), (1.0, ()), (1.2, ())]
+    for time, pushed in schedule:
         plant.apply(tau, time)
         np.testing.assert_array_equal(d.ctrl[plant.actuator_of_joint], tau)
         expected = np.zeros_like(d.xfrc_applied)
-        if pushing:
+        if torso in pushed:
             lever = d.xpos[torso] + d.xmat[torso].reshape(3, 3) @ point - d.xipos[torso]
             expected[torso] = np.concatenate([force, np.cross(lever, force)])
+        if pelvis in pushed:
+            lever = d.xpos[pelvis] - d.xipos[pelvis]
+            expected[pelvis] = np.concatenate([later.force, np.cross(lever, later.force)])
         np.testing.assert_allclose(d.xfrc_applied, expected, rtol=0.0, atol=1e-12)

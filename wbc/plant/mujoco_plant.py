@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from wbc.errors import ModelError
+from wbc.plant.contact_kernels import NO_FOOT, NO_LEG, read_contacts
 from wbc.sensors import SensorReading
 
 FLOOR = "floor"
@@ -47,15 +48,12 @@ class FootContact:
     other_contact: str | None
 
 
-# Codes of the foot-of-pair table for the contacts that do not put a foot on the floor.
-_FLOOR_OTHER_BODY = -1  # the floor and a robot geom that is not a foot's
-_NOT_FLOOR = -2  # neither geom is the floor
 _PYRAMIDAL = int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
-# A condim-3 contact of a pyramidal cone has 4 efc rows, the pyramid's edges V0_1, V1_1,
-# V0_2, V1_2 (MuJoCo's mju_decodePyramid).
-_PYRAMID_EDGES = np.arange(4, dtype=np.int32)
-# Edge forces -> (normal, (V0_1 - V1_1), (V0_2 - V1_2)); the tangents still need their mu.
-_PYRAMID_DECODE = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]])
+# The free joint's coordinates: qpos[0:3] position, qpos[3:7] quaternion (w, x, y, z);
+# qvel[0:3] linear velocity (world), qvel[3:6] angular velocity (base frame).
+_BASE_QPOS, _BASE_QVEL = np.arange(7), np.arange(6)
+# read_contacts' general_force when mj_contactForce's forces are not computed.
+_NO_GENERAL_FORCE = np.empty((0, 3))
 
 
 class MujocoPlant:
@@ -94,34 +92,26 @@ class MujocoPlant:
         # MjData's buffers never move (mj_resetData clears them in place): keep the views.
         self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
         self._xfrc_applied = d.xfrc_applied
+        self._opt = m.opt  # a view: a later change of the cone shows
+        # read_sensors takes the joints and the base in one copy of each of qpos and qvel.
+        self._n_joints = n = len(actuated_joints)
+        self._sensed_qpos = np.concatenate([self.joint_qpos, _BASE_QPOS])
+        self._sensed_qvel = np.concatenate([self.joint_dof, _BASE_QVEL])
+        self._base_position, self._base_quaternion = slice(n, n + 3), slice(n + 3, n + 7)
+        self._base_linear, self._base_angular = slice(n, n + 3), slice(n + 3, n + 6)
         self._init_contact_tables()
         self._contact_force = np.zeros(6)
         self._pushes: list[tuple[int, Push]] = []
+        self._push_span = (np.inf, -np.inf)  # [first start, last end) of the pushes
         self._pushing = False  # xfrc_applied holds a push
 
     def _init_contact_tables(self) -> None:
-        """Lookups over geoms and geom pairs, built once, so that reading the contacts needs
-        no Python loop over them. A contact's pair index is geom1 * ngeom + geom2."""
+        """Lookups over the geoms for read_contacts, built once: the foot and the leg that
+        hold each geom."""
         m = self.model
-        n = m.ngeom
-        self._pair_stride = np.array([n, 1], dtype=np.int32)
-        self._body_name_of_geom = [m.body(m.geom_bodyid[g]).name for g in range(n)]
-        # Per pair: the foot a contact puts on the floor, and the sign that turns MuJoCo's
-        # force (on geom2) into the floor's force on the robot.
-        foot_of_geom = self._subtree_of_geom(self.foot_bodies)
-        foot_of_geom[foot_of_geom < 0] = _FLOOR_OTHER_BODY
-        floor = self.floor_geom
-        robot = np.arange(n) != floor
-        foot_of_pair = np.full((n, n), _NOT_FLOOR)
-        foot_of_pair[floor, robot] = foot_of_geom[robot]
-        foot_of_pair[robot, floor] = foot_of_geom[robot]
-        sign_of_pair = np.zeros((n, n))
-        sign_of_pair[floor, robot] = 1.0
-        sign_of_pair[robot, floor] = -1.0
-        self._foot_of_pair = foot_of_pair.ravel()
-        self._floor_force_sign = sign_of_pair.ravel()
-        self._foot_selector = np.eye(len(self.foot_bodies))  # row f: one-hot of foot f
-        self._unloaded = np.full(2, np.nan)
+        self._geom_names = [m.geom(g).name for g in range(m.ngeom)]
+        self._body_name_of_geom = [m.body(m.geom_bodyid[g]).name for g in range(m.ngeom)]
+        self._foot_of_geom = self._subtree_of_geom(self.foot_bodies, NO_FOOT)
         # A leg is the subtree hanging from the floating base that holds a foot.
         base = int(m.body_rootid[self.foot_bodies[0]])
         roots = []
@@ -130,14 +120,15 @@ class MujocoPlant:
             while int(m.body_parentid[b]) != base:
                 b = int(m.body_parentid[b])
             roots.append(b)
-        self._leg_of_geom = self._subtree_of_geom(np.array(roots))
-        leg = self._leg_of_geom[:, None]
-        self._legs_collide = ((leg >= 0) & (leg.T >= 0) & (leg != leg.T)).ravel()
+        self._leg_of_geom = self._subtree_of_geom(np.array(roots), NO_LEG)
+        # read_contacts' output of the leg pairs, one row per contact (grown on demand).
+        self._leg_pairs = np.empty((0, 2), dtype=np.int32)
 
-    def _subtree_of_geom(self, roots: np.ndarray) -> np.ndarray:
-        """(ngeom,) index in `roots` of the body at or above each geom's body, -1 if none."""
+    def _subtree_of_geom(self, roots: np.ndarray, outside: int) -> np.ndarray:
+        """(ngeom,) index in `roots` of the body at or above each geom's body, `outside` if
+        none."""
         m = self.model
-        subtree_of_body = np.full(m.nbody, -1)
+        subtree_of_body = np.full(m.nbody, outside, dtype=np.int64)
         for body in range(m.nbody):
             b = body
             while b not in roots and m.body_parentid[b] != b:
@@ -176,6 +167,13 @@ class MujocoPlant:
     def set_pushes(self, pushes: list[Push]) -> None:
         """Register the scenario's pushes (bodies resolved now, so typos fail early)."""
         self._pushes = [(self.body_id(p.body), p) for p in pushes]
+        if pushes:
+            self._push_span = (
+                min(p.start for p in pushes),
+                max(p.start + p.duration for p in pushes),
+            )
+        else:
+            self._push_span = (np.inf, -np.inf)
 
     def reset(self, qpos: np.ndarray) -> None:
         """Start at rest in configuration `qpos` (MuJoCo convention)."""
@@ -189,21 +187,26 @@ class MujocoPlant:
         return float(self.data.time)
 
     def read_sensors(self) -> SensorReading:
-        qpos, qvel = self._qpos, self._qvel
-        # Indexing with an index array copies already.
+        # One copy of qpos and one of qvel (take copies); the fields are views of them.
+        q = self._qpos.take(self._sensed_qpos)
+        v = self._qvel.take(self._sensed_qvel)
+        n = self._n_joints
         return SensorReading(
             time=float(self.data.time),
-            joint_position=qpos[self.joint_qpos],
-            joint_velocity=qvel[self.joint_dof],
-            base_quaternion_wxyz=qpos[3:7].copy(),
-            base_angular_velocity=qvel[3:6].copy(),
-            base_position=qpos[:3].copy(),
-            base_linear_velocity=qvel[:3].copy(),
+            joint_position=q[:n],
+            joint_velocity=v[:n],
+            base_quaternion_wxyz=q[self._base_quaternion],
+            base_angular_velocity=v[self._base_angular],
+            base_position=q[self._base_position],
+            base_linear_velocity=v[self._base_linear],
         )
 
     def apply(self, tau: np.ndarray, time: float) -> None:
         """Set actuator torques and the external pushes active at `time`."""
         self._ctrl[self.actuator_of_joint] = tau
+        first, last = self._push_span
+        if not (first <= time < last or self._pushing):
+            return  # no push can be active, none left in xfrc_applied
         active = [(body, push) for body, push in self._pushes if push.active(time)]
         if not (active or self._pushing):
             return
@@ -218,62 +221,56 @@ class MujocoPlant:
     def step(self, n_substeps: int) -> None:
         mujoco.mj_step(self.model, self.data, n_substeps)
 
-    def foot_contact(self) -> FootContact:
-        """Measured ground reaction force per foot, from MuJoCo's contacts."""
-        contact = self.data.contact  # arrays over the d.ncon contacts
-        geom = contact.geom
-        if len(geom) == 0:
-            return self._no_foot_contact(None)
-        pair = geom @ self._pair_stride
-        foot = self._foot_of_pair.take(pair)
-        other = None
-        rows: slice | np.ndarray = slice(None)  # the common case: only feet touch anything
-        if min(foot.tolist()) < 0:
-            others = np.flatnonzero(foot == _FLOOR_OTHER_BODY)
-            if others.size:
-                g1, g2 = geom[others[-1]].tolist()
-                other = self._body_name_of_geom[g2 if g1 == self.floor_geom else g1]
-            rows = np.flatnonzero(foot >= 0)
-            if rows.size == 0:
-                return self._no_foot_contact(other)
-            foot, pair = foot[rows], pair[rows]
-        force = self._contact_forces_world(contact, rows)
-        force *= self._floor_force_sign.take(pair)[:, None]
-        grf = self._foot_selector.take(foot, axis=0).T @ force
-        moment_xy = contact.pos[rows, :2].T @ force[:, 2]
-        total = sum(grf[:, 2].tolist())
-        cop = moment_xy / total if total > 0.0 else self._unloaded.copy()
-        return FootContact(grf=grf, cop=cop, other_contact=other)
-
-    def _no_foot_contact(self, other: str | None) -> FootContact:
-        grf = np.zeros((len(self.foot_bodies), 3))
-        return FootContact(grf=grf, cop=self._unloaded.copy(), other_contact=other)
-
-    def _contact_forces_world(self, contact, rows: slice | np.ndarray) -> np.ndarray:
-        """(k, 3) MuJoCo's force of the contacts `rows` on their geom2, world [N].
-
-        Condim-3 contacts of a pyramidal cone are decoded here as mj_contactForce does;
-        any other contact (elliptic cone, other condim, excluded) goes through
-        mj_contactForce itself.
-        """
+    def contacts(self) -> tuple[FootContact, list[tuple[str, str]]]:
+        """foot_contact() and leg_contacts() from one pass over MuJoCo's contacts."""
         d = self.data
-        address = contact.efc_address[rows]
-        mu = contact.friction[rows, :2]
-        dim = contact.dim[rows]
-        pyramidal = self.model.opt.cone == _PYRAMIDAL
-        # Python's min and set beat numpy's reductions on a few elements.
-        if pyramidal and set(dim.tolist()) == {3} and min(address.tolist()) >= 0:
-            local = _decode_pyramids(d.efc_force, address, mu)
-        else:
-            fast = (dim == 3) & (address >= 0) & pyramidal
-            local = np.empty((len(address), 3))
-            local[fast] = _decode_pyramids(d.efc_force, address[fast], mu[fast])
-            general = np.flatnonzero(~fast)
-            for row, i in zip(general, np.arange(d.ncon)[rows][general], strict=True):
-                mujoco.mj_contactForce(self.model, d, int(i), self._contact_force)
-                local[row] = self._contact_force[:3]
-        # The frame's rows are the normal and the two tangents, world.
-        return np.matmul(local[:, None, :], contact.frame[rows].reshape(-1, 3, 3))[:, 0]
+        contact = d.contact  # arrays over the d.ncon contacts
+        if d.ncon > len(self._leg_pairs):
+            self._leg_pairs = np.empty((2 * d.ncon, 2), dtype=np.int32)
+        grf = np.empty((len(self.foot_bodies), 3))
+        cop = np.empty(2)
+        fields = (
+            contact.geom,
+            contact.frame,
+            contact.pos,
+            contact.efc_address,
+            contact.dim,
+            contact.friction,
+            d.efc_force,
+            self._opt.cone == _PYRAMIDAL,
+        )
+        tables = (self.floor_geom, self._foot_of_geom, self._leg_of_geom, grf, cop)
+        other, n_legs, needs_general = read_contacts(
+            *fields, _NO_GENERAL_FORCE, *tables, self._leg_pairs
+        )
+        if needs_general:  # a foot contact of an elliptic cone or of another condim
+            general = self._general_contact_forces()
+            other, n_legs, _ = read_contacts(*fields, general, *tables, self._leg_pairs)
+        foot = FootContact(grf, cop, None if other < 0 else self._body_name_of_geom[other])
+        if not n_legs:
+            return foot, []
+        names = self._geom_names
+        legs = [(names[g1], names[g2]) for g1, g2 in self._leg_pairs[:n_legs].tolist()]
+        return foot, legs
+
+    def _general_contact_forces(self) -> np.ndarray:
+        """(ncon, 3) contact-frame force (normal, tangent 1, tangent 2) of every contact on
+        its geom2, from mj_contactForce [N]."""
+        m, d, wrench = self.model, self.data, self._contact_force
+        forces = np.empty((d.ncon, 3))
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, wrench)
+            forces[i] = wrench[:3]
+        return forces
+
+    def foot_contact(self) -> FootContact:
+        """Measured ground reaction force per foot, from MuJoCo's contacts.
+
+        The floor's force on each foot sums its contacts'. A condim-3 contact of a
+        pyramidal cone is decoded in read_contacts as mj_contactForce does; any other
+        (elliptic cone, other condim) goes through mj_contactForce itself.
+        """
+        return self.contacts()[0]
 
     def leg_contacts(self) -> list[tuple[str, str]]:
         """Active MuJoCo contacts between geoms of two different legs (legs colliding).
@@ -285,31 +282,7 @@ class MujocoPlant:
         Returns:
             One (geom, geom) name pair per contact, the first foot's leg first.
         """
-        geom = self.data.contact.geom
-        touching = self._legs_collide.take(geom @ self._pair_stride)
-        if not touching.any():
-            return []
-        m, leg = self.model, self._leg_of_geom
-        pairs = []
-        for g1, g2 in geom[touching].tolist():
-            first, second = (g2, g1) if leg[g1] > leg[g2] else (g1, g2)
-            pairs.append((m.geom(first).name, m.geom(second).name))
-        return pairs
-
-
-def _decode_pyramids(efc_force: np.ndarray, address: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    """(k, 3) contact-frame forces (normal, tangent 1, tangent 2) of k condim-3 contacts of a
-    pyramidal cone, as mju_decodePyramid computes them: the normal is the sum of the 4 edge
-    forces, tangent i is mu_i (V0_i - V1_i).
-
-    Args:
-        efc_force: MuJoCo's constraint forces.
-        address: (k,) first efc row of each contact.
-        mu: (k, 2) the contacts' tangential friction coefficients.
-    """
-    local = efc_force.take(address[:, None] + _PYRAMID_EDGES) @ _PYRAMID_DECODE
-    local[:, 1:] *= mu
-    return local
+        return self.contacts()[1]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
