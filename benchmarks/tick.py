@@ -79,7 +79,7 @@ def replay(
         plant.data.time = float(states.log["t"][i])
         mujoco.mj_forward(plant.model, plant.data)
         reading = plant.read_sensors()
-        contact = plant.foot_contact()
+        contact, _ = plant.contacts()
         normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
         clock.clear()
         out = controller.step(reading, normal, clock)

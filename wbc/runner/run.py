@@ -256,8 +256,7 @@ def run_scenario(
         for i in ticks:
             reading = plant.read_sensors()
             t = reading.time
-            contact = plant.foot_contact()
-            legs_touching = plant.leg_contacts()
+            contact, legs_touching = plant.contacts()
             if legs_touching:
                 leg_collision_ticks += 1
                 leg_collision_pairs.update(legs_touching)
