@@ -70,6 +70,21 @@ def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndar
     return centroid, rate
 
 
+@numba.njit(cache=True)
+def _project_along_ray(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The CoP moved towards the centroid until eq. (14) pulls nowhere; whether it moved.
+
+    f_zj / F = 1/k + s rate_j along the segment (s = 1 at `cop`): non-negative for
+    every j while s <= (1/k) / -min(rate).
+    """
+    centroid, rate = _eq14_weights_along(points_xy, cop)
+    lowest = rate.min()
+    scale = 1.0 if lowest >= 0.0 else min(1.0, (1.0 / points_xy.shape[0]) / -lowest)
+    if scale >= 1.0:
+        return cop, False
+    return centroid + scale * (cop - centroid), True
+
+
 class ClosedFormRegion:
     """CoPs whose eq. (14) forces are all non-negative; projection along rays from the centroid.
 
@@ -93,13 +108,8 @@ class ClosedFormRegion:
 
         Returns `cop` itself when it is inside.
         """
-        centroid, rate = _eq14_weights_along(self._points, cop)
-        lowest = float(rate.min())  # per unit of the segment centroid -> cop
-        if lowest >= 0.0:
-            return cop
-        # f_zj / F = 1/k + s rate_j >= 0 for every j while s <= (1/k) / -min(rate).
-        scale = self._uniform / -lowest
-        return cop if scale >= 1.0 else centroid + scale * (cop - centroid)
+        projected, moved = _project_along_ray(self._points, cop)
+        return projected if moved else cop
 
     def contains(self, cop: np.ndarray, margin: float = 0.0) -> bool:
         _, rate = _eq14_weights_along(self._points, cop)
