@@ -120,6 +120,9 @@ class RobotModel:
         self._sole_axes = np.array([frames[f].placement.rotation[:, 0] for f in self.sole_frames])
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
         self._placements = np.zeros((len(self.foot_joints), 4, 4))
+        # Live references into self.data (pinocchio returns them; they follow each pass).
+        self._foot_placements = tuple(self.data.oMi[j] for j in self.foot_joints)
+        self._com = self.data.com[0]
         self._chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
         for f, joint in enumerate(self.foot_joints):
             for j in self.model.supports[joint]:
@@ -178,8 +181,8 @@ class RobotModel:
         pin.computeJointJacobians(model, data, q)  # includes the forward kinematics
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)  # from the pass above
         placements = self._placements
-        for f, joint in enumerate(self.foot_joints):
-            placements[f] = data.oMi[joint].homogeneous
+        for f, placement in enumerate(self._foot_placements):
+            placements[f] = placement.homogeneous
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
             placements,
             data.J,
@@ -192,7 +195,7 @@ class RobotModel:
             self._sole_axes,
         )
         return KinematicState(
-            com=data.com[0].copy(),
+            com=self._com.copy(),
             com_vel=com_vel,
             com_jacobian=com_jacobian,
             points=points,
