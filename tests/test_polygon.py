@@ -15,7 +15,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from wbc.distribution import polygon as polygon_module
 from wbc.distribution.polygon import Polygon, convex_hull, hull_indices, support_polygon
 
 # Micrometre grid: features far above the hull's 1e-12 m tolerance, collinearity exact
@@ -240,15 +239,60 @@ def test_bad_input_is_rejected(bad: np.ndarray) -> None:
         support_polygon(bad)
 
 
-def fresh_polygon(points: np.ndarray) -> Polygon:
-    """support_polygon without its cache of recent hulls: the reference for the cache."""
-    saved = dict(polygon_module._RECENT_HULLS)
-    polygon_module._RECENT_HULLS.clear()
-    try:
-        return support_polygon(points)
-    finally:
-        polygon_module._RECENT_HULLS.clear()
-        polygon_module._RECENT_HULLS.update(saved)
+def reference_hull(points: np.ndarray, tol: float = 1e-12) -> list[int]:
+    """The documented hull in plain Python, step by step: the reference for the kernel.
+
+    Stable sort by (x, y); drop points within tol of the previous kept one; monotone
+    chain with exact turns; drop the flattest vertex while its turn (an area) is within
+    tol times the extent (at least 1 m), restarting from the lowest (x, y) if any was
+    dropped; under 3 vertices, the two points farthest apart (or one).
+    """
+    xy = [tuple(p) for p in np.asarray(points, dtype=float)[:, :2]]
+    order = sorted(range(len(xy)), key=xy.__getitem__)
+    uniq = [order[0]]
+    for i in order[1:]:
+        (x, y), (px, py) = xy[i], xy[uniq[-1]]
+        if abs(x - px) > tol or abs(y - py) > tol:
+            uniq.append(i)
+    if len(uniq) <= 2:
+        return uniq
+
+    def turn(o: int, a: int, b: int) -> float:
+        return cross(np.subtract(xy[a], xy[o]), np.subtract(xy[b], xy[o]))
+
+    def chain(sequence: list[int]) -> list[int]:
+        out: list[int] = []
+        for i in sequence:
+            while len(out) >= 2 and not turn(out[-2], out[-1], i) > 0.0:
+                out.pop()
+            out.append(i)
+        return out[:-1]
+
+    hull = chain(uniq) + chain(uniq[::-1])
+    ys = [xy[i][1] for i in hull]
+    eps = tol * max(xy[uniq[-1]][0] - xy[uniq[0]][0], max(ys) - min(ys), 1.0)
+    dropped = False
+    while len(hull) >= 3:
+        m = len(hull)
+        turns = [turn(hull[i - 1], hull[i], hull[(i + 1) % m]) for i in range(m)]
+        if min(turns) > eps:
+            break
+        del hull[turns.index(min(turns))]
+        dropped = True
+    if len(hull) < 3:
+
+        def farthest(i: int) -> int:
+            return max(uniq, key=lambda j: float(np.hypot(*np.subtract(xy[j], xy[i]))))
+
+        end = farthest(uniq[0])
+        start = farthest(end)
+        if np.all(np.abs(np.subtract(xy[start], xy[end])) <= tol):
+            return [uniq[0]]
+        return sorted([start, end], key=xy.__getitem__)
+    if dropped:
+        first = min(range(len(hull)), key=lambda i: xy[hull[i]])
+        hull = hull[first:] + hull[:first]
+    return hull
 
 
 def sole_layouts(rng: np.random.Generator) -> np.ndarray:
@@ -270,34 +314,22 @@ def sole_layouts(rng: np.random.Generator) -> np.ndarray:
     return points
 
 
-def test_recent_hulls_give_exactly_the_fresh_polygon(monkeypatch) -> None:
-    """Ticks of drifting soles: the cached hull is used and is bit for bit the fresh one."""
+def test_hull_is_the_reference_hull_on_sole_layouts() -> None:
+    """Soles drifting from round-off to millimetres: the compiled hull, index for index."""
     rng = np.random.default_rng(11)
-    fresh_calls = []
-    monkeypatch.setattr(
-        polygon_module,
-        "hull_of_subset",
-        lambda xy, subset, f=polygon_module.hull_of_subset: fresh_calls.append(1) or f(xy, subset),
-    )
-    calls = 0
-    for _ in range(150):
+    dropped = 0
+    for _ in range(600):
         base = sole_layouts(rng)
-        scale = 10.0 ** rng.uniform(-17, -4)  # from round-off to a visible drift
-        for _ in range(20):
-            points = base + rng.normal(0.0, scale, base.shape)
-            poly = support_polygon(points)
-            reference = fresh_polygon(points)
-            calls += 1
-            for got, want in zip(poly, reference, strict=True):
-                assert np.array_equal(got, want)
-            # Points the hull drops as collinear lie within its tolerance of an edge: the
-            # turn they make, 1e-12 m^2, over the edge's length (>= 0.01 m here).
-            assert np.max(points @ poly.normals.T - poly.offsets) <= 1e-10
-    # Both paths ran: hulls taken from the cache and hulls computed afresh (the
-    # reference's own calls aside). Noise on aligned soles makes their edge points
-    # come and go, so misses are frequent here; the closed loop hits nearly always.
-    misses = len(fresh_calls) - calls
-    assert 0.1 * calls < misses < 0.9 * calls
+        points = base + rng.normal(0.0, 10.0 ** rng.uniform(-17, -3), base.shape)
+        idx = hull_indices(points)
+        assert idx.tolist() == reference_hull(points)
+        dropped += len(idx) < len(points)
+        poly = support_polygon(points)
+        np.testing.assert_array_equal(poly.vertices, points[idx])
+        # Points the hull drops as collinear lie within its tolerance of an edge: the
+        # turn they make, 1e-12 m^2, over the edge's length (>= 0.01 m here).
+        assert np.max(points @ poly.normals.T - poly.offsets) <= 1e-10
+    assert dropped > 100  # collinear edge points were met and dropped
 
 
 @settings(max_examples=200, deadline=None)
@@ -305,13 +337,11 @@ def test_recent_hulls_give_exactly_the_fresh_polygon(monkeypatch) -> None:
 def test_hull_of_points_perturbed_at_the_tolerance_contains_them(
     points: np.ndarray, exponent: int, seed: int
 ) -> None:
-    """Near-collinear, near-duplicate points: the hull still holds every point."""
+    """Near-collinear, near-duplicate points: the reference hull, holding every point."""
     rng = np.random.default_rng(seed)
     points = points + rng.normal(0.0, 10.0**exponent, points.shape)
+    assert hull_indices(points).tolist() == reference_hull(points)
     poly = support_polygon(points)
-    reference = fresh_polygon(points)
-    for got, want in zip(poly, reference, strict=True):
-        assert np.array_equal(got, want)
     assert np.max(points @ poly.normals.T - poly.offsets) <= 1e-9
     if not poly.is_degenerate:
         edge = np.roll(poly.vertices, -1, axis=0) - poly.vertices

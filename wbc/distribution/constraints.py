@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbc.distribution.polygon import hull_of_subset
+from wbc.distribution.polygon import hull_indices
 from wbc.distribution.types import DistributionRequest
 
 #: A configured margin is capped at this fraction of the distance from the polygon's
@@ -143,22 +143,23 @@ def support_edges(
         foot_of_point: (k,) foot index of each point.
     """
     k = points.shape[0]
-    xy = np.asarray(points, dtype=float)[:, :2].tolist()
-    feet_of = np.asarray(foot_of_point).tolist()
-    feet = sorted(set(feet_of))
-    foot_groups = [[j for j in range(k) if feet_of[j] == f] for f in feet]
+    xy = np.asarray(points, dtype=float)[:, :2]
+    feet_of = np.asarray(foot_of_point)
+    feet = sorted(set(feet_of.tolist()))
+    foot_groups = [np.flatnonzero(feet_of == f) for f in feet]
     # Sole hulls first; the support hull is the hull of their vertices.
-    foot_hulls = [hull_of_subset(xy, idx) for idx in foot_groups]
+    foot_hulls = [idx[hull_indices(xy[idx])] for idx in foot_groups]
     everyone = list(range(k))
     if len(feet) == 1:
         # Single support: the sole is the whole support; keep the stricter margin.
         margin = max(constraints.cop_margin, constraints.sole_margin)
-        polygons = [(foot_hulls[0], everyone, margin)]
+        polygons = [(foot_hulls[0].tolist(), everyone, margin)]
     else:
-        total = hull_of_subset(xy, [j for hull in foot_hulls for j in hull])
-        polygons = [(total, everyone, constraints.cop_margin)]
+        corners = np.concatenate(foot_hulls)
+        total = corners[hull_indices(xy[corners])]
+        polygons = [(total.tolist(), everyone, constraints.cop_margin)]
         polygons += [
-            (hull, idx, constraints.sole_margin)
+            (hull.tolist(), idx.tolist(), constraints.sole_margin)
             for hull, idx in zip(foot_hulls, foot_groups, strict=True)
         ]
     tails: list[int] = []

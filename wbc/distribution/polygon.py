@@ -8,13 +8,11 @@ The paper requires the CoP r_P to lie in the "supporting convex hull composed of
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from typing import NamedTuple
 
 import numpy as np
 
-#: Collinearity and duplicate threshold of the hull, as a length [m].
-HULL_TOLERANCE = 1e-12
+from wbc.distribution.hull import HULL_TOLERANCE, monotone_chain
 
 
 class Polygon(NamedTuple):
@@ -216,108 +214,23 @@ def _nearest_on_ring(ring: list[float], x: float, y: float) -> tuple[float, floa
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
-    """Indices of the hull vertices, counter-clockwise; see :func:`hull_of_subset`.
+    """Indices of the hull vertices, counter-clockwise; see :func:`monotone_chain`.
 
     Args:
-        points_xy: (n, 2) [m], n >= 1.
+        points_xy: (n, 2) [m], n >= 1; extra columns are ignored.
 
     Returns:
         (m,) int indices into points_xy, m <= n, starting from the lowest (x, y) vertex.
+
+    Raises:
+        ValueError: on a non-finite input.
     """
-    xy = np.asarray(points_xy, dtype=float)[:, :2].tolist()
-    return np.array(hull_of_subset(xy, range(len(xy))), dtype=np.intp)
-
-
-def hull_of_subset(xy: list[list[float]], subset: Iterable[int]) -> list[int]:
-    """Hull vertices of the points xy[i], i in subset, as indices into xy.
-
-    Andrew's monotone chain with exact turn tests, then the vertices whose turn is
-    within the tolerance (collinear points, near-duplicates) are dropped, flattest
-    first. Testing the turns with a tolerance inside the chain instead can drop a true
-    corner: with x coordinates within the tolerance of each other, sorting by x no
-    longer orders the points along a nearly vertical edge. A hull of fewer than 3
-    vertices is the segment between the two points farthest apart, or a single point.
-
-    Plain Python floats on purpose: for the <= 16 points of a biped's soles this is
-    several times faster than numpy's per-call overhead.
-
-    Returns:
-        Counter-clockwise, no three collinear, starting from the lowest (x, y) vertex.
-    """
-    order = sorted(subset, key=xy.__getitem__)
-    uniq = [order[0]]
-    px, py = xy[order[0]]
-    for i in order[1:]:
-        x, y = xy[i]
-        if abs(x - px) > HULL_TOLERANCE or abs(y - py) > HULL_TOLERANCE:
-            uniq.append(i)
-            px, py = x, y
-    if len(uniq) <= 2:
-        return uniq
-    hull = _chain(xy, uniq)[:-1] + _chain(xy, uniq[::-1])[:-1]
-    return _without_flat_vertices(xy, hull, uniq)
-
-
-def _chain(xy: list[list[float]], sequence: list[int]) -> list[int]:
-    """One monotone chain: the points of `sequence` at strict left turns."""
-    out: list[int] = []
-    for i in sequence:
-        bx, by = xy[i]
-        while len(out) >= 2:
-            ox, oy = xy[out[-2]]
-            ax, ay = xy[out[-1]]
-            if (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > 0.0:
-                break
-            out.pop()
-        out.append(i)
-    return out
-
-
-def _without_flat_vertices(xy: list[list[float]], hull: list[int], uniq: list[int]) -> list[int]:
-    """The hull without vertices turning by no more than the tolerance, flattest first."""
-    m = len(hull)
-    if m < 3:
-        return _segment(xy, uniq)
-    pts = [xy[i] for i in hull]
-    # Twice the area of (previous, vertex, next): > 0 for a left turn [m^2].
-    before, after = pts[-1:] + pts[:-1], pts[1:] + pts[:1]
-    turns = [
-        (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
-        for (ox, oy), (ax, ay), (bx, by) in zip(before, pts, after, strict=True)
-    ]
-    flattest = min(turns)
-    ys = [y for _, y in pts]
-    # Turns are areas: scale the tolerance by the extent to keep it a length.
-    eps = HULL_TOLERANCE * max(xy[uniq[-1]][0] - xy[uniq[0]][0], max(ys) - min(ys), 1.0)
-    if flattest > eps:
-        return hull
-    while flattest <= eps:
-        i = turns.index(flattest)
-        del hull[i], pts[i], turns[i]
-        m -= 1
-        if m < 3:
-            return _segment(xy, uniq)
-        for j in (i - 1, i % m):  # the neighbours of the dropped vertex turn anew
-            (ox, oy), (ax, ay), (bx, by) = pts[j - 1], pts[j], pts[(j + 1) % m]
-            turns[j] = (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
-        flattest = min(turns)
-    start = min(range(m), key=lambda j: pts[j])
-    return hull[start:] + hull[:start]
-
-
-def _segment(xy: list[list[float]], uniq: list[int]) -> list[int]:
-    """The two points of `uniq` farthest apart, lowest (x, y) first; one if they coincide."""
-
-    def farthest(i: int) -> int:
-        x, y = xy[i]
-        return max(uniq, key=lambda j: (xy[j][0] - x) ** 2 + (xy[j][1] - y) ** 2)
-
-    end = farthest(uniq[0])
-    start = farthest(end)
-    (ax, ay), (bx, by) = xy[start], xy[end]
-    if abs(ax - bx) <= HULL_TOLERANCE and abs(ay - by) <= HULL_TOLERANCE:
-        return [uniq[0]]
-    return sorted([start, end], key=xy.__getitem__)
+    pts = np.asarray(points_xy, dtype=float)
+    hull = np.empty(pts.shape[0], dtype=np.intp)
+    m = monotone_chain(pts[:, :2], hull, np.empty((pts.shape[0], 5)))
+    if m == 0:
+        raise ValueError("points_xy must be finite")
+    return hull[:m]
 
 
 def convex_hull(points_xy: np.ndarray) -> np.ndarray:
@@ -329,10 +242,6 @@ def convex_hull(points_xy: np.ndarray) -> np.ndarray:
 def support_polygon(points_xy: np.ndarray) -> Polygon:
     """Convex hull of contact points as a :class:`Polygon` (vertices, normals, offsets).
 
-    The hull of the same contact points rarely changes from one control tick to the
-    next, so recent hulls are tried first (:func:`_verified_hull`); the result is always
-    exactly that of :func:`hull_of_subset`.
-
     Args:
         points_xy: (n, 2) contact point positions [m]; extra columns (z) are ignored.
 
@@ -342,121 +251,17 @@ def support_polygon(points_xy: np.ndarray) -> Polygon:
     pts = np.asarray(points_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[0] == 0 or pts.shape[1] < 2:
         raise ValueError(f"points_xy must have shape (n >= 1, 2), got {pts.shape}")
-    xy = (pts if pts.shape[1] == 2 else pts[:, :2]).tolist()
-    # A sum is finite only if every term is (an overflow is checked again below).
-    if not math.isfinite(sum(map(sum, xy))) and not np.isfinite(pts[:, :2]).all():
+    xy = pts[:, :2]
+    n = pts.shape[0]
+    hull = np.empty(n, dtype=np.intp)
+    table = np.empty((n, 5))
+    m = monotone_chain(xy, hull, table)
+    if m == 0:
         raise ValueError("points_xy must be finite")
-    n = len(xy)
-    recent = _RECENT_HULLS.setdefault(n, [])
-    for rank, (candidate, others) in enumerate(recent):
-        found = _verified_hull(xy, candidate, others)
-        if found is not None:
-            if rank:
-                recent.insert(0, recent.pop(rank))
-            return _polygon(*found)
-    hull = hull_of_subset(xy, range(n))
-    if len(hull) < 3:
-        return _degenerate_polygon(pts[hull, :2])
-    vertex = set(hull)
-    recent.insert(0, (tuple(hull), tuple(j for j in range(n) if j not in vertex)))
-    del recent[_RECENT_PER_SIZE:]
-    return _polygon(hull, _edge_rows([xy[i] for i in hull]))
-
-
-#: Recent hulls per number of points, most recent first: (vertex indices, the others).
-_RECENT_HULLS: dict[int, list[tuple[tuple[int, ...], tuple[int, ...]]]] = {}
-_RECENT_PER_SIZE = 4
-#: Margins of :func:`_verified_hull`, far beyond the hull's tolerance and round-off.
-_TWIN_DISTANCE = 1e-6  # [m] a point this near two edge lines may be a vertex's twin
-_FLAT_EXCESS = 1e-14  # [m] a point at most this far beyond an edge is flat on it
-_TURN_FACTOR = 100.0  # vertices turn by this many times the tolerance at least
-_EDGE_FACTOR = 1e-4  # edges are at least this times the extent long [m / m]
-
-
-def _edge_rows(v: list[list[float]]) -> list[float]:
-    """(x, y, n_x, n_y, b) of vertex i and edge i (vertex i to i + 1), flat [m]."""
-    rows: list[float] = []
-    for (ax, ay), (bx, by) in zip(v, v[1:] + v[:1], strict=True):
-        ex, ey = bx - ax, by - ay
-        inv = 1.0 / math.hypot(ex, ey)
-        nx, ny = ey * inv, -ex * inv
-        rows += (ax, ay, nx, ny, nx * ax + ny * ay)
-    return rows
-
-
-def _verified_hull(
-    xy: list[list[float]], candidate: tuple[int, ...], others: tuple[int, ...]
-) -> tuple[list[int], list[float]] | None:
-    """The candidate vertex indices as :func:`hull_of_subset` returns them, or None.
-
-    Accepted only far from every decision the hull takes with its tolerance, where the
-    answer is certain: the candidate is a convex polygon (every turn left and well above
-    the tolerance, the edge directions winding once, no short edge), and every other
-    point is inside it, or at most _FLAT_EXCESS beyond a single edge (a collinear point,
-    which the hull drops), and near no second edge line (no twin of a vertex). The hull
-    then has exactly these vertices, started, like the hull, from the lowest (x, y).
-
-    Args:
-        candidate: vertex indices, counter-clockwise; others: every other index.
-
-    Returns:
-        The hull indices and their :func:`_edge_rows`.
-    """
-    v = [xy[i] for i in candidate]
-    rows: list[float] = []
-    lines = []
-    least_turn = math.inf
-    shortest = math.inf
-    perimeter_x = perimeter_y = 0.0  # twice the extent at least
-    crossings = 0
-    (ax, ay), (bx, by) = v[-1], v[0]
-    px, py = bx - ax, by - ay  # the edge into vertex 0
-    for (ax, ay), (bx, by) in zip(v, v[1:] + v[:1], strict=True):
-        ex, ey = bx - ax, by - ay
-        turn = px * ey - py * ex
-        length = math.hypot(ex, ey)
-        if turn < least_turn:
-            least_turn = turn
-        if length < shortest:
-            shortest = length
-        perimeter_x += abs(ex)
-        perimeter_y += abs(ey)
-        # Left turns of less than half a turn each: the edge directions wind once
-        # around iff they pass the direction -x once (from y > 0 to y <= 0).
-        crossings += py > 0.0 >= ey
-        px, py = ex, ey
-        if length > 0.0:  # the same arithmetic as _edge_rows: bit for bit its rows
-            inv = 1.0 / length
-            nx, ny = ey * inv, -ex * inv
-            b = nx * ax + ny * ay
-            lines.append((nx, ny, b))
-            rows += (ax, ay, nx, ny, b)
-    extent = max(perimeter_x, perimeter_y, 2.0)  # an upper bound: stricter margins
-    if not (
-        crossings == 1
-        and least_turn > _TURN_FACTOR * HULL_TOLERANCE * extent
-        and shortest > _EDGE_FACTOR * extent
-    ):
-        return None
-    for j in others:
-        x, y = xy[j]
-        near = False
-        for nx, ny, b in lines:
-            excess = nx * x + ny * y - b
-            if excess > -_TWIN_DISTANCE:
-                if excess > _FLAT_EXCESS or near:
-                    return None
-                near = True
-    start = v.index(min(v))
-    if start == 0:
-        return list(candidate), rows
-    return list(candidate[start:] + candidate[:start]), rows[5 * start :] + rows[: 5 * start]
-
-
-def _polygon(hull: list[int], rows: list[float]) -> Polygon:
-    """The Polygon of a proper hull from its :func:`_edge_rows` (one array, three views)."""
-    table = np.array(rows).reshape(len(hull), 5)
-    return Polygon(table[:, :2], table[:, 2:4], table[:, 4])
+    if m < 3:
+        return _degenerate_polygon(xy[hull[:m]])
+    rows = table[:m]  # one array, three views
+    return Polygon(rows[:, :2], rows[:, 2:4], rows[:, 4])
 
 
 def _degenerate_polygon(vertices: np.ndarray) -> Polygon:

@@ -1,0 +1,169 @@
+"""Convex hull of a few contact points, compiled: the vertices of the support polygon.
+
+One numba kernel (compiled on first use, cached next to this file) does the whole hull
+of a biped's 4 to 16 contact points in about a microsecond, where the same steps in
+Python took about ten.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+#: Collinearity and duplicate threshold of the hull, as a length [m].
+HULL_TOLERANCE = 1e-12
+
+
+@numba.njit(cache=True)
+def _before(xy: np.ndarray, i: int, j: int) -> bool:
+    """Point i before point j in (x, y) order."""
+    return xy[i, 0] < xy[j, 0] or (xy[i, 0] == xy[j, 0] and xy[i, 1] < xy[j, 1])
+
+
+@numba.njit(cache=True)
+def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
+    """Twice the signed area of the triangle (o, a, b) [m^2], > 0 for a left turn at a."""
+    return (xy[a, 0] - xy[o, 0]) * (xy[b, 1] - xy[o, 1]) - (xy[a, 1] - xy[o, 1]) * (
+        xy[b, 0] - xy[o, 0]
+    )
+
+
+@numba.njit(cache=True)
+def monotone_chain(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
+    """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
+
+    Andrew's monotone chain with exact turn tests, then the vertices whose turn is
+    within the tolerance (collinear points, near-duplicates) are dropped, flattest
+    first, and the vertices start from the lowest (x, y). Testing the turns with a
+    tolerance inside the chain instead can drop a true corner: with x coordinates within
+    the tolerance of each other, sorting by x no longer orders the points along a nearly
+    vertical edge. Points within the tolerance of an earlier one in (x, y) order are
+    dropped first. A hull of fewer than 3 vertices is the segment between the two points
+    farthest apart, lowest (x, y) first, or a single point.
+
+    Args:
+        xy: (n, 2) points [m], any layout.
+        hull: (n,) out: the vertex indices, counter-clockwise, in hull[:m].
+        table: (n, 5) out for m >= 3: row i = (x, y, n_x, n_y, b) of vertex i and of
+            edge i, from vertex i to i + 1, with outward unit normal n and offset b.
+    """
+    n = xy.shape[0]
+    for i in range(n):
+        if not (math.isfinite(xy[i, 0]) and math.isfinite(xy[i, 1])):
+            return 0
+    order = np.empty(n, dtype=np.intp)
+    for i in range(n):  # stable insertion sort: n is a few contact points
+        j = i
+        while j > 0 and _before(xy, i, order[j - 1]):
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = i
+    uniq = np.empty(n, dtype=np.intp)
+    uniq[0] = order[0]
+    count = 1
+    for i in order[1:]:
+        last = uniq[count - 1]
+        if abs(xy[i, 0] - xy[last, 0]) > HULL_TOLERANCE or (
+            abs(xy[i, 1] - xy[last, 1]) > HULL_TOLERANCE
+        ):
+            uniq[count] = i
+            count += 1
+    uniq = uniq[:count]
+    if count <= 2:
+        hull[:count] = uniq
+        return count
+    # Lower chain, then upper chain, each without its last point.
+    chains = np.empty(2 * count, dtype=np.intp)
+    m = 0
+    for chain in range(2):
+        first = m
+        for k in range(count):
+            b = uniq[k] if chain == 0 else uniq[count - 1 - k]
+            while m - first >= 2 and not _turn(xy, chains[m - 2], chains[m - 1], b) > 0.0:
+                m -= 1
+            chains[m] = b
+            m += 1
+        m -= 1
+    m = _drop_flat_vertices(xy, chains, m, uniq)
+    if m < 3:
+        return _segment(xy, uniq, hull)
+    hull[:m] = chains[:m]
+    for i in range(m):
+        a, b = hull[i], hull[(i + 1) % m]
+        ex, ey = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
+        inv = 1.0 / math.hypot(ex, ey)
+        nx, ny = ey * inv, -ex * inv
+        table[i, 0], table[i, 1] = xy[a, 0], xy[a, 1]
+        table[i, 2], table[i, 3] = nx, ny
+        table[i, 4] = nx * xy[a, 0] + ny * xy[a, 1]
+    return m
+
+
+@numba.njit(cache=True)
+def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarray) -> int:
+    """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance.
+
+    Returns the number of vertices left; when some were dropped, hull[:m] starts again
+    from the lowest (x, y).
+    """
+    turns = np.empty(m)
+    low_y, high_y = np.inf, -np.inf
+    for i in range(m):
+        turns[i] = _turn(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m])
+        low_y, high_y = min(low_y, xy[hull[i], 1]), max(high_y, xy[hull[i], 1])
+    # Turns are areas: scale the tolerance by the extent to keep it a length.
+    width = xy[uniq[-1], 0] - xy[uniq[0], 0]
+    eps = HULL_TOLERANCE * max(width, high_y - low_y, 1.0)
+    dropped = False
+    while m >= 3:
+        flattest = 0
+        for i in range(1, m):
+            if turns[i] < turns[flattest]:
+                flattest = i
+        if turns[flattest] > eps:
+            break
+        dropped = True
+        for i in range(flattest, m - 1):
+            hull[i] = hull[i + 1]
+            turns[i] = turns[i + 1]
+        m -= 1
+        if m >= 3:  # the neighbours of the dropped vertex turn anew
+            for i in ((flattest + m - 1) % m, flattest % m):
+                turns[i] = _turn(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m])
+    if dropped and m >= 3:
+        start = 0
+        for i in range(1, m):
+            if _before(xy, hull[i], hull[start]):
+                start = i
+        hull[:m] = np.roll(hull[:m], -start)
+    return m
+
+
+@numba.njit(cache=True)
+def _farthest(xy: np.ndarray, points: np.ndarray, i: int) -> int:
+    """The first of `points` farthest from point i."""
+    best, far = -1.0, points[0]
+    for j in points:
+        d = (xy[j, 0] - xy[i, 0]) ** 2 + (xy[j, 1] - xy[i, 1]) ** 2
+        if d > best:
+            best, far = d, j
+    return far
+
+
+@numba.njit(cache=True)
+def _segment(xy: np.ndarray, uniq: np.ndarray, hull: np.ndarray) -> int:
+    """Into hull: the two points of `uniq` farthest apart, lowest (x, y) first, or one."""
+    end = _farthest(xy, uniq, uniq[0])
+    start = _farthest(xy, uniq, end)
+    if (
+        abs(xy[start, 0] - xy[end, 0]) <= HULL_TOLERANCE
+        and abs(xy[start, 1] - xy[end, 1]) <= HULL_TOLERANCE
+    ):
+        hull[0] = uniq[0]
+        return 1
+    if _before(xy, end, start):
+        start, end = end, start
+    hull[0], hull[1] = start, end
+    return 2
