@@ -130,14 +130,8 @@ def frozen_qps(reqs: Sequence[DistributionRequest], settings: QPSettings) -> lis
     out = []
     for r in reqs:
         qp = builder.build(r)
-        out.append(
-            qp._replace(
-                **{
-                    f: None if getattr(qp, f) is None else getattr(qp, f).copy()
-                    for f in ("P", "q", "G", "h", "A", "b", "lb", "ub")
-                }
-            )
-        )
+        arrays = ("P", "q", "stacked", "h", "b", "lb", "ub")
+        out.append(qp._replace(**{f: getattr(qp, f).copy() for f in arrays}))
     return out
 
 

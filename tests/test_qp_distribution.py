@@ -451,14 +451,15 @@ def test_log_values_describe_the_solution() -> None:
     dist = QPDistribution(QPSettings(solver="daqp_direct", constraints=c))
     for req in requests(91, 40, cop_inside=False):
         out = dist.solve(req)
-        qp = dist.last_qp
-        assert qp is not None and out.status is DistributionStatus.SOLVED
-        x = np.concatenate([out.forces.ravel(), np.zeros(qp.q.shape[0] - 3 * req.n_points)])
-        if qp.layout.n_variables == 3 * req.n_points:
-            manual = int(np.count_nonzero(qp.h - qp.G @ x <= 1e-6))
-            manual += int(np.count_nonzero(x - qp.lb <= 1e-6))
-            assert out.active_constraints == manual
-        assert out.active_constraints >= 1
+        qp, solved = dist.last_qp, dist.last_solver_output
+        assert qp is not None and solved is not None and solved.x is not None
+        assert out.status is DistributionStatus.SOLVED
+        x = solved.x
+        np.testing.assert_array_equal(out.forces.ravel(), x[qp.layout.forces])
+        manual = int(np.count_nonzero(qp.h - qp.G @ x <= 1e-6))
+        manual += int(np.count_nonzero(x - qp.lb <= 1e-6) + np.count_nonzero(qp.ub - x <= 1e-6))
+        assert out.active_constraints == manual >= 1
+        assert out.slack == qp.max_slack(x)
 
 
 def test_qp_matrices_encode_the_documented_cost() -> None:
@@ -472,8 +473,20 @@ def test_qp_matrices_encode_the_documented_cost() -> None:
         assert np.linalg.eigvalsh(qp.P).min() > 0.0
         w = np.array(s.weights.force)
         const = float(w @ req.gaf_des**2)
+        # Diagonal, and the same for every request of this shape.
+        np.testing.assert_array_equal(qp.P, np.diag(np.diag(qp.P)))
+        again = build_force_qp(
+            replace(req, gaf_des=2.0 * req.gaf_des, cop_des=-req.cop_des),
+            replace(s, constraints=ContactConstraints(f_min=8.0)),
+        )
+        np.testing.assert_array_equal(again.P, qp.P)
+        assert qp.A is not None
         for _ in range(5):
             x = rng.normal(0.0, 100.0, qp.q.shape[0])
+            # The tracked wrench as the equalities tie it to the forces (coefficient -1).
+            x[qp.layout.tracking] = 0.0
+            x[qp.layout.tracking] = qp.A @ x - qp.b
+            np.testing.assert_allclose(qp.A @ x, qp.b, atol=1e-9)
             f = x[qp.layout.forces].reshape(-1, 3)
             moment = (req.contact_points[:, :2] - req.cop_des).T @ f[:, 2]
             slack_min = x[qp.layout.fmin_slack]
@@ -646,17 +659,14 @@ def test_reused_daqp_model_agrees_with_a_fresh_solve_every_tick() -> None:
         residual, _ = qp.check(out.x)
         assert residual <= TOL
         # The same QP handed to daqp.solve with a fresh workspace.
-        n = qp.q.shape[0]
-        upper = np.concatenate([np.minimum(qp.ub, 1e30), qp.h])
-        lower = np.concatenate([np.maximum(qp.lb, -1e30), np.full(qp.h.shape, -1e30)])
+        n, n_eq = qp.q.shape[0], qp.b.shape[0]
+        assert qp.A is not None and n_eq == 5
+        upper = np.concatenate([np.minimum(qp.ub, 1e30), qp.b, qp.h])
+        lower = np.concatenate([np.maximum(qp.lb, -1e30), qp.b, np.full(qp.h.shape, -1e30)])
+        sense = np.zeros(n + n_eq + qp.h.shape[0], dtype=np.intc)
+        sense[n : n + n_eq] = 5  # equalities
         x, _, exitflag, _ = daqp.solve(
-            qp.P,
-            qp.q,
-            qp.G,
-            upper,
-            lower,
-            np.zeros(n + qp.h.shape[0], dtype=np.intc),
-            primal_tol=1e-10,
+            qp.P, qp.q, np.vstack([qp.A, qp.G]), upper, lower, sense, primal_tol=1e-10
         )
         assert exitflag == 1
         np.testing.assert_allclose(out.x, x, rtol=0, atol=AGREE_ACTIVE_SET)

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from wbc.distribution.polygon import hull_indices
@@ -82,18 +83,11 @@ class SupportEdges(NamedTuple):
         tail: (r,) index of the point an edge starts from.
         head: (r,) index of the point it ends at (counter-clockwise).
         polygon: (r,) polygon of each edge.
-        member: (r, k) 1.0 where point j belongs to the edge's polygon, else 0.0;
-            column-major, so that member.T is the C-contiguous (k, r) layout in which
-            the rows are computed.
+        member: (r, k) 1.0 where point j belongs to the edge's polygon, else 0.0.
         margin: (r,) configured margin of the edge's polygon [m].
-        group_start: (g,) first row of each polygon that has edges.
-        group_of_row: (r,) index into group_start of each row.
+        group_of_row: (r,) index of the row's polygon among those with edges.
         neg_cap_weight: (r,) -MARGIN_CAP_FRACTION / number of points of the row's
             polygon: the cap on its margin is the mean member distance times this.
-        line_index: (2, 2, 3, r) flat indices into the (k, 3) homogeneous points
-            [x, y, 1]: with a = points.ravel()[line_index], the line of edge i,
-            head_i x tail_i, is component by component a[0, 0] a[1, 0] - a[0, 1] a[1, 1]
-            (left factors a[0], right factors a[1], each contiguous).
         foot_key: bytes of the (k,) foot assignment the hulls were computed for.
         cacheable: False when a degenerate hull makes reuse unsafe.
     """
@@ -103,10 +97,8 @@ class SupportEdges(NamedTuple):
     polygon: np.ndarray
     member: np.ndarray
     margin: np.ndarray
-    group_start: np.ndarray
     group_of_row: np.ndarray
     neg_cap_weight: np.ndarray
-    line_index: np.ndarray
     foot_key: bytes
     cacheable: bool
 
@@ -168,8 +160,8 @@ def support_edges(
     rows_margin: list[float] = []
     member_rows: list[list[float]] = []
     neg_inv: list[float] = []
-    group_start: list[int] = []
     group_of_row: list[int] = []
+    groups = 0
     cacheable = True
     for pid, (hull, idx, margin) in enumerate(polygons):
         m = len(hull)
@@ -179,76 +171,94 @@ def support_edges(
         mask = [0.0] * k
         for j in idx:
             mask[j] = 1.0
-        group_of_row += [len(group_start)] * m
-        group_start.append(len(tails))
         tails += hull
         heads += hull[1:] + hull[:1]
         polys += [pid] * m
         rows_margin += [margin] * m
         member_rows += [mask] * m
         neg_inv += [-MARGIN_CAP_FRACTION / len(idx)] * m
-    head = np.array(heads, dtype=np.intp)
-    tail = np.array(tails, dtype=np.intp)
-    # head x tail in homogeneous coordinates, component c: h[c+1] t[c+2] - h[c+2] t[c+1].
-    ends = np.stack([head, head, tail, tail]).reshape(2, 2, 1, -1)
-    line_index = 3 * ends + _LINE_COMPONENTS.reshape(2, 2, 3, 1)
+        group_of_row += [groups] * m
+        groups += 1
     return SupportEdges(
-        tail=tail,
-        head=head,
+        tail=np.array(tails, dtype=np.intp),
+        head=np.array(heads, dtype=np.intp),
         polygon=np.array(polys, dtype=np.intp),
-        member=np.asfortranarray(np.array(member_rows, dtype=float).reshape(-1, k)),
+        member=np.array(member_rows, dtype=float).reshape(-1, k),
         margin=np.array(rows_margin, dtype=float),
-        group_start=np.array(group_start, dtype=np.intp),
         group_of_row=np.array(group_of_row, dtype=np.intp),
         neg_cap_weight=np.array(neg_inv, dtype=float),
-        line_index=line_index,
         foot_key=np.ascontiguousarray(foot_of_point).tobytes(),
         cacheable=cacheable,
     )
 
 
-#: Coordinates taken for component c = 0, 1, 2 of head x tail: left factors h[c+1] and
-#: h[c+2], right factors t[c+2] and t[c+1].
-_LINE_COMPONENTS = np.array([[1, 2, 0], [2, 0, 1], [2, 0, 1], [1, 2, 0]])
+@numba.njit(cache=True)
+def _rows_from_edges(
+    points: np.ndarray,
+    tail: np.ndarray,
+    head: np.ndarray,
+    member: np.ndarray,
+    margin: np.ndarray,
+    group_of_row: np.ndarray,
+    neg_cap_weight: np.ndarray,
+    check: bool,
+) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray]:
+    """Coefficients, distances and capped margins of the rows of the given edges.
 
-
-def _rows_from_edges(points_h: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
-    """Rows for given edges; with `check`, None if they are no longer the hulls.
-
-    Runs every tick on cached edges, so it is written as few whole-array numpy calls,
-    each costing about a microsecond on arrays this small. The work is done on
-    transposed, (k, r) distances and (3, r) lines: every operation is then on
-    contiguous operands or broadcasts along the leading axis, which measured about half
-    the cost of the strided and trailing-axis variants. Rows are returned as views.
+    With `check`, the first value is False (and the rows meaningless) as soon as the
+    edges are no longer the hulls: two hull vertices (nearly) merged, or a point beyond
+    its polygon's edge by more than EDGE_REUSE_TOLERANCE; the hulls are then recomputed.
 
     Args:
-        points_h: (k, 3) homogeneous points [x, y, 1] [m].
+        points: (k, 2 or more) contact points [m], any layout.
     """
-    r = edges.tail.shape[0]
-    if r == 0:
-        empty = np.zeros((0, points_h.shape[0]))
-        return CopRows(empty, empty, edges.polygon, edges.margin, edges)
-    a = points_h.ravel()[edges.line_index]
-    products = a[0] * a[1]
-    line = products[0] - products[1]  # (3, r): (d_y, -d_x, c), outward for CCW
-    length = np.hypot(line[0], line[1])
-    if check and np.minimum.reduce(length) <= EDGE_REUSE_TOLERANCE:
-        return None  # two hull vertices (nearly) merged: recompute the hulls
-    line /= length  # unit normal n and -b
-    member = edges.member.T
-    distance = np.dot(points_h, line)
-    distance *= member  # (k, r) [m], zero outside the polygon
-    if check and np.maximum.reduce(distance, axis=None) > EDGE_REUSE_TOLERANCE:
-        return None  # a point left its polygon's cached hull: recompute the hulls
-    # Cap each polygon's margin by the depth of its point centroid (an affine function of
-    # the points, so it is the mean of the member distances).
-    cap = np.add.reduce(distance, axis=0)
-    cap *= edges.neg_cap_weight
-    margin = np.minimum.reduceat(cap, edges.group_start)[edges.group_of_row]
-    np.minimum(margin, edges.margin, out=margin)
-    coefficients = distance + margin
-    coefficients *= member
-    return CopRows(coefficients.T, distance.T, edges.polygon, margin, edges)
+    r, k = member.shape
+    distance = np.zeros((r, k))
+    coefficients = np.zeros((r, k))
+    effective = np.empty(r)
+    cap = np.full(r, np.inf)  # per polygon (there are fewer than rows)
+    for i in range(r):
+        t, h = tail[i], head[i]
+        dx, dy = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
+        length = math.hypot(dx, dy)
+        if check and length <= EDGE_REUSE_TOLERANCE:
+            return False, coefficients, distance, effective
+        nx, ny = dy / length, -dx / length  # outward for a counter-clockwise hull
+        b = nx * points[t, 0] + ny * points[t, 1]
+        total = 0.0
+        for j in range(k):
+            if member[i, j] != 0.0:
+                d = nx * points[j, 0] + ny * points[j, 1] - b
+                if check and d > EDGE_REUSE_TOLERANCE:
+                    return False, coefficients, distance, effective
+                distance[i, j] = d
+                total += d
+        # Cap each polygon's margin by the depth of its point centroid (an affine
+        # function of the points, so the mean of the member distances).
+        g = group_of_row[i]
+        cap[g] = min(cap[g], total * neg_cap_weight[i])
+    for i in range(r):
+        m = min(cap[group_of_row[i]], margin[i])
+        effective[i] = m
+        for j in range(k):
+            if member[i, j] != 0.0:
+                coefficients[i, j] = distance[i, j] + m
+    return True, coefficients, distance, effective
+
+
+def _rows(points: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
+    """:func:`_rows_from_edges` as CopRows; None if `check` finds the edges outdated."""
+    ok, coefficients, distance, margin = _rows_from_edges(
+        points,
+        edges.tail,
+        edges.head,
+        edges.member,
+        edges.margin,
+        edges.group_of_row,
+        edges.neg_cap_weight,
+        check,
+    )
+    return CopRows(coefficients, distance, edges.polygon, margin, edges) if ok else None
 
 
 def cop_rows(
@@ -267,9 +277,19 @@ def cop_rows(
         foot_of_point: (k,) foot index of each point.
         previous: edges returned by the previous call, for the same feet.
     """
-    points_h = np.ones((points.shape[0], 3))
-    points_h[:, :2] = points[:, :2]
-    return cop_rows_homogeneous(points_h, foot_of_point, constraints, previous)
+    if (
+        previous is not None
+        and previous.cacheable
+        and previous.foot_key == np.ascontiguousarray(foot_of_point).tobytes()
+    ):
+        rows = _rows(points, previous, check=True)
+        if rows is not None:
+            return rows
+    edges = support_edges(points, foot_of_point, constraints)
+    rows = _rows(points, edges, check=False)
+    if rows is None:  # unreachable: rows are only refused when checking cached edges
+        raise RuntimeError("fresh support edges were refused")
+    return rows
 
 
 def cop_rows_homogeneous(
@@ -278,20 +298,8 @@ def cop_rows_homogeneous(
     constraints: ContactConstraints,
     previous: SupportEdges | None = None,
 ) -> CopRows:
-    """:func:`cop_rows` for (k, 3) homogeneous points [x, y, 1] (a caller's buffer)."""
-    if (
-        previous is not None
-        and previous.cacheable
-        and previous.foot_key == np.ascontiguousarray(foot_of_point).tobytes()
-    ):
-        rows = _rows_from_edges(points_h, previous, check=True)
-        if rows is not None:
-            return rows
-    edges = support_edges(points_h, foot_of_point, constraints)
-    rows = _rows_from_edges(points_h, edges, check=False)
-    if rows is None:  # unreachable: rows are only refused when checking cached edges
-        raise RuntimeError("fresh support edges were refused")
-    return rows
+    """:func:`cop_rows` for (k, 3) homogeneous points [x, y, 1] (their x, y are used)."""
+    return cop_rows(points_h, foot_of_point, constraints, previous)
 
 
 class ConstraintViolation(NamedTuple):

@@ -22,6 +22,7 @@ from proxsuite import proxqp
 
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.constraints import constraint_violation, project_onto_constraints
+from wbc.distribution.qp_kernels import daqp_limits
 from wbc.distribution.qp_problem import (
     DAQP_DIRECT,
     PROXSUITE,
@@ -110,14 +111,16 @@ class ProxsuiteBackend:
 
     def solve(self, qp: ForceQP) -> SolverOutput:
         n_in = qp.G.shape[0]
-        shape = (qp.q.shape[0], 0 if qp.A is None else qp.A.shape[0], n_in)
+        A = qp.A
+        b = None if A is None else qp.b
+        shape = (qp.q.shape[0], 0 if A is None else A.shape[0], n_in)
         # A failed solve leaves a useless warm start: start the next tick afresh.
         if shape != self._shape or self._qp is None or self._failed:
             self._qp = self._new_qp(*shape)
             self._shape = shape
             self.init_count += 1
             self._lower = np.full(n_in, -np.inf)
-            self._qp.init(qp.P, qp.q, qp.A, qp.b, qp.G, self._lower, qp.h, qp.lb, qp.ub)
+            self._qp.init(qp.P, qp.q, A, b, qp.G, self._lower, qp.h, qp.lb, qp.ub)
         else:
             # Warm starting "with previous result" also inherits the previous proximal
             # parameters: after one hard tick mu_in stayed near 1 and every later tick hit
@@ -125,8 +128,8 @@ class ProxsuiteBackend:
             self._qp.update(
                 qp.P,
                 qp.q,
-                qp.A,
-                qp.b,
+                A,
+                b,
                 qp.G,
                 self._lower,
                 qp.h,
@@ -154,10 +157,13 @@ class DaqpBackend:
     small dense problems it was several times faster than proxsuite here (see
     benchmarks/distribution.py). ``daqp.solve`` allocates, sets up and frees a workspace
     on every call; the model keeps its workspace and its working set from tick to tick,
-    so a tick is one ``update`` and one ``solve``. The update is most of the tick: DAQP
-    refactors P and forms G R^-1 in C, about 4 us plus 0.1 us per row here, so without
-    torque slacks, where the lower torque rows of G are the upper ones negated
-    (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one two-sided row.
+    so a tick is one ``update`` and one ``solve``. The Hessian is diagonal and constant
+    (see :class:`~wbc.distribution.qp_problem.ForceQP`), so it is given at setup only
+    (again only if a QP brings a different one): DAQP then skips the factorisation and
+    scales the constraint rows by its diagonal, O(rows x n), instead of forming
+    G R^-1. Without torque slacks, where the lower torque rows of G are the upper ones
+    negated (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one
+    two-sided row; its rows are then a prefix of the QP's own [A; G] array (no copy).
     The model is set up again when the shape changes (points, hull edges, slacks).
     Bounds are passed only when the QP has finite ones.
 
@@ -170,67 +176,46 @@ class DaqpBackend:
         self._settings = {"primal_tol": 1e-10, "iter_limit": max(1000, settings.max_iter)}
         self._model: daqp.Model | None = None
         self._shape: tuple[int, int, int, int, int] | None = None
+        self._hessian = np.zeros((0, 0))
         self._upper = np.zeros(0)
         self._lower = np.zeros(0)
         self._sense = np.zeros(0, dtype=np.intc)
-        self._rows = np.zeros((0, 0))
-
-    def _arrays(self, qp: ForceQP, nb: int, paired: int) -> tuple[np.ndarray, np.ndarray]:
-        """This tick's constraint rows and upper limits, in the layout DAQP reads.
-
-        DAQP takes the first nb limits as simple bounds on x, then one per row of
-        [G; A], here G without its last `paired` rows (the negated torque rows, whose
-        limits become lower limits); equality rows have equal limits. Without bounds
-        and equalities, G and h go in as views (no copy).
-        """
-        m_in = qp.G.shape[0] - paired
-        G, h = qp.G[:m_in], qp.h[:m_in]
-        if paired:  # -T f <= e + tau_bias  <=>  T f >= -(e + tau_bias)
-            np.negative(qp.h[m_in:], out=self._lower[nb + m_in - paired : nb + m_in])
-        if not nb and qp.A is None:
-            return G, h
-        if nb:
-            np.minimum(qp.ub, _DAQP_INF, out=self._upper[:nb])
-            np.maximum(qp.lb, -_DAQP_INF, out=self._lower[:nb])
-        self._upper[nb : nb + m_in] = h
-        if qp.A is None:
-            return G, self._upper
-        np.concatenate((G, qp.A), out=self._rows)
-        self._upper[nb + m_in :] = qp.b
-        self._lower[nb + m_in :] = qp.b
-        return self._rows, self._upper
 
     def _allocate(self, shape: tuple[int, int, int, int, int]) -> None:
-        n, m_in, m_eq, nb, _ = shape
-        total = nb + m_in + m_eq
+        _, n_eq, m_rows, nb, _ = shape
+        total = nb + n_eq + m_rows
         self._upper = np.empty(total)
-        self._lower = np.full(total, -_DAQP_INF)
-        self._rows = np.empty((m_in + m_eq, n))
+        self._lower = np.empty(total)
         self._sense = np.zeros(total, dtype=np.intc)
-        self._sense[nb + m_in :] = 5  # equality rows
+        self._sense[nb : nb + n_eq] = 5  # equality rows
         self._shape = shape
         self._model = None
 
     def solve(self, qp: ForceQP) -> SolverOutput:
         lay = qp.layout
         n = qp.q.shape[0]
-        m_eq = 0 if qp.A is None else qp.A.shape[0]
+        n_eq = lay.n_equalities
         nb = n if lay.has_bounds else 0
         paired = 0
         if lay.torque_slack.start == lay.torque_slack.stop:
             paired = (lay.torque_rows.stop - lay.torque_rows.start) // 2
-        shape = (n, qp.G.shape[0] - paired, m_eq, nb, paired)
+        rows = qp.stacked[: qp.stacked.shape[0] - paired]
+        shape = (n, n_eq, rows.shape[0] - n_eq, nb, paired)
         if shape != self._shape:
             self._allocate(shape)
-        rows, upper = self._arrays(qp, nb, paired)
-        lower = self._lower
+        upper, lower = self._upper, self._lower
+        daqp_limits(qp.h, qp.b, qp.lb, qp.ub, nb, paired, _DAQP_INF, upper, lower)
         model = self._model
         if model is None:
             model = daqp.Model()
             flag, _ = model.setup(qp.P, qp.q, rows, upper, lower, self._sense)
             model.settings = self._settings
+            self._hessian = qp.P
+        elif qp.P is self._hessian or np.array_equal(qp.P, self._hessian):
+            flag = model.update(f=qp.q, A=rows, bupper=upper, blower=lower)
         else:
             flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=lower)
+            self._hessian = qp.P
         iterations = 0
         if flag >= 0:
             x, _, exitflag, info = model.solve()

@@ -1,9 +1,10 @@
 """The contact-force distribution as a quadratic program, built apart from any solver.
 
-Decision variables x = [f_S (3 k) | s_min (k, optional) | s_tau (n_a, optional)]: the
-3-D force at each contact point (reaction convention, point-major like
-``forces.ravel()``), then the slacks that relax the minimum normal force and the torque
-limits where hard constraints conflict. The problem reads, as in qpsolvers,
+Decision variables x = [f_S (3 k) | t (COST mode) | s_min (k, optional) | s_tau (n_a,
+optional)]: the 3-D force at each contact point (reaction convention, point-major like
+``forces.ravel()``), the tracked wrench, then the slacks that relax the minimum normal
+force and the torque limits where hard constraints conflict. The problem reads, as in
+qpsolvers,
 
     minimise 1/2 x^T P x + q^T x  s.t.  G x <= h,  A x = b,  lb <= x <= ub.
 
@@ -14,6 +15,12 @@ Cost (:attr:`TrackingMode.COST`), with F = f-bar_P and (x_P, y_P) = r-bar_P:
                                                              f_zP: a moment [N m]
     + eps ||f_S||^2                                          eq. (14)'s minimum norm
     + sum rho s + w_s s^2                                    exact penalty on the slacks
+
+written on the tracked wrench t = (sum_j f_Sj, sum_j (c_Sj - c_P) f_zSj) (its weighted
+components), which equality rows of A tie to the forces: ||t_F - F||^2_W + w_m ||t_M||^2.
+The minimiser is the same, and P is diagonal and constant: the contact positions and the
+desired CoP, which change every tick, sit in A and G only, so a solver reusing its
+factorisation of P need not redo it.
 
 In :attr:`TrackingMode.MIN_NORM` the two tracking terms become the equalities of
 eqs. (11)-(13) and the force cost is ||f_S||^2 alone: the QP is then the paper's
@@ -39,9 +46,10 @@ from wbc.distribution.constraints import (
     ContactConstraints,
     CopRows,
     SupportEdges,
-    cop_rows_homogeneous,
+    cop_rows,
     friction_faces,
 )
+from wbc.distribution.qp_kernels import check_solution, fill_tick, slack_flags
 from wbc.distribution.types import DistributionRequest
 
 #: Solvers reached without qpsolvers: one proxsuite dense object reused across ticks...
@@ -167,27 +175,35 @@ def slack_needed(request: DistributionRequest, constraints: ContactConstraints) 
     tm = request.torque_map
     if tm is None:
         return SlackNeed(False, False)
-    f_min = constraints.f_min
-    bias_ok = bool((np.abs(tm.tau_bias) <= tm.effort_limit).all())
-    if f_min == 0.0:
-        return SlackNeed(False, not bias_ok)
-    tau = tm.tau_bias + f_min * tm.force_to_torque[:, 2::3].sum(axis=1)
-    if (np.abs(tau) <= tm.effort_limit).all():
-        return SlackNeed(False, False)
-    return SlackNeed(True, not bias_ok)
+    fmin, torque = slack_flags(tm.force_to_torque, tm.tau_bias, tm.effort_limit, constraints.f_min)
+    return SlackNeed(fmin, torque)
 
 
 class QPLayout(NamedTuple):
-    """Where each block sits in x and in the rows of G; has_bounds: any finite lb/ub."""
+    """Where each block sits in x, in the rows of A and of G; has_bounds: any finite lb/ub.
+
+    Attributes:
+        n_points: k.
+        forces: the 3 k forces, point-major.
+        tracking: COST mode's tracked wrench: the force sum's weighted components, then
+            the moment (x, y) about the desired CoP if weighted; empty in MIN_NORM.
+        fmin_slack, torque_slack: the slacks, possibly empty.
+        friction_rows, cop_rows, fmin_rows, torque_rows: rows of G (torque rows: T f
+            for every joint, then -T f).
+        n_equalities: rows of A (0: A is None).
+        has_bounds: some bound in lb, ub is finite.
+    """
 
     n_points: int
     forces: slice
+    tracking: slice
     fmin_slack: slice
     torque_slack: slice
     friction_rows: slice
     cop_rows: slice
     fmin_rows: slice
     torque_rows: slice
+    n_equalities: int
     has_bounds: bool
 
     @property
@@ -198,25 +214,36 @@ class QPLayout(NamedTuple):
 class ForceQP(NamedTuple):
     """One tick's QP, min 1/2 x^T P x + q^T x s.t. G x <= h, A x = b, lb <= x <= ub.
 
-    A and b are None in :attr:`TrackingMode.COST`. Bounds hold +-inf where absent.
+    P is diagonal and the same every tick (of one shape): the tracking terms act on the
+    variables of ``layout.tracking``, tied to the forces by equality rows of A.
 
     Attributes:
-        P: (n, n). q: (n,). G: (m, n). h: (m,). A: (5, n) or None. b: (5,) or None.
-        lb, ub: (n,).
-        layout: blocks of x and of the rows of G.
+        P: (n, n). q: (n,). h: (m,). b: (n_eq,). lb, ub: (n,), +-inf where absent.
+        stacked: (n_eq + m, n) [A; G] in one array; A and G are views of it.
+        layout: blocks of x and of the rows of A and G.
         cop: the CoP rows and the hull edges they came from.
     """
 
     P: np.ndarray
     q: np.ndarray
-    G: np.ndarray
+    stacked: np.ndarray
     h: np.ndarray
-    A: np.ndarray | None
-    b: np.ndarray | None
+    b: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
     layout: QPLayout
     cop: CopRows
+
+    @property
+    def A(self) -> np.ndarray | None:  # noqa: N802 (the QP's usual name)
+        """(n_eq, n) equality rows, or None without equalities."""
+        n_eq = self.layout.n_equalities
+        return self.stacked[:n_eq] if n_eq else None
+
+    @property
+    def G(self) -> np.ndarray:  # noqa: N802
+        """(m, n) inequality rows."""
+        return self.stacked[self.layout.n_equalities :]
 
     def forces(self, x: np.ndarray) -> np.ndarray:
         """(k, 3) contact forces [N] of a primal vector x (a copy)."""
@@ -224,7 +251,7 @@ class ForceQP(NamedTuple):
 
     def max_slack(self, x: np.ndarray) -> float:
         """Largest slack in x [N or N m], 0 when the tick has none."""
-        s = x[self.layout.n_points * 3 :]
+        s = x[self.layout.fmin_slack.start : self.layout.torque_slack.stop]
         return float(s.max()) if s.size else 0.0
 
     def primal_residual(self, x: np.ndarray) -> float:
@@ -236,20 +263,18 @@ class ForceQP(NamedTuple):
 
         Active: inequality rows and finite bounds within ``active_tol`` of their limit.
         """
-        # One matvec for every row; the ufunc reductions skip ndarray-method wrappers,
-        # which cost as much as the work on arrays this small (this runs every tick).
-        row_slack = np.dot(self.G, x)
-        np.subtract(self.h, row_slack, out=row_slack)
-        worst = -min(float(np.minimum.reduce(row_slack, initial=0.0)), 0.0)
-        active = np.count_nonzero(np.less_equal(row_slack, active_tol))
-        if self.layout.has_bounds:
-            below = x - self.lb
-            above = self.ub - x
-            worst = max(worst, -float(below.min()), -float(above.min()))
-            active += np.count_nonzero(below <= active_tol) + np.count_nonzero(above <= active_tol)
-        if self.A is not None:
-            worst = max(worst, float(np.abs(self.A @ x - self.b).max()))
-        return float(worst), int(active)
+        lay = self.layout
+        return check_solution(
+            self.stacked,
+            lay.n_equalities,
+            self.h,
+            self.b,
+            self.lb,
+            self.ub,
+            lay.has_bounds,
+            x,
+            active_tol,
+        )
 
     def objective(self, x: np.ndarray) -> float:
         """1/2 x^T P x + q^T x."""
@@ -261,29 +286,47 @@ class ForceQP(NamedTuple):
 
     def problem(self) -> Problem:
         """The same QP as a qpsolvers Problem (arrays copied)."""
-        copy = [None if a is None else np.array(a) for a in self[:8]]
-        return Problem(*copy)
+        A = self.A
+        return Problem(
+            self.P.copy(),
+            self.q.copy(),
+            self.G.copy(),
+            self.h.copy(),
+            None if A is None else A.copy(),
+            None if A is None else self.b.copy(),
+            self.lb.copy(),
+            self.ub.copy(),
+        )
 
 
 class ForceQPBuilder:
     """Builds :class:`ForceQP` in preallocated arrays, reused from tick to tick.
 
     The arrays of the returned ForceQP belong to the builder and are overwritten by the
-    next :meth:`build`; use :func:`build_force_qp` for independent copies. Constant
-    blocks (the force-sum Hessian, the pyramid's sparsity, the slack columns) are written
-    once per problem shape; a tick writes only what depends on its request.
+    next :meth:`build`; use :func:`build_force_qp` for independent copies. Everything
+    but the request's terms is written once per problem shape (P, the pyramid, the
+    equality rows' constant entries, the slack columns) or when mu changes; a tick
+    writes the rest in one compiled pass (:func:`~wbc.distribution.qp_kernels.fill_tick`).
     """
 
     def __init__(self, settings: QPSettings) -> None:
         self.settings = settings
         self._key: tuple | None = None
         self._edges: SupportEdges | None = None
-        self._points_h = np.ones((0, 3))
         self._cost_mode = settings.mode is TrackingMode.COST
-        self._two_wm = 2.0 * settings.weights.moment
-        self._neg_two_wf = -2.0 * np.asarray(settings.weights.force, dtype=float)
+        w = settings.weights
+        if self._cost_mode:
+            # Only weighted terms are tracked: an unweighted one would be a free variable.
+            self._gaf_component = np.flatnonzero(np.asarray(w.force) > 0.0)
+            self._gaf_scale = -2.0 * np.asarray(w.force)[self._gaf_component]
+            self._moment = w.moment > 0.0
+        else:
+            self._gaf_component = np.arange(3)
+            self._gaf_scale = np.ones(3)
+            self._moment = True
         self._mu_coefficient = -math.cos(math.pi / settings.constraints.n_faces)
         self._mu: float | None = None  # mu written into the pyramid rows, None: not yet
+        self._no_torque = np.zeros((0, 0)), np.zeros(0)
 
     def build(self, request: DistributionRequest) -> ForceQP:
         """The QP of one tick; see the module docstring for its terms."""
@@ -294,10 +337,7 @@ class ForceQPBuilder:
         if not request.mu > 0.0:
             raise ValueError(f"mu must be > 0, got {request.mu}")
         constraints = self.settings.constraints
-        if self._points_h.shape[0] != k:
-            self._points_h = np.ones((k, 3))
-        self._points_h[:, :2] = points[:, :2]
-        cop = cop_rows_homogeneous(self._points_h, request.foot_of_point, constraints, self._edges)
+        cop = cop_rows(points, request.foot_of_point, constraints, self._edges)
         self._edges = cop.edges
         need = slack_needed(request, constraints)
         tm = request.torque_map
@@ -312,37 +352,41 @@ class ForceQPBuilder:
             self._allocate(k, cop.coefficients.shape[0], na, need)
             self._key = key
             self._mu = None
-        dxy = points[:, :2] - request.cop_des  # (k, 2) lever arms about the desired CoP
-        if self._cost_mode:
-            # Eq. (12) x f_zP as a moment: its Gram matrix fills the f_z-f_z block.
-            gram = np.dot(dxy, dxy.T)
-            gram *= self._two_wm
-            np.add(self._Pzz0, gram, out=self._Pzz)
-            np.multiply(self._neg_two_wf, request.gaf_des, out=self._q_forces)
-        else:
-            self._A_moment[:] = dxy.T
-            self._b[:3] = request.gaf_des
         if request.mu != self._mu:  # the floor's friction: the same from tick to tick
-            self._G_flat[self._mu_index] = self._mu_coefficient * request.mu
+            self._stacked.reshape(-1)[self._mu_index] = self._mu_coefficient * request.mu
             self._mu = request.mu
-        self._G_cop[:] = cop.coefficients
-        if tm is not None:
-            self._G_tau_up[:] = tm.force_to_torque
-            np.negative(tm.force_to_torque, out=self._G_tau_lo)
-            np.subtract(tm.effort_limit, tm.tau_bias, out=self._h_tau_up)
-            np.add(tm.effort_limit, tm.tau_bias, out=self._h_tau_lo)
-        P, q, G, h = self._P, self._q, self._G, self._h
+        lay = self._layout
+        n_eq = lay.n_equalities
+        if tm is None:
+            force_to_torque, tau_bias = self._no_torque
+            effort_limit = tau_bias
+        else:
+            force_to_torque, tau_bias, effort_limit = (
+                tm.force_to_torque,
+                tm.tau_bias,
+                tm.effort_limit,
+            )
+        fill_tick(
+            points,
+            request.cop_des,
+            request.gaf_des,
+            self._gaf_scale,
+            self._gaf_component,
+            self._q if self._cost_mode else self._b,
+            lay.tracking.start if self._cost_mode else 0,
+            self._moment_row,
+            cop.coefficients,
+            n_eq + lay.cop_rows.start,
+            force_to_torque,
+            tau_bias,
+            effort_limit,
+            n_eq + lay.torque_rows.start,
+            lay.torque_rows.start,
+            self._stacked,
+            self._h,
+        )
         return ForceQP(
-            P,
-            q,
-            G,
-            h,
-            self._A,
-            self._b,
-            self._lb,
-            self._ub,
-            self._layout,
-            cop,
+            self._P, self._q, self._stacked, self._h, self._b, self._lb, self._ub, lay, cop
         )
 
     def _allocate(self, k: int, n_cop: int, na: int, need: SlackNeed) -> None:
@@ -350,82 +394,75 @@ class ForceQPBuilder:
         w = s.weights
         c = s.constraints
         nf3 = 3 * k
+        n_gaf = self._gaf_component.shape[0]
+        n_track = n_gaf + 2 * self._moment if self._cost_mode else 0
+        n_eq = n_gaf + 2 * self._moment
         n_smin = k if need.fmin else 0
         n_stau = na if need.torque else 0
-        n = nf3 + n_smin + n_stau
+        n = nf3 + n_track + n_smin + n_stau
         n_fric = c.n_faces * k
-        n_fmin = n_smin
-        m = n_fric + n_cop + n_fmin + 2 * na
+        m = n_fric + n_cop + n_smin + 2 * na
+        t0 = nf3 + n_track  # first slack
         lay = QPLayout(
             n_points=k,
             forces=slice(0, nf3),
-            fmin_slack=slice(nf3, nf3 + n_smin),
-            torque_slack=slice(nf3 + n_smin, n),
+            tracking=slice(nf3, t0),
+            fmin_slack=slice(t0, t0 + n_smin),
+            torque_slack=slice(t0 + n_smin, n),
             friction_rows=slice(0, n_fric),
             cop_rows=slice(n_fric, n_fric + n_cop),
-            fmin_rows=slice(n_fric + n_cop, n_fric + n_cop + n_fmin),
-            torque_rows=slice(n_fric + n_cop + n_fmin, m),
-            has_bounds=n > nf3 or c.f_min > 0.0,
+            fmin_rows=slice(n_fric + n_cop, n_fric + n_cop + n_smin),
+            torque_rows=slice(n_fric + n_cop + n_smin, m),
+            n_equalities=n_eq,
+            has_bounds=n > nf3 + n_track or c.f_min > 0.0,
         )
         self._layout = lay
-        self._wf = np.asarray(w.force, dtype=float)
 
-        P = np.zeros((n, n))
-        if s.mode is TrackingMode.COST:
-            # Force sum, eq. (11): S^T W S with S = [I3 ... I3].
-            P[:nf3, :nf3] = 2.0 * np.kron(np.ones((k, k)), np.diag(self._wf))
+        # Cost, diagonal: the minimum norm on the forces, the tracking weights on the
+        # tracked wrench, the slacks' quadratic penalty.
+        diagonal = np.empty(n)
         # MIN_NORM: ||f||^2 is the whole force cost, so its weight is only a scale; unit
         # weight keeps the curvature, hence the solution error per unit dual residual of
         # iterative solvers, at 1 / 2 N per unit instead of 1 / (2 eps).
-        reg = w.regularisation if s.mode is TrackingMode.COST else 1.0
-        P[:nf3, :nf3] += 2.0 * reg * np.eye(nf3)
-        P[nf3:, nf3:] = 2.0 * w.slack_quadratic * np.eye(n - nf3)
-        self._P = P
-        self._Pzz = P[2:nf3:3, 2:nf3:3]  # strided view on the f_z-f_z block
-        self._Pzz0 = self._Pzz.copy()
-        q = np.zeros(n)
-        q[lay.fmin_slack] = w.fmin_slack
-        q[lay.torque_slack] = w.torque_slack
-        self._q = q
-        self._q_forces = q[:nf3].reshape(k, 3)
+        diagonal[:nf3] = 2.0 * (w.regularisation if self._cost_mode else 1.0)
+        tracked = np.append(np.asarray(w.force)[self._gaf_component], [w.moment] * 2)
+        diagonal[nf3:t0] = 2.0 * tracked[:n_track]
+        diagonal[t0:] = 2.0 * w.slack_quadratic
+        self._P = np.diag(diagonal)
+        self._q = np.zeros(n)
+        self._q[lay.fmin_slack] = w.fmin_slack
+        self._q[lay.torque_slack] = w.torque_slack
 
-        if s.mode is TrackingMode.MIN_NORM:
-            A = np.zeros((5, n))
-            A[:3, :nf3] = np.kron(np.ones((1, k)), np.eye(3))
-            self._A, self._b = A, np.zeros(5)
-            self._A_moment = A[3:5, 2:nf3:3]
-        else:
-            self._A = self._b = None
-
-        G = np.zeros((m, n))
+        # [A; G]. A: sum_j f_jc (- t_c) = F_c (0), then sum_j (x_Sj - x_P) f_zj (- t_M) = 0.
+        stacked = np.zeros((n_eq + m, n))
+        for row, comp in enumerate(self._gaf_component):
+            stacked[row, comp:nf3:3] = 1.0
+        self._moment_row = n_gaf if self._moment else -1
+        if self._cost_mode:
+            stacked[np.arange(n_track), nf3 + np.arange(n_track)] = -1.0
+        self._b = np.zeros(n_eq)
+        G = stacked[n_eq:]
         faces = friction_faces(1.0, c.n_faces)
         pts = np.arange(k)
         # Block-diagonal pyramid: point j's faces act on its own (f_x, f_y, f_z).
         G_fric = G[:n_fric].reshape(k, c.n_faces, n)
         G_fric[pts, :, 3 * pts] = faces[:, 0]
         G_fric[pts, :, 3 * pts + 1] = faces[:, 1]
-        rows = (pts[:, None] * c.n_faces + np.arange(c.n_faces)[None, :]).ravel()
+        rows = n_eq + (pts[:, None] * c.n_faces + np.arange(c.n_faces)[None, :]).ravel()
         cols = np.repeat(3 * pts + 2, c.n_faces)
-        self._mu_index = np.ravel_multi_index((rows, cols), G.shape)
-        self._G_flat = G.reshape(-1)
+        self._mu_index = np.ravel_multi_index((rows, cols), stacked.shape)
         h = np.zeros(m)
         if n_smin:
             # -f_zj - s_min,j <= -f_min
             fr = lay.fmin_rows.start + pts
             G[fr, 3 * pts + 2] = -1.0
-            G[fr, nf3 + pts] = -1.0
+            G[fr, lay.fmin_slack.start + pts] = -1.0
             h[lay.fmin_rows] = -c.f_min
         if n_stau:
             joints = np.arange(na)
             G[lay.torque_rows.start + joints, lay.torque_slack.start + joints] = -1.0
             G[lay.torque_rows.start + na + joints, lay.torque_slack.start + joints] = -1.0
-        self._G, self._h = G, h
-        self._G_cop = G[lay.cop_rows, 2:nf3:3]
-        t0 = lay.torque_rows.start
-        self._G_tau_up = G[t0 : t0 + na, :nf3]
-        self._G_tau_lo = G[t0 + na : t0 + 2 * na, :nf3]
-        self._h_tau_up = h[t0 : t0 + na]
-        self._h_tau_lo = h[t0 + na : t0 + 2 * na]
+        self._stacked, self._h = stacked, h
 
         lb = np.full(n, -np.inf)
         ub = np.full(n, np.inf)
@@ -434,7 +471,7 @@ class ForceQPBuilder:
         # slowed proxsuite by orders of magnitude on some ticks.
         if c.f_min > 0.0 and not need.fmin:
             lb[2:nf3:3] = c.f_min
-        lb[nf3:] = 0.0
+        lb[t0:] = 0.0
         ub[lay.fmin_slack] = c.f_min
         self._lb, self._ub = lb, ub
 

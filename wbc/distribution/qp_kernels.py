@@ -1,0 +1,158 @@
+"""Compiled per-tick work of the force QP: what changes in its arrays, and its post-check.
+
+Each kernel replaces a handful of numpy calls of about a microsecond each on arrays this
+small (a 24-force QP has about 60 rows) by one compiled pass (numba, cached next to this
+file). The arrays are the builder's own, written in place; the layout is that of
+:class:`wbc.distribution.qp_problem.ForceQP`.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def fill_tick(
+    points: np.ndarray,
+    cop_des: np.ndarray,
+    gaf_des: np.ndarray,
+    gaf_scale: np.ndarray,
+    gaf_component: np.ndarray,
+    gaf_target: np.ndarray,
+    gaf_offset: int,
+    moment_row: int,
+    cop_coefficients: np.ndarray,
+    cop_row: int,
+    force_to_torque: np.ndarray,
+    tau_bias: np.ndarray,
+    effort_limit: np.ndarray,
+    torque_row: int,
+    torque_h: int,
+    stacked: np.ndarray,
+    h: np.ndarray,
+) -> None:
+    """Write one tick's request into the QP's arrays.
+
+    - gaf_target[gaf_offset + i] = gaf_scale[i] gaf_des[gaf_component[i]]: the linear
+      cost of the tracked GAF (COST mode, -2 w_c F_c) or the right-hand side of the
+      force-sum equalities (MIN_NORM, F_c);
+    - rows moment_row, moment_row + 1 of `stacked` (if moment_row >= 0): the lever arms
+      x_Sj - x_P, y_Sj - y_P on the normal forces, eq. (12) times f_zP;
+    - the CoP rows from row cop_row: cop_coefficients on the normal forces;
+    - the torque rows from row torque_row: T, then -T, with limits e - tau_bias and
+      e + tau_bias in h from torque_h, eq. (16).
+
+    Args:
+        points: (k, 3) contact points [m]; stacked: (rows, n) [A; G]; h: (m,).
+    """
+    for i in range(gaf_component.shape[0]):
+        gaf_target[gaf_offset + i] = gaf_scale[i] * gaf_des[gaf_component[i]]
+    k = points.shape[0]
+    if moment_row >= 0:
+        for j in range(k):
+            stacked[moment_row, 3 * j + 2] = points[j, 0] - cop_des[0]
+            stacked[moment_row + 1, 3 * j + 2] = points[j, 1] - cop_des[1]
+    for i in range(cop_coefficients.shape[0]):
+        for j in range(k):
+            stacked[cop_row + i, 3 * j + 2] = cop_coefficients[i, j]
+    na = force_to_torque.shape[0]
+    for a in range(na):
+        for c in range(3 * k):
+            value = force_to_torque[a, c]
+            stacked[torque_row + a, c] = value
+            stacked[torque_row + na + a, c] = -value
+        h[torque_h + a] = effort_limit[a] - tau_bias[a]
+        h[torque_h + na + a] = effort_limit[a] + tau_bias[a]
+
+
+@numba.njit(cache=True)
+def check_solution(
+    stacked: np.ndarray,
+    n_equalities: int,
+    h: np.ndarray,
+    b: np.ndarray,
+    lb: np.ndarray,
+    ub: np.ndarray,
+    has_bounds: bool,
+    x: np.ndarray,
+    active_tol: float,
+) -> tuple[float, int]:
+    """Worst violation of A x = b, G x <= h, lb <= x <= ub, and the active inequalities.
+
+    Active: rows of G and finite bounds within active_tol of their limit.
+    """
+    n = x.shape[0]
+    worst = 0.0
+    active = 0
+    for i in range(stacked.shape[0]):
+        row = 0.0
+        for c in range(n):
+            row += stacked[i, c] * x[c]
+        if i < n_equalities:
+            worst = max(worst, abs(row - b[i]))
+        else:
+            slack = h[i - n_equalities] - row
+            worst = max(worst, -slack)
+            if slack <= active_tol:
+                active += 1
+    if has_bounds:
+        for c in range(n):
+            below, above = x[c] - lb[c], ub[c] - x[c]
+            worst = max(worst, -below, -above)
+            active += (below <= active_tol) + (above <= active_tol)
+    return worst, active
+
+
+@numba.njit(cache=True)
+def slack_flags(
+    force_to_torque: np.ndarray, tau_bias: np.ndarray, effort_limit: np.ndarray, f_min: float
+) -> tuple[bool, bool]:
+    """(f_min slack, torque slack) needed: see :func:`~wbc.distribution.qp_problem.slack_needed`."""
+    bias_ok = True
+    uniform_ok = True  # torques of f_zj = f_min, f_t = 0 within the limits
+    for a in range(tau_bias.shape[0]):
+        bias_ok &= abs(tau_bias[a]) <= effort_limit[a]
+        normal_sum = 0.0
+        for c in range(2, force_to_torque.shape[1], 3):
+            normal_sum += force_to_torque[a, c]
+        uniform_ok &= abs(tau_bias[a] + f_min * normal_sum) <= effort_limit[a]
+    if f_min == 0.0:
+        return False, not bias_ok
+    if uniform_ok:
+        return False, False
+    return True, not bias_ok
+
+
+@numba.njit(cache=True)
+def daqp_limits(
+    h: np.ndarray,
+    b: np.ndarray,
+    lb: np.ndarray,
+    ub: np.ndarray,
+    n_bounds: int,
+    paired: int,
+    infinity: float,
+    upper: np.ndarray,
+    lower: np.ndarray,
+) -> None:
+    """DAQP's limits: [ub; b; h without the last `paired` rows], lower alike.
+
+    The last `paired` rows of G are the upper torque rows negated (no torque slack), so
+    -T f <= e + tau_bias becomes the lower limit T f >= -(e + tau_bias) of the upper
+    row; infinite bounds are clipped to DAQP's infinity.
+    """
+    for c in range(n_bounds):
+        upper[c] = min(ub[c], infinity)
+        lower[c] = max(lb[c], -infinity)
+    n_eq = b.shape[0]
+    for i in range(n_eq):
+        upper[n_bounds + i] = b[i]
+        lower[n_bounds + i] = b[i]
+    main = h.shape[0] - paired
+    start = n_bounds + n_eq
+    for i in range(main):
+        upper[start + i] = h[i]
+        lower[start + i] = -infinity
+    for i in range(paired):
+        lower[start + main - paired + i] = -h[main + i]
