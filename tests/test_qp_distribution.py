@@ -680,3 +680,31 @@ def test_daqp_backend_solves_what_its_reused_model_does_not() -> None:
     out = DaqpBackend(QPSettings(constraints=c)).solve(qp)
     assert out.converged and out.x is not None
     assert qp.check(out.x)[0] <= TOL
+
+
+def test_post_check_measures_every_constraint() -> None:
+    """The compiled post-check against numpy: equalities, rows, bounds, active set."""
+    rng = np.random.default_rng(161)
+    c = ContactConstraints(f_min=8.0)
+    for req in requests(162, 30, saturating=True):
+        qp = build_force_qp(req, QPSettings(constraints=c))
+        assert qp.A is not None
+        for scale in (1e-3, 1.0, 100.0):
+            x = rng.normal(0.0, scale, qp.q.shape[0])
+            x[qp.layout.forces][2::3] += 50.0
+            for tol in (1e-6, 0.5):
+                rows = qp.h - qp.G @ x
+                worst = max(
+                    0.0,
+                    -rows.min(),
+                    float(np.abs(qp.A @ x - qp.b).max()),
+                    float(np.max(qp.lb - x)),
+                    float(np.max(x - qp.ub)),
+                )
+                active = np.count_nonzero(rows <= tol)
+                if qp.layout.has_bounds:
+                    active += np.count_nonzero(x - qp.lb <= tol)
+                    active += np.count_nonzero(qp.ub - x <= tol)
+                got_worst, got_active = qp.check(x, tol)
+                assert got_worst == pytest.approx(worst, rel=1e-12, abs=1e-12)
+                assert got_active == active

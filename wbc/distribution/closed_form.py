@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
@@ -24,39 +25,44 @@ def closed_form_forces(request: DistributionRequest) -> np.ndarray:
 
     Computed about the points' centroid c, where A_z A_z^T is block diagonal: with
     d_j = (x_Sj, y_Sj) - c and C = sum_j d_j d_j^T, eq. (14) reads
-    f_zj = f_zP / k + d_j . C^-1 (r_P - c) f_zP (the same solution, better conditioned).
-    Plain Python floats: for the <= 16 points of a biped's soles this is several times
-    faster than numpy's per-call overhead.
+    f_zj = f_zP / k + d_j . C^-1 (r_P - c) f_zP (the same solution, better conditioned),
+    in one compiled pass (:func:`_eq14`).
 
     Returns:
         (k, 3) forces [N], reaction convention; normal forces may be negative: the
         closed form knows nothing of unilaterality or friction.
     """
-    rows = request.contact_points.tolist()
-    k = len(rows)
-    sum_x = sum_y = 0.0
-    for x, y, _ in rows:
-        sum_x += x
-        sum_y += y
-    cx, cy = sum_x / k, sum_y / k
+    forces = _eq14(request.contact_points, request.gaf_des, request.cop_des)
+    return forces if forces.shape[0] else _least_squares_forces(request)
+
+
+@numba.njit(cache=True)
+def _eq14(points: np.ndarray, gaf_des: np.ndarray, cop_des: np.ndarray) -> np.ndarray:
+    """Eq. (14) about the centroid, as in :func:`closed_form_forces`; (0, 3) if collinear."""
+    k = points.shape[0]
+    cx = cy = 0.0
+    for j in range(k):
+        cx += points[j, 0]
+        cy += points[j, 1]
+    cx, cy = cx / k, cy / k
     cxx = cxy = cyy = 0.0
-    for x, y, _ in rows:
-        dx, dy = x - cx, y - cy
+    for j in range(k):
+        dx, dy = points[j, 0] - cx, points[j, 1] - cy
         cxx += dx * dx
         cxy += dx * dy
         cyy += dy * dy
     det = cxx * cyy - cxy * cxy
     if not det > COLLINEAR_TOLERANCE * cxx * cyy:
-        return _least_squares_forces(request)
-    fx, fy, fz = request.gaf_des.tolist()
-    px, py = request.cop_des.tolist()
-    rx, ry = fz * (px - cx) / det, fz * (py - cy) / det
+        return np.empty((0, 3))
+    fz = gaf_des[2]
+    rx, ry = fz * (cop_des[0] - cx) / det, fz * (cop_des[1] - cy) / det
     lx, ly = cyy * rx - cxy * ry, cxx * ry - cxy * rx  # C^-1 (r_P - c) f_zP
-    share_x, share_y, share_z = fx / k, fy / k, fz / k
-    flat: list[float] = []
-    for x, y, _ in rows:
-        flat += (share_x, share_y, share_z + lx * (x - cx) + ly * (y - cy))
-    return np.array(flat).reshape(k, 3)
+    forces = np.empty((k, 3))
+    for j in range(k):
+        forces[j, 0] = gaf_des[0] / k
+        forces[j, 1] = gaf_des[1] / k
+        forces[j, 2] = fz / k + lx * (points[j, 0] - cx) + ly * (points[j, 1] - cy)
+    return forces
 
 
 def _least_squares_forces(request: DistributionRequest) -> np.ndarray:

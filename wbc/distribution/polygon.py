@@ -7,9 +7,9 @@ The paper requires the CoP r_P to lie in the "supporting convex hull composed of
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from wbc.distribution.hull import HULL_TOLERANCE, monotone_chain
@@ -60,9 +60,8 @@ class Polygon(NamedTuple):
             float for one point, (n,) otherwise.
         """
         p = np.asarray(p, dtype=float)
-        if p.shape == (2,):  # the control loop's case, in plain floats
-            x, y = p.tolist()
-            return _excess_at(self.normals.tolist(), self.offsets.tolist(), x, y)
+        if p.shape == (2,):  # the control loop's case, compiled
+            return _max_excess(self.normals, self.offsets, p[0], p[1])
         excess = np.max(p @ self.normals.T - self.offsets, axis=-1)
         return float(excess) if p.ndim == 1 else excess
 
@@ -99,9 +98,9 @@ class Polygon(NamedTuple):
                 f"a degenerate polygon ({self.vertices.shape[0]} vertices) is empty once "
                 f"shrunk by margin {margin} m; only margin 0 is valid"
             )
-        ring = self._offset_ring(margin)
-        if ring is not None:
-            return Polygon(np.array(ring).reshape(-1, 2), self.normals, self.offsets - margin)
+        ring = _offset_ring(self.vertices, self.normals, margin)
+        if ring.shape[0]:
+            return Polygon(ring, self.normals, self.offsets - margin)
         # Some edge vanishes: Sutherland-Hodgman, clipping by each inward-shifted
         # half-plane in turn (m <= 16).
         poly = self.vertices
@@ -123,31 +122,6 @@ class Polygon(NamedTuple):
                 )
         return support_polygon(poly)
 
-    def _offset_ring(self, margin: float) -> list[float] | None:
-        """Vertices (flat x, y) of the shrunk polygon when it keeps every edge, else None.
-
-        Vertex i moves to where the shifted lines of edges i - 1 and i meet,
-        v_i - margin (n_(i-1) + n_i) / (1 + n_(i-1) . n_i); the result is the erosion if
-        every edge keeps a positive length along its own direction.
-        """
-        vertices, normals = self.vertices.tolist(), self.normals.tolist()
-        ring: list[float] = []
-        px, py = normals[-1]
-        for (ax, ay), (nx, ny) in zip(vertices, normals, strict=True):
-            cosine = 1.0 + px * nx + py * ny
-            if not cosine > _SPIKE_COSINE:
-                return None  # a needle-sharp vertex: leave it to the clipping
-            s = margin / cosine
-            ring += (ax - s * (px + nx), ay - s * (py + ny))
-            px, py = nx, ny
-        m = len(vertices)
-        for i, (nx, ny) in enumerate(normals):
-            j = 2 * (i + 1) % (2 * m)
-            ex, ey = ring[j] - ring[2 * i], ring[j + 1] - ring[2 * i + 1]
-            if not ey * nx - ex * ny > HULL_TOLERANCE:  # along edge i, (-n_y, n_x)
-                return None
-        return ring
-
     def project(self, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Nearest point to p inside the polygon shrunk by `margin` [m].
 
@@ -165,12 +139,9 @@ class Polygon(NamedTuple):
         """
         p = np.asarray(p, dtype=float)
         if p.shape == (2,) and not self.is_degenerate:
-            x, y = p.tolist()
-            if _excess_at(self.normals.tolist(), self.offsets.tolist(), x, y) <= -margin:
-                return p.copy()  # already inside the shrunk polygon: no need to build it
-            ring = self._offset_ring(margin) if margin > 0.0 else self.vertices.ravel().tolist()
-            if ring is not None:  # p is outside: its nearest point is on the boundary
-                return np.array(_nearest_on_ring(ring, x, y))
+            done, x, y = _project_one(self.vertices, self.normals, self.offsets, p, margin)
+            if done:  # else an edge vanishes once shrunk: clip, below
+                return np.array((x, y))
         target = self.shrink(margin)
         pts = np.atleast_2d(p)
         a = target.vertices
@@ -191,26 +162,72 @@ class Polygon(NamedTuple):
 _SPIKE_COSINE = 1e-9
 
 
-def _excess_at(normals: list[list[float]], offsets: list[float], x: float, y: float) -> float:
-    """max_i (n_i . (x, y) - b_i) in plain floats [m]."""
-    return max([nx * x + ny * y - b for (nx, ny), b in zip(normals, offsets, strict=True)])
+@numba.njit(cache=True)
+def _max_excess(normals: np.ndarray, offsets: np.ndarray, x: float, y: float) -> float:
+    """max_i (n_i . (x, y) - b_i) [m]; NaN if any term is, like numpy's max."""
+    excess = -np.inf
+    for i in range(offsets.shape[0]):
+        value = normals[i, 0] * x + normals[i, 1] * y - offsets[i]
+        if value > excess or value != value:  # a NaN stays
+            excess = value
+    return excess
 
 
-def _nearest_on_ring(ring: list[float], x: float, y: float) -> tuple[float, float]:
-    """The point of the closed polygon `ring` (flat x, y) nearest to (x, y) [m]."""
-    best = (math.inf, x, y)
-    m = len(ring) // 2
+@numba.njit(cache=True)
+def _offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.ndarray:
+    """Vertices (m, 2) of the polygon shrunk by margin when it keeps every edge, else (0, 2).
+
+    Vertex i moves to where the shifted lines of edges i - 1 and i meet,
+    v_i - margin (n_(i-1) + n_i) / (1 + n_(i-1) . n_i); the result is the erosion if
+    every edge keeps a positive length along its own direction (-n_y, n_x).
+    """
+    m = vertices.shape[0]
+    ring = np.empty((m, 2))
     for i in range(m):
-        ax, ay = ring[2 * i], ring[2 * i + 1]
-        j = 2 * (i + 1) % (2 * m)
-        ex, ey = ring[j] - ax, ring[j + 1] - ay
-        t = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey)
-        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        px, py = normals[i - 1, 0], normals[i - 1, 1]  # i - 1 = -1: the last edge
+        nx, ny = normals[i, 0], normals[i, 1]
+        cosine = 1.0 + px * nx + py * ny
+        if not cosine > _SPIKE_COSINE:
+            return np.empty((0, 2))  # a needle-sharp vertex: leave it to the clipping
+        s = margin / cosine
+        ring[i, 0] = vertices[i, 0] - s * (px + nx)
+        ring[i, 1] = vertices[i, 1] - s * (py + ny)
+    for i in range(m):
+        j = (i + 1) % m
+        ex, ey = ring[j, 0] - ring[i, 0], ring[j, 1] - ring[i, 1]
+        if not ey * normals[i, 0] - ex * normals[i, 1] > HULL_TOLERANCE:
+            return np.empty((0, 2))
+    return ring
+
+
+@numba.njit(cache=True)
+def _project_one(
+    vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, p: np.ndarray, margin: float
+) -> tuple[bool, float, float]:
+    """:meth:`Polygon.project` of one point p (2,) for a proper polygon, compiled.
+
+    Returns (done, x, y): done is False when an edge vanishes once shrunk (then the
+    clipping of :meth:`Polygon.shrink` is needed).
+    """
+    x, y = p[0], p[1]
+    if _max_excess(normals, offsets, x, y) <= -margin:
+        return True, x, y  # already inside the shrunk polygon: no need to build it
+    ring = _offset_ring(vertices, normals, margin) if margin > 0.0 else vertices
+    m = ring.shape[0]
+    if m == 0:
+        return False, x, y
+    # p is outside: its nearest point is on the boundary.
+    best, bx, by = np.inf, x, y
+    for i in range(m):
+        j = (i + 1) % m
+        ax, ay = ring[i, 0], ring[i, 1]
+        ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
+        t = min(max(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
         qx, qy = ax + t * ex, ay + t * ey
         gap = (x - qx) ** 2 + (y - qy) ** 2
-        if gap < best[0]:
-            best = (gap, qx, qy)
-    return best[1], best[2]
+        if gap < best:
+            best, bx, by = gap, qx, qy
+    return True, bx, by
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
