@@ -11,7 +11,6 @@ forces if they still meet this tick's constraints, else to the closed form repai
 
 from __future__ import annotations
 
-import math
 import time
 from typing import NamedTuple, Protocol
 
@@ -341,9 +340,8 @@ class QPDistribution:
         self.last_qp = qp
         self.last_solver_output = out
         x = out.x
-        # x @ x is finite iff every entry is (an overflow beyond 1e154 N is garbage too).
-        if out.converged and x is not None and x.shape == qp.q.shape and math.isfinite(x @ x):
-            residual, active = qp.check(x)
+        if out.converged and x is not None and x.shape == qp.q.shape:
+            residual, active = qp.check(x)  # infinite for a non-finite x
             if residual <= self.settings.residual_tol:
                 forces = qp.forces(x)
                 self._last_good = forces

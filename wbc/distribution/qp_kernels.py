@@ -80,9 +80,16 @@ def check_solution(
 ) -> tuple[float, int]:
     """Worst violation of A x = b, G x <= h, lb <= x <= ub, and the active inequalities.
 
-    Active: rows of G and finite bounds within active_tol of their limit.
+    Active: rows of G and finite bounds within active_tol of their limit. The violation
+    is infinite when x @ x is not finite: a NaN or infinite entry, or one beyond 1e154
+    (N), garbage too.
     """
     n = x.shape[0]
+    squares = 0.0
+    for c in range(n):
+        squares += x[c] * x[c]
+    if not np.isfinite(squares):
+        return np.inf, 0
     worst = 0.0
     active = 0
     for i in range(stacked.shape[0]):
