@@ -12,11 +12,14 @@ points, 24 force variables) with a dense (15, 24) torque map:
   starts; the hulls are recomputed every call).
 
 Per call it prints the median, 90th percentile and maximum [us] of: the closed form
-(eq. 15, the package's vectorised ``closed_form_forces``), the QP build alone, every
-solver on the same prebuilt QPs (proxsuite reused with warm start, DAQP through one
-reused ``daqp.Model``, and every solver installed for qpsolvers), and the full
-``QPDistribution.solve`` (build, solve, post-check), each also as a median ratio to the
-closed form measured in the same run (the machine is shared: compare ratios).
+(eq. 15, the package's compiled ``closed_form_forces``), the support polygon of the
+request's points, the QP build alone, every solver on the same prebuilt QPs (copies;
+proxsuite reused with warm start, DAQP through one reused ``daqp.Model``, which then
+compares each copy's Hessian with its own, about a microsecond that the
+``QPDistribution`` path, reusing one array, skips; and every solver installed for
+qpsolvers), and the full ``QPDistribution.solve`` (build, solve, post-check), each also
+as a median ratio to the closed form measured in the same run (the machine is shared:
+compare ratios).
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ import numpy as np
 import qpsolvers
 
 from wbc.distribution.closed_form import closed_form_forces
+from wbc.distribution.polygon import support_polygon
 from wbc.distribution.qp import (
     DaqpBackend,
     ProxsuiteBackend,
@@ -160,6 +164,7 @@ def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
         }
 
     record("closed form (eq. 15)", time_calls(closed_form_forces, reqs))
+    record("support polygon", time_calls(lambda r: support_polygon(r.contact_points), reqs))
     builder = ForceQPBuilder(settings)
     record("QP build", time_calls(builder.build, reqs))
     qps = frozen_qps(reqs, settings)

@@ -139,9 +139,13 @@ class Polygon(NamedTuple):
         """
         p = np.asarray(p, dtype=float)
         if p.shape == (2,) and not self.is_degenerate:
-            done, x, y = _project_one(self.vertices, self.normals, self.offsets, p, margin)
-            if done:  # else an edge vanishes once shrunk: clip, below
-                return np.array((x, y))
+            if margin < 0.0:  # invalid, as shrink says, unless nothing is to be shrunk
+                if self.edge_excess(p) <= -margin:
+                    return p.copy()
+            else:
+                done, x, y = _project_one(self.vertices, self.normals, self.offsets, p, margin)
+                if done:  # else an edge vanishes once shrunk: clip, below
+                    return np.array((x, y))
         target = self.shrink(margin)
         pts = np.atleast_2d(p)
         a = target.vertices
