@@ -125,8 +125,8 @@ class Polygon(NamedTuple):
     def project(self, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Nearest point to p inside the polygon shrunk by `margin` [m].
 
-        Used to clip a desired CoP to the support region (Section III-A). Points already
-        inside are returned unchanged.
+        Used to clip a desired CoP to the support region (Section III-A). One point
+        already inside is returned as it is (the same float array, not a copy).
 
         Args:
             p: (2,) or (n, 2) points [m].
@@ -145,7 +145,7 @@ class Polygon(NamedTuple):
             else:
                 done, x, y = _project_one(self.vertices, self.normals, self.offsets, p, margin)
                 if done:  # else an edge vanishes once shrunk: clip, below
-                    return np.array((x, y))
+                    return p if x == p[0] and y == p[1] else np.array((x, y))
         target = self.shrink(margin)
         pts = np.atleast_2d(p)
         a = target.vertices
