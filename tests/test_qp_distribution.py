@@ -222,7 +222,7 @@ def test_slack_is_zero_when_the_unrelaxed_problem_is_feasible() -> None:
         # much heavier penalty tells (zero slack there = the unrelaxed QP is feasible).
         bias = tm.tau_bias.copy()
         bias[0] = 1.05 * tm.effort_limit[0]
-        req = replace(req, torque_map=TorqueMap(tm.force_to_torque, bias, tm.effort_limit))
+        req = req._replace(torque_map=TorqueMap(tm.force_to_torque, bias, tm.effort_limit))
         if not slack_needed(req, c).torque:
             continue
         strict = QPDistribution(
@@ -273,8 +273,7 @@ def closed_form_feasible_requests(seed: int, n: int) -> list[DistributionRequest
     while len(out) < n:
         req = sample_request(rng, cop_inside=True)
         # Near the centre and with moderate shear, the closed form is mostly feasible.
-        req = replace(
-            req,
+        req = req._replace(
             cop_des=0.3 * req.cop_des,
             gaf_des=req.gaf_des * np.array([0.2, 0.2, 1.0]),
             mu=1.0,
@@ -310,7 +309,7 @@ def test_min_norm_without_a_feasible_wrench_falls_back() -> None:
     """Equalities the constraints cannot meet: a failed solve, reported, not raised."""
     rng = np.random.default_rng(41)
     req = sample_request(rng, torque=False, cop_inside=False)
-    req = replace(req, gaf_des=np.array([800.0, 0.0, 500.0]), mu=0.3)  # shear beyond mu
+    req = req._replace(gaf_des=np.array([800.0, 0.0, 500.0]), mu=0.3)  # shear beyond mu
     for solver in ("proxsuite", "daqp_direct"):
         out = QPDistribution(QPSettings(solver=solver, mode=TrackingMode.MIN_NORM)).solve(req)
         assert out.status is DistributionStatus.FALLBACK_PROJECTED
@@ -377,13 +376,13 @@ def test_failure_reuses_the_last_good_solution_when_it_still_fits() -> None:
     assert good.status is DistributionStatus.SOLVED
     backend.fail = True
     # Same stance, slightly different command: the last forces still meet the constraints.
-    nudged = replace(req, gaf_des=req.gaf_des + np.array([1.0, 0.0, 5.0]))
+    nudged = req._replace(gaf_des=req.gaf_des + np.array([1.0, 0.0, 5.0]))
     out = dist.solve(nudged)
     assert out.status is DistributionStatus.FALLBACK_LAST_GOOD
     np.testing.assert_array_equal(out.forces, good.forces)
     # A slipperier floor puts them outside the friction pyramid: project instead.
     tangential = np.hypot(good.forces[:, 0], good.forces[:, 1]) / good.forces[:, 2]
-    icy = replace(nudged, mu=0.5 * float(np.max(tangential)))
+    icy = nudged._replace(mu=0.5 * float(np.max(tangential)))
     out = dist.solve(icy)
     assert out.status is DistributionStatus.FALLBACK_PROJECTED
     assert constraint_violation(icy, out.forces, c).pyramid <= TOL
@@ -429,8 +428,7 @@ def test_proxsuite_object_is_reused_and_reinitialised_only_on_shape_changes() ->
     base = sample_request(rng, double=True, torque=True, cop_inside=True)
     warm, cold = [], []
     for i in range(30):
-        req = replace(
-            base,
+        req = base._replace(
             gaf_des=base.gaf_des + np.array([5.0 * math.sin(i / 5), 0.0, 10.0 * math.cos(i / 7)]),
         )
         out = dist.solve(req)
@@ -476,7 +474,7 @@ def test_qp_matrices_encode_the_documented_cost() -> None:
         # Diagonal, and the same for every request of this shape.
         np.testing.assert_array_equal(qp.P, np.diag(np.diag(qp.P)))
         again = build_force_qp(
-            replace(req, gaf_des=2.0 * req.gaf_des, cop_des=-req.cop_des),
+            req._replace(gaf_des=2.0 * req.gaf_des, cop_des=-req.cop_des),
             replace(s, constraints=ContactConstraints(f_min=8.0)),
         )
         np.testing.assert_array_equal(again.P, qp.P)
@@ -636,7 +634,7 @@ def test_settings_are_validated() -> None:
     with pytest.raises(ValueError, match="mode"):
         QPSettings(mode="cost")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="mu"):
-        build_force_qp(replace(requests(1, 1)[0], mu=0.0))
+        build_force_qp(requests(1, 1)[0]._replace(mu=0.0))
 
 
 def test_reused_daqp_model_agrees_with_a_fresh_solve_every_tick() -> None:
@@ -648,7 +646,7 @@ def test_reused_daqp_model_agrees_with_a_fresh_solve_every_tick() -> None:
     rng = np.random.default_rng(151)
     base = sample_request(rng, double=True, torque=True, cop_inside=True)
     sequence = [
-        replace(base, gaf_des=base.gaf_des + np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)]))
+        base._replace(gaf_des=base.gaf_des + np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)]))
         for i in range(20)
     ]
     jumps = requests(152, 40, saturating=True)

@@ -9,13 +9,12 @@ its GAF is the negative of these forces.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class TorqueMap:
+class TorqueMap(NamedTuple):
     """Affine map from contact forces to actuated joint torques, eq. (16).
 
     tau = tau_bias + force_to_torque @ forces.ravel(), with
@@ -33,8 +32,7 @@ class TorqueMap:
     effort_limit: np.ndarray
 
 
-@dataclass(frozen=True)
-class DistributionRequest:
+class DistributionRequest(NamedTuple):
     """What a distribution needs to know at one control tick.
 
     Attributes:
@@ -69,8 +67,7 @@ class DistributionStatus(enum.IntEnum):
     FALLBACK_PROJECTED = 3
 
 
-@dataclass(frozen=True)
-class ForceDistribution:
+class ForceDistribution(NamedTuple):
     """The desired contact forces f_S of one tick and how they were obtained.
 
     Attributes:
