@@ -7,13 +7,12 @@ supplies them (see docs/plant.md).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class SensorReading:
+class SensorReading(NamedTuple):
     """One sample of the robot's sensors.
 
     Attributes:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -33,8 +34,7 @@ class Push:
         return self.start <= time < self.start + self.duration
 
 
-@dataclass(frozen=True)
-class FootContact:
+class FootContact(NamedTuple):
     """Measured contact of the feet with the floor at one instant.
 
     Attributes:
