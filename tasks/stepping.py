@@ -9,13 +9,14 @@ always the centre of the current support.
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from tasks.attitude import AttitudeGains
-from tasks.balance import GRAVITY
+from tasks.balance import GRAVITY, CopRegion
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
@@ -30,6 +31,7 @@ from tasks.swing import (
     swing_height_in_time,
 )
 from tasks.trigger import StepTrigger, TriggerSettings
+from wbc.distribution.polygon import support_polygon
 
 
 class Placement(enum.StrEnum):
@@ -153,7 +155,10 @@ class SteppingSettings:
 
 @dataclass
 class Step:
-    """One step, from trigger to touchdown (world positions of the sole centre)."""
+    """One step, from trigger to touchdown (world positions of the sole centre).
+
+    `crossover` is how this step may cross the stance foot (None: never).
+    """
 
     foot: str
     trigger_time: float
@@ -167,6 +172,7 @@ class Step:
     crosses: bool = False
     final_target_xy: np.ndarray | None = None
     frame_yaw: float | None = None
+    crossover: CrossoverRule | None = None
 
     @property
     def length(self) -> float:
@@ -186,6 +192,42 @@ class SwingTarget:
     acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
+@dataclass(frozen=True)
+class SupportFoot:
+    """A foot on the ground, as the step choice sees it (world, horizontal).
+
+    Attributes:
+        points_xy: (k, 2) its contact points [m].
+        centre_xy: (2,) its sole centre [m].
+        yaw: its heading [rad].
+    """
+
+    points_xy: np.ndarray
+    centre_xy: np.ndarray
+    yaw: float
+
+
+@dataclass(frozen=True)
+class StepOption:
+    """One candidate step of the choice in `SteppingController.foot_to_keep`.
+
+    Attributes:
+        keep, swing: the foot that carries the robot and the one that steps.
+        landing_xy: where the swing foot would land (guarded target) [m].
+        capture_xy: the LIPM capture point at the planned touchdown [m].
+        residual: how far that capture point lies from where the balance law may put
+            the CoP once both feet are down again (0 inside) [m].
+        crosses: the swing foot would cross the kept one.
+    """
+
+    keep: str
+    swing: str
+    landing_xy: np.ndarray
+    capture_xy: np.ndarray
+    residual: float
+    crosses: bool
+
+
 class SteppingController:
     """Phase machine plus SWC swing-foot targets; the balance controller does the rest."""
 
@@ -200,6 +242,7 @@ class SteppingController:
         self.recovering = False
         self._crouch = 0.0
         self._crouch_time: float | None = None
+        self._kept: str | None = None
 
     def crouch_depth(self, time: float) -> float:
         """How far the CoM target is lowered now [m]: towards `crouch` while recovering,
@@ -275,6 +318,9 @@ class SteppingController:
                     ground_z=float(sole_world[foot][2]),
                     stride_start=min(signed_stride(target, cop_xy, heading), 0.0),
                     heading=heading,
+                    # A step chosen by `foot_to_keep` follows its crossing rule; one
+                    # released by the caller's own rule keeps the older one.
+                    crossover=s.crossover if self._kept is None else self.choice_crossover,
                 )
             )
             return
@@ -376,10 +422,10 @@ class SteppingController:
         start = step.lift_off_xy
         phase = elapsed / duration
         delta = target - start
-        if step.crosses and s.crossover is not None:
+        if step.crosses and step.crossover is not None:
             # Forward first, sideways later: pass ahead of the stance foot.
             forward, left = stance_frame(stance_yaw)
-            delay = s.crossover.lateral_delay
+            delay = step.crossover.lateral_delay
             along = np.array(min_jerk(phase / (1.0 - delay))) * (1.0, 1.0, 1.0)
             across = np.array(min_jerk((phase - delay) / (1.0 - delay)))
             scale = np.array([1.0, 1.0 / (1.0 - delay), 1.0 / (1.0 - delay) ** 2])
@@ -432,16 +478,142 @@ class SteppingController:
         omega = float(np.sqrt(GRAVITY / max(com_height, 1e-3)))
         remaining = max(s.swing_time - (time - step.trigger_time), 0.0)
         com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
+        side = 1.0 if step.foot == self.feet[0] else -1.0
+        return self.landing_target(
+            com_td, vel_td, omega, stance_xy, stance_yaw, side, step.crossover
+        )
+
+    def landing_target(
+        self,
+        com_xy: np.ndarray,
+        com_vel_xy: np.ndarray,
+        omega: float,
+        stance_xy: np.ndarray,
+        stance_yaw: float,
+        side: float,
+        crossover: CrossoverRule | None,
+    ) -> tuple[np.ndarray, bool]:
+        """Capture-point landing for the CoM state at touchdown (world); whether it crosses.
+
+        Args:
+            com_xy, com_vel_xy: predicted CoM state at touchdown.
+            side: +1 when the swing foot is the stance foot's left.
+            crossover: how it may cross the stance foot (None: clamped to its own side).
+        """
+        s = self.settings
         # Per axis, beyond the capture point in the direction of motion (full margin from
         # 0.1 m/s on), so that the new foot's CoP range extends past it on both axes.
-        direction = np.clip(vel_td / 0.1, -1.0, 1.0)
-        target = capture_point(com_td, vel_td, omega) + s.landing_margin * direction
-        rel = target - com_td
+        direction = np.clip(com_vel_xy / 0.1, -1.0, 1.0)
+        target = capture_point(com_xy, com_vel_xy, omega) + s.landing_margin * direction
+        rel = target - com_xy
         distance = float(np.linalg.norm(rel))
         if distance > s.max_step_from_com:
-            target = com_td + rel * (s.max_step_from_com / distance)
-        side = 1.0 if step.foot == self.feet[0] else -1.0
-        return place_foot(target, stance_xy, stance_yaw, side, s.guard, s.crossover)
+            target = com_xy + rel * (s.max_step_from_com / distance)
+        return place_foot(target, stance_xy, stance_yaw, side, s.guard, crossover)
+
+    def foot_to_keep(
+        self,
+        com_xy: np.ndarray,
+        com_vel_xy: np.ndarray,
+        com_height: float,
+        feet: dict[str, SupportFoot],
+        region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
+    ) -> str | None:
+        """In double support, the foot that keeps the weight when a step is needed.
+
+        A step is needed when the LIPM capture point x_C + v / omega lies farther than
+        `capture_tolerance` from every CoP the balance law may command (`cop_region`):
+        a CoP at the capture point stops the CoM there, and a capture point out of the
+        region's reach can only run away. None when no step is needed or a foot is
+        already swinging.
+
+        Which foot steps: the paper's, the far one (the foot nearest the capture point
+        keeps the weight; the balance law's CoP is on it already, and the capture point
+        runs away from it the least), unless that step cannot capture and the other one
+        can (`step_options`: the capture point predicted to the planned touchdown with
+        the CoP held on the kept sole, the landing by the placement law with its reach
+        and guard, and whether the capture point then lies where the balance law may put
+        the CoP on the new support). If neither captures, the one leaving the capture
+        point nearer that region, the paper's unless the other is nearer by more than
+        `capture_tolerance` (closer than that the LIPM cannot tell them apart, and the
+        paper's step is the shorter one).
+
+        The choice holds while the capture point stays outside the region, also within
+        `capture_tolerance`, until the step begins: decided afresh every tick, a capture
+        point about as far from both soles made it flip between the feet, and neither
+        released foot stayed unloaded for the trigger's debounce time.
+
+        Args:
+            com_xy, com_vel_xy: CoM and its velocity (horizontal) [m], [m/s].
+            com_height: CoM height above the soles [m].
+            feet: the supporting feet (same frame as the CoM).
+            region_of: where the balance law may put the CoP on a set of contact points
+                ((k, 2) -> a region with `project`); default: their convex hull.
+        """
+        s = self.settings
+        if len(feet) < 2 or self.phase is not Phase.DOUBLE_SUPPORT:
+            self._kept = None
+            return None
+        omega = float(np.sqrt(GRAVITY / max(com_height, 1e-3)))
+        capture = capture_point(com_xy, com_vel_xy, omega)
+        excess = outside(region_of(np.vstack([f.points_xy for f in feet.values()])), capture)
+        if self._kept in feet and excess > 0.0:
+            return self._kept
+        if excess <= s.capture_tolerance:
+            self._kept = None
+            return None
+        near = min(feet, key=lambda name: outside(support_polygon(feet[name].points_xy), capture))
+        options = {o.keep: o for o in self.step_options(feet, com_xy, com_vel_xy, omega, region_of)}
+        far = next(name for name in feet if name != near)
+        r_near, r_far = options[near].residual, options[far].residual
+        overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - s.capture_tolerance
+        self._kept = far if overrule else near
+        return self._kept
+
+    def step_options(
+        self,
+        feet: dict[str, SupportFoot],
+        com_xy: np.ndarray,
+        com_vel_xy: np.ndarray,
+        omega: float,
+        region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
+    ) -> list[StepOption]:
+        """Both ways of stepping from double support, as the LIPM predicts them.
+
+        During the swing the CoP can at best sit on the kept sole at the point nearest the
+        capture point; the capture point then runs away from it as e^(omega t) until the
+        planned touchdown (`swing_time`), and the swing foot lands where `landing_target`
+        puts it, aligned with the kept foot.
+        """
+        capture = capture_point(com_xy, com_vel_xy, omega)
+        options = []
+        for keep, swing in ((self.feet[0], self.feet[1]), (self.feet[1], self.feet[0])):
+            kept, swinging = feet[keep], feet[swing]
+            cop = support_polygon(kept.points_xy).project(capture)
+            com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop, omega, self.settings.swing_time)
+            side = 1.0 if swing == self.feet[0] else -1.0
+            landing, crosses = self.landing_target(
+                com_td, vel_td, omega, kept.centre_xy, kept.yaw, side, self.choice_crossover
+            )
+            turn = yaw_matrix(kept.yaw - swinging.yaw)[:2, :2]
+            sole = landing + (swinging.points_xy - swinging.centre_xy) @ turn.T
+            capture_td = capture_point(com_td, vel_td, omega)
+            residual = outside(region_of(np.vstack([kept.points_xy, sole])), capture_td)
+            options.append(StepOption(keep, swing, landing, capture_td, residual, crosses))
+        return options
+
+    @property
+    def choice_crossover(self) -> CrossoverRule | None:
+        """How a step chosen by `foot_to_keep` may cross the kept foot: not at all while
+        `side_step_offset` is set (CB's thighs collide in any crossing; the near foot
+        steps out instead whenever the far foot's own-side step cannot capture)."""
+        s = self.settings
+        return s.crossover if s.side_step_offset is None else None
+
+
+def outside(region: CopRegion, point: np.ndarray) -> float:
+    """How far `point` lies from `region` [m] (0 inside)."""
+    return float(np.linalg.norm(point - region.project(point)))
 
 
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:

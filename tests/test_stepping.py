@@ -20,6 +20,7 @@ from tasks.controller import pelvis_hold_torques, saturation_scale
 from tasks.stepping import (
     Phase,
     SteppingController,
+    SupportFoot,
     SwingGains,
     SwingTarget,
     swing_torques,
@@ -259,6 +260,110 @@ def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
     )
     assert not stepping.recovering
     assert stepping.crouch_depth(trigger + 0.6) == pytest.approx(0.05)  # rising again
+
+
+# --- which foot steps: the capture test of both steps (issue #5) ---------------------
+
+
+def support_feet(left=(-0.05, 0.09), right=(0.05, -0.09), right_yaw=0.0) -> dict:
+    """The paper's stance in the support frame (right foot 0.10 m ahead): 0.15 x 0.10 soles."""
+    corners = np.array([[0.075, 0.05], [0.075, -0.05], [-0.075, -0.05], [-0.075, 0.05]])
+    feet = {}
+    for name, centre, yaw in (("left", left, 0.0), ("right", right, right_yaw)):
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        turn = np.array([[c, -s_], [s_, c]])
+        feet[name] = SupportFoot(np.asarray(centre) + corners @ turn.T, np.asarray(centre), yaw)
+    return feet
+
+
+def paper_choice(**changes) -> SteppingController:
+    """Scenario defaults that matter here: 0.2 m lateral gap, no crossing (side steps)."""
+    guard = FootGuard(min_lateral_gap=0.2, max_reach=0.8)
+    base = dict(guard=guard, crossover=CROSS, side_step_offset=0.05, capture_tolerance=0.03)
+    base.update(changes)
+    return SteppingController(("left", "right"), stepping_settings(**base))
+
+
+def test_backward_exit_the_front_foot_steps_as_in_the_paper():
+    stepping = paper_choice()
+    feet = support_feet()
+    # Capture point 0.18 m behind the CoM, straight back: the rear (left) foot is nearest.
+    assert stepping.foot_to_keep(np.array([0.0, 0.0]), np.array([-0.6, 0.0]), 0.85, feet) == (
+        "left"
+    )
+
+
+def test_the_other_foot_steps_when_the_far_feet_step_cannot_capture():
+    # Issue #5, 200 N backward with the QP: the capture point crept behind the rear heel
+    # and sideways, towards the front foot's side (the CoP sat on the rear heel's inner
+    # corner). The front (right) foot was then the nearest; the rear one stepped back but
+    # had to stay 0.2 m on its own side of the front one, far from the capture point.
+    stepping = paper_choice()
+    feet = support_feet()
+    com, vel = np.array([-0.07, -0.035]), np.array([-0.14, -0.08])
+    capture = capture_point(com, vel, float(np.sqrt(GRAVITY / 0.844)))
+    near = min(feet, key=lambda name: hull_excess(feet[name].points_xy, capture))
+    assert near == "right"
+    options = {o.keep: o for o in stepping.step_options(feet, com, vel, np.sqrt(GRAVITY / 0.844))}
+    assert options["right"].residual > 0.0  # the left foot, kept at y >= 0.11, misses
+    assert options["right"].landing_xy[1] >= -0.09 + 0.2 - 1e-9
+    assert options["left"].residual == 0.0  # the right foot lands beyond the capture point
+    assert stepping.foot_to_keep(com, vel, 0.844, feet) == "left"
+
+
+def test_the_choice_holds_until_the_capture_point_is_back_inside():
+    stepping = paper_choice()
+    feet = support_feet()
+    assert stepping.foot_to_keep(np.zeros(2), np.array([-0.6, 0.0]), 0.85, feet) == "left"
+    # Now nearer the right sole, outside by less than the tolerance or by more: kept.
+    for vel in ((-0.25, -0.35), (-0.4, -0.3)):
+        capture = capture_point(np.zeros(2), np.array(vel), OMEGA)
+        assert hull_excess(feet["right"].points_xy, capture) < hull_excess(
+            feet["left"].points_xy, capture
+        )
+        assert stepping.foot_to_keep(np.zeros(2), np.array(vel), 0.85, feet) == "left"
+    # Back inside: no step needed, and the next exit is decided afresh (behind and far
+    # to the left: the right foot cannot get there on its own side, the left steps out).
+    assert stepping.foot_to_keep(np.zeros(2), np.zeros(2), 0.85, feet) is None
+    assert stepping.foot_to_keep(np.zeros(2), np.array([-0.6, 0.6]), 0.85, feet) == "right"
+
+
+def test_the_gate_is_the_region_the_balance_law_may_use():
+    from tasks.cop_region import ClosedFormRegion
+
+    feet = support_feet()
+    vel = np.array([-0.3, 0.0])  # capture point 0.09 m behind the CoM: inside the hull
+    assert paper_choice().foot_to_keep(np.zeros(2), vel, 0.85, feet) is None
+    # Eq. (14)'s non-negative region does not reach the heels: balancing cannot stop it.
+    kept = paper_choice().foot_to_keep(np.zeros(2), vel, 0.85, feet, ClosedFormRegion)
+    assert kept == "left"
+
+
+def test_sideways_exit_the_near_foot_steps_out_instead_of_crossing():
+    feet = support_feet(left=(0.0, 0.09), right=(0.0, -0.09))
+    vel = np.array([0.0, 1.0])  # capture point 0.3 m to the left
+    stepping = paper_choice()
+    assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "right"
+    options = {o.keep: o for o in stepping.step_options(feet, np.zeros(2), vel, OMEGA)}
+    assert not options["left"].crosses and options["left"].residual > 0.0
+    # Crossing allowed (side_step_offset None): the far foot crosses in front and captures.
+    crossing = paper_choice(side_step_offset=None)
+    options = {o.keep: o for o in crossing.step_options(feet, np.zeros(2), vel, OMEGA)}
+    assert options["left"].crosses
+    assert crossing.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "left"
+
+
+def test_a_step_chosen_by_the_capture_test_never_crosses():
+    stepping = paper_choice()
+    feet = support_feet(left=(0.0, 0.09), right=(0.1, -0.09))
+    com, vel = np.array([0.0, 0.0]), np.array([-0.6, -0.2])
+    assert stepping.foot_to_keep(com, vel, 0.85, feet) == "left"
+    lift_right(stepping, vel=tuple(vel))
+    assert stepping.steps[-1].crossover is None
+    # A step released by the caller's own rule (no foot_to_keep) keeps the older one.
+    older = paper_choice()
+    lift_right(older, vel=tuple(vel))
+    assert older.steps[-1].crossover is CROSS
 
 
 # --- swing-leg and stance-leg torques --------------------------------------------------
