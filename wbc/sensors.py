@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 
@@ -38,16 +39,49 @@ def to_configuration(
     reading: SensorReading, nq: int, nv: int, actuated_q: np.ndarray, actuated_v: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio (q, v) from a reading: quaternion as (x, y, z, w), base velocity in base frame."""
-    w, x, y, z = reading.base_quaternion_wxyz.tolist()
-    q = np.empty(nq)
-    q[:3] = reading.base_position
-    q[3:7] = x, y, z, w
-    q[actuated_q] = reading.joint_position
-    v = np.empty(nv)
-    v[:3] = rotate_into_frame((w, x, y, z), reading.base_linear_velocity.tolist())
-    v[3:6] = reading.base_angular_velocity
-    v[actuated_v] = reading.joint_velocity
+    q, v = np.empty(nq), np.empty(nv)
+    _configuration(
+        reading.base_position,
+        reading.base_quaternion_wxyz,
+        reading.joint_position,
+        reading.base_linear_velocity,
+        reading.base_angular_velocity,
+        reading.joint_velocity,
+        actuated_q,
+        actuated_v,
+        q,
+        v,
+    )
     return q, v
+
+
+@numba.njit(cache=True)
+def _configuration(
+    position: np.ndarray,
+    wxyz: np.ndarray,
+    joint_position: np.ndarray,
+    linear_velocity: np.ndarray,
+    angular_velocity: np.ndarray,
+    joint_velocity: np.ndarray,
+    actuated_q: np.ndarray,
+    actuated_v: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+) -> None:
+    """Fill q and v (see `to_configuration`); the base velocity rotated by R^T."""
+    w, x, y, z = wxyz[0], wxyz[1], wxyz[2], wxyz[3]
+    q[0], q[1], q[2] = position[0], position[1], position[2]
+    q[3], q[4], q[5], q[6] = x, y, z, w
+    a_x, a_y, a_z = linear_velocity[0], linear_velocity[1], linear_velocity[2]
+    t_x, t_y, t_z = y * a_z - z * a_y, z * a_x - x * a_z, x * a_y - y * a_x  # u x a
+    s_x, s_y, s_z = y * t_z - z * t_y, z * t_x - x * t_z, x * t_y - y * t_x  # u x (u x a)
+    v[0] = a_x - 2.0 * (w * t_x - s_x)  # R^T a = a - 2 w (u x a) + 2 u x (u x a)
+    v[1] = a_y - 2.0 * (w * t_y - s_y)
+    v[2] = a_z - 2.0 * (w * t_z - s_z)
+    v[3], v[4], v[5] = angular_velocity[0], angular_velocity[1], angular_velocity[2]
+    for i in range(actuated_q.shape[0]):
+        q[actuated_q[i]] = joint_position[i]
+        v[actuated_v[i]] = joint_velocity[i]
 
 
 def rotate_into_frame(
