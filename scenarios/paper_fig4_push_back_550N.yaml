@@ -18,4 +18,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 4
+  steps: 3

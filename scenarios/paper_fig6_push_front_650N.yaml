@@ -17,4 +17,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 4
+  steps: 7

@@ -16,10 +16,16 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
-from tasks.balance import GRAVITY, BalanceCommand, BalanceGains, balance_command
+from tasks.balance import BalanceCommand, BalanceGains, CopRegion, balance_command
 from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
-from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingTarget, swing_torques
-from tasks.swing import hull_excess
+from tasks.stepping import (
+    Phase,
+    SteppingController,
+    SteppingSettings,
+    SupportFoot,
+    SwingTarget,
+    swing_torques,
+)
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import Polygon, support_polygon
@@ -244,60 +250,47 @@ class DisturbanceRejectionController:
         self._tau_low = -robot.effort_limit
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
 
-    def _foot_to_keep(self, support: Support, com_vel: np.ndarray, soles: np.ndarray) -> str | None:
-        """In double support, the foot that keeps the weight when a step is needed.
-
-        Normally the foot nearest the capture point (the far one unloads and steps, as
-        the paper's trigger would have it); for a sideways exit, the far one (see below).
-
-        A step is needed when the LIPM capture point x_C + v / omega lies outside the
-        support polygon by more than `capture_tolerance`: inside it the balance law can hold
-        its CoP at the capture point and stop the CoM; outside it no CoP can. None when
-        no step is needed or a foot is already swinging.
+    def _foot_to_keep(
+        self,
+        support: Support,
+        com_vel: np.ndarray,
+        soles: np.ndarray,
+        sole_yaw: tuple[float, ...],
+    ) -> str | None:
+        """In double support, the foot that keeps the weight when a step is needed; None
+        when no step is needed or a foot is already swinging. The stepping layer decides
+        (`SteppingController.foot_to_keep`): the capture point against the region the
+        balance law limits the CoP to (`_cop_region`), and which foot steps.
 
         Args:
-            support: the supporting feet (two of them for a step to be needed).
+            support: the supporting feet.
             com_vel: CoM velocity [m/s].
             soles: (F, 3) every sole centre, world [m].
+            sole_yaw: (F,) every sole's heading [rad].
         """
         assert self.stepping is not None
         contacts, local = support.contacts, support.points_local
-        supporting = contacts.supporting
-        if len(supporting) < 2:
-            return None
-        c_x, c_y, c_z = support.com.tolist()
-        v_x, v_y, _ = com_vel.tolist()
-        height = c_z - float(local[:, 2].sum()) / len(local)  # above the contact points
-        omega = math.sqrt(GRAVITY / max(height, 1e-3))
-        capture = np.array([c_x + v_x / omega, c_y + v_y / omega])  # x_C + v / omega
-        if support.polygon.edge_excess(capture) <= self.stepping.settings.capture_tolerance:
-            return None
-        excess = {
-            name: hull_excess(local[contacts.foot_of_point == n, :2], capture)
-            for n, name in enumerate(supporting)
-        }
-        near = min(excess, key=excess.__getitem__)
-        far = next(name for name in supporting if name != near)
-        threshold = self.stepping.settings.side_step_offset
-        if threshold is None or self.stepping.recovering:
-            # Only from a standing stance: once stepping, the feet stand in tandem and a
-            # plain step (the legs passing side by side) takes the far foot past the near.
-            return near
-        # Lateral exit: the capture point lies beyond the near foot's outer edge. The far
-        # foot would have to cross in front of or behind the near leg, and CB's thigh
-        # capsules (0.12 m thick, 0.06 m apart at the hips) collide in any crossing. The
-        # near foot steps out sideways instead (hip abduction): keep the far foot.
-        # "Sideways" is along the line between the feet, beyond the near foot: the far foot
-        # would have to pass it. With the feet in tandem after a step, a capture point
-        # behind the rear foot is across that line: a plain step, no crossing.
-        near_xy = soles[self.robot.foot_names.index(near)][:2] - contacts.support_centre[:2]
-        far_xy = soles[self.robot.foot_names.index(far)][:2] - contacts.support_centre[:2]
-        line = (near_xy - far_xy) / max(float(np.linalg.norm(near_xy - far_xy)), 1e-9)
-        beyond = capture - near_xy
-        along, across = float(beyond @ line), float(beyond @ np.array([-line[1], line[0]]))
-        if along > threshold and along >= abs(across):
-            return far
-        return near
+        feet = {}
+        for n, name in enumerate(contacts.supporting):
+            i = self.robot.foot_names.index(name)
+            feet[name] = SupportFoot(
+                points_xy=local[contacts.foot_of_point == n, :2],
+                centre_xy=soles[i][:2] - contacts.support_centre[:2],
+                yaw=sole_yaw[i],
+            )
+        height = float(support.com[2]) - float(local[:, 2].sum()) / len(local)
+        return self.stepping.foot_to_keep(
+            support.com[:2], com_vel[:2], height, feet, self._cop_region
+        )
+
+    def _cop_region(self, points_xy: np.ndarray, polygon: Polygon | None = None) -> CopRegion:
+        """Where the balance law may put the desired CoP on these points (x, y, support
+        frame; `polygon`: their hull, if already built)."""
+        if self.settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
+            return ClosedFormRegion(points_xy)
+        if polygon is None:
+            polygon = support_polygon(points_xy)
+        return ShrunkPolygon(polygon, self.settings.cop_margin)
 
     @property
     def phase(self) -> Phase:
@@ -320,7 +313,7 @@ class DisturbanceRejectionController:
         if measured_normal_force is None:
             raise ValueError("stepping needs the measured normal force of each foot")
         cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
-        keep = self._foot_to_keep(support, kin.com_vel, kin.soles)
+        keep = self._foot_to_keep(support, kin.com_vel, kin.soles, kin.sole_yaw)
         stepping.update_phase(
             time,
             measured_normal_force,
@@ -346,10 +339,7 @@ class DisturbanceRejectionController:
     def balance(self, kin: KinematicState, support: Support, time: float) -> BalanceCommand:
         """Stage 4: the balance law, eqs. (17)-(19), with the CoP limited to its region."""
         settings = self.settings
-        if settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
-            cop_region = ClosedFormRegion(support.points_local[:, :2])
-        else:
-            cop_region = ShrunkPolygon(support.polygon, settings.cop_margin)
+        cop_region = self._cop_region(support.points_local[:, :2], support.polygon)
         com_des = self._com_des.copy()
         if self.stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.

@@ -119,9 +119,9 @@ class SteppingSettings:
             torso and pelvis turn as one body; None leaves them to the attitude PD.
         crouch: the CoM height target is lowered by this from the first trigger until
             the robot has settled (leg reach grows as the hip comes down) [m].
-        side_step_offset: when the capture point lies more than this beyond the outer
-            edge line of the near sole's centre (sideways exit), the near foot steps out
-            instead of the far foot crossing over [m]; None: always the far foot.
+        cross_kept_leg: whether a step chosen by `foot_to_keep` may cross in front of
+            or behind the kept leg (by `crossover`); off, a step that would have to cross
+            is clamped to its own side, and the other foot steps when that captures.
         crouch_rate: speed at which the CoM target goes down and up [m/s].
         settle_speed: in double support, below this CoM speed with the capture point
             inside the support the recovery is over and the crouch ends [m/s].
@@ -149,7 +149,7 @@ class SteppingSettings:
     trunk: AttitudeGains | None = None
     crouch: float = 0.0
     crouch_rate: float = 0.5
-    side_step_offset: float | None = None
+    cross_kept_leg: bool = True
     settle_speed: float = 0.1
 
 
@@ -252,7 +252,7 @@ class SteppingController:
         self._crouch_time = time
         goal = s.crouch if self.recovering else 0.0
         step = s.crouch_rate * dt
-        self._crouch += float(np.clip(goal - self._crouch, -step, step))
+        self._crouch += min(max(goal - self._crouch, -step), step)
         return self._crouch
 
     @property
@@ -604,11 +604,11 @@ class SteppingController:
 
     @property
     def choice_crossover(self) -> CrossoverRule | None:
-        """How a step chosen by `foot_to_keep` may cross the kept foot: not at all while
-        `side_step_offset` is set (CB's thighs collide in any crossing; the near foot
-        steps out instead whenever the far foot's own-side step cannot capture)."""
+        """How a step chosen by `foot_to_keep` may cross the kept foot: by `crossover`
+        if `cross_kept_leg`, else not at all (CB's thighs collide in any crossing; the
+        near foot then steps out whenever the far foot's own-side step cannot capture)."""
         s = self.settings
-        return s.crossover if s.side_step_offset is None else None
+        return s.crossover if s.cross_kept_leg else None
 
 
 def outside(region: CopRegion, point: np.ndarray) -> float:

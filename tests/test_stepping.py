@@ -279,7 +279,7 @@ def support_feet(left=(-0.05, 0.09), right=(0.05, -0.09), right_yaw=0.0) -> dict
 def paper_choice(**changes) -> SteppingController:
     """Scenario defaults that matter here: 0.2 m lateral gap, no crossing (side steps)."""
     guard = FootGuard(min_lateral_gap=0.2, max_reach=0.8)
-    base = dict(guard=guard, crossover=CROSS, side_step_offset=0.05, capture_tolerance=0.03)
+    base = dict(guard=guard, crossover=CROSS, cross_kept_leg=False, capture_tolerance=0.03)
     base.update(changes)
     return SteppingController(("left", "right"), stepping_settings(**base))
 
@@ -346,8 +346,8 @@ def test_sideways_exit_the_near_foot_steps_out_instead_of_crossing():
     assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "right"
     options = {o.keep: o for o in stepping.step_options(feet, np.zeros(2), vel, OMEGA)}
     assert not options["left"].crosses and options["left"].residual > 0.0
-    # Crossing allowed (side_step_offset None): the far foot crosses in front and captures.
-    crossing = paper_choice(side_step_offset=None)
+    # Crossing allowed: the far foot crosses in front and captures.
+    crossing = paper_choice(cross_kept_leg=True)
     options = {o.keep: o for o in crossing.step_options(feet, np.zeros(2), vel, OMEGA)}
     assert options["left"].crosses
     assert crossing.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "left"
@@ -463,10 +463,13 @@ def controller(robot):
 @pytest.mark.parametrize(
     ("velocity", "kept"),
     [
-        ((0.2, 0.0), None),  # capture point 0.06 m ahead: inside the polygon
-        ((0.0, 0.45), None),  # 0.13 m sideways: inside (half-width 0.14 m + 0.03 m)
-        ((-0.6, 0.25), "left"),  # behind, to the left: the right foot steps back
-        ((-0.6, -0.25), "right"),  # behind, to the right: the left foot steps back
+        ((0.2, 0.0), None),  # capture point 0.06 m ahead: inside eq. (14)'s region
+        # 0.13 m sideways: inside the hull, outside eq. (14)'s region (0.076 m): step out left
+        ((0.0, 0.45), "right"),
+        # Behind, 0.07 m to the left: the right foot, kept 0.2 m right of the left one, cannot
+        # get beyond the capture point; the left foot steps back (and symmetrically).
+        ((-0.6, 0.25), "right"),
+        ((-0.6, -0.25), "left"),
         ((0.0, 0.9), "right"),  # far to the left: the left foot steps out, no crossing
         ((0.0, -0.9), "left"),  # far to the right: the right foot steps out
     ],
@@ -478,7 +481,9 @@ def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, 
     com_vel = np.array([velocity[0], velocity[1], 0.0])
 
     def gate(supporting: tuple[str, ...]) -> str | None:
-        return controller._foot_to_keep(support_of(robot, kin, supporting), com_vel, kin.soles)
+        return controller._foot_to_keep(
+            support_of(robot, kin, supporting), com_vel, kin.soles, kin.sole_yaw
+        )
 
+    assert gate(("left",)) is None  # already swinging (and forgets the last choice)
     assert gate(robot.foot_names) == kept
-    assert gate(("left",)) is None  # already swinging

@@ -122,10 +122,11 @@ class SteppingConfig(Frozen):
     crouch: NonNegativeFloat = 0.1
     """CoM target lowered by this while recovering: the straight-leg reach from the hip,
     sqrt(0.72^2 - (z_C - 0.16)^2), grows from 0.21 m at z_C = 0.85 to 0.41 m at 0.75 [m]."""
-    side_step_offset: NonNegativeFloat | None = 0.05
-    """Sideways exit: capture point beyond the near sole's centre by more than this (its
-    half-width) makes the near foot step out instead of the far foot crossing [m]; null:
-    always the far foot (then `crossover` decides how it crosses)."""
+    cross_kept_leg: bool = False
+    """Whether a step may cross in front of or behind the leg that keeps the weight (by
+    the `crossover` rule). Off: CB's thigh capsules collide in any crossing, so a step that
+    would have to cross stays on its own side and, when that cannot capture, the other
+    foot steps instead (a sideways push: the near foot steps out)."""
     crouch_rate: PositiveFloat = 0.5
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
     settle_speed: PositiveFloat = 0.1

@@ -165,7 +165,7 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         else None,
         crouch=config.crouch,
         crouch_rate=config.crouch_rate,
-        side_step_offset=config.side_step_offset,
+        cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
         trunk=AttitudeGains(kp=config.trunk_kp, kd=config.trunk_kd)
         if config.trunk_kp > 0.0
