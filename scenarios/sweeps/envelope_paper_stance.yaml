@@ -15,6 +15,7 @@ impulse:
   lower: 0.0
   upper: 160.0
   resolution: 2.0
+  monotonicity_checks: 2   # two runs below each result: evidence if recovery is not monotone
 variants:
   - {name: balance-closed-form, stepping: false, distribution: closed-form}
   - {name: balance-qp, stepping: false, distribution: qp}
