@@ -207,6 +207,23 @@ def test_ray_backend_agrees_with_local(tmp_path: Path):
     assert remote == local
 
 
+def test_ray_backend_agrees_with_local_on_real_runs(tmp_path: Path):
+    """The tiny shipped sweep, real simulations: Ray workers give the local pool's bytes."""
+    ray = pytest.importorskip("ray")
+    path = SWEEPS / "tiny.yaml"
+    local, _, out_local = sweep_main(path, tmp_path / "local", workers=2, progress=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        remote, result, out_ray = sweep_main(path, tmp_path / "ray", backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+    assert result.backend == "ray" and result.runs_new == len(
+        (out_local / "runs.jsonl").read_text().splitlines()
+    )
+    assert (out_local / "envelope.json").read_bytes() == (out_ray / "envelope.json").read_bytes()
+    assert remote == local
+
+
 def test_cli_tiny_real_sweep(tmp_path: Path):
     out = tmp_path / "tiny"
     result = CliRunner().invoke(
