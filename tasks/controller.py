@@ -270,17 +270,26 @@ class DisturbanceRejectionController:
         """
         assert self.stepping is not None
         contacts, local = support.contacts, support.points_local
-        feet = {}
-        for n, name in enumerate(contacts.supporting):
-            i = self.robot.foot_names.index(name)
-            feet[name] = SupportFoot(
-                points_xy=local[contacts.foot_of_point == n, :2],
-                centre_xy=soles[i][:2] - contacts.support_centre[:2],
+        rows = self.robot.support_rows(contacts.supporting)
+        centre_xy = contacts.support_centre[:2]
+        feet = {
+            name: SupportFoot(
+                points_xy=local.take(points, 0)[:, :2],
+                centre_xy=soles[i][:2] - centre_xy,
                 yaw=sole_yaw[i],
             )
+            for name, i, points in zip(
+                contacts.supporting, rows.feet.tolist(), rows.points_of_foot, strict=True
+            )
+        }
         height = float(support.com[2]) - float(local[:, 2].sum()) / len(local)
         return self.stepping.foot_to_keep(
-            support.com[:2], com_vel[:2], height, feet, self._cop_region
+            support.com[:2],
+            com_vel[:2],
+            height,
+            feet,
+            self._cop_region,
+            region=self._cop_region(local[:, :2], support.polygon),
         )
 
     def _cop_region(self, points_xy: np.ndarray, polygon: Polygon | None = None) -> CopRegion:

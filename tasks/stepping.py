@@ -9,8 +9,10 @@ always the centre of the current support.
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -192,8 +194,7 @@ class SwingTarget:
     acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
-@dataclass(frozen=True)
-class SupportFoot:
+class SupportFoot(NamedTuple):
     """A foot on the ground, as the step choice sees it (world, horizontal).
 
     Attributes:
@@ -518,6 +519,7 @@ class SteppingController:
         com_height: float,
         feet: dict[str, SupportFoot],
         region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
+        region: CopRegion | None = None,
     ) -> str | None:
         """In double support, the foot that keeps the weight when a step is needed.
 
@@ -549,14 +551,17 @@ class SteppingController:
             feet: the supporting feet (same frame as the CoM).
             region_of: where the balance law may put the CoP on a set of contact points
                 ((k, 2) -> a region with `project`); default: their convex hull.
+            region: `region_of` all the feet's points, if the caller has it already.
         """
         s = self.settings
         if len(feet) < 2 or self.phase is not Phase.DOUBLE_SUPPORT:
             self._kept = None
             return None
-        omega = float(np.sqrt(GRAVITY / max(com_height, 1e-3)))
+        omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
         capture = capture_point(com_xy, com_vel_xy, omega)
-        excess = outside(region_of(np.vstack([f.points_xy for f in feet.values()])), capture)
+        if region is None:
+            region = region_of(np.vstack([f.points_xy for f in feet.values()]))
+        excess = outside(region, capture)
         if self._kept in feet and excess > 0.0:
             return self._kept
         if excess <= s.capture_tolerance:
@@ -613,7 +618,11 @@ class SteppingController:
 
 def outside(region: CopRegion, point: np.ndarray) -> float:
     """How far `point` lies from `region` [m] (0 inside)."""
-    return float(np.linalg.norm(point - region.project(point)))
+    projected = region.project(point)
+    if projected is point:  # inside: the region gives the point itself back
+        return 0.0
+    (x, y), (p_x, p_y) = point.tolist(), projected.tolist()
+    return math.hypot(x - p_x, y - p_y)
 
 
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:

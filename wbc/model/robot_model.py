@@ -53,6 +53,7 @@ class SupportRows(NamedTuple):
         every_foot: all feet, in config order (the rows are the identity).
         centre_weights: (F,) 1 / F_s on the supporting feet, 0 elsewhere: the support
             centre is centre_weights @ soles.
+        points_of_foot: per supporting foot, the rows of its points within `points`.
     """
 
     feet: np.ndarray
@@ -61,6 +62,7 @@ class SupportRows(NamedTuple):
     foot_of_point: np.ndarray
     every_foot: bool
     centre_weights: np.ndarray
+    points_of_foot: tuple[np.ndarray, ...]
 
 
 class RobotModel:
@@ -165,6 +167,12 @@ class RobotModel:
                 ),
                 every_foot=tuple(supporting) == self.foot_names,
                 centre_weights=np.bincount(feet, minlength=len(self.foot_names)) / len(feet),
+                points_of_foot=tuple(
+                    np.flatnonzero(
+                        np.repeat(feet, [(self.point_foot == f).sum() for f in feet]) == f
+                    )
+                    for f in feet
+                ),
             )
             for array in (*rows[:4], rows.centre_weights):
                 array.setflags(write=False)
