@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
@@ -112,20 +113,28 @@ class Support(NamedTuple):
         points_local: (k, 3) contact points relative to the support centre [m].
         polygon: their convex hull in x, y: the support polygon.
         com: (3,) CoM relative to the support centre [m].
+        region: where the balance law may put the desired CoP (the step gate's test too).
     """
 
     contacts: ContactSet
     points_local: np.ndarray
     polygon: Polygon
     com: np.ndarray
+    region: CopRegion
 
 
-def support_of(robot: RobotModel, kin: KinematicState, supporting: tuple[str, ...]) -> Support:
-    """The contact set, local points and polygon of the feet `supporting`."""
+def support_of(
+    robot: RobotModel,
+    kin: KinematicState,
+    supporting: tuple[str, ...],
+    region_of: Callable[[np.ndarray, Polygon], CopRegion],
+) -> Support:
+    """The contact set, local points, polygon and CoP region of the feet `supporting`."""
     contacts = build_contact_set(robot, kin, supporting)
-    origin = contacts.support_centre
-    local = contacts.points_world - origin
-    return Support(contacts, local, support_polygon(local[:, :2]), kin.com - origin)
+    local = contacts.points_local
+    polygon = support_polygon(local[:, :2])
+    region = region_of(local[:, :2], polygon)
+    return Support(contacts, local, polygon, kin.com - contacts.support_centre, region)
 
 
 class Posture(NamedTuple):
@@ -289,7 +298,7 @@ class DisturbanceRejectionController:
             height,
             feet,
             self._cop_region,
-            region=self._cop_region(local[:, :2], support.polygon),
+            region=support.region,
         )
 
     def _cop_region(self, points_xy: np.ndarray, polygon: Polygon | None = None) -> CopRegion:
@@ -316,7 +325,7 @@ class DisturbanceRejectionController:
         """Stage 3: which feet support (trigger and touchdown, III-C) and their polygon."""
         robot, stepping = self.robot, self.stepping
         supporting = robot.foot_names if stepping is None else stepping.supporting
-        support = support_of(robot, kin, supporting)
+        support = support_of(robot, kin, supporting, self._cop_region)
         if stepping is None:
             return support
         if measured_normal_force is None:
@@ -343,12 +352,11 @@ class DisturbanceRejectionController:
             supporting = stepping.supporting
         if supporting == support.contacts.supporting:
             return support
-        return support_of(robot, kin, supporting)
+        return support_of(robot, kin, supporting, self._cop_region)
 
     def balance(self, kin: KinematicState, support: Support, time: float) -> BalanceCommand:
         """Stage 4: the balance law, eqs. (17)-(19), with the CoP limited to its region."""
         settings = self.settings
-        cop_region = self._cop_region(support.points_local[:, :2], support.polygon)
         com_des = self._com_des.copy()
         if self.stepping is not None:
             # Crouch while stepping: a lower hip lets the swing leg reach further.
@@ -359,7 +367,7 @@ class DisturbanceRejectionController:
             com_des,
             self.robot.total_mass,
             settings.gains,
-            cop_region,
+            support.region,
         )
 
     def posture(

@@ -54,7 +54,9 @@ def test_world_velocity_into_the_base_frame():
         wxyz /= np.linalg.norm(wxyz)
         a = rng.normal(size=3)
         rotation = pin.Quaternion(wxyz[0], *wxyz[1:]).toRotationMatrix()
-        np.testing.assert_allclose(rotate_into_frame(tuple(wxyz), a.tolist()), rotation.T @ a)
+        np.testing.assert_allclose(
+            rotate_into_frame(tuple(wxyz), tuple(a.tolist())), rotation.T @ a
+        )
 
 
 def test_configuration_from_sensors(robot, stance_q):

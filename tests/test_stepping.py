@@ -482,7 +482,10 @@ def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, 
 
     def gate(supporting: tuple[str, ...]) -> str | None:
         return controller._foot_to_keep(
-            support_of(robot, kin, supporting), com_vel, kin.soles, kin.sole_yaw
+            support_of(robot, kin, supporting, controller._cop_region),
+            com_vel,
+            kin.soles,
+            kin.sole_yaw,
         )
 
     assert gate(("left",)) is None  # already swinging (and forgets the last choice)

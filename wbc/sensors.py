@@ -72,25 +72,24 @@ def _configuration(
     w, x, y, z = wxyz[0], wxyz[1], wxyz[2], wxyz[3]
     q[0], q[1], q[2] = position[0], position[1], position[2]
     q[3], q[4], q[5], q[6] = x, y, z, w
-    a_x, a_y, a_z = linear_velocity[0], linear_velocity[1], linear_velocity[2]
-    t_x, t_y, t_z = y * a_z - z * a_y, z * a_x - x * a_z, x * a_y - y * a_x  # u x a
-    s_x, s_y, s_z = y * t_z - z * t_y, z * t_x - x * t_z, x * t_y - y * t_x  # u x (u x a)
-    v[0] = a_x - 2.0 * (w * t_x - s_x)  # R^T a = a - 2 w (u x a) + 2 u x (u x a)
-    v[1] = a_y - 2.0 * (w * t_y - s_y)
-    v[2] = a_z - 2.0 * (w * t_z - s_z)
+    v[0], v[1], v[2] = rotate_into_frame(
+        (w, x, y, z), (linear_velocity[0], linear_velocity[1], linear_velocity[2])
+    )
     v[3], v[4], v[5] = angular_velocity[0], angular_velocity[1], angular_velocity[2]
     for i in range(actuated_q.shape[0]):
         q[actuated_q[i]] = joint_position[i]
         v[actuated_v[i]] = joint_velocity[i]
 
 
+@numba.njit(cache=True)
 def rotate_into_frame(
-    quaternion_wxyz: tuple[float, float, float, float], vector: list[float]
+    quaternion_wxyz: tuple[float, float, float, float], vector: tuple[float, float, float]
 ) -> tuple[float, float, float]:
     """R^T a for the rotation R of a unit quaternion: a world vector in the body frame.
 
     With u the quaternion's vector part, R^T a = a - 2 w (u x a) + 2 u x (u x a).
-    Scalar arithmetic: for one 3-vector it is cheaper than building R.
+    Scalar arithmetic: for one 3-vector it is cheaper than building R. Compiled, so that
+    `_configuration` calls it too.
     """
     w, x, y, z = quaternion_wxyz
     a_x, a_y, a_z = vector
