@@ -158,21 +158,16 @@ class RobotModel:
             points = np.concatenate(
                 [np.flatnonzero(self.point_foot == f) for f in feet] or [np.zeros(0, int)]
             )
+            counts = [int((self.point_foot == f).sum()) for f in feet]
+            foot_of_point = np.repeat(np.arange(len(feet)), counts)
             rows = SupportRows(
                 feet=feet,
                 points=points,
                 jacobian=(3 * points[:, None] + np.arange(3)).ravel(),
-                foot_of_point=np.repeat(
-                    np.arange(len(feet)), [(self.point_foot == f).sum() for f in feet]
-                ),
+                foot_of_point=foot_of_point,
                 every_foot=tuple(supporting) == self.foot_names,
                 centre_weights=np.bincount(feet, minlength=len(self.foot_names)) / len(feet),
-                points_of_foot=tuple(
-                    np.flatnonzero(
-                        np.repeat(feet, [(self.point_foot == f).sum() for f in feet]) == f
-                    )
-                    for f in feet
-                ),
+                points_of_foot=tuple(np.flatnonzero(foot_of_point == n) for n in range(len(feet))),
             )
             for array in (*rows[:4], rows.centre_weights):
                 array.setflags(write=False)
