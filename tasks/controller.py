@@ -166,7 +166,7 @@ STAGES = (
 """The stages of `DisturbanceRejectionController.step`, in order (see its `clock`)."""
 
 
-def _no_mark(_: int) -> None:
+def _no_mark() -> None:
     """Stage clock when none is asked for."""
 
 
@@ -279,18 +279,23 @@ class DisturbanceRejectionController:
         """
         assert self.stepping is not None
         contacts, local = support.contacts, support.points_local
-        rows = self.robot.support_rows(contacts.supporting)
-        centre_xy = contacts.support_centre[:2]
-        feet = {
-            name: SupportFoot(
-                points_xy=local.take(points, 0)[:, :2],
-                centre_xy=soles[i][:2] - centre_xy,
-                yaw=sole_yaw[i],
-            )
-            for name, i, points in zip(
-                contacts.supporting, rows.feet.tolist(), rows.points_of_foot, strict=True
-            )
-        }
+
+        def feet_of() -> dict[str, SupportFoot]:
+            rows = self.robot.support_rows(contacts.supporting)
+            centre_xy = contacts.support_centre[:2]
+            return {
+                name: SupportFoot(
+                    points_xy=local.take(points, 0)[:, :2],
+                    centre_xy=soles[i][:2] - centre_xy,
+                    yaw=sole_yaw[i],
+                )
+                for name, i, points in zip(
+                    contacts.supporting, rows.feet.tolist(), rows.points_of_foot, strict=True
+                )
+            }
+
+        # Both feet: built only if a step is needed (rarely); one: no step to choose.
+        feet = feet_of if len(contacts.supporting) > 1 else feet_of()
         height = float(support.com[2]) - float(local[:, 2].sum()) / len(local)
         return self.stepping.foot_to_keep(
             support.com[:2],
@@ -474,18 +479,24 @@ class DisturbanceRejectionController:
                 (benchmarks/tick.py times the stages of real ticks with it).
         """
         robot, settings = self.robot, self.settings
-        mark = _no_mark if clock is None else clock.append
-        mark(time.perf_counter_ns())
+        if clock is None:
+            mark = _no_mark
+        else:
+
+            def mark() -> None:
+                clock.append(time.perf_counter_ns())
+
+        mark()
         q, v = self.sense(reading)
-        mark(time.perf_counter_ns())
+        mark()
         kin = robot.update(q, v)
-        mark(time.perf_counter_ns())
+        mark()
         support = self.support(kin, reading.time, measured_normal_force)
-        mark(time.perf_counter_ns())
+        mark()
         command = self.balance(kin, support, reading.time)
-        mark(time.perf_counter_ns())
+        mark()
         posture = self.posture(reading, q, v, kin, support, command)
-        mark(time.perf_counter_ns())
+        mark()
         torque_map = build_torque_map(
             posture.contacts,
             robot.actuated_v,
@@ -494,7 +505,7 @@ class DisturbanceRejectionController:
             robot.effort_limit,
             posture.extra,
         )
-        mark(time.perf_counter_ns())
+        mark()
         request = DistributionRequest(
             contact_points=support.points_local,
             foot_of_point=support.contacts.foot_of_point,
@@ -506,7 +517,7 @@ class DisturbanceRejectionController:
         call_start = time.perf_counter()
         distribution = self.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
-        mark(time.perf_counter_ns())
+        mark()
         tau_commanded = joint_torques(torque_map, distribution.forces)
         if posture.after_distribution is not None:
             tau_commanded += posture.after_distribution
@@ -529,5 +540,5 @@ class DisturbanceRejectionController:
             request=request,
             distribution_call_s=distribution_call_s,
         )
-        mark(time.perf_counter_ns())
+        mark()
         return output

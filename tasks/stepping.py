@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -517,7 +517,7 @@ class SteppingController:
         com_xy: np.ndarray,
         com_vel_xy: np.ndarray,
         com_height: float,
-        feet: dict[str, SupportFoot],
+        feet: Mapping[str, SupportFoot] | Callable[[], Mapping[str, SupportFoot]],
         region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
         region: CopRegion | None = None,
     ) -> str | None:
@@ -548,25 +548,28 @@ class SteppingController:
         Args:
             com_xy, com_vel_xy: CoM and its velocity (horizontal) [m], [m/s].
             com_height: CoM height above the soles [m].
-            feet: the supporting feet (same frame as the CoM).
+            feet: the supporting feet (same frame as the CoM), or a function that gives
+                both of them: with `region` given, it is called only when a step is needed.
             region_of: where the balance law may put the CoP on a set of contact points
                 ((k, 2) -> a region with `project`); default: their convex hull.
             region: `region_of` all the feet's points, if the caller has it already.
         """
         s = self.settings
-        if len(feet) < 2 or self.phase is not Phase.DOUBLE_SUPPORT:
+        if self.phase is not Phase.DOUBLE_SUPPORT or (not callable(feet) and len(feet) < 2):
             self._kept = None
             return None
         omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
         capture = capture_point(com_xy, com_vel_xy, omega)
         if region is None:
+            feet = feet() if callable(feet) else feet
             region = region_of(np.vstack([f.points_xy for f in feet.values()]))
         excess = outside(region, capture)
-        if self._kept in feet and excess > 0.0:
-            return self._kept
+        if self._kept is not None and excess > 0.0:
+            return self._kept  # chosen in this double support: both feet are in it
         if excess <= s.capture_tolerance:
             self._kept = None
             return None
+        feet = feet() if callable(feet) else feet
         near = min(feet, key=lambda name: outside(support_polygon(feet[name].points_xy), capture))
         options = {o.keep: o for o in self.step_options(feet, com_xy, com_vel_xy, omega, region_of)}
         far = next(name for name in feet if name != near)

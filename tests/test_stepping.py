@@ -36,6 +36,7 @@ from tasks.swing import (
     swing_height_in_time,
 )
 from wbc.config.robot import load_robot
+from wbc.distribution.polygon import support_polygon
 from wbc.plant.mujoco_plant import MujocoPlant
 
 OMEGA = float(np.sqrt(GRAVITY / 0.85))
@@ -490,3 +491,17 @@ def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, 
 
     assert gate(("left",)) is None  # already swinging (and forgets the last choice)
     assert gate(robot.foot_names) == kept
+
+
+def test_the_feet_are_built_only_when_a_step_is_needed():
+    stepping = paper_choice()
+    feet = support_feet()
+    region = support_polygon(np.vstack([f.points_xy for f in feet.values()]))
+
+    def no_feet() -> dict:
+        raise AssertionError("the gate needed no foot: the capture point is inside")
+
+    assert stepping.foot_to_keep(np.zeros(2), np.zeros(2), 0.85, no_feet, region=region) is None
+    # Outside: the same choice as with the feet given.
+    vel = np.array([-0.6, 0.0])
+    assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, lambda: feet, region=region) == "left"
