@@ -391,3 +391,58 @@ def test_apply_sets_torques_and_the_push_wrench_only_while_it_lasts(
             lever = d.xpos[pelvis] - d.xipos[pelvis]
             expected[pelvis] = np.concatenate([later.force, np.cross(lever, later.force)])
         np.testing.assert_allclose(d.xfrc_applied, expected, rtol=0.0, atol=1e-12)
+
+
+def fresh_view_contacts(plant: MujocoPlant) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """read_contacts on views of MuJoCo's contacts made now: grf, cop, other geom, legs."""
+    d = plant.data
+    c = d.contact
+    grf, cop = np.empty((len(plant.foot_bodies), 3)), np.empty(2)
+    pairs = np.empty((max(d.ncon, 1), 2), dtype=np.int32)
+    fields = (c.geom, c.frame, c.pos, c.efc_address, c.dim, c.friction, d.efc_force, True)
+    tables = (plant.floor_geom, plant._foot_of_geom, plant._leg_of_geom, grf, cop)
+    other, n_legs, needs_general = read_contacts(*fields, np.empty((0, 3)), *tables, pairs)
+    assert not needs_general
+    return grf, cop, other, n_legs
+
+
+def test_contacts_kept_views_read_the_current_contacts(plant: MujocoPlant, stance_qpos: np.ndarray):
+    # contacts() keeps its views of MuJoCo's contacts per number of contacts: through
+    # steps, resets and changes of that number, they read what views made now read.
+    lifted = stance_qpos.copy()
+    lifted[2] += 0.1
+    counts, seen_positions = set(), {}
+    plant.set_pushes([Push("pelvis", np.zeros(3), np.array([0.0, 300.0, 0.0]), 0.05, 0.05)])
+    for start in ("pressed", "lifted", "corner", "pressed"):
+        if start == "pressed":
+            reset_pressed(plant, stance_qpos)
+        elif start == "lifted":
+            plant.reset(lifted)
+        else:
+            reset_on_one_corner(plant, stance_qpos)
+        for _ in hold(plant, stance_qpos, 60):
+            foot, _ = plant.contacts()
+            grf, cop, other, _ = fresh_view_contacts(plant)
+            assert foot.grf.tobytes() == grf.tobytes()
+            assert foot.cop.tobytes() == cop.tobytes()
+            assert (foot.other_contact is None) == (other < 0)
+            ncon = plant.data.ncon
+            counts.add(ncon)
+            if ncon:
+                seen_positions.setdefault(ncon, set()).add(plant.data.contact.pos.tobytes())
+    assert len(counts) >= 4  # the number of contacts changed, views of several kept
+    assert max(len(p) for p in seen_positions.values()) > 1  # same count, other contacts
+
+
+def test_base_height_is_qpos_z_or_nan_once_the_state_diverged(
+    plant: MujocoPlant, stance_qpos: np.ndarray
+):
+    plant.reset(stance_qpos)
+    assert plant.base_height() == plant.data.qpos[2]
+    plant.step(3)
+    assert plant.base_height() == plant.data.qpos[2]
+    for bad in (np.nan, np.inf, -np.inf):
+        for index in (0, 2, len(stance_qpos) - 1):
+            plant.reset(stance_qpos)
+            plant.data.qpos[index] = bad
+            assert np.isnan(plant.base_height()), (bad, index)

@@ -6,11 +6,13 @@ world frame; the SensorReading keeps that and wbc.sensors converts for pinocchio
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
+import numba
 import numpy as np
 
 from wbc.errors import ModelError
@@ -123,6 +125,8 @@ class MujocoPlant:
         self._leg_of_geom = self._subtree_of_geom(np.array(roots), NO_LEG)
         # read_contacts' output of the leg pairs, one row per contact (grown on demand).
         self._leg_pairs = np.empty((0, 2), dtype=np.int32)
+        # _contact_views() per number of contacts.
+        self._contact_fields: dict[int, tuple[np.ndarray, ...]] = {}
 
     def _subtree_of_geom(self, roots: np.ndarray, outside: int) -> np.ndarray:
         """(ngeom,) index in `roots` of the body at or above each geom's body, `outside` if
@@ -187,18 +191,20 @@ class MujocoPlant:
         return float(self.data.time)
 
     def read_sensors(self) -> SensorReading:
-        # One copy of qpos and one of qvel (take copies); the fields are views of them.
+        """The sensors now: one copy of qpos and one of qvel, the fields views of them."""
         q = self._qpos.take(self._sensed_qpos)
         v = self._qvel.take(self._sensed_qvel)
         n = self._n_joints
+        # Positional, in SensorReading's field order: time, joint position and velocity,
+        # base quaternion, angular velocity, position, linear velocity.
         return SensorReading(
-            time=float(self.data.time),
-            joint_position=q[:n],
-            joint_velocity=v[:n],
-            base_quaternion_wxyz=q[self._base_quaternion],
-            base_angular_velocity=v[self._base_angular],
-            base_position=q[self._base_position],
-            base_linear_velocity=v[self._base_linear],
+            self.data.time,
+            q[:n],
+            v[:n],
+            q[self._base_quaternion],
+            v[self._base_angular],
+            q[self._base_position],
+            v[self._base_linear],
         )
 
     def apply(self, tau: np.ndarray, time: float) -> None:
@@ -221,37 +227,57 @@ class MujocoPlant:
     def step(self, n_substeps: int) -> None:
         mujoco.mj_step(self.model, self.data, n_substeps)
 
+    def base_height(self) -> float:
+        """Height of the floating base, qpos[2] [m]; NaN if any coordinate of qpos is NaN
+        or infinite (the simulation diverged)."""
+        return _finite_base_height(self._qpos)
+
     def contacts(self) -> tuple[FootContact, list[tuple[str, str]]]:
         """foot_contact() and leg_contacts() from one pass over MuJoCo's contacts."""
         d = self.data
-        contact = d.contact  # arrays over the d.ncon contacts
-        if d.ncon > len(self._leg_pairs):
-            self._leg_pairs = np.empty((2 * d.ncon, 2), dtype=np.int32)
+        ncon = d.ncon
+        fields = self._contact_fields.get(ncon)
+        if fields is None:
+            fields = self._contact_fields[ncon] = self._contact_views()
+        if ncon > len(self._leg_pairs):
+            self._leg_pairs = np.empty((2 * ncon, 2), dtype=np.int32)
         grf = np.empty((len(self.foot_bodies), 3))
         cop = np.empty(2)
-        fields = (
-            contact.geom,
-            contact.frame,
-            contact.pos,
-            contact.efc_address,
-            contact.dim,
-            contact.friction,
-            d.efc_force,
-            self._opt.cone == _PYRAMIDAL,
-        )
+        efc_force, pyramidal = d.efc_force, self._opt.cone == _PYRAMIDAL
         tables = (self.floor_geom, self._foot_of_geom, self._leg_of_geom, grf, cop)
         other, n_legs, needs_general = read_contacts(
-            *fields, _NO_GENERAL_FORCE, *tables, self._leg_pairs
+            *fields, efc_force, pyramidal, _NO_GENERAL_FORCE, *tables, self._leg_pairs
         )
         if needs_general:  # a foot contact of an elliptic cone or of another condim
             general = self._general_contact_forces()
-            other, n_legs, _ = read_contacts(*fields, general, *tables, self._leg_pairs)
+            other, n_legs, _ = read_contacts(
+                *fields, efc_force, pyramidal, general, *tables, self._leg_pairs
+            )
         foot = FootContact(grf, cop, None if other < 0 else self._body_name_of_geom[other])
         if not n_legs:
             return foot, []
         names = self._geom_names
         legs = [(names[g1], names[g2]) for g1, g2 in self._leg_pairs[:n_legs].tolist()]
         return foot, legs
+
+    def _contact_views(self) -> tuple[np.ndarray, ...]:
+        """read_contacts' views of the d.ncon contacts: geom, frame, pos, efc_address, dim,
+        friction.
+
+        MuJoCo keeps its contacts at the start of the MjData's arena (mj_clearEfc sets
+        d->contact = d->arena before every collision pass) and the arena never moves, so
+        the views of the first ncon contacts stay valid: contacts() keeps them per ncon
+        rather than making six new arrays a tick.
+        """
+        contact = self.data.contact
+        return (
+            contact.geom,
+            contact.frame,
+            contact.pos,
+            contact.efc_address,
+            contact.dim,
+            contact.friction,
+        )
 
     def _general_contact_forces(self) -> np.ndarray:
         """(ncon, 3) contact-frame force (normal, tangent 1, tangent 2) of every contact on
@@ -283,6 +309,15 @@ class MujocoPlant:
             One (geom, geom) name pair per contact, the first foot's leg first.
         """
         return self.contacts()[1]
+
+
+@numba.njit(numba.float64(numba.float64[:]), cache=True)
+def _finite_base_height(qpos):
+    """qpos[2], or NaN if any coordinate of qpos is not finite."""
+    for value in qpos:
+        if not math.isfinite(value):
+            return math.nan
+    return qpos[2]
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -2,6 +2,11 @@
 
 Everything here is a deterministic function of the scenario. Wall-clock timings are
 kept apart (timing.npz) so the same scenario gives the same log.npz, bit for bit.
+
+A tick's float signals are written by one compiled call (`write_row`, compiled for the
+one signature below when this module is first imported, machine code cached next to this
+file): copying some twenty small arrays into the row with numpy, one call each or one
+np.concatenate, costs several times more than the copy itself.
 """
 
 from __future__ import annotations
@@ -10,7 +15,9 @@ import math
 import zipfile
 from pathlib import Path
 
+import numba
 import numpy as np
+from numba import types
 
 from tasks.stepping import Phase
 
@@ -19,7 +26,7 @@ PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 
 
 def float_signals(n_actuated: int, n_points: int, nq: int, nv: int) -> dict[str, tuple[int, ...]]:
-    """Shape of one tick of every float signal, in the order `RunLog.record` takes them."""
+    """Shape of one tick of every float signal, in the order of the log's row (`write_row`)."""
     return {
         "t": (),
         "com": (3,),
@@ -44,6 +51,95 @@ def float_signals(n_actuated: int, n_points: int, nq: int, nv: int) -> dict[str,
         "tau_commanded": (n_actuated,),
         "qp_slack": (),
     }
+
+
+_VECTOR = types.float64[:]
+_MATRIX = types.float64[:, :]
+_ROW_SIGNATURE = types.int64(
+    _VECTOR,  # row (width,): out
+    types.float64,  # t
+    *(_VECTOR,) * 7,  # com, com_vel, com_des, cop, cop_des_local, cop_unlimited_local, gaf_des
+    *(_MATRIX,) * 4,  # grf, contact_forces_des, contact_points, soles
+    *(_VECTOR,) * 7,  # support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded
+    types.float64,  # qp_slack
+)
+
+
+@numba.njit(cache=True)
+def _put(row, start, values):
+    """Copy `values` (any shape, C order) into row[start:]; the index after them."""
+    for value in values.flat:
+        row[start] = value
+        start += 1
+    return start
+
+
+@numba.njit(_ROW_SIGNATURE, cache=True)
+def write_row(
+    row,
+    t,
+    com,
+    com_vel,
+    com_des,
+    cop,
+    cop_des_local,
+    cop_unlimited_local,
+    gaf_des,
+    grf,
+    contact_forces_des,
+    contact_points,
+    soles,
+    support_centre,
+    base_position,
+    qpos,
+    qvel,
+    swing_target,
+    tau,
+    tau_commanded,
+    qp_slack,
+):
+    """One tick's float signals into `row`, in `float_signals` order.
+
+    Every argument is that signal's value, except: the desired CoPs come in the frame of
+    the support centre, as the balance law gives them, and are logged world (plus
+    support_centre[:2]); `grf` (n_feet, 3) holds grf_left and grf_right, `soles` (n_feet,
+    3) foot_left and foot_right.
+
+    Returns:
+        The number of values the arguments hold, -1 if a desired CoP has more
+        coordinates than the support centre; nothing is written unless it is row's
+        length.
+    """
+    if max(cop_des_local.size, cop_unlimited_local.size) > support_centre.size:
+        return -1
+    # Row order: t, `first`, the two desired CoPs, gaf_des, `matrices`, `last`, qp_slack.
+    first = (com, com_vel, com_des, cop)
+    matrices = (grf, contact_forces_des, contact_points, soles)
+    last = (support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded)
+    size = 2 + cop_des_local.size + cop_unlimited_local.size + gaf_des.size
+    for values in first:
+        size += values.size
+    for values in matrices:
+        size += values.size
+    for values in last:
+        size += values.size
+    if size != row.shape[0]:
+        return size
+    row[0] = t
+    k = 1
+    for values in first:
+        k = _put(row, k, values)
+    for local in (cop_des_local, cop_unlimited_local):
+        for j in range(local.size):
+            row[k] = local[j] + support_centre[j]
+            k += 1
+    k = _put(row, k, gaf_des)
+    for values in matrices:
+        k = _put(row, k, values)
+    for values in last:
+        k = _put(row, k, values)
+    row[k] = qp_slack
+    return size
 
 
 INT_SIGNALS = {
@@ -79,24 +175,27 @@ class RunLog:
         for name, dtype in INT_SIGNALS.items():
             unset = -1 if name in ("phase", "distribution_status") else 0
             self.signals[name] = np.full(n_ticks, unset, dtype=dtype)
-        self._int_arrays = tuple(self.signals[name] for name in INT_SIGNALS)
+        self._phase, self._status, self._iterations, self._active = (
+            self.signals[name] for name in INT_SIGNALS
+        )
         self.timing: dict[str, np.ndarray] = {
             "controller_tick_us": np.full(n_ticks, np.nan),
             "distribution_solve_us": np.full(n_ticks, np.nan),
             "distribution_call_us": np.full(n_ticks, np.nan),
         }
 
-    def record(
-        self, i: int, floats: tuple[np.ndarray | tuple[float], ...], ints: tuple[int, ...]
-    ) -> None:
-        """Tick i: every float signal in `float_signals` order (a scalar as a 1-tuple),
-        then the integer signals in `INT_SIGNALS` order."""
-        row = np.concatenate(floats, axis=None)
-        if row.shape[0] != self.width:
-            raise ValueError(f"a log row has {row.shape[0]} values, the layout {self.width}")
-        self.table[i] = row
-        for array, value in zip(self._int_arrays, ints, strict=True):
-            array[i] = value
+    def record(self, i: int, floats: tuple, ints: tuple[int, int, int, int]) -> None:
+        """Tick i: the float signals as `write_row` takes them after the row, then the
+        integer signals in `INT_SIGNALS` order."""
+        size = write_row(self.table[i], *floats)
+        if size != self.width:
+            held = "a CoP longer than the support centre" if size < 0 else f"{size} values"
+            raise ValueError(f"a log row has {held}, the layout {self.width}")
+        phase, status, iterations, active = ints
+        self._phase[i] = phase
+        self._status[i] = status
+        self._iterations[i] = iterations
+        self._active[i] = active
         self.n = i + 1
 
     def __getitem__(self, name: str) -> np.ndarray:

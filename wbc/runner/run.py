@@ -250,6 +250,10 @@ def run_scenario(
     fallen = False
     leg_collision_ticks = 0
     leg_collision_pairs: set[tuple[str, str]] = set()
+    tick_us, solve_us, call_us = (
+        log.timing[name]
+        for name in ("controller_tick_us", "distribution_solve_us", "distribution_call_us")
+    )
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
     try:
@@ -276,18 +280,18 @@ def run_scenario(
             log.record(
                 i,
                 (
-                    (t,),
+                    t,
                     out.com_world,
                     out.com_vel,
                     out.com_des_world,
                     contact.cop,
-                    out.balance.cop_des + origin[:2],
-                    out.balance.cop_unlimited + origin[:2],
+                    out.balance.cop_des,
+                    out.balance.cop_unlimited,
                     out.balance.gaf_des,
                     contact.grf,
                     forces_des,
                     out.kinematics.points,
-                    out.kinematics.soles[:2],
+                    out.kinematics.soles,
                     origin,
                     reading.base_position,
                     plant.data.qpos,
@@ -295,7 +299,7 @@ def run_scenario(
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,
-                    (out.distribution.slack,),
+                    out.distribution.slack,
                 ),
                 (
                     out.phase,
@@ -304,18 +308,18 @@ def run_scenario(
                     out.distribution.active_constraints,
                 ),
             )
-            log.timing["controller_tick_us"][i] = tick_ns * 1e-3
-            log.timing["distribution_solve_us"][i] = out.distribution.solve_time_s * 1e6
-            log.timing["distribution_call_us"][i] = out.distribution_call_s * 1e6
+            tick_us[i] = tick_ns * 1e-3
+            solve_us[i] = out.distribution.solve_time_s * 1e6
+            call_us[i] = out.distribution_call_s * 1e6
 
             plant.step(scenario.physics_substeps)
-            state = plant.data.qpos
-            if not math.isfinite(state.sum()):  # a NaN or an infinity anywhere
+            base_height = plant.base_height()
+            if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
-            if state[2] < FALL_BASE_HEIGHT_M:
+            if base_height < FALL_BASE_HEIGHT_M:
                 fallen = True
                 raise DivergenceError(
-                    f"fell at t = {plant.time:.3f} s: base height {state[2]:.4f} m "
+                    f"fell at t = {plant.time:.3f} s: base height {base_height:.4f} m "
                     f"below {FALL_BASE_HEIGHT_M} m"
                 )
             if contact.other_contact is not None:
