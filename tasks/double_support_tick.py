@@ -1,0 +1,569 @@
+"""The controller tick of the common case, compiled: double support, no step needed.
+
+`DisturbanceRejectionController.step` runs the tick in stages (tasks/controller.py:
+`STAGES`), each a few Python calls around a compiled kernel; in double support with the
+capture point inside the CoP region (no step needed, no foot released, nothing swings)
+most of its time is that glue (docs/performance.md, "What is left"). `DoubleSupportTick`
+runs the same tick with two compiled calls between the pinocchio pass and the
+distribution:
+
+1. `support_and_posture`, the stages that do not depend on the controller's state:
+   kinematics (`place_feet`: contact points, J_S of eq. (16), soles, CoM velocity; the
+   torso's rotation and angular Jacobian from the same pinocchio pass), support (the
+   support centre, the paper's origin of Sigma_W, the support polygon, the step gate's
+   capture-point excess), posture (the torso attitude PD of Section III-A) and the torque
+   map (eqs. (10), (16));
+2. after the phase machine and the crouch have been advanced, `balance_law`: eqs.
+   (17)-(19) with the CoP limited to its region (tasks/balance.py:`balance_command`).
+
+The distribution stays the controller's own object (closed form or QP, with its
+fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
+compiled kernel elsewhere is called from here (`place_feet`, `monotone_chain`,
+`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias`);
+what is written here is what was Python in the staged path: the support centre, the
+capture point, the balance law and the torso's frame kinematics.
+
+When the common case does not hold, `DoubleSupportTick.step` returns None before it has
+changed any state of the controller, and the staged path runs instead. A test replays
+real push runs through both paths (tests/test_double_support_tick.py).
+
+Use, from the controller (this module imports tasks.controller, so the controller imports
+it inside `__init__`): `self._double_support_tick = DoubleSupportTick(self)`, and first
+thing in `step`, when no stage clock is asked for,
+`out = self._double_support_tick.step(self, reading, measured_normal_force)`, returned
+unless it is None.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import time
+from typing import NamedTuple
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from tasks.attitude import _attitude_torques
+from tasks.balance import GRAVITY, BalanceCommand, balance_command
+from tasks.controller import ControlOutput, DisturbanceRejectionController
+from tasks.cop_region import _project_along_ray
+from tasks.stepping import Phase
+from wbc.config.scenario import CopLimit
+from wbc.contact.contact_set import ContactSet
+from wbc.distribution.hull import monotone_chain
+from wbc.distribution.polygon import _offset_ring, _project_one
+from wbc.distribution.types import DistributionRequest, TorqueMap
+from wbc.model.foot_kinematics import place_feet
+from wbc.model.robot_model import KinematicState
+from wbc.sensors import SensorReading, to_configuration
+from wbc.torque_map import _force_to_torque_and_bias, joint_torques
+
+MIN_NORMAL_FORCE = inspect.signature(balance_command).parameters["min_normal_force"].default
+"""Floor on f_zP of eq. (19) [N], as the controller's balance stage uses it."""
+
+MIN_COM_HEIGHT = 1e-3
+"""Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
+
+
+@numba.njit(cache=True)
+def torso_frame_kinematics(
+    joint_placement: np.ndarray,
+    frame_rotation: np.ndarray,
+    joint_jacobian: np.ndarray,
+    chain: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """World rotation and world angular-velocity Jacobian of the torso frame.
+
+    What pinocchio's `updateFramePlacement(...).rotation` and the angular rows of
+    `getFrameJacobian(..., LOCAL_WORLD_ALIGNED)` give, from the pass already made: the
+    frame's rotation is its joint's world rotation times its own placement's, and its
+    angular velocity under coordinate c is data.J's w_c if c moves the joint, else 0.
+
+    Args:
+        joint_placement: (4, 4) world placement of the frame's parent joint.
+        frame_rotation: (3, 3) the frame's rotation in that joint's frame.
+        joint_jacobian: (6, nv) pinocchio's data.J, linear rows first.
+        chain: (nv,) whether coordinate c moves the parent joint.
+
+    Returns:
+        rotation (3, 3), angular_jacobian (3, nv).
+    """
+    rotation = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            rotation[i, j] = (
+                joint_placement[i, 0] * frame_rotation[0, j]
+                + joint_placement[i, 1] * frame_rotation[1, j]
+                + joint_placement[i, 2] * frame_rotation[2, j]
+            )
+    nv = chain.shape[0]
+    angular_jacobian = np.zeros((3, nv))
+    for col in range(nv):
+        if chain[col]:
+            for i in range(3):
+                angular_jacobian[i, col] = joint_jacobian[3 + i, col]
+    return rotation, angular_jacobian
+
+
+@numba.njit(cache=True)
+def project_cop(
+    closed_form_region: bool,
+    points_xy: np.ndarray,
+    polygon: np.ndarray,
+    margin: float,
+    cop_x: float,
+    cop_y: float,
+) -> tuple[float, float]:
+    """The CoP (cop_x, cop_y) limited to the CoP region, support frame [m] (itself inside).
+
+    The regions' `project` of `tasks/cop_region.py`: `ClosedFormRegion` (where eq. (14)
+    pulls at no point; moved along the ray from the points' centroid,
+    `_project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
+    shrunk by `margin`, `_project_one`; the caller has checked that no edge vanishes).
+
+    Args:
+        closed_form_region: which of the two.
+        points_xy: (k, 2) the supporting points [m].
+        polygon: (m, 5) the support polygon's table of `monotone_chain`, m >= 3.
+        margin: the shrink of the polygon [m].
+    """
+    cop = np.empty(2)
+    cop[0], cop[1] = cop_x, cop_y
+    if closed_form_region:
+        projected, _ = _project_along_ray(points_xy, cop)
+        return projected[0], projected[1]
+    _, x, y = _project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
+    return x, y
+
+
+class SupportAndPosture(NamedTuple):
+    """What `support_and_posture` computes for one double-support tick.
+
+    Attributes:
+        points: (K, 3) every contact point r_Sj, world [m].
+        points_local: (K, 3) the same relative to the support centre (support frame) [m].
+        contact_jacobian: (3 K, nv) J_S of eq. (16).
+        soles: (F, 3) sole centres, world [m].
+        yaw: (F,) sole headings [rad].
+        state: (4, 3) rows r_C (world), its velocity, the support centre (world), and
+            r_C in the support frame [m], [m/s] (stacked: each array returned from a
+            kernel costs a Python object).
+        force_to_torque: (n_a, 3 K) -J_S[:, actuated]^T of eq. (16).
+        tau_bias: (n_a,) attitude PD - D q-dot, eqs. (10), (16) [N m].
+        m: the support polygon's vertex count (its table's valid rows).
+        region_ok: whether `project_cop` can project onto the CoP region (a finite,
+            proper polygon that keeps every edge once shrunk); else the staged path's
+            Python fallbacks are needed.
+        excess: how far the capture point lies from the CoP region (the step gate) [m].
+    """
+
+    points: np.ndarray
+    points_local: np.ndarray
+    contact_jacobian: np.ndarray
+    soles: np.ndarray
+    yaw: np.ndarray
+    state: np.ndarray
+    force_to_torque: np.ndarray
+    tau_bias: np.ndarray
+    m: int
+    region_ok: bool
+    excess: float
+
+
+@numba.njit(cache=True)
+def support_and_posture(
+    placements: np.ndarray,
+    joint_jacobian: np.ndarray,
+    com_world: np.ndarray,
+    com_jacobian: np.ndarray,
+    v: np.ndarray,
+    joint_velocity: np.ndarray,
+    chain: np.ndarray,
+    offsets: np.ndarray,
+    point_foot: np.ndarray,
+    sole_offsets: np.ndarray,
+    sole_axes: np.ndarray,
+    torso_rotation_in_joint: np.ndarray,
+    torso_chain: np.ndarray,
+    torso_v: np.ndarray,
+    torso_rows: np.ndarray,
+    actuated_v: np.ndarray,
+    damping: np.ndarray,
+    attitude_kp: float,
+    attitude_kd: float,
+    closed_form_region: bool,
+    cop_margin: float,
+    hull: np.ndarray,
+    polygon: np.ndarray,
+) -> SupportAndPosture:
+    """Stages kinematics, support, posture and torque map of a double-support tick.
+
+    Every foot supports (the staged path's `support_of` with all feet). In order:
+
+    - kinematics: `place_feet` (contact points r_Sj, J_S = d(r_Sj - r_C)/dv of eq. (16),
+      soles, sole yaws, CoM velocity), and the torso's rotation and angular Jacobian;
+    - support: the support centre (mean of the soles, origin of Sigma_W, III-A), the
+      points and the CoM relative to it, the support polygon (`monotone_chain` into
+      `polygon`), and the step gate's excess: how far the LIPM capture point
+      x_C + v / omega, omega = sqrt(g / z), z the CoM height above the points, lies
+      from the CoP region (`SteppingController.foot_to_keep`, III-C);
+    - posture: the torso attitude PD (`_attitude_torques`) towards the support's heading,
+      the circular mean of the sole yaws;
+    - torque map: -J_S[:, actuated]^T and the bias attitude - D q-dot (eqs. (10), (16)).
+
+    Args:
+        placements: (F + 1, 4, 4) world placements of the feet's joints, then the
+            torso's parent joint.
+        joint_jacobian: (6, nv) pinocchio's data.J after the pass.
+        com_world: (3,) r_C, world (pinocchio's data.com[0]) [m].
+        com_jacobian: (3, nv) J_C.
+        v: (nv,) generalized velocity.
+        joint_velocity: (n_a,) q-dot of the actuated joints [rad/s].
+        chain, offsets, point_foot, sole_offsets, sole_axes: the feet, as
+            `RobotModel.update` passes them to `place_feet`.
+        torso_rotation_in_joint: (3, 3) the torso frame in its parent joint's frame.
+        torso_chain: (nv,) the coordinates that move the torso.
+        torso_v, torso_rows: the torso joints' velocity indices and actuated rows.
+        actuated_v: (n_a,) velocity indices of the actuated joints.
+        damping: (n_a,) diagonal of D in eq. (10) [N m s/rad].
+        attitude_kp, attitude_kd: the attitude PD's gains [N m/rad], [N m s/rad].
+        closed_form_region, cop_margin: the CoP region (see `project_cop`).
+        hull: (K,) scratch for the hull's vertex indices.
+        polygon: (K, 5) out: the support polygon's table, rows [:m] valid.
+
+    Returns:
+        The `SupportAndPosture` of the tick.
+    """
+    n_feet = sole_offsets.shape[0]
+    points, contact_jacobian, soles, yaw, com_vel = place_feet(
+        placements[:n_feet],
+        joint_jacobian,
+        chain,
+        com_jacobian,
+        v,
+        offsets,
+        point_foot,
+        sole_offsets,
+        sole_axes,
+    )
+    k = points.shape[0]
+    points_local = np.empty((k, 3))
+    state = np.empty((4, 3))
+    com, com_local, support_centre = state[0], state[3], state[2]
+    state[1] = com_vel
+    support_centre[:] = 0.0
+    weight = 1.0 / n_feet  # `SupportRows.centre_weights` of every foot
+    for f in range(n_feet):
+        for i in range(3):
+            support_centre[i] += weight * soles[f, i]
+    mean_height = 0.0
+    for j in range(k):
+        for i in range(3):
+            points_local[j, i] = points[j, i] - support_centre[i]
+        mean_height += points_local[j, 2]
+    mean_height /= k
+    for i in range(3):
+        com[i] = com_world[i]
+        com_local[i] = com[i] - support_centre[i]
+    points_xy = points_local[:, 0:2]
+
+    m = monotone_chain(points_xy, hull, polygon)
+    region_ok = m > 0
+    if not closed_form_region:
+        region_ok = m >= 3 and cop_margin >= 0.0
+        if region_ok and cop_margin > 0.0:
+            region_ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
+    excess = np.inf
+    if region_ok:
+        omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
+        capture_x = com_local[0] + com_vel[0] / omega
+        capture_y = com_local[1] + com_vel[1] / omega
+        x, y = project_cop(
+            closed_form_region, points_xy, polygon[:m], cop_margin, capture_x, capture_y
+        )
+        excess = math.hypot(capture_x - x, capture_y - y)
+
+    sin_sum = cos_sum = 0.0
+    for f in range(n_feet):
+        sin_sum += math.sin(yaw[f])
+        cos_sum += math.cos(yaw[f])
+    heading = yaw[0] if n_feet == 1 else math.atan2(sin_sum, cos_sum)
+    rotation, angular_jacobian = torso_frame_kinematics(
+        placements[n_feet], torso_rotation_in_joint, joint_jacobian, torso_chain
+    )
+    extra = np.zeros(actuated_v.shape[0])
+    attitude = _attitude_torques(
+        rotation, angular_jacobian, v, torso_v, heading, attitude_kp, attitude_kd
+    )
+    for n in range(torso_rows.shape[0]):
+        extra[torso_rows[n]] = attitude[n]
+    force_to_torque, tau_bias = _force_to_torque_and_bias(
+        contact_jacobian, actuated_v, joint_velocity, damping, extra
+    )
+    return SupportAndPosture(
+        points,
+        points_local,
+        contact_jacobian,
+        soles,
+        yaw,
+        state,
+        force_to_torque,
+        tau_bias,
+        m,
+        region_ok,
+        excess,
+    )
+
+
+@numba.njit(cache=True)
+def balance_law(
+    com: np.ndarray,
+    com_vel: np.ndarray,
+    com_des_height: float,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    mass: float,
+    closed_form_region: bool,
+    points_local: np.ndarray,
+    polygon: np.ndarray,
+    m: int,
+    cop_margin: float,
+    support_centre: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Stage balance: eqs. (17)-(19), the CoP limited to its region (`balance_command`).
+
+    f_u = -K_PC (r_C - r_C-bar) - K_DC r_C' (17), no feed-forward; f_zP = M g + f_uz
+    (floored); the CoP of (19) below the CoM, x_P = x_C - z_C f_xP / f_zP; if the region
+    moves it, the horizontal force from (18) inverted, f_xP = (x_C - x_P) f_zP / z_C, so
+    the force line still passes through the CoM.
+
+    Args:
+        com, com_vel: (3,) r_C (support frame) and its velocity [m], [m/s].
+        com_des_height: height of the target r_C-bar above the support centre [m].
+        kp, kd: (3,) K_PC, K_DC [N/m], [N s/m].
+        mass: total mass M [kg].
+        closed_form_region, points_local, polygon, m, cop_margin: the CoP region (see
+            `project_cop`; points (k, 3), the polygon's table with m rows valid).
+        support_centre: (3,) the support frame's origin, world [m].
+
+    Returns:
+        vectors (4, 3): rows f_u, gaf_des, r_C-bar (support frame), r_C-bar (world);
+        planar (3, 2): rows cop_des, cop_unlimited (support frame), cop_des (world);
+        cop_limited: whether the region moved the CoP. Stacked by shape, as in
+        `support_and_posture`.
+    """
+    vectors = np.empty((4, 3))
+    planar = np.empty((3, 2))
+    f_u, gaf_des, com_des, com_des_world = vectors[0], vectors[1], vectors[2], vectors[3]
+    cop_des, cop_unlimited, cop_des_world = planar[0], planar[1], planar[2]
+    com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
+    for i in range(3):
+        f_u[i] = -kp[i] * (com[i] - com_des[i]) - kd[i] * com_vel[i]  # (17)
+    f_z = max(mass * GRAVITY + f_u[2], MIN_NORMAL_FORCE)
+    c_x, c_y, c_z = com[0], com[1], com[2]
+    cop_unlimited[0] = c_x - c_z * f_u[0] / f_z  # (19), z-bar_P = -z_C
+    cop_unlimited[1] = c_y - c_z * f_u[1] / f_z
+    p_x, p_y = project_cop(
+        closed_form_region,
+        points_local[:, 0:2],
+        polygon[:m],
+        cop_margin,
+        cop_unlimited[0],
+        cop_unlimited[1],
+    )
+    limited = p_x != cop_unlimited[0] or p_y != cop_unlimited[1]
+    if limited:  # (18) inverted
+        gaf_des[0], gaf_des[1] = (c_x - p_x) * f_z / c_z, (c_y - p_y) * f_z / c_z
+    else:
+        gaf_des[0], gaf_des[1] = f_u[0], f_u[1]
+    gaf_des[2] = f_z
+    cop_des[0], cop_des[1] = p_x, p_y
+    for i in range(3):
+        com_des_world[i] = support_centre[i] + com_des[i]
+    for i in range(2):
+        cop_des_world[i] = cop_des[i] + support_centre[i]
+    return vectors, planar, limited
+
+
+class DoubleSupportTick:
+    """`DisturbanceRejectionController.step` for double support with no step needed.
+
+    Built once from a controller: its robot and settings (frozen) are read here; its
+    state (stepping phase, trigger, crouch, last CoP, the distribution's) is read and
+    advanced by each `step`, which returns the `ControlOutput` the staged path would,
+    or None when this is not the common case.
+
+    Args:
+        controller: the controller whose ticks this runs.
+    """
+
+    def __init__(self, controller: DisturbanceRejectionController) -> None:
+        robot, settings = controller.robot, controller.settings
+        model, data = robot.model, robot.data
+        self._robot = robot
+        # The feet as `RobotModel.update` passes them to `place_feet`.
+        self._feet = (
+            robot._chain,
+            robot._offsets,
+            robot.point_foot,
+            robot._sole_offsets,
+            robot._sole_axes,
+        )
+        torso = model.frames[robot.torso_frame]
+        joints = (*robot.foot_joints, torso.parentJoint)
+        # Live references into robot.data: they follow each pinocchio pass.
+        self._joint_placements = tuple(data.oMi[j] for j in joints)
+        self._com_world = data.com[0]
+        self._placements = np.zeros((len(joints), 4, 4))
+        torso_chain = np.zeros(robot.nv, dtype=np.bool_)
+        for j in model.supports[torso.parentJoint]:
+            if j > 0:
+                moved = model.joints[j]
+                torso_chain[moved.idx_v : moved.idx_v + moved.nv] = True
+        self._torso = (
+            torso.placement.rotation.copy(),
+            torso_chain,
+            robot.actuated_v[robot.torso_joint_rows],
+            robot.torso_joint_rows,
+        )
+        self._rows = robot.support_rows(robot.foot_names)
+        region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE, settings.cop_margin
+        self._posture_and_map = (
+            robot.actuated_v,
+            settings.damping,
+            settings.attitude.kp,
+            settings.attitude.kd,
+            *region,
+        )
+        self._hull = np.empty(len(robot.point_foot), dtype=np.intp)
+        self._polygon = np.empty((len(robot.point_foot), 5))
+        self._balance = (settings.gains.kp, settings.gains.kd, robot.total_mass, region[0])
+        self._cop_margin = settings.cop_margin
+
+    def step(
+        self,
+        controller: DisturbanceRejectionController,
+        reading: SensorReading,
+        measured_normal_force: dict[str, float] | None,
+    ) -> ControlOutput | None:
+        """One tick of `controller`, or None (state untouched) if it is not the common case.
+
+        The common case: the stepping phase is double support (or there is no stepping),
+        no foot is kept for a step already, and the capture point is within
+        `capture_tolerance` of the CoP region (the step gate needs no step), on a support
+        polygon the compiled projections handle.
+
+        Args:
+            controller: the controller this was built from.
+            reading: the robot's sensors.
+            measured_normal_force: measured vertical GRF per foot [N] (the trigger).
+        """
+        robot, settings, stepping = self._robot, controller.settings, controller.stepping
+        if controller.robot is not robot:
+            raise ValueError("DoubleSupportTick: built from another controller")
+        if stepping is not None and (
+            stepping.phase is not Phase.DOUBLE_SUPPORT
+            or stepping._kept is not None
+            or measured_normal_force is None
+        ):
+            return None
+        # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`.
+        q, v = to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
+        model, data = robot.model, robot.data
+        pin.computeJointJacobians(model, data, q)
+        com_jacobian = pin.jacobianCenterOfMass(model, data, False)
+        placements = self._placements
+        for n, placement in enumerate(self._joint_placements):
+            placements[n] = placement.homogeneous
+        support = support_and_posture(
+            placements,
+            data.J,
+            self._com_world,
+            com_jacobian,
+            v,
+            reading.joint_velocity,
+            *self._feet,
+            *self._torso,
+            *self._posture_and_map,
+            self._hull,
+            self._polygon,
+        )
+        if not support.region_ok:
+            return None
+        com, com_vel, support_centre, com_local = support.state
+        com_des_height = settings.com_height
+        if stepping is not None:
+            if support.excess > stepping.settings.capture_tolerance:
+                return None  # the step gate: a step is needed
+            # From here on the controller's state changes, as in its stages support and
+            # balance: the phase machine (no step needed: it stays in double support)
+            # and the crouch.
+            last_cop = controller._last_cop_world
+            stepping.update_phase(
+                reading.time,
+                measured_normal_force,
+                dict(zip(robot.foot_names, support.soles, strict=True)),
+                com[:2],
+                com_vel[:2],
+                com[:2] if last_cop is None else last_cop,
+                step_needed=False,
+                released=None,
+            )
+            com_des_height -= stepping.crouch_depth(reading.time)
+        vectors, planar, limited = balance_law(
+            com_local,
+            com_vel,
+            com_des_height,
+            *self._balance,
+            support.points_local,
+            self._polygon,
+            support.m,
+            self._cop_margin,
+            support_centre,
+        )
+        f_u, gaf_des, com_des, com_des_world = vectors
+        cop_des, cop_unlimited, cop_des_world = planar
+        # Stages distribution and torques, as in `step`.
+        torque_map = TorqueMap(support.force_to_torque, support.tau_bias, robot.effort_limit)
+        foot_of_point = self._rows.foot_of_point
+        request = DistributionRequest(
+            support.points_local, foot_of_point, gaf_des, cop_des, settings.mu, torque_map
+        )
+        call_start = time.perf_counter()
+        distribution = controller.distribution.solve(request)
+        distribution_call_s = time.perf_counter() - call_start
+        tau_commanded = joint_torques(torque_map, distribution.forces)
+        tau = tau_commanded.clip(controller._tau_low, robot.effort_limit)
+        controller._last_cop_world = cop_des_world
+        return ControlOutput(
+            tau=tau,
+            tau_commanded=tau_commanded,
+            com_world=com,
+            com_vel=com_vel,
+            com_des_world=com_des_world,
+            contacts=ContactSet(
+                robot.foot_names,
+                support.points,
+                foot_of_point,
+                support_centre,
+                support.contact_jacobian,
+            ),
+            balance=BalanceCommand(f_u, gaf_des, cop_des, cop_unlimited, limited, com_des),
+            distribution=distribution,
+            torque_map=torque_map,
+            phase=Phase.DOUBLE_SUPPORT,
+            swing_target=None,
+            kinematics=KinematicState(
+                com,
+                com_vel,
+                com_jacobian,
+                support.points,
+                support.contact_jacobian,
+                support.soles,
+                tuple(support.yaw.tolist()),
+            ),
+            request=request,
+            distribution_call_s=distribution_call_s,
+        )

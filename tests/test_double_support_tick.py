@@ -1,0 +1,173 @@
+"""The compiled double-support tick gives what the staged tick gives, on real pushes.
+
+Each scenario is run closed loop (staged path), and a window of its plant states around
+the push is replayed through two fresh controllers: one ticks `controller.step`, the
+other `DoubleSupportTick.step`, falling back to `controller.step` when it returns None.
+Every signal the runner logs must agree to 1e-9 relative, tick by tick, so the fast
+path's state updates (phase machine, crouch, last CoP, the distribution's own) and its
+refusals (which must leave the state untouched) are checked along with its arithmetic.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+import pytest
+
+from tasks.controller import ControlOutput, DisturbanceRejectionController
+from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
+from tasks.double_support_tick import DoubleSupportTick, project_cop
+from wbc.config.scenario import DistributionKind, load_scenario
+from wbc.distribution.polygon import support_polygon
+from wbc.runner.run import make_setup, run_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+RTOL = 1e-9
+"""Agreement asked of every logged signal, relative to its largest element."""
+
+
+class Window(NamedTuple):
+    """A replayed stretch of a scenario: ticks [start, end) of a run `end` ticks long.
+
+    Attributes:
+        scenario: file in scenarios/.
+        start, end: ticks (1 ms).
+        least_fast: the smallest fraction of ticks the fast path must take.
+    """
+
+    scenario: str
+    start: int
+    end: int
+    least_fast: float
+
+
+WINDOWS = (
+    # Balancing alone: the push at 1.0-1.2 s and what follows; every tick is the common case.
+    Window("side_push_hip_20Ns.yaml", 900, 1600, 0.99),
+    Window("qp_edge_push_paper_stance.yaml", 900, 1600, 0.99),
+    # 550 N at 2.0-2.2 s: the gate, two steps (single support, the staged path) and the
+    # double support between and after them.
+    Window("paper_fig4_push_back_550N.yaml", 1900, 3200, 0.3),
+)
+
+
+def logged_signals(out: ControlOutput) -> dict[str, np.ndarray]:
+    """What the runner's log takes from a tick's output."""
+    signals = {
+        "tau": out.tau,
+        "tau_commanded": out.tau_commanded,
+        "com_world": out.com_world,
+        "com_vel": out.com_vel,
+        "com_des_world": out.com_des_world,
+        "distribution.forces": out.distribution.forces,
+        "kinematics.points": out.kinematics.points,
+        "kinematics.soles": out.kinematics.soles,
+        "contacts.support_centre": out.contacts.support_centre,
+        "phase": np.array(float(out.phase)),
+        "swing_target": np.full(3, np.nan)
+        if out.swing_target is None
+        else out.swing_target.position,
+    }
+    for name, value in out.balance._asdict().items():
+        signals[f"balance.{name}"] = np.asarray(value, dtype=float)
+    return signals
+
+
+def state_of(controller: DisturbanceRejectionController) -> tuple:
+    """The controller's tick-to-tick state (stepping phase machine, trigger, crouch)."""
+    s = controller.stepping
+    last_cop = controller._last_cop_world
+    return (
+        None if last_cop is None else tuple(last_cop.tolist()),
+        s.phase,
+        s.recovering,
+        s._crouch,
+        s._crouch_time,
+        s._kept,
+        len(s.steps),
+        tuple(s.trigger._armed.items()),
+        tuple(s.trigger._below_since.items()),
+    )
+
+
+class Replay(NamedTuple):
+    ticks: int
+    fast: int
+    worst: float
+    worst_signal: str
+
+
+def replay(window: Window, kind: DistributionKind) -> Replay:
+    """Both paths through the window's plant states; asserts agreement tick by tick."""
+    path = SCENARIOS / window.scenario
+    scenario = load_scenario(path).model_copy(update={"duration": window.end * 1e-3})
+    run = run_scenario(scenario, path.parent, None, kind)
+    assert run.log.n == window.end, "the run ended early (fell)"
+    staged = make_setup(scenario, path.parent, kind)
+    fast_setup = make_setup(scenario, path.parent, kind)
+    fast_controller = fast_setup.controller
+    tick = DoubleSupportTick(fast_controller)
+    plant, feet = staged.plant, staged.robot.foot_names
+    qpos, qvel, t = run.log["qpos"], run.log["qvel"], run.log["t"]
+    taken, worst, worst_signal = 0, 0.0, ""
+    for i in range(window.start, window.end):
+        plant.data.qpos[:], plant.data.qvel[:] = qpos[i], qvel[i]
+        plant.data.time = float(t[i])
+        mujoco.mj_forward(plant.model, plant.data)
+        reading = plant.read_sensors()
+        contact, _ = plant.contacts()
+        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(feet)}
+        expected = staged.controller.step(reading, normal)
+        has_stepping = fast_controller.stepping is not None
+        before = state_of(fast_controller) if has_stepping else None
+        out = tick.step(fast_controller, reading, normal)
+        if out is None:
+            if has_stepping:
+                assert state_of(fast_controller) == before, f"tick {i}: refused, state changed"
+            out = fast_controller.step(reading, normal)
+        else:
+            taken += 1
+        assert out.contacts.supporting == expected.contacts.supporting
+        for name, value in logged_signals(expected).items():
+            got = logged_signals(out)[name]
+            assert got.shape == value.shape, f"tick {i}: {name}"
+            scale = max(float(np.nanmax(np.abs(value), initial=0.0)), 1e-12)
+            error = float(np.nanmax(np.abs(got - value), initial=0.0)) / scale
+            assert np.array_equal(np.isnan(got), np.isnan(value)), f"tick {i}: {name} NaN"
+            assert error <= RTOL, f"tick {i} (t = {t[i]:.3f} s): {name} off by {error:.2e}"
+            if error > worst:
+                worst, worst_signal = error, name
+    return Replay(window.end - window.start, taken, worst, worst_signal)
+
+
+@pytest.mark.parametrize("kind", [DistributionKind.CLOSED_FORM, DistributionKind.QP])
+@pytest.mark.parametrize("window", WINDOWS, ids=[w.scenario.removesuffix(".yaml") for w in WINDOWS])
+def test_fast_path_agrees_with_the_staged_tick(window: Window, kind: DistributionKind):
+    result = replay(window, kind)
+    assert result.fast >= window.least_fast * result.ticks, (
+        f"fast path taken in {result.fast} of {result.ticks} ticks"
+    )
+    if window.least_fast < 0.99:  # the stepping window: the staged path ran too
+        assert result.fast < result.ticks
+
+
+def test_projection_is_the_regions():
+    """`project_cop` is `ClosedFormRegion.project` and `ShrunkPolygon.project`, point for point
+    (so a change to either region shows here, not as a drift in the replay)."""
+    rng = np.random.default_rng(6)
+    left = np.array([[0.1, 0.14], [0.1, 0.04], [-0.1, 0.04], [-0.1, 0.14]])
+    for _ in range(50):
+        shift = np.array([rng.uniform(-0.15, 0.15), rng.uniform(-0.3, -0.15)])
+        points = np.vstack([left, left + shift]) + rng.normal(0.0, 0.005, (8, 2))
+        polygon = support_polygon(points)
+        table = np.column_stack([polygon.vertices, polygon.normals, polygon.offsets])
+        for cop in rng.uniform(-0.4, 0.4, (20, 2)):
+            expected = ClosedFormRegion(points).project(cop)
+            got = project_cop(True, points, table, 0.0, cop[0], cop[1])
+            assert got == tuple(expected.tolist())
+            expected = ShrunkPolygon(polygon, 0.01).project(cop)
+            got = project_cop(False, points, table, 0.01, cop[0], cop[1])
+            assert got == tuple(expected.tolist())
