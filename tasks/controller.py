@@ -258,6 +258,10 @@ class DisturbanceRejectionController:
         self._com_des = np.array([0.0, 0.0, settings.com_height])
         self._tau_low = -robot.effort_limit
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
+        # The common case compiled (it imports this module, hence here).
+        from tasks.double_support_tick import DoubleSupportTick
+
+        self._double_support_tick = DoubleSupportTick(self)
 
     def _foot_to_keep(
         self,
@@ -476,10 +480,16 @@ class DisturbanceRejectionController:
             measured_normal_force: measured vertical GRF per foot [N], used only by the
                 trigger and the touchdown detection; required when stepping.
             clock: if given, time.perf_counter_ns() is appended after each of `STAGES`
-                (benchmarks/tick.py times the stages of real ticks with it).
+                (benchmarks/tick.py times the stages of real ticks with it); the tick
+                then always takes the staged path.
         """
         robot, settings = self.robot, self.settings
         if clock is None:
+            # Double support and no step needed: the same tick in two compiled calls
+            # (tasks/double_support_tick.py); None: the staged path below.
+            fast = self._double_support_tick.step(self, reading, measured_normal_force)
+            if fast is not None:
+                return fast
             mark = _no_mark
         else:
 

@@ -1,8 +1,9 @@
 """The compiled double-support tick gives what the staged tick gives, on real pushes.
 
-Each scenario is run closed loop (staged path), and a window of its plant states around
-the push is replayed through two fresh controllers: one ticks `controller.step`, the
-other `DoubleSupportTick.step`, falling back to `controller.step` when it returns None.
+Each scenario is run closed loop, and a window of its plant states around the push is
+replayed through two fresh controllers: one ticks the staged path (`controller.step` with
+a stage clock), the other `DoubleSupportTick.step`, falling back to the staged path when
+it returns None. `controller.step` without a clock is that second one.
 Every signal the runner logs must agree to 1e-9 relative, tick by tick, so the fast
 path's state updates (phase machine, crouch, last CoP, the distribution's own) and its
 refusals (which must leave the state untouched) are checked along with its arithmetic.
@@ -120,14 +121,14 @@ def replay(window: Window, kind: DistributionKind) -> Replay:
         reading = plant.read_sensors()
         contact, _ = plant.contacts()
         normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(feet)}
-        expected = staged.controller.step(reading, normal)
+        expected = staged.controller.step(reading, normal, clock=[])  # the staged path
         has_stepping = fast_controller.stepping is not None
         before = state_of(fast_controller) if has_stepping else None
         out = tick.step(fast_controller, reading, normal)
         if out is None:
             if has_stepping:
                 assert state_of(fast_controller) == before, f"tick {i}: refused, state changed"
-            out = fast_controller.step(reading, normal)
+            out = fast_controller.step(reading, normal, clock=[])
         else:
             taken += 1
         assert out.contacts.supporting == expected.contacts.supporting
@@ -171,3 +172,25 @@ def test_projection_is_the_regions():
             expected = ShrunkPolygon(polygon, 0.01).project(cop)
             got = project_cop(False, points, table, 0.01, cop[0], cop[1])
             assert got == tuple(expected.tolist())
+
+
+def test_controller_step_takes_the_fast_path_when_it_applies():
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    scenario = load_scenario(path).model_copy(update={"duration": 0.05})
+    setup = make_setup(scenario, path.parent, DistributionKind.CLOSED_FORM)
+    reading = setup.plant.read_sensors()
+    contact, _ = setup.plant.contacts()
+    normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(setup.robot.foot_names)}
+    calls = []
+    tick = setup.controller._double_support_tick
+    original = tick.step
+
+    def counted(*args):
+        out = original(*args)
+        calls.append(out is not None)
+        return out
+
+    tick.step = counted
+    setup.controller.step(reading, normal)
+    setup.controller.step(reading, normal, clock=[])  # a stage clock: the staged path
+    assert calls == [True]
