@@ -133,4 +133,6 @@ def test_row_writer_loads_from_the_cache_in_a_fresh_process():
         "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert run.stdout.split() == ["1", "0"]  # hits, misses
+    # hits, misses: one each of the two signatures
+    assert run.stdout.split() == [str(len(write_row.signatures)), "0"]
+    assert len(write_row.signatures) == 2

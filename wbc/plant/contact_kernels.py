@@ -2,9 +2,12 @@
 
 Numba compiles `read_contacts` for the one signature below when this module is first
 imported and caches the machine code next to this file (`cache=True`): later processes
-load it instead of compiling. The signature declares every array of any layout ("A"):
-MuJoCo's contact fields are strided views of its contact structs, but a view of 0 or 1
-contacts counts as contiguous, which would make a lazily typed kernel compile again.
+load it instead of compiling. The signature declares MuJoCo's contact fields of any
+layout ("A"): they are strided views of its contact structs, but a view of 0 or 1
+contacts counts as contiguous, which would make a lazily typed kernel compile again. The
+other arrays, always contiguous, are declared so ("C"): numba's dispatcher finds a
+signature that matches the arguments exactly a few microseconds a call faster, in the
+closed loop, than one they must be converted to.
 """
 
 from __future__ import annotations
@@ -26,15 +29,15 @@ _SIGNATURE = types.Tuple((types.int64, types.int64, types.boolean))(
     types.int32[:],  # efc_address (ncon,): first efc row of the contact, -1 if excluded
     types.int32[:],  # dim (ncon,): condim of the contact
     types.float64[:, :],  # friction (ncon, 5): tangent 1, tangent 2, spin, roll 1, roll 2
-    types.float64[:],  # efc_force (nefc,)
+    types.float64[::1],  # efc_force (nefc,)
     types.boolean,  # pyramidal: the model's friction cone is pyramidal
-    types.float64[:, :],  # general_force (ncon or 0, 3)
+    types.float64[:, ::1],  # general_force (ncon or 0, 3)
     types.int64,  # floor_geom
-    types.int64[:],  # foot_of_geom (ngeom,)
-    types.int64[:],  # leg_of_geom (ngeom,)
-    types.float64[:, :],  # grf (n_feet, 3): out
-    types.float64[:],  # cop (2,): out
-    types.int32[:, :],  # leg_pairs (>= ncon, 2): out
+    types.int64[::1],  # foot_of_geom (ngeom,)
+    types.int64[::1],  # leg_of_geom (ngeom,)
+    types.float64[:, ::1],  # grf (n_feet, 3): out
+    types.float64[::1],  # cop (2,): out
+    types.int32[:, ::1],  # leg_pairs (>= ncon, 2): out
 )
 
 

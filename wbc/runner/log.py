@@ -4,7 +4,7 @@ Everything here is a deterministic function of the scenario. Wall-clock timings 
 kept apart (timing.npz) so the same scenario gives the same log.npz, bit for bit.
 
 A tick's float signals are written by one compiled call (`write_row`, compiled for the
-one signature below when this module is first imported, machine code cached next to this
+signatures below when this module is first imported, machine code cached next to this
 file): copying some twenty small arrays into the row with numpy, one call each or one
 np.concatenate, costs several times more than the copy itself.
 """
@@ -53,16 +53,27 @@ def float_signals(n_actuated: int, n_points: int, nq: int, nv: int) -> dict[str,
     }
 
 
-_VECTOR = types.float64[:]
-_MATRIX = types.float64[:, :]
-_ROW_SIGNATURE = types.int64(
-    _VECTOR,  # row (width,): out
-    types.float64,  # t
-    *(_VECTOR,) * 7,  # com, com_vel, com_des, cop, cop_des_local, cop_unlimited_local, gaf_des
-    *(_MATRIX,) * 4,  # grf, contact_forces_des, contact_points, soles
-    *(_VECTOR,) * 7,  # support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded
-    types.float64,  # qp_slack
-)
+def _row_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
+    """write_row's signature with its vectors and matrices of the given array types."""
+    return types.int64(
+        vector,  # row (width,): out
+        types.float64,  # t
+        # com, com_vel, com_des, cop, cop_des_local, cop_unlimited_local, gaf_des
+        *(vector,) * 7,
+        *(matrix,) * 4,  # grf, contact_forces_des, contact_points, soles
+        # support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded
+        *(vector,) * 7,
+        types.float64,  # qp_slack
+    )
+
+
+# Contiguous arrays, what the runner passes, first: the dispatcher takes a signature the
+# arguments match exactly microseconds faster than one they must be converted to (any
+# layout, the second, for views).
+_ROW_SIGNATURES = [
+    _row_signature(types.float64[::1], types.float64[:, ::1]),
+    _row_signature(types.float64[:], types.float64[:, :]),
+]
 
 
 @numba.njit(cache=True)
@@ -74,7 +85,7 @@ def _put(row, start, values):
     return start
 
 
-@numba.njit(_ROW_SIGNATURE, cache=True)
+@numba.njit(_ROW_SIGNATURES, cache=True)
 def write_row(
     row,
     t,
