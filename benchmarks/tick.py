@@ -6,17 +6,19 @@
    on, nothing written: the whole controller tick as the runner times it
    (`controller.step`) and the real-time factor of the run (docs/performance.md).
 2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
-   a fresh controller of each distribution, every stage of the tick timed on the way
-   (`DisturbanceRejectionController.step(..., clock=...)`, stages in `STAGES`).
+   a fresh controller of each distribution on the staged path, every stage of the tick
+   timed on the way (`DisturbanceRejectionController.step(..., clock=...)`, stages in
+   `STAGES`), and through a second one ticking as the runner does (`controller.step`:
+   the compiled double-support tick, tasks/double_support_tick.py, where it applies).
 3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass and joint
-   Jacobians, CoM and its Jacobian, two foot placements, the torso frame), one QP solve (the
-   default solver's own time), the distribution with every installed solver on the QP
-   controller's requests, and `mj_step`.
+   Jacobians, CoM Jacobian, the placements of the foot joints and the torso's joint), one
+   QP solve (the default solver's call), the distribution with every installed solver on
+   the QP controller's requests, and `mj_step`.
 
 Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
-whole tick / sum of its stage medians, QP tick / (pinocchio calls + one QP solve), and
-the targets of issue #6. Not a test: the machine is shared and noisy; compare ratios
-taken in the same run.
+sum of the staged path's stage medians / the tick as run, QP tick / (pinocchio calls +
+one QP solve), and the targets of issue #6. Not a test: the machine is shared and noisy;
+compare ratios taken in the same run.
 """
 
 from __future__ import annotations
@@ -39,7 +41,6 @@ from wbc.distribution.types import DistributionRequest
 from wbc.runner.run import RunResult, make_distribution, make_setup, run_scenario
 
 REPO = Path(__file__).resolve().parents[1]
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: Issue #6 targets [us] and real-time factors.
 TARGET_QP_TICK_US, TARGET_CF_TICK_US, TARGET_QP_OVER_LIBRARY = 50.0, 30.0, 1.5
 TARGET_RTF = {"qp": 12.0, "closed-form": 20.0}
@@ -59,19 +60,35 @@ def closed_loop(scenario: ScenarioConfig, directory: Path, kind: DistributionKin
 
 def replay(
     scenario: ScenarioConfig, directory: Path, kind: DistributionKind, states: RunResult
-) -> tuple[dict[str, list[int]], list[DistributionRequest], dict[str, list[int]]]:
-    """Drive a fresh controller through the logged plant states, timing every stage.
+) -> tuple[dict[str, list[int]], list[DistributionRequest], dict[str, list[int]], float]:
+    """Drive fresh controllers through the logged plant states, timing every stage.
 
     Returns:
-        ns per stage per tick; the distribution requests; ns of the library calls alone
-        per tick ('pinocchio', 'mj_step').
+        ns per stage per tick (the staged path); the distribution requests; ns per tick
+        of `controller.step` as the runner calls it ('step') and of the library calls
+        alone ('pinocchio', 'mj_step'); the share of ticks on the compiled double-support
+        tick.
     """
     setup = make_setup(scenario, directory, kind)
     robot, controller, plant = setup.robot, setup.controller, setup.plant
     model, data = robot.model, robot.data
+    # A second controller ticks as the runner does (no stage clock: the compiled
+    # double-support tick wherever it applies); its hook counts the ticks it took.
+    as_run = make_setup(scenario, directory, kind).controller
+    fast_tick, fast_ticks = as_run._double_support_tick, [0]
+    fast_step = fast_tick.step
+
+    def counted(*args: object) -> object:
+        out = fast_step(*args)
+        fast_ticks[0] += out is not None
+        return out
+
+    fast_tick.step = counted
+    joints = (*robot.foot_joints, model.frames[robot.torso_frame].parentJoint)
+    placements = tuple(data.oMi[j] for j in joints)  # live references, as the tick holds them
     qpos, qvel = states.log["qpos"], states.log["qvel"]
     stage_ns: dict[str, list[int]] = {name: [] for name in STAGES}
-    alone_ns: dict[str, list[int]] = {"pinocchio": [], "mj_step": []}
+    alone_ns: dict[str, list[int]] = {"pinocchio": [], "mj_step": [], "step": []}
     requests = []
     clock: list[int] = []
     for i in range(states.log.n):
@@ -85,22 +102,25 @@ def replay(
         out = controller.step(reading, normal, clock)
         for name, start, end in zip(STAGES, clock[:-1], clock[1:], strict=True):
             stage_ns[name].append(end - start)
+        start = time.perf_counter_ns()
+        as_run.step(reading, normal)
+        alone_ns["step"].append(time.perf_counter_ns() - start)
         requests.append(out.request)
-        # The pinocchio calls of the tick, alone.
+        # The pinocchio calls of the tick, alone: the pass with joint Jacobians, the CoM
+        # Jacobian, and the placements of the foot joints and of the torso's joint (the
+        # compiled tick takes the torso frame from data.J and that placement).
         q, _ = controller.sense(reading)
         start = time.perf_counter_ns()
         pin.computeJointJacobians(model, data, q)
         pin.jacobianCenterOfMass(model, data, False)
         _ = data.J, data.com[0]
-        for joint in robot.foot_joints:
-            _ = data.oMi[joint].homogeneous
-        pin.updateFramePlacement(model, data, robot.torso_frame)
-        pin.getFrameJacobian(model, data, robot.torso_frame, LWA)
+        for placement in placements:
+            _ = placement.homogeneous
         alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
         start = time.perf_counter_ns()
         mujoco.mj_step(plant.model, plant.data)
         alone_ns["mj_step"].append(time.perf_counter_ns() - start)
-    return stage_ns, requests, alone_ns
+    return stage_ns, requests, alone_ns, fast_ticks[0] / states.log.n
 
 
 def distribution_alone(
@@ -148,9 +168,9 @@ def main() -> None:
         name: stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0)
         for name, run in loops.items()
     }
-    stages, alone, requests = {}, {}, []
+    stages, alone, requests, fast_share = {}, {}, [], {}
     for name, kind in kinds.items():
-        stage_ns, reqs, alone_ns = replay(scenario, directory, kind, loops["qp"])
+        stage_ns, reqs, alone_ns, fast_share[name] = replay(scenario, directory, kind, loops["qp"])
         stages[name] = {stage: stats(ns) for stage, ns in stage_ns.items()}
         alone[name] = {call: stats(ns) for call, ns in alone_ns.items()}
         if kind is DistributionKind.QP:
@@ -165,9 +185,9 @@ def main() -> None:
     sums = {name: sum(s["median"] for s in stages[name].values()) for name in kinds}
     ratios = {
         "qp_over_closed_form_tick": whole["qp"]["median"] / whole["closed-form"]["median"],
-        "closed_form_whole_over_sum_of_stages": whole["closed-form"]["median"]
-        / sums["closed-form"],
-        "qp_whole_over_sum_of_stages": whole["qp"]["median"] / sums["qp"],
+        "closed_form_staged_over_as_run": sums["closed-form"]
+        / alone["closed-form"]["step"]["median"],
+        "qp_staged_over_as_run": sums["qp"] / alone["qp"]["step"]["median"],
         "qp_tick_over_library_calls": whole["qp"]["median"]
         / (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
@@ -180,7 +200,16 @@ def main() -> None:
     for stage in STAGES:
         cf, qp = stages["closed-form"][stage], stages["qp"][stage]
         print(f"{stage:16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}")
-    print(f"{'sum of stages':16}{sums['closed-form']:10.1f}{'':8}{sums['qp']:10.1f}")
+    print(
+        f"{'sum of stages':16}{sums['closed-form']:10.1f}{'':8}{sums['qp']:10.1f}   (staged path)"
+    )
+    cf, qp = alone["closed-form"]["step"], alone["qp"]["step"]
+    print(
+        f"{'tick as run':16}{cf['median']:10.1f}{cf['p90']:8.1f}"
+        f"{qp['median']:10.1f}{qp['p90']:8.1f}"
+        f"   (replayed controller.step; compiled double-support tick in"
+        f" {100 * fast_share['closed-form']:.0f} / {100 * fast_share['qp']:.0f} % of ticks)"
+    )
     print(
         f"{'whole tick':16}{whole['closed-form']['median']:10.1f}"
         f"{whole['closed-form']['p90']:8.1f}{whole['qp']['median']:10.1f}{whole['qp']['p90']:8.1f}"
@@ -219,6 +248,8 @@ def main() -> None:
             "scenario": str(args.scenario),
             "whole_tick_us": whole,
             "stages_us": stages,
+            "replayed_us": alone,
+            "fast_path_share": fast_share,
             "library_us": library,
             "distributions_us": distributions,
             "realtime_factor": rtf,
