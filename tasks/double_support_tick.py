@@ -404,13 +404,7 @@ class DoubleSupportTick:
         model, data = robot.model, robot.data
         self._robot = robot
         # The feet as `RobotModel.update` passes them to `place_feet`.
-        self._feet = (
-            robot._chain,
-            robot._offsets,
-            robot.point_foot,
-            robot._sole_offsets,
-            robot._sole_axes,
-        )
+        self._feet = tuple(robot.foot_geometry)
         torso = model.frames[robot.torso_frame]
         joints = (*robot.foot_joints, torso.parentJoint)
         # Live references into robot.data: they follow each pinocchio pass.
@@ -498,19 +492,9 @@ class DoubleSupportTick:
             if support.excess > stepping.settings.capture_tolerance:
                 return None  # the step gate: a step is needed
             # From here on the controller's state changes, as in its stages support and
-            # balance: the phase machine (no step needed: it stays in double support)
-            # and the crouch.
-            last_cop = controller._last_cop_world
-            stepping.update_phase(
-                reading.time,
-                measured_normal_force,
-                dict(zip(robot.foot_names, support.soles, strict=True)),
-                com[:2],
-                com_vel[:2],
-                com[:2] if last_cop is None else last_cop,
-                step_needed=False,
-                released=None,
-            )
+            # balance: the phase machine (`update_phase` with no step needed and no foot
+            # released: it stays in double support) and the crouch.
+            stepping.hold_double_support(reading.time, measured_normal_force, com_vel[:2])
             com_des_height -= stepping.crouch_depth(reading.time)
         vectors, planar, limited = balance_law(
             com_local,

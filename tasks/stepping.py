@@ -294,6 +294,9 @@ class SteppingController:
         """
         s = self.settings
         if self.phase is Phase.DOUBLE_SUPPORT:
+            if not step_needed and released is None:
+                self.hold_double_support(time, normal_force, com_vel_xy)
+                return
             if (
                 self.recovering
                 and not step_needed
@@ -333,6 +336,16 @@ class SteppingController:
             stance = tuple(f for f in self.feet if f != step.foot)
             self.phase = Phase.DOUBLE_SUPPORT
             self.trigger.reset(armed=stance)
+
+    def hold_double_support(
+        self, time: float, normal_force: dict[str, float], com_vel_xy: np.ndarray
+    ) -> None:
+        """`update_phase` in double support when no step is needed and no foot is released:
+        no step begins, the trigger follows the measured forces (its debounce and arming),
+        and the recovery ends once the CoM has settled."""
+        if self.recovering and float(np.linalg.norm(com_vel_xy)) < self.settings.settle_speed:
+            self.recovering = False
+        self.trigger.update(time, normal_force)
 
     def swing_target(
         self,

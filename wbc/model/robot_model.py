@@ -65,6 +65,24 @@ class SupportRows(NamedTuple):
     points_of_foot: tuple[np.ndarray, ...]
 
 
+class FootGeometry(NamedTuple):
+    """The rigid feet as `place_feet` (wbc/model/foot_kinematics.py) takes them.
+
+    Attributes:
+        chain: (F, nv) bool, the velocity coordinates that move each foot.
+        offsets: (K, 3) every contact point in its foot joint's frame [m].
+        point_foot: (K,) the foot of each point, in config order.
+        sole_offsets: (F, 3) each sole centre in its foot joint's frame [m].
+        sole_axes: (F, 3) each sole's forward axis in its foot joint's frame.
+    """
+
+    chain: np.ndarray
+    offsets: np.ndarray
+    point_foot: np.ndarray
+    sole_offsets: np.ndarray
+    sole_axes: np.ndarray
+
+
 class RobotModel:
     """Pinocchio model and data of one robot, with the config's names resolved to indices."""
 
@@ -115,22 +133,26 @@ class RobotModel:
                 )
         counts = [len(points) for points in self.contact_frames]
         self.point_foot = np.repeat(np.arange(len(counts)), counts)
-        self._offsets = np.array(
-            [frames[f].placement.translation for points in self.contact_frames for f in points]
-        )
-        self._sole_offsets = np.array([frames[f].placement.translation for f in self.sole_frames])
-        self._sole_axes = np.array([frames[f].placement.rotation[:, 0] for f in self.sole_frames])
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
         self._placements = np.zeros((len(self.foot_joints), 4, 4))
         # Live references into self.data (pinocchio returns them; they follow each pass).
         self._foot_placements = tuple(self.data.oMi[j] for j in self.foot_joints)
         self._com = self.data.com[0]
-        self._chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
+        chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
         for f, joint in enumerate(self.foot_joints):
             for j in self.model.supports[joint]:
                 if j > 0:
                     moved = self.model.joints[j]
-                    self._chain[f, moved.idx_v : moved.idx_v + moved.nv] = True
+                    chain[f, moved.idx_v : moved.idx_v + moved.nv] = True
+        self.foot_geometry = FootGeometry(
+            chain=chain,
+            offsets=np.array(
+                [frames[f].placement.translation for points in self.contact_frames for f in points]
+            ),
+            point_foot=self.point_foot,
+            sole_offsets=np.array([frames[f].placement.translation for f in self.sole_frames]),
+            sole_axes=np.array([frames[f].placement.rotation[:, 0] for f in self.sole_frames]),
+        )
 
     def _joint(self, name: str) -> pin.JointModel:
         if not self.model.existJointName(name):
@@ -186,16 +208,17 @@ class RobotModel:
         placements = self._placements
         for f, placement in enumerate(self._foot_placements):
             placements[f] = placement.homogeneous
+        feet = self.foot_geometry
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
             placements,
             data.J,
-            self._chain,
+            feet.chain,
             com_jacobian,
             v,
-            self._offsets,
-            self.point_foot,
-            self._sole_offsets,
-            self._sole_axes,
+            feet.offsets,
+            feet.point_foot,
+            feet.sole_offsets,
+            feet.sole_axes,
         )
         return KinematicState(
             com=self._com.copy(),
