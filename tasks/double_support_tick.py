@@ -36,9 +36,12 @@ unless it is None.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import inspect
 import math
 import time
+from pathlib import Path
 from typing import NamedTuple
 
 import numba
@@ -385,6 +388,48 @@ def balance_law(
     for i in range(2):
         cop_des_world[i] = cop_des[i] + support_centre[i]
     return vectors, planar, limited
+
+
+KERNELS = (torso_frame_kinematics, project_cop, support_and_posture, balance_law)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = tuple(
+    Path(inspect.getfile(kernel.py_func)).resolve()
+    for kernel in (
+        _attitude_torques,
+        _project_along_ray,
+        monotone_chain,
+        _project_one,
+        place_feet,
+        _force_to_torque_and_bias,
+    )
+)
+"""Source files of the kernels elsewhere that `KERNELS` call (a test keeps it complete)."""
+
+
+def drop_stale_cache() -> bool:
+    """Drop this module's cached kernels if a kernel they call has changed; whether it did.
+
+    numba checks a cached kernel against its own file only, while the callees from other
+    files are compiled into it: after an edit of, say, wbc/distribution/polygon.py the
+    cache here would keep the old `_project_one`, and the compiled tick would silently
+    differ from the staged one. A digest of the callees' files is kept beside the cache.
+    """
+    digest = hashlib.sha256(b"".join(path.read_bytes() for path in CALLEE_FILES)).hexdigest()
+    stamp = Path(support_and_posture._cache.cache_path) / f"{Path(__file__).stem}.callees"
+    try:
+        if stamp.read_text() == digest:
+            return False
+    except OSError:
+        pass  # no stamp yet
+    for kernel in KERNELS:
+        kernel._cache.flush()
+    with contextlib.suppress(OSError):  # read-only: numba does not cache there either
+        stamp.write_text(digest)
+    return True
+
+
+drop_stale_cache()
 
 
 class DoubleSupportTick:

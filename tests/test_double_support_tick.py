@@ -194,3 +194,47 @@ def test_controller_step_takes_the_fast_path_when_it_applies():
     setup.controller.step(reading, normal)
     setup.controller.step(reading, normal, clock=[])  # a stage clock: the staged path
     assert calls == [True]
+
+
+def test_callee_files_cover_every_kernel_the_compiled_tick_calls():
+    """Each numba kernel of another module named in tasks/double_support_tick.py is
+    compiled into its kernels, so its file must be in CALLEE_FILES (the cache check)."""
+    import inspect
+
+    import numba.core.registry
+
+    import tasks.double_support_tick as module
+
+    here = Path(module.__file__).resolve()
+    called = {
+        Path(inspect.getfile(value.py_func)).resolve()
+        for value in vars(module).values()
+        if isinstance(value, numba.core.registry.CPUDispatcher)
+    } - {here}
+    assert called == set(module.CALLEE_FILES)
+
+
+def test_a_changed_callee_drops_the_cache(tmp_path, monkeypatch):
+    import tasks.double_support_tick as module
+
+    callee = tmp_path / "callee.py"
+    callee.write_text("x = 1\n")
+    monkeypatch.setattr(module, "CALLEE_FILES", (callee,))
+    flushed = []
+    for kernel in module.KERNELS:
+        monkeypatch.setattr(kernel._cache, "flush", lambda k=kernel: flushed.append(k))
+    stamp = Path(module.support_and_posture._cache.cache_path) / "double_support_tick.callees"
+    saved = stamp.read_text() if stamp.exists() else None
+    try:
+        module.drop_stale_cache()  # the stamp now matches this callee
+        flushed.clear()
+        assert not module.drop_stale_cache()
+        assert flushed == []
+        callee.write_text("x = 2\n")
+        assert module.drop_stale_cache()
+        assert flushed == list(module.KERNELS)
+    finally:
+        if saved is None:
+            stamp.unlink(missing_ok=True)
+        else:
+            stamp.write_text(saved)
