@@ -237,10 +237,10 @@ class MujocoPlant:
         d = self.data
         ncon = d.ncon
         fields = self._contact_fields.get(ncon)
-        if fields is None:
+        if fields is None:  # a number of contacts not seen before
             fields = self._contact_fields[ncon] = self._contact_views()
-        if ncon > len(self._leg_pairs):
-            self._leg_pairs = np.empty((2 * ncon, 2), dtype=np.int32)
+            if ncon > len(self._leg_pairs):
+                self._leg_pairs = np.empty((2 * ncon, 2), dtype=np.int32)
         grf = np.empty((len(self.foot_bodies), 3))
         cop = np.empty(2)
         efc_force, pyramidal = d.efc_force, self._opt.cone == _PYRAMIDAL
