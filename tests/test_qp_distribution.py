@@ -33,6 +33,7 @@ from wbc.distribution.constraints import (
     cop_rows,
     friction_faces,
     project_onto_constraints,
+    write_cop_rows,
 )
 from wbc.distribution.polygon import support_polygon
 from wbc.distribution.qp import (
@@ -44,6 +45,7 @@ from wbc.distribution.qp import (
 )
 from wbc.distribution.qp_problem import (
     ForceQP,
+    ForceQPBuilder,
     QPSettings,
     QPWeights,
     SlackNeed,
@@ -578,6 +580,32 @@ def test_support_edges_are_reused_while_the_feet_stay() -> None:
     np.testing.assert_allclose(rebuilt.coefficients, reference.coefficients, atol=1e-15)
 
 
+def test_cop_rows_written_in_place_are_the_allocated_ones() -> None:
+    """write_cop_rows over stale buffers gives cop_rows' bytes, and refuses as it does."""
+    rng = np.random.default_rng(122)
+    c = ContactConstraints(cop_margin=0.02)
+    for _ in range(20):
+        req = sample_request(rng)
+        first = cop_rows(req.contact_points, req.foot_of_point, c)
+        e = first.edges
+        moved = req.contact_points + rng.uniform(-1e-4, 1e-4, req.contact_points.shape)
+        again = cop_rows(moved, req.foot_of_point, c, e)
+        coefficients, distance = np.full_like(first.coefficients, np.nan), first.distance * 7
+        margin = np.full_like(first.margin, -1.0)
+        ok = write_cop_rows(moved, *e.row_arguments(), True, coefficients, distance, margin)
+        assert ok is (again.edges is e)
+        if ok:
+            assert coefficients.tobytes() == again.coefficients.tobytes()
+            assert distance.tobytes() == again.distance.tobytes()
+            assert margin.tobytes() == again.margin.tobytes()
+        # Another stance: the old edges are no longer its hulls.
+        other = sample_request(rng, double=req.n_points == 8)
+        refused = cop_rows(other.contact_points, other.foot_of_point, c, e).edges is not e
+        assert refused is not write_cop_rows(
+            other.contact_points, *e.row_arguments(), True, coefficients, distance, margin
+        )
+
+
 def test_constraint_violation_measures_known_breaches() -> None:
     points = np.array(
         [[0.075, 0.05, 0], [-0.075, 0.05, 0], [-0.075, -0.05, 0], [0.075, -0.05, 0]], float
@@ -706,3 +734,105 @@ def test_post_check_measures_every_constraint() -> None:
                 got_worst, got_active = qp.check(x, tol)
                 assert got_worst == pytest.approx(worst, rel=1e-12, abs=1e-12)
                 assert got_active == active
+                # The solve's merged post-check: the same numbers and a copy of the forces.
+                merged_worst, merged_active, forces = qp.post_check(x, tol)
+                assert (merged_worst, merged_active) == (got_worst, got_active)
+                assert forces.tobytes() == qp.forces(x).tobytes()
+                assert not np.shares_memory(forces, x)
+
+
+class GeneralPathBuilder(ForceQPBuilder):
+    """The builder without its compiled tick: the general path (the code it replaced)."""
+
+    def build(self, request: DistributionRequest) -> ForceQP:
+        return self._build(request)
+
+
+class RederivingDaqpBackend(DaqpBackend):
+    """DaqpBackend deriving its rows and limits from the QP at every tick."""
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        self._qp = None
+        return super().solve(qp)
+
+
+def held_stances(seed: int, n_stances: int = 8, ticks: int = 16) -> list[DistributionRequest]:
+    """What a controller asks: stances held for some ticks, the command drifting.
+
+    The points jitter by 10 um (kinematics noise), the GAF and CoP drift; within a stance
+    mu changes once, the bias torques saturate for two ticks (torque slacks needed) and
+    one tick has no torque map; every third stance is single support.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for s in range(n_stances):
+        base = sample_request(rng, double=s % 3 != 2, torque=True, cop_inside=s % 2 == 0)
+        tm = base.torque_map
+        assert tm is not None
+        saturated = tm._replace(
+            tau_bias=tm.tau_bias + 1.2 * tm.effort_limit * (rng.random(15) < 0.3)
+        )
+        for i in range(ticks):
+            req = base._replace(
+                contact_points=base.contact_points + 1e-5 * math.sin(i),
+                gaf_des=base.gaf_des + np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)]),
+                cop_des=base.cop_des + 1e-3 * np.array([math.cos(i), math.sin(i)]),
+                mu=base.mu if i < ticks // 2 else 0.8 * base.mu,
+            )
+            if i in (4, 5):
+                req = req._replace(torque_map=saturated)
+            elif i == 11:
+                req = req._replace(torque_map=None)
+            out.append(req)
+    return out
+
+
+QP_VARIANTS = {
+    "default": QPSettings(),
+    "fmin": QPSettings(constraints=ContactConstraints(f_min=15.0, n_faces=6)),
+    "min_norm": QPSettings(mode=TrackingMode.MIN_NORM),
+}
+
+
+@pytest.mark.parametrize("name", sorted(QP_VARIANTS))
+def test_compiled_tick_builds_what_the_general_path_builds(name: str) -> None:
+    """write_tick's QP against the general path's, array for array, byte for byte."""
+    settings = QP_VARIANTS[name]
+    builder, general = ForceQPBuilder(settings), GeneralPathBuilder(settings)
+    previous, compiled_ticks = None, 0
+    arrays = ("P", "q", "stacked", "h", "b", "lb", "ub")
+    for req in held_stances(171):
+        qp, expected = builder.build(req), general.build(req)
+        compiled_ticks += qp is previous  # the compiled tick returns the same object
+        previous = qp
+        assert qp.layout == expected.layout
+        for field in arrays:
+            assert getattr(qp, field).tobytes() == getattr(expected, field).tobytes(), field
+        for field in ("coefficients", "distance", "polygon", "margin"):
+            assert getattr(qp.cop, field).tobytes() == getattr(expected.cop, field).tobytes()
+    # Per stance of 16 ticks, 6 take the general path: the first, the first saturated one
+    # and the one after it (the slacks change), the mu change, the tick without a torque
+    # map and the one after it.
+    assert compiled_ticks == 8 * (16 - 6)
+
+
+@pytest.mark.parametrize("name", sorted(QP_VARIANTS))
+def test_compiled_distribution_gives_the_general_path_bytes(name: str) -> None:
+    """QPDistribution with its compiled tick, derived DAQP arguments and merged post-check
+    against the general path: the same forces, status, iterations, active set, slack."""
+    settings = QP_VARIANTS[name]
+    fast = QPDistribution(settings)
+    general = QPDistribution(settings, backend=RederivingDaqpBackend(settings))
+    general._builder = GeneralPathBuilder(settings)
+    statuses = set()
+    for req in held_stances(172) + requests(173, 30, saturating=True):
+        a, b = fast.solve(req), general.solve(req)
+        assert a.forces.tobytes() == b.forces.tobytes()
+        assert (a.status, a.iterations, a.active_constraints) == (
+            b.status,
+            b.iterations,
+            b.active_constraints,
+        )
+        assert np.float64(a.slack).tobytes() == np.float64(b.slack).tobytes()
+        statuses.add(a.status)
+    assert DistributionStatus.SOLVED in statuses

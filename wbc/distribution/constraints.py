@@ -102,6 +102,17 @@ class SupportEdges(NamedTuple):
     foot_key: bytes
     cacheable: bool
 
+    def row_arguments(self) -> tuple[np.ndarray, ...]:
+        """The fields :func:`write_cop_rows` reads, in its order."""
+        return (
+            self.tail,
+            self.head,
+            self.member,
+            self.margin,
+            self.group_of_row,
+            self.neg_cap_weight,
+        )
+
 
 class CopRows(NamedTuple):
     """CoP-in-polygon constraints, linear in the normal forces: coefficients @ f_z <= 0.
@@ -193,7 +204,7 @@ def support_edges(
 
 
 @numba.njit(cache=True)
-def _rows_from_edges(
+def write_cop_rows(
     points: np.ndarray,
     tail: np.ndarray,
     head: np.ndarray,
@@ -202,37 +213,44 @@ def _rows_from_edges(
     group_of_row: np.ndarray,
     neg_cap_weight: np.ndarray,
     check: bool,
-) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray]:
-    """Coefficients, distances and capped margins of the rows of the given edges.
+    coefficients: np.ndarray,
+    distance: np.ndarray,
+    effective: np.ndarray,
+) -> bool:
+    """Write the CoP rows of the given edges (CopRows' fields) into preallocated arrays.
 
-    With `check`, the first value is False (and the rows meaningless) as soon as the
+    Row i of `coefficients` is n_i . p_j - b_i + m_i on the points j of its polygon (0
+    elsewhere), `distance` the same without the margin, `effective` the margin m_i after
+    its cap (MARGIN_CAP_FRACTION of the depth of the polygon's point centroid).
+
+    With `check`, False is returned (and the rows are left half written) as soon as the
     edges are no longer the hulls: two hull vertices (nearly) merged, or a point beyond
     its polygon's edge by more than EDGE_REUSE_TOLERANCE; the hulls are then recomputed.
 
     Args:
         points: (k, 2 or more) contact points [m], any layout.
+        tail .. neg_cap_weight: the SupportEdges fields (``SupportEdges.row_arguments``).
+        coefficients, distance: (r, k) outputs [m]; effective: (r,) output [m].
     """
     r, k = member.shape
-    distance = np.zeros((r, k))
-    coefficients = np.zeros((r, k))
-    effective = np.empty(r)
     cap = np.full(r, np.inf)  # per polygon (there are fewer than rows)
     for i in range(r):
         t, h = tail[i], head[i]
         dx, dy = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
         length = math.hypot(dx, dy)
         if check and length <= EDGE_REUSE_TOLERANCE:
-            return False, coefficients, distance, effective
+            return False
         nx, ny = dy / length, -dx / length  # outward for a counter-clockwise hull
         b = nx * points[t, 0] + ny * points[t, 1]
         total = 0.0
         for j in range(k):
+            d = 0.0
             if member[i, j] != 0.0:
                 d = nx * points[j, 0] + ny * points[j, 1] - b
                 if check and d > EDGE_REUSE_TOLERANCE:
-                    return False, coefficients, distance, effective
-                distance[i, j] = d
+                    return False
                 total += d
+            distance[i, j] = d
         # Cap each polygon's margin by the depth of its point centroid (an affine
         # function of the points, so the mean of the member distances).
         g = group_of_row[i]
@@ -241,24 +259,17 @@ def _rows_from_edges(
         m = min(cap[group_of_row[i]], margin[i])
         effective[i] = m
         for j in range(k):
-            if member[i, j] != 0.0:
-                coefficients[i, j] = distance[i, j] + m
-    return True, coefficients, distance, effective
+            coefficients[i, j] = distance[i, j] + m if member[i, j] != 0.0 else 0.0
+    return True
 
 
 def _rows(points: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
-    """:func:`_rows_from_edges` as CopRows; None if `check` finds the edges outdated."""
-    ok, coefficients, distance, margin = _rows_from_edges(
-        points,
-        edges.tail,
-        edges.head,
-        edges.member,
-        edges.margin,
-        edges.group_of_row,
-        edges.neg_cap_weight,
-        check,
-    )
-    return CopRows(coefficients, distance, edges.polygon, margin, edges) if ok else None
+    """:func:`write_cop_rows` into new CopRows; None if `check` finds the edges outdated."""
+    r, k = edges.member.shape
+    coefficients, distance, margin = np.empty((r, k)), np.empty((r, k)), np.empty(r)
+    if not write_cop_rows(points, *edges.row_arguments(), check, coefficients, distance, margin):
+        return None
+    return CopRows(coefficients, distance, edges.polygon, margin, edges)
 
 
 def cop_rows(

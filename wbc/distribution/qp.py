@@ -145,6 +145,10 @@ class ProxsuiteBackend:
         return SolverOutput(res.x.copy(), converged, int(res.info.iter), res.info.status.name)
 
 
+#: Bound once: a module attribute lookup less per tick.
+_clock = time.perf_counter
+_SOLVED = DistributionStatus.SOLVED
+
 #: DAQP's infinity for absent bounds.
 _DAQP_INF = 1e30
 
@@ -164,7 +168,10 @@ class DaqpBackend:
     negated (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one
     two-sided row; its rows are then a prefix of the QP's own [A; G] array (no copy).
     The model is set up again when the shape changes (points, hull edges, slacks).
-    Bounds are passed only when the QP has finite ones.
+    Bounds are passed only when the QP has finite ones. What follows from the QP's
+    layout (DAQP's rows, the arguments of its limits) is derived again only for a
+    ForceQP object other than the last one: the builder returns the same object, its
+    arrays rewritten, while the shape stays.
 
     A tick the model does not solve is solved again by ``daqp.solve`` from scratch: on
     a degenerate QP (all points loaded alike, many multipliers equal) the model ended
@@ -179,6 +186,9 @@ class DaqpBackend:
         self._upper = np.zeros(0)
         self._lower = np.zeros(0)
         self._sense = np.zeros(0, dtype=np.intc)
+        self._qp: ForceQP | None = None  # the QP that _rows and _limits were derived for
+        self._rows = np.zeros((0, 0))
+        self._limits: tuple = ()
 
     def _allocate(self, shape: tuple[int, int, int, int, int]) -> None:
         _, n_eq, m_rows, nb, _ = shape
@@ -190,7 +200,8 @@ class DaqpBackend:
         self._shape = shape
         self._model = None
 
-    def solve(self, qp: ForceQP) -> SolverOutput:
+    def _derive(self, qp: ForceQP) -> None:
+        """DAQP's rows of qp and the arguments of daqp_limits; a new model if reshaped."""
         lay = qp.layout
         n = qp.q.shape[0]
         n_eq = lay.n_equalities
@@ -202,8 +213,14 @@ class DaqpBackend:
         shape = (n, n_eq, rows.shape[0] - n_eq, nb, paired)
         if shape != self._shape:
             self._allocate(shape)
-        upper, lower = self._upper, self._lower
-        daqp_limits(qp.h, qp.b, qp.lb, qp.ub, nb, paired, _DAQP_INF, upper, lower)
+        self._qp, self._rows = qp, rows
+        self._limits = (qp.h, qp.b, qp.lb, qp.ub, nb, paired, _DAQP_INF, self._upper, self._lower)
+
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        if qp is not self._qp:
+            self._derive(qp)
+        rows, upper, lower = self._rows, self._upper, self._lower
+        daqp_limits(*self._limits)
         model = self._model
         if model is None:
             model = daqp.Model()
@@ -314,6 +331,7 @@ class QPDistribution:
         self.settings = settings or QPSettings()
         self._builder = ForceQPBuilder(self.settings)
         self._backend = backend if backend is not None else make_backend(self.settings)
+        self._residual_tol = self.settings.residual_tol
         self._last_good: np.ndarray | None = None
         self.last_qp: ForceQP | None = None
         self.last_solver_output: SolverOutput | None = None
@@ -331,27 +349,21 @@ class QPDistribution:
             than ``settings.residual_tol``.
         """
         qp = self._builder.build(request)
-        start = time.perf_counter()
+        start = _clock()
         try:
             out = self._backend.solve(qp)
         except Exception as err:  # a solver that raises is a failed tick, not a crash
             out = SolverOutput(None, False, 0, f"{type(err).__name__}: {err}")
-        solve_time = time.perf_counter() - start
+        solve_time = _clock() - start
         self.last_qp = qp
         self.last_solver_output = out
         x = out.x
         if out.converged and x is not None and x.shape == qp.q.shape:
-            residual, active = qp.check(x)  # infinite for a non-finite x
-            if residual <= self.settings.residual_tol:
-                forces = qp.forces(x)
+            residual, active, forces = qp.post_check(x)  # residual infinite for a non-finite x
+            if residual <= self._residual_tol:
                 self._last_good = forces
                 return ForceDistribution(
-                    forces,
-                    DistributionStatus.SOLVED,
-                    solve_time,
-                    out.iterations,
-                    active,
-                    qp.max_slack(x),
+                    forces, _SOLVED, solve_time, out.iterations, active, qp.max_slack(x)
                 )
         return self._fallback(request, solve_time, out.iterations)
 

@@ -4,6 +4,11 @@ Each kernel replaces a handful of numpy calls of about a microsecond each on arr
 small (a 24-force QP has about 60 rows) by one compiled pass (numba, cached next to this
 file). The arrays are the builder's own, written in place; the layout is that of
 :class:`wbc.distribution.qp_problem.ForceQP`.
+
+A tick whose QP keeps its shape (the usual one: same points, feet, hull edges, slacks
+and friction) is one call of :func:`write_tick` before the solver and one of
+:func:`check_solution` after it: with a microsecond or less of interpreter
+overhead per Python-level call, the number of calls is the cost.
 """
 
 from __future__ import annotations
@@ -11,22 +16,35 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from wbc.distribution.constraints import write_cop_rows
+
+#: Outcomes of :func:`write_tick`: the tick's QP written in place, or why it was not (then
+#: the builder takes its general path, which raises on invalid requests, recomputes the
+#: hulls or reallocates).
+TICK_WRITTEN = 0
+#: The points, feet or torque map are not of the shape the arrays were allocated for.
+TICK_NEW_SHAPE = 1
+#: The feet changed, or the cached hull edges are no longer the hulls.
+TICK_NEW_HULL = 2
+#: The tick needs other slacks than the arrays have (see ``slack_flags``).
+TICK_NEW_SLACKS = 3
+
 
 @numba.njit(cache=True)
 def fill_tick(
     points: np.ndarray,
     cop_des: np.ndarray,
     gaf_des: np.ndarray,
+    force_to_torque: np.ndarray,
+    tau_bias: np.ndarray,
+    effort_limit: np.ndarray,
+    cop_coefficients: np.ndarray,
     gaf_scale: np.ndarray,
     gaf_component: np.ndarray,
     gaf_target: np.ndarray,
     gaf_offset: int,
     moment_row: int,
-    cop_coefficients: np.ndarray,
     cop_row: int,
-    force_to_torque: np.ndarray,
-    tau_bias: np.ndarray,
-    effort_limit: np.ndarray,
     torque_row: int,
     torque_h: int,
     stacked: np.ndarray,
@@ -44,7 +62,10 @@ def fill_tick(
       e + tau_bias in h from torque_h, eq. (16).
 
     Args:
-        points: (k, 3) contact points [m]; stacked: (rows, n) [A; G]; h: (m,).
+        points .. effort_limit: the request (DistributionRequest, TorqueMap fields).
+        cop_coefficients: (r, k) the tick's CopRows.coefficients [m].
+        gaf_scale .. h: the builder's part, the same from tick to tick of one shape;
+            stacked: (rows, n) [A; G]; h: (m,).
     """
     for i in range(gaf_component.shape[0]):
         gaf_target[gaf_offset + i] = gaf_scale[i] * gaf_des[gaf_component[i]]
@@ -67,6 +88,119 @@ def fill_tick(
 
 
 @numba.njit(cache=True)
+def write_tick(
+    points: np.ndarray,
+    foot_of_point: np.ndarray,
+    cop_des: np.ndarray,
+    gaf_des: np.ndarray,
+    force_to_torque: np.ndarray,
+    tau_bias: np.ndarray,
+    effort_limit: np.ndarray,
+    edge_feet: np.ndarray,
+    tail: np.ndarray,
+    head: np.ndarray,
+    member: np.ndarray,
+    margin: np.ndarray,
+    group_of_row: np.ndarray,
+    neg_cap_weight: np.ndarray,
+    cop_coefficients: np.ndarray,
+    cop_distance: np.ndarray,
+    cop_margin: np.ndarray,
+    f_min: float,
+    fmin_slack: bool,
+    torque_slack: bool,
+    gaf_scale: np.ndarray,
+    gaf_component: np.ndarray,
+    gaf_target: np.ndarray,
+    gaf_offset: int,
+    moment_row: int,
+    cop_row: int,
+    torque_row: int,
+    torque_h: int,
+    stacked: np.ndarray,
+    h: np.ndarray,
+) -> int:
+    """One tick's QP in the arrays of the previous one, if it keeps their shape.
+
+    In this order, stopping at the first that fails:
+
+    1. the request's shapes: k = len(edge_feet) points (k, 3) and feet (k,), a torque
+       map (n_a, 3 k) with n_a the torque rows of h (2 n_a from torque_h), else
+       TICK_NEW_SHAPE;
+    2. the feet are `edge_feet` (the ones the hull edges were computed for) and the edges
+       are still the hulls: the CoP rows written into cop_coefficients, cop_distance and
+       cop_margin (:func:`~wbc.distribution.constraints.write_cop_rows`, as ``cop_rows``
+       with the previous edges), else TICK_NEW_HULL;
+    3. the slacks the tick needs (:func:`slack_flags`) are the ones allocated
+       (fmin_slack, torque_slack), else TICK_NEW_SLACKS;
+    4. the request's terms written by :func:`fill_tick`, which reads the remaining
+       arguments; TICK_WRITTEN.
+
+    The arrays then hold exactly what ``ForceQPBuilder``'s general path writes.
+
+    Args:
+        points .. effort_limit: the request (DistributionRequest, TorqueMap fields).
+        edge_feet .. neg_cap_weight: the cached SupportEdges' foot assignment and fields.
+        cop_coefficients, cop_distance, cop_margin: the builder's CopRows arrays (out).
+        f_min: ContactConstraints.f_min [N].
+        gaf_scale .. h: the builder's part of :func:`fill_tick`'s arguments.
+    """
+    k = edge_feet.shape[0]
+    na = (h.shape[0] - torque_h) // 2
+    if (
+        points.shape[0] != k
+        or points.shape[1] != 3
+        or foot_of_point.shape[0] != k
+        or force_to_torque.shape[0] != na
+        or force_to_torque.shape[1] != 3 * k
+        or tau_bias.shape[0] != na
+    ):
+        return TICK_NEW_SHAPE
+    if foot_of_point.itemsize != edge_feet.itemsize:  # ``cop_rows`` compares their bytes
+        return TICK_NEW_HULL
+    for j in range(k):
+        if foot_of_point[j] != edge_feet[j]:
+            return TICK_NEW_HULL
+    if not write_cop_rows(
+        points,
+        tail,
+        head,
+        member,
+        margin,
+        group_of_row,
+        neg_cap_weight,
+        True,
+        cop_coefficients,
+        cop_distance,
+        cop_margin,
+    ):
+        return TICK_NEW_HULL
+    need_fmin, need_torque = slack_flags(force_to_torque, tau_bias, effort_limit, f_min)
+    if need_fmin != fmin_slack or need_torque != torque_slack:
+        return TICK_NEW_SLACKS
+    fill_tick(
+        points,
+        cop_des,
+        gaf_des,
+        force_to_torque,
+        tau_bias,
+        effort_limit,
+        cop_coefficients,
+        gaf_scale,
+        gaf_component,
+        gaf_target,
+        gaf_offset,
+        moment_row,
+        cop_row,
+        torque_row,
+        torque_h,
+        stacked,
+        h,
+    )
+    return TICK_WRITTEN
+
+
+@numba.njit(cache=True)
 def check_solution(
     stacked: np.ndarray,
     n_equalities: int,
@@ -77,19 +211,29 @@ def check_solution(
     has_bounds: bool,
     x: np.ndarray,
     active_tol: float,
-) -> tuple[float, int]:
-    """Worst violation of A x = b, G x <= h, lb <= x <= ub, and the active inequalities.
+    n_points: int,
+) -> tuple[float, int, np.ndarray]:
+    """Worst violation of A x = b, G x <= h, lb <= x <= ub, the active inequalities, and
+    the contact forces of x.
 
     Active: rows of G and finite bounds within active_tol of their limit. The violation
     is infinite when x @ x is not finite: a NaN or infinite entry, or one beyond 1e154
     (N), garbage too.
+
+    Returns:
+        worst violation, number of active inequalities, (n_points, 3) forces x[:3 k] in
+        a new array [N].
     """
     n = x.shape[0]
+    forces = np.empty((n_points, 3))
+    for j in range(n_points):
+        for c in range(3):
+            forces[j, c] = x[3 * j + c]
     squares = 0.0
     for c in range(n):
         squares += x[c] * x[c]
     if not np.isfinite(squares):
-        return np.inf, 0
+        return np.inf, 0, forces
     worst = 0.0
     active = 0
     for i in range(stacked.shape[0]):
@@ -108,7 +252,7 @@ def check_solution(
             below, above = x[c] - lb[c], ub[c] - x[c]
             worst = max(worst, -below, -above)
             active += (below <= active_tol) + (above <= active_tol)
-    return worst, active
+    return worst, active, forces
 
 
 @numba.njit(cache=True)

@@ -49,7 +49,13 @@ from wbc.distribution.constraints import (
     cop_rows,
     friction_faces,
 )
-from wbc.distribution.qp_kernels import check_solution, fill_tick, slack_flags
+from wbc.distribution.qp_kernels import (
+    TICK_WRITTEN,
+    check_solution,
+    fill_tick,
+    slack_flags,
+    write_tick,
+)
 from wbc.distribution.types import DistributionRequest
 
 #: Solvers reached without qpsolvers: one proxsuite dense object reused across ticks...
@@ -251,8 +257,8 @@ class ForceQP(NamedTuple):
 
     def max_slack(self, x: np.ndarray) -> float:
         """Largest slack in x [N or N m], 0 when the tick has none."""
-        s = x[self.layout.fmin_slack.start : self.layout.torque_slack.stop]
-        return float(s.max()) if s.size else 0.0
+        start, stop = self.layout.fmin_slack.start, self.layout.torque_slack.stop
+        return float(x[start:stop].max()) if stop > start else 0.0
 
     def primal_residual(self, x: np.ndarray) -> float:
         """Worst violation of any constraint of this QP by x (like qpsolvers' Solution)."""
@@ -262,6 +268,15 @@ class ForceQP(NamedTuple):
         """Worst constraint violation by x and number of active inequalities at x.
 
         Active: inequality rows and finite bounds within ``active_tol`` of their limit.
+        """
+        worst, active, _ = self.post_check(x, active_tol)
+        return worst, active
+
+    def post_check(self, x: np.ndarray, active_tol: float = 1e-6) -> tuple[float, int, np.ndarray]:
+        """:meth:`check` and :meth:`forces` of x in one compiled call.
+
+        Returns:
+            worst constraint violation, active inequalities, (k, 3) forces [N] (a copy).
         """
         lay = self.layout
         return check_solution(
@@ -274,6 +289,7 @@ class ForceQP(NamedTuple):
             lay.has_bounds,
             x,
             active_tol,
+            lay.n_points,
         )
 
     def objective(self, x: np.ndarray) -> float:
@@ -302,11 +318,18 @@ class ForceQP(NamedTuple):
 class ForceQPBuilder:
     """Builds :class:`ForceQP` in preallocated arrays, reused from tick to tick.
 
-    The arrays of the returned ForceQP belong to the builder and are overwritten by the
-    next :meth:`build`; use :func:`build_force_qp` for independent copies. Everything
-    but the request's terms is written once per problem shape (P, the pyramid, the
-    equality rows' constant entries, the slack columns) or when mu changes; a tick
-    writes the rest in one compiled pass (:func:`~wbc.distribution.qp_kernels.fill_tick`).
+    The arrays of the returned ForceQP (its CoP rows too) belong to the builder and are
+    overwritten by the next :meth:`build`; use :func:`build_force_qp` for independent
+    copies. Everything but the request's terms is written once per problem shape (P, the
+    pyramid, the equality rows' constant entries, the slack columns) or when mu changes.
+
+    A tick that keeps the shape (points, feet, hull edges, slacks, mu and the torque
+    map's size: the usual tick) is one compiled call,
+    :func:`~wbc.distribution.qp_kernels.write_tick`, which checks that and writes the
+    request's terms, and returns the same ForceQP object as the tick before. Any other
+    tick takes the general path (:meth:`_build`: validation, CoP rows, slack decision,
+    allocation when the shape changed, then the same compiled fill), which also rearms
+    the compiled one.
     """
 
     def __init__(self, settings: QPSettings) -> None:
@@ -327,9 +350,32 @@ class ForceQPBuilder:
         self._mu_coefficient = -math.cos(math.pi / settings.constraints.n_faces)
         self._mu: float | None = None  # mu written into the pyramid rows, None: not yet
         self._no_torque = np.zeros((0, 0)), np.zeros(0)
+        #: write_tick's arguments after the request's, while its arrays are the last
+        #: QP's; None: take the general path.
+        self._tick: tuple | None = None
+        self._qp: ForceQP | None = None
 
     def build(self, request: DistributionRequest) -> ForceQP:
         """The QP of one tick; see the module docstring for its terms."""
+        tick, tm = self._tick, request.torque_map
+        if tick is not None and tm is not None and request.mu == self._mu:
+            written = write_tick(
+                request.contact_points,
+                request.foot_of_point,
+                request.cop_des,
+                request.gaf_des,
+                tm.force_to_torque,
+                tm.tau_bias,
+                tm.effort_limit,
+                *tick,
+            )
+            if written == TICK_WRITTEN:
+                return self._qp  # type: ignore[return-value]  (set with _tick)
+        return self._build(request)
+
+    def _build(self, request: DistributionRequest) -> ForceQP:
+        """The general path of :meth:`build`, for any request."""
+        self._tick = None
         points = request.contact_points
         k = points.shape[0]
         if k == 0 or points.shape != (k, 3):
@@ -366,28 +412,49 @@ class ForceQPBuilder:
                 tm.tau_bias,
                 tm.effort_limit,
             )
-        fill_tick(
-            points,
-            request.cop_des,
-            request.gaf_des,
+        # fill_tick's arguments after the request's and its CoP rows, also write_tick's.
+        fill = (
             self._gaf_scale,
             self._gaf_component,
             self._q if self._cost_mode else self._b,
             lay.tracking.start if self._cost_mode else 0,
             self._moment_row,
-            cop.coefficients,
             n_eq + lay.cop_rows.start,
-            force_to_torque,
-            tau_bias,
-            effort_limit,
             n_eq + lay.torque_rows.start,
             lay.torque_rows.start,
             self._stacked,
             self._h,
         )
-        return ForceQP(
+        fill_tick(
+            points,
+            request.cop_des,
+            request.gaf_des,
+            force_to_torque,
+            tau_bias,
+            effort_limit,
+            cop.coefficients,
+            *fill,
+        )
+        qp = ForceQP(
             self._P, self._q, self._stacked, self._h, self._b, self._lb, self._ub, lay, cop
         )
+        edges = cop.edges
+        if edges.cacheable:
+            # The arguments that make write_tick redo this tick's work: cop_rows with
+            # these edges as the previous ones, slack_needed's check, fill_tick.
+            self._tick = (
+                np.array(request.foot_of_point),
+                *edges.row_arguments(),
+                cop.coefficients,
+                cop.distance,
+                cop.margin,
+                constraints.f_min,
+                need.fmin,
+                need.torque,
+                *fill,
+            )
+            self._qp = qp
+        return qp
 
     def _allocate(self, k: int, n_cop: int, na: int, need: SlackNeed) -> None:
         s = self.settings
