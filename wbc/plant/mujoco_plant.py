@@ -265,9 +265,11 @@ class MujocoPlant:
         friction.
 
         MuJoCo keeps its contacts at the start of the MjData's arena (mj_clearEfc sets
-        d->contact = d->arena before every collision pass) and the arena never moves, so
-        the views of the first ncon contacts stay valid: contacts() keeps them per ncon
-        rather than making six new arrays a tick.
+        d->contact = d->arena before every collision pass) and the arena of the plant's
+        one MjData never moves, so the views of the first ncon contacts stay valid:
+        contacts() keeps them per ncon rather than making six new arrays a tick (the
+        efc rows move with the number of contacts and constraints: d.efc_force is read
+        anew).
         """
         contact = self.data.contact
         return (
