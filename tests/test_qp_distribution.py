@@ -33,7 +33,6 @@ from wbc.distribution.constraints import (
     cop_rows,
     friction_faces,
     project_onto_constraints,
-    write_cop_rows,
 )
 from wbc.distribution.polygon import support_polygon
 from wbc.distribution.qp import (
@@ -43,6 +42,7 @@ from wbc.distribution.qp import (
     SolverOutput,
     available_solvers,
 )
+from wbc.distribution.qp_kernels import write_cop_rows
 from wbc.distribution.qp_problem import (
     ForceQP,
     ForceQPBuilder,

@@ -16,19 +16,16 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from wbc.distribution.polygon import hull_indices
+from wbc.distribution.qp_kernels import write_cop_rows
 from wbc.distribution.types import DistributionRequest
 
 #: A configured margin is capped at this fraction of the distance from the polygon's
 #: point centroid to its boundary, so that the shrunk polygon is never empty and the
 #: uniform distribution (centroid CoP) always satisfies the CoP constraints.
 MARGIN_CAP_FRACTION = 0.5
-
-#: Cached hull edges are kept while every point stays within this of their inner side [m].
-EDGE_REUSE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -103,7 +100,7 @@ class SupportEdges(NamedTuple):
     cacheable: bool
 
     def row_arguments(self) -> tuple[np.ndarray, ...]:
-        """The fields :func:`write_cop_rows` reads, in its order."""
+        """The fields :func:`~wbc.distribution.qp_kernels.write_cop_rows` reads, in order."""
         return (
             self.tail,
             self.head,
@@ -203,68 +200,8 @@ def support_edges(
     )
 
 
-@numba.njit(cache=True)
-def write_cop_rows(
-    points: np.ndarray,
-    tail: np.ndarray,
-    head: np.ndarray,
-    member: np.ndarray,
-    margin: np.ndarray,
-    group_of_row: np.ndarray,
-    neg_cap_weight: np.ndarray,
-    check: bool,
-    coefficients: np.ndarray,
-    distance: np.ndarray,
-    effective: np.ndarray,
-) -> bool:
-    """Write the CoP rows of the given edges (CopRows' fields) into preallocated arrays.
-
-    Row i of `coefficients` is n_i . p_j - b_i + m_i on the points j of its polygon (0
-    elsewhere), `distance` the same without the margin, `effective` the margin m_i after
-    its cap (MARGIN_CAP_FRACTION of the depth of the polygon's point centroid).
-
-    With `check`, False is returned (and the rows are left half written) as soon as the
-    edges are no longer the hulls: two hull vertices (nearly) merged, or a point beyond
-    its polygon's edge by more than EDGE_REUSE_TOLERANCE; the hulls are then recomputed.
-
-    Args:
-        points: (k, 2 or more) contact points [m], any layout.
-        tail .. neg_cap_weight: the SupportEdges fields (``SupportEdges.row_arguments``).
-        coefficients, distance: (r, k) outputs [m]; effective: (r,) output [m].
-    """
-    r, k = member.shape
-    cap = np.full(r, np.inf)  # per polygon (there are fewer than rows)
-    for i in range(r):
-        t, h = tail[i], head[i]
-        dx, dy = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
-        length = math.hypot(dx, dy)
-        if check and length <= EDGE_REUSE_TOLERANCE:
-            return False
-        nx, ny = dy / length, -dx / length  # outward for a counter-clockwise hull
-        b = nx * points[t, 0] + ny * points[t, 1]
-        total = 0.0
-        for j in range(k):
-            d = 0.0
-            if member[i, j] != 0.0:
-                d = nx * points[j, 0] + ny * points[j, 1] - b
-                if check and d > EDGE_REUSE_TOLERANCE:
-                    return False
-                total += d
-            distance[i, j] = d
-        # Cap each polygon's margin by the depth of its point centroid (an affine
-        # function of the points, so the mean of the member distances).
-        g = group_of_row[i]
-        cap[g] = min(cap[g], total * neg_cap_weight[i])
-    for i in range(r):
-        m = min(cap[group_of_row[i]], margin[i])
-        effective[i] = m
-        for j in range(k):
-            coefficients[i, j] = distance[i, j] + m if member[i, j] != 0.0 else 0.0
-    return True
-
-
 def _rows(points: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:
-    """:func:`write_cop_rows` into new CopRows; None if `check` finds the edges outdated."""
+    """``write_cop_rows`` into new CopRows; None if `check` finds the edges outdated."""
     r, k = edges.member.shape
     coefficients, distance, margin = np.empty((r, k)), np.empty((r, k)), np.empty(r)
     if not write_cop_rows(points, *edges.row_arguments(), check, coefficients, distance, margin):

@@ -7,16 +7,20 @@ file). The arrays are the builder's own, written in place; the layout is that of
 
 A tick whose QP keeps its shape (the usual one: same points, feet, hull edges, slacks
 and friction) is one call of :func:`write_tick` before the solver and one of
-:func:`check_solution` after it: with a microsecond or less of interpreter
-overhead per Python-level call, the number of calls is the cost.
+:func:`check_solution` after it: with a microsecond or less of interpreter overhead per
+Python-level call, the number of calls is the cost. The kernels call one another only
+within this file: numba checks a cached kernel against its own file, not its callees'.
 """
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
-from wbc.distribution.constraints import write_cop_rows
+#: Cached hull edges are kept while every point stays within this of their inner side [m].
+EDGE_REUSE_TOLERANCE = 1e-9
 
 #: Outcomes of :func:`write_tick`: the tick's QP written in place, or why it was not (then
 #: the builder takes its general path, which raises on invalid requests, recomputes the
@@ -88,6 +92,70 @@ def fill_tick(
 
 
 @numba.njit(cache=True)
+def write_cop_rows(
+    points: np.ndarray,
+    tail: np.ndarray,
+    head: np.ndarray,
+    member: np.ndarray,
+    margin: np.ndarray,
+    group_of_row: np.ndarray,
+    neg_cap_weight: np.ndarray,
+    check: bool,
+    coefficients: np.ndarray,
+    distance: np.ndarray,
+    effective: np.ndarray,
+) -> bool:
+    """Write the CoP rows of the given edges (CopRows' fields) into preallocated arrays.
+
+    The rows of :func:`wbc.distribution.constraints.cop_rows`; here because
+    :func:`write_tick` calls it and numba checks a cached kernel against its own file
+    only: a callee in another file could change without the cache noticing.
+
+    Row i of `coefficients` is n_i . p_j - b_i + m_i on the points j of its polygon (0
+    elsewhere), `distance` the same without the margin, `effective` the margin m_i after
+    its cap (MARGIN_CAP_FRACTION of the depth of the polygon's point centroid).
+
+    With `check`, False is returned (and the rows are left half written) as soon as the
+    edges are no longer the hulls: two hull vertices (nearly) merged, or a point beyond
+    its polygon's edge by more than EDGE_REUSE_TOLERANCE; the hulls are then recomputed.
+
+    Args:
+        points: (k, 2 or more) contact points [m], any layout.
+        tail .. neg_cap_weight: the SupportEdges fields (``SupportEdges.row_arguments``).
+        coefficients, distance: (r, k) outputs [m]; effective: (r,) output [m].
+    """
+    r, k = member.shape
+    cap = np.full(r, np.inf)  # per polygon (there are fewer than rows)
+    for i in range(r):
+        t, h = tail[i], head[i]
+        dx, dy = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
+        length = math.hypot(dx, dy)
+        if check and length <= EDGE_REUSE_TOLERANCE:
+            return False
+        nx, ny = dy / length, -dx / length  # outward for a counter-clockwise hull
+        b = nx * points[t, 0] + ny * points[t, 1]
+        total = 0.0
+        for j in range(k):
+            d = 0.0
+            if member[i, j] != 0.0:
+                d = nx * points[j, 0] + ny * points[j, 1] - b
+                if check and d > EDGE_REUSE_TOLERANCE:
+                    return False
+                total += d
+            distance[i, j] = d
+        # Cap each polygon's margin by the depth of its point centroid (an affine
+        # function of the points, so the mean of the member distances).
+        g = group_of_row[i]
+        cap[g] = min(cap[g], total * neg_cap_weight[i])
+    for i in range(r):
+        m = min(cap[group_of_row[i]], margin[i])
+        effective[i] = m
+        for j in range(k):
+            coefficients[i, j] = distance[i, j] + m if member[i, j] != 0.0 else 0.0
+    return True
+
+
+@numba.njit(cache=True)
 def write_tick(
     points: np.ndarray,
     foot_of_point: np.ndarray,
@@ -129,7 +197,7 @@ def write_tick(
        TICK_NEW_SHAPE;
     2. the feet are `edge_feet` (the ones the hull edges were computed for) and the edges
        are still the hulls: the CoP rows written into cop_coefficients, cop_distance and
-       cop_margin (:func:`~wbc.distribution.constraints.write_cop_rows`, as ``cop_rows``
+       cop_margin (:func:`write_cop_rows`, as ``cop_rows``
        with the previous edges), else TICK_NEW_HULL;
     3. the slacks the tick needs (:func:`slack_flags`) are the ones allocated
        (fmin_slack, torque_slack), else TICK_NEW_SLACKS;
