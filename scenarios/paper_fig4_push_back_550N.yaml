@@ -18,4 +18,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 3
+  steps: 5

@@ -17,4 +17,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 7
+  steps: 9

@@ -515,9 +515,11 @@ class SteppingController:
             crossover: how it may cross the stance foot (None: clamped to its own side).
         """
         s = self.settings
-        # Per axis, beyond the capture point in the direction of motion (full margin from
-        # 0.1 m/s on), so that the new foot's CoP range extends past it on both axes.
-        direction = np.clip(com_vel_xy / 0.1, -1.0, 1.0)
+        # Beyond the capture point along the motion (full margin from 0.1 m/s on), so that
+        # the new foot's CoP range extends past it. Along the velocity, not per axis: per
+        # axis, a 0.05 m/s drift across a sideways push moved the foot half the margin
+        # front or back, and the CoM then rested on the wide new hull's edge.
+        direction = com_vel_xy / max(math.hypot(*com_vel_xy.tolist()), 0.1)
         target = capture_point(com_xy, com_vel_xy, omega) + s.landing_margin * direction
         rel = target - com_xy
         distance = float(np.linalg.norm(rel))

@@ -50,8 +50,8 @@ WINDOWS = (
     Window("side_push_hip_20Ns.yaml", 900, 1600, 0.99),
     Window("qp_edge_push_paper_stance.yaml", 900, 1600, 0.99),
     # 550 N at 2.0-2.2 s: the gate, two steps (single support, the staged path) and the
-    # double support between and after them.
-    Window("paper_fig4_push_back_550N.yaml", 1900, 3200, 0.3),
+    # double support between and after them (the closed form: 5 steps, 12 % of the ticks).
+    Window("paper_fig4_push_back_550N.yaml", 1900, 3200, 0.1),
 )
 
 

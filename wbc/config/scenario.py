@@ -199,8 +199,12 @@ class QPConfig(Frozen):
     mode: Literal["cost", "min_norm"] = "cost"
     """'cost': GAF and CoP tracked in the cost (always feasible); 'min_norm': the paper's
     eq. (15) criterion with tracking as equalities (falls back when infeasible)."""
-    f_min: NonNegativeFloat = 0.0
-    """Least normal force per supporting point [N]."""
+    f_min: NonNegativeFloat = 10.0
+    """Least normal force per supporting point [N]. 10 N: a supporting foot (4 points) keeps
+    at least 40 N, above the trigger's lift threshold (`stepping.lift_fraction` x M g, 27 N
+    for CB), so a foot the controller keeps in support is never left unloaded, where the
+    rolling pelvis lifts it without a step (docs/sweep.md); a foot released for a step is
+    out of the supporting set and unloads."""
     friction_faces: Annotated[int, Field(ge=3)] = 4
     """Faces of the inner friction pyramid."""
     cop_margin: NonNegativeFloat = 0.01
