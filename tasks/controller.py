@@ -24,6 +24,7 @@ from tasks.stepping import (
     SteppingController,
     SteppingSettings,
     SupportFoot,
+    SwingState,
     SwingTarget,
     swing_torques,
 )
@@ -410,14 +411,16 @@ class DisturbanceRejectionController:
         stance = feet[0]
         swing_frame = robot.sole_frames[swing]
         swing_target = stepping.swing_target(
-            reading.time,
-            kin.com[:2],
-            kin.com_vel[:2],
-            command.cop_des + origin[:2],
-            kin.soles[stance][:2],
-            heading,
+            SwingState(
+                time=reading.time,
+                com_xy=kin.com[:2],
+                com_vel_xy=kin.com_vel[:2],
+                cop_xy=command.cop_des + origin[:2],
+                stance_xy=kin.soles[stance][:2],
+                stance_yaw=heading,
+                com_height=kin.com[2] - origin[2],
+            ),
             kin.soles[swing][:2],
-            kin.com[2] - origin[2],
         )
         jacobian = robot.frame_jacobian(swing_frame)
         leg_v = self._leg_v[swing]

@@ -194,6 +194,26 @@ class SwingTarget:
     acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
+class SwingState(NamedTuple):
+    """What the swing foot's target follows, one tick of a step (world, horizontal).
+
+    Attributes:
+        time: [s].
+        com_xy, com_vel_xy: the CoM and its velocity [m], [m/s].
+        cop_xy: the balance law's desired CoP [m].
+        stance_xy, stance_yaw: the stance sole's centre [m] and heading [rad].
+        com_height: the CoM height above the stance sole [m] (capture-point law only).
+    """
+
+    time: float
+    com_xy: np.ndarray
+    com_vel_xy: np.ndarray
+    cop_xy: np.ndarray
+    stance_xy: np.ndarray
+    stance_yaw: float
+    com_height: float
+
+
 class SupportFoot(NamedTuple):
     """A foot on the ground, as the step choice sees it (world, horizontal).
 
@@ -347,30 +367,22 @@ class SteppingController:
             self.recovering = False
         self.trigger.update(time, normal_force)
 
-    def swing_target(
-        self,
-        time: float,
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        cop_xy: np.ndarray,
-        stance_xy: np.ndarray,
-        stance_yaw: float,
-        swing_xy: np.ndarray,
-        com_height: float,
-    ) -> SwingTarget:
+    def swing_target(self, state: SwingState, swing_xy: np.ndarray) -> SwingTarget:
         """Target of the swing foot by the placement law, guarded, with its height curve.
 
         Args:
-            com_height: CoM height above the stance sole [m] (capture-point law only).
+            state: the tick's CoM, CoP and stance sole.
+            swing_xy: where the swing sole is now [m].
         """
         s = self.settings
         step = self.steps[-1]
+        time, com_xy, com_vel_xy, cop_xy, stance_xy = state[:5]
         step.heading = heading_of(com_vel_xy, step.heading)
         elapsed = time - step.trigger_time
         if step.frame_yaw is None:
             # The stance foot's yaw at lift-off frames the whole step: a stance foot that
             # twists on the floor during the swing must not swing the target around.
-            step.frame_yaw = stance_yaw
+            step.frame_yaw = state.stance_yaw
         stance_yaw = step.frame_yaw
         if s.placement is Placement.SWC:
             target_xy = swc_foot_target(com_xy, cop_xy)
@@ -395,24 +407,13 @@ class SteppingController:
                 height = -s.descent_speed * (time - step.descending_since)
                 z_vel = -s.descent_speed
         else:
-            return self._capture_point_reference(
-                time, com_xy, com_vel_xy, cop_xy, stance_xy, stance_yaw, com_height
-            )
+            return self._capture_point_reference(state._replace(stance_yaw=stance_yaw))
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
         return SwingTarget(position=position, velocity=velocity, rotation=yaw_matrix(stance_yaw))
 
-    def _capture_point_reference(
-        self,
-        time: float,
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        cop_xy: np.ndarray,
-        stance_xy: np.ndarray,
-        stance_yaw: float,
-        com_height: float,
-    ) -> SwingTarget:
+    def _capture_point_reference(self, state: SwingState) -> SwingTarget:
         """Swing-foot reference of the capture-point law (world).
 
         The touchdown target is re-planned every tick from the current state; the
@@ -422,12 +423,11 @@ class SteppingController:
         """
         s = self.settings
         step = self.steps[-1]
+        time, stance_yaw = state.time, state.stance_yaw
         elapsed = time - step.trigger_time
         duration = s.swing_time
         if step.final_target_xy is None:
-            target, crosses = self.touchdown_target(
-                time, com_xy, com_vel_xy, cop_xy, stance_xy, stance_yaw, com_height
-            )
+            target, crosses = self.touchdown_target(state)
             step.crosses = step.crosses or crosses
             if elapsed >= duration:
                 step.final_target_xy = target
@@ -470,31 +470,24 @@ class SteppingController:
             acceleration=np.array([acceleration[0], acceleration[1], z_acc]),
         )
 
-    def touchdown_target(
-        self,
-        time: float,
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        cop_xy: np.ndarray,
-        stance_xy: np.ndarray,
-        stance_yaw: float,
-        com_height: float,
-    ) -> tuple[np.ndarray, bool]:
+    def touchdown_target(self, state: SwingState) -> tuple[np.ndarray, bool]:
         """Capture-point touchdown target (world) and whether it crosses the stance foot.
 
-        LIPM with the CoP held at `cop_xy` until the planned touchdown: the predicted
+        LIPM with the CoP held at `state.cop_xy` until the planned touchdown: the predicted
         capture point, plus `landing_margin` along the predicted CoM velocity (so that the
         new foot's CoP range extends beyond the capture point and the balance law can
         decelerate), limited to `max_step_from_com` from the predicted CoM, then guarded.
         """
         s = self.settings
         step = self.steps[-1]
-        omega = float(np.sqrt(GRAVITY / max(com_height, 1e-3)))
-        remaining = max(s.swing_time - (time - step.trigger_time), 0.0)
-        com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
+        omega = float(np.sqrt(GRAVITY / max(state.com_height, 1e-3)))
+        remaining = max(s.swing_time - (state.time - step.trigger_time), 0.0)
+        com_td, vel_td = predict_lipm(
+            state.com_xy, state.com_vel_xy, state.cop_xy, omega, remaining
+        )
         side = 1.0 if step.foot == self.feet[0] else -1.0
         return self.landing_target(
-            com_td, vel_td, omega, stance_xy, stance_yaw, side, step.crossover
+            com_td, vel_td, omega, state.stance_xy, state.stance_yaw, side, step.crossover
         )
 
     def landing_target(

@@ -22,6 +22,7 @@ from tasks.stepping import (
     SteppingController,
     SupportFoot,
     SwingGains,
+    SwingState,
     SwingTarget,
     swing_torques,
 )
@@ -163,7 +164,7 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     trigger = lift_right(stepping, vel=(-0.5, 0.0))
     com, vel, cop = np.array([0.0, -0.02]), np.array([-0.5, 0.0]), np.array([-0.075, -0.02])
     target, crosses = stepping.touchdown_target(
-        trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85
+        SwingState(trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85)
     )
     x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
     xi_td = capture_point(x_td, v_td, OMEGA)
@@ -172,7 +173,9 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     assert target[1] == pytest.approx(0.09 - 0.16)  # lateral gap to the stance foot
     # A faster CoM asks for more than the leg reaches: limited to 0.4 m from the CoM.
     fast = np.array([-1.0, 0.0])
-    far, _ = stepping.touchdown_target(trigger, com, fast, cop, SOLES["left"][:2], 0.0, 0.85)
+    far, _ = stepping.touchdown_target(
+        SwingState(trigger, com, fast, cop, SOLES["left"][:2], 0.0, 0.85)
+    )
     x_td, v_td = predict_lipm(com, fast, cop, OMEGA, 0.3)
     assert np.linalg.norm(capture_point(x_td, v_td, OMEGA) - x_td) + 0.08 > 0.4
     assert np.linalg.norm(far - x_td) == pytest.approx(0.4, abs=0.01)
@@ -182,17 +185,21 @@ def test_timed_reference_goes_from_lift_off_to_the_target_and_lands_at_rest():
     stepping = SteppingController(("left", "right"), settings())
     trigger = lift_right(stepping)
     args = (np.zeros(2), np.array([-0.5, 0.0]), np.array([-0.075, 0.09]), SOLES["left"][:2])
-    start = stepping.swing_target(trigger, *args, 0.0, SOLES["right"][:2], 0.85)
+
+    def target_at(time: float) -> SwingTarget:
+        return stepping.swing_target(SwingState(time, *args, 0.0, 0.85), SOLES["right"][:2])
+
+    start = target_at(trigger)
     assert np.allclose(start.position[:2], SOLES["right"][:2])
     assert start.position[2] == pytest.approx(0.0)
-    middle = stepping.swing_target(trigger + 0.15, *args, 0.0, SOLES["right"][:2], 0.85)
+    middle = target_at(trigger + 0.15)
     assert middle.position[2] == pytest.approx(0.06)
     assert middle.velocity[0] < -1.0  # moving back fast half-way
-    end = stepping.swing_target(trigger + 0.3, *args, 0.0, SOLES["right"][:2], 0.85)
+    end = target_at(trigger + 0.3)
     target = stepping.steps[-1].final_target_xy
     assert target is not None and np.allclose(end.position[:2], target)
     assert np.allclose(end.velocity[:2], 0.0)  # no horizontal speed at touchdown
-    later = stepping.swing_target(trigger + 0.4, *args, 0.0, SOLES["right"][:2], 0.85)
+    later = target_at(trigger + 0.4)
     assert np.allclose(later.position[:2], target)  # frozen after the planned swing
     assert later.position[2] == pytest.approx(-0.02 - 0.1)  # pressed down at 1 m/s
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from stepping_settings import stepping_settings
 
-from tasks.stepping import Phase, Placement, SteppingController, SteppingSettings
+from tasks.stepping import Phase, Placement, SteppingController, SteppingSettings, SwingState
 from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
 
 
@@ -133,7 +133,8 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     assert stepping.swing_foot == "right"
     com = np.array([-0.05, 0.0])
     target = stepping.swing_target(
-        0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, soles["right"][:2], 0.85
+        SwingState(0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85),
+        soles["right"][:2],
     )
     assert target.position[0] == pytest.approx(2 * com[0] - cop[0])
     assert target.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing
@@ -142,10 +143,10 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     far = np.array([-0.3, 0.0])
     here = np.array([-0.5, -0.08])
     target = stepping.swing_target(
-        0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here, 0.85
+        SwingState(0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85), here
     )
     later = stepping.swing_target(
-        0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, here, 0.85
+        SwingState(0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85), here
     )
     assert np.allclose(later.position[:2], here)
     assert later.position[2] < target.position[2] <= 0.0
