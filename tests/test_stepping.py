@@ -181,6 +181,25 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     assert np.linalg.norm(far - x_td) == pytest.approx(0.4, abs=0.01)
 
 
+def test_landing_margin_lies_along_the_motion_not_per_axis():
+    # A sideways push with a small drift backward (issue #5): per axis, the drift got half
+    # the margin too and the foot landed 0.04 m back, leaving the CoM on the edge of the
+    # wide new hull. Along the motion it gets only its share of the velocity's direction.
+    stepping = SteppingController(("left", "right"), settings())
+    vel = np.array([-0.05, -0.4])
+    trigger = lift_right(stepping, vel=tuple(vel))
+    com, cop = np.array([0.0, 0.0]), np.array([0.0, 0.05])
+    target, _ = stepping.touchdown_target(
+        SwingState(trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85)
+    )
+    x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
+    xi_td = capture_point(x_td, v_td, OMEGA)
+    along = v_td / np.linalg.norm(v_td)
+    assert np.linalg.norm(xi_td + 0.08 * along - x_td) < 0.4  # within reach: not limited
+    np.testing.assert_allclose(target, xi_td + 0.08 * along, atol=1e-12)
+    assert abs(target[0] - xi_td[0]) < 0.015  # per axis it was 0.04 m
+
+
 def test_timed_reference_goes_from_lift_off_to_the_target_and_lands_at_rest():
     stepping = SteppingController(("left", "right"), settings())
     trigger = lift_right(stepping)
