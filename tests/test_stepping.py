@@ -531,3 +531,14 @@ def test_the_feet_are_built_only_when_a_step_is_needed():
     # Outside: the same choice as with the feet given.
     vel = np.array([-0.6, 0.0])
     assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, lambda: feet, region=region) == "left"
+
+
+def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
+    """The QP's default least normal force, summed over a foot's contact points, exceeds the
+    force below which the trigger reads that foot as lifting: a foot kept in support is
+    never left where the trigger (or the rolling pelvis) takes it off the floor."""
+    from wbc.config.scenario import QPConfig, SteppingConfig
+
+    least_per_foot = QPConfig().f_min * np.bincount(robot.point_foot).min()
+    lift_force = SteppingConfig().lift_fraction * robot.total_mass * GRAVITY
+    assert least_per_foot > lift_force
