@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
+import numba
 import numpy as np
 
 from wbc.distribution.polygon import Polygon  # noqa: F401  (a CopRegion)
@@ -57,6 +58,55 @@ class BalanceCommand(NamedTuple):
     com_des: np.ndarray
 
 
+MIN_NORMAL_FORCE = 1.0
+"""Floor on f_zP [N], so that the CoP of eq. (19) stays defined."""
+
+
+@numba.njit(cache=True)
+def gaf_and_cop(
+    com: np.ndarray,
+    error_vel: np.ndarray,
+    com_des: np.ndarray,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    mass: float,
+    com_acc_des: np.ndarray,
+    min_normal_force: float,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """f_u of eq. (17), f_zP = M g + f_uz (floored) and the CoP of eq. (19), support frame.
+
+    f_u = -K_PC (r_C - r_C-bar) - K_DC (r_C' - r_C'-bar) (+ M r_C''-bar if `com_acc_des`
+    has 3 entries; empty: none); the CoP lies on the ground below the CoM (z-bar_P =
+    -z_C): x_P = x_C - z_C f_ux / f_zP.
+
+    Returns:
+        f_u (3,) [N], f_zP [N], cop (2,) [m].
+    """
+    f_u = np.empty(3)
+    for i in range(3):
+        f_u[i] = -kp[i] * (com[i] - com_des[i]) - kd[i] * error_vel[i]  # (17)
+    if com_acc_des.shape[0] == 3:
+        for i in range(3):
+            f_u[i] += mass * com_acc_des[i]
+    f_z = max(mass * GRAVITY + f_u[2], min_normal_force)
+    cop = np.empty(2)
+    cop[0] = com[0] - com[2] * f_u[0] / f_z  # (19)
+    cop[1] = com[1] - com[2] * f_u[1] / f_z
+    return f_u, f_z, cop
+
+
+@numba.njit(cache=True)
+def force_through_com(
+    com: np.ndarray, cop_x: float, cop_y: float, f_z: float
+) -> tuple[float, float]:
+    """Eq. (18) inverted: the horizontal GAF whose line runs from the CoP through the CoM
+    for the vertical force f_z [N]."""
+    return (com[0] - cop_x) * f_z / com[2], (com[1] - cop_y) * f_z / com[2]
+
+
+_NO_ACCELERATION = np.zeros(0)
+
+
 def balance_command(
     com: np.ndarray,
     com_vel: np.ndarray,
@@ -66,7 +116,7 @@ def balance_command(
     cop_region: CopRegion,
     com_vel_des: np.ndarray | None = None,
     com_acc_des: np.ndarray | None = None,
-    min_normal_force: float = 1.0,
+    min_normal_force: float = MIN_NORMAL_FORCE,
 ) -> BalanceCommand:
     """Desired GAF and CoP from the CoM state, eqs. (17)-(19).
 
@@ -84,19 +134,16 @@ def balance_command(
         recomputed from eq. (18) so that the force line still passes through the CoM.
     """
     error_vel = com_vel if com_vel_des is None else com_vel - com_vel_des
-    f_u = -gains.kp * (com - com_des) - gains.kd * error_vel  # (17)
-    if com_acc_des is not None:
-        f_u += mass * com_acc_des
-    f_ux, f_uy, f_uz = f_u.tolist()
-    c_x, c_y, c_z = com.tolist()
-    f_z = max(mass * GRAVITY + f_uz, min_normal_force)
-    # (19), made absolute; z-bar_P = -z_C: the CoP lies on the ground, below the CoM
-    cop_unlimited = np.array([c_x - c_z * f_ux / f_z, c_y - c_z * f_uy / f_z])
+    acc = _NO_ACCELERATION if com_acc_des is None else com_acc_des
+    f_u, f_z, cop_unlimited = gaf_and_cop(
+        com, error_vel, com_des, gains.kp, gains.kd, mass, acc, min_normal_force
+    )
     cop_des = cop_region.project(cop_unlimited)  # the same array when inside
     limited = cop_des is not cop_unlimited and bool((cop_des != cop_unlimited).any())
     if limited:  # (18) inverted: the force line from the limited CoP through the CoM
-        p_x, p_y = cop_des.tolist()
-        f_ux, f_uy = (c_x - p_x) * f_z / c_z, (c_y - p_y) * f_z / c_z
+        f_ux, f_uy = force_through_com(com, *cop_des.tolist(), f_z)
+    else:
+        f_ux, f_uy = f_u[0], f_u[1]
     gaf_des = np.array([f_ux, f_uy, f_z])
     return BalanceCommand(
         f_u=f_u,

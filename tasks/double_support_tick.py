@@ -19,9 +19,10 @@ distribution:
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`place_feet`, `monotone_chain`,
-`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias`);
-what is written here is what was Python in the staged path: the support centre, the
-capture point, the balance law and the torso's frame kinematics.
+`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias`,
+and the balance law's `gaf_and_cop` and `force_through_com`, which `balance_command` uses
+too); what is written here is what was Python in the staged path: the support centre,
+the capture point and the torso's frame kinematics.
 
 When the common case does not hold, `DoubleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead. A test replays
@@ -49,7 +50,13 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.attitude import _attitude_torques
-from tasks.balance import GRAVITY, BalanceCommand, balance_command
+from tasks.balance import (
+    GRAVITY,
+    MIN_NORMAL_FORCE,
+    BalanceCommand,
+    force_through_com,
+    gaf_and_cop,
+)
 from tasks.controller import ControlOutput, DisturbanceRejectionController
 from tasks.cop_region import _project_along_ray
 from tasks.stepping import Phase
@@ -62,9 +69,6 @@ from wbc.model.foot_kinematics import place_feet
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, to_configuration
 from wbc.torque_map import _force_to_torque_and_bias, joint_torques
-
-MIN_NORMAL_FORCE = inspect.signature(balance_command).parameters["min_normal_force"].default
-"""Floor on f_zP of eq. (19) [N], as the controller's balance stage uses it."""
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
@@ -337,10 +341,8 @@ def balance_law(
 ) -> tuple[np.ndarray, np.ndarray, bool]:
     """Stage balance: eqs. (17)-(19), the CoP limited to its region (`balance_command`).
 
-    f_u = -K_PC (r_C - r_C-bar) - K_DC r_C' (17), no feed-forward; f_zP = M g + f_uz
-    (floored); the CoP of (19) below the CoM, x_P = x_C - z_C f_xP / f_zP; if the region
-    moves it, the horizontal force from (18) inverted, f_xP = (x_C - x_P) f_zP / z_C, so
-    the force line still passes through the CoM.
+    The same kernels as `balance_command` (`gaf_and_cop`, `force_through_com`), with the
+    region's projection of `project_cop` between them and no feed-forward.
 
     Args:
         com, com_vel: (3,) r_C (support frame) and its velocity [m], [m/s].
@@ -359,15 +361,12 @@ def balance_law(
     """
     vectors = np.empty((4, 3))
     planar = np.empty((3, 2))
-    f_u, gaf_des, com_des, com_des_world = vectors[0], vectors[1], vectors[2], vectors[3]
+    gaf_des, com_des, com_des_world = vectors[1], vectors[2], vectors[3]
     cop_des, cop_unlimited, cop_des_world = planar[0], planar[1], planar[2]
     com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
-    for i in range(3):
-        f_u[i] = -kp[i] * (com[i] - com_des[i]) - kd[i] * com_vel[i]  # (17)
-    f_z = max(mass * GRAVITY + f_u[2], MIN_NORMAL_FORCE)
-    c_x, c_y, c_z = com[0], com[1], com[2]
-    cop_unlimited[0] = c_x - c_z * f_u[0] / f_z  # (19), z-bar_P = -z_C
-    cop_unlimited[1] = c_y - c_z * f_u[1] / f_z
+    f_u, f_z, cop = gaf_and_cop(com, com_vel, com_des, kp, kd, mass, np.zeros(0), MIN_NORMAL_FORCE)
+    vectors[0] = f_u
+    cop_unlimited[:] = cop
     p_x, p_y = project_cop(
         closed_form_region,
         points_local[:, 0:2],
@@ -377,8 +376,8 @@ def balance_law(
         cop_unlimited[1],
     )
     limited = p_x != cop_unlimited[0] or p_y != cop_unlimited[1]
-    if limited:  # (18) inverted
-        gaf_des[0], gaf_des[1] = (c_x - p_x) * f_z / c_z, (c_y - p_y) * f_z / c_z
+    if limited:
+        gaf_des[0], gaf_des[1] = force_through_com(com, p_x, p_y, f_z)
     else:
         gaf_des[0], gaf_des[1] = f_u[0], f_u[1]
     gaf_des[2] = f_z
@@ -397,6 +396,7 @@ CALLEE_FILES = tuple(
     Path(inspect.getfile(kernel.py_func)).resolve()
     for kernel in (
         _attitude_torques,
+        gaf_and_cop,
         _project_along_ray,
         monotone_chain,
         _project_one,
