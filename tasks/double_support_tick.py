@@ -68,7 +68,7 @@ from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.model.foot_kinematics import place_feet
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, to_configuration
-from wbc.torque_map import _force_to_torque_and_bias, joint_torques
+from wbc.torque_map import _force_to_torque_and_bias, limited_joint_torques
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
@@ -563,8 +563,7 @@ class DoubleSupportTick:
         call_start = time.perf_counter()
         distribution = controller.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
-        tau_commanded = joint_torques(torque_map, distribution.forces)
-        tau = tau_commanded.clip(controller._tau_low, robot.effort_limit)
+        tau_commanded, tau = limited_joint_torques(torque_map, distribution.forces)
         controller._last_cop_world = cop_des_world
         return ControlOutput(
             tau=tau,

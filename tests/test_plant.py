@@ -3,6 +3,7 @@ states of a real closed loop, and sensors and actuation pass values through unch
 
 from __future__ import annotations
 
+import copy
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -446,3 +447,29 @@ def test_base_height_is_qpos_z_or_nan_once_the_state_diverged(
             plant.reset(stance_qpos)
             plant.data.qpos[index] = bad
             assert np.isnan(plant.base_height()), (bad, index)
+
+
+def test_euler_takes_the_implicitfast_step(plant: MujocoPlant, stance_qpos: np.ndarray) -> None:
+    """cb.xml integrates with Euler (docs/plant.md): with no velocity-dependent force in the
+    model, implicitfast's (M - h D) is M, so both take the same steps, to rounding, through
+    contact, a push and torques that change every step."""
+    m = plant.model
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    assert not m.dof_damping.any() and not m.dof_frictionloss.any()
+    assert not m.actuator_gainprm[:, 2].any() and not m.actuator_biasprm[:, 2].any()
+    implicit = copy.copy(m)
+    implicit.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    reset_pressed(plant, stance_qpos)
+    euler, fast = plant.data, mujoco.MjData(implicit)
+    fast.qpos[:], fast.qvel[:] = euler.qpos, euler.qvel
+    rng = np.random.default_rng(0)
+    torso = m.body("torso").id
+    for step in range(300):
+        ctrl = rng.uniform(-20.0, 20.0, m.nu)
+        euler.ctrl[:] = fast.ctrl[:] = ctrl
+        euler.xfrc_applied[torso, 0] = fast.xfrc_applied[torso, 0] = 200.0 * (step < 50)
+        mujoco.mj_step(m, euler)
+        mujoco.mj_step(implicit, fast)
+    assert euler.ncon > 0
+    np.testing.assert_allclose(fast.qpos, euler.qpos, atol=1e-9)
+    np.testing.assert_allclose(fast.qvel, euler.qvel, atol=1e-7)

@@ -59,4 +59,35 @@ def build_torque_map(
 
 def joint_torques(torque_map: TorqueMap, forces: np.ndarray) -> np.ndarray:
     """Evaluate eq. (16) for the (k, 3) forces: (n_a,) torques [N m]."""
-    return torque_map.tau_bias + torque_map.force_to_torque @ forces.ravel()
+    return limited_joint_torques(torque_map, forces)[0]
+
+
+def limited_joint_torques(
+    torque_map: TorqueMap, forces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (16) for the (k, 3) forces, and the same clipped to the effort limits.
+
+    Returns:
+        (tau_commanded, tau): the torques of eq. (16) and those sent to the motors,
+        each (n_a,) [N m].
+    """
+    return _torques(
+        torque_map.force_to_torque, torque_map.tau_bias, forces, torque_map.effort_limit
+    )
+
+
+@numba.njit(cache=True)
+def _torques(
+    force_to_torque: np.ndarray, tau_bias: np.ndarray, forces: np.ndarray, limit: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """tau = zeta + (-J_S^T) f, and tau clipped to +- limit (see `limited_joint_torques`)."""
+    f = forces.reshape(-1)
+    n_a, n_rows = force_to_torque.shape
+    tau_commanded, tau = np.empty(n_a), np.empty(n_a)
+    for a in range(n_a):
+        total = 0.0
+        for r in range(n_rows):
+            total += force_to_torque[a, r] * f[r]
+        tau_commanded[a] = tau_bias[a] + total
+        tau[a] = min(max(tau_commanded[a], -limit[a]), limit[a])
+    return tau_commanded, tau

@@ -18,17 +18,22 @@
   Every body has an explicit <inertial>; geoms carry no mass (inertiafromgeom="false").
   Angles are in radians (degrees in the comments). No damping or friction loss: the
   controller applies joint damping itself. The floor is added by the plant.
-  Integrator implicitfast: velocity-dependent passive and actuator forces are integrated
-  implicitly (Coriolis terms are left out of the implicit part, which keeps it cheap).
-  This MJCF has no such forces, so it behaves like semi-implicit Euler, but stays stable
-  if the plant adds joint damping to the model instead of applying it through ctrl.
+  Integrator semi-implicit Euler: nothing here depends on velocity (no joint damping or
+  friction loss, motors without velocity gain), so implicitfast's (M - h D) would be M and
+  take the same step, at the cost of a derivative pass and a factorisation. MuJoCo's Euler
+  still integrates joint damping implicitly (eulerdamp) should a model add it; actuators
+  with velocity gains would want implicitfast. Island discovery and the mid-phase are off:
+  the robot and the floor form one constraint island, and a dozen primitive geoms need no
+  bounding-volume hierarchy, so both are work that changes no contact (docs/plant.md).
   Keyframe "stand": the nominal double-support stance of robot.yaml (soles flat at
   y = +-0.09 on z = 0, pelvis and torso upright, knees bent 42.7 deg, CoM at
   (0, 0, 0.85) over the sole centres). Free-joint quaternion in MuJoCo order (w, x, y, z).
 -->
 <mujoco model="cb_biped">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.001" integrator="implicitfast"/>
+  <option timestep="0.001" integrator="Euler">
+    <flag island="disable" midphase="disable"/>
+  </option>
 
   <default>
     <geom friction="1 0.005 0.0001" rgba="0.7 0.7 0.75 1"/>
