@@ -88,6 +88,10 @@ class ControlOutput(NamedTuple):
         request: what the distribution was asked (support frame).
         distribution_call_s: wall time of the whole distribution call (for the QP: build,
             solve, post-check) [s]; timing only, never logged in log.npz.
+
+    Its arrays hold until the next `step` of the controller, which may write the next
+    tick into the same arrays (the compiled double-support tick does, as pinocchio's
+    Data and MuJoCo's MjData are rewritten in place): copy what you keep.
     """
 
     tau: np.ndarray

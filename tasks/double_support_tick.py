@@ -16,6 +16,12 @@ distribution:
 2. after the phase machine and the crouch have been advanced, `balance_law`: eqs.
    (17)-(19) with the CoP limited to its region (tasks/balance.py:`balance_command`).
 
+Both write into one buffer the tick owns (`TickViews`, `tick_views`): no array is made
+per tick for the kinematics, the support or the balance command, and the output's arrays,
+the distribution request and the torque map are views of that buffer made once. So the
+output holds until the next tick (`ControlOutput`: copy what you keep); the controller's
+own state (the last CoP) is a copy.
+
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`place_feet`, `monotone_chain`,
@@ -67,7 +73,7 @@ from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.model.foot_kinematics import place_feet
 from wbc.model.robot_model import KinematicState
-from wbc.sensors import SensorReading, to_configuration
+from wbc.sensors import SensorReading, write_configuration
 from wbc.torque_map import _force_to_torque_and_bias, limited_joint_torques
 
 MIN_COM_HEIGHT = 1e-3
@@ -145,8 +151,14 @@ def project_cop(
     return x, y
 
 
-class SupportAndPosture(NamedTuple):
-    """What `support_and_posture` computes for one double-support tick.
+class TickViews(NamedTuple):
+    """The compiled tick's outputs: views of one buffer, written in place every tick.
+
+    `DoubleSupportTick` allocates the buffer once and makes these views of it once
+    (`tick_views`); its kernels take the buffer and write into the same views. No array
+    is made per tick: each array a kernel returns would cost a Python object (about
+    0.3 us), and the tick has eighteen. The views are in the `ControlOutput` the tick
+    returns, so that output holds until the next tick (see `ControlOutput`).
 
     Attributes:
         points: (K, 3) every contact point r_Sj, world [m].
@@ -154,16 +166,15 @@ class SupportAndPosture(NamedTuple):
         contact_jacobian: (3 K, nv) J_S of eq. (16).
         soles: (F, 3) sole centres, world [m].
         yaw: (F,) sole headings [rad].
-        state: (4, 3) rows r_C (world), its velocity, the support centre (world), and
-            r_C in the support frame [m], [m/s] (stacked: each array returned from a
-            kernel costs a Python object).
+        com, com_vel: (3,) r_C (world) and its velocity [m], [m/s].
+        support_centre: (3,) the support frame's origin, world [m].
+        com_local: (3,) r_C in the support frame [m].
         force_to_torque: (n_a, 3 K) -J_S[:, actuated]^T of eq. (16).
         tau_bias: (n_a,) attitude PD - D q-dot, eqs. (10), (16) [N m].
-        m: the support polygon's vertex count (its table's valid rows).
-        region_ok: whether `project_cop` can project onto the CoP region (a finite,
-            proper polygon that keeps every edge once shrunk); else the staged path's
-            Python fallbacks are needed.
-        excess: how far the capture point lies from the CoP region (the step gate) [m].
+        f_u, gaf_des: (3,) eq. (17)'s force and the desired GAF [N].
+        com_des, com_des_world: (3,) r_C-bar in the support frame and in the world [m].
+        cop_des, cop_unlimited, cop_des_world: (2,) the desired CoP (support frame), before
+            the CoP limit, and in the world [m].
     """
 
     points: np.ndarray
@@ -171,12 +182,57 @@ class SupportAndPosture(NamedTuple):
     contact_jacobian: np.ndarray
     soles: np.ndarray
     yaw: np.ndarray
-    state: np.ndarray
+    com: np.ndarray
+    com_vel: np.ndarray
+    support_centre: np.ndarray
+    com_local: np.ndarray
     force_to_torque: np.ndarray
     tau_bias: np.ndarray
-    m: int
-    region_ok: bool
-    excess: float
+    f_u: np.ndarray
+    gaf_des: np.ndarray
+    com_des: np.ndarray
+    com_des_world: np.ndarray
+    cop_des: np.ndarray
+    cop_unlimited: np.ndarray
+    cop_des_world: np.ndarray
+
+
+def tick_buffer_size(k: int, nv: int, n_a: int, n_feet: int) -> int:
+    """Length of the buffer `tick_views` lays out, for k points, nv velocities, n_a
+    actuated joints and n_feet feet."""
+    return 6 * k + 3 * k * nv + 4 * n_feet + 4 * 3 + 3 * n_a * k + n_a + 4 * 3 + 3 * 2
+
+
+@numba.njit(cache=True)
+def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
+    """The `TickViews` of `work`, a buffer of `tick_buffer_size(*dims)` floats; dims is
+    (k, nv, n_a, n_feet). Called once from Python (the views the output holds) and by
+    each kernel (the same views, in compiled code)."""
+    k, nv, n_a, n_feet = dims[0], dims[1], dims[2], dims[3]
+    sizes = (3 * k, 3 * k, 3 * k * nv, 3 * n_feet, n_feet, 3, 3, 3, 3, n_a * 3 * k, n_a)
+    ends = np.cumsum(np.array(sizes))
+    at = ends[-1]
+    small = work[at : at + 4 * 3 + 3 * 2]
+    return TickViews(
+        work[0 : ends[0]].reshape(k, 3),
+        work[ends[0] : ends[1]].reshape(k, 3),
+        work[ends[1] : ends[2]].reshape(3 * k, nv),
+        work[ends[2] : ends[3]].reshape(n_feet, 3),
+        work[ends[3] : ends[4]],
+        work[ends[4] : ends[5]],
+        work[ends[5] : ends[6]],
+        work[ends[6] : ends[7]],
+        work[ends[7] : ends[8]],
+        work[ends[8] : ends[9]].reshape(n_a, 3 * k),
+        work[ends[9] : ends[10]],
+        small[0:3],
+        small[3:6],
+        small[6:9],
+        small[9:12],
+        small[12:14],
+        small[14:16],
+        small[16:18],
+    )
 
 
 @numba.njit(cache=True)
@@ -204,7 +260,9 @@ def support_and_posture(
     cop_margin: float,
     hull: np.ndarray,
     polygon: np.ndarray,
-) -> SupportAndPosture:
+    work: np.ndarray,
+    dims: np.ndarray,
+) -> tuple[int, bool, float]:
     """Stages kinematics, support, posture and torque map of a double-support tick.
 
     Every foot supports (the staged path's `support_of` with all feet). In order:
@@ -239,10 +297,17 @@ def support_and_posture(
         closed_form_region, cop_margin: the CoP region (see `project_cop`).
         hull: (K,) scratch for the hull's vertex indices.
         polygon: (K, 5) out: the support polygon's table, rows [:m] valid.
+        work, dims: out: the tick's buffer (`tick_views`); this writes its fields up to
+            `tau_bias`.
 
     Returns:
-        The `SupportAndPosture` of the tick.
+        m: the support polygon's vertex count (its table's valid rows);
+        region_ok: whether `project_cop` can project onto the CoP region (a finite,
+            proper polygon that keeps every edge once shrunk); else the staged path's
+            Python fallbacks are needed;
+        excess: how far the capture point lies from the CoP region (the step gate) [m].
     """
+    out = tick_views(work, dims)
     n_feet = sole_offsets.shape[0]
     points, contact_jacobian, soles, yaw, com_vel = place_feet(
         placements[:n_feet],
@@ -255,11 +320,18 @@ def support_and_posture(
         sole_offsets,
         sole_axes,
     )
+    out.points[:] = points
+    out.contact_jacobian[:] = contact_jacobian
+    out.soles[:] = soles
+    out.yaw[:] = yaw
+    out.com_vel[:] = com_vel
     k = points.shape[0]
-    points_local = np.empty((k, 3))
-    state = np.empty((4, 3))
-    com, com_local, support_centre = state[0], state[3], state[2]
-    state[1] = com_vel
+    points_local, com, com_local, support_centre = (
+        out.points_local,
+        out.com,
+        out.com_local,
+        out.support_centre,
+    )
     support_centre[:] = 0.0
     weight = 1.0 / n_feet  # `SupportRows.centre_weights` of every foot
     for f in range(n_feet):
@@ -309,67 +381,54 @@ def support_and_posture(
     force_to_torque, tau_bias = _force_to_torque_and_bias(
         contact_jacobian, actuated_v, joint_velocity, damping, extra
     )
-    return SupportAndPosture(
-        points,
-        points_local,
-        contact_jacobian,
-        soles,
-        yaw,
-        state,
-        force_to_torque,
-        tau_bias,
-        m,
-        region_ok,
-        excess,
-    )
+    out.force_to_torque[:] = force_to_torque
+    out.tau_bias[:] = tau_bias
+    return m, region_ok, excess
 
 
 @numba.njit(cache=True)
 def balance_law(
-    com: np.ndarray,
-    com_vel: np.ndarray,
     com_des_height: float,
     kp: np.ndarray,
     kd: np.ndarray,
     mass: float,
     closed_form_region: bool,
-    points_local: np.ndarray,
     polygon: np.ndarray,
     m: int,
     cop_margin: float,
-    support_centre: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, bool]:
+    work: np.ndarray,
+    dims: np.ndarray,
+) -> bool:
     """Stage balance: eqs. (17)-(19), the CoP limited to its region (`balance_command`).
 
     The same kernels as `balance_command` (`gaf_and_cop`, `force_through_com`), with the
-    region's projection of `project_cop` between them and no feed-forward.
+    region's projection of `project_cop` between them and no feed-forward. It reads r_C
+    (support frame), its velocity, the points and the support centre from the tick's
+    buffer, where `support_and_posture` wrote them, and writes the balance fields of
+    `TickViews` there.
 
     Args:
-        com, com_vel: (3,) r_C (support frame) and its velocity [m], [m/s].
         com_des_height: height of the target r_C-bar above the support centre [m].
         kp, kd: (3,) K_PC, K_DC [N/m], [N s/m].
         mass: total mass M [kg].
-        closed_form_region, points_local, polygon, m, cop_margin: the CoP region (see
-            `project_cop`; points (k, 3), the polygon's table with m rows valid).
-        support_centre: (3,) the support frame's origin, world [m].
+        closed_form_region, polygon, m, cop_margin: the CoP region (see `project_cop`;
+            the polygon's table with m rows valid).
+        work, dims: the tick's buffer (`tick_views`).
 
     Returns:
-        vectors (4, 3): rows f_u, gaf_des, r_C-bar (support frame), r_C-bar (world);
-        planar (3, 2): rows cop_des, cop_unlimited (support frame), cop_des (world);
-        cop_limited: whether the region moved the CoP. Stacked by shape, as in
-        `support_and_posture`.
+        Whether the region moved the CoP (cop_limited).
     """
-    vectors = np.empty((4, 3))
-    planar = np.empty((3, 2))
-    gaf_des, com_des, com_des_world = vectors[1], vectors[2], vectors[3]
-    cop_des, cop_unlimited, cop_des_world = planar[0], planar[1], planar[2]
+    out = tick_views(work, dims)
+    com, com_vel, support_centre = out.com_local, out.com_vel, out.support_centre
+    gaf_des, com_des, com_des_world = out.gaf_des, out.com_des, out.com_des_world
+    cop_des, cop_unlimited, cop_des_world = out.cop_des, out.cop_unlimited, out.cop_des_world
     com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
     f_u, f_z, cop = gaf_and_cop(com, com_vel, com_des, kp, kd, mass, np.zeros(0), MIN_NORMAL_FORCE)
-    vectors[0] = f_u
+    out.f_u[:] = f_u
     cop_unlimited[:] = cop
     p_x, p_y = project_cop(
         closed_form_region,
-        points_local[:, 0:2],
+        out.points_local[:, 0:2],
         polygon[:m],
         cop_margin,
         cop_unlimited[0],
@@ -386,10 +445,10 @@ def balance_law(
         com_des_world[i] = support_centre[i] + com_des[i]
     for i in range(2):
         cop_des_world[i] = cop_des[i] + support_centre[i]
-    return vectors, planar, limited
+    return limited
 
 
-KERNELS = (torso_frame_kinematics, project_cop, support_and_posture, balance_law)
+KERNELS = (torso_frame_kinematics, project_cop, tick_views, support_and_posture, balance_law)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
@@ -476,10 +535,26 @@ class DoubleSupportTick:
             settings.attitude.kd,
             *region,
         )
-        self._hull = np.empty(len(robot.point_foot), dtype=np.intp)
-        self._polygon = np.empty((len(robot.point_foot), 5))
+        k = len(robot.point_foot)
+        self._hull = np.empty(k, dtype=np.intp)
+        self._polygon = np.empty((k, 5))
         self._balance = (settings.gains.kp, settings.gains.kd, robot.total_mass, region[0])
         self._cop_margin = settings.cop_margin
+        # The tick's outputs, written in place (`TickViews`), and what is built on them.
+        dims = (k, robot.nv, len(robot.actuated_v), len(robot.foot_names))
+        self._dims = np.array(dims, dtype=np.int64)
+        self._work = np.zeros(tick_buffer_size(*dims))
+        out = self._views = tick_views(self._work, self._dims)
+        self._com_vel_xy = out.com_vel[:2]
+        self._q, self._v = np.zeros(robot.nq), np.zeros(robot.nv)
+        foot_of_point = self._rows.foot_of_point
+        self._torque_map = TorqueMap(out.force_to_torque, out.tau_bias, robot.effort_limit)
+        self._request = DistributionRequest(
+            out.points_local, foot_of_point, out.gaf_des, out.cop_des, settings.mu, self._torque_map
+        )
+        self._contacts = ContactSet(
+            robot.foot_names, out.points, foot_of_point, out.support_centre, out.contact_jacobian
+        )
 
     def step(
         self,
@@ -509,14 +584,16 @@ class DoubleSupportTick:
         ):
             return None
         # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`.
-        q, v = to_configuration(reading, robot.nq, robot.nv, robot.actuated_q, robot.actuated_v)
+        q, v = self._q, self._v
+        write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
         model, data = robot.model, robot.data
         pin.computeJointJacobians(model, data, q)
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)
         placements = self._placements
         for n, placement in enumerate(self._joint_placements):
             placements[n] = placement.homogeneous
-        support = support_and_posture(
+        work, dims, out = self._work, self._dims, self._views
+        m, region_ok, excess = support_and_posture(
             placements,
             data.J,
             self._com_world,
@@ -528,69 +605,52 @@ class DoubleSupportTick:
             *self._posture_and_map,
             self._hull,
             self._polygon,
+            work,
+            dims,
         )
-        if not support.region_ok:
+        if not region_ok:
             return None
-        com, com_vel, support_centre, com_local = support.state
         com_des_height = settings.com_height
         if stepping is not None:
-            if support.excess > stepping.settings.capture_tolerance:
+            if excess > stepping.settings.capture_tolerance:
                 return None  # the step gate: a step is needed
             # From here on the controller's state changes, as in its stages support and
             # balance: the phase machine (`update_phase` with no step needed and no foot
             # released: it stays in double support) and the crouch.
-            stepping.hold_double_support(reading.time, measured_normal_force, com_vel[:2])
+            stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
             com_des_height -= stepping.crouch_depth(reading.time)
-        vectors, planar, limited = balance_law(
-            com_local,
-            com_vel,
-            com_des_height,
-            *self._balance,
-            support.points_local,
-            self._polygon,
-            support.m,
-            self._cop_margin,
-            support_centre,
+        limited = balance_law(
+            com_des_height, *self._balance, self._polygon, m, self._cop_margin, work, dims
         )
-        f_u, gaf_des, com_des, com_des_world = vectors
-        cop_des, cop_unlimited, cop_des_world = planar
         # Stages distribution and torques, as in `step`.
-        torque_map = TorqueMap(support.force_to_torque, support.tau_bias, robot.effort_limit)
-        foot_of_point = self._rows.foot_of_point
-        request = DistributionRequest(
-            support.points_local, foot_of_point, gaf_des, cop_des, settings.mu, torque_map
-        )
+        request = self._request
         call_start = time.perf_counter()
         distribution = controller.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
-        tau_commanded, tau = limited_joint_torques(torque_map, distribution.forces)
-        controller._last_cop_world = cop_des_world
+        tau_commanded, tau = limited_joint_torques(self._torque_map, distribution.forces)
+        controller._last_cop_world = out.cop_des_world.copy()  # state: not the buffer
         return ControlOutput(
             tau=tau,
             tau_commanded=tau_commanded,
-            com_world=com,
-            com_vel=com_vel,
-            com_des_world=com_des_world,
-            contacts=ContactSet(
-                robot.foot_names,
-                support.points,
-                foot_of_point,
-                support_centre,
-                support.contact_jacobian,
+            com_world=out.com,
+            com_vel=out.com_vel,
+            com_des_world=out.com_des_world,
+            contacts=self._contacts,
+            balance=BalanceCommand(
+                out.f_u, out.gaf_des, out.cop_des, out.cop_unlimited, limited, out.com_des
             ),
-            balance=BalanceCommand(f_u, gaf_des, cop_des, cop_unlimited, limited, com_des),
             distribution=distribution,
-            torque_map=torque_map,
+            torque_map=self._torque_map,
             phase=Phase.DOUBLE_SUPPORT,
             swing_target=None,
             kinematics=KinematicState(
-                com,
-                com_vel,
+                out.com,
+                out.com_vel,
                 com_jacobian,
-                support.points,
-                support.contact_jacobian,
-                support.soles,
-                tuple(support.yaw.tolist()),
+                out.points,
+                out.contact_jacobian,
+                out.soles,
+                tuple(out.yaw.tolist()),
             ),
             request=request,
             distribution_call_s=distribution_call_s,

@@ -238,3 +238,31 @@ def test_a_changed_callee_drops_the_cache(tmp_path, monkeypatch):
             stamp.unlink(missing_ok=True)
         else:
             stamp.write_text(saved)
+
+
+def test_the_compiled_tick_writes_in_place_and_keeps_no_state_in_its_buffer():
+    """The tick's arrays are views of one buffer, rewritten by the next tick (ControlOutput:
+    copy what you keep); what the controller keeps between ticks is not in that buffer."""
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    scenario = load_scenario(path).model_copy(update={"duration": 0.05})
+    setup = make_setup(scenario, path.parent, DistributionKind.QP)
+    controller, plant = setup.controller, setup.plant
+    feet = setup.robot.foot_names
+    tick = controller._double_support_tick
+    outputs, kept = [], []
+    for _ in range(2):
+        reading = plant.read_sensors()
+        contact, _ = plant.contacts()
+        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(feet)}
+        out = tick.step(controller, reading, normal)
+        assert out is not None
+        outputs.append(out)
+        kept.append(out.kinematics.points.copy())
+        plant.apply(out.tau, reading.time)
+        plant.step(1)
+    first, second = outputs
+    assert first.kinematics.points is second.kinematics.points
+    assert not np.array_equal(kept[0], kept[1])  # the robot moved: the buffer was rewritten
+    np.testing.assert_array_equal(first.kinematics.points, kept[1])
+    for array in (controller._last_cop_world, first.tau, first.distribution.forces):
+        assert not np.shares_memory(array, tick._work)

@@ -53,36 +53,36 @@ def reference_signals(scenario: ScenarioConfig, kind: DistributionKind) -> list[
         forces = np.full((len(robot.point_foot), 3), np.nan)
         forces[rows.points] = out.distribution.forces
         swing = NO_TARGET if out.swing_target is None else out.swing_target.position
-        ticks.append(
-            {
-                "t": reading.time,
-                "com": out.com_world,
-                "com_vel": out.com_vel,
-                "com_des": out.com_des_world,
-                "cop": cop,
-                "cop_des": out.balance.cop_des + origin[:2],
-                "cop_des_unlimited": out.balance.cop_unlimited + origin[:2],
-                "gaf_des": out.balance.gaf_des,
-                "grf_left": grf[0],
-                "grf_right": grf[1],
-                "contact_forces_des": forces,
-                "contact_points": out.kinematics.points,
-                "foot_left": out.kinematics.soles[0],
-                "foot_right": out.kinematics.soles[1],
-                "support_centre": origin,
-                "base_position": reading.base_position,
-                "qpos": d.qpos.copy(),
-                "qvel": d.qvel.copy(),
-                "swing_target": swing,
-                "tau": out.tau,
-                "tau_commanded": out.tau_commanded,
-                "qp_slack": out.distribution.slack,
-                "phase": out.phase,
-                "distribution_status": out.distribution.status,
-                "qp_iterations": out.distribution.iterations,
-                "qp_active_constraints": out.distribution.active_constraints,
-            }
-        )
+        # Copies: a tick's output holds only until the next step (ControlOutput).
+        signals = {
+            "t": reading.time,
+            "com": out.com_world,
+            "com_vel": out.com_vel,
+            "com_des": out.com_des_world,
+            "cop": cop,
+            "cop_des": out.balance.cop_des + origin[:2],
+            "cop_des_unlimited": out.balance.cop_unlimited + origin[:2],
+            "gaf_des": out.balance.gaf_des,
+            "grf_left": grf[0],
+            "grf_right": grf[1],
+            "contact_forces_des": forces,
+            "contact_points": out.kinematics.points,
+            "foot_left": out.kinematics.soles[0],
+            "foot_right": out.kinematics.soles[1],
+            "support_centre": origin,
+            "base_position": reading.base_position,
+            "qpos": d.qpos.copy(),
+            "qvel": d.qvel.copy(),
+            "swing_target": swing,
+            "tau": out.tau,
+            "tau_commanded": out.tau_commanded,
+            "qp_slack": out.distribution.slack,
+            "phase": out.phase,
+            "distribution_status": out.distribution.status,
+            "qp_iterations": out.distribution.iterations,
+            "qp_active_constraints": out.distribution.active_constraints,
+        }
+        ticks.append({k: v.copy() if isinstance(v, np.ndarray) else v for k, v in signals.items()})
         plant.step(scenario.physics_substeps)
         assert math.isfinite(d.qpos.sum()) and d.qpos[2] >= 0.5 and other < 0
     return ticks

@@ -40,6 +40,18 @@ def to_configuration(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio (q, v) from a reading: quaternion as (x, y, z, w), base velocity in base frame."""
     q, v = np.empty(nq), np.empty(nv)
+    write_configuration(reading, actuated_q, actuated_v, q, v)
+    return q, v
+
+
+def write_configuration(
+    reading: SensorReading,
+    actuated_q: np.ndarray,
+    actuated_v: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+) -> None:
+    """`to_configuration` into the caller's (nq,) q and (nv,) v."""
     _configuration(
         reading.base_position,
         reading.base_quaternion_wxyz,
@@ -52,7 +64,6 @@ def to_configuration(
         q,
         v,
     )
-    return q, v
 
 
 @numba.njit(cache=True)
