@@ -29,6 +29,18 @@ def yaw_rotation(yaw: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def mean_angle(angles: np.ndarray) -> float:
+    """Circular mean of angles, e.g. the heading of the supporting soles [rad]."""
+    if angles.shape[0] == 1:
+        return angles[0]
+    sin_sum = cos_sum = 0.0
+    for angle in angles:
+        sin_sum += math.sin(angle)
+        cos_sum += math.cos(angle)
+    return math.atan2(sin_sum, cos_sum)
+
+
+@numba.njit(cache=True)
 def rotation_vector(r: np.ndarray) -> np.ndarray:
     """log(R) as a rotation vector theta * axis, theta in [0, pi] (like pinocchio's log3).
 

@@ -7,7 +7,6 @@ damping (10) + torso attitude PD + swing-foot PD (III-B).
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -16,7 +15,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import AttitudeGains, attitude_torques, yaw_rotation
+from tasks.attitude import AttitudeGains, attitude_torques, mean_angle, yaw_rotation
 from tasks.balance import BalanceCommand, BalanceGains, CopRegion, balance_command
 from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
 from tasks.stepping import (
@@ -173,13 +172,6 @@ STAGES = (
 
 def _no_mark() -> None:
     """Stage clock when none is asked for."""
-
-
-def mean_angle(angles: list[float]) -> float:
-    """Circular mean of angles, e.g. the heading of the supporting soles [rad]."""
-    if len(angles) == 1:
-        return angles[0]
-    return math.atan2(sum(map(math.sin, angles)), sum(map(math.cos, angles)))
 
 
 def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
@@ -397,7 +389,7 @@ class DisturbanceRejectionController:
         while a foot swings, its PD (III-B), its gravity and the trunk and pelvis holds."""
         robot, settings, stepping = self.robot, self.settings, self.stepping
         feet = robot.support_rows(support.contacts.supporting).feet.tolist()
-        heading = mean_angle([kin.sole_yaw[i] for i in feet])
+        heading = mean_angle(np.array([kin.sole_yaw[i] for i in feet]))
         extra = np.zeros(len(robot.actuated_joints))
         extra[robot.torso_joint_rows] = attitude_torques(
             robot.frame_rotation(robot.torso_frame),

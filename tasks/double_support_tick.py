@@ -26,9 +26,9 @@ The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`place_feet`, `monotone_chain`,
 `_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias`,
-and the balance law's `gaf_and_cop` and `force_through_com`, which `balance_command` uses
-too); what is written here is what was Python in the staged path: the support centre,
-the capture point and the torso's frame kinematics.
+`capture_point`, `mean_angle`, and the balance law's `gaf_and_cop` and
+`force_through_com`, which `balance_command` uses too); what is written here is what was
+Python in the staged path: the support centre and the torso's frame kinematics.
 
 When the common case does not hold, `DoubleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead. A test replays
@@ -55,7 +55,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import _attitude_torques
+from tasks.attitude import _attitude_torques, mean_angle
 from tasks.balance import (
     GRAVITY,
     MIN_NORMAL_FORCE,
@@ -66,6 +66,7 @@ from tasks.balance import (
 from tasks.controller import ControlOutput, DisturbanceRejectionController
 from tasks.cop_region import _project_along_ray
 from tasks.stepping import Phase
+from tasks.swing import capture_point
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
@@ -357,18 +358,13 @@ def support_and_posture(
     excess = np.inf
     if region_ok:
         omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
-        capture_x = com_local[0] + com_vel[0] / omega
-        capture_y = com_local[1] + com_vel[1] / omega
+        capture = capture_point(com_local[:2], com_vel[:2], omega)
         x, y = project_cop(
-            closed_form_region, points_xy, polygon[:m], cop_margin, capture_x, capture_y
+            closed_form_region, points_xy, polygon[:m], cop_margin, capture[0], capture[1]
         )
-        excess = math.hypot(capture_x - x, capture_y - y)
+        excess = math.hypot(capture[0] - x, capture[1] - y)
 
-    sin_sum = cos_sum = 0.0
-    for f in range(n_feet):
-        sin_sum += math.sin(yaw[f])
-        cos_sum += math.cos(yaw[f])
-    heading = yaw[0] if n_feet == 1 else math.atan2(sin_sum, cos_sum)
+    heading = mean_angle(yaw)
     rotation, angular_jacobian = torso_frame_kinematics(
         placements[n_feet], torso_rotation_in_joint, joint_jacobian, torso_chain
     )
@@ -461,6 +457,7 @@ CALLEE_FILES = tuple(
         _project_one,
         place_feet,
         _force_to_torque_and_bias,
+        capture_point,
     )
 )
 """Source files of the kernels elsewhere that `KERNELS` call (a test keeps it complete)."""

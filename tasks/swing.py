@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from wbc.distribution.polygon import support_polygon
@@ -88,6 +89,7 @@ class FootGuard:
         return stance_xy + rel
 
 
+@numba.njit(cache=True)
 def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> np.ndarray:
     """Instantaneous capture point of the LIPM, x_C + v / omega (world) [m]."""
     return com_xy + com_vel_xy / omega
