@@ -75,7 +75,7 @@ from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.model.foot_kinematics import place_feet
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
-from wbc.torque_map import _force_to_torque_and_bias, limited_joint_torques
+from wbc.torque_map import _force_to_torque_and_bias, write_limited_joint_torques
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
@@ -158,7 +158,7 @@ class TickViews(NamedTuple):
     `DoubleSupportTick` allocates the buffer once and makes these views of it once
     (`tick_views`); its kernels take the buffer and write into the same views. No array
     is made per tick: each array a kernel returns would cost a Python object (about
-    0.3 us), and the tick has eighteen. The views are in the `ControlOutput` the tick
+    0.3 us), and the tick has twenty. The views are in the `ControlOutput` the tick
     returns, so that output holds until the next tick (see `ControlOutput`).
 
     Attributes:
@@ -176,6 +176,8 @@ class TickViews(NamedTuple):
         com_des, com_des_world: (3,) r_C-bar in the support frame and in the world [m].
         cop_des, cop_unlimited, cop_des_world: (2,) the desired CoP (support frame), before
             the CoP limit, and in the world [m].
+        tau_commanded, tau: (n_a,) eq. (16) and the same clipped to the effort limits
+            [N m] (`write_limited_joint_torques`).
     """
 
     points: np.ndarray
@@ -196,12 +198,14 @@ class TickViews(NamedTuple):
     cop_des: np.ndarray
     cop_unlimited: np.ndarray
     cop_des_world: np.ndarray
+    tau_commanded: np.ndarray
+    tau: np.ndarray
 
 
 def tick_buffer_size(k: int, nv: int, n_a: int, n_feet: int) -> int:
     """Length of the buffer `tick_views` lays out, for k points, nv velocities, n_a
     actuated joints and n_feet feet."""
-    return 6 * k + 3 * k * nv + 4 * n_feet + 4 * 3 + 3 * n_a * k + n_a + 4 * 3 + 3 * 2
+    return 6 * k + 3 * k * nv + 4 * n_feet + 4 * 3 + 3 * n_a * k + n_a + 4 * 3 + 3 * 2 + 2 * n_a
 
 
 @numba.njit(cache=True)
@@ -214,6 +218,7 @@ def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
     ends = np.cumsum(np.array(sizes))
     at = ends[-1]
     small = work[at : at + 4 * 3 + 3 * 2]
+    torques = work[at + 4 * 3 + 3 * 2 : at + 4 * 3 + 3 * 2 + 2 * n_a]
     return TickViews(
         work[0 : ends[0]].reshape(k, 3),
         work[ends[0] : ends[1]].reshape(k, 3),
@@ -233,6 +238,8 @@ def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
         small[12:14],
         small[14:16],
         small[16:18],
+        torques[:n_a],
+        torques[n_a:],
     )
 
 
@@ -624,7 +631,8 @@ class DoubleSupportTick:
         call_start = time.perf_counter()
         distribution = controller.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
-        tau_commanded, tau = limited_joint_torques(self._torque_map, distribution.forces)
+        tau_commanded, tau = out.tau_commanded, out.tau
+        write_limited_joint_torques(self._torque_map, distribution.forces, tau_commanded, tau)
         controller._last_cop_world = out.cop_des_world.copy()  # state: not the buffer
         return ControlOutput(
             tau=tau,

@@ -264,5 +264,5 @@ def test_the_compiled_tick_writes_in_place_and_keeps_no_state_in_its_buffer():
     assert first.kinematics.points is second.kinematics.points
     assert not np.array_equal(kept[0], kept[1])  # the robot moved: the buffer was rewritten
     np.testing.assert_array_equal(first.kinematics.points, kept[1])
-    for array in (controller._last_cop_world, first.tau, first.distribution.forces):
+    for array in (controller._last_cop_world, first.distribution.forces):
         assert not np.shares_memory(array, tick._work)

@@ -71,23 +71,41 @@ def limited_joint_torques(
         (tau_commanded, tau): the torques of eq. (16) and those sent to the motors,
         each (n_a,) [N m].
     """
-    return _torques(
-        torque_map.force_to_torque, torque_map.tau_bias, forces, torque_map.effort_limit
+    n_a = torque_map.tau_bias.shape[0]
+    tau_commanded, tau = np.empty(n_a), np.empty(n_a)
+    write_limited_joint_torques(torque_map, forces, tau_commanded, tau)
+    return tau_commanded, tau
+
+
+def write_limited_joint_torques(
+    torque_map: TorqueMap, forces: np.ndarray, tau_commanded: np.ndarray, tau: np.ndarray
+) -> None:
+    """`limited_joint_torques` into the caller's (n_a,) arrays."""
+    _torques(
+        torque_map.force_to_torque,
+        torque_map.tau_bias,
+        forces,
+        torque_map.effort_limit,
+        tau_commanded,
+        tau,
     )
 
 
 @numba.njit(cache=True)
 def _torques(
-    force_to_torque: np.ndarray, tau_bias: np.ndarray, forces: np.ndarray, limit: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+    force_to_torque: np.ndarray,
+    tau_bias: np.ndarray,
+    forces: np.ndarray,
+    limit: np.ndarray,
+    tau_commanded: np.ndarray,
+    tau: np.ndarray,
+) -> None:
     """tau = zeta + (-J_S^T) f, and tau clipped to +- limit (see `limited_joint_torques`)."""
     f = forces.reshape(-1)
     n_a, n_rows = force_to_torque.shape
-    tau_commanded, tau = np.empty(n_a), np.empty(n_a)
     for a in range(n_a):
         total = 0.0
         for r in range(n_rows):
             total += force_to_torque[a, r] * f[r]
         tau_commanded[a] = tau_bias[a] + total
         tau[a] = min(max(tau_commanded[a], -limit[a]), limit[a])
-    return tau_commanded, tau
