@@ -24,8 +24,9 @@ own state (the last CoP) is a copy.
 
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
-compiled kernel elsewhere is called from here (`place_feet`, `monotone_chain`,
-`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias`,
+compiled kernel elsewhere is called from here (`place_feet_into`, `monotone_chain`,
+`_project_one`, `_project_along_ray`, `_attitude_torques`,
+`_force_to_torque_and_bias_into`,
 `capture_point`, `mean_angle`, and the balance law's `gaf_and_cop` and
 `force_through_com`, which `balance_command` uses too); what is written here is what was
 Python in the staged path: the support centre and the torso's frame kinematics.
@@ -72,10 +73,10 @@ from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
 from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
-from wbc.model.foot_kinematics import place_feet
+from wbc.model.foot_kinematics import place_feet_into
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
-from wbc.torque_map import _force_to_torque_and_bias, write_limited_joint_torques
+from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
@@ -214,32 +215,36 @@ def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
     (k, nv, n_a, n_feet). Called once from Python (the views the output holds) and by
     each kernel (the same views, in compiled code)."""
     k, nv, n_a, n_feet = dims[0], dims[1], dims[2], dims[3]
-    sizes = (3 * k, 3 * k, 3 * k * nv, 3 * n_feet, n_feet, 3, 3, 3, 3, n_a * 3 * k, n_a)
-    ends = np.cumsum(np.array(sizes))
-    at = ends[-1]
-    small = work[at : at + 4 * 3 + 3 * 2]
-    torques = work[at + 4 * 3 + 3 * 2 : at + 4 * 3 + 3 * 2 + 2 * n_a]
+    # Offsets in the order of the fields; scalar arithmetic, no array made.
+    a = 3 * k
+    b = a + 3 * k
+    c = b + 3 * k * nv
+    d = c + 3 * n_feet
+    e = d + n_feet
+    f = e + 12  # com, com_vel, support_centre, com_local
+    g = f + n_a * 3 * k
+    h = g + n_a
     return TickViews(
-        work[0 : ends[0]].reshape(k, 3),
-        work[ends[0] : ends[1]].reshape(k, 3),
-        work[ends[1] : ends[2]].reshape(3 * k, nv),
-        work[ends[2] : ends[3]].reshape(n_feet, 3),
-        work[ends[3] : ends[4]],
-        work[ends[4] : ends[5]],
-        work[ends[5] : ends[6]],
-        work[ends[6] : ends[7]],
-        work[ends[7] : ends[8]],
-        work[ends[8] : ends[9]].reshape(n_a, 3 * k),
-        work[ends[9] : ends[10]],
-        small[0:3],
-        small[3:6],
-        small[6:9],
-        small[9:12],
-        small[12:14],
-        small[14:16],
-        small[16:18],
-        torques[:n_a],
-        torques[n_a:],
+        work[0:a].reshape(k, 3),
+        work[a:b].reshape(k, 3),
+        work[b:c].reshape(3 * k, nv),
+        work[c:d].reshape(n_feet, 3),
+        work[d:e],
+        work[e : e + 3],
+        work[e + 3 : e + 6],
+        work[e + 6 : e + 9],
+        work[e + 9 : f],
+        work[f:g].reshape(n_a, 3 * k),
+        work[g:h],
+        work[h : h + 3],
+        work[h + 3 : h + 6],
+        work[h + 6 : h + 9],
+        work[h + 9 : h + 12],
+        work[h + 12 : h + 14],
+        work[h + 14 : h + 16],
+        work[h + 16 : h + 18],
+        work[h + 18 : h + 18 + n_a],
+        work[h + 18 + n_a : h + 18 + 2 * n_a],
     )
 
 
@@ -317,7 +322,14 @@ def support_and_posture(
     """
     out = tick_views(work, dims)
     n_feet = sole_offsets.shape[0]
-    points, contact_jacobian, soles, yaw, com_vel = place_feet(
+    points, contact_jacobian, soles, yaw, com_vel = (
+        out.points,
+        out.contact_jacobian,
+        out.soles,
+        out.yaw,
+        out.com_vel,
+    )
+    place_feet_into(
         placements[:n_feet],
         joint_jacobian,
         chain,
@@ -327,12 +339,12 @@ def support_and_posture(
         point_foot,
         sole_offsets,
         sole_axes,
+        points,
+        contact_jacobian,
+        soles,
+        yaw,
+        com_vel,
     )
-    out.points[:] = points
-    out.contact_jacobian[:] = contact_jacobian
-    out.soles[:] = soles
-    out.yaw[:] = yaw
-    out.com_vel[:] = com_vel
     k = points.shape[0]
     points_local, com, com_local, support_centre = (
         out.points_local,
@@ -381,11 +393,15 @@ def support_and_posture(
     )
     for n in range(torso_rows.shape[0]):
         extra[torso_rows[n]] = attitude[n]
-    force_to_torque, tau_bias = _force_to_torque_and_bias(
-        contact_jacobian, actuated_v, joint_velocity, damping, extra
+    _force_to_torque_and_bias_into(
+        contact_jacobian,
+        actuated_v,
+        joint_velocity,
+        damping,
+        extra,
+        out.force_to_torque,
+        out.tau_bias,
     )
-    out.force_to_torque[:] = force_to_torque
-    out.tau_bias[:] = tau_bias
     return m, region_ok, excess
 
 
@@ -462,8 +478,8 @@ CALLEE_FILES = tuple(
         _project_along_ray,
         monotone_chain,
         _project_one,
-        place_feet,
-        _force_to_torque_and_bias,
+        place_feet_into,
+        _force_to_torque_and_bias_into,
         capture_point,
     )
 )

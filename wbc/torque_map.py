@@ -21,12 +21,29 @@ def _force_to_torque_and_bias(
     n_rows, n_a = contact_jacobian.shape[0], actuated_v.shape[0]
     force_to_torque = np.empty((n_a, n_rows))
     bias = np.empty(n_a)
+    _force_to_torque_and_bias_into(
+        contact_jacobian, actuated_v, joint_velocity, damping, extra_torque, force_to_torque, bias
+    )
+    return force_to_torque, bias
+
+
+@numba.njit(cache=True)
+def _force_to_torque_and_bias_into(
+    contact_jacobian: np.ndarray,
+    actuated_v: np.ndarray,
+    joint_velocity: np.ndarray,
+    damping: np.ndarray,
+    extra_torque: np.ndarray,
+    force_to_torque: np.ndarray,
+    bias: np.ndarray,
+) -> None:
+    """`_force_to_torque_and_bias` into the caller's (n_a, 3 k) and (n_a,) arrays."""
+    n_rows, n_a = contact_jacobian.shape[0], actuated_v.shape[0]
     for a in range(n_a):
         column = actuated_v[a]
         for r in range(n_rows):
             force_to_torque[a, r] = -contact_jacobian[r, column]
         bias[a] = extra_torque[a] - damping[a] * joint_velocity[a]
-    return force_to_torque, bias
 
 
 def build_torque_map(

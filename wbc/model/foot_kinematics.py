@@ -52,31 +52,67 @@ def place_feet(
         points (K, 3) [m]; J_S (3 K, nv), rows 3 j .. 3 j + 2 for point j; soles (F, 3)
         [m]; yaw (F,) of each sole's x axis about world z [rad]; CoM velocity (3,) [m/s].
     """
+    k, n_feet, nv = offsets.shape[0], sole_offsets.shape[0], com_jacobian.shape[1]
+    points, contact_jacobian = np.empty((k, 3)), np.empty((3 * k, nv))
+    soles, yaw, com_vel = np.empty((n_feet, 3)), np.empty(n_feet), np.empty(3)
+    place_feet_into(
+        placements,
+        joint_jacobian,
+        chain,
+        com_jacobian,
+        v,
+        offsets,
+        point_foot,
+        sole_offsets,
+        sole_axes,
+        points,
+        contact_jacobian,
+        soles,
+        yaw,
+        com_vel,
+    )
+    return points, contact_jacobian, soles, yaw, com_vel
+
+
+@numba.njit(cache=True)
+def place_feet_into(
+    placements: np.ndarray,
+    joint_jacobian: np.ndarray,
+    chain: np.ndarray,
+    com_jacobian: np.ndarray,
+    v: np.ndarray,
+    offsets: np.ndarray,
+    point_foot: np.ndarray,
+    sole_offsets: np.ndarray,
+    sole_axes: np.ndarray,
+    points: np.ndarray,
+    contact_jacobian: np.ndarray,
+    soles: np.ndarray,
+    yaw: np.ndarray,
+    com_vel: np.ndarray,
+) -> None:
+    """`place_feet` into the caller's arrays (the last five, its results' shapes)."""
     k = offsets.shape[0]
     n_feet = sole_offsets.shape[0]
     nv = com_jacobian.shape[1]
-    points = np.empty((k, 3))
-    contact_jacobian = np.empty((3 * k, nv))
     for j in range(k):
         f = point_foot[j]
         h, c = placements[f], offsets[j]
-        r = np.empty(3)
-        for i in range(3):
-            r[i] = h[i, 3] + h[i, 0] * c[0] + h[i, 1] * c[1] + h[i, 2] * c[2]
-            points[j, i] = r[i]
+        r0 = h[0, 3] + h[0, 0] * c[0] + h[0, 1] * c[1] + h[0, 2] * c[2]
+        r1 = h[1, 3] + h[1, 0] * c[0] + h[1, 1] * c[1] + h[1, 2] * c[2]
+        r2 = h[2, 3] + h[2, 0] * c[0] + h[2, 1] * c[1] + h[2, 2] * c[2]
+        points[j, 0], points[j, 1], points[j, 2] = r0, r1, r2
         for col in range(nv):
             if chain[f, col]:
                 w0, w1, w2 = joint_jacobian[3, col], joint_jacobian[4, col], joint_jacobian[5, col]
-                vx = joint_jacobian[0, col] + w1 * r[2] - w2 * r[1]  # v_c + w_c x r
-                vy = joint_jacobian[1, col] + w2 * r[0] - w0 * r[2]
-                vz = joint_jacobian[2, col] + w0 * r[1] - w1 * r[0]
+                vx = joint_jacobian[0, col] + w1 * r2 - w2 * r1  # v_c + w_c x r
+                vy = joint_jacobian[1, col] + w2 * r0 - w0 * r2
+                vz = joint_jacobian[2, col] + w0 * r1 - w1 * r0
             else:
                 vx = vy = vz = 0.0
             contact_jacobian[3 * j, col] = vx - com_jacobian[0, col]
             contact_jacobian[3 * j + 1, col] = vy - com_jacobian[1, col]
             contact_jacobian[3 * j + 2, col] = vz - com_jacobian[2, col]
-    soles = np.empty((n_feet, 3))
-    yaw = np.empty(n_feet)
     for f in range(n_feet):
         h, s, e = placements[f], sole_offsets[f], sole_axes[f]
         for i in range(3):
@@ -84,8 +120,7 @@ def place_feet(
         x_axis_x = h[0, 0] * e[0] + h[0, 1] * e[1] + h[0, 2] * e[2]
         x_axis_y = h[1, 0] * e[0] + h[1, 1] * e[1] + h[1, 2] * e[2]
         yaw[f] = math.atan2(x_axis_y, x_axis_x)
-    com_vel = np.zeros(3)
     for i in range(3):
+        com_vel[i] = 0.0
         for col in range(nv):
             com_vel[i] += com_jacobian[i, col] * v[col]
-    return points, contact_jacobian, soles, yaw, com_vel
