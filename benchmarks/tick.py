@@ -3,8 +3,10 @@
     python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--json PATH]
 
 1. Closed loop: the push scenario with each distribution through `run_scenario`, logging
-   on, nothing written: the whole controller tick as the runner times it
-   (`controller.step`) and the real-time factor of the run (docs/performance.md).
+   on, nothing written, `--loops` times (default 3): the whole controller tick as the
+   runner times it (`controller.step`, every tick of every run) and the real-time factor,
+   the median of the runs' (each a mean over its run, so a stall of the machine lands in
+   one run's, not in the median; all are printed) (docs/performance.md).
 2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
    a fresh controller of each distribution on the staged path, every stage of the tick
    timed on the way (`DisturbanceRejectionController.step(..., clock=...)`, stages in
@@ -155,6 +157,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/side_push_hip_20Ns.yaml")
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--loops", type=int, default=3, help="closed-loop runs per distribution")
     args = parser.parse_args()
     started = time.time()
     scenario = load_scenario(args.scenario)
@@ -163,10 +166,17 @@ def main() -> None:
     warm_up = scenario.model_copy(update={"duration": 0.05})
     for kind in kinds.values():  # compiled kernels, caches: not part of any tick
         closed_loop(warm_up, directory, kind)
-    loops = {name: closed_loop(scenario, directory, kind) for name, kind in kinds.items()}
+    runs = {
+        name: [closed_loop(scenario, directory, kind) for _ in range(max(args.loops, 1))]
+        for name, kind in kinds.items()
+    }
+    loops = {name: done[0] for name, done in runs.items()}
     whole = {
-        name: stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0)
-        for name, run in loops.items()
+        name: stats(
+            np.concatenate([run.log.timing["controller_tick_us"][: run.log.n] for run in done]),
+            1.0,
+        )
+        for name, done in runs.items()
     }
     stages, alone, requests, fast_share = {}, {}, [], {}
     for name, kind in kinds.items():
@@ -192,7 +202,8 @@ def main() -> None:
         / (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
     }
-    rtf = {name: run.summary.realtime_factor for name, run in loops.items()}
+    rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
+    rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
 
     print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks, {platform.machine()}")
     print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
@@ -213,7 +224,7 @@ def main() -> None:
     print(
         f"{'whole tick':16}{whole['closed-form']['median']:10.1f}"
         f"{whole['closed-form']['p90']:8.1f}{whole['qp']['median']:10.1f}{whole['qp']['p90']:8.1f}"
-        "   (closed loop, controller.step)"
+        f"   (closed loop, controller.step, {len(runs['qp'])} runs)"
     )
     print("\nalone, same ticks (medians) [us]")
     print(f"  pinocchio calls of a tick   {library['pinocchio']:8.1f}")
@@ -224,9 +235,11 @@ def main() -> None:
             f"  {name:26}{d['call']['median']:9.1f}{d['call']['p90']:8.1f}"
             f"{d['solver_alone']['median']:9.1f}{d['fallbacks']:11d}"
         )
-    print("\nclosed loop, logging on: real-time factor")
+    n_runs = len(rtf_runs["qp"])
+    print(f"\nclosed loop, logging on: real-time factor (median of {n_runs} runs; each run)")
     for name, value in rtf.items():
-        print(f"  {name:12}{value:8.2f}")
+        each = ", ".join(f"{v:.2f}" for v in rtf_runs[name])
+        print(f"  {name:12}{value:8.2f}   ({each})")
     print("\nratios")
     for key, value in ratios.items():
         print(f"  {key:40}{value:6.2f}")
@@ -253,6 +266,7 @@ def main() -> None:
             "library_us": library,
             "distributions_us": distributions,
             "realtime_factor": rtf,
+            "realtime_factor_runs": rtf_runs,
             "ratios": ratios,
             "targets_met": checks,
             "wall_s": time.time() - started,
