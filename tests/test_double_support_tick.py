@@ -266,3 +266,24 @@ def test_the_compiled_tick_writes_in_place_and_keeps_no_state_in_its_buffer():
     np.testing.assert_array_equal(first.kinematics.points, kept[1])
     for array in (controller._last_cop_world, first.distribution.forces):
         assert not np.shares_memory(array, tick._work)
+
+
+def test_tick_views_tile_the_buffer():
+    """`tick_views` lays its fields end to end over the whole buffer, each once."""
+    from tasks.double_support_tick import TickViews, tick_buffer_size, tick_views
+
+    dims = (8, 27, 15, 2)
+    work = np.zeros(tick_buffer_size(*dims))
+    views = tick_views(work, np.array(dims, dtype=np.int64))
+    assert isinstance(views, TickViews)
+    start = 0
+    for name, view in zip(TickViews._fields, views, strict=True):
+        assert view.flags.c_contiguous, name
+        offset = (view.__array_interface__["data"][0] - work.ctypes.data) // work.itemsize
+        assert offset == start, name
+        start += view.size
+    assert start == work.size
+    k, nv, n_a, n_feet = dims
+    assert views.contact_jacobian.shape == (3 * k, nv)
+    assert views.force_to_torque.shape == (n_a, 3 * k)
+    assert views.soles.shape == (n_feet, 3) and views.tau.shape == (n_a,)
