@@ -31,6 +31,7 @@ from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet, build_contact_set
 from wbc.distribution.polygon import Polygon, support_polygon
 from wbc.distribution.types import DistributionRequest, ForceDistribution, TorqueMap
+from wbc.model.mass_matrix import symmetric_block
 from wbc.model.robot_model import KinematicState, RobotModel
 from wbc.sensors import SensorReading, to_configuration
 from wbc.torque_map import build_torque_map, joint_torques
@@ -423,8 +424,7 @@ class DisturbanceRejectionController:
         leg_mass = None
         if stepping.settings.gains.frequency is not None:
             mass = pin.crba(robot.model, self._inertia_data, q)  # upper triangle
-            leg_mass = np.triu(mass)[np.ix_(leg_v, leg_v)]
-            leg_mass = leg_mass + np.triu(leg_mass, 1).T
+            leg_mass = symmetric_block(mass, leg_v)
         pd = swing_torques(
             swing_target,
             kin.soles[swing],

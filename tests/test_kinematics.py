@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from wbc.model.robot_model import RobotModel
 from wbc.sensors import SensorReading, rotate_into_frame, to_configuration
 
 
@@ -76,3 +77,21 @@ def test_configuration_from_sensors(robot, stance_q):
     rotation = pin.Quaternion(stance_q[3:7]).toRotationMatrix()
     np.testing.assert_allclose(v[:3], rotation.T @ reading.base_linear_velocity, atol=1e-15)
     np.testing.assert_array_equal(v[robot.actuated_v], reading.joint_velocity)
+
+
+def test_symmetric_block_is_the_mass_matrix_block(robot: RobotModel, stance_q: np.ndarray):
+    """symmetric_block of pinocchio's crba (upper triangle only) is the block of the whole
+    mass matrix, for the legs' velocity indices and for a shuffled set."""
+    from wbc.model.mass_matrix import symmetric_block
+
+    rng = np.random.default_rng(3)
+    data = robot.model.createData()
+    for _ in range(5):
+        q = pin.integrate(robot.model, stance_q, rng.normal(0.0, 0.3, robot.nv))
+        upper = pin.crba(robot.model, data, q).copy()
+        full = np.triu(upper) + np.triu(upper, 1).T
+        np.testing.assert_allclose(full, full.T)
+        for leg in (robot.actuated_v[rows] for rows in robot.leg_rows):
+            assert np.array_equal(symmetric_block(upper, leg), full[np.ix_(leg, leg)])
+        shuffled = rng.permutation(robot.nv)[:9]
+        assert np.array_equal(symmetric_block(upper, shuffled), full[np.ix_(shuffled, shuffled)])
