@@ -17,6 +17,9 @@
    QP solve (the default solver's call), the distribution with every installed solver on
    the QP controller's requests, and `mj_step`.
 
+4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
+   distribution: its ticks in double and in single support (the staged path) apart.
+
 Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
 sum of the staged path's stage medians / the tick as run, QP tick / (pinocchio calls +
 one QP solve), and the targets of issue #6. Not a test: the machine is shared and noisy;
@@ -37,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.controller import STAGES
+from tasks.stepping import Phase
 from wbc.config.scenario import DistributionKind, QPConfig, ScenarioConfig, load_scenario
 from wbc.distribution.qp import available_solvers
 from wbc.distribution.types import DistributionRequest
@@ -153,11 +157,37 @@ def distribution_alone(
     return results
 
 
+def stepping_ticks(
+    path: Path, kinds: dict[str, DistributionKind]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Median and p90 of the controller tick [us] in double and in single support, and the
+    share of ticks in each, over a closed loop of a scenario that steps, per distribution.
+    Its first 50 ticks are left out (the first tick loads numba's cached kernels)."""
+    scenario = load_scenario(path)
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for name, kind in kinds.items():
+        run = closed_loop(scenario, path.parent, kind)
+        n = run.log.n
+        tick = run.log.timing["controller_tick_us"][50:n]
+        single = run.log["phase"][50:n] != int(Phase.DOUBLE_SUPPORT)
+        out[name] = {
+            phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
+            for phase, mask in (("double support", ~single), ("single support", single))
+        }
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/side_push_hip_20Ns.yaml")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--loops", type=int, default=3, help="closed-loop runs per distribution")
+    parser.add_argument(
+        "--stepping",
+        type=Path,
+        default=REPO / "scenarios/side_push_step.yaml",
+        help="a scenario that steps: its ticks by phase (the staged path)",
+    )
     args = parser.parse_args()
     started = time.time()
     scenario = load_scenario(args.scenario)
@@ -203,6 +233,7 @@ def main() -> None:
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
     }
     rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
+    by_phase = stepping_ticks(args.stepping, kinds)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
 
     print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks, {platform.machine()}")
@@ -240,6 +271,14 @@ def main() -> None:
     for name, value in rtf.items():
         each = ", ".join(f"{v:.2f}" for v in rtf_runs[name])
         print(f"  {name:12}{value:8.2f}   ({each})")
+    print(f"\nticks of a run that steps ({args.stepping.name}), by phase [us]")
+    print(f"  {'':22}{'closed form':>18}{'QP':>18}")
+    for phase in ("double support", "single support"):
+        cf, qp = by_phase["closed-form"][phase], by_phase["qp"][phase]
+        print(
+            f"  {phase:22}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}"
+            f"   ({100 * by_phase['qp'][phase]['share']:.0f} % of the QP run's ticks)"
+        )
     print("\nratios")
     for key, value in ratios.items():
         print(f"  {key:40}{value:6.2f}")
@@ -267,6 +306,7 @@ def main() -> None:
             "distributions_us": distributions,
             "realtime_factor": rtf,
             "realtime_factor_runs": rtf_runs,
+            "stepping_ticks_us": by_phase,
             "ratios": ratios,
             "targets_met": checks,
             "wall_s": time.time() - started,
