@@ -16,7 +16,6 @@
    Jacobians, CoM Jacobian, the placements of the foot joints and the torso's joint), one
    QP solve (the default solver's call), the distribution with every installed solver on
    the QP controller's requests, and `mj_step`.
-
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
    distribution: its ticks in double and in single support (the staged path) apart.
 
