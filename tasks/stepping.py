@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+import numba
 import numpy as np
 import pinocchio as pin
 
@@ -685,9 +686,19 @@ def swing_torques(
             -w * w * rot_error - 2.0 * z * w * velocity_twist[3:],
         ]
     )
-    inverse_inertia = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T)
-    cap = np.concatenate(
-        [np.full(3, 1.0 / gains.max_mass), np.full(3, 1.0 / (gains.max_mass * 0.01))]
-    )
-    task_inertia = np.linalg.inv(inverse_inertia + np.diag(cap))
-    return jacobian_leg.T @ (task_inertia @ acc)
+    return _inertia_shaped(jacobian_leg, leg_mass_matrix, acc, gains.max_mass)
+
+
+@numba.njit(cache=True)
+def _inertia_shaped(
+    jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
+) -> np.ndarray:
+    """J^T Lambda a, Lambda = (J M^-1 J^T + C)^-1 the sole's task-space inertia with its
+    apparent mass capped at `max_mass` [kg] (C = diag(1 / max_mass, 1 / (0.01 max_mass)))."""
+    inverse_inertia = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
+    cap = np.empty(6)
+    cap[:3] = 1.0 / max_mass
+    cap[3:] = 1.0 / (max_mass * 0.01)
+    shaped = inverse_inertia + np.diag(cap)
+    task_inertia = np.linalg.solve(shaped, np.eye(6))  # as np.linalg.inv: LAPACK gesv on I
+    return jacobian_leg.T.copy() @ (task_inertia @ acc)

@@ -542,3 +542,23 @@ def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
     least_per_foot = QPConfig().f_min * np.bincount(robot.point_foot).min()
     lift_force = SteppingConfig().lift_fraction * robot.total_mass * GRAVITY
     assert least_per_foot > lift_force
+
+
+def test_inertia_shaped_swing_law_is_its_formula():
+    """The compiled J^T (J M^-1 J^T + C)^-1 a of the swing PD is the numpy formula: random
+    leg inertias (SPD) and sole Jacobians, to 1e-12 relative."""
+    from tasks.stepping import _inertia_shaped
+
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        root = rng.normal(size=(6, 6))
+        mass = root @ root.T + 0.5 * np.eye(6)
+        jacobian = rng.normal(size=(6, 6))
+        acc = rng.normal(size=6)
+        max_mass = rng.uniform(2.0, 20.0)
+        cap = np.diag(np.r_[np.full(3, 1.0 / max_mass), np.full(3, 1.0 / (0.01 * max_mass))])
+        expected = (
+            jacobian.T @ np.linalg.inv(jacobian @ np.linalg.solve(mass, jacobian.T) + cap) @ acc
+        )
+        got = _inertia_shaped(jacobian, mass, acc, max_mass)
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
