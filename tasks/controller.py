@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
+import numba
 import numpy as np
 import pinocchio as pin
 
@@ -175,6 +176,7 @@ def _no_mark() -> None:
     """Stage clock when none is asked for."""
 
 
+@numba.njit(cache=True)
 def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
     """Largest a in [0, 1] with |base + a extra| <= limit in every joint.
 
@@ -183,7 +185,8 @@ def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> 
     of the hip alone turns a backward pull into a lift and a yaw of the foot.
     """
     scale = 1.0
-    for b, e, lim in zip(base, extra, limit, strict=True):
+    for i in range(base.shape[0]):
+        b, e, lim = base[i], extra[i], limit[i]
         if e == 0.0:
             continue
         bound = (lim - b) / e if e > 0.0 else (-lim - b) / e
