@@ -220,12 +220,42 @@ def pelvis_hold_torques(
         gains: PD gains [N m/rad], [N m s/rad].
     """
     error = pin.log3(base_rotation @ rotation_des.T)
-    omega_world = base_rotation @ base_angular_velocity_local
+    return _pelvis_yaw_torques(
+        sole_jacobian,
+        leg_v,
+        base_rotation,
+        base_angular_velocity_local,
+        -gains.kp * error[2],
+        gains.kd,
+    )
+
+
+@numba.njit(cache=True)
+def _pelvis_yaw_torques(
+    sole_jacobian: np.ndarray,
+    leg_v: np.ndarray,
+    base_rotation: np.ndarray,
+    base_angular_velocity_local: np.ndarray,
+    proportional: float,
+    kd: float,
+) -> np.ndarray:
+    """`pelvis_hold_torques` after the orientation error: the yaw moment
+    proportional - kd w_z (world), as the base wrench W_b = [0, R^T M], mapped to the leg
+    by -J_fl^T J_fb^-T W_b."""
+    omega_z = 0.0
+    for j in range(3):
+        omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
     # About the vertical only: a yaw moment is taken by the sole's friction without
     # moving the CoP, whereas pitch and roll moments would tip the stance foot.
-    moment = np.array([0.0, 0.0, -gains.kp * error[2] - gains.kd * omega_world[2]])
-    wrench = np.concatenate([np.zeros(3), base_rotation.T @ moment])
-    return -sole_jacobian[:, leg_v].T @ np.linalg.solve(sole_jacobian[:, :6].T, wrench)
+    moment_z = proportional - kd * omega_z
+    wrench = np.zeros(6)
+    for i in range(3):
+        wrench[3 + i] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
+    base_columns = np.ascontiguousarray(sole_jacobian[:, :6].T)
+    leg_columns = np.empty((6, leg_v.shape[0]))
+    for c in range(leg_v.shape[0]):
+        leg_columns[:, c] = sole_jacobian[:, leg_v[c]]
+    return -(leg_columns.T @ np.linalg.solve(base_columns, wrench))
 
 
 class DisturbanceRejectionController:
