@@ -8,7 +8,7 @@ runs the same tick with two compiled calls between the pinocchio pass and the
 distribution:
 
 1. `support_and_posture`, the stages that do not depend on the controller's state:
-   kinematics (`place_feet`: contact points, J_S of eq. (16), soles, CoM velocity; the
+   kinematics (`place_feet_into`: contact points, J_S of eq. (16), soles, CoM velocity; the
    torso's rotation and angular Jacobian from the same pinocchio pass), support (the
    support centre, the paper's origin of Sigma_W, the support polygon, the step gate's
    capture-point excess), posture (the torso attitude PD of Section III-A) and the torque
@@ -25,8 +25,7 @@ own state (the last CoP) is a copy.
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`place_feet_into`, `monotone_chain`,
-`_project_one`, `_project_along_ray`, `_attitude_torques`,
-`_force_to_torque_and_bias_into`,
+`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias_into`,
 `capture_point`, `mean_angle`, and the balance law's `gaf_and_cop` and
 `force_through_com`, which `balance_command` uses too); what is written here is what was
 Python in the staged path: the support centre and the torso's frame kinematics.
@@ -280,7 +279,7 @@ def support_and_posture(
 
     Every foot supports (the staged path's `support_of` with all feet). In order:
 
-    - kinematics: `place_feet` (contact points r_Sj, J_S = d(r_Sj - r_C)/dv of eq. (16),
+    - kinematics: `place_feet_into` (contact points r_Sj, J_S = d(r_Sj - r_C)/dv of eq. (16),
       soles, sole yaws, CoM velocity), and the torso's rotation and angular Jacobian;
     - support: the support centre (mean of the soles, origin of Sigma_W, III-A), the
       points and the CoM relative to it, the support polygon (`monotone_chain` into
