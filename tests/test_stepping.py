@@ -435,6 +435,12 @@ def test_pelvis_hold_is_a_yaw_moment_by_virtual_work():
     base_twist = -np.linalg.solve(jacobian[:, :6], jacobian[:, leg_v] @ qdot)
     moment = np.array([0.0, 0.0, -150.0 * 0.2])
     assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
+    # The damping acts on the world yaw rate of the pelvis (its gyro rate rotated).
+    gyro = rng.normal(size=3)
+    damped = AttitudeGains(kp=150.0, kd=12.0)
+    tau = pelvis_hold_torques(jacobian, leg_v, yawed, gyro, rotation, damped)
+    moment = np.array([0.0, 0.0, -150.0 * 0.2 - 12.0 * (yawed @ gyro)[2]])
+    assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
     # Pitch errors give no moment: they would tip the stance foot.
     pitched = np.array([[np.cos(0.2), 0, np.sin(0.2)], [0, 1, 0], [-np.sin(0.2), 0, np.cos(0.2)]])
     assert np.allclose(
