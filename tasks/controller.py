@@ -35,7 +35,7 @@ from wbc.distribution.types import DistributionRequest, ForceDistribution, Torqu
 from wbc.model.mass_matrix import symmetric_block
 from wbc.model.robot_model import KinematicState, RobotModel
 from wbc.sensors import SensorReading, to_configuration
-from wbc.torque_map import build_torque_map, joint_torques
+from wbc.torque_map import build_torque_map, limited_joint_torques
 
 
 class Distribution(Protocol):
@@ -287,7 +287,6 @@ class DisturbanceRejectionController:
         self._leg_v = tuple(robot.actuated_v[rows] for rows in robot.leg_rows)
         self._last_cop_world: np.ndarray | None = None
         self._com_des = np.array([0.0, 0.0, settings.com_height])
-        self._tau_low = -robot.effort_limit
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
         # The common case compiled (it imports this module, hence here).
         from tasks.double_support_tick import DoubleSupportTick
@@ -560,10 +559,9 @@ class DisturbanceRejectionController:
         distribution = self.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
         mark()
-        tau_commanded = joint_torques(torque_map, distribution.forces)
-        if posture.after_distribution is not None:
-            tau_commanded += posture.after_distribution
-        tau = tau_commanded.clip(self._tau_low, robot.effort_limit)
+        tau_commanded, tau = limited_joint_torques(
+            torque_map, distribution.forces, posture.after_distribution
+        )
         origin = support.contacts.support_centre
         self._last_cop_world = command.cop_des + origin[:2]
         output = ControlOutput(

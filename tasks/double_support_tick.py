@@ -331,9 +331,9 @@ def support_and_posture(
     place_feet_into(
         placements[:n_feet],
         joint_jacobian,
-        chain,
         com_jacobian,
         v,
+        chain,
         offsets,
         point_foot,
         sole_offsets,

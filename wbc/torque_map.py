@@ -80,22 +80,32 @@ def joint_torques(torque_map: TorqueMap, forces: np.ndarray) -> np.ndarray:
 
 
 def limited_joint_torques(
-    torque_map: TorqueMap, forces: np.ndarray
+    torque_map: TorqueMap, forces: np.ndarray, after: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (16) for the (k, 3) forces, and the same clipped to the effort limits.
 
+    Args:
+        after: (n_a,) torques added to eq. (16) before the clip (the trunk hold), if any.
+
     Returns:
-        (tau_commanded, tau): the torques of eq. (16) and those sent to the motors,
-        each (n_a,) [N m].
+        (tau_commanded, tau): the torques of eq. (16) (plus `after`) and those sent to the
+        motors, each (n_a,) [N m].
     """
     n_a = torque_map.tau_bias.shape[0]
     tau_commanded, tau = np.empty(n_a), np.empty(n_a)
-    write_limited_joint_torques(torque_map, forces, tau_commanded, tau)
+    write_limited_joint_torques(torque_map, forces, tau_commanded, tau, after)
     return tau_commanded, tau
 
 
+_NOTHING_AFTER = np.zeros(0)
+
+
 def write_limited_joint_torques(
-    torque_map: TorqueMap, forces: np.ndarray, tau_commanded: np.ndarray, tau: np.ndarray
+    torque_map: TorqueMap,
+    forces: np.ndarray,
+    tau_commanded: np.ndarray,
+    tau: np.ndarray,
+    after: np.ndarray | None = None,
 ) -> None:
     """`limited_joint_torques` into the caller's (n_a,) arrays."""
     _torques(
@@ -103,6 +113,7 @@ def write_limited_joint_torques(
         torque_map.tau_bias,
         forces,
         torque_map.effort_limit,
+        _NOTHING_AFTER if after is None else after,
         tau_commanded,
         tau,
     )
@@ -114,10 +125,12 @@ def _torques(
     tau_bias: np.ndarray,
     forces: np.ndarray,
     limit: np.ndarray,
+    after: np.ndarray,
     tau_commanded: np.ndarray,
     tau: np.ndarray,
 ) -> None:
-    """tau = zeta + (-J_S^T) f, and tau clipped to +- limit (see `limited_joint_torques`)."""
+    """tau = zeta + (-J_S^T) f (+ after, if not empty), and tau clipped to +- limit (see
+    `limited_joint_torques`)."""
     f = forces.reshape(-1)
     n_a, n_rows = force_to_torque.shape
     for a in range(n_a):
@@ -125,4 +138,6 @@ def _torques(
         for r in range(n_rows):
             total += force_to_torque[a, r] * f[r]
         tau_commanded[a] = tau_bias[a] + total
+        if after.shape[0]:
+            tau_commanded[a] += after[a]
         tau[a] = min(max(tau_commanded[a], -limit[a]), limit[a])

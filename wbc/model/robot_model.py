@@ -208,17 +208,8 @@ class RobotModel:
         placements = self._placements
         for f, placement in enumerate(self._foot_placements):
             placements[f] = placement.homogeneous
-        feet = self.foot_geometry
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
-            placements,
-            data.J,
-            feet.chain,
-            com_jacobian,
-            v,
-            feet.offsets,
-            feet.point_foot,
-            feet.sole_offsets,
-            feet.sole_axes,
+            placements, data.J, com_jacobian, v, self.foot_geometry
         )
         return KinematicState(
             com=self._com.copy(),
