@@ -252,10 +252,7 @@ def _pelvis_yaw_torques(
     for i in range(3):
         wrench[3 + i] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
     base_columns = np.ascontiguousarray(sole_jacobian[:, :6].T)
-    leg_columns = np.empty((6, leg_v.shape[0]))
-    for c in range(leg_v.shape[0]):
-        leg_columns[:, c] = sole_jacobian[:, leg_v[c]]
-    return -(leg_columns.T @ np.linalg.solve(base_columns, wrench))
+    return -(sole_jacobian[:, leg_v].T @ np.linalg.solve(base_columns, wrench))
 
 
 class DisturbanceRejectionController:
