@@ -13,11 +13,15 @@
    `STAGES`), and through a second one ticking as the runner does (`controller.step`:
    the compiled double-support tick, tasks/double_support_tick.py, where it applies).
 3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass and joint
-   Jacobians, CoM Jacobian, the placements of the foot joints and the torso's joint), one
+   Jacobians, CoM Jacobian; the tick reads the placements through views taken once), one
    QP solve (the default solver's call), the distribution with every installed solver on
    the QP controller's requests, and `mj_step`.
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
    distribution: its ticks in double and in single support (the staged path) apart.
+
+First the machine: its CPU, the library versions, and two fixed workloads timed in the
+same run (a pure-Python loop and a small numpy call) that say how fast this machine runs
+Python, so that tables from different machines can be compared.
 
 Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
 sum of the staged path's stage medians / the tick as run, QP tick / (pinocchio calls +
@@ -29,9 +33,13 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib.metadata
 import json
+import math
+import os
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -55,6 +63,52 @@ def stats(samples_ns: np.ndarray | list[float], scale: float = 1e-3) -> dict[str
     """Median and 90th percentile [us] of samples [ns] (or [s] with scale=1e6)."""
     us = np.asarray(samples_ns, dtype=float) * scale
     return {"median": float(np.median(us)), "p90": float(np.percentile(us, 90))}
+
+
+def _cpu_model() -> str:
+    """The CPU's model name (Linux), else what `platform` knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _python_workload() -> int:
+    """A fixed pure-Python workload: attribute reads, calls and float arithmetic on
+    scalars, the kind of code between a tick's compiled calls."""
+    total = 0.0
+    for i in range(200):
+        total += math.hypot(float(i), 1.0)
+    return int(total)
+
+
+def machine() -> dict[str, object]:
+    """The machine this run measured: CPU, versions, and two fixed workloads [us]."""
+    versions = {
+        name: importlib.metadata.version(name)
+        for name in ("numpy", "numba", "pin", "mujoco", "daqp", "proxsuite")
+    }
+    small = np.zeros(3)
+
+    def timed(work: Callable[[], object], repeat: int) -> float:
+        samples = []
+        for _ in range(repeat):
+            start = time.perf_counter_ns()
+            work()
+            samples.append(time.perf_counter_ns() - start)
+        return float(np.median(samples)) * 1e-3
+
+    return {
+        "cpu": _cpu_model(),
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "versions": versions,
+        "python_workload_us": timed(_python_workload, 2000),
+        "numpy_add_us": timed(lambda: small + small, 20000),
+    }
 
 
 def closed_loop(scenario: ScenarioConfig, directory: Path, kind: DistributionKind) -> RunResult:
@@ -89,8 +143,6 @@ def replay(
         return out
 
     fast_tick.step = counted
-    joints = (*robot.foot_joints, model.frames[robot.torso_frame].parentJoint)
-    placements = tuple(data.oMi[j] for j in joints)  # live references, as the tick holds them
     qpos, qvel = states.log["qpos"], states.log["qvel"]
     stage_ns: dict[str, list[int]] = {name: [] for name in STAGES}
     alone_ns: dict[str, list[int]] = {"pinocchio": [], "mj_step": [], "step": []}
@@ -111,16 +163,14 @@ def replay(
         as_run.step(reading, normal)
         alone_ns["step"].append(time.perf_counter_ns() - start)
         requests.append(out.request)
-        # The pinocchio calls of the tick, alone: the pass with joint Jacobians, the CoM
-        # Jacobian, and the placements of the foot joints and of the torso's joint (the
-        # compiled tick takes the torso frame from data.J and that placement).
+        # The pinocchio calls of the tick, alone: the pass with joint Jacobians and the
+        # CoM Jacobian. The compiled tick reads data.J, data.com and the joint placements
+        # it needs (the feet's, the torso's parent joint's) through views of pinocchio's
+        # memory taken once (`wbc.model.foot_kinematics.joint_frames`): no call a tick.
         q, _ = controller.sense(reading)
         start = time.perf_counter_ns()
         pin.computeJointJacobians(model, data, q)
         pin.jacobianCenterOfMass(model, data, False)
-        _ = data.J, data.com[0]
-        for placement in placements:
-            _ = placement.homogeneous
         alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
         start = time.perf_counter_ns()
         mujoco.mj_step(plant.model, plant.data)
@@ -189,6 +239,7 @@ def main() -> None:
     )
     args = parser.parse_args()
     started = time.time()
+    host = machine()
     scenario = load_scenario(args.scenario)
     directory = args.scenario.parent
     kinds = {"closed-form": DistributionKind.CLOSED_FORM, "qp": DistributionKind.QP}
@@ -235,7 +286,13 @@ def main() -> None:
     by_phase = stepping_ticks(args.stepping, kinds)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
 
-    print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks, {platform.machine()}")
+    print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
+    print("  " + ", ".join(f"{name} {version}" for name, version in host["versions"].items()))
+    print(
+        f"  fixed workloads: Python loop {host['python_workload_us']:.1f} us,"
+        f" numpy add of two 3-vectors {host['numpy_add_us']:.2f} us"
+    )
+    print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks")
     print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
     print(f"{'stage':16}{'closed form':>18}{'QP':>18}")
     for stage in STAGES:
@@ -296,6 +353,7 @@ def main() -> None:
         print(f"  {'met ' if ok else 'MISS'}  {label}")
     if args.json:
         payload = {
+            "machine": host,
             "scenario": str(args.scenario),
             "whole_tick_us": whole,
             "stages_us": stages,

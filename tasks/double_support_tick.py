@@ -24,11 +24,12 @@ own state (the last CoP) is a copy.
 
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
-compiled kernel elsewhere is called from here (`place_feet_into`, `monotone_chain`,
-`_project_one`, `_project_along_ray`, `_attitude_torques`, `_force_to_torque_and_bias_into`,
-`capture_point`, `mean_angle`, and the balance law's `gaf_and_cop` and
-`force_through_com`, which `balance_command` uses too); what is written here is what was
-Python in the staged path: the support centre and the torso's frame kinematics.
+compiled kernel elsewhere is called from here (`gather_placements`, `place_feet_into`,
+`monotone_chain`, `_project_one`, `_project_along_ray`, `_attitude_torques`,
+`_force_to_torque_and_bias_into`, `capture_point`, `mean_angle`, and the balance law's
+`gaf_and_cop` and `force_through_com`, which `balance_command` uses too); what is written
+here is what was Python in the staged path: the support centre and the torso's frame
+kinematics.
 
 When the common case does not hold, `DoubleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead. A test replays
@@ -72,7 +73,7 @@ from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
 from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
-from wbc.model.foot_kinematics import place_feet_into
+from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
 from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
@@ -249,6 +250,8 @@ def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
 
 @numba.njit(cache=True)
 def support_and_posture(
+    joint_rotations: tuple[np.ndarray, ...],
+    joint_translations: tuple[np.ndarray, ...],
     placements: np.ndarray,
     joint_jacobian: np.ndarray,
     com_world: np.ndarray,
@@ -291,8 +294,10 @@ def support_and_posture(
     - torque map: -J_S[:, actuated]^T and the bias attitude - D q-dot (eqs. (10), (16)).
 
     Args:
-        placements: (F + 1, 4, 4) world placements of the feet's joints, then the
-            torso's parent joint.
+        joint_rotations, joint_translations: the `JointFrames` of the feet's joints, then
+            the torso's parent joint (live views of pinocchio's data.oMi).
+        placements: (F + 1, 4, 4) scratch: their homogeneous placements, written here
+            (`gather_placements`; the last rows [0, 0, 0, 1] set by the caller).
         joint_jacobian: (6, nv) pinocchio's data.J after the pass.
         com_world: (3,) r_C, world (pinocchio's data.com[0]) [m].
         com_jacobian: (3, nv) J_C.
@@ -321,6 +326,7 @@ def support_and_posture(
     """
     out = tick_views(work, dims)
     n_feet = sole_offsets.shape[0]
+    gather_placements(joint_rotations, joint_translations, placements)
     points, contact_jacobian, soles, yaw, com_vel = (
         out.points,
         out.contact_jacobian,
@@ -530,10 +536,12 @@ class DoubleSupportTick:
         self._feet = tuple(robot.foot_geometry)
         torso = model.frames[robot.torso_frame]
         joints = (*robot.foot_joints, torso.parentJoint)
-        # Live references into robot.data: they follow each pinocchio pass.
-        self._joint_placements = tuple(data.oMi[j] for j in joints)
+        # Live views of robot.data: they follow each pinocchio pass.
+        self._joint_frames = joint_frames(data, joints)
+        self._joint_jacobian = data.J
         self._com_world = data.com[0]
         self._placements = np.zeros((len(joints), 4, 4))
+        self._placements[:, 3, 3] = 1.0
         torso_chain = np.zeros(robot.nv, dtype=np.bool_)
         for j in model.supports[torso.parentJoint]:
             if j > 0:
@@ -574,6 +582,11 @@ class DoubleSupportTick:
         self._contacts = ContactSet(
             robot.foot_names, out.points, foot_of_point, out.support_centre, out.contact_jacobian
         )
+        # The balance command on the same views, unlimited and limited (cop_limited).
+        self._balance_commands = tuple(
+            BalanceCommand(out.f_u, out.gaf_des, out.cop_des, out.cop_unlimited, lim, out.com_des)
+            for lim in (False, True)
+        )
 
     def step(
         self,
@@ -608,13 +621,11 @@ class DoubleSupportTick:
         model, data = robot.model, robot.data
         pin.computeJointJacobians(model, data, q)
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)
-        placements = self._placements
-        for n, placement in enumerate(self._joint_placements):
-            placements[n] = placement.homogeneous
         work, dims, out = self._work, self._dims, self._views
         m, region_ok, excess = support_and_posture(
-            placements,
-            data.J,
+            *self._joint_frames,
+            self._placements,
+            self._joint_jacobian,
             self._com_world,
             com_jacobian,
             v,
@@ -656,9 +667,7 @@ class DoubleSupportTick:
             com_vel=out.com_vel,
             com_des_world=out.com_des_world,
             contacts=self._contacts,
-            balance=BalanceCommand(
-                out.f_u, out.gaf_des, out.cop_des, out.cop_unlimited, limited, out.com_des
-            ),
+            balance=self._balance_commands[limited],
             distribution=distribution,
             torque_map=self._torque_map,
             phase=Phase.DOUBLE_SUPPORT,

@@ -11,15 +11,58 @@ points" (eq. 16) is that minus the CoM Jacobian J_C:
     J_S[3 j : 3 j + 3, c] = chain_f(c) (v_c + w_c x r_Sj) - J_C[:, c].
 
 One compiled pass does every point: pinocchio is asked for one placement per foot and
-its whole Jacobian once, not for one Jacobian per point.
+its whole Jacobian once, not for one Jacobian per point; the placements are read through
+views of pinocchio's memory taken once (`joint_frames`, `gather_placements`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
+import pinocchio as pin
+
+
+class JointFrames(NamedTuple):
+    """Live views of some joints' world placements in a pinocchio Data.
+
+    `data.oMi[j].rotation` and `.translation` are numpy views of pinocchio's own memory
+    (no copy, no owner), which every kinematics pass rewrites: taken once, they replace
+    the per-tick accessors (`data.oMi[j].homogeneous` made a new 4 x 4 array, about 0.8 us
+    each). They are valid as long as that Data lives: whoever holds them holds its model.
+
+    Attributes:
+        rotations: (3, 3) R_j of each joint, world.
+        translations: (3,) p_j of each joint, world [m].
+    """
+
+    rotations: tuple[np.ndarray, ...]
+    translations: tuple[np.ndarray, ...]
+
+
+def joint_frames(data: pin.Data, joints: tuple[int, ...]) -> JointFrames:
+    """`JointFrames` of `joints` (pinocchio joint indices) in `data`."""
+    placements = [data.oMi[j] for j in joints]
+    return JointFrames(
+        tuple(placement.rotation for placement in placements),
+        tuple(placement.translation for placement in placements),
+    )
+
+
+@numba.njit(cache=True)
+def gather_placements(
+    rotations: tuple[np.ndarray, ...], translations: tuple[np.ndarray, ...], placements: np.ndarray
+) -> None:
+    """(J, 4, 4) homogeneous placements from a `JointFrames`' views, into `placements`
+    (its last rows stay as the caller set them: [0, 0, 0, 1])."""
+    for n in range(len(rotations)):
+        rotation, translation = rotations[n], translations[n]
+        for i in range(3):
+            for j in range(3):
+                placements[n, i, j] = rotation[i, j]
+            placements[n, i, 3] = translation[i]
 
 
 def place_feet(

@@ -14,7 +14,7 @@ import pinocchio as pin
 
 from wbc.config.robot import RobotConfig
 from wbc.errors import ModelError
-from wbc.model.foot_kinematics import place_feet
+from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -135,8 +135,9 @@ class RobotModel:
         self.point_foot = np.repeat(np.arange(len(counts)), counts)
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
         self._placements = np.zeros((len(self.foot_joints), 4, 4))
-        # Live references into self.data (pinocchio returns them; they follow each pass).
-        self._foot_placements = tuple(self.data.oMi[j] for j in self.foot_joints)
+        # Live views of self.data (pinocchio returns them; they follow each pass).
+        self._foot_frames = joint_frames(self.data, self.foot_joints)
+        self._placements[:, 3, 3] = 1.0
         self._com = self.data.com[0]
         chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
         for f, joint in enumerate(self.foot_joints):
@@ -206,8 +207,7 @@ class RobotModel:
         pin.computeJointJacobians(model, data, q)  # includes the forward kinematics
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)  # from the pass above
         placements = self._placements
-        for f, placement in enumerate(self._foot_placements):
-            placements[f] = placement.homogeneous
+        gather_placements(*self._foot_frames, placements)
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
             placements, data.J, com_jacobian, v, self.foot_geometry
         )
