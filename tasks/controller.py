@@ -16,7 +16,13 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import AttitudeGains, attitude_torques, mean_angle, yaw_rotation
+from tasks.attitude import (
+    AttitudeGains,
+    attitude_torques,
+    mean_angle,
+    rotation_vector,
+    yaw_rotation,
+)
 from tasks.balance import BalanceCommand, BalanceGains, CopRegion, balance_command
 from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
 from tasks.stepping import (
@@ -219,13 +225,13 @@ def pelvis_hold_torques(
         rotation_des: desired pelvis orientation (upright at the stance heading).
         gains: PD gains [N m/rad], [N m s/rad].
     """
-    error = pin.log3(base_rotation @ rotation_des.T)
     return _pelvis_yaw_torques(
         sole_jacobian,
         leg_v,
         base_rotation,
         base_angular_velocity_local,
-        -gains.kp * error[2],
+        rotation_des,
+        gains.kp,
         gains.kd,
     )
 
@@ -236,12 +242,14 @@ def _pelvis_yaw_torques(
     leg_v: np.ndarray,
     base_rotation: np.ndarray,
     base_angular_velocity_local: np.ndarray,
-    proportional: float,
+    rotation_des: np.ndarray,
+    kp: float,
     kd: float,
 ) -> np.ndarray:
-    """`pelvis_hold_torques` after the orientation error: the yaw moment
-    proportional - kd w_z (world), as the base wrench W_b = [0, R^T M], mapped to the leg
-    by -J_fl^T J_fb^-T W_b."""
+    """`pelvis_hold_torques` compiled: the yaw moment -kp e_z - kd w_z (world), e =
+    log3(R R_des^T) (`rotation_vector`), as the base wrench W_b = [0, R^T M], mapped to the
+    leg by -J_fl^T J_fb^-T W_b."""
+    proportional = -kp * rotation_vector(base_rotation @ rotation_des.T)[2]
     omega_z = 0.0
     for j in range(3):
         omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
@@ -325,8 +333,9 @@ class DisturbanceRejectionController:
                 )
             }
 
-        # Both feet: built only if a step is needed (rarely); one: no step to choose.
-        feet = feet_of if len(contacts.supporting) > 1 else feet_of()
+        # Both feet: built only if a step is needed (rarely). One foot: no step to choose,
+        # and `foot_to_keep` needs no foot to say so (an empty mapping, nothing built).
+        feet = feet_of if len(contacts.supporting) > 1 else {}
         height = float(support.com[2]) - float(local[:, 2].sum()) / len(local)
         return self.stepping.foot_to_keep(
             support.com[:2],

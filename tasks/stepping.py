@@ -16,19 +16,17 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
-import pinocchio as pin
 
-from tasks.attitude import AttitudeGains
+from tasks.attitude import AttitudeGains, rotation_vector, yaw_rotation
 from tasks.balance import GRAVITY, CopRegion
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
     capture_point,
-    min_jerk,
-    place_foot,
+    landing_point,
+    min_jerk_path,
     predict_lipm,
     signed_stride,
-    stance_frame,
     swc_foot_target,
     swing_height,
     swing_height_in_time,
@@ -412,7 +410,7 @@ class SteppingController:
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
-        return SwingTarget(position=position, velocity=velocity, rotation=yaw_matrix(stance_yaw))
+        return SwingTarget(position=position, velocity=velocity, rotation=yaw_rotation(stance_yaw))
 
     def _capture_point_reference(self, state: SwingState) -> SwingTarget:
         """Swing-foot reference of the capture-point law (world).
@@ -434,28 +432,17 @@ class SteppingController:
                 step.final_target_xy = target
         else:
             target = step.final_target_xy
-        start = step.lift_off_xy
-        phase = elapsed / duration
-        delta = target - start
-        if step.crosses and step.crossover is not None:
-            # Forward first, sideways later: pass ahead of the stance foot.
-            forward, left = stance_frame(stance_yaw)
-            delay = step.crossover.lateral_delay
-            along = np.array(min_jerk(phase / (1.0 - delay))) * (1.0, 1.0, 1.0)
-            across = np.array(min_jerk((phase - delay) / (1.0 - delay)))
-            scale = np.array([1.0, 1.0 / (1.0 - delay), 1.0 / (1.0 - delay) ** 2])
-            # along is a function of phase / (1 - delay): same chain-rule scale.
-            along, across = along * scale, across * scale
-            d_along, d_across = float(delta @ forward), float(delta @ left)
-            terms = [
-                a * d_along * forward + b * d_across * left
-                for a, b in zip(along, across, strict=True)
-            ]
-        else:
-            terms = [c * delta for c in min_jerk(phase)]
-        reference = start + terms[0]
-        velocity = terms[1] / duration
-        acceleration = terms[2] / duration**2
+        crossover = step.crossover
+        crossing = step.crosses and crossover is not None
+        reference, velocity, acceleration = min_jerk_path(
+            step.lift_off_xy,
+            target,
+            elapsed,
+            duration,
+            stance_yaw,
+            crossing,
+            crossover.lateral_delay if crossing else 0.0,
+        )
         if elapsed < duration:
             z, z_vel, z_acc = swing_height_in_time(elapsed, duration, s.apex, s.landing_depth)
         else:
@@ -467,7 +454,7 @@ class SteppingController:
         return SwingTarget(
             position=np.array([reference[0], reference[1], step.ground_z + z]),
             velocity=np.array([velocity[0], velocity[1], z_vel]),
-            rotation=yaw_matrix(stance_yaw),
+            rotation=yaw_rotation(stance_yaw),
             acceleration=np.array([acceleration[0], acceleration[1], z_acc]),
         )
 
@@ -481,7 +468,7 @@ class SteppingController:
         """
         s = self.settings
         step = self.steps[-1]
-        omega = float(np.sqrt(GRAVITY / max(state.com_height, 1e-3)))
+        omega = math.sqrt(GRAVITY / max(state.com_height, 1e-3))
         remaining = max(s.swing_time - (state.time - step.trigger_time), 0.0)
         com_td, vel_td = predict_lipm(
             state.com_xy, state.com_vel_xy, state.cop_xy, omega, remaining
@@ -501,7 +488,8 @@ class SteppingController:
         side: float,
         crossover: CrossoverRule | None,
     ) -> tuple[np.ndarray, bool]:
-        """Capture-point landing for the CoM state at touchdown (world); whether it crosses.
+        """Capture-point landing for the CoM state at touchdown (world); whether it crosses
+        (`tasks.swing.landing_point` with these settings).
 
         Args:
             com_xy, com_vel_xy: predicted CoM state at touchdown.
@@ -509,17 +497,20 @@ class SteppingController:
             crossover: how it may cross the stance foot (None: clamped to its own side).
         """
         s = self.settings
-        # Beyond the capture point along the motion (full margin from 0.1 m/s on), so that
-        # the new foot's CoP range extends past it. Along the velocity, not per axis: per
-        # axis, a 0.05 m/s drift across a sideways push moved the foot half the margin
-        # front or back, and the CoM then rested on the wide new hull's edge.
-        direction = com_vel_xy / max(math.hypot(*com_vel_xy.tolist()), 0.1)
-        target = capture_point(com_xy, com_vel_xy, omega) + s.landing_margin * direction
-        rel = target - com_xy
-        distance = float(np.linalg.norm(rel))
-        if distance > s.max_step_from_com:
-            target = com_xy + rel * (s.max_step_from_com / distance)
-        return place_foot(target, stance_xy, stance_yaw, side, s.guard, crossover)
+        return landing_point(
+            com_xy,
+            com_vel_xy,
+            omega,
+            stance_xy,
+            stance_yaw,
+            side,
+            s.landing_margin,
+            s.max_step_from_com,
+            s.guard.min_lateral_gap,
+            s.guard.max_reach,
+            crossover is not None,
+            0.0 if crossover is None else crossover.clearance,
+        )
 
     def foot_to_keep(
         self,
@@ -612,7 +603,7 @@ class SteppingController:
             landing, crosses = self.landing_target(
                 com_td, vel_td, omega, kept.centre_xy, kept.yaw, side, self.choice_crossover
             )
-            turn = yaw_matrix(kept.yaw - swinging.yaw)[:2, :2]
+            turn = yaw_rotation(kept.yaw - swinging.yaw)[:2, :2]
             sole = landing + (swinging.points_xy - swinging.centre_xy) @ turn.T
             capture_td = capture_point(com_td, vel_td, omega)
             residual = outside(region_of(np.vstack([kept.points_xy, sole])), capture_td)
@@ -637,17 +628,14 @@ def outside(region: CopRegion, point: np.ndarray) -> float:
     return math.hypot(x - p_x, y - p_y)
 
 
+@numba.njit(cache=True)
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """Unit direction of the CoM's horizontal motion; `fallback`'s direction when slow."""
-    speed = float(np.linalg.norm(com_vel_xy))
+    speed = math.hypot(com_vel_xy[0], com_vel_xy[1])
     if speed > 0.05:
         return com_vel_xy / speed
-    norm = float(np.linalg.norm(fallback))
+    norm = math.hypot(fallback[0], fallback[1])
     return fallback / norm if norm > 0.0 else np.array([1.0, 0.0])
-
-
-def yaw_matrix(yaw: float) -> np.ndarray:
-    return pin.utils.rpyToMatrix(0.0, 0.0, yaw)
 
 
 def swing_torques(
@@ -672,7 +660,7 @@ def swing_torques(
     """
     e_pos = target.position - position
     e_vel = target.velocity - velocity_twist[:3]
-    rot_error = pin.log3(rotation @ target.rotation.T)
+    rot_error = rotation_vector(rotation @ target.rotation.T)  # log3, compiled
     if gains.frequency is None:
         force = gains.kp * e_pos + gains.kd * e_vel
         moment = -gains.kp_rot * rot_error - gains.kd_rot * velocity_twist[3:]
@@ -695,10 +683,9 @@ def _inertia_shaped(
 ) -> np.ndarray:
     """J^T Lambda a, Lambda = (J M^-1 J^T + C)^-1 the sole's task-space inertia with its
     apparent mass capped at `max_mass` [kg] (C = diag(1 / max_mass, 1 / (0.01 max_mass)))."""
-    inverse_inertia = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
-    cap = np.empty(6)
-    cap[:3] = 1.0 / max_mass
-    cap[3:] = 1.0 / (max_mass * 0.01)
-    shaped = inverse_inertia + np.diag(cap)
-    task_inertia = np.linalg.solve(shaped, np.eye(6))  # as np.linalg.inv: LAPACK gesv on I
-    return jacobian_leg.T.copy() @ (task_inertia @ acc)
+    shaped = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
+    for i in range(3):
+        shaped[i, i] += 1.0 / max_mass
+        shaped[3 + i, 3 + i] += 1.0 / (max_mass * 0.01)
+    # Lambda a without forming Lambda: one LAPACK solve (gesv) with a as its right side.
+    return jacobian_leg.T.copy() @ np.linalg.solve(shaped, acc)

@@ -13,6 +13,7 @@ beyond it, along a minimum-jerk path in time; see docs/equations.md, "Stepping".
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba
@@ -73,20 +74,39 @@ class FootGuard:
 
         In the stance foot's frame the lateral coordinate of the target is kept at least
         `min_lateral_gap` on the swing side, so the feet never cross or overlap; then the
-        distance to the stance foot is limited to `max_reach`.
+        distance to the stance foot is limited to `max_reach` (`guard_target`).
         """
-        c, s = np.cos(stance_yaw), np.sin(stance_yaw)
-        forward, left = np.array([c, s]), np.array([-s, c])
-        rel = target_xy - stance_xy
-        along, across = rel @ forward, rel @ left
-        across = swing_side * min(max(swing_side * across, self.min_lateral_gap), self.max_reach)
+        return guard_target(
+            target_xy, stance_xy, stance_yaw, swing_side, self.min_lateral_gap, self.max_reach
+        )
+
+
+@numba.njit(cache=True)
+def guard_target(
+    target_xy: np.ndarray,
+    stance_xy: np.ndarray,
+    stance_yaw: float,
+    swing_side: float,
+    min_lateral_gap: float,
+    max_reach: float,
+) -> np.ndarray:
+    """`FootGuard.apply` with the guard's two numbers [m]."""
+    forward, left = stance_frame(stance_yaw)
+    rel = target_xy - stance_xy
+    along, across = _dot(rel, forward), _dot(rel, left)
+    across = swing_side * min(max(swing_side * across, min_lateral_gap), max_reach)
+    rel = along * forward + across * left
+    if math.hypot(rel[0], rel[1]) > max_reach:
+        # Shorten the step along the stance foot's axis first, keeping the gap.
+        along = np.sign(along) * math.sqrt(max(max_reach**2 - across**2, 0.0))
         rel = along * forward + across * left
-        distance = float(np.linalg.norm(rel))
-        if distance > self.max_reach:
-            # Shorten the step along the stance foot's axis first, keeping the gap.
-            along = np.sign(along) * np.sqrt(max(self.max_reach**2 - across**2, 0.0))
-            rel = along * forward + across * left
-        return stance_xy + rel
+    return stance_xy + rel
+
+
+@numba.njit(cache=True)
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """a . b of two 2-vectors."""
+    return a[0] * b[0] + a[1] * b[1]
 
 
 @numba.njit(cache=True)
@@ -95,6 +115,7 @@ def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> n
     return com_xy + com_vel_xy / omega
 
 
+@numba.njit(cache=True)
 def predict_lipm(
     com_xy: np.ndarray, com_vel_xy: np.ndarray, cop_xy: np.ndarray, omega: float, horizon: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -103,12 +124,13 @@ def predict_lipm(
     x'' = omega^2 (x - p): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t).
     """
     rel = com_xy - cop_xy
-    c, s = np.cosh(omega * horizon), np.sinh(omega * horizon)
+    c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
     position = cop_xy + rel * c + com_vel_xy / omega * s
     velocity = rel * omega * s + com_vel_xy * c
     return position, velocity
 
 
+@numba.njit(cache=True)
 def min_jerk(s: float) -> tuple[float, float, float]:
     """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5 and its first two derivatives.
 
@@ -124,6 +146,7 @@ def min_jerk(s: float) -> tuple[float, float, float]:
     )
 
 
+@numba.njit(cache=True)
 def swing_height_in_time(
     elapsed: float, duration: float, apex: float, depth: float = 0.0
 ) -> tuple[float, float, float]:
@@ -138,12 +161,12 @@ def swing_height_in_time(
         return 0.0, 0.0, 0.0
     half = 0.5 * duration
     if elapsed < half:
-        phase = 2.0 * np.pi * elapsed / duration
-        rate = 2.0 * np.pi / duration
+        phase = 2.0 * math.pi * elapsed / duration
+        rate = 2.0 * math.pi / duration
         return (
-            apex * 0.5 * (1.0 - np.cos(phase)),
-            apex * 0.5 * rate * np.sin(phase),
-            apex * 0.5 * rate * rate * np.cos(phase),
+            apex * 0.5 * (1.0 - math.cos(phase)),
+            apex * 0.5 * rate * math.sin(phase),
+            apex * 0.5 * rate * rate * math.cos(phase),
         )
     sigma, dsigma, ddsigma = min_jerk((elapsed - half) / half)
     drop = apex + depth
@@ -178,9 +201,10 @@ class CrossoverRule:
             )
 
 
+@numba.njit(cache=True)
 def stance_frame(stance_yaw: float) -> tuple[np.ndarray, np.ndarray]:
     """Unit forward and left axes of a foot with yaw `stance_yaw` (world, horizontal)."""
-    c, s = np.cos(stance_yaw), np.sin(stance_yaw)
+    c, s = math.cos(stance_yaw), math.sin(stance_yaw)
     return np.array([c, s]), np.array([-s, c])
 
 
@@ -199,24 +223,130 @@ def place_foot(
     FootGuard rule) or when it lies more than `crossover.clearance` behind the stance foot
     (a crossing behind the stance leg needs more hip extension than the leg has);
     otherwise it is kept and moved `crossover.clearance` ahead of the stance foot if it is
-    not that far ahead already. Then the reach limit applies.
+    not that far ahead already. Then the reach limit applies (`guarded_touchdown`).
     """
+    return guarded_touchdown(
+        target_xy,
+        stance_xy,
+        stance_yaw,
+        swing_side,
+        guard.min_lateral_gap,
+        guard.max_reach,
+        crossover is not None,
+        0.0 if crossover is None else crossover.clearance,
+    )
+
+
+@numba.njit(cache=True)
+def guarded_touchdown(
+    target_xy: np.ndarray,
+    stance_xy: np.ndarray,
+    stance_yaw: float,
+    swing_side: float,
+    min_lateral_gap: float,
+    max_reach: float,
+    may_cross: bool,
+    clearance: float,
+) -> tuple[np.ndarray, bool]:
+    """`place_foot` with the guard's numbers and the crossover rule's clearance (used
+    only if `may_cross`) [m]."""
     forward, left = stance_frame(stance_yaw)
     rel = target_xy - stance_xy
-    along, across = float(rel @ forward), float(rel @ left)
-    crosses = swing_side * across < guard.min_lateral_gap
-    if crosses and (crossover is None or along < -crossover.clearance):
+    along, across = _dot(rel, forward), _dot(rel, left)
+    crosses = swing_side * across < min_lateral_gap
+    if crosses and (not may_cross or along < -clearance):
         # Crossing behind the stance leg needs more hip extension than it has: clamp.
-        return guard.apply(target_xy, stance_xy, stance_yaw, swing_side), False
+        guarded = guard_target(
+            target_xy, stance_xy, stance_yaw, swing_side, min_lateral_gap, max_reach
+        )
+        return guarded, False
     if crosses:
-        along = max(along, crossover.clearance)
+        along = max(along, clearance)
     else:
-        across = swing_side * min(swing_side * across, guard.max_reach)
+        across = swing_side * min(swing_side * across, max_reach)
     rel = along * forward + across * left
-    distance = float(np.linalg.norm(rel))
-    if distance > guard.max_reach:
-        rel = rel * (guard.max_reach / distance)
-    return stance_xy + rel, bool(crosses)
+    distance = math.hypot(rel[0], rel[1])
+    if distance > max_reach:
+        rel = rel * (max_reach / distance)
+    return stance_xy + rel, crosses
+
+
+@numba.njit(cache=True)
+def landing_point(
+    com_xy: np.ndarray,
+    com_vel_xy: np.ndarray,
+    omega: float,
+    stance_xy: np.ndarray,
+    stance_yaw: float,
+    swing_side: float,
+    landing_margin: float,
+    max_step_from_com: float,
+    min_lateral_gap: float,
+    max_reach: float,
+    may_cross: bool,
+    clearance: float,
+) -> tuple[np.ndarray, bool]:
+    """Capture-point landing for a CoM state at touchdown (world); whether it crosses.
+
+    The capture point, plus `landing_margin` along the CoM velocity (the full margin from
+    0.1 m/s on), so that the new foot's CoP range extends past it; along the velocity, not
+    per axis: per axis, a 0.05 m/s drift across a sideways push moved the foot half the
+    margin front or back, and the CoM then rested on the wide new hull's edge. Then at
+    most `max_step_from_com` from the CoM, and guarded (`guarded_touchdown`).
+    """
+    direction = com_vel_xy / max(math.hypot(com_vel_xy[0], com_vel_xy[1]), 0.1)
+    target = capture_point(com_xy, com_vel_xy, omega) + landing_margin * direction
+    rel = target - com_xy
+    distance = math.hypot(rel[0], rel[1])
+    if distance > max_step_from_com:
+        target = com_xy + rel * (max_step_from_com / distance)
+    return guarded_touchdown(
+        target,
+        stance_xy,
+        stance_yaw,
+        swing_side,
+        min_lateral_gap,
+        max_reach,
+        may_cross,
+        clearance,
+    )
+
+
+@numba.njit(cache=True)
+def min_jerk_path(
+    start: np.ndarray,
+    target: np.ndarray,
+    elapsed: float,
+    duration: float,
+    stance_yaw: float,
+    crossing: bool,
+    lateral_delay: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Horizontal reference from `start` to `target` by a minimum-jerk phase in time:
+    position, velocity, acceleration (world) [m], [m/s], [m/s^2].
+
+    Starts and ends at rest. A `crossing` foot moves forward first and sideways later
+    (its lateral blend starts at `lateral_delay` of the swing), so it passes ahead of
+    the stance foot; the axes are the stance foot's (`stance_frame`).
+    """
+    phase = elapsed / duration
+    delta = target - start
+    if crossing:
+        forward, left = stance_frame(stance_yaw)
+        d_along, d_across = _dot(delta, forward), _dot(delta, left)
+        # Both blends are functions of (phase - offset) / (1 - delay): the same chain-rule
+        # scale 1 / (1 - delay) per derivative.
+        stretch = 1.0 - lateral_delay
+        along = min_jerk(phase / stretch)
+        across = min_jerk((phase - lateral_delay) / stretch)
+        terms = [
+            (along[n] * d_along * forward + across[n] * d_across * left) / stretch**n
+            for n in range(3)
+        ]
+    else:
+        sigma = min_jerk(phase)
+        terms = [sigma[n] * delta for n in range(3)]
+    return start + terms[0], terms[1] / duration, terms[2] / duration**2
 
 
 def hull_excess(points_xy: np.ndarray, point: np.ndarray) -> float:

@@ -150,3 +150,37 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     )
     assert np.allclose(later.position[:2], here)
     assert later.position[2] < target.position[2] <= 0.0
+
+
+@pytest.mark.parametrize("crossing", [False, True])
+def test_min_jerk_path_runs_from_rest_to_rest_and_its_rates_are_its_derivatives(crossing):
+    """The capture-point law's horizontal reference (`min_jerk_path`): at the start of the
+    swing at the lift-off point, at its end at the target, at rest at both ends, with the
+    velocity and acceleration it returns the time derivatives of its position; a crossing
+    foot moves only along the stance foot's axis until `lateral_delay`."""
+    from tasks.swing import min_jerk_path, stance_frame
+
+    start, target = np.array([0.1, -0.09]), np.array([-0.35, 0.25])
+    duration, yaw, delay = 0.4, 0.3, 0.35
+
+    def path(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return min_jerk_path(start, target, t, duration, yaw, crossing, delay)
+
+    p0, v0, a0 = path(0.0)
+    p1, v1, a1 = path(duration)
+    np.testing.assert_allclose(p0, start, atol=1e-15)
+    np.testing.assert_allclose(p1, target, atol=1e-15)
+    for rate in (v0, a0, v1, a1):
+        np.testing.assert_allclose(rate, 0.0, atol=1e-12)
+    h = 1e-6
+    for t in np.linspace(0.02, duration - 0.02, 23):
+        (pm, vm, _), (_, v, a), (pp, vp, _) = path(t - h), path(t), path(t + h)
+        np.testing.assert_allclose((pp - pm) / (2 * h), v, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose((vp - vm) / (2 * h), a, rtol=1e-5, atol=1e-5)
+    _, left = stance_frame(yaw)
+    early = [path(t)[0] for t in np.linspace(0.0, delay * duration, 8)]
+    sideways = [abs(float((p - start) @ left)) for p in early]
+    if crossing:
+        assert max(sideways) < 1e-12  # forward first: not across before the delay
+    else:
+        assert max(sideways) > 1e-3
