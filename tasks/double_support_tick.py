@@ -422,6 +422,7 @@ def balance_law(
     cop_margin: float,
     work: np.ndarray,
     dims: np.ndarray,
+    last_cop_world: np.ndarray,
 ) -> bool:
     """Stage balance: eqs. (17)-(19), the CoP limited to its region (`balance_command`).
 
@@ -438,6 +439,9 @@ def balance_law(
         closed_form_region, polygon, m, cop_margin: the CoP region (see `project_cop`;
             the polygon's table with m rows valid).
         work, dims: the tick's buffer (`tick_views`).
+        last_cop_world: (2,) out: the desired CoP (world) again, the controller's state
+            (`_last_cop_world`, read by the next tick's phase machine), apart from the
+            buffer.
 
     Returns:
         Whether the region moved the CoP (cop_limited).
@@ -469,6 +473,7 @@ def balance_law(
         com_des_world[i] = support_centre[i] + com_des[i]
     for i in range(2):
         cop_des_world[i] = cop_des[i] + support_centre[i]
+        last_cop_world[i] = cop_des_world[i]
     return limited
 
 
@@ -574,6 +579,7 @@ class DoubleSupportTick:
         out = self._views = tick_views(self._work, self._dims)
         self._com_vel_xy = out.com_vel[:2]
         self._q, self._v = np.zeros(robot.nq), np.zeros(robot.nv)
+        self._last_cop_world = np.zeros(2)  # the controller's state, written by balance_law
         foot_of_point = self._rows.foot_of_point
         self._torque_map = TorqueMap(out.force_to_torque, out.tau_bias, robot.effort_limit)
         self._request = DistributionRequest(
@@ -650,7 +656,14 @@ class DoubleSupportTick:
             stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
             com_des_height -= stepping.crouch_depth(reading.time)
         limited = balance_law(
-            com_des_height, *self._balance, self._polygon, m, self._cop_margin, work, dims
+            com_des_height,
+            *self._balance,
+            self._polygon,
+            m,
+            self._cop_margin,
+            work,
+            dims,
+            self._last_cop_world,
         )
         # Stages distribution and torques, as in `step`.
         request = self._request
@@ -659,7 +672,7 @@ class DoubleSupportTick:
         distribution_call_s = time.perf_counter() - call_start
         tau_commanded, tau = out.tau_commanded, out.tau
         write_limited_joint_torques(self._torque_map, distribution.forces, tau_commanded, tau)
-        controller._last_cop_world = out.cop_des_world.copy()  # state: not the buffer
+        controller._last_cop_world = self._last_cop_world  # state: not the buffer
         return ControlOutput(
             tau=tau,
             tau_commanded=tau_commanded,
