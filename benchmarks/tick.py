@@ -17,7 +17,8 @@
    QP solve (the default solver's call), the distribution with every installed solver on
    the QP controller's requests, and `mj_step`.
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
-   distribution: its ticks in double and in single support (the staged path) apart.
+   distribution, `--loops` times: its ticks in double and in single support (the staged
+   path) apart, the median of the runs'.
 
 First the machine: its CPU, the library versions, and two fixed workloads timed in the
 same run (a pure-Python loop and a small numpy call) that say how fast this machine runs
@@ -207,21 +208,36 @@ def distribution_alone(
 
 
 def stepping_ticks(
-    path: Path, kinds: dict[str, DistributionKind]
+    path: Path, kinds: dict[str, DistributionKind], loops: int
 ) -> dict[str, dict[str, dict[str, float]]]:
     """Median and p90 of the controller tick [us] in double and in single support, and the
-    share of ticks in each, over a closed loop of a scenario that steps, per distribution.
-    Its first 50 ticks are left out (the first tick loads numba's cached kernels)."""
+    share of ticks in each, over closed loops of a scenario that steps, per distribution.
+
+    The run is made `loops` times and each figure is the median of the runs' (a run has
+    about 200 single-support ticks: a stall of the machine during them moves its median,
+    not the median of three). The first 50 ticks of each run are left out (the first tick
+    loads numba's cached kernels)."""
     scenario = load_scenario(path)
     out: dict[str, dict[str, dict[str, float]]] = {}
     for name, kind in kinds.items():
-        run = closed_loop(scenario, path.parent, kind)
-        n = run.log.n
-        tick = run.log.timing["controller_tick_us"][50:n]
-        single = run.log["phase"][50:n] != int(Phase.DOUBLE_SUPPORT)
+        per_run = []
+        for _ in range(max(loops, 1)):
+            run = closed_loop(scenario, path.parent, kind)
+            n = run.log.n
+            tick = run.log.timing["controller_tick_us"][50:n]
+            single = run.log["phase"][50:n] != int(Phase.DOUBLE_SUPPORT)
+            per_run.append(
+                {
+                    phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
+                    for phase, mask in (("double support", ~single), ("single support", single))
+                }
+            )
         out[name] = {
-            phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
-            for phase, mask in (("double support", ~single), ("single support", single))
+            phase: {
+                key: float(np.median([run[phase][key] for run in per_run]))
+                for key in ("median", "p90", "share")
+            }
+            for phase in ("double support", "single support")
         }
     return out
 
@@ -283,7 +299,7 @@ def main() -> None:
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
     }
     rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
-    by_phase = stepping_ticks(args.stepping, kinds)
+    by_phase = stepping_ticks(args.stepping, kinds, args.loops)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
 
     print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
@@ -327,7 +343,10 @@ def main() -> None:
     for name, value in rtf.items():
         each = ", ".join(f"{v:.2f}" for v in rtf_runs[name])
         print(f"  {name:12}{value:8.2f}   ({each})")
-    print(f"\nticks of a run that steps ({args.stepping.name}), by phase [us]")
+    print(
+        f"\nticks of a run that steps ({args.stepping.name}), by phase, median of"
+        f" {max(args.loops, 1)} runs [us]"
+    )
     print(f"  {'':22}{'closed form':>18}{'QP':>18}")
     for phase in ("double support", "single support"):
         cf, qp = by_phase["closed-form"][phase], by_phase["qp"][phase]
