@@ -52,7 +52,7 @@ from tasks.stepping import Phase
 from wbc.config.scenario import DistributionKind, QPConfig, ScenarioConfig, load_scenario
 from wbc.distribution.qp import available_solvers
 from wbc.distribution.types import DistributionRequest
-from wbc.runner.run import RunResult, make_distribution, make_setup, run_scenario
+from wbc.runner.run import RunResult, make_distribution, make_setup, normal_forces, run_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 #: Issue #6 targets [us] and real-time factors.
@@ -155,7 +155,7 @@ def replay(
         mujoco.mj_forward(plant.model, plant.data)
         reading = plant.read_sensors()
         contact, _ = plant.contacts()
-        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
+        normal = normal_forces(contact, robot)
         clock.clear()
         out = controller.step(reading, normal, clock)
         for name, start, end in zip(STAGES, clock[:-1], clock[1:], strict=True):

@@ -5,6 +5,7 @@ This is the top layer: it is the only place (with the CLI) that imports `tasks`.
 
 from __future__ import annotations
 
+import gc
 import itertools
 import json
 import math
@@ -22,6 +23,7 @@ from tasks.controller import ControllerSettings, Distribution, DisturbanceReject
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
+from tasks.warm_up import warm_up
 from wbc.config.robot import RobotConfig, load_robot
 from wbc.config.scenario import CopLimit, DistributionKind, QPConfig, ScenarioConfig, SteppingConfig
 from wbc.distribution.closed_form import ClosedFormDistribution
@@ -29,7 +31,7 @@ from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
-from wbc.plant.mujoco_plant import MujocoPlant, Push
+from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
 from wbc.runner.log import RunLog
 from wbc.runner.summary import (
@@ -176,6 +178,11 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
     )
 
 
+def normal_forces(contact: FootContact, robot: RobotModel) -> dict[str, float]:
+    """The measured vertical GRF of each foot [N], as the trigger and touchdown read it."""
+    return {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
+
+
 class Setup(NamedTuple):
     """Everything a run is made of, before its first tick."""
 
@@ -184,6 +191,18 @@ class Setup(NamedTuple):
     controller: DisturbanceRejectionController
     plant: MujocoPlant
     q0: np.ndarray
+
+
+def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind) -> int:
+    """`tasks.warm_up.warm_up` of the setup's controller on its plant as it stands (before
+    the first tick), the twin with a distribution of the scenario's; its ticks."""
+    contact, _ = setup.plant.contacts()
+    return warm_up(
+        setup.controller,
+        setup.plant.read_sensors(),
+        normal_forces(contact, setup.robot),
+        make_distribution(kind, scenario.controller.qp),
+    )
 
 
 def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionKind) -> Setup:
@@ -254,6 +273,13 @@ def run_scenario(
         log.timing[name]
         for name in ("controller_tick_us", "distribution_solve_us", "distribution_call_us")
     )
+    # Every compiled kernel a tick can reach is loaded now, by a twin of the controller,
+    # not in the first tick of each path (50-110 ms each; tasks/warm_up.py).
+    warm_up_setup(setup, scenario, kind)
+    # What exists now lives through the run: out of the collector's sight (until the
+    # loop ends), so that a collection in the loop scans only what the ticks make; before,
+    # 26 QP ticks of 5000 took 1-6 ms, about one per collection of the middle generation.
+    gc.freeze()
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
     try:
@@ -264,7 +290,7 @@ def run_scenario(
             if legs_touching:
                 leg_collision_ticks += 1
                 leg_collision_pairs.update(legs_touching)
-            normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
+            normal = normal_forces(contact, robot)
             tick_start = time.perf_counter_ns()
             out = controller.step(reading, normal)
             tick_ns = time.perf_counter_ns() - tick_start
@@ -331,6 +357,8 @@ def run_scenario(
         error = str(err)
     except KeyboardInterrupt:
         error = f"interrupted at t = {plant.time:.3f} s"
+    finally:
+        gc.unfreeze()
     wall = time.perf_counter() - wall_start
 
     steps = controller.stepping.steps if controller.stepping is not None else []
