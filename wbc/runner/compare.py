@@ -37,6 +37,7 @@ ROWS: tuple[tuple[str, str, str], ...] = (
     ("distribution_fallbacks", "QP fallbacks", "{}"),
     ("controller_tick_us_median", "controller tick, median [us]", "{:.0f}"),
     ("controller_tick_us_p90", "controller tick, p90 [us]", "{:.0f}"),
+    ("controller_tick_us_max", "controller tick, largest [us]", "{:.0f}"),
     ("realtime_factor", "real-time factor", "{:.2f}"),
 )
 

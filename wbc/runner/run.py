@@ -435,6 +435,7 @@ def summarise(
         ticks=n,
         controller_tick_us_median=float(np.median(tick_us)) if n else float("nan"),
         controller_tick_us_p90=float(np.percentile(tick_us, 90)) if n else float("nan"),
+        controller_tick_us_max=float(np.max(tick_us)) if n else float("nan"),
         realtime_factor=simulated / wall_s if wall_s > 0 else float("nan"),
         distribution_fallbacks=int(np.isin(status, [int(s) for s in FALLBACK_STATUSES]).sum()),
         error=error,

@@ -36,6 +36,7 @@ class RunSummary:
     ticks: int
     controller_tick_us_median: float
     controller_tick_us_p90: float
+    controller_tick_us_max: float
     realtime_factor: float
     distribution_fallbacks: int
     error: str | None
