@@ -1,0 +1,32 @@
+"""The README's benchmark command runs and prints its table (no time is asserted)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
+    out = tmp_path / "tick.json"
+    done = subprocess.run(
+        [sys.executable, str(REPO / "benchmarks" / "tick.py"), "--loops", "1", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=900,
+        check=True,
+    )
+    for heading in ("machine:", "stages of a tick", "alone, same ticks", "ratios", "issue #6"):
+        assert heading in done.stdout
+    payload = json.loads(out.read_text())
+    assert payload["machine"]["versions"]["daqp"]
+    assert payload["fast_path_share"]["qp"] == 1.0  # the push run: every tick compiled
+    for name in ("closed-form", "qp"):
+        assert payload["whole_tick_us"][name]["median"] > 0.0
+        single = payload["stepping_ticks_us"][name]["single support"]
+        assert 0.0 < single["share"] < 0.5  # the stepping run did step
+    assert payload["distributions_us"]["QP daqp_direct"]["fallbacks"] == 0
