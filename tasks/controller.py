@@ -225,13 +225,15 @@ def pelvis_hold_torques(
         rotation_des: desired pelvis orientation (upright at the stance heading).
         gains: PD gains [N m/rad], [N m s/rad].
     """
+    # log3 compiled (`rotation_vector`), called from here: a kernel of this file calling
+    # one of tasks/attitude.py's would keep a stale copy of it in numba's cache.
+    error = rotation_vector(base_rotation @ rotation_des.T)
     return _pelvis_yaw_torques(
         sole_jacobian,
         leg_v,
         base_rotation,
         base_angular_velocity_local,
-        rotation_des,
-        gains.kp,
+        -gains.kp * error[2],
         gains.kd,
     )
 
@@ -242,14 +244,12 @@ def _pelvis_yaw_torques(
     leg_v: np.ndarray,
     base_rotation: np.ndarray,
     base_angular_velocity_local: np.ndarray,
-    rotation_des: np.ndarray,
-    kp: float,
+    proportional: float,
     kd: float,
 ) -> np.ndarray:
-    """`pelvis_hold_torques` compiled: the yaw moment -kp e_z - kd w_z (world), e =
-    log3(R R_des^T) (`rotation_vector`), as the base wrench W_b = [0, R^T M], mapped to the
-    leg by -J_fl^T J_fb^-T W_b."""
-    proportional = -kp * rotation_vector(base_rotation @ rotation_des.T)[2]
+    """`pelvis_hold_torques` after the orientation error: the yaw moment
+    proportional - kd w_z (world), as the base wrench W_b = [0, R^T M], mapped to the leg
+    by -J_fl^T J_fb^-T W_b."""
     omega_z = 0.0
     for j in range(3):
         omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
