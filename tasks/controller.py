@@ -431,8 +431,7 @@ class DisturbanceRejectionController:
         heading = mean_angle(np.array([kin.sole_yaw[i] for i in feet]))
         extra = np.zeros(len(robot.actuated_joints))
         extra[robot.torso_joint_rows] = attitude_torques(
-            robot.frame_rotation(robot.torso_frame),
-            robot.angular_jacobian(robot.torso_frame),
+            *robot.torso_orientation(),
             v,
             self._torso_v,
             heading,

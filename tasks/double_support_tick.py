@@ -9,10 +9,10 @@ distribution:
 
 1. `support_and_posture`, the stages that do not depend on the controller's state:
    kinematics (`place_feet_into`: contact points, J_S of eq. (16), soles, CoM velocity; the
-   torso's rotation and angular Jacobian from the same pinocchio pass), support (the
-   support centre, the paper's origin of Sigma_W, the support polygon, the step gate's
-   capture-point excess), posture (the torso attitude PD of Section III-A) and the torque
-   map (eqs. (10), (16));
+   torso's rotation and angular Jacobian from the same pinocchio pass, `frame_orientation`),
+   support (the support centre, the paper's origin of Sigma_W, the support polygon, the
+   step gate's capture-point excess), posture (the torso attitude PD of Section III-A)
+   and the torque map (eqs. (10), (16));
 2. after the phase machine and the crouch have been advanced, `balance_law`: eqs.
    (17)-(19) with the CoP limited to its region (tasks/balance.py:`balance_command`).
 
@@ -25,11 +25,10 @@ own state (the last CoP) is a copy.
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`gather_placements`, `place_feet_into`,
-`monotone_chain`, `_project_one`, `_project_along_ray`, `_attitude_torques`,
-`_force_to_torque_and_bias_into`, `capture_point`, `mean_angle`, and the balance law's
-`gaf_and_cop` and `force_through_com`, which `balance_command` uses too); what is written
-here is what was Python in the staged path: the support centre and the torso's frame
-kinematics.
+`frame_orientation`, `monotone_chain`, `_project_one`, `_project_along_ray`,
+`_attitude_torques`, `_force_to_torque_and_bias_into`, `capture_point`, `mean_angle`, and
+the balance law's `gaf_and_cop` and `force_through_com`, which `balance_command` uses
+too); what is written here is what was Python in the staged path: the support centre.
 
 When the common case does not hold, `DoubleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead. A test replays
@@ -74,52 +73,13 @@ from wbc.distribution.hull import monotone_chain
 from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
+from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
 from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
-
-
-@numba.njit(cache=True)
-def torso_frame_kinematics(
-    joint_placement: np.ndarray,
-    frame_rotation: np.ndarray,
-    joint_jacobian: np.ndarray,
-    chain: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """World rotation and world angular-velocity Jacobian of the torso frame.
-
-    What pinocchio's `updateFramePlacement(...).rotation` and the angular rows of
-    `getFrameJacobian(..., LOCAL_WORLD_ALIGNED)` give, from the pass already made: the
-    frame's rotation is its joint's world rotation times its own placement's, and its
-    angular velocity under coordinate c is data.J's w_c if c moves the joint, else 0.
-
-    Args:
-        joint_placement: (4, 4) world placement of the frame's parent joint.
-        frame_rotation: (3, 3) the frame's rotation in that joint's frame.
-        joint_jacobian: (6, nv) pinocchio's data.J, linear rows first.
-        chain: (nv,) whether coordinate c moves the parent joint.
-
-    Returns:
-        rotation (3, 3), angular_jacobian (3, nv).
-    """
-    rotation = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            rotation[i, j] = (
-                joint_placement[i, 0] * frame_rotation[0, j]
-                + joint_placement[i, 1] * frame_rotation[1, j]
-                + joint_placement[i, 2] * frame_rotation[2, j]
-            )
-    nv = chain.shape[0]
-    angular_jacobian = np.zeros((3, nv))
-    for col in range(nv):
-        if chain[col]:
-            for i in range(3):
-                angular_jacobian[i, col] = joint_jacobian[3 + i, col]
-    return rotation, angular_jacobian
 
 
 @numba.njit(cache=True)
@@ -389,7 +349,7 @@ def support_and_posture(
         excess = math.hypot(capture[0] - x, capture[1] - y)
 
     heading = mean_angle(yaw)
-    rotation, angular_jacobian = torso_frame_kinematics(
+    rotation, angular_jacobian = frame_orientation(
         placements[n_feet], torso_rotation_in_joint, joint_jacobian, torso_chain
     )
     extra = np.zeros(actuated_v.shape[0])
@@ -477,7 +437,7 @@ def balance_law(
     return limited
 
 
-KERNELS = (torso_frame_kinematics, project_cop, tick_views, support_and_posture, balance_law)
+KERNELS = (project_cop, tick_views, support_and_posture, balance_law)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
@@ -489,6 +449,7 @@ CALLEE_FILES = tuple(
         monotone_chain,
         _project_one,
         place_feet_into,
+        frame_orientation,
         _force_to_torque_and_bias_into,
         capture_point,
     )
@@ -547,14 +508,9 @@ class DoubleSupportTick:
         self._com_world = data.com[0]
         self._placements = np.zeros((len(joints), 4, 4))
         self._placements[:, 3, 3] = 1.0
-        torso_chain = np.zeros(robot.nv, dtype=np.bool_)
-        for j in model.supports[torso.parentJoint]:
-            if j > 0:
-                moved = model.joints[j]
-                torso_chain[moved.idx_v : moved.idx_v + moved.nv] = True
         self._torso = (
-            torso.placement.rotation.copy(),
-            torso_chain,
+            robot.torso_in_joint,
+            robot.torso_chain,
             robot.actuated_v[robot.torso_joint_rows],
             robot.torso_joint_rows,
         )

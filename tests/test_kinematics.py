@@ -34,6 +34,23 @@ def test_points_and_contact_jacobian_match_per_frame_pinocchio(robot):
             assert abs(np.angle(np.exp(1j * (kin.sole_yaw[i] - yaw)))) < 1e-12
 
 
+def test_torso_orientation_is_pinocchios_frame_rotation_and_angular_jacobian(robot):
+    """`RobotModel.torso_orientation` (data.J and the torso joint's placement, compiled) is
+    what pinocchio's frame calls give, bit for bit, at random configurations: the staged
+    and the compiled tick take the torso's attitude this way and must match the calls they
+    replaced."""
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+        robot.update(q, rng.normal(size=robot.nv))
+        rotation, angular = robot.torso_orientation()
+        expected_rotation = robot.frame_rotation(robot.torso_frame)
+        expected_angular = pin.getFrameJacobian(robot.model, robot.data, robot.torso_frame, lwa)
+        np.testing.assert_array_equal(rotation, expected_rotation)
+        np.testing.assert_array_equal(angular, expected_angular[3:])
+
+
 def test_support_rows_pick_the_supporting_feet(robot, stance_q):
     kin = robot.update(stance_q, np.zeros(robot.nv))
     right = robot.support_rows(("right",))

@@ -15,6 +15,7 @@ import pinocchio as pin
 from wbc.config.robot import RobotConfig
 from wbc.errors import ModelError
 from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet
+from wbc.model.frame_kinematics import frame_orientation
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -139,12 +140,15 @@ class RobotModel:
         self._foot_frames = joint_frames(self.data, self.foot_joints)
         self._placements[:, 3, 3] = 1.0
         self._com = self.data.com[0]
-        chain = np.zeros((len(self.foot_joints), self.nv), dtype=np.bool_)
-        for f, joint in enumerate(self.foot_joints):
-            for j in self.model.supports[joint]:
-                if j > 0:
-                    moved = self.model.joints[j]
-                    chain[f, moved.idx_v : moved.idx_v + moved.nv] = True
+        chain = np.array([self._chain_of(joint) for joint in self.foot_joints])
+        # The torso frame, for `torso_orientation` (and the compiled double-support tick).
+        torso = frames[self.torso_frame]
+        self.torso_chain = self._chain_of(torso.parentJoint)
+        self.torso_in_joint = torso.placement.rotation.copy()
+        self._torso_joint_frames = joint_frames(self.data, (torso.parentJoint,))
+        self._torso_placement = np.zeros((1, 4, 4))
+        self._torso_placement[:, 3, 3] = 1.0
+        self._joint_jacobian = self.data.J  # a live view, like the placements'
         self.foot_geometry = FootGeometry(
             chain=chain,
             offsets=np.array(
@@ -154,6 +158,15 @@ class RobotModel:
             sole_offsets=np.array([frames[f].placement.translation for f in self.sole_frames]),
             sole_axes=np.array([frames[f].placement.rotation[:, 0] for f in self.sole_frames]),
         )
+
+    def _chain_of(self, joint: int) -> np.ndarray:
+        """(nv,) whether velocity coordinate c moves pinocchio joint `joint`."""
+        chain = np.zeros(self.nv, dtype=np.bool_)
+        for j in self.model.supports[joint]:
+            if j > 0:
+                moved = self.model.joints[j]
+                chain[moved.idx_v : moved.idx_v + moved.nv] = True
+        return chain
 
     def _joint(self, name: str) -> pin.JointModel:
         if not self.model.existJointName(name):
@@ -228,6 +241,15 @@ class RobotModel:
     def point_jacobian(self, frame: int) -> np.ndarray:
         """(3, nv) world-aligned linear Jacobian of a frame origin (after update)."""
         return pin.getFrameJacobian(self.model, self.data, frame, LWA)[:3]
+
+    def torso_orientation(self) -> tuple[np.ndarray, np.ndarray]:
+        """(3, 3) world rotation and (3, nv) world angular-velocity Jacobian of the torso
+        frame (after update), from the pass's data.J and the torso joint's placement
+        (`wbc/model/frame_kinematics.py`), as the compiled double-support tick takes them."""
+        gather_placements(*self._torso_joint_frames, self._torso_placement)
+        return frame_orientation(
+            self._torso_placement[0], self.torso_in_joint, self._joint_jacobian, self.torso_chain
+        )
 
     def frame_rotation(self, frame: int) -> np.ndarray:
         """(3, 3) world rotation of a frame (after update)."""
