@@ -9,6 +9,7 @@ import gc
 import itertools
 import json
 import math
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -275,6 +276,11 @@ def run_scenario(
     )
     # Every compiled kernel a tick can reach is loaded now, by a twin of the controller,
     # not in the first tick of each path (50-110 ms each; tasks/warm_up.py).
+    if progress:
+        print(
+            "warming up the controller (the first run after an install compiles its kernels)",
+            file=sys.stderr,
+        )
     warm_up_setup(setup, scenario, kind)
     # What exists now lives through the run: out of the collector's sight (until the
     # loop ends), so that a collection in the loop scans only what the ticks make; before,
