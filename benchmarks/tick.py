@@ -298,6 +298,16 @@ def main() -> None:
         / (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
     }
+    # What a tick costs beyond the library calls it makes, and the ticks in units of one
+    # warm-cache workload of this run: figures that do not move with the machine as much
+    # as microseconds do (docs/performance.md, "Two machines").
+    beyond = {
+        "qp_tick_beyond_library_calls_us": whole["qp"]["median"]
+        - (library["pinocchio"] + library["qp_solve"]),
+        "closed_form_tick_beyond_pinocchio_us": whole["closed-form"]["median"]
+        - library["pinocchio"],
+    }
+    in_workloads = {name: whole[name]["median"] / host["python_workload_us"] for name in kinds}
     rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
     by_phase = stepping_ticks(args.stepping, kinds, args.loops)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
@@ -357,6 +367,12 @@ def main() -> None:
     print("\nratios")
     for key, value in ratios.items():
         print(f"  {key:40}{value:6.2f}")
+    print("\nbeyond the library calls [us]")
+    for key, value in beyond.items():
+        print(f"  {key:40}{value:6.1f}")
+    print("\nwhole tick / the fixed Python workload of this run")
+    for name, value in in_workloads.items():
+        print(f"  {name:40}{value:6.2f}")
     checks = {
         f"QP tick median <= {TARGET_QP_TICK_US:g} us": whole["qp"]["median"] <= TARGET_QP_TICK_US,
         f"QP tick <= {TARGET_QP_OVER_LIBRARY:g} x (pinocchio + QP solve)": ratios[
@@ -384,6 +400,8 @@ def main() -> None:
             "realtime_factor_runs": rtf_runs,
             "stepping_ticks_us": by_phase,
             "ratios": ratios,
+            "beyond_library_us": beyond,
+            "tick_over_python_workload": in_workloads,
             "targets_met": checks,
             "wall_s": time.time() - started,
         }

@@ -20,7 +20,8 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         timeout=900,
         check=True,
     )
-    for heading in ("machine:", "stages of a tick", "alone, same ticks", "ratios", "issue #6"):
+    headings = ("machine:", "stages of a tick", "alone, same ticks", "ratios", "beyond the")
+    for heading in (*headings, "issue #6"):
         assert heading in done.stdout
     payload = json.loads(out.read_text())
     assert payload["machine"]["versions"]["daqp"]
@@ -30,3 +31,8 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         single = payload["stepping_ticks_us"][name]["single support"]
         assert 0.0 < single["share"] < 0.5  # the stepping run did step
     assert payload["distributions_us"]["QP daqp_direct"]["fallbacks"] == 0
+    # The QP tick costs more than its library calls alone, and more than the closed form's.
+    beyond = payload["beyond_library_us"]
+    assert beyond["qp_tick_beyond_library_calls_us"] > 0.0
+    ratio = payload["tick_over_python_workload"]
+    assert ratio["qp"] > ratio["closed-form"] > 0.0
