@@ -16,7 +16,10 @@ last CoP are not touched. The robot model's pinocchio Data is rewritten, as by a
 each tick computes it again from its own reading.
 
 Use: `warm_up(controller, reading, normal_force)` once before the first tick, with the
-robot standing (the runner does, `wbc.runner.run.run_scenario`).
+robot standing, then `gc.freeze()`, so that the garbage collector's passes during the ticks
+scan only the objects the ticks make (the runner does both, `wbc.runner.run.run_scenario`;
+without the freeze 26 QP ticks of 5000 took 1-6 ms there; the ticks make no reference
+cycles, so the collector frees nothing they would leave).
 """
 
 from __future__ import annotations
