@@ -72,7 +72,7 @@ from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
 from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
-from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
+from wbc.model.foot_kinematics import gather_placements, place_feet_into
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
@@ -496,17 +496,15 @@ class DoubleSupportTick:
 
     def __init__(self, controller: DisturbanceRejectionController) -> None:
         robot, settings = controller.robot, controller.settings
-        model, data = robot.model, robot.data
         self._robot = robot
         # The feet as `RobotModel.update` passes them to `place_feet`.
         self._feet = tuple(robot.foot_geometry)
-        torso = model.frames[robot.torso_frame]
-        joints = (*robot.foot_joints, torso.parentJoint)
-        # Live views of robot.data: they follow each pinocchio pass.
-        self._joint_frames = joint_frames(data, joints)
-        self._joint_jacobian = data.J
-        self._com_world = data.com[0]
-        self._placements = np.zeros((len(joints), 4, 4))
+        # Live views of robot.data (the feet's joints, then the torso's; data.J, data.com):
+        # they follow each pinocchio pass.
+        self._joint_frames = robot.joint_frames
+        self._joint_jacobian = robot.joint_jacobian
+        self._com_world = robot.data.com[0]
+        self._placements = np.zeros((len(robot.joint_frames.rotations), 4, 4))
         self._placements[:, 3, 3] = 1.0
         self._torso = (
             robot.torso_in_joint,

@@ -23,6 +23,7 @@ from tasks.swing import (
     CrossoverRule,
     FootGuard,
     capture_point,
+    guard_numbers,
     landing_point,
     min_jerk_path,
     predict_lipm,
@@ -506,10 +507,7 @@ class SteppingController:
             side,
             s.landing_margin,
             s.max_step_from_com,
-            s.guard.min_lateral_gap,
-            s.guard.max_reach,
-            crossover is not None,
-            0.0 if crossover is None else crossover.clearance,
+            *guard_numbers(s.guard, crossover),
         )
 
     def foot_to_keep(

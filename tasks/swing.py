@@ -91,9 +91,7 @@ def guard_target(
     max_reach: float,
 ) -> np.ndarray:
     """`FootGuard.apply` with the guard's two numbers [m]."""
-    forward, left = stance_frame(stance_yaw)
-    rel = target_xy - stance_xy
-    along, across = _dot(rel, forward), _dot(rel, left)
+    forward, left, along, across = _in_stance_frame(target_xy, stance_xy, stance_yaw)
     across = swing_side * min(max(swing_side * across, min_lateral_gap), max_reach)
     rel = along * forward + across * left
     if math.hypot(rel[0], rel[1]) > max_reach:
@@ -101,6 +99,17 @@ def guard_target(
         along = np.sign(along) * math.sqrt(max(max_reach**2 - across**2, 0.0))
         rel = along * forward + across * left
     return stance_xy + rel
+
+
+@numba.njit(cache=True)
+def _in_stance_frame(
+    target_xy: np.ndarray, stance_xy: np.ndarray, stance_yaw: float
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The stance foot's forward and left axes, and the target's coordinates along them
+    relative to the stance sole [m]."""
+    forward, left = stance_frame(stance_yaw)
+    rel = target_xy - stance_xy
+    return forward, left, _dot(rel, forward), _dot(rel, left)
 
 
 @numba.njit(cache=True)
@@ -226,10 +235,16 @@ def place_foot(
     not that far ahead already. Then the reach limit applies (`guarded_touchdown`).
     """
     return guarded_touchdown(
-        target_xy,
-        stance_xy,
-        stance_yaw,
-        swing_side,
+        target_xy, stance_xy, stance_yaw, swing_side, *guard_numbers(guard, crossover)
+    )
+
+
+def guard_numbers(
+    guard: FootGuard, crossover: CrossoverRule | None
+) -> tuple[float, float, bool, float]:
+    """The guard and the crossover rule as `guarded_touchdown` takes them: min_lateral_gap,
+    max_reach [m], may_cross, clearance [m] (0 when it may not cross)."""
+    return (
         guard.min_lateral_gap,
         guard.max_reach,
         crossover is not None,
@@ -250,9 +265,7 @@ def guarded_touchdown(
 ) -> tuple[np.ndarray, bool]:
     """`place_foot` with the guard's numbers and the crossover rule's clearance (used
     only if `may_cross`) [m]."""
-    forward, left = stance_frame(stance_yaw)
-    rel = target_xy - stance_xy
-    along, across = _dot(rel, forward), _dot(rel, left)
+    forward, left, along, across = _in_stance_frame(target_xy, stance_xy, stance_yaw)
     crosses = swing_side * across < min_lateral_gap
     if crosses and (not may_cross or along < -clearance):
         # Crossing behind the stance leg needs more hip extension than it has: clamp.

@@ -135,20 +135,18 @@ class RobotModel:
         counts = [len(points) for points in self.contact_frames]
         self.point_foot = np.repeat(np.arange(len(counts)), counts)
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
-        self._placements = np.zeros((len(self.foot_joints), 4, 4))
-        # Live views of self.data (pinocchio returns them; they follow each pass).
-        self._foot_frames = joint_frames(self.data, self.foot_joints)
-        self._placements[:, 3, 3] = 1.0
-        self._com = self.data.com[0]
-        chain = np.array([self._chain_of(joint) for joint in self.foot_joints])
-        # The torso frame, for `torso_orientation` (and the compiled double-support tick).
         torso = frames[self.torso_frame]
+        # Live views of self.data (pinocchio returns them; they follow each pass): the
+        # feet's joints, then the torso's parent joint (`torso_orientation`; the compiled
+        # double-support tick reads the same views).
+        self.joint_frames = joint_frames(self.data, (*self.foot_joints, torso.parentJoint))
+        self.joint_jacobian = self.data.J
+        self._com = self.data.com[0]
+        self._placements = np.zeros((len(self.foot_joints) + 1, 4, 4))  # update writes them
+        self._placements[:, 3, 3] = 1.0
+        chain = np.array([self._chain_of(joint) for joint in self.foot_joints])
         self.torso_chain = self._chain_of(torso.parentJoint)
         self.torso_in_joint = torso.placement.rotation.copy()
-        self._torso_joint_frames = joint_frames(self.data, (torso.parentJoint,))
-        self._torso_placement = np.zeros((1, 4, 4))
-        self._torso_placement[:, 3, 3] = 1.0
-        self._joint_jacobian = self.data.J  # a live view, like the placements'
         self.foot_geometry = FootGeometry(
             chain=chain,
             offsets=np.array(
@@ -220,9 +218,13 @@ class RobotModel:
         pin.computeJointJacobians(model, data, q)  # includes the forward kinematics
         com_jacobian = pin.jacobianCenterOfMass(model, data, False)  # from the pass above
         placements = self._placements
-        gather_placements(*self._foot_frames, placements)
+        gather_placements(*self.joint_frames, placements)
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
-            placements, data.J, com_jacobian, v, self.foot_geometry
+            placements[: len(self.foot_joints)],
+            self.joint_jacobian,
+            com_jacobian,
+            v,
+            self.foot_geometry,
         )
         return KinematicState(
             com=self._com.copy(),
@@ -244,11 +246,11 @@ class RobotModel:
 
     def torso_orientation(self) -> tuple[np.ndarray, np.ndarray]:
         """(3, 3) world rotation and (3, nv) world angular-velocity Jacobian of the torso
-        frame (after update), from the pass's data.J and the torso joint's placement
-        (`wbc/model/frame_kinematics.py`), as the compiled double-support tick takes them."""
-        gather_placements(*self._torso_joint_frames, self._torso_placement)
+        frame (after update), from the pass's data.J and the torso joint's placement that
+        `update` gathered (`wbc/model/frame_kinematics.py`), as the compiled double-support
+        tick takes them."""
         return frame_orientation(
-            self._torso_placement[0], self.torso_in_joint, self._joint_jacobian, self.torso_chain
+            self._placements[-1], self.torso_in_joint, self.joint_jacobian, self.torso_chain
         )
 
     def frame_rotation(self, frame: int) -> np.ndarray:
