@@ -23,7 +23,7 @@ from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
 from tasks.double_support_tick import DoubleSupportTick, project_cop
 from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.distribution.polygon import support_polygon
-from wbc.runner.run import make_setup, run_scenario
+from wbc.runner.run import make_setup, normal_forces, run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RTOL = 1e-9
@@ -111,7 +111,7 @@ def replay(window: Window, kind: DistributionKind) -> Replay:
     fast_setup = make_setup(scenario, path.parent, kind)
     fast_controller = fast_setup.controller
     tick = DoubleSupportTick(fast_controller)
-    plant, feet = staged.plant, staged.robot.foot_names
+    plant = staged.plant
     qpos, qvel, t = run.log["qpos"], run.log["qvel"], run.log["t"]
     taken, worst, worst_signal = 0, 0.0, ""
     for i in range(window.start, window.end):
@@ -120,7 +120,7 @@ def replay(window: Window, kind: DistributionKind) -> Replay:
         mujoco.mj_forward(plant.model, plant.data)
         reading = plant.read_sensors()
         contact, _ = plant.contacts()
-        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(feet)}
+        normal = normal_forces(contact, staged.robot)
         expected = staged.controller.step(reading, normal, clock=[])  # the staged path
         has_stepping = fast_controller.stepping is not None
         before = state_of(fast_controller) if has_stepping else None
@@ -180,7 +180,7 @@ def test_controller_step_takes_the_fast_path_when_it_applies():
     setup = make_setup(scenario, path.parent, DistributionKind.CLOSED_FORM)
     reading = setup.plant.read_sensors()
     contact, _ = setup.plant.contacts()
-    normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(setup.robot.foot_names)}
+    normal = normal_forces(contact, setup.robot)
     calls = []
     tick = setup.controller._double_support_tick
     original = tick.step
@@ -247,13 +247,12 @@ def test_the_compiled_tick_writes_in_place_and_keeps_no_state_in_its_buffer():
     scenario = load_scenario(path).model_copy(update={"duration": 0.05})
     setup = make_setup(scenario, path.parent, DistributionKind.QP)
     controller, plant = setup.controller, setup.plant
-    feet = setup.robot.foot_names
     tick = controller._double_support_tick
     outputs, kept = [], []
     for _ in range(2):
         reading = plant.read_sensors()
         contact, _ = plant.contacts()
-        normal = {name: float(contact.grf[n, 2]) for n, name in enumerate(feet)}
+        normal = normal_forces(contact, setup.robot)
         out = tick.step(controller, reading, normal)
         assert out is not None
         outputs.append(out)
