@@ -21,6 +21,15 @@ from proxsuite import proxqp
 
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.constraints import constraint_violation, project_onto_constraints
+from wbc.distribution.daqp_c import AVAILABLE as C_API_AVAILABLE
+from wbc.distribution.daqp_c import (
+    UPDATE_D,
+    UPDATE_M,
+    UPDATE_RINV,
+    UPDATE_V,
+    DaqpWorkspace,
+    ProblemArrays,
+)
 from wbc.distribution.qp_kernels import daqp_limits
 from wbc.distribution.qp_problem import (
     DAQP_DIRECT,
@@ -153,34 +162,108 @@ _SOLVED = DistributionStatus.SOLVED
 _DAQP_INF = 1e30
 
 
+class _ModelWorkspace:
+    """A DAQP workspace through DAQP's Python interface, ``daqp.Model`` (any daqp)."""
+
+    def __init__(self, qp: ForceQP, rows: np.ndarray, limits: tuple, settings: dict) -> None:
+        upper, lower, sense = limits
+        self._model = daqp.Model()
+        self.setup_flag, _ = self._model.setup(qp.P, qp.q, rows, upper, lower, sense)
+        self._model.settings = settings
+        self._fresh = True
+
+    def solve(
+        self, qp: ForceQP, rows: np.ndarray, limits: tuple, new_hessian: bool
+    ) -> tuple[np.ndarray | None, int, int]:
+        """Update with this tick's arrays (not right after setup) and solve: x, exitflag,
+        iterations (x None and the update's flag if the update failed)."""
+        model = self._model
+        if not self._fresh:
+            upper, lower, _ = limits
+            if new_hessian:
+                flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=lower)
+            else:
+                flag = model.update(f=qp.q, A=rows, bupper=upper, blower=lower)
+            if flag < 0:
+                return None, flag, 0
+        self._fresh = False
+        x, _, exitflag, info = model.solve()
+        return x, exitflag, int(info["iterations"])
+
+
+class _CWorkspace:
+    """The same workspace driven through DAQP's C API (:mod:`wbc.distribution.daqp_c`):
+    the same C calls on the same arrays, without ``daqp.Model``'s Python around them."""
+
+    def __init__(self, qp: ForceQP, rows: np.ndarray, limits: tuple, settings: dict) -> None:
+        upper, lower, sense = limits
+        self._arrays = (qp.P, qp.q, rows)
+        self._work = DaqpWorkspace(
+            ProblemArrays(qp.P, qp.q, rows, upper, lower),
+            sense,
+            settings["primal_tol"],
+            settings["iter_limit"],
+        )
+        self.setup_flag = self._work.setup_flag
+        self._fresh = True
+
+    def solve(
+        self, qp: ForceQP, rows: np.ndarray, limits: tuple, new_hessian: bool
+    ) -> tuple[np.ndarray | None, int, int]:
+        """As :meth:`_ModelWorkspace.solve`."""
+        work, mask = self._work, 0
+        if not self._fresh:
+            P, q, known_rows = self._arrays
+            if qp.P is not P or qp.q is not q or rows is not known_rows:
+                upper, lower, _ = limits
+                work.point_to(ProblemArrays(qp.P, qp.q, rows, upper, lower))
+                self._arrays = (qp.P, qp.q, rows)
+            mask = UPDATE_M | UPDATE_V | UPDATE_D | (UPDATE_RINV if new_hessian else 0)
+        self._fresh = False
+        exitflag, iterations = work.solve(mask)
+        return (work.x.copy() if exitflag >= 0 else None), exitflag, iterations
+
+
 class DaqpBackend:
-    """DAQP through one reused ``daqp.Model``, warm-started from the last working set.
+    """DAQP on one reused workspace, warm-started from the last working set.
 
     DAQP is a dual active-set solver: its answers are exact to round-off, and on these
     small dense problems it was several times faster than proxsuite here (see
     benchmarks/distribution.py). ``daqp.solve`` allocates, sets up and frees a workspace
-    on every call; the model keeps its workspace and its working set from tick to tick,
-    so a tick is one ``update`` and one ``solve``. The Hessian is diagonal and constant
+    on every call; the workspace here is kept with its working set from tick to tick,
+    so a tick is one update and one solve. The Hessian is diagonal and constant
     (see :class:`~wbc.distribution.qp_problem.ForceQP`), so it is given at setup only
     (again only if a QP brings a different one): DAQP then skips the factorisation and
     scales the constraint rows by its diagonal, O(rows x n), instead of forming
     G R^-1. Without torque slacks, where the lower torque rows of G are the upper ones
     negated (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one
     two-sided row; its rows are then a prefix of the QP's own [A; G] array (no copy).
-    The model is set up again when the shape changes (points, hull edges, slacks).
+    The workspace is set up again when the shape changes (points, hull edges, slacks).
     Bounds are passed only when the QP has finite ones. What follows from the QP's
     layout (DAQP's rows, the arguments of its limits) is derived again only for a
     ForceQP object other than the last one: the builder returns the same object, its
     arrays rewritten, while the shape stays.
 
-    A tick the model does not solve is solved again by ``daqp.solve`` from scratch: on
-    a degenerate QP (all points loaded alike, many multipliers equal) the model ended
+    The workspace is driven through DAQP's C API where :data:`daqp_c.AVAILABLE` (the
+    mirrored daqp release), else through ``daqp.Model``: the same C calls either way,
+    the same answers bit for bit, the first without 15 us of Python a tick.
+
+    A tick the workspace does not solve is solved again by ``daqp.solve`` from scratch:
+    on a degenerate QP (all points loaded alike, many multipliers equal) the model ended
     in exitflag 4 after 85 iterations, warm or cold, where ``daqp.solve`` took 49.
+
+    Args:
+        settings: the QP settings (max_iter).
+        c_api: drive DAQP through its C API; default: where available.
     """
 
-    def __init__(self, settings: QPSettings) -> None:
+    def __init__(self, settings: QPSettings, c_api: bool | None = None) -> None:
         self._settings = {"primal_tol": 1e-10, "iter_limit": max(1000, settings.max_iter)}
-        self._model: daqp.Model | None = None
+        if c_api and not C_API_AVAILABLE:
+            raise ValueError("DaqpBackend: DAQP's C API is not usable with this daqp")
+        self.c_api = C_API_AVAILABLE if c_api is None else c_api
+        self._workspace_type = _CWorkspace if self.c_api else _ModelWorkspace
+        self._model: _CWorkspace | _ModelWorkspace | None = None
         self._shape: tuple[int, int, int, int, int] | None = None
         self._hessian = np.zeros((0, 0))
         self._upper = np.zeros(0)
@@ -219,31 +302,30 @@ class DaqpBackend:
     def solve(self, qp: ForceQP) -> SolverOutput:
         if qp is not self._qp:
             self._derive(qp)
-        rows, upper, lower = self._rows, self._upper, self._lower
+        rows, limits = self._rows, (self._upper, self._lower, self._sense)
         daqp_limits(*self._limits)
         model = self._model
+        new_hessian = False
         if model is None:
-            model = daqp.Model()
-            flag, _ = model.setup(qp.P, qp.q, rows, upper, lower, self._sense)
-            model.settings = self._settings
+            model = self._workspace_type(qp, rows, limits, self._settings)
+            flag = model.setup_flag
             self._hessian = qp.P
-        elif qp.P is self._hessian or np.array_equal(qp.P, self._hessian):
-            flag = model.update(f=qp.q, A=rows, bupper=upper, blower=lower)
         else:
-            flag = model.update(H=qp.P, f=qp.q, A=rows, bupper=upper, blower=lower)
-            self._hessian = qp.P
+            flag = 0
+            if not (qp.P is self._hessian or np.array_equal(qp.P, self._hessian)):
+                new_hessian = True
+                self._hessian = qp.P
         iterations = 0
         if flag >= 0:
-            x, _, exitflag, info = model.solve()
-            iterations = int(info["iterations"])
+            x, exitflag, iterations = model.solve(qp, rows, limits, new_hessian)
             if exitflag == 1:
                 self._model = model
                 return SolverOutput(x, True, iterations, "exitflag 1")
         # Not solved (or P not positive definite): once more from scratch, and a fresh
-        # model next tick.
+        # workspace next tick.
         self._model = None
         x, _, exitflag, info = daqp.solve(
-            qp.P, qp.q, rows, upper, lower, self._sense, **self._settings
+            qp.P, qp.q, rows, self._upper, self._lower, self._sense, **self._settings
         )
         converged = exitflag == 1
         iterations += int(info["iterations"])

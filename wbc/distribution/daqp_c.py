@@ -1,0 +1,233 @@
+"""DAQP's C functions called from compiled code: a tick's update and solve without Python.
+
+`daqp.Model`, DAQP's Python interface, keeps one workspace from tick to tick, as
+`DaqpBackend` needs. Each of its calls costs Python around the C work: in the closed loop
+of a push run (benchmarks/tick.py's scenario, session 6) `update(f=, A=, bupper=,
+blower=)` took 12 us and `solve()` 6.5 us, where the C functions they call
+(`daqp_update_ldp`, `daqp_solve`) take about 8 us together. `DaqpWorkspace` holds a
+workspace of its own and `update_and_solve` calls the same two C functions from a numba
+kernel, on the same arrays in the same order: the answers are DAQP's, bit for bit
+(tests/test_daqp_c.py replays a push run's QPs through both).
+
+DAQP's Python wheel exports its C API (the symbols of csrc/src/api.c and utils.c); the
+kernels bind them by name (`llvmlite.binding.add_symbol`, `numba.types.ExternalFunction`),
+so numba's cache keeps working across processes. What is mirrored here by hand, from
+DAQP 0.11.0's csrc/include/types.h and api.h, is only what crosses the boundary:
+
+- `DAQPProblem` (80 bytes), written here once per setup: sizes and the pointers to the
+  backend's arrays (H, f, A, bupper, blower, sense);
+- `DAQPResult` (64 bytes): the pointers to x and lambda, read back exitflag and iter;
+- of `DAQPWorkspace` (328 bytes) only its size, to allocate it, and where its pointer to
+  `DAQPSettings` sits (offset 224), to set two settings: primal_tol (offset 0) and
+  iter_limit (offset 44). Everything else in the workspace is DAQP's own.
+
+`AVAILABLE` says whether this applies: the installed daqp is 0.11.0 (the version the
+mirror was read from; pyproject.toml pins it) and a workspace's default settings read
+back where the mirror puts them. Where it does not, `DaqpBackend` keeps `daqp.Model`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.metadata
+import weakref
+from typing import NamedTuple
+
+import daqp
+import llvmlite.binding as llvm
+import numba
+import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+MIRRORED_VERSION = "0.11.0"
+"""The daqp release whose headers the layouts below were read from."""
+
+PROBLEM_BYTES = 80
+# DAQPProblem: int n, m, ms; then the pointers H, f, A, bupper, blower, sense,
+# break_points (8 bytes each from offset 16); int nh (72), problem_type (76).
+PROBLEM_INTS = {"n": 0, "m": 1, "ms": 2, "nh": 18, "problem_type": 19}
+PROBLEM_POINTERS = {"H": 2, "f": 3, "A": 4, "bupper": 5, "blower": 6, "sense": 7}
+RESULT_BYTES = 64
+# DAQPResult: x (0), lam (8), fval, soft_slack; int exitflag (32), iter (36), nodes.
+RESULT_EXITFLAG, RESULT_ITER = 8, 9  # as int32 indices
+WORKSPACE_BYTES = 328
+SETTINGS_OFFSET = 224  # DAQPWorkspace.settings, a DAQPSettings*
+SETTINGS_BYTES = 136
+# DAQPSettings: double primal_tol; int cycle_tol, iter_limit (byte offsets).
+PRIMAL_TOL_AT, CYCLE_TOL_AT, ITER_LIMIT_AT = 0, 40, 44
+DEFAULT_PRIMAL_TOL, DEFAULT_CYCLE_TOL, DEFAULT_ITER_LIMIT = 1e-6, 10, 10000
+UPDATE_RINV, UPDATE_M, UPDATE_V, UPDATE_D = 1, 2, 4, 8
+"""daqp_update_ldp's mask bits (constants.h): new H, A, f, bounds."""
+
+_library = ctypes.CDLL(daqp.__file__)
+_C_FUNCTIONS = {
+    "setup_daqp": (ctypes.c_int, [ctypes.c_void_p] * 3),
+    "allocate_daqp_settings": (None, [ctypes.c_void_p]),
+    "free_daqp_workspace": (None, [ctypes.c_void_p]),
+    "free_daqp_ldp": (None, [ctypes.c_void_p]),
+    "daqp_update_ldp": (ctypes.c_int, [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p]),
+    "daqp_solve": (None, [ctypes.c_void_p] * 2),
+}
+for _name, (_restype, _argtypes) in _C_FUNCTIONS.items():
+    _function = getattr(_library, _name)
+    _function.restype, _function.argtypes = _restype, _argtypes
+    llvm.add_symbol(_name, ctypes.cast(_function, ctypes.c_void_p).value)
+
+_update_ldp = types.ExternalFunction(
+    "daqp_update_ldp", types.int32(types.int32, types.voidptr, types.voidptr)
+)
+_solve = types.ExternalFunction("daqp_solve", types.void(types.voidptr, types.voidptr))
+
+
+@intrinsic
+def _pointer(typingctx, address):
+    """The address (an integer) as a void*."""
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.voidptr))
+
+    return types.voidptr(types.intp), codegen
+
+
+@numba.njit(cache=True)
+def update_and_solve(
+    mask: int, work: int, problem: int, result: int, result_ints: np.ndarray
+) -> tuple[int, int]:
+    """`daqp.Model.update` (with the arrays `mask` names, in place) then `solve`, in C.
+
+    Args:
+        mask: daqp_update_ldp's bits for what changed (UPDATE_*); 0: no update.
+        work, problem, result: addresses of a DaqpWorkspace's three structs.
+        result_ints: the result struct as int32 (exitflag, iterations are read back).
+
+    Returns:
+        (exitflag, iterations): daqp_update_ldp's flag and 0 if it failed (< 0), else
+        daqp_solve's exitflag (1: solved) and iterations.
+    """
+    if mask != 0:  # as daqp.Model: solve() right after setup() updates nothing
+        flag = _update_ldp(mask, _pointer(work), _pointer(problem))
+        if flag < 0:
+            return flag, 0
+    _solve(_pointer(result), _pointer(work))
+    return result_ints[RESULT_EXITFLAG], result_ints[RESULT_ITER]
+
+
+class ProblemArrays(NamedTuple):
+    """The arrays of min 1/2 x^T H x + f^T x s.t. blower <= [x[:ms]; A x] <= bupper:
+    H (n, n), f (n,), A (mA, n), bupper and blower (m,), C-contiguous float64."""
+
+    H: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    bupper: np.ndarray
+    blower: np.ndarray
+
+
+class DaqpWorkspace:
+    """One DAQP workspace on caller-owned arrays, as `daqp.Model.setup` makes it.
+
+    The problem is set up on the arrays given, not on copies: write new values into them
+    and call `solve` with the mask of what changed. `point_to` re-points the problem at
+    other arrays of the same shapes. `x` holds the last solution (overwritten by the
+    next solve).
+
+    Args:
+        arrays: the problem, held while pointed at.
+        sense: (m,) int32 constraint kinds (5 for an equality), held for the
+            workspace's life.
+        primal_tol, iter_limit: DAQP's settings of those names.
+
+    Attributes:
+        setup_flag: DAQP's setup exitflag; below 0 the setup failed and `solve` raises.
+    """
+
+    def __init__(
+        self, arrays: ProblemArrays, sense: np.ndarray, primal_tol: float, iter_limit: int
+    ) -> None:
+        n, m = arrays.f.shape[0], arrays.bupper.shape[0]
+        self._work = np.zeros(WORKSPACE_BYTES, dtype=np.uint8)
+        self._problem = np.zeros(PROBLEM_BYTES, dtype=np.uint8)
+        sizes = self._problem.view(np.int32)
+        sizes[PROBLEM_INTS["n"]], sizes[PROBLEM_INTS["m"]] = n, m
+        sizes[PROBLEM_INTS["ms"]] = m - arrays.A.shape[0]
+        self._sense = sense
+        self.point_to(arrays)
+        self._problem.view(np.int64)[PROBLEM_POINTERS["sense"]] = sense.ctypes.data
+        self.x, self._lam = np.zeros(n), np.zeros(m)
+        self._result = np.zeros(RESULT_BYTES, dtype=np.uint8)
+        self._result.view(np.int64)[0:2] = self.x.ctypes.data, self._lam.ctypes.data
+        self._result_ints = self._result.view(np.int32)
+        work = self._work.ctypes.data
+        # Freed with the object, as daqp.Model's __dealloc__ does (both calls are safe
+        # on what a failed setup has already freed).
+        weakref.finalize(self, _free_workspace, self._work)
+        self.setup_flag = int(_library.setup_daqp(self._problem.ctypes.data, work, None))
+        self._addresses = (work, self._problem.ctypes.data, self._result.ctypes.data)
+        if self.setup_flag < 0:
+            return  # DAQP has freed what it allocated; solve() refuses
+        settings = _settings_of(self._work)
+        settings[PRIMAL_TOL_AT : PRIMAL_TOL_AT + 8].view(np.float64)[0] = primal_tol
+        settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] = iter_limit
+
+    def point_to(self, arrays: ProblemArrays) -> None:
+        """Set the problem on these arrays (the shapes of setup's)."""
+        for name, array in arrays._asdict().items():
+            if not (array.flags.c_contiguous and array.dtype == np.float64):
+                raise ValueError(f"DaqpWorkspace: {name} must be C-contiguous float64")
+        self._arrays = arrays  # alive while pointed at
+        pointers = self._problem.view(np.int64)
+        for name, array in arrays._asdict().items():
+            pointers[PROBLEM_POINTERS[name]] = array.ctypes.data
+
+    def solve(self, mask: int) -> tuple[int, int]:
+        """Refresh what `mask` names (UPDATE_*) from the arrays, then solve.
+
+        Returns:
+            (exitflag, iterations); exitflag 1: solved, the solution in `x`.
+
+        Raises:
+            RuntimeError: if the setup failed (a solve would read freed memory).
+        """
+        if self.setup_flag < 0:
+            raise RuntimeError(f"DAQP setup failed (exitflag {self.setup_flag})")
+        return update_and_solve(mask, *self._addresses, self._result_ints)
+
+
+def _free_workspace(work: np.ndarray) -> None:
+    _library.free_daqp_workspace(work.ctypes.data)
+    _library.free_daqp_ldp(work.ctypes.data)
+
+
+def _settings_of(work: np.ndarray) -> np.ndarray:
+    """The DAQPSettings the workspace points to, as bytes (a view of DAQP's memory)."""
+    address = int(work[SETTINGS_OFFSET : SETTINGS_OFFSET + 8].view(np.int64)[0])
+    if address == 0:
+        raise RuntimeError("DAQP workspace has no settings")
+    return np.frombuffer((ctypes.c_char * SETTINGS_BYTES).from_address(address), np.uint8)
+
+
+def _layout_holds() -> bool:
+    """Whether this daqp is the mirrored one and its default settings read back where
+    the mirror puts them (a workspace's settings pointer, primal_tol, cycle_tol,
+    iter_limit)."""
+    try:
+        if importlib.metadata.version("daqp") != MIRRORED_VERSION:
+            return False
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    work = np.zeros(WORKSPACE_BYTES, dtype=np.uint8)
+    _library.allocate_daqp_settings(work.ctypes.data)
+    try:
+        settings = _settings_of(work)
+        return (
+            settings[PRIMAL_TOL_AT : PRIMAL_TOL_AT + 8].view(np.float64)[0] == DEFAULT_PRIMAL_TOL
+            and settings[CYCLE_TOL_AT : CYCLE_TOL_AT + 4].view(np.int32)[0] == DEFAULT_CYCLE_TOL
+            and settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] == DEFAULT_ITER_LIMIT
+        )
+    finally:
+        _free_workspace(work)
+
+
+AVAILABLE = _layout_holds()
+"""Whether `DaqpWorkspace` may be used with the installed daqp."""
