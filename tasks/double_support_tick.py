@@ -43,8 +43,6 @@ unless it is None.
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
 import inspect
 import math
 import time
@@ -67,6 +65,7 @@ from tasks.controller import ControlOutput, DisturbanceRejectionController
 from tasks.cop_region import _project_along_ray
 from tasks.stepping import Phase
 from tasks.swing import capture_point
+from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
@@ -458,25 +457,9 @@ CALLEE_FILES = tuple(
 
 
 def drop_stale_cache() -> bool:
-    """Drop this module's cached kernels if a kernel they call has changed; whether it did.
-
-    numba checks a cached kernel against its own file only, while the callees from other
-    files are compiled into it: after an edit of, say, wbc/distribution/polygon.py the
-    cache here would keep the old `_project_one`, and the compiled tick would silently
-    differ from the staged one. A digest of the callees' files is kept beside the cache.
-    """
-    digest = hashlib.sha256(b"".join(path.read_bytes() for path in CALLEE_FILES)).hexdigest()
-    stamp = Path(support_and_posture._cache.cache_path) / f"{Path(__file__).stem}.callees"
-    try:
-        if stamp.read_text() == digest:
-            return False
-    except OSError:
-        pass  # no stamp yet
-    for kernel in KERNELS:
-        kernel._cache.flush()
-    with contextlib.suppress(OSError):  # read-only: numba does not cache there either
-        stamp.write_text(digest)
-    return True
+    """Drop this module's cached kernels if a kernel they call has changed; whether it did
+    (`wbc.kernel_cache.drop_stale_cache`)."""
+    return kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
 drop_stale_cache()

@@ -115,7 +115,7 @@ def test_an_infeasible_problem_gives_daqp_models_exitflag() -> None:
     work = daqp_c.DaqpWorkspace(
         daqp_c.ProblemArrays(H, f, A, upper, lower), sense.copy(), 1e-6, 10000
     )
-    exitflag, _ = work.solve(0)
+    exitflag, _, _ = work.solve(0)
     assert exitflag == model_exitflag < 0
 
 

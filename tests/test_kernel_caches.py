@@ -2,7 +2,7 @@
 kernel of another file keeps the callee compiled in, and after that file is edited the
 cache would still hold the old callee. Such calls are allowed only from a module that keeps
 a digest of its callees' files and drops its cache when one changes (`CALLEE_FILES`,
-`drop_stale_cache`: tasks/double_support_tick.py)."""
+`wbc.kernel_cache.drop_stale_cache`)."""
 
 from __future__ import annotations
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib.metadata
+import time
 import weakref
 from typing import NamedTuple
 
@@ -74,6 +75,15 @@ for _name, (_restype, _argtypes) in _C_FUNCTIONS.items():
     _function.restype, _function.argtypes = _restype, _argtypes
     llvm.add_symbol(_name, ctypes.cast(_function, ctypes.c_void_p).value)
 
+# The clock of time.perf_counter (CLOCK_MONOTONIC on Linux), read inside the kernel so
+# that a tick's solver time is the C calls' alone.
+_libc = ctypes.CDLL(None)
+_libc.clock_gettime.restype = ctypes.c_int
+_libc.clock_gettime.argtypes = [ctypes.c_int, ctypes.c_void_p]
+llvm.add_symbol("clock_gettime", ctypes.cast(_libc.clock_gettime, ctypes.c_void_p).value)
+MONOTONIC = time.CLOCK_MONOTONIC
+
+_clock_gettime = types.ExternalFunction("clock_gettime", types.int32(types.int32, types.voidptr))
 _update_ldp = types.ExternalFunction(
     "daqp_update_ldp", types.int32(types.int32, types.voidptr, types.voidptr)
 )
@@ -91,26 +101,42 @@ def _pointer(typingctx, address):
 
 
 @numba.njit(cache=True)
+def _now_ns(timespec: np.ndarray) -> int:
+    """CLOCK_MONOTONIC now [ns], through `timespec` (2 int64: seconds, nanoseconds)."""
+    _clock_gettime(MONOTONIC, _pointer(timespec.ctypes.data))
+    return timespec[0] * 1_000_000_000 + timespec[1]
+
+
+@numba.njit(cache=True)
 def update_and_solve(
-    mask: int, work: int, problem: int, result: int, result_ints: np.ndarray
-) -> tuple[int, int]:
+    mask: int,
+    work: int,
+    problem: int,
+    result: int,
+    result_ints: np.ndarray,
+    timespec: np.ndarray,
+) -> tuple[int, int, int]:
     """`daqp.Model.update` (with the arrays `mask` names, in place) then `solve`, in C.
 
     Args:
         mask: daqp_update_ldp's bits for what changed (UPDATE_*); 0: no update.
         work, problem, result: addresses of a DaqpWorkspace's three structs.
         result_ints: the result struct as int32 (exitflag, iterations are read back).
+        timespec: (2,) int64 scratch for the clock.
 
     Returns:
-        (exitflag, iterations): daqp_update_ldp's flag and 0 if it failed (< 0), else
-        daqp_solve's exitflag (1: solved) and iterations.
+        (exitflag, iterations, elapsed): daqp_update_ldp's flag and 0 if it failed
+        (< 0), else daqp_solve's exitflag (1: solved) and iterations; the wall time of
+        the two C calls [ns].
     """
+    start = _now_ns(timespec)
     if mask != 0:  # as daqp.Model: solve() right after setup() updates nothing
         flag = _update_ldp(mask, _pointer(work), _pointer(problem))
         if flag < 0:
-            return flag, 0
+            return flag, 0, _now_ns(timespec) - start
     _solve(_pointer(result), _pointer(work))
-    return result_ints[RESULT_EXITFLAG], result_ints[RESULT_ITER]
+    elapsed = _now_ns(timespec) - start
+    return result_ints[RESULT_EXITFLAG], result_ints[RESULT_ITER], elapsed
 
 
 class ProblemArrays(NamedTuple):
@@ -163,7 +189,15 @@ class DaqpWorkspace:
         # on what a failed setup has already freed).
         weakref.finalize(self, _free_workspace, self._work)
         self.setup_flag = int(_library.setup_daqp(self._problem.ctypes.data, work, None))
-        self._addresses = (work, self._problem.ctypes.data, self._result.ctypes.data)
+        self.solver_arguments = (
+            work,
+            self._problem.ctypes.data,
+            self._result.ctypes.data,
+            self._result_ints,
+            np.zeros(2, dtype=np.int64),
+        )
+        """`update_and_solve`'s arguments after the mask: addresses, valid while this
+        object lives (keep it, not only these)."""
         if self.setup_flag < 0:
             return  # DAQP has freed what it allocated; solve() refuses
         settings = _settings_of(self._work)
@@ -180,18 +214,19 @@ class DaqpWorkspace:
         for name, array in arrays._asdict().items():
             pointers[PROBLEM_POINTERS[name]] = array.ctypes.data
 
-    def solve(self, mask: int) -> tuple[int, int]:
+    def solve(self, mask: int) -> tuple[int, int, int]:
         """Refresh what `mask` names (UPDATE_*) from the arrays, then solve.
 
         Returns:
-            (exitflag, iterations); exitflag 1: solved, the solution in `x`.
+            (exitflag, iterations, elapsed [ns]) of `update_and_solve`; exitflag 1:
+            solved, the solution in `x`.
 
         Raises:
             RuntimeError: if the setup failed (a solve would read freed memory).
         """
         if self.setup_flag < 0:
             raise RuntimeError(f"DAQP setup failed (exitflag {self.setup_flag})")
-        return update_and_solve(mask, *self._addresses, self._result_ints)
+        return update_and_solve(mask, *self.solver_arguments)
 
 
 def _free_workspace(work: np.ndarray) -> None:

@@ -30,7 +30,7 @@ from wbc.distribution.daqp_c import (
     DaqpWorkspace,
     ProblemArrays,
 )
-from wbc.distribution.qp_kernels import daqp_limits
+from wbc.distribution.qp_kernels import TICK_WRITTEN, daqp_limits
 from wbc.distribution.qp_problem import (
     DAQP_DIRECT,
     PROXSUITE,
@@ -38,6 +38,7 @@ from wbc.distribution.qp_problem import (
     ForceQPBuilder,
     QPSettings,
 )
+from wbc.distribution.qp_tick import CompiledTick
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
 
 
@@ -220,8 +221,16 @@ class _CWorkspace:
                 self._arrays = (qp.P, qp.q, rows)
             mask = UPDATE_M | UPDATE_V | UPDATE_D | (UPDATE_RINV if new_hessian else 0)
         self._fresh = False
-        exitflag, iterations = work.solve(mask)
+        exitflag, iterations, _ = work.solve(mask)
         return (work.x.copy() if exitflag >= 0 else None), exitflag, iterations
+
+    def tick_workspace(self, qp: ForceQP, rows: np.ndarray) -> DaqpWorkspace | None:
+        """The C workspace, if the next update may be the usual one (solved before, on
+        these arrays); else None."""
+        P, q, known_rows = self._arrays
+        if self._fresh or qp.P is not P or qp.q is not q or rows is not known_rows:
+            return None
+        return self._work
 
 
 class DaqpBackend:
@@ -321,15 +330,29 @@ class DaqpBackend:
             if exitflag == 1:
                 self._model = model
                 return SolverOutput(x, True, iterations, "exitflag 1")
-        # Not solved (or P not positive definite): once more from scratch, and a fresh
-        # workspace next tick.
+        return self.solve_from_scratch(qp, iterations)
+
+    def solve_from_scratch(self, qp: ForceQP, iterations: int) -> SolverOutput:
+        """A tick the workspace did not solve (or P not positive definite), its limits
+        written: once more by ``daqp.solve``, and a fresh workspace next tick."""
         self._model = None
         x, _, exitflag, info = daqp.solve(
-            qp.P, qp.q, rows, self._upper, self._lower, self._sense, **self._settings
+            qp.P, qp.q, self._rows, self._upper, self._lower, self._sense, **self._settings
         )
         converged = exitflag == 1
         iterations += int(info["iterations"])
         return SolverOutput(x if converged else None, converged, iterations, f"exitflag {exitflag}")
+
+    def tick_arguments(self, qp: ForceQP) -> tuple[tuple, DaqpWorkspace] | None:
+        """What `wbc.distribution.qp_tick.solve_tick` needs of this backend to solve the
+        next tick of `qp` as :meth:`solve` would (daqp_limits' arguments, the C
+        workspace), if `qp` was the last one solved, on the C API, with this Hessian;
+        else None."""
+        model = self._model
+        if not isinstance(model, _CWorkspace) or qp is not self._qp or qp.P is not self._hessian:
+            return None
+        workspace = model.tick_workspace(qp, self._rows)
+        return None if workspace is None else (self._limits, workspace)
 
 
 #: Tolerances given to qpsolvers backends so that their answers pass the post-check.
@@ -417,6 +440,7 @@ class QPDistribution:
         self._last_good: np.ndarray | None = None
         self.last_qp: ForceQP | None = None
         self.last_solver_output: SolverOutput | None = None
+        self._compiled_tick: CompiledTick | None = None
 
     def reset(self) -> None:
         """Forget the last good solution (e.g. after a change of support)."""
@@ -425,11 +449,20 @@ class QPDistribution:
     def solve(self, request: DistributionRequest) -> ForceDistribution:
         """Contact forces f_S (k, 3) [N] realising the request's GAF and CoP, eq. (15).
 
+        The usual tick (the last one's shape, solved by DAQP's C API) is one compiled
+        call (:mod:`wbc.distribution.qp_tick`); any other takes the general path, the
+        same arithmetic in steps: build, solve, post-check.
+
         Returns:
             SOLVED with the QP's forces, or FALLBACK_LAST_GOOD / FALLBACK_PROJECTED if
             the solver failed, gave non-finite numbers, or broke a QP constraint by more
             than ``settings.residual_tol``.
         """
+        tick = self._compiled_tick
+        if tick is not None and request.torque_map is not None and request.mu == tick.mu:
+            done = self._solve_compiled(tick, request)
+            if done is not None:
+                return done
         qp = self._builder.build(request)
         start = _clock()
         try:
@@ -437,6 +470,43 @@ class QPDistribution:
         except Exception as err:  # a solver that raises is a failed tick, not a crash
             out = SolverOutput(None, False, 0, f"{type(err).__name__}: {err}")
         solve_time = _clock() - start
+        done = self._conclude(request, qp, out, solve_time)
+        self._compiled_tick = self._arm(qp) if done.status is _SOLVED else None
+        return done
+
+    def _solve_compiled(
+        self, tick: CompiledTick, request: DistributionRequest
+    ) -> ForceDistribution | None:
+        """The tick through `solve_tick`; None (disarmed) if it must be built anew."""
+        result = tick.run(request)
+        if result.written != TICK_WRITTEN:  # a new shape: the general path builds it
+            self._compiled_tick = None
+            return None
+        qp, solve_time = tick.qp, result.solve_ns * 1e-9
+        if result.exitflag != 1:
+            self._compiled_tick = None
+            start = _clock()
+            out = self._backend.solve_from_scratch(qp, result.iterations)  # type: ignore[attr-defined]
+            return self._conclude(request, qp, out, solve_time + _clock() - start)
+        self.last_qp = qp
+        self.last_solver_output = SolverOutput(tick.x.copy(), True, result.iterations, "exitflag 1")
+        if result.residual <= self._residual_tol:
+            self._last_good = result.forces
+            return ForceDistribution(
+                result.forces,
+                _SOLVED,
+                solve_time,
+                result.iterations,
+                result.active,
+                result.slack,
+            )
+        self._compiled_tick = None
+        return self._fallback(request, solve_time, result.iterations)
+
+    def _conclude(
+        self, request: DistributionRequest, qp: ForceQP, out: SolverOutput, solve_time: float
+    ) -> ForceDistribution:
+        """The post-check of the solver's answer, or the fallbacks."""
         self.last_qp = qp
         self.last_solver_output = out
         x = out.x
@@ -448,6 +518,17 @@ class QPDistribution:
                     forces, _SOLVED, solve_time, out.iterations, active, qp.max_slack(x)
                 )
         return self._fallback(request, solve_time, out.iterations)
+
+    def _arm(self, qp: ForceQP) -> CompiledTick | None:
+        """The compiled tick for the next request of qp's shape, if builder and backend
+        can take it (a DaqpBackend on the C API that just solved qp)."""
+        backend = self._backend
+        if not isinstance(backend, DaqpBackend):
+            return None
+        built, solved = self._builder.tick_arguments(qp), backend.tick_arguments(qp)
+        if built is None or solved is None:
+            return None
+        return CompiledTick(qp, *built, *solved)
 
     def _fallback(
         self, request: DistributionRequest, solve_time: float, iterations: int

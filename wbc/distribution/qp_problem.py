@@ -65,6 +65,10 @@ PROXSUITE = "proxsuite"
 DAQP_DIRECT = "daqp_direct"
 
 
+ACTIVE_TOL = 1e-6
+"""An inequality or bound within this of its limit counts as active [N, N m]."""
+
+
 class TrackingMode(enum.Enum):
     """How the desired GAF and CoP enter the QP."""
 
@@ -264,7 +268,7 @@ class ForceQP(NamedTuple):
         """Worst violation of any constraint of this QP by x (like qpsolvers' Solution)."""
         return self.check(x)[0]
 
-    def check(self, x: np.ndarray, active_tol: float = 1e-6) -> tuple[float, int]:
+    def check(self, x: np.ndarray, active_tol: float = ACTIVE_TOL) -> tuple[float, int]:
         """Worst constraint violation by x and number of active inequalities at x.
 
         Active: inequality rows and finite bounds within ``active_tol`` of their limit.
@@ -272,7 +276,9 @@ class ForceQP(NamedTuple):
         worst, active, _ = self.post_check(x, active_tol)
         return worst, active
 
-    def post_check(self, x: np.ndarray, active_tol: float = 1e-6) -> tuple[float, int, np.ndarray]:
+    def post_check(
+        self, x: np.ndarray, active_tol: float = ACTIVE_TOL
+    ) -> tuple[float, int, np.ndarray]:
         """:meth:`check` and :meth:`forces` of x in one compiled call.
 
         Returns:
@@ -296,7 +302,7 @@ class ForceQP(NamedTuple):
         """1/2 x^T P x + q^T x."""
         return float(0.5 * x @ self.P @ x + self.q @ x)
 
-    def active_constraints(self, x: np.ndarray, tol: float = 1e-6) -> int:
+    def active_constraints(self, x: np.ndarray, tol: float = ACTIVE_TOL) -> int:
         """Inequality rows and finite bounds within tol of being active at x."""
         return self.check(x, tol)[1]
 
@@ -313,6 +319,23 @@ class ForceQP(NamedTuple):
             self.lb.copy(),
             self.ub.copy(),
         )
+
+
+def request_terms(request: DistributionRequest) -> tuple[np.ndarray, ...]:
+    """The request's arrays as `write_tick` takes them first: points, their feet, the
+    desired CoP and GAF, the torque map's -J_S^T, bias and effort limits (a torque map
+    is required)."""
+    tm = request.torque_map
+    assert tm is not None
+    return (
+        request.contact_points,
+        request.foot_of_point,
+        request.cop_des,
+        request.gaf_des,
+        tm.force_to_torque,
+        tm.tau_bias,
+        tm.effort_limit,
+    )
 
 
 class ForceQPBuilder:
@@ -357,21 +380,19 @@ class ForceQPBuilder:
 
     def build(self, request: DistributionRequest) -> ForceQP:
         """The QP of one tick; see the module docstring for its terms."""
-        tick, tm = self._tick, request.torque_map
-        if tick is not None and tm is not None and request.mu == self._mu:
-            written = write_tick(
-                request.contact_points,
-                request.foot_of_point,
-                request.cop_des,
-                request.gaf_des,
-                tm.force_to_torque,
-                tm.tau_bias,
-                tm.effort_limit,
-                *tick,
-            )
+        tick = self._tick
+        if tick is not None and request.torque_map is not None and request.mu == self._mu:
+            written = write_tick(*request_terms(request), *tick)
             if written == TICK_WRITTEN:
                 return self._qp  # type: ignore[return-value]  (set with _tick)
         return self._build(request)
+
+    def tick_arguments(self, qp: ForceQP) -> tuple[tuple, float] | None:
+        """`write_tick`'s arguments after the request's and the mu they hold, while the
+        compiled path is armed for `qp` (the QP it rewrites); else None."""
+        if self._tick is None or self._qp is not qp or self._mu is None:
+            return None
+        return self._tick, self._mu
 
     def _build(self, request: DistributionRequest) -> ForceQP:
         """The general path of :meth:`build`, for any request."""

@@ -1,0 +1,108 @@
+"""The QP's compiled tick (wbc/distribution/qp_tick.py) is the general path in one call.
+
+It must run on the usual tick, give the general path's bits, and hand every other tick
+(a new shape, a failed solve, a failed post-check) back to the general path.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from test_qp_distribution import TOL, sample_request
+
+from wbc.config.scenario import DistributionKind, load_scenario
+from wbc.distribution import daqp_c
+from wbc.distribution.constraints import ContactConstraints, constraint_violation
+from wbc.distribution.qp import QPDistribution
+from wbc.distribution.types import DistributionStatus
+from wbc.runner.run import run_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def sequence(seed: int, n: int):
+    """n requests of one shape (two feet, a torque map), the GAF moving tick by tick."""
+    rng = np.random.default_rng(seed)
+    base = sample_request(rng, double=True, torque=True, cop_inside=True)
+    step = np.array([5.0, -4.0, 8.0])
+    return [base._replace(gaf_des=base.gaf_des + i * step) for i in range(n)]
+
+
+def test_the_usual_tick_runs_compiled_and_gives_the_general_paths_bits(monkeypatch) -> None:
+    compiled, general = QPDistribution(), QPDistribution()
+    monkeypatch.setattr(general, "_arm", lambda qp: None)  # never armed: the general path
+    runs = []
+    original = QPDistribution._solve_compiled
+
+    def counted(self, tick, request):
+        done = original(self, tick, request)
+        runs.append(done is not None)
+        return done
+
+    monkeypatch.setattr(QPDistribution, "_solve_compiled", counted)
+    for request in sequence(181, 40):
+        a, b = compiled.solve(request), general.solve(request)
+        assert a.status == b.status == DistributionStatus.SOLVED
+        assert a.forces.tobytes() == b.forces.tobytes()
+        assert (a.iterations, a.active_constraints, a.slack) == (
+            b.iterations,
+            b.active_constraints,
+            b.slack,
+        )
+        assert compiled.last_solver_output.x.tobytes() == general.last_solver_output.x.tobytes()
+    assert runs == [True] * 39  # every tick after the first
+
+
+def test_a_new_layout_takes_the_general_path_and_rearms() -> None:
+    """Other feet (new hull edges): write_tick refuses, the general path builds the QP,
+    and the tick after runs compiled again."""
+    dist = QPDistribution()
+    first, second = sequence(182, 3), sequence(183, 3)
+    for request in first:
+        dist.solve(request)
+    armed = dist._compiled_tick
+    assert armed is not None
+    for n, request in enumerate(second):
+        out = dist.solve(request)
+        assert out.status == DistributionStatus.SOLVED
+        assert constraint_violation(request, out.forces, ContactConstraints()).is_satisfied(TOL)
+        if n == 0:
+            assert dist._compiled_tick is not armed  # built anew, armed anew
+    assert dist._compiled_tick is not None and dist._compiled_tick.qp is dist.last_qp
+
+
+def test_a_failed_compiled_solve_is_solved_from_scratch() -> None:
+    """The armed workspace capped at one iteration fails the next tick: daqp.solve from
+    scratch answers it, as the general path's backend would, and the next tick rearms."""
+    dist = QPDistribution()
+    ticks = sequence(184, 4)
+    dist.solve(ticks[0])
+    dist.solve(ticks[1])
+    tick = dist._compiled_tick
+    assert tick is not None
+    settings = daqp_c._settings_of(tick._workspace._work)
+    settings[daqp_c.ITER_LIMIT_AT : daqp_c.ITER_LIMIT_AT + 4].view(np.int32)[0] = 1
+    far = ticks[2]._replace(gaf_des=ticks[2].gaf_des * np.array([-1.0, -1.0, 0.5]))
+    out = dist.solve(far)
+    # The workspace stopped at its limit: dropped, the tick solved by daqp.solve.
+    assert dist._compiled_tick is None and dist._backend._model is None
+    assert dist.last_solver_output.iterations > 1
+    assert out.status == DistributionStatus.SOLVED
+    assert constraint_violation(far, out.forces, ContactConstraints()).is_satisfied(TOL)
+    reference = QPDistribution().solve(far)
+    np.testing.assert_allclose(out.forces, reference.forces, atol=1e-6)
+    assert dist._compiled_tick is not tick  # a fresh workspace, armed again
+    assert dist.solve(ticks[3]).status == DistributionStatus.SOLVED
+
+
+def test_a_push_run_logs_the_same_bytes_compiled_or_not(monkeypatch) -> None:
+    """A 40 N s push with a step, the QP's usual ticks compiled and not."""
+    scenario = load_scenario(SCENARIOS / "push_back_40Ns_qp.yaml")
+    scenario = scenario.model_copy(update={"duration": 2.2})
+    compiled = run_scenario(scenario, SCENARIOS, None, DistributionKind.QP)
+    monkeypatch.setattr(QPDistribution, "_arm", lambda self, qp: None)
+    general = run_scenario(scenario, SCENARIOS, None, DistributionKind.QP)
+    assert compiled.summary.steps == general.summary.steps == 1
+    for name, signal in compiled.log.signals.items():
+        assert signal.tobytes() == general.log.signals[name].tobytes(), name

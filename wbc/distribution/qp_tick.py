@@ -1,0 +1,145 @@
+"""The QP distribution's usual tick in one compiled call: build, DAQP, post-check.
+
+`QPDistribution.solve` makes four compiled calls a tick, each behind Python of its own:
+the builder writes the request's terms into the last tick's arrays (`write_tick`), the
+DAQP backend its limits (`daqp_limits`) and DAQP's update and solve through the C API
+(`update_and_solve`), and the answer is checked against the QP's own constraints
+(`check_solution`). Around 9 us of C work, that took 30 us in the closed loop of a push run
+(session 6). While a tick keeps the last one's shape (points, feet, hull edges, slacks,
+mu) and the last one was solved on the C API, `solve_tick` makes the same four calls,
+with the same arguments, from one kernel: the same bits (tests/test_daqp_c.py compares a
+push run's logs through this, through daqp.Model and through the general path).
+
+Any other tick takes the general path: a new shape (`write_tick` says which), a failed
+solve (the backend solves it from scratch, as it would), a post-check that fails (the
+fallbacks). `QPDistribution` arms a `CompiledTick` again after the next tick the general
+path solves.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from wbc import kernel_cache
+from wbc.distribution.daqp_c import (
+    UPDATE_D,
+    UPDATE_M,
+    UPDATE_V,
+    DaqpWorkspace,
+    update_and_solve,
+)
+from wbc.distribution.qp_kernels import TICK_WRITTEN, check_solution, daqp_limits, write_tick
+from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP, request_terms
+from wbc.distribution.types import DistributionRequest
+
+
+class TickResult(NamedTuple):
+    """What `solve_tick` returns.
+
+    Attributes:
+        written: `write_tick`'s code; anything but TICK_WRITTEN: nothing was solved.
+        exitflag, iterations: DAQP's (exitflag 1: solved; else nothing was checked).
+        solve_ns: wall time of DAQP's two C calls [ns].
+        residual, active, forces: `check_solution`'s (worst violation, active
+            inequalities, the (k, 3) forces [N], a new array).
+        slack: the largest slack in x, 0 when the QP has none.
+    """
+
+    written: int
+    exitflag: int
+    iterations: int
+    solve_ns: int
+    residual: float
+    active: int
+    forces: np.ndarray
+    slack: float
+
+
+@numba.njit(cache=True)
+def solve_tick(
+    terms: tuple,
+    tick: tuple,
+    limits: tuple,
+    solver: tuple,
+    check: tuple,
+    slack_span: tuple[int, int],
+) -> tuple[int, int, int, int, float, int, np.ndarray, float]:
+    """One tick of the QP in the arrays of the last (see `TickResult`).
+
+    Args:
+        terms: the request's arrays (`request_terms`).
+        tick: `write_tick`'s arguments after the request's (the builder's).
+        limits: `daqp_limits`' arguments (the backend's).
+        solver: `update_and_solve`'s arguments after the mask (the workspace's).
+        check: `check_solution`'s arguments, x the workspace's solution.
+        slack_span: the slack variables' indices [start, stop) in x.
+    """
+    no_forces = np.empty((0, 3))
+    written = write_tick(*terms, *tick)
+    if written != TICK_WRITTEN:
+        return written, 0, 0, 0, np.inf, 0, no_forces, 0.0
+    daqp_limits(*limits)
+    exitflag, iterations, solve_ns = update_and_solve(UPDATE_M | UPDATE_V | UPDATE_D, *solver)
+    if exitflag != 1:
+        return written, exitflag, iterations, solve_ns, np.inf, 0, no_forces, 0.0
+    residual, active, forces = check_solution(*check)
+    x = check[7]
+    start, stop = slack_span
+    slack = 0.0
+    if stop > start:  # `ForceQP.max_slack`
+        slack = x[start]
+        for c in range(start + 1, stop):
+            slack = max(slack, x[c])
+    return written, exitflag, iterations, solve_ns, residual, active, forces, slack
+
+
+class CompiledTick:
+    """`solve_tick`'s arguments that stay from tick to tick of one QP shape.
+
+    Args:
+        qp: the builder's ForceQP (its arrays are rewritten each tick).
+        tick: the builder's `write_tick` arguments for it, and the mu they hold.
+        limits: the backend's `daqp_limits` arguments.
+        workspace: the backend's C workspace, kept alive here: the kernel gets its
+            addresses.
+    """
+
+    def __init__(
+        self,
+        qp: ForceQP,
+        tick: tuple,
+        mu: float,
+        limits: tuple,
+        workspace: DaqpWorkspace,
+    ) -> None:
+        lay = qp.layout
+        self.qp, self.mu, self.x = qp, mu, workspace.x
+        self._workspace = workspace
+        solver, x = workspace.solver_arguments, workspace.x
+        check = (qp.stacked, lay.n_equalities, qp.h, qp.b, qp.lb, qp.ub, lay.has_bounds)
+        self._arguments = (
+            tick,
+            limits,
+            solver,
+            (*check, x, ACTIVE_TOL, lay.n_points),
+            (lay.fmin_slack.start, lay.torque_slack.stop),
+        )
+
+    def run(self, request: DistributionRequest) -> TickResult:
+        """`solve_tick` on this request (its torque map present, its mu `self.mu`)."""
+        return TickResult(*solve_tick(request_terms(request), *self._arguments))
+
+
+KERNELS = (solve_tick,)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = tuple(
+    Path(kernel.py_func.__code__.co_filename).resolve() for kernel in (write_tick, update_and_solve)
+)
+"""Source files of the kernels elsewhere that `KERNELS` call (qp_kernels.py, daqp_c.py)."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
