@@ -37,8 +37,9 @@ from wbc.distribution.qp_problem import (
     ForceQP,
     ForceQPBuilder,
     QPSettings,
+    request_terms,
 )
-from wbc.distribution.qp_tick import CompiledTick
+from wbc.distribution.qp_tick import CompiledTick, solve_tick
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
 
 
@@ -478,30 +479,25 @@ class QPDistribution:
         self, tick: CompiledTick, request: DistributionRequest
     ) -> ForceDistribution | None:
         """The tick through `solve_tick`; None (disarmed) if it must be built anew."""
-        result = tick.run(request)
-        if result.written != TICK_WRITTEN:  # a new shape: the general path builds it
+        written, exitflag, iterations, solve_ns, residual, active, forces, slack = solve_tick(
+            request_terms(request), *tick.arguments
+        )
+        if written != TICK_WRITTEN:  # a new shape: the general path builds it
             self._compiled_tick = None
             return None
-        qp, solve_time = tick.qp, result.solve_ns * 1e-9
-        if result.exitflag != 1:
+        qp, solve_time = tick.qp, solve_ns * 1e-9
+        if exitflag != 1:
             self._compiled_tick = None
             start = _clock()
-            out = self._backend.solve_from_scratch(qp, result.iterations)  # type: ignore[attr-defined]
+            out = self._backend.solve_from_scratch(qp, iterations)  # type: ignore[attr-defined]
             return self._conclude(request, qp, out, solve_time + _clock() - start)
         self.last_qp = qp
-        self.last_solver_output = SolverOutput(tick.x.copy(), True, result.iterations, "exitflag 1")
-        if result.residual <= self._residual_tol:
-            self._last_good = result.forces
-            return ForceDistribution(
-                result.forces,
-                _SOLVED,
-                solve_time,
-                result.iterations,
-                result.active,
-                result.slack,
-            )
+        self.last_solver_output = SolverOutput(tick.x.copy(), True, iterations, "exitflag 1")
+        if residual <= self._residual_tol:
+            self._last_good = forces
+            return ForceDistribution(forces, _SOLVED, solve_time, iterations, active, slack)
         self._compiled_tick = None
-        return self._fallback(request, solve_time, result.iterations)
+        return self._fallback(request, solve_time, iterations)
 
     def _conclude(
         self, request: DistributionRequest, qp: ForceQP, out: SolverOutput, solve_time: float

@@ -7,8 +7,8 @@ DAQP backend its limits (`daqp_limits`) and DAQP's update and solve through the 
 (`check_solution`). Around 9 us of C work, that took 30 us in the closed loop of a push run
 (session 6). While a tick keeps the last one's shape (points, feet, hull edges, slacks,
 mu) and the last one was solved on the C API, `solve_tick` makes the same four calls,
-with the same arguments, from one kernel: the same bits (tests/test_daqp_c.py compares a
-push run's logs through this, through daqp.Model and through the general path).
+with the same arguments, from one kernel: the same bits (tests/test_qp_tick.py compares
+a push run's logs with and without it, tests/test_daqp_c.py through daqp.Model).
 
 Any other tick takes the general path: a new shape (`write_tick` says which), a failed
 solve (the backend solves it from scratch, as it would), a post-check that fails (the
@@ -19,7 +19,6 @@ path solves.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -33,30 +32,7 @@ from wbc.distribution.daqp_c import (
     update_and_solve,
 )
 from wbc.distribution.qp_kernels import TICK_WRITTEN, check_solution, daqp_limits, write_tick
-from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP, request_terms
-from wbc.distribution.types import DistributionRequest
-
-
-class TickResult(NamedTuple):
-    """What `solve_tick` returns.
-
-    Attributes:
-        written: `write_tick`'s code; anything but TICK_WRITTEN: nothing was solved.
-        exitflag, iterations: DAQP's (exitflag 1: solved; else nothing was checked).
-        solve_ns: wall time of DAQP's two C calls [ns].
-        residual, active, forces: `check_solution`'s (worst violation, active
-            inequalities, the (k, 3) forces [N], a new array).
-        slack: the largest slack in x, 0 when the QP has none.
-    """
-
-    written: int
-    exitflag: int
-    iterations: int
-    solve_ns: int
-    residual: float
-    active: int
-    forces: np.ndarray
-    slack: float
+from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP
 
 
 @numba.njit(cache=True)
@@ -68,7 +44,7 @@ def solve_tick(
     check: tuple,
     slack_span: tuple[int, int],
 ) -> tuple[int, int, int, int, float, int, np.ndarray, float]:
-    """One tick of the QP in the arrays of the last (see `TickResult`).
+    """One tick of the QP in the arrays of the last.
 
     Args:
         terms: the request's arrays (`request_terms`).
@@ -77,6 +53,14 @@ def solve_tick(
         solver: `update_and_solve`'s arguments after the mask (the workspace's).
         check: `check_solution`'s arguments, x the workspace's solution.
         slack_span: the slack variables' indices [start, stop) in x.
+
+    Returns:
+        written: `write_tick`'s code; anything but TICK_WRITTEN: nothing was solved;
+        exitflag, iterations: DAQP's (exitflag 1: solved; else nothing was checked);
+        solve_ns: wall time of DAQP's two C calls [ns];
+        residual, active, forces: `check_solution`'s (worst violation, active
+            inequalities, the (k, 3) forces [N], a new array);
+        slack: the largest slack in x, 0 when the QP has none.
     """
     no_forces = np.empty((0, 3))
     written = write_tick(*terms, *tick)
@@ -121,17 +105,14 @@ class CompiledTick:
         self._workspace = workspace
         solver, x = workspace.solver_arguments, workspace.x
         check = (qp.stacked, lay.n_equalities, qp.h, qp.b, qp.lb, qp.ub, lay.has_bounds)
-        self._arguments = (
+        self.arguments = (
             tick,
             limits,
             solver,
             (*check, x, ACTIVE_TOL, lay.n_points),
             (lay.fmin_slack.start, lay.torque_slack.stop),
         )
-
-    def run(self, request: DistributionRequest) -> TickResult:
-        """`solve_tick` on this request (its torque map present, its mu `self.mu`)."""
-        return TickResult(*solve_tick(request_terms(request), *self._arguments))
+        """`solve_tick`'s arguments after the request's terms."""
 
 
 KERNELS = (solve_tick,)
