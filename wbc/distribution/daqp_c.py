@@ -47,8 +47,8 @@ MIRRORED_VERSION = "0.11.0"
 PROBLEM_BYTES = 80
 # DAQPProblem: int n, m, ms; then the pointers H, f, A, bupper, blower, sense,
 # break_points (8 bytes each from offset 16); int nh (72), problem_type (76).
-PROBLEM_INTS = {"n": 0, "m": 1, "ms": 2, "nh": 18, "problem_type": 19}
-PROBLEM_POINTERS = {"H": 2, "f": 3, "A": 4, "bupper": 5, "blower": 6, "sense": 7}
+N_AT, M_AT, MS_AT = 0, 1, 2  # as int32 indices; nh and problem_type stay 0 (a plain QP)
+H_AT, F_AT, A_AT, BUPPER_AT, BLOWER_AT, SENSE_AT = 2, 3, 4, 5, 6, 7  # as int64 indices
 RESULT_BYTES = 64
 # DAQPResult: x (0), lam (8), fval, soft_slack; int exitflag (32), iter (36), nodes.
 RESULT_EXITFLAG, RESULT_ITER = 8, 9  # as int32 indices
@@ -139,6 +139,20 @@ def update_and_solve(
     return result_ints[RESULT_EXITFLAG], result_ints[RESULT_ITER], elapsed
 
 
+_MATRIX, _VECTOR = numba.float64[:, ::1], numba.float64[::1]
+
+
+@numba.njit(numba.void(numba.int64[::1], _MATRIX, _VECTOR, _MATRIX, _VECTOR, _VECTOR), cache=True)
+def _point_problem(pointers, H, f, A, bupper, blower):
+    """A DAQPProblem's data pointers (`pointers`: the struct as int64) at these arrays;
+    the signature admits C-contiguous float64 arrays only."""
+    pointers[H_AT] = H.ctypes.data
+    pointers[F_AT] = f.ctypes.data
+    pointers[A_AT] = A.ctypes.data
+    pointers[BUPPER_AT] = bupper.ctypes.data
+    pointers[BLOWER_AT] = blower.ctypes.data
+
+
 class ProblemArrays(NamedTuple):
     """The arrays of min 1/2 x^T H x + f^T x s.t. blower <= [x[:ms]; A x] <= bupper:
     H (n, n), f (n,), A (mA, n), bupper and blower (m,), C-contiguous float64."""
@@ -175,11 +189,11 @@ class DaqpWorkspace:
         self._work = np.zeros(WORKSPACE_BYTES, dtype=np.uint8)
         self._problem = np.zeros(PROBLEM_BYTES, dtype=np.uint8)
         sizes = self._problem.view(np.int32)
-        sizes[PROBLEM_INTS["n"]], sizes[PROBLEM_INTS["m"]] = n, m
-        sizes[PROBLEM_INTS["ms"]] = m - arrays.A.shape[0]
+        sizes[N_AT], sizes[M_AT], sizes[MS_AT] = n, m, m - arrays.A.shape[0]
         self._sense = sense
+        self._pointers = self._problem.view(np.int64)
         self.point_to(arrays)
-        self._problem.view(np.int64)[PROBLEM_POINTERS["sense"]] = sense.ctypes.data
+        self._pointers[SENSE_AT] = sense.ctypes.data
         self.x, self._lam = np.zeros(n), np.zeros(m)
         self._result = np.zeros(RESULT_BYTES, dtype=np.uint8)
         self._result.view(np.int64)[0:2] = self.x.ctypes.data, self._lam.ctypes.data
@@ -205,14 +219,13 @@ class DaqpWorkspace:
         settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] = iter_limit
 
     def point_to(self, arrays: ProblemArrays) -> None:
-        """Set the problem on these arrays (the shapes of setup's)."""
-        for name, array in arrays._asdict().items():
-            if not (array.flags.c_contiguous and array.dtype == np.float64):
-                raise ValueError(f"DaqpWorkspace: {name} must be C-contiguous float64")
+        """Set the problem on these arrays (the shapes of setup's).
+
+        Raises:
+            TypeError: an array that is not C-contiguous float64 (numba's message).
+        """
+        _point_problem(self._pointers, *arrays)
         self._arrays = arrays  # alive while pointed at
-        pointers = self._problem.view(np.int64)
-        for name, array in arrays._asdict().items():
-            pointers[PROBLEM_POINTERS[name]] = array.ctypes.data
 
     def solve(self, mask: int) -> tuple[int, int, int]:
         """Refresh what `mask` names (UPDATE_*) from the arrays, then solve.
