@@ -132,3 +132,20 @@ def test_updated_arrays_are_read_in_place() -> None:
     upper[:] = 0.5
     assert work.solve(daqp_c.UPDATE_V | daqp_c.UPDATE_D)[0] == 1
     np.testing.assert_allclose(work.x, [0.1, 2.0], atol=1e-12)
+
+
+def test_a_workspace_is_not_copied_with_its_pointers() -> None:
+    """A pickled or copied workspace would point into this process's memory: refused."""
+    import copy
+    import pickle
+
+    H, f = np.eye(2), np.zeros(2)
+    work = daqp_c.DaqpWorkspace(
+        daqp_c.ProblemArrays(H, f, np.ones((1, 2)), np.ones(1), -np.ones(1)),
+        np.zeros(1, dtype=np.intc),
+        1e-10,
+        1000,
+    )
+    for duplicate in (pickle.dumps, copy.copy, copy.deepcopy):
+        with pytest.raises(TypeError, match="C pointers"):
+            duplicate(work)

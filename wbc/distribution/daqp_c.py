@@ -218,6 +218,10 @@ class DaqpWorkspace:
         settings[PRIMAL_TOL_AT : PRIMAL_TOL_AT + 8].view(np.float64)[0] = primal_tol
         settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] = iter_limit
 
+    def __reduce__(self):
+        """Refused: the copy would hold this process's addresses (pickle, copy)."""
+        raise TypeError("DaqpWorkspace holds C pointers: it cannot be pickled or copied")
+
     def point_to(self, arrays: ProblemArrays) -> None:
         """Set the problem on these arrays (the shapes of setup's).
 
