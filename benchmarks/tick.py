@@ -14,8 +14,9 @@
    the compiled double-support tick, tasks/double_support_tick.py, where it applies).
 3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass and joint
    Jacobians, CoM Jacobian; the tick reads the placements through views taken once), one
-   QP solve (the default solver's call), the distribution with every installed solver on
-   the QP controller's requests, and `mj_step`.
+   QP solve (the default solver's own time: for `daqp_direct`, DAQP's two C calls, timed
+   inside the compiled QP tick), the distribution with every installed solver on the QP
+   controller's requests, and `mj_step`.
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
    distribution, `--loops` times: its ticks in double and in single support (the staged
    path) apart, the median of the runs'.
