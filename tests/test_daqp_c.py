@@ -32,6 +32,16 @@ def test_the_c_api_is_used_with_the_pinned_daqp() -> None:
     assert DaqpBackend(QPSettings()).c_api
 
 
+def test_another_daqp_falls_back_to_daqp_model(monkeypatch) -> None:
+    """The mirror holds for one release: any other version is not driven through C."""
+    monkeypatch.setattr(daqp_c.importlib.metadata, "version", lambda name: "0.12.0")
+    assert not daqp_c._layout_holds()
+    monkeypatch.setattr(qp_module, "C_API_AVAILABLE", False)
+    assert not DaqpBackend(QPSettings()).c_api
+    with pytest.raises(ValueError, match="C API"):
+        DaqpBackend(QPSettings(), c_api=True)
+
+
 def pair(settings: QPSettings) -> tuple[QPDistribution, QPDistribution]:
     """The same QP distribution on DAQP's C API and on daqp.Model."""
     return (

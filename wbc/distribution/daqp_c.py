@@ -21,9 +21,10 @@ DAQP 0.11.0's csrc/include/types.h and api.h, is only what crosses the boundary:
   `DAQPSettings` sits (offset 224), to set two settings: primal_tol (offset 0) and
   iter_limit (offset 44). Everything else in the workspace is DAQP's own.
 
-`AVAILABLE` says whether this applies: the installed daqp is 0.11.0 (the version the
-mirror was read from; pyproject.toml pins it) and a workspace's default settings read
-back where the mirror puts them. Where it does not, `DaqpBackend` keeps `daqp.Model`.
+`AVAILABLE` says whether this applies: the C functions are found, the installed daqp is
+0.11.0 (the version the mirror was read from; pyproject.toml pins it) and a workspace's
+default settings read back where the mirror puts them. Where it does not, `DaqpBackend`
+keeps `daqp.Model`.
 """
 
 from __future__ import annotations
@@ -61,7 +62,6 @@ DEFAULT_PRIMAL_TOL, DEFAULT_CYCLE_TOL, DEFAULT_ITER_LIMIT = 1e-6, 10, 10000
 UPDATE_RINV, UPDATE_M, UPDATE_V, UPDATE_D = 1, 2, 4, 8
 """daqp_update_ldp's mask bits (constants.h): new H, A, f, bounds."""
 
-_library = ctypes.CDLL(daqp.__file__)
 _C_FUNCTIONS = {
     "setup_daqp": (ctypes.c_int, [ctypes.c_void_p] * 3),
     "allocate_daqp_settings": (None, [ctypes.c_void_p]),
@@ -70,18 +70,28 @@ _C_FUNCTIONS = {
     "daqp_update_ldp": (ctypes.c_int, [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p]),
     "daqp_solve": (None, [ctypes.c_void_p] * 2),
 }
-for _name, (_restype, _argtypes) in _C_FUNCTIONS.items():
-    _function = getattr(_library, _name)
-    _function.restype, _function.argtypes = _restype, _argtypes
-    llvm.add_symbol(_name, ctypes.cast(_function, ctypes.c_void_p).value)
+MONOTONIC = getattr(time, "CLOCK_MONOTONIC", 1)
+"""The clock of time.perf_counter on Linux, read inside the kernel (`clock_gettime`) so
+that a tick's solver time is the C calls' alone."""
 
-# The clock of time.perf_counter (CLOCK_MONOTONIC on Linux), read inside the kernel so
-# that a tick's solver time is the C calls' alone.
-_libc = ctypes.CDLL(None)
-_libc.clock_gettime.restype = ctypes.c_int
-_libc.clock_gettime.argtypes = [ctypes.c_int, ctypes.c_void_p]
-llvm.add_symbol("clock_gettime", ctypes.cast(_libc.clock_gettime, ctypes.c_void_p).value)
-MONOTONIC = time.CLOCK_MONOTONIC
+
+def _bind() -> ctypes.CDLL | None:
+    """DAQP's library with the C functions' types set, each (and the C library's
+    clock_gettime) made known to numba's linker by name; None if one is missing."""
+    try:
+        library, libc = ctypes.CDLL(daqp.__file__), ctypes.CDLL(None)
+        functions = {name: getattr(library, name) for name in _C_FUNCTIONS}
+        functions["clock_gettime"] = libc.clock_gettime
+    except (OSError, AttributeError):
+        return None
+    types_of = {**_C_FUNCTIONS, "clock_gettime": (ctypes.c_int, [ctypes.c_int, ctypes.c_void_p])}
+    for name, function in functions.items():
+        function.restype, function.argtypes = types_of[name]
+        llvm.add_symbol(name, ctypes.cast(function, ctypes.c_void_p).value)
+    return library
+
+
+_library = _bind()
 
 _clock_gettime = types.ExternalFunction("clock_gettime", types.int32(types.int32, types.voidptr))
 _update_ldp = types.ExternalFunction(
@@ -263,6 +273,8 @@ def _layout_holds() -> bool:
     """Whether this daqp is the mirrored one and its default settings read back where
     the mirror puts them (a workspace's settings pointer, primal_tol, cycle_tol,
     iter_limit)."""
+    if _library is None:
+        return False
     try:
         if importlib.metadata.version("daqp") != MIRRORED_VERSION:
             return False
