@@ -12,7 +12,7 @@
    timed on the way (`DisturbanceRejectionController.step(..., clock=...)`, stages in
    `STAGES`), and through a second one ticking as the runner does (`controller.step`:
    the compiled double-support tick, tasks/double_support_tick.py, where it applies).
-3. Alone, on the same ticks: the pinocchio calls a tick needs (kinematics pass and joint
+3. Alone, on the same ticks: the pinocchio call a tick needs (one pass: kinematics, joint
    Jacobians, CoM Jacobian; the tick reads the placements through views taken once), one
    QP solve (the default solver's own time: for `daqp_direct`, DAQP's two C calls, timed
    inside the compiled QP tick), the distribution with every installed solver on the QP
@@ -165,14 +165,13 @@ def replay(
         as_run.step(reading, normal)
         alone_ns["step"].append(time.perf_counter_ns() - start)
         requests.append(out.request)
-        # The pinocchio calls of the tick, alone: the pass with joint Jacobians and the
-        # CoM Jacobian. The compiled tick reads data.J, data.com and the joint placements
-        # it needs (the feet's, the torso's parent joint's) through views of pinocchio's
-        # memory taken once (`wbc.model.foot_kinematics.joint_frames`): no call a tick.
+        # The pinocchio call of the tick, alone: one pass with the joint Jacobians, the
+        # CoM and its Jacobian. The compiled tick reads data.J, data.com and the joint
+        # placements it needs (the feet's, the torso's parent joint's) through views of
+        # pinocchio's memory taken once (`wbc.model.foot_kinematics.joint_frames`).
         q, _ = controller.sense(reading)
         start = time.perf_counter_ns()
-        pin.computeJointJacobians(model, data, q)
-        pin.jacobianCenterOfMass(model, data, False)
+        pin.jacobianCenterOfMass(model, data, q, False)
         alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
         start = time.perf_counter_ns()
         mujoco.mj_step(plant.model, plant.data)

@@ -562,8 +562,7 @@ class DoubleSupportTick:
         q, v = self._q, self._v
         write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
         model, data = robot.model, robot.data
-        pin.computeJointJacobians(model, data, q)
-        com_jacobian = pin.jacobianCenterOfMass(model, data, False)
+        com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
         work, dims, out = self._work, self._dims, self._views
         m, region_ok, excess = support_and_posture(
             *self._joint_frames,

@@ -112,3 +112,20 @@ def test_symmetric_block_is_the_mass_matrix_block(robot: RobotModel, stance_q: n
             assert np.array_equal(symmetric_block(upper, leg), full[np.ix_(leg, leg)])
         shuffled = rng.permutation(robot.nv)[:9]
         assert np.array_equal(symmetric_block(upper, shuffled), full[np.ix_(shuffled, shuffled)])
+
+
+def test_one_pass_gives_the_joint_jacobians_of_compute_joint_jacobians(robot):
+    """The tick's one pinocchio call (jacobianCenterOfMass with q) leaves data.J, the
+    joint placements and the CoM as computeJointJacobians then jacobianCenterOfMass do,
+    bit for bit."""
+    model = robot.model
+    one, two = model.createData(), model.createData()
+    for _ in range(20):
+        q = pin.randomConfiguration(model, -np.ones(robot.nq), np.ones(robot.nq))
+        com_jacobian = pin.jacobianCenterOfMass(model, one, q, False)
+        pin.computeJointJacobians(model, two, q)
+        assert com_jacobian.tobytes() == pin.jacobianCenterOfMass(model, two, False).tobytes()
+        assert one.J.tobytes() == two.J.tobytes()
+        assert one.com[0].tobytes() == two.com[0].tobytes()
+        for joint in range(model.njoints):
+            assert one.oMi[joint].homogeneous.tobytes() == two.oMi[joint].homogeneous.tobytes()

@@ -37,7 +37,6 @@ from wbc.distribution.qp_problem import (
     ForceQP,
     ForceQPBuilder,
     QPSettings,
-    request_terms,
 )
 from wbc.distribution.qp_tick import CompiledTick, solve_tick
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
@@ -480,7 +479,7 @@ class QPDistribution:
     ) -> ForceDistribution | None:
         """The tick through `solve_tick`; None (disarmed) if it must be built anew."""
         written, exitflag, iterations, solve_ns, residual, active, forces, slack = solve_tick(
-            request_terms(request), *tick.arguments
+            tick.terms(request), *tick.arguments
         )
         if written != TICK_WRITTEN:  # a new shape: the general path builds it
             self._compiled_tick = None

@@ -32,7 +32,8 @@ from wbc.distribution.daqp_c import (
     update_and_solve,
 )
 from wbc.distribution.qp_kernels import TICK_WRITTEN, check_solution, daqp_limits, write_tick
-from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP
+from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP, request_terms
+from wbc.distribution.types import DistributionRequest
 
 
 @numba.njit(cache=True)
@@ -113,6 +114,17 @@ class CompiledTick:
             (lay.fmin_slack.start, lay.torque_slack.stop),
         )
         """`solve_tick`'s arguments after the request's terms."""
+        self._request: DistributionRequest | None = None
+        self._terms: tuple = ()
+
+    def terms(self, request: DistributionRequest) -> tuple:
+        """`request_terms(request)`, kept for the last request object: a controller that
+        asks with the same request every tick (the compiled double-support tick's, on
+        arrays it rewrites) has its terms gathered once (a NamedTuple's fields never
+        change)."""
+        if request is not self._request:
+            self._request, self._terms = request, request_terms(request)
+        return self._terms
 
 
 KERNELS = (solve_tick,)

@@ -215,8 +215,9 @@ class RobotModel:
     def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
         """One kinematics pass: joint placements and Jacobians, CoM, every contact point."""
         model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)  # includes the forward kinematics
-        com_jacobian = pin.jacobianCenterOfMass(model, data, False)  # from the pass above
+        # One pass: the forward kinematics, every joint's Jacobian (data.J, as
+        # computeJointJacobians gives it, bit for bit), the CoM and J_C.
+        com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
         placements = self._placements
         gather_placements(*self.joint_frames, placements)
         points, contact_jacobian, soles, yaw, com_vel = place_feet(
