@@ -78,6 +78,11 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+DRIFT_LIMIT = 1.15
+"""Largest change of the fixed Python workload between the start and the end of a run
+before the run's figures are flagged as taken on a machine whose speed changed."""
+
+
 def _python_workload() -> int:
     """A fixed pure-Python workload: attribute reads, calls and float arithmetic on
     scalars, the kind of code between a tick's compiled calls."""
@@ -311,13 +316,23 @@ def main() -> None:
     rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
     by_phase = stepping_ticks(args.stepping, kinds, args.loops)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
+    # The same workload at the end: a machine whose speed changed during the run (a
+    # shared host, session 6 saw it run 2-3 x slower for an hour) gives no figures to quote.
+    host["python_workload_end_us"] = machine()["python_workload_us"]
+    drift = host["python_workload_end_us"] / host["python_workload_us"]
 
     print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
     print("  " + ", ".join(f"{name} {version}" for name, version in host["versions"].items()))
     print(
-        f"  fixed workloads: Python loop {host['python_workload_us']:.1f} us,"
+        f"  fixed workloads: Python loop {host['python_workload_us']:.1f} us"
+        f" ({host['python_workload_end_us']:.1f} at the end),"
         f" numpy add of two 3-vectors {host['numpy_add_us']:.2f} us"
     )
+    if not 1 / DRIFT_LIMIT <= drift <= DRIFT_LIMIT:
+        print(
+            f"  WARNING: the machine's speed changed during the run (the Python loop"
+            f" x {drift:.2f}): these figures do not compare with another run's; run again"
+        )
     print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks")
     print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
     print(f"{'stage':16}{'closed form':>18}{'QP':>18}")

@@ -25,6 +25,7 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         assert heading in done.stdout
     payload = json.loads(out.read_text())
     assert payload["machine"]["versions"]["daqp"]
+    assert payload["machine"]["python_workload_end_us"] > 0.0  # the drift check's second look
     assert payload["fast_path_share"]["qp"] == 1.0  # the push run: every tick compiled
     for name in ("closed-form", "qp"):
         assert payload["whole_tick_us"][name]["median"] > 0.0
