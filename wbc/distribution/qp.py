@@ -439,8 +439,23 @@ class QPDistribution:
         self._residual_tol = self.settings.residual_tol
         self._last_good: np.ndarray | None = None
         self.last_qp: ForceQP | None = None
-        self.last_solver_output: SolverOutput | None = None
+        self._last_output: SolverOutput | None = None
+        # After a compiled tick: its solution array and iterations, the output built
+        # only when asked for (`last_solver_output`).
+        self._compiled_output: tuple[np.ndarray, int] | None = None
         self._compiled_tick: CompiledTick | None = None
+
+    @property
+    def last_solver_output(self) -> SolverOutput | None:
+        """What the solver returned for the last QP (`last_qp`), x a copy; None before the
+        first. After a compiled tick it is built here, from the workspace's solution,
+        which no other tick has overwritten yet (each sets this anew)."""
+        compiled = self._compiled_output
+        if compiled is not None:
+            x, iterations = compiled
+            self._last_output = SolverOutput(x.copy(), True, iterations, "exitflag 1")
+            self._compiled_output = None
+        return self._last_output
 
     def reset(self) -> None:
         """Forget the last good solution (e.g. after a change of support)."""
@@ -491,7 +506,7 @@ class QPDistribution:
             out = self._backend.solve_from_scratch(qp, iterations)  # type: ignore[attr-defined]
             return self._conclude(request, qp, out, solve_time + _clock() - start)
         self.last_qp = qp
-        self.last_solver_output = SolverOutput(tick.x.copy(), True, iterations, "exitflag 1")
+        self._compiled_output = (tick.x, iterations)
         if residual <= self._residual_tol:
             self._last_good = forces
             return ForceDistribution(forces, _SOLVED, solve_time, iterations, active, slack)
@@ -503,7 +518,7 @@ class QPDistribution:
     ) -> ForceDistribution:
         """The post-check of the solver's answer, or the fallbacks."""
         self.last_qp = qp
-        self.last_solver_output = out
+        self._last_output, self._compiled_output = out, None
         x = out.x
         if out.converged and x is not None and x.shape == qp.q.shape:
             residual, active, forces = qp.post_check(x)  # residual infinite for a non-finite x
