@@ -609,19 +609,20 @@ class DoubleSupportTick:
         tau_commanded, tau = out.tau_commanded, out.tau
         write_limited_joint_torques(self._torque_map, distribution.forces, tau_commanded, tau)
         controller._last_cop_world = self._last_cop_world  # state: not the buffer
+        # ControlOutput's fields in their order, by position (keywords cost 0.6 us more).
         return ControlOutput(
-            tau=tau,
-            tau_commanded=tau_commanded,
-            com_world=out.com,
-            com_vel=out.com_vel,
-            com_des_world=out.com_des_world,
-            contacts=self._contacts,
-            balance=self._balance_commands[limited],
-            distribution=distribution,
-            torque_map=self._torque_map,
-            phase=Phase.DOUBLE_SUPPORT,
-            swing_target=None,
-            kinematics=KinematicState(
+            tau,
+            tau_commanded,
+            out.com,  # com_world
+            out.com_vel,
+            out.com_des_world,
+            self._contacts,
+            self._balance_commands[limited],  # balance
+            distribution,
+            self._torque_map,
+            Phase.DOUBLE_SUPPORT,  # phase
+            None,  # swing_target
+            KinematicState(
                 out.com,
                 out.com_vel,
                 com_jacobian,
@@ -630,6 +631,6 @@ class DoubleSupportTick:
                 out.soles,
                 tuple(out.yaw.tolist()),
             ),
-            request=request,
-            distribution_call_s=distribution_call_s,
+            request,
+            distribution_call_s,
         )
