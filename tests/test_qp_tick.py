@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from test_qp_distribution import TOL, sample_request
 
 from wbc.config.scenario import DistributionKind, load_scenario
@@ -106,3 +107,19 @@ def test_a_push_run_logs_the_same_bytes_compiled_or_not(monkeypatch) -> None:
     assert compiled.summary.steps == general.summary.steps == 1
     for name, signal in compiled.log.signals.items():
         assert signal.tobytes() == general.log.signals[name].tobytes(), name
+
+
+def test_the_compiled_tick_checks_against_the_qps_own_arrays() -> None:
+    """solve_tick reads the QP's rows and limits from the builder's and the backend's
+    arguments: arming it on arrays that are not the QP's is refused."""
+    from wbc.distribution.qp_tick import CompiledTick
+
+    dist = QPDistribution()
+    for request in sequence(185, 2):
+        dist.solve(request)
+    qp = dist.last_qp
+    built, solved = dist._builder.tick_arguments(qp), dist._backend.tick_arguments(qp)
+    assert built is not None and solved is not None
+    CompiledTick(qp, *built, *solved)  # the QP's own arrays: fine
+    with pytest.raises(ValueError, match="not qp's"):
+        CompiledTick(qp._replace(h=qp.h.copy()), *built, *solved)

@@ -43,6 +43,7 @@ def solve_tick(
     limits: tuple,
     solver: tuple,
     check: tuple,
+    x: np.ndarray,
     slack_span: tuple[int, int],
 ) -> tuple[int, int, int, int, float, int, np.ndarray, float]:
     """One tick of the QP in the arrays of the last.
@@ -52,7 +53,10 @@ def solve_tick(
         tick: `write_tick`'s arguments after the request's (the builder's).
         limits: `daqp_limits`' arguments (the backend's).
         solver: `update_and_solve`'s arguments after the mask (the workspace's).
-        check: `check_solution`'s arguments, x the workspace's solution.
+        check: `check_solution`'s arguments that neither `tick` nor `limits` holds: the
+            equality count, whether there are bounds, the active tolerance, the points
+            (each array is passed once: numba's dispatch costs 0.1 us an array).
+        x: the workspace's solution.
         slack_span: the slack variables' indices [start, stop) in x.
 
     Returns:
@@ -71,8 +75,12 @@ def solve_tick(
     exitflag, iterations, solve_ns = update_and_solve(UPDATE_M | UPDATE_V | UPDATE_D, *solver)
     if exitflag != 1:
         return written, exitflag, iterations, solve_ns, np.inf, 0, no_forces, 0.0
-    residual, active, forces = check_solution(*check)
-    x = check[7]
+    stacked, h = tick[-2], tick[-1]  # write_tick's last two arguments
+    b, lb, ub = limits[1], limits[2], limits[3]  # daqp_limits' (h, b, lb, ub, ...)
+    n_equalities, has_bounds, active_tol, n_points = check
+    residual, active, forces = check_solution(
+        stacked, n_equalities, h, b, lb, ub, has_bounds, x, active_tol, n_points
+    )
     start, stop = slack_span
     slack = 0.0
     if stop > start:  # `ForceQP.max_slack`
@@ -102,15 +110,22 @@ class CompiledTick:
         workspace: DaqpWorkspace,
     ) -> None:
         lay = qp.layout
+        # solve_tick checks x against the arrays that write_tick and daqp_limits write:
+        # they must be qp's own.
+        held = (tick[-2], tick[-1], *limits[1:4])
+        if any(
+            a is not b for a, b in zip(held, (qp.stacked, qp.h, qp.b, qp.lb, qp.ub), strict=True)
+        ):
+            raise ValueError("CompiledTick: the builder's or the backend's arrays are not qp's")
         self.qp, self.mu, self.x = qp, mu, workspace.x
         self._workspace = workspace
         solver, x = workspace.solver_arguments, workspace.x
-        check = (qp.stacked, lay.n_equalities, qp.h, qp.b, qp.lb, qp.ub, lay.has_bounds)
         self.arguments = (
             tick,
             limits,
             solver,
-            (*check, x, ACTIVE_TOL, lay.n_points),
+            (lay.n_equalities, lay.has_bounds, ACTIVE_TOL, lay.n_points),
+            x,
             (lay.fmin_slack.start, lay.torque_slack.stop),
         )
         """`solve_tick`'s arguments after the request's terms."""
