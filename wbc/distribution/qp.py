@@ -255,7 +255,9 @@ class DaqpBackend:
 
     The workspace is driven through DAQP's C API where :data:`daqp_c.AVAILABLE` (the
     mirrored daqp release), else through ``daqp.Model``: the same C calls either way,
-    the same answers bit for bit, the first without 15 us of Python a tick.
+    the same answers bit for bit, the first without about 10 us of Python a tick (the
+    closed loop of a push run, session 6: update 12 and solve 6.5 us through daqp.Model,
+    about 8 of C in both).
 
     A tick the workspace does not solve is solved again by ``daqp.solve`` from scratch:
     on a degenerate QP (all points loaded alike, many multipliers equal) the model ended
