@@ -4,9 +4,10 @@
 
 1. Closed loop: the push scenario with each distribution through `run_scenario`, logging
    on, nothing written, `--loops` times (default 3): the whole controller tick as the
-   runner times it (`controller.step`, every tick of every run) and the real-time factor,
-   the median of the runs' (each a mean over its run, so a stall of the machine lands in
-   one run's, not in the median; all are printed) (docs/performance.md).
+   runner times it (`controller.step`: each run's median and p90, then their medians) and
+   the real-time factor, the median of the runs' (each a mean over its run), so that a
+   stall of the machine lands in one run's figures, not in the medians; all are printed
+   (docs/performance.md).
 2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
    a fresh controller of each distribution on the staged path, every stage of the tick
    timed on the way (`DisturbanceRejectionController.step(..., clock=...)`, stages in
@@ -272,12 +273,19 @@ def main() -> None:
         for name, kind in kinds.items()
     }
     loops = {name: done[0] for name, done in runs.items()}
-    whole = {
-        name: stats(
-            np.concatenate([run.log.timing["controller_tick_us"][: run.log.n] for run in done]),
-            1.0,
-        )
+    # Each run's median and p90, then the median over the runs: a run the host slowed
+    # down (a shared machine) moves a pooled median, not the median of the runs'.
+    each_run = {
+        name: [stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0) for run in done]
         for name, done in runs.items()
+    }
+    whole = {
+        name: {
+            "median": float(np.median([run["median"] for run in done])),
+            "p90": float(np.median([run["p90"] for run in done])),
+            "runs": done,
+        }
+        for name, done in each_run.items()
     }
     stages, alone, requests, fast_share = {}, {}, [], {}
     for name, kind in kinds.items():
@@ -352,8 +360,11 @@ def main() -> None:
     print(
         f"{'whole tick':16}{whole['closed-form']['median']:10.1f}"
         f"{whole['closed-form']['p90']:8.1f}{whole['qp']['median']:10.1f}{whole['qp']['p90']:8.1f}"
-        f"   (closed loop, controller.step, {len(runs['qp'])} runs)"
+        f"   (closed loop, controller.step: median of {len(runs['qp'])} runs' medians, p90s)"
     )
+    for name, done in whole.items():
+        medians = ", ".join(f"{run['median']:.1f}" for run in done["runs"])
+        print(f"{'':16}{name}: each run's median {medians}")
     print("\nalone, same ticks (medians) [us]")
     print(f"  pinocchio calls of a tick   {library['pinocchio']:8.1f}")
     print(f"  mj_step                     {library['mj_step']:8.1f}")
