@@ -82,8 +82,8 @@ def test_a_failed_compiled_solve_is_solved_from_scratch() -> None:
     dist.solve(ticks[1])
     tick = dist._compiled_tick
     assert tick is not None
-    settings = daqp_c._settings_of(tick._workspace._work)
-    settings[daqp_c.ITER_LIMIT_AT : daqp_c.ITER_LIMIT_AT + 4].view(np.int32)[0] = 1
+    _, ints = daqp_c.settings_of(tick._workspace._work)
+    ints[daqp_c.ITER_LIMIT_AT] = 1
     far = ticks[2]._replace(gaf_des=ticks[2].gaf_des * np.array([-1.0, -1.0, 0.5]))
     out = dist.solve(far)
     # The workspace stopped at its limit: dropped, the tick solved by daqp.solve.

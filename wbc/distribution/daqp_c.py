@@ -18,8 +18,8 @@ DAQP 0.11.0's csrc/include/types.h and api.h, is only what crosses the boundary:
   backend's arrays (H, f, A, bupper, blower, sense);
 - `DAQPResult` (64 bytes): the pointers to x and lambda, read back exitflag and iter;
 - of `DAQPWorkspace` (328 bytes) only its size, to allocate it, and where its pointer to
-  `DAQPSettings` sits (offset 224), to set two settings: primal_tol (offset 0) and
-  iter_limit (offset 44). Everything else in the workspace is DAQP's own.
+  `DAQPSettings` sits (offset 224), to set two settings: primal_tol (byte 0) and
+  iter_limit (byte 44). Everything else in the workspace is DAQP's own.
 
 `AVAILABLE` says whether this applies: the C functions are found, the installed daqp is
 0.11.0 (the version the mirror was read from; pyproject.toml pins it) and a workspace's
@@ -56,11 +56,14 @@ RESULT_EXITFLAG, RESULT_ITER = 8, 9  # as int32 indices
 WORKSPACE_BYTES = 328
 SETTINGS_OFFSET = 224  # DAQPWorkspace.settings, a DAQPSettings*
 SETTINGS_BYTES = 136
-# DAQPSettings: double primal_tol; int cycle_tol, iter_limit (byte offsets).
-PRIMAL_TOL_AT, CYCLE_TOL_AT, ITER_LIMIT_AT = 0, 40, 44
+# DAQPSettings: double primal_tol (byte 0); int cycle_tol (40), iter_limit (44).
+PRIMAL_TOL_AT = 0  # as a float64 index
+CYCLE_TOL_AT, ITER_LIMIT_AT = 10, 11  # as int32 indices
 DEFAULT_PRIMAL_TOL, DEFAULT_CYCLE_TOL, DEFAULT_ITER_LIMIT = 1e-6, 10, 10000
 UPDATE_RINV, UPDATE_M, UPDATE_V, UPDATE_D = 1, 2, 4, 8
 """daqp_update_ldp's mask bits (constants.h): new H, A, f, bounds."""
+UPDATE_TICK = UPDATE_M | UPDATE_V | UPDATE_D
+"""What a tick of one QP shape changes: the constraint rows, the cost vector, the limits."""
 
 _C_FUNCTIONS = {
     "setup_daqp": (ctypes.c_int, [ctypes.c_void_p] * 3),
@@ -224,9 +227,8 @@ class DaqpWorkspace:
         object lives (keep it, not only these)."""
         if self.setup_flag < 0:
             return  # DAQP has freed what it allocated; solve() refuses
-        settings = _settings_of(self._work)
-        settings[PRIMAL_TOL_AT : PRIMAL_TOL_AT + 8].view(np.float64)[0] = primal_tol
-        settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] = iter_limit
+        doubles, ints = settings_of(self._work)
+        doubles[PRIMAL_TOL_AT], ints[ITER_LIMIT_AT] = primal_tol, iter_limit
 
     def __reduce__(self):
         """Refused: the copy would hold this process's addresses (pickle, copy)."""
@@ -261,12 +263,14 @@ def _free_workspace(work: np.ndarray) -> None:
     _library.free_daqp_ldp(work.ctypes.data)
 
 
-def _settings_of(work: np.ndarray) -> np.ndarray:
-    """The DAQPSettings the workspace points to, as bytes (a view of DAQP's memory)."""
+def settings_of(work: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The DAQPSettings a workspace (its bytes) points to, as float64 and as int32 views of
+    DAQP's memory (index them with *_AT)."""
     address = int(work[SETTINGS_OFFSET : SETTINGS_OFFSET + 8].view(np.int64)[0])
     if address == 0:
         raise RuntimeError("DAQP workspace has no settings")
-    return np.frombuffer((ctypes.c_char * SETTINGS_BYTES).from_address(address), np.uint8)
+    settings = np.frombuffer((ctypes.c_char * SETTINGS_BYTES).from_address(address), np.uint8)
+    return settings.view(np.float64), settings.view(np.int32)
 
 
 def _layout_holds() -> bool:
@@ -283,11 +287,11 @@ def _layout_holds() -> bool:
     work = np.zeros(WORKSPACE_BYTES, dtype=np.uint8)
     _library.allocate_daqp_settings(work.ctypes.data)
     try:
-        settings = _settings_of(work)
+        doubles, ints = settings_of(work)
         return (
-            settings[PRIMAL_TOL_AT : PRIMAL_TOL_AT + 8].view(np.float64)[0] == DEFAULT_PRIMAL_TOL
-            and settings[CYCLE_TOL_AT : CYCLE_TOL_AT + 4].view(np.int32)[0] == DEFAULT_CYCLE_TOL
-            and settings[ITER_LIMIT_AT : ITER_LIMIT_AT + 4].view(np.int32)[0] == DEFAULT_ITER_LIMIT
+            doubles[PRIMAL_TOL_AT] == DEFAULT_PRIMAL_TOL
+            and ints[CYCLE_TOL_AT] == DEFAULT_CYCLE_TOL
+            and ints[ITER_LIMIT_AT] == DEFAULT_ITER_LIMIT
         )
     finally:
         _free_workspace(work)

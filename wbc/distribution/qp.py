@@ -22,14 +22,7 @@ from proxsuite import proxqp
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.constraints import constraint_violation, project_onto_constraints
 from wbc.distribution.daqp_c import AVAILABLE as C_API_AVAILABLE
-from wbc.distribution.daqp_c import (
-    UPDATE_D,
-    UPDATE_M,
-    UPDATE_RINV,
-    UPDATE_V,
-    DaqpWorkspace,
-    ProblemArrays,
-)
+from wbc.distribution.daqp_c import UPDATE_RINV, UPDATE_TICK, DaqpWorkspace, ProblemArrays
 from wbc.distribution.qp_kernels import TICK_WRITTEN, daqp_limits
 from wbc.distribution.qp_problem import (
     DAQP_DIRECT,
@@ -214,12 +207,11 @@ class _CWorkspace:
         """As :meth:`_ModelWorkspace.solve`."""
         work, mask = self._work, 0
         if not self._fresh:
-            P, q, known_rows = self._arrays
-            if qp.P is not P or qp.q is not q or rows is not known_rows:
+            if not self._points_at(qp, rows):
                 upper, lower, _ = limits
                 work.point_to(ProblemArrays(qp.P, qp.q, rows, upper, lower))
                 self._arrays = (qp.P, qp.q, rows)
-            mask = UPDATE_M | UPDATE_V | UPDATE_D | (UPDATE_RINV if new_hessian else 0)
+            mask = UPDATE_TICK | (UPDATE_RINV if new_hessian else 0)
         self._fresh = False
         exitflag, iterations, _ = work.solve(mask)
         return (work.x.copy() if exitflag >= 0 else None), exitflag, iterations
@@ -227,10 +219,12 @@ class _CWorkspace:
     def tick_workspace(self, qp: ForceQP, rows: np.ndarray) -> DaqpWorkspace | None:
         """The C workspace, if the next update may be the usual one (solved before, on
         these arrays); else None."""
+        return None if self._fresh or not self._points_at(qp, rows) else self._work
+
+    def _points_at(self, qp: ForceQP, rows: np.ndarray) -> bool:
+        """Whether the workspace's problem is set on qp's P, q and these rows."""
         P, q, known_rows = self._arrays
-        if self._fresh or qp.P is not P or qp.q is not q or rows is not known_rows:
-            return None
-        return self._work
+        return qp.P is P and qp.q is q and rows is known_rows
 
 
 class DaqpBackend:
