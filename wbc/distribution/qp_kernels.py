@@ -324,6 +324,12 @@ def check_solution(
 
 
 @numba.njit(cache=True)
+def largest_slack(x: np.ndarray, start: int, stop: int) -> float:
+    """The largest of the slack variables x[start:stop] (NaN if one is), 0 without any."""
+    return x[start:stop].max() if stop > start else 0.0
+
+
+@numba.njit(cache=True)
 def slack_flags(
     force_to_torque: np.ndarray, tau_bias: np.ndarray, effort_limit: np.ndarray, f_min: float
 ) -> tuple[bool, bool]:

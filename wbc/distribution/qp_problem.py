@@ -53,6 +53,7 @@ from wbc.distribution.qp_kernels import (
     TICK_WRITTEN,
     check_solution,
     fill_tick,
+    largest_slack,
     slack_flags,
     write_tick,
 )
@@ -261,8 +262,7 @@ class ForceQP(NamedTuple):
 
     def max_slack(self, x: np.ndarray) -> float:
         """Largest slack in x [N or N m], 0 when the tick has none."""
-        start, stop = self.layout.fmin_slack.start, self.layout.torque_slack.stop
-        return float(x[start:stop].max()) if stop > start else 0.0
+        return largest_slack(x, self.layout.fmin_slack.start, self.layout.torque_slack.stop)
 
     def primal_residual(self, x: np.ndarray) -> float:
         """Worst violation of any constraint of this QP by x (like qpsolvers' Solution)."""

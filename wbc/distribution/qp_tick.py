@@ -24,14 +24,14 @@ import numba
 import numpy as np
 
 from wbc import kernel_cache
-from wbc.distribution.daqp_c import (
-    UPDATE_D,
-    UPDATE_M,
-    UPDATE_V,
-    DaqpWorkspace,
-    update_and_solve,
+from wbc.distribution.daqp_c import UPDATE_TICK, DaqpWorkspace, update_and_solve
+from wbc.distribution.qp_kernels import (
+    TICK_WRITTEN,
+    check_solution,
+    daqp_limits,
+    largest_slack,
+    write_tick,
 )
-from wbc.distribution.qp_kernels import TICK_WRITTEN, check_solution, daqp_limits, write_tick
 from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP, request_terms
 from wbc.distribution.types import DistributionRequest
 
@@ -72,7 +72,7 @@ def solve_tick(
     if written != TICK_WRITTEN:
         return written, 0, 0, 0, np.inf, 0, no_forces, 0.0
     daqp_limits(*limits)
-    exitflag, iterations, solve_ns = update_and_solve(UPDATE_M | UPDATE_V | UPDATE_D, *solver)
+    exitflag, iterations, solve_ns = update_and_solve(UPDATE_TICK, *solver)
     if exitflag != 1:
         return written, exitflag, iterations, solve_ns, np.inf, 0, no_forces, 0.0
     stacked, h = tick[-2], tick[-1]  # write_tick's last two arguments
@@ -81,12 +81,7 @@ def solve_tick(
     residual, active, forces = check_solution(
         stacked, n_equalities, h, b, lb, ub, has_bounds, x, active_tol, n_points
     )
-    start, stop = slack_span
-    slack = 0.0
-    if stop > start:  # `ForceQP.max_slack`
-        slack = x[start]
-        for c in range(start + 1, stop):
-            slack = max(slack, x[c])
+    slack = largest_slack(x, slack_span[0], slack_span[1])  # `ForceQP.max_slack`
     return written, exitflag, iterations, solve_ns, residual, active, forces, slack
 
 
