@@ -93,6 +93,16 @@ def _python_workload() -> int:
     return int(total)
 
 
+def timed_us(work: Callable[[], object], repeat: int) -> float:
+    """Median wall time of `work` over `repeat` calls [us]."""
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter_ns()
+        work()
+        samples.append(time.perf_counter_ns() - start)
+    return float(np.median(samples)) * 1e-3
+
+
 def machine() -> dict[str, object]:
     """The machine this run measured: CPU, versions, and two fixed workloads [us]."""
     versions = {
@@ -100,22 +110,13 @@ def machine() -> dict[str, object]:
         for name in ("numpy", "numba", "pin", "mujoco", "daqp", "proxsuite")
     }
     small = np.zeros(3)
-
-    def timed(work: Callable[[], object], repeat: int) -> float:
-        samples = []
-        for _ in range(repeat):
-            start = time.perf_counter_ns()
-            work()
-            samples.append(time.perf_counter_ns() - start)
-        return float(np.median(samples)) * 1e-3
-
     return {
         "cpu": _cpu_model(),
         "cores": os.cpu_count(),
         "python": platform.python_version(),
         "versions": versions,
-        "python_workload_us": timed(_python_workload, 2000),
-        "numpy_add_us": timed(lambda: small + small, 20000),
+        "python_workload_us": timed_us(_python_workload, 2000),
+        "numpy_add_us": timed_us(lambda: small + small, 20000),
     }
 
 
@@ -326,7 +327,7 @@ def main() -> None:
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
     # The same workload at the end: a machine whose speed changed during the run (a
     # shared host, session 6 saw it run 2-3 x slower for an hour) gives no figures to quote.
-    host["python_workload_end_us"] = machine()["python_workload_us"]
+    host["python_workload_end_us"] = timed_us(_python_workload, 2000)
     drift = host["python_workload_end_us"] / host["python_workload_us"]
 
     print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
