@@ -369,6 +369,61 @@ def test_read_sensors_copies_the_state(plant: MujocoPlant, stance_qpos: np.ndarr
     assert not np.array_equal(reading.joint_velocity, d.qvel[plant.joint_dof])
 
 
+def assert_sample_is_the_two_reads(plant: MujocoPlant) -> None:
+    """sample() gives read_sensors() and contacts(), bit for bit."""
+    reading, contact, legs = plant.sample()
+    expected_reading = plant.read_sensors()
+    expected_contact, expected_legs = plant.contacts()
+    assert reading.time == expected_reading.time
+    for got, expected in zip(reading[1:], expected_reading[1:], strict=True):
+        np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(contact.grf, expected_contact.grf)
+    np.testing.assert_array_equal(contact.cop, expected_contact.cop)
+    assert contact.other_contact == expected_contact.other_contact
+    assert legs == expected_legs
+
+
+@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
+def test_sample_is_read_sensors_and_contacts_in_one_call(
+    plant: MujocoPlant, stance_qpos: np.ndarray, cone: str
+):
+    if cone == "elliptic":  # the kernel asks for mj_contactForce's forces
+        plant.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    plant.reset(stance_qpos)
+    for _ in hold(plant, stance_qpos, 30):
+        assert_sample_is_the_two_reads(plant)
+    # Legs crossing, then the robot lying on the floor (another body touching it).
+    crossed = stance_qpos.copy()
+    crossed[qpos_address(plant, "left_hip_roll")] = -0.6
+    crossed[qpos_address(plant, "right_hip_roll")] = 0.48
+    crossed[qpos_address(plant, "right_hip_yaw")] = 0.3
+    plant.reset(crossed)
+    assert plant.sample().legs_touching
+    assert_sample_is_the_two_reads(plant)
+    lying = stance_qpos.copy()
+    lying[2] = 0.08
+    plant.reset(lying)
+    assert plant.sample().contact.other_contact is not None
+    assert_sample_is_the_two_reads(plant)
+
+
+def test_sample_reads_into_the_plants_buffers(plant: MujocoPlant, stance_qpos: np.ndarray):
+    """The closed loop's read allocates nothing: each sample() overwrites the last one's
+    arrays (the contract its docstring states)."""
+    plant.reset(stance_qpos)
+    first = plant.sample()
+    plant.step(5)
+    second = plant.sample()
+    for a, b in zip(
+        (*first.reading[1:], *first.contact[:2]),
+        (*second.reading[1:], *second.contact[:2]),
+        strict=True,
+    ):
+        assert a is b
+    np.testing.assert_array_equal(second.reading.joint_velocity, plant.data.qvel[plant.joint_dof])
+    assert not np.shares_memory(second.reading.joint_position, plant.data.qpos)
+
+
 def test_apply_sets_torques_and_the_push_wrench_only_while_it_lasts(
     plant: MujocoPlant, stance_qpos: np.ndarray
 ):

@@ -1,6 +1,7 @@
-"""Compiled kernel of the plant's contact readout: one pass over MuJoCo's active contacts.
+"""Compiled kernels of the plant's readout: one pass over MuJoCo's active contacts
+(`read_contacts`), and the closed loop's whole sample, sensors and contacts (`read_sample`).
 
-Numba compiles `read_contacts` for the one signature below when this module is first
+Numba compiles each kernel for the one signature below when this module is first
 imported and caches the machine code next to this file (`cache=True`): later processes
 load it instead of compiling. The signature declares MuJoCo's contact fields of any
 layout ("A"): they are strided views of its contact structs, but a view of 0 or 1
@@ -158,3 +159,64 @@ def read_contacts(
     else:
         cop[0] = cop[1] = math.nan
     return other_geom, n_legs, False
+
+
+_SAMPLE_SIGNATURE = _SIGNATURE.return_type(
+    types.float64[::1],  # qpos (nq,)
+    types.float64[::1],  # qvel (nv,)
+    types.int64[::1],  # sensed_qpos: the qpos coordinates the sensors read
+    types.int64[::1],  # sensed_qvel: the qvel coordinates the sensors read
+    types.float64[::1],  # q (sensed_qpos.size,): out
+    types.float64[::1],  # v (sensed_qvel.size,): out
+    *_SIGNATURE.args,
+)
+
+
+@numba.njit(_SAMPLE_SIGNATURE, cache=True)
+def read_sample(
+    qpos,
+    qvel,
+    sensed_qpos,
+    sensed_qvel,
+    q,
+    v,
+    geom,
+    frame,
+    pos,
+    efc_address,
+    dim,
+    friction,
+    efc_force,
+    pyramidal,
+    general_force,
+    floor_geom,
+    foot_of_geom,
+    leg_of_geom,
+    grf,
+    cop,
+    leg_pairs,
+):
+    """The sensed coordinates, q = qpos[sensed_qpos] and v = qvel[sensed_qvel], then
+    `read_contacts` with the arguments after them, and what it returns: the closed loop's
+    readout in one call rather than two `take`s and a kernel."""
+    for j in range(sensed_qpos.shape[0]):
+        q[j] = qpos[sensed_qpos[j]]
+    for j in range(sensed_qvel.shape[0]):
+        v[j] = qvel[sensed_qvel[j]]
+    return read_contacts(
+        geom,
+        frame,
+        pos,
+        efc_address,
+        dim,
+        friction,
+        efc_force,
+        pyramidal,
+        general_force,
+        floor_geom,
+        foot_of_geom,
+        leg_of_geom,
+        grf,
+        cop,
+        leg_pairs,
+    )

@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from wbc.errors import ModelError
-from wbc.plant.contact_kernels import NO_FOOT, NO_LEG, read_contacts
+from wbc.plant.contact_kernels import NO_FOOT, NO_LEG, read_contacts, read_sample
 from wbc.sensors import SensorReading
 
 FLOOR = "floor"
@@ -48,6 +48,20 @@ class FootContact(NamedTuple):
     grf: np.ndarray
     cop: np.ndarray
     other_contact: str | None
+
+
+class PlantSample(NamedTuple):
+    """What `MujocoPlant.sample` reads at one instant, on the plant's buffers.
+
+    Attributes:
+        reading: the robot's sensors (`MujocoPlant.read_sensors`).
+        contact: the feet's contact with the floor (`MujocoPlant.foot_contact`).
+        legs_touching: geom pairs of the two legs in contact (`MujocoPlant.leg_contacts`).
+    """
+
+    reading: SensorReading
+    contact: FootContact
+    legs_touching: list[tuple[str, str]]
 
 
 _PYRAMIDAL = int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
@@ -101,6 +115,18 @@ class MujocoPlant:
         self._sensed_qvel = np.concatenate([self.joint_dof, _BASE_QVEL])
         self._base_position, self._base_quaternion = slice(n, n + 3), slice(n + 3, n + 7)
         self._base_linear, self._base_angular = slice(n, n + 3), slice(n + 3, n + 6)
+        # sample()'s buffers, and its SensorReading's fields as views of them.
+        q, v = np.empty(n + 7), np.empty(n + 6)
+        self._sample_arguments = (
+            self._qpos,
+            self._qvel,
+            self._sensed_qpos,
+            self._sensed_qvel,
+            q,
+            v,
+        )
+        self._sample_views = self._reading(0.0, q, v)[1:]
+        self._sample_grf, self._sample_cop = np.empty((len(foot_bodies), 3)), np.empty(2)
         self._init_contact_tables()
         self._contact_force = np.zeros(6)
         self._pushes: list[tuple[int, Push]] = []
@@ -194,11 +220,16 @@ class MujocoPlant:
         """The sensors now: one copy of qpos and one of qvel, the fields views of them."""
         q = self._qpos.take(self._sensed_qpos)
         v = self._qvel.take(self._sensed_qvel)
+        return self._reading(self.data.time, q, v)
+
+    def _reading(self, time: float, q: np.ndarray, v: np.ndarray) -> SensorReading:
+        """The reading of the sensed coordinates q = qpos[sensed_qpos], v = qvel[sensed_qvel],
+        its arrays views of them."""
         n = self._n_joints
         # Positional, in SensorReading's field order: time, joint position and velocity,
         # base quaternion, angular velocity, position, linear velocity.
         return SensorReading(
-            self.data.time,
+            time,
             q[:n],
             v[:n],
             q[self._base_quaternion],
@@ -234,16 +265,9 @@ class MujocoPlant:
 
     def contacts(self) -> tuple[FootContact, list[tuple[str, str]]]:
         """foot_contact() and leg_contacts() from one pass over MuJoCo's contacts."""
-        d = self.data
-        ncon = d.ncon
-        fields = self._contact_fields.get(ncon)
-        if fields is None:  # a number of contacts not seen before
-            fields = self._contact_fields[ncon] = self._contact_views()
-            if ncon > len(self._leg_pairs):
-                self._leg_pairs = np.empty((2 * ncon, 2), dtype=np.int32)
         grf = np.empty((len(self.foot_bodies), 3))
         cop = np.empty(2)
-        efc_force, pyramidal = d.efc_force, self._opt.cone == _PYRAMIDAL
+        fields, efc_force, pyramidal = self._contact_arguments()
         tables = (self.floor_geom, self._foot_of_geom, self._leg_of_geom, grf, cop)
         other, n_legs, needs_general = read_contacts(
             *fields, efc_force, pyramidal, _NO_GENERAL_FORCE, *tables, self._leg_pairs
@@ -253,6 +277,52 @@ class MujocoPlant:
             other, n_legs, _ = read_contacts(
                 *fields, efc_force, pyramidal, general, *tables, self._leg_pairs
             )
+        return self._foot_contact(grf, cop, other, n_legs)
+
+    def sample(self) -> PlantSample:
+        """read_sensors() and contacts() in one compiled call (`read_sample`), on the
+        plant's own buffers: the closed loop's read of each tick.
+
+        Its arrays are overwritten by the next sample(): copy what must outlive the tick
+        (read_sensors() and contacts() return new arrays every call).
+        """
+        grf, cop = self._sample_grf, self._sample_cop
+        fields, efc_force, pyramidal = self._contact_arguments()
+        tables = (self.floor_geom, self._foot_of_geom, self._leg_of_geom, grf, cop)
+        other, n_legs, needs_general = read_sample(
+            *self._sample_arguments,
+            *fields,
+            efc_force,
+            pyramidal,
+            _NO_GENERAL_FORCE,
+            *tables,
+            self._leg_pairs,
+        )
+        if needs_general:  # as in contacts(); the sensors are read
+            general = self._general_contact_forces()
+            other, n_legs, _ = read_contacts(
+                *fields, efc_force, pyramidal, general, *tables, self._leg_pairs
+            )
+        # Positional, in SensorReading's field order (_reading).
+        reading = SensorReading(self.data.time, *self._sample_views)
+        return PlantSample(reading, *self._foot_contact(grf, cop, other, n_legs))
+
+    def _contact_arguments(self) -> tuple[tuple[np.ndarray, ...], np.ndarray, bool]:
+        """read_contacts' views of the contacts, MuJoCo's constraint forces, whether the
+        cone is pyramidal."""
+        d = self.data
+        ncon = d.ncon
+        fields = self._contact_fields.get(ncon)
+        if fields is None:  # a number of contacts not seen before
+            fields = self._contact_fields[ncon] = self._contact_views()
+            if ncon > len(self._leg_pairs):
+                self._leg_pairs = np.empty((2 * ncon, 2), dtype=np.int32)
+        return fields, d.efc_force, self._opt.cone == _PYRAMIDAL
+
+    def _foot_contact(
+        self, grf: np.ndarray, cop: np.ndarray, other: int, n_legs: int
+    ) -> tuple[FootContact, list[tuple[str, str]]]:
+        """read_contacts' results as contacts() returns them."""
         foot = FootContact(grf, cop, None if other < 0 else self._body_name_of_geom[other])
         if not n_legs:
             return foot, []

@@ -286,13 +286,13 @@ def run_scenario(
     # loop ends), so that a collection in the loop scans only what the ticks make; before,
     # 26 QP ticks of 5000 took 1-6 ms, about one per collection of the middle generation.
     gc.freeze()
+    qpos, qvel = plant.data.qpos, plant.data.qvel  # MjData's buffers never move
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
     try:
         for i in ticks:
-            reading = plant.read_sensors()
+            reading, contact, legs_touching = plant.sample()  # the plant's buffers
             t = reading.time
-            contact, legs_touching = plant.contacts()
             if legs_touching:
                 leg_collision_ticks += 1
                 leg_collision_pairs.update(legs_touching)
@@ -326,8 +326,8 @@ def run_scenario(
                     out.kinematics.soles,
                     origin,
                     reading.base_position,
-                    plant.data.qpos,
-                    plant.data.qvel,
+                    qpos,
+                    qvel,
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,
