@@ -6,8 +6,11 @@ It must run on the usual tick, give the general path's bits, and hand every othe
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 from test_qp_distribution import TOL, sample_request
@@ -123,3 +126,50 @@ def test_the_compiled_tick_checks_against_the_qps_own_arrays() -> None:
     CompiledTick(qp, *built, *solved)  # the QP's own arrays: fine
     with pytest.raises(ValueError, match="not qp's"):
         CompiledTick(qp._replace(h=qp.h.copy()), *built, *solved)
+
+
+@numba.njit
+def fields_of(bound):
+    """Two of a TickBound's fields (a structref's fields are read in compiled code)."""
+    return bound.x, bound.tick[-2]
+
+
+def test_the_tick_holds_the_qps_own_arrays_bound_once() -> None:
+    """`TickBound` shares the QP's and the workspace's arrays (wbc.kernel_context): the
+    kernel solves into the workspace's x, and one context serves every tick of a shape."""
+    qp_distribution = QPDistribution()
+    requests = sequence(7, 5)
+    qp_distribution.solve(requests[0])
+    tick = qp_distribution._compiled_tick
+    assert tick is not None
+    bound = tick.bound
+    x, stacked = fields_of(bound)
+    assert np.shares_memory(x, tick.x)
+    assert np.shares_memory(stacked, tick.qp.stacked)
+    for request in requests[1:]:
+        qp_distribution.solve(request)
+        assert qp_distribution._compiled_tick is tick and tick.bound is bound
+        # The forces come from the x the kernel wrote through the context.
+        np.testing.assert_array_equal(qp_distribution.last_solver_output.x, tick.x)
+
+
+def test_the_bound_tick_loads_from_the_cache_in_a_fresh_process() -> None:
+    """A context type is a module-level class: kernels that take it are cached like any
+    other, and so is its constructor (numba's own would compile in every process)."""
+    for request in sequence(3, 3):  # this process has compiled and saved them, if stale
+        QPDistribution().solve(request)
+    code = (
+        "import sys; sys.path.insert(0, 'tests')\n"
+        "from test_qp_tick import sequence\n"
+        "from wbc.distribution.qp import QPDistribution\n"
+        "from wbc.distribution.qp_tick import bind_tick, solve_tick\n"
+        "d = QPDistribution()\n"
+        "for r in sequence(3, 3): d.solve(r)\n"
+        "for k in (bind_tick, solve_tick):\n"
+        "    print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    run = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root
+    )
+    assert run.stdout.split() == ["1", "0", "1", "0"]  # hits, misses of each

@@ -490,7 +490,7 @@ class QPDistribution:
     ) -> ForceDistribution | None:
         """The tick through `solve_tick`; None (disarmed) if it must be built anew."""
         written, exitflag, iterations, solve_ns, residual, active, forces, slack = solve_tick(
-            tick.terms(request), *tick.arguments
+            tick.terms(request), tick.bound
         )
         if written != TICK_WRITTEN:  # a new shape: the general path builds it
             self._compiled_tick = None

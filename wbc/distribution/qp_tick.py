@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from numba.experimental import structref
 
 from wbc import kernel_cache
 from wbc.distribution.daqp_c import UPDATE_TICK, DaqpWorkspace, update_and_solve
@@ -34,30 +35,51 @@ from wbc.distribution.qp_kernels import (
 )
 from wbc.distribution.qp_problem import ACTIVE_TOL, ForceQP, request_terms
 from wbc.distribution.types import DistributionRequest
+from wbc.kernel_context import ContextType, KernelContext
+
+
+@structref.register
+class TickBoundType(ContextType):
+    """numba type of `TickBound`."""
+
+
+class TickBound(KernelContext):
+    """`solve_tick`'s arrays that stay from tick to tick of one QP shape, bound once
+    (`wbc.kernel_context`: 44 arrays and numbers as one argument).
+
+    Fields:
+        tick: `write_tick`'s arguments after the request's (the builder's).
+        limits: `daqp_limits`' arguments (the backend's).
+        solver: `update_and_solve`'s arguments after the mask (the workspace's).
+        check: `check_solution`'s arguments that neither `tick` nor `limits` holds: the
+            equality count, whether there are bounds, the active tolerance, the points.
+        x: the workspace's solution.
+        slack_span: the slack variables' indices [start, stop) in x.
+    """
+
+    __slots__ = ()
+
+
+structref.define_proxy(
+    TickBound, TickBoundType, ["tick", "limits", "solver", "check", "x", "slack_span"]
+)
+
+
+@numba.njit(cache=True)
+def bind_tick(tick, limits, solver, check, x, slack_span):
+    """The `TickBound` of these fields (a cached constructor: see wbc.kernel_context)."""
+    return TickBound(tick, limits, solver, check, x, slack_span)
 
 
 @numba.njit(cache=True)
 def solve_tick(
-    terms: tuple,
-    tick: tuple,
-    limits: tuple,
-    solver: tuple,
-    check: tuple,
-    x: np.ndarray,
-    slack_span: tuple[int, int],
+    terms: tuple, bound: TickBound
 ) -> tuple[int, int, int, int, float, int, np.ndarray, float]:
     """One tick of the QP in the arrays of the last.
 
     Args:
         terms: the request's arrays (`request_terms`).
-        tick: `write_tick`'s arguments after the request's (the builder's).
-        limits: `daqp_limits`' arguments (the backend's).
-        solver: `update_and_solve`'s arguments after the mask (the workspace's).
-        check: `check_solution`'s arguments that neither `tick` nor `limits` holds: the
-            equality count, whether there are bounds, the active tolerance, the points
-            (each array is passed once: numba's dispatch costs 0.1 us an array).
-        x: the workspace's solution.
-        slack_span: the slack variables' indices [start, stop) in x.
+        bound: the QP's arrays and numbers (`TickBound`).
 
     Returns:
         written: `write_tick`'s code; anything but TICK_WRITTEN: nothing was solved;
@@ -67,21 +89,23 @@ def solve_tick(
             inequalities, the (k, 3) forces [N], a new array);
         slack: the largest slack in x, 0 when the QP has none.
     """
+    tick, limits, x = bound.tick, bound.limits, bound.x
     no_forces = np.empty((0, 3))
     written = write_tick(*terms, *tick)
     if written != TICK_WRITTEN:
         return written, 0, 0, 0, np.inf, 0, no_forces, 0.0
     daqp_limits(*limits)
-    exitflag, iterations, solve_ns = update_and_solve(UPDATE_TICK, *solver)
+    exitflag, iterations, solve_ns = update_and_solve(UPDATE_TICK, *bound.solver)
     if exitflag != 1:
         return written, exitflag, iterations, solve_ns, np.inf, 0, no_forces, 0.0
     stacked, h = tick[-2], tick[-1]  # write_tick's last two arguments
     b, lb, ub = limits[1], limits[2], limits[3]  # daqp_limits' (h, b, lb, ub, ...)
-    n_equalities, has_bounds, active_tol, n_points = check
+    n_equalities, has_bounds, active_tol, n_points = bound.check
     residual, active, forces = check_solution(
         stacked, n_equalities, h, b, lb, ub, has_bounds, x, active_tol, n_points
     )
-    slack = largest_slack(x, slack_span[0], slack_span[1])  # `ForceQP.max_slack`
+    start, stop = bound.slack_span
+    slack = largest_slack(x, start, stop)  # `ForceQP.max_slack`
     return written, exitflag, iterations, solve_ns, residual, active, forces, slack
 
 
@@ -115,7 +139,7 @@ class CompiledTick:
         self.qp, self.mu, self.x = qp, mu, workspace.x
         self._workspace = workspace
         solver, x = workspace.solver_arguments, workspace.x
-        self.arguments = (
+        self.bound = bind_tick(
             tick,
             limits,
             solver,
@@ -123,7 +147,7 @@ class CompiledTick:
             x,
             (lay.fmin_slack.start, lay.torque_slack.stop),
         )
-        """`solve_tick`'s arguments after the request's terms."""
+        """`solve_tick`'s argument after the request's terms."""
         self._request: DistributionRequest | None = None
         self._terms: tuple = ()
 
@@ -137,7 +161,7 @@ class CompiledTick:
         return self._terms
 
 
-KERNELS = (solve_tick,)
+KERNELS = (bind_tick, solve_tick)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
