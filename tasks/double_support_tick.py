@@ -52,6 +52,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 import pinocchio as pin
+from numba.experimental import structref
 
 from tasks.attitude import _attitude_torques, mean_angle
 from tasks.balance import (
@@ -71,6 +72,7 @@ from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
 from wbc.distribution.polygon import _offset_ring, _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
+from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, place_feet_into
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.robot_model import KinematicState
@@ -207,35 +209,75 @@ def tick_views(work: np.ndarray, dims: np.ndarray) -> TickViews:
     )
 
 
+@structref.register
+class DoubleSupportBoundType(ContextType):
+    """numba type of `DoubleSupportBound`."""
+
+
+class DoubleSupportBound(KernelContext):
+    """The arrays and settings of `support_and_posture` and `balance_law` that stay from
+    tick to tick, bound once (`wbc.kernel_context`: some forty arrays and numbers as one
+    argument), by `bind_double_support` in `DoubleSupportTick`.
+
+    Fields:
+        joint_frames: the `JointFrames` (rotations, translations) of the feet's joints,
+            then the torso's parent joint (live views of pinocchio's data.oMi).
+        placements: (F + 1, 4, 4) scratch: their homogeneous placements
+            (`gather_placements`; the last rows [0, 0, 0, 1] set by the caller).
+        joint_jacobian: (6, nv) pinocchio's data.J after the pass.
+        com_world: (3,) r_C, world (pinocchio's data.com[0]) [m].
+        v: (nv,) generalized velocity (the tick's, written before the pinocchio pass).
+        feet: (chain, offsets, point_foot, sole_offsets, sole_axes), as
+            `RobotModel.update` passes them to `place_feet`.
+        torso: (the torso frame in its parent joint's frame (3, 3), the coordinates that
+            move the torso (nv,), the torso joints' velocity indices, their actuated rows).
+        posture_and_map: (actuated_v: the actuated joints' velocity indices, damping: the
+            diagonal of D in eq. (10) [N m s/rad], the attitude PD's kp [N m/rad] and kd
+            [N m s/rad], closed_form_region, cop_margin: the CoP region (`project_cop`)).
+        hull: (K,) scratch for the hull's vertex indices.
+        polygon: (K, 5) the support polygon's table (`monotone_chain`).
+        balance: (K_PC (3,) [N/m], K_DC (3,) [N s/m], the total mass M [kg],
+            closed_form_region).
+        cop_margin: the CoP region's margin [m] (`project_cop`).
+        work, dims: the tick's buffer (`tick_views`).
+        last_cop_world: (2,) the desired CoP (world) again, the controller's state
+            (`_last_cop_world`, read by the next tick's phase machine), apart from the
+            buffer.
+    """
+
+    __slots__ = ()
+
+
+_DOUBLE_SUPPORT_FIELDS = [
+    "joint_frames",
+    "placements",
+    "joint_jacobian",
+    "com_world",
+    "v",
+    "feet",
+    "torso",
+    "posture_and_map",
+    "hull",
+    "polygon",
+    "balance",
+    "cop_margin",
+    "work",
+    "dims",
+    "last_cop_world",
+]
+structref.define_proxy(DoubleSupportBound, DoubleSupportBoundType, _DOUBLE_SUPPORT_FIELDS)
+
+
+@numba.njit(cache=True)
+def bind_double_support(*fields):
+    """The `DoubleSupportBound` of `fields`, in the order of `_DOUBLE_SUPPORT_FIELDS` (a
+    cached constructor: see wbc.kernel_context)."""
+    return DoubleSupportBound(*fields)
+
+
 @numba.njit(cache=True)
 def support_and_posture(
-    joint_rotations: tuple[np.ndarray, ...],
-    joint_translations: tuple[np.ndarray, ...],
-    placements: np.ndarray,
-    joint_jacobian: np.ndarray,
-    com_world: np.ndarray,
-    com_jacobian: np.ndarray,
-    v: np.ndarray,
-    joint_velocity: np.ndarray,
-    chain: np.ndarray,
-    offsets: np.ndarray,
-    point_foot: np.ndarray,
-    sole_offsets: np.ndarray,
-    sole_axes: np.ndarray,
-    torso_rotation_in_joint: np.ndarray,
-    torso_chain: np.ndarray,
-    torso_v: np.ndarray,
-    torso_rows: np.ndarray,
-    actuated_v: np.ndarray,
-    damping: np.ndarray,
-    attitude_kp: float,
-    attitude_kd: float,
-    closed_form_region: bool,
-    cop_margin: float,
-    hull: np.ndarray,
-    polygon: np.ndarray,
-    work: np.ndarray,
-    dims: np.ndarray,
+    bound: DoubleSupportBound, com_jacobian: np.ndarray, joint_velocity: np.ndarray
 ) -> tuple[int, bool, float]:
     """Stages kinematics, support, posture and torque map of a double-support tick.
 
@@ -253,28 +295,10 @@ def support_and_posture(
     - torque map: -J_S[:, actuated]^T and the bias attitude - D q-dot (eqs. (10), (16)).
 
     Args:
-        joint_rotations, joint_translations: the `JointFrames` of the feet's joints, then
-            the torso's parent joint (live views of pinocchio's data.oMi).
-        placements: (F + 1, 4, 4) scratch: their homogeneous placements, written here
-            (`gather_placements`; the last rows [0, 0, 0, 1] set by the caller).
-        joint_jacobian: (6, nv) pinocchio's data.J after the pass.
-        com_world: (3,) r_C, world (pinocchio's data.com[0]) [m].
+        bound: the tick's arrays and settings (`DoubleSupportBound`); this writes its
+            `placements`, `hull`, `polygon` and the fields of its buffer up to `tau_bias`.
         com_jacobian: (3, nv) J_C.
-        v: (nv,) generalized velocity.
         joint_velocity: (n_a,) q-dot of the actuated joints [rad/s].
-        chain, offsets, point_foot, sole_offsets, sole_axes: the feet, as
-            `RobotModel.update` passes them to `place_feet`.
-        torso_rotation_in_joint: (3, 3) the torso frame in its parent joint's frame.
-        torso_chain: (nv,) the coordinates that move the torso.
-        torso_v, torso_rows: the torso joints' velocity indices and actuated rows.
-        actuated_v: (n_a,) velocity indices of the actuated joints.
-        damping: (n_a,) diagonal of D in eq. (10) [N m s/rad].
-        attitude_kp, attitude_kd: the attitude PD's gains [N m/rad], [N m s/rad].
-        closed_form_region, cop_margin: the CoP region (see `project_cop`).
-        hull: (K,) scratch for the hull's vertex indices.
-        polygon: (K, 5) out: the support polygon's table, rows [:m] valid.
-        work, dims: out: the tick's buffer (`tick_views`); this writes its fields up to
-            `tau_bias`.
 
     Returns:
         m: the support polygon's vertex count (its table's valid rows);
@@ -283,7 +307,20 @@ def support_and_posture(
             Python fallbacks are needed;
         excess: how far the capture point lies from the CoP region (the step gate) [m].
     """
-    out = tick_views(work, dims)
+    joint_rotations, joint_translations = bound.joint_frames
+    placements, joint_jacobian, com_world, v = (
+        bound.placements,
+        bound.joint_jacobian,
+        bound.com_world,
+        bound.v,
+    )
+    chain, offsets, point_foot, sole_offsets, sole_axes = bound.feet
+    torso_rotation_in_joint, torso_chain, torso_v, torso_rows = bound.torso
+    actuated_v, damping, attitude_kp, attitude_kd, closed_form_region, cop_margin = (
+        bound.posture_and_map
+    )
+    hull, polygon = bound.hull, bound.polygon
+    out = tick_views(bound.work, bound.dims)
     n_feet = sole_offsets.shape[0]
     gather_placements(joint_rotations, joint_translations, placements)
     points, contact_jacobian, soles, yaw, com_vel = (
@@ -370,19 +407,7 @@ def support_and_posture(
 
 
 @numba.njit(cache=True)
-def balance_law(
-    com_des_height: float,
-    kp: np.ndarray,
-    kd: np.ndarray,
-    mass: float,
-    closed_form_region: bool,
-    polygon: np.ndarray,
-    m: int,
-    cop_margin: float,
-    work: np.ndarray,
-    dims: np.ndarray,
-    last_cop_world: np.ndarray,
-) -> bool:
+def balance_law(bound: DoubleSupportBound, com_des_height: float, m: int) -> bool:
     """Stage balance: eqs. (17)-(19), the CoP limited to its region (`balance_command`).
 
     The same kernels as `balance_command` (`gaf_and_cop`, `force_through_com`), with the
@@ -392,20 +417,17 @@ def balance_law(
     `TickViews` there.
 
     Args:
+        bound: the tick's arrays and settings (`DoubleSupportBound`): the gains, the CoP
+            region, the buffer; this writes its `last_cop_world`.
         com_des_height: height of the target r_C-bar above the support centre [m].
-        kp, kd: (3,) K_PC, K_DC [N/m], [N s/m].
-        mass: total mass M [kg].
-        closed_form_region, polygon, m, cop_margin: the CoP region (see `project_cop`;
-            the polygon's table with m rows valid).
-        work, dims: the tick's buffer (`tick_views`).
-        last_cop_world: (2,) out: the desired CoP (world) again, the controller's state
-            (`_last_cop_world`, read by the next tick's phase machine), apart from the
-            buffer.
+        m: the valid rows of the support polygon's table (`support_and_posture`'s).
 
     Returns:
         Whether the region moved the CoP (cop_limited).
     """
-    out = tick_views(work, dims)
+    kp, kd, mass, closed_form_region = bound.balance
+    polygon, cop_margin, last_cop_world = bound.polygon, bound.cop_margin, bound.last_cop_world
+    out = tick_views(bound.work, bound.dims)
     com, com_vel, support_centre = out.com_local, out.com_vel, out.support_centre
     gaf_des, com_des, com_des_world = out.gaf_des, out.com_des, out.com_des_world
     cop_des, cop_unlimited, cop_des_world = out.cop_des, out.cop_unlimited, out.cop_des_world
@@ -436,7 +458,7 @@ def balance_law(
     return limited
 
 
-KERNELS = (project_cop, tick_views, support_and_posture, balance_law)
+KERNELS = (project_cop, tick_views, bind_double_support, support_and_posture, balance_law)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
@@ -530,6 +552,23 @@ class DoubleSupportTick:
             BalanceCommand(out.f_u, out.gaf_des, out.cop_des, out.cop_unlimited, lim, out.com_des)
             for lim in (False, True)
         )
+        self._bound = bind_double_support(
+            self._joint_frames,
+            self._placements,
+            self._joint_jacobian,
+            self._com_world,
+            self._v,
+            self._feet,
+            self._torso,
+            self._posture_and_map,
+            self._hull,
+            self._polygon,
+            self._balance,
+            self._cop_margin,
+            self._work,
+            self._dims,
+            self._last_cop_world,
+        )
 
     def step(
         self,
@@ -563,23 +602,8 @@ class DoubleSupportTick:
         write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
         model, data = robot.model, robot.data
         com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
-        work, dims, out = self._work, self._dims, self._views
-        m, region_ok, excess = support_and_posture(
-            *self._joint_frames,
-            self._placements,
-            self._joint_jacobian,
-            self._com_world,
-            com_jacobian,
-            v,
-            reading.joint_velocity,
-            *self._feet,
-            *self._torso,
-            *self._posture_and_map,
-            self._hull,
-            self._polygon,
-            work,
-            dims,
-        )
+        bound, out = self._bound, self._views
+        m, region_ok, excess = support_and_posture(bound, com_jacobian, reading.joint_velocity)
         if not region_ok:
             return None
         com_des_height = settings.com_height
@@ -591,16 +615,7 @@ class DoubleSupportTick:
             # released: it stays in double support) and the crouch.
             stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
             com_des_height -= stepping.crouch_depth(reading.time)
-        limited = balance_law(
-            com_des_height,
-            *self._balance,
-            self._polygon,
-            m,
-            self._cop_margin,
-            work,
-            dims,
-            self._last_cop_world,
-        )
+        limited = balance_law(bound, com_des_height, m)
         # Stages distribution and torques, as in `step`.
         request = self._request
         call_start = time.perf_counter()

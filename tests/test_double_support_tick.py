@@ -11,10 +11,13 @@ refusals (which must leave the state untouched) are checked along with its arith
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
+import numba
 import numpy as np
 import pytest
 
@@ -286,3 +289,58 @@ def test_tick_views_tile_the_buffer():
     assert views.contact_jacobian.shape == (3 * k, nv)
     assert views.force_to_torque.shape == (n_a, 3 * k)
     assert views.soles.shape == (n_feet, 3) and views.tau.shape == (n_a,)
+
+
+@numba.njit
+def bound_arrays(bound):
+    """Some of a DoubleSupportBound's fields (a structref's fields are read in compiled
+    code)."""
+    return bound.work, bound.v, bound.last_cop_world, bound.polygon, bound.joint_jacobian
+
+
+def test_the_kernels_hold_the_ticks_own_arrays_bound_once():
+    """`DoubleSupportBound` shares the tick's arrays (wbc.kernel_context): the kernels
+    write the buffer the output's views show, read the v written before the pinocchio
+    pass, and leave the controller's last CoP where the tick reads it."""
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    scenario = load_scenario(path).model_copy(update={"duration": 0.05})
+    setup = make_setup(scenario, path.parent, DistributionKind.CLOSED_FORM)
+    tick = setup.controller._double_support_tick
+    work, v, last_cop, polygon, joint_jacobian = bound_arrays(tick._bound)
+    for bound_array, own in (
+        (work, tick._work),
+        (v, tick._v),
+        (last_cop, tick._last_cop_world),
+        (polygon, tick._polygon),
+        (joint_jacobian, setup.robot.data.J),
+    ):
+        assert np.shares_memory(bound_array, own)
+    reading = setup.plant.read_sensors()
+    contact, _ = setup.plant.contacts()
+    out = tick.step(setup.controller, reading, normal_forces(contact, setup.robot))
+    assert out is not None
+    np.testing.assert_array_equal(out.balance.cop_des + out.contacts.support_centre[:2], last_cop)
+
+
+def test_the_bound_kernels_load_from_the_cache_in_a_fresh_process():
+    """The context's constructor and the kernels that take it come from numba's cache in
+    a new process (after this one has saved them, if they were stale)."""
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    setup = make_setup(load_scenario(path), path.parent, DistributionKind.CLOSED_FORM)
+    contact, _ = setup.plant.contacts()
+    setup.controller.step(setup.plant.read_sensors(), normal_forces(contact, setup.robot))
+    code = (
+        "from pathlib import Path\n"
+        "from wbc.config.scenario import DistributionKind, load_scenario\n"
+        "from wbc.runner.run import make_setup, normal_forces\n"
+        "import tasks.double_support_tick as t\n"
+        f"path = Path({str(path)!r})\n"
+        "setup = make_setup(load_scenario(path), path.parent, DistributionKind.CLOSED_FORM)\n"
+        "contact, _ = setup.plant.contacts()\n"
+        "normal = normal_forces(contact, setup.robot)\n"
+        "assert setup.controller.step(setup.plant.read_sensors(), normal) is not None\n"
+        "for k in (t.bind_double_support, t.support_and_posture, t.balance_law):\n"
+        "    print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert run.stdout.split() == ["1", "0"] * 3  # hits, misses of each

@@ -156,8 +156,9 @@ def test_the_tick_holds_the_qps_own_arrays_bound_once() -> None:
 def test_the_bound_tick_loads_from_the_cache_in_a_fresh_process() -> None:
     """A context type is a module-level class: kernels that take it are cached like any
     other, and so is its constructor (numba's own would compile in every process)."""
+    qp_distribution = QPDistribution()
     for request in sequence(3, 3):  # this process has compiled and saved them, if stale
-        QPDistribution().solve(request)
+        qp_distribution.solve(request)
     code = (
         "import sys; sys.path.insert(0, 'tests')\n"
         "from test_qp_tick import sequence\n"

@@ -66,9 +66,10 @@ structref.define_proxy(
 
 
 @numba.njit(cache=True)
-def bind_tick(tick, limits, solver, check, x, slack_span):
-    """The `TickBound` of these fields (a cached constructor: see wbc.kernel_context)."""
-    return TickBound(tick, limits, solver, check, x, slack_span)
+def bind_tick(*fields):
+    """The `TickBound` of `fields` (tick, limits, solver, check, x, slack_span), a cached
+    constructor (see wbc.kernel_context)."""
+    return TickBound(*fields)
 
 
 @numba.njit(cache=True)
