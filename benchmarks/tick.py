@@ -325,6 +325,18 @@ def main() -> None:
     rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
     by_phase = stepping_ticks(args.stepping, kinds, args.loops)
     rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
+    # The wall time of one control period at the median factor, split into the controller
+    # tick (its median) and the rest of the loop: what a real-time target leaves for each.
+    period_us = scenario.control_period * 1e6
+    loop_tick = {
+        name: {
+            "wall": period_us / rtf[name],
+            "controller": whole[name]["median"],
+            "rest": period_us / rtf[name] - whole[name]["median"],
+            "allowed": period_us / TARGET_RTF[name],
+        }
+        for name in kinds
+    }
     # The same workload at the end: a machine whose speed changed during the run (a
     # shared host, session 6 saw it run 2-3 x slower for an hour) gives no figures to quote.
     host["python_workload_end_us"] = timed_us(_python_workload, 2000)
@@ -380,6 +392,13 @@ def main() -> None:
     for name, value in rtf.items():
         each = ", ".join(f"{v:.2f}" for v in rtf_runs[name])
         print(f"  {name:12}{value:8.2f}   ({each})")
+    print("  one control period of the loop at that factor [us]")
+    for name, loop in loop_tick.items():
+        print(
+            f"  {name:12}{loop['wall']:8.1f}   = controller tick {loop['controller']:.1f}"
+            f" + the rest {loop['rest']:.1f} (mj_step, the plant's readout, the log;"
+            f" {loop['allowed']:.1f} allowed)"
+        )
     print(
         f"\nticks of a run that steps ({args.stepping.name}), by phase, median of"
         f" {max(args.loops, 1)} runs [us]"
@@ -425,6 +444,7 @@ def main() -> None:
             "distributions_us": distributions,
             "realtime_factor": rtf,
             "realtime_factor_runs": rtf_runs,
+            "loop_period_us": loop_tick,
             "stepping_ticks_us": by_phase,
             "ratios": ratios,
             "beyond_library_us": beyond,

@@ -37,3 +37,9 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
     assert beyond["qp_tick_beyond_library_calls_us"] > 0.0
     ratio = payload["tick_over_python_workload"]
     assert ratio["qp"] > ratio["closed-form"] > 0.0
+    # A control period of the loop splits into the controller tick and the rest of it.
+    for name, period in payload["loop_period_us"].items():
+        assert period["rest"] > 0.0  # mj_step at least
+        assert abs(period["controller"] + period["rest"] - period["wall"]) < 1e-9
+        rtf = payload["realtime_factor"][name]
+        assert abs(period["wall"] * rtf - 1000.0) < 1e-6  # the scenario's 1 ms period
