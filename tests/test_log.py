@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from wbc.runner.log import RunLog, float_signals, write_row
+from wbc.runner.log import INT_SIGNALS, RunLog, float_signals, record_tick, write_row
 
 N_ACTUATED, N_POINTS, NQ, NV = 15, 8, 22, 21
 
@@ -136,3 +136,59 @@ def test_row_writer_loads_from_the_cache_in_a_fresh_process():
     # hits, misses: one each of the two signatures
     assert run.stdout.split() == [str(len(write_row.signatures)), "0"]
     assert len(write_row.signatures) == 2
+
+
+PLANT_BOUND = ("qpos", "qvel", "grf", "cop", "base_position")
+"""The signals `record_tick` reads from the plant's buffers it holds (`RunLog.bind_plant`)."""
+
+
+def record_tick_arguments(values: dict, ints: tuple, timings: tuple) -> tuple:
+    """`record_tick`'s arguments after (bound, i) for one tick's `tick_values`."""
+    controller = [v for name, v in values.items() if name not in PLANT_BOUND]
+    return (*controller, *ints, *timings)
+
+
+def test_the_loops_row_writer_records_what_record_does_with_the_plants_buffers_bound():
+    """`record_tick` (the closed loop's: the plant's arrays held, one call a tick) writes
+    the same bits as `record`, the integer signals and the timings with them, and reads
+    the plant's buffers as they are at the tick, not as they were bound."""
+    rng = np.random.default_rng(11)
+    first, second = new_log(), new_log()
+    plant = {name: np.empty_like(tick_values(rng)[name]) for name in PLANT_BOUND}
+    bound = second.bind_plant(*plant.values())
+    for i in range(3):
+        values = tick_values(rng)
+        ints, timings = (i, 1, 7 + i, 3), (25.5 + i, 8.25, 17.0)
+        first.record(i, tuple(values.values()), ints)
+        for name, buffer in plant.items():  # the plant rewrites its buffers each tick
+            buffer[...] = values[name]
+        size = record_tick(bound, i, *record_tick_arguments(values, ints, timings))
+        second.check_row(size)
+        second.n = i + 1
+        for name, value in zip(first.timing, timings, strict=True):
+            assert second.timing[name][i] == value
+    assert first.table.tobytes() == second.table.tobytes()
+    for name in INT_SIGNALS:
+        np.testing.assert_array_equal(first[name], second[name])
+
+
+def test_the_loops_row_writer_refuses_a_row_of_another_size():
+    rng = np.random.default_rng(12)
+    log = new_log()
+    values = tick_values(rng)
+    bound = log.bind_plant(*(values[name] for name in PLANT_BOUND))
+    values["tau"] = rng.normal(size=N_ACTUATED + 1)
+    size = record_tick(bound, 0, *record_tick_arguments(values, (0, 0, 0, 0), (1.0, 2.0, 3.0)))
+    with pytest.raises(ValueError, match="a log row has"):
+        log.check_row(size)
+    assert np.isnan(log.table[0]).all() and log.timing["controller_tick_us"][0] != 1.0
+
+
+def test_the_loops_row_writer_takes_contiguous_plant_buffers_only():
+    """record_tick is compiled for C-contiguous plant buffers: binding others is refused
+    at once, not a tick later."""
+    values = tick_values(np.random.default_rng(13))
+    buffers = [values[name] for name in PLANT_BOUND]
+    buffers[0] = np.zeros(2 * NQ)[::2]  # a strided qpos
+    with pytest.raises(TypeError, match="bind_plant"):
+        new_log().bind_plant(*buffers)

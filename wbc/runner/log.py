@@ -18,8 +18,10 @@ from pathlib import Path
 import numba
 import numpy as np
 from numba import types
+from numba.experimental import structref
 
 from tasks.stepping import Phase
+from wbc.kernel_context import ContextType, KernelContext
 
 PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 """Phase codes of the `phase` signal (tasks.stepping.Phase), e.g. 0: double_support."""
@@ -153,6 +155,145 @@ def write_row(
     return size
 
 
+@structref.register
+class LogBoundType(ContextType):
+    """numba type of `LogBound`."""
+
+
+class LogBound(KernelContext):
+    """`record_tick`'s arrays that stay for a run, bound once (`wbc.kernel_context`), by
+    `RunLog.bind_plant`.
+
+    Fields:
+        table: the log's (n_ticks, width) float table.
+        phase, status, iterations, active: its integer signals (`INT_SIGNALS`).
+        controller_tick_us, distribution_solve_us, distribution_call_us: its timings.
+        qpos, qvel: MjData's (its buffers never move).
+        grf, cop, base_position: the plant's sample buffers (`MujocoPlant.sample`, which
+            rewrites them every tick).
+    """
+
+    __slots__ = ()
+
+
+_f8, _f8_2d = types.float64[::1], types.float64[:, ::1]
+_LOG_FIELDS = (
+    ("table", _f8_2d),
+    ("phase", types.int8[::1]),
+    ("status", types.int8[::1]),
+    ("iterations", types.int32[::1]),
+    ("active", types.int32[::1]),
+    ("controller_tick_us", _f8),
+    ("distribution_solve_us", _f8),
+    ("distribution_call_us", _f8),
+    ("qpos", _f8),
+    ("qvel", _f8),
+    ("grf", _f8_2d),
+    ("cop", _f8),
+    ("base_position", _f8),
+)
+structref.define_proxy(LogBound, LogBoundType, [name for name, _ in _LOG_FIELDS])
+_LOG_BOUND = LogBoundType(list(_LOG_FIELDS))
+
+
+@numba.njit(cache=True)
+def _bind_log(*fields):
+    """The `LogBound` of `fields`, in the order of `_LOG_FIELDS` (a cached constructor: see
+    wbc.kernel_context)."""
+    return LogBound(*fields)
+
+
+def _tick_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
+    """record_tick's signature with the controller's vectors and matrices of the given
+    array types."""
+    return types.int64(
+        _LOG_BOUND,
+        types.int64,  # i
+        types.float64,  # t
+        # com, com_vel, com_des, cop_des_local, cop_unlimited_local, gaf_des
+        *(vector,) * 6,
+        *(matrix,) * 3,  # contact_forces_des, contact_points, soles
+        *(vector,) * 4,  # support_centre, swing_target, tau, tau_commanded
+        types.float64,  # qp_slack
+        *(types.int64,) * 4,  # phase, status, iterations, active
+        *(types.float64,) * 3,  # the three timings [us]
+    )
+
+
+@numba.njit(
+    [
+        _tick_signature(types.float64[::1], types.float64[:, ::1]),
+        _tick_signature(types.float64[:], types.float64[:, :]),
+    ],
+    cache=True,
+)
+def record_tick(
+    bound,
+    i,
+    t,
+    com,
+    com_vel,
+    com_des,
+    cop_des_local,
+    cop_unlimited_local,
+    gaf_des,
+    contact_forces_des,
+    contact_points,
+    soles,
+    support_centre,
+    swing_target,
+    tau,
+    tau_commanded,
+    qp_slack,
+    phase,
+    status,
+    iterations,
+    active,
+    controller_tick_us,
+    distribution_solve_us,
+    distribution_call_us,
+):
+    """Tick i of a closed loop in one call: `write_row` of the controller's signals given
+    and the plant's bound ones, then the integer signals and the timings.
+
+    Returns:
+        `write_row`'s size; nothing is written unless it is the table's width.
+    """
+    size = write_row(
+        bound.table[i],
+        t,
+        com,
+        com_vel,
+        com_des,
+        bound.cop,
+        cop_des_local,
+        cop_unlimited_local,
+        gaf_des,
+        bound.grf,
+        contact_forces_des,
+        contact_points,
+        soles,
+        support_centre,
+        bound.base_position,
+        bound.qpos,
+        bound.qvel,
+        swing_target,
+        tau,
+        tau_commanded,
+        qp_slack,
+    )
+    if size != bound.table.shape[1]:
+        return size
+    bound.phase[i] = phase
+    bound.status[i] = status
+    bound.iterations[i] = iterations
+    bound.active[i] = active
+    bound.controller_tick_us[i] = controller_tick_us
+    bound.distribution_solve_us[i] = distribution_solve_us
+    bound.distribution_call_us[i] = distribution_call_us
+    return size
+
+
 INT_SIGNALS = {
     "phase": np.int8,
     "distribution_status": np.int8,
@@ -198,16 +339,49 @@ class RunLog:
     def record(self, i: int, floats: tuple, ints: tuple[int, int, int, int]) -> None:
         """Tick i: the float signals as `write_row` takes them after the row, then the
         integer signals in `INT_SIGNALS` order."""
-        size = write_row(self.table[i], *floats)
-        if size != self.width:
-            held = "a CoP longer than the support centre" if size < 0 else f"{size} values"
-            raise ValueError(f"a log row has {held}, the layout {self.width}")
+        self.check_row(write_row(self.table[i], *floats))
         phase, status, iterations, active = ints
         self._phase[i] = phase
         self._status[i] = status
         self._iterations[i] = iterations
         self._active[i] = active
         self.n = i + 1
+
+    def check_row(self, size: int) -> None:
+        """ValueError unless `size`, what `write_row` (or `record_tick`) returned, is the
+        row's width."""
+        if size != self.width:
+            held = "a CoP longer than the support centre" if size < 0 else f"{size} values"
+            raise ValueError(f"a log row has {held}, the layout {self.width}")
+
+    def bind_plant(
+        self,
+        qpos: np.ndarray,
+        qvel: np.ndarray,
+        grf: np.ndarray,
+        cop: np.ndarray,
+        base_position: np.ndarray,
+    ) -> LogBound:
+        """`record_tick`'s context: this log's arrays and the plant's buffers of the
+        signals it logs (MjData's qpos and qvel; the measured GRF, CoP and base position
+        of `MujocoPlant.sample`, which it rewrites every tick). After `record_tick(bound,
+        i, ...)` the caller sets `n = i + 1`."""
+        bound = _bind_log(
+            self.table,
+            self._phase,
+            self._status,
+            self._iterations,
+            self._active,
+            *self.timing.values(),
+            qpos,
+            qvel,
+            grf,
+            cop,
+            base_position,
+        )
+        if bound._type != _LOG_BOUND:  # record_tick's signatures take this type only
+            raise TypeError(f"RunLog.bind_plant: the arrays make {bound._type}, not {_LOG_BOUND}")
+        return bound
 
     def __getitem__(self, name: str) -> np.ndarray:
         """The recorded part of one signal."""

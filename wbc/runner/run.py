@@ -34,7 +34,7 @@ from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
-from wbc.runner.log import RunLog
+from wbc.runner.log import RunLog, record_tick
 from wbc.runner.summary import (
     RECOVERED_SPEED_MPS,
     RunSummary,
@@ -270,10 +270,6 @@ def run_scenario(
     fallen = False
     leg_collision_ticks = 0
     leg_collision_pairs: set[tuple[str, str]] = set()
-    tick_us, solve_us, call_us = (
-        log.timing[name]
-        for name in ("controller_tick_us", "distribution_solve_us", "distribution_call_us")
-    )
     # Every compiled kernel a tick can reach is loaded now, by a twin of the controller,
     # not in the first tick of each path (50-110 ms each; tasks/warm_up.py).
     if progress:
@@ -286,7 +282,16 @@ def run_scenario(
     # loop ends), so that a collection in the loop scans only what the ticks make; before,
     # 26 QP ticks of 5000 took 1-6 ms, about one per collection of the middle generation.
     gc.freeze()
-    qpos, qvel = plant.data.qpos, plant.data.qvel  # MjData's buffers never move
+    # The log's row writer holds the plant's arrays it logs: MjData's qpos and qvel, which
+    # never move, and the buffers sample() rewrites every tick.
+    sampled, sampled_contact, _ = plant.sample()
+    bound = log.bind_plant(
+        plant.data.qpos,
+        plant.data.qvel,
+        sampled_contact.grf,
+        sampled_contact.cop,
+        sampled.base_position,
+    )
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
     try:
@@ -309,40 +314,37 @@ def run_scenario(
             else:  # a foot out of support carries no desired force: NaN
                 forces_des = np.full((len(robot.point_foot), 3), np.nan)
                 forces_des[rows.points] = out.distribution.forces
-            log.record(
-                i,
-                (
+            distribution = out.distribution
+            balance = out.balance
+            log.check_row(
+                record_tick(
+                    bound,
+                    i,
                     t,
                     out.com_world,
                     out.com_vel,
                     out.com_des_world,
-                    contact.cop,
-                    out.balance.cop_des,
-                    out.balance.cop_unlimited,
-                    out.balance.gaf_des,
-                    contact.grf,
+                    balance.cop_des,
+                    balance.cop_unlimited,
+                    balance.gaf_des,
                     forces_des,
                     out.kinematics.points,
                     out.kinematics.soles,
                     origin,
-                    reading.base_position,
-                    qpos,
-                    qvel,
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,
-                    out.distribution.slack,
-                ),
-                (
-                    out.phase,
-                    out.distribution.status,
-                    out.distribution.iterations,
-                    out.distribution.active_constraints,
-                ),
+                    distribution.slack,
+                    int(out.phase),
+                    int(distribution.status),
+                    distribution.iterations,
+                    distribution.active_constraints,
+                    tick_ns * 1e-3,
+                    distribution.solve_time_s * 1e6,
+                    out.distribution_call_s * 1e6,
+                )
             )
-            tick_us[i] = tick_ns * 1e-3
-            solve_us[i] = out.distribution.solve_time_s * 1e6
-            call_us[i] = out.distribution_call_s * 1e6
+            log.n = i + 1
 
             plant.step(scenario.physics_substeps)
             base_height = plant.base_height()
