@@ -307,13 +307,12 @@ def run_scenario(
             tick_ns = time.perf_counter_ns() - tick_start
             plant.apply(out.tau, t)
 
-            origin = out.contacts.support_centre
-            rows = robot.support_rows(out.contacts.supporting)
-            if rows.every_foot:
+            contacts = out.contacts
+            if contacts.supporting == robot.foot_names:  # every foot, in order
                 forces_des = out.distribution.forces
             else:  # a foot out of support carries no desired force: NaN
                 forces_des = np.full((len(robot.point_foot), 3), np.nan)
-                forces_des[rows.points] = out.distribution.forces
+                forces_des[robot.support_rows(contacts.supporting).points] = out.distribution.forces
             distribution = out.distribution
             balance = out.balance
             log.check_row(
@@ -330,7 +329,7 @@ def run_scenario(
                     forces_des,
                     out.kinematics.points,
                     out.kinematics.soles,
-                    origin,
+                    contacts.support_centre,
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,
