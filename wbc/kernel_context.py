@@ -18,7 +18,9 @@ scalars) in one `numba.experimental.structref`: the kernel reads them as fields
   `define_proxy`'s own constructor anew in every process (1.5 s), a cached builder once.
 
 A context's fields are fixed when it is built: rebuild it when the arrays it should hold
-change (a new QP shape, say), never rebind them in place.
+change (a new QP shape, say), never rebind them in place. It pays only where a call takes
+dozens of arrays: its 0.9 us is what ten arrays cost as arguments (passing three or four
+arrays through one made those calls slower, docs/performance.md).
 """
 
 from __future__ import annotations
