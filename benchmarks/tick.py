@@ -80,8 +80,9 @@ def _cpu_model() -> str:
 
 
 DRIFT_LIMIT = 1.15
-"""Largest change of the fixed Python workload between the start and the end of a run
-before the run's figures are flagged as taken on a machine whose speed changed."""
+"""Largest change of the fixed Python workload between the start and the end of a run, and
+largest spread of one distribution's closed-loop runs (slowest / fastest), before the
+run's figures are flagged as taken on a machine whose speed changed."""
 
 
 def _python_workload() -> int:
@@ -341,6 +342,14 @@ def main() -> None:
     # shared host, session 6 saw it run 2-3 x slower for an hour) gives no figures to quote.
     host["python_workload_end_us"] = timed_us(_python_workload, 2000)
     drift = host["python_workload_end_us"] / host["python_workload_us"]
+    spread = {
+        name: max(
+            max(run["median"] for run in whole[name]["runs"])
+            / min(run["median"] for run in whole[name]["runs"]),
+            max(rtf_runs[name]) / min(rtf_runs[name]),
+        )
+        for name in kinds
+    }
 
     print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
     print("  " + ", ".join(f"{name} {version}" for name, version in host["versions"].items()))
@@ -354,6 +363,15 @@ def main() -> None:
             f"  WARNING: the machine's speed changed during the run (the Python loop"
             f" x {drift:.2f}): these figures do not compare with another run's; run again"
         )
+    # The closed-loop runs of one distribution repeat the same work: runs that disagree
+    # saw the host's speed change (which the workload, timed at the start and the end
+    # only, can miss).
+    for name, each in spread.items():
+        if each > DRIFT_LIMIT:
+            print(
+                f"  WARNING: the {name} runs disagree (slowest / fastest x {each:.2f}, whole"
+                " tick or real-time factor): the host's speed changed; run again"
+            )
     print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks")
     print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
     print(f"{'stage':16}{'closed form':>18}{'QP':>18}")
@@ -445,6 +463,7 @@ def main() -> None:
             "realtime_factor": rtf,
             "realtime_factor_runs": rtf_runs,
             "loop_period_us": loop_tick,
+            "run_spread": spread,
             "stepping_ticks_us": by_phase,
             "ratios": ratios,
             "beyond_library_us": beyond,

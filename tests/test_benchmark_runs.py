@@ -43,3 +43,5 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         assert abs(period["controller"] + period["rest"] - period["wall"]) < 1e-9
         rtf = payload["realtime_factor"][name]
         assert abs(period["wall"] * rtf - 1000.0) < 1e-6  # the scenario's 1 ms period
+    for name, spread in payload["run_spread"].items():
+        assert spread >= 1.0, name  # slowest over fastest of the runs
