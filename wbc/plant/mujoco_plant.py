@@ -127,6 +127,7 @@ class MujocoPlant:
         )
         self._sample_views = self._reading(0.0, q, v)[1:]
         self._sample_grf, self._sample_cop = np.empty((len(foot_bodies), 3)), np.empty(2)
+        self._sample_contact = FootContact(self._sample_grf, self._sample_cop, None)
         self._init_contact_tables()
         self._contact_force = np.zeros(6)
         self._pushes: list[tuple[int, Push]] = []
@@ -305,6 +306,8 @@ class MujocoPlant:
             )
         # Positional, in SensorReading's field order (_reading).
         reading = SensorReading(self.data.time, *self._sample_views)
+        if other < 0 and not n_legs:  # the usual tick: only the feet touch anything
+            return PlantSample(reading, self._sample_contact, [])
         return PlantSample(reading, *self._foot_contact(grf, cop, other, n_legs))
 
     def _contact_arguments(self) -> tuple[tuple[np.ndarray, ...], np.ndarray, bool]:
