@@ -502,44 +502,17 @@ class DoubleSupportTick:
     def __init__(self, controller: DisturbanceRejectionController) -> None:
         robot, settings = controller.robot, controller.settings
         self._robot = robot
-        # The feet as `RobotModel.update` passes them to `place_feet`.
-        self._feet = tuple(robot.foot_geometry)
-        # Live views of robot.data (the feet's joints, then the torso's; data.J, data.com):
-        # they follow each pinocchio pass.
-        self._joint_frames = robot.joint_frames
-        self._joint_jacobian = robot.joint_jacobian
-        self._com_world = robot.data.com[0]
-        self._placements = np.zeros((len(robot.joint_frames.rotations), 4, 4))
-        self._placements[:, 3, 3] = 1.0
-        self._torso = (
-            robot.torso_in_joint,
-            robot.torso_chain,
-            robot.actuated_v[robot.torso_joint_rows],
-            robot.torso_joint_rows,
-        )
-        self._rows = robot.support_rows(robot.foot_names)
-        region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE, settings.cop_margin
-        self._posture_and_map = (
-            robot.actuated_v,
-            settings.damping,
-            settings.attitude.kp,
-            settings.attitude.kd,
-            *region,
-        )
         k = len(robot.point_foot)
-        self._hull = np.empty(k, dtype=np.intp)
+        # The polygon's table (support_and_posture writes it, balance_law reads it).
         self._polygon = np.empty((k, 5))
-        self._balance = (settings.gains.kp, settings.gains.kd, robot.total_mass, region[0])
-        self._cop_margin = settings.cop_margin
         # The tick's outputs, written in place (`TickViews`), and what is built on them.
-        dims = (k, robot.nv, len(robot.actuated_v), len(robot.foot_names))
-        self._dims = np.array(dims, dtype=np.int64)
-        self._work = np.zeros(tick_buffer_size(*dims))
-        out = self._views = tick_views(self._work, self._dims)
+        dims = np.array((k, robot.nv, len(robot.actuated_v), len(robot.foot_names)), np.int64)
+        self._work = np.zeros(tick_buffer_size(*dims.tolist()))
+        out = self._views = tick_views(self._work, dims)
         self._com_vel_xy = out.com_vel[:2]
         self._q, self._v = np.zeros(robot.nq), np.zeros(robot.nv)
         self._last_cop_world = np.zeros(2)  # the controller's state, written by balance_law
-        foot_of_point = self._rows.foot_of_point
+        foot_of_point = robot.support_rows(robot.foot_names).foot_of_point
         self._torque_map = TorqueMap(out.force_to_torque, out.tau_bias, robot.effort_limit)
         self._request = DistributionRequest(
             out.points_local, foot_of_point, out.gaf_des, out.cop_des, settings.mu, self._torque_map
@@ -552,21 +525,39 @@ class DoubleSupportTick:
             BalanceCommand(out.f_u, out.gaf_des, out.cop_des, out.cop_unlimited, lim, out.com_des)
             for lim in (False, True)
         )
+        # The kernels' constant arrays and settings, held by the context alone.
+        placements = np.zeros((len(robot.joint_frames.rotations), 4, 4))
+        placements[:, 3, 3] = 1.0
+        closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
         self._bound = bind_double_support(
-            self._joint_frames,
-            self._placements,
-            self._joint_jacobian,
-            self._com_world,
+            # Live views of robot.data (the feet's joints, then the torso's; data.J,
+            # data.com): they follow each pinocchio pass.
+            robot.joint_frames,
+            placements,
+            robot.joint_jacobian,
+            robot.data.com[0],
             self._v,
-            self._feet,
-            self._torso,
-            self._posture_and_map,
-            self._hull,
+            tuple(robot.foot_geometry),  # the feet as `RobotModel.update` passes them
+            (
+                robot.torso_in_joint,
+                robot.torso_chain,
+                robot.actuated_v[robot.torso_joint_rows],
+                robot.torso_joint_rows,
+            ),
+            (
+                robot.actuated_v,
+                settings.damping,
+                settings.attitude.kp,
+                settings.attitude.kd,
+                closed_form_region,
+                settings.cop_margin,
+            ),
+            np.empty(k, dtype=np.intp),  # the hull's vertex indices
             self._polygon,
-            self._balance,
-            self._cop_margin,
+            (settings.gains.kp, settings.gains.kd, robot.total_mass, closed_form_region),
+            settings.cop_margin,
             self._work,
-            self._dims,
+            dims,
             self._last_cop_world,
         )
 

@@ -307,14 +307,12 @@ def run_scenario(
             tick_ns = time.perf_counter_ns() - tick_start
             plant.apply(out.tau, t)
 
-            contacts = out.contacts
+            contacts, distribution, balance = out.contacts, out.distribution, out.balance
             if contacts.supporting == robot.foot_names:  # every foot, in order
-                forces_des = out.distribution.forces
+                forces_des = distribution.forces
             else:  # a foot out of support carries no desired force: NaN
                 forces_des = np.full((len(robot.point_foot), 3), np.nan)
-                forces_des[robot.support_rows(contacts.supporting).points] = out.distribution.forces
-            distribution = out.distribution
-            balance = out.balance
+                forces_des[robot.support_rows(contacts.supporting).points] = distribution.forces
             log.check_row(
                 record_tick(
                     bound,
