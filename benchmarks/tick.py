@@ -19,8 +19,9 @@
    inside the compiled QP tick), the distribution with every installed solver on the QP
    controller's requests, and `mj_step`.
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
-   distribution, `--loops` times: its ticks in double and in single support (the staged
-   path) apart, the median of the runs'.
+   distribution, `--loops` times: its ticks in double and in single support (each on its
+   compiled tick but at a change of support) apart, the median of the runs'; the ticks
+   that change the support (their largest) and the run's largest tick.
 
 First the machine: its CPU, the library versions, and two fixed workloads timed in the
 same run (a pure-Python loop and a small numpy call) that say how fast this machine runs
@@ -219,7 +220,10 @@ def stepping_ticks(
     path: Path, kinds: dict[str, DistributionKind], loops: int
 ) -> dict[str, dict[str, dict[str, float]]]:
     """Median and p90 of the controller tick [us] in double and in single support, and the
-    share of ticks in each, over closed loops of a scenario that steps, per distribution.
+    share of ticks in each, over closed loops of a scenario that steps, per distribution;
+    and the ticks that change the support (the phase, or which feet carry desired force:
+    a foot released for its step, a touchdown): their number and the largest of them, and
+    the largest tick of the run.
 
     The run is made `loops` times and each figure is the median of the runs' (a run has
     about 200 single-support ticks: a stall of the machine during them moves its median,
@@ -233,19 +237,31 @@ def stepping_ticks(
             run = closed_loop(scenario, path.parent, kind)
             n = run.log.n
             tick = run.log.timing["controller_tick_us"][50:n]
-            single = run.log["phase"][50:n] != int(Phase.DOUBLE_SUPPORT)
+            phase = run.log["phase"][:n]
+            single = phase[50:] != int(Phase.DOUBLE_SUPPORT)
+            # Which points carry desired force: NaN rows are those of feet out of support.
+            carried = ~np.isnan(run.log["contact_forces_des"][:n, :, 2])
+            change = (phase[1:] != phase[:-1]) | np.any(carried[1:] != carried[:-1], axis=1)
+            changing = tick[change[49:]]  # change[i]: tick i + 1 against tick i
             per_run.append(
                 {
-                    phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
-                    for phase, mask in (("double support", ~single), ("single support", single))
+                    **{
+                        phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
+                        for phase, mask in (("double support", ~single), ("single support", single))
+                    },
+                    "support changes": {
+                        "count": float(changing.size),
+                        "max": float(changing.max()) if changing.size else 0.0,
+                        "run_max": float(tick.max()),
+                    },
                 }
             )
         out[name] = {
             phase: {
                 key: float(np.median([run[phase][key] for run in per_run]))
-                for key in ("median", "p90", "share")
+                for key in per_run[0][phase]
             }
-            for phase in ("double support", "single support")
+            for phase in ("double support", "single support", "support changes")
         }
     return out
 
@@ -259,7 +275,7 @@ def main() -> None:
         "--stepping",
         type=Path,
         default=REPO / "scenarios/side_push_step.yaml",
-        help="a scenario that steps: its ticks by phase (the staged path)",
+        help="a scenario that steps: its ticks by phase",
     )
     args = parser.parse_args()
     started = time.time()
@@ -428,6 +444,12 @@ def main() -> None:
             f"  {phase:22}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}"
             f"   ({100 * by_phase['qp'][phase]['share']:.0f} % of the QP run's ticks)"
         )
+    cf, qp = by_phase["closed-form"]["support changes"], by_phase["qp"]["support changes"]
+    print(
+        f"  {'support changes, max':22}{cf['max']:10.1f}{'':8}{qp['max']:10.1f}{'':8}"
+        f"   ({qp['count']:.0f} ticks in the QP run; 1000 us is a 1 kHz period)"
+    )
+    print(f"  {'largest tick of a run':22}{cf['run_max']:10.1f}{'':8}{qp['run_max']:10.1f}")
     print("\nratios")
     for key, value in ratios.items():
         print(f"  {key:40}{value:6.2f}")

@@ -295,8 +295,17 @@ class DisturbanceRejectionController:
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
         # The common case compiled (it imports this module, hence here).
         from tasks.double_support_tick import DoubleSupportTick
+        from tasks.single_support_tick import SingleSupportTick
 
         self._double_support_tick = DoubleSupportTick(self)
+        # A step's ticks compiled, for a biped's inertia-shaped swing law (the default).
+        self._single_support_tick = (
+            SingleSupportTick(self)
+            if stepping is not None
+            and stepping.gains.frequency is not None
+            and len(robot.foot_names) == 2
+            else None
+        )
 
     def _foot_to_keep(
         self,
@@ -522,10 +531,15 @@ class DisturbanceRejectionController:
         robot, settings = self.robot, self.settings
         if clock is None:
             # Double support and no step needed: the same tick in two compiled calls
-            # (tasks/double_support_tick.py); None: the staged path below.
+            # (tasks/double_support_tick.py); a foot swinging: tasks/single_support_tick.py;
+            # None: the staged path below.
             fast = self._double_support_tick.step(self, reading, measured_normal_force)
             if fast is not None:
                 return fast
+            if self._single_support_tick is not None:
+                fast = self._single_support_tick.step(self, reading, measured_normal_force)
+                if fast is not None:
+                    return fast
             mark = _no_mark
         else:
 

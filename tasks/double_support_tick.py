@@ -75,9 +75,12 @@ from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, place_feet_into
 from wbc.model.frame_kinematics import frame_orientation
-from wbc.model.robot_model import KinematicState
+from wbc.model.robot_model import KinematicState, RobotModel
 from wbc.sensors import SensorReading, write_configuration
 from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
+
+_DOUBLE_SUPPORT = Phase.DOUBLE_SUPPORT
+"""Bound once: an enum member's lookup on its class costs 0.1 us, and a tick made four."""
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
@@ -248,7 +251,7 @@ class DoubleSupportBound(KernelContext):
     __slots__ = ()
 
 
-_DOUBLE_SUPPORT_FIELDS = [
+KINEMATICS_FIELDS = [
     "joint_frames",
     "placements",
     "joint_jacobian",
@@ -256,15 +259,15 @@ _DOUBLE_SUPPORT_FIELDS = [
     "v",
     "feet",
     "torso",
-    "posture_and_map",
-    "hull",
-    "polygon",
-    "balance",
-    "cop_margin",
-    "work",
-    "dims",
-    "last_cop_world",
 ]
+"""The first fields of a tick's context, what `feet_pass` and `torso_attitude_into` read
+(`kinematics_fields` builds them)."""
+
+BALANCE_FIELDS = ["hull", "polygon", "balance", "cop_margin", "work", "dims", "last_cop_world"]
+"""The fields of a tick's context that `balance_law` reads (with the polygon's hull
+scratch), the last ones of `DoubleSupportBound`'s."""
+
+_DOUBLE_SUPPORT_FIELDS = [*KINEMATICS_FIELDS, "posture_and_map", *BALANCE_FIELDS]
 structref.define_proxy(DoubleSupportBound, DoubleSupportBoundType, _DOUBLE_SUPPORT_FIELDS)
 
 
@@ -273,6 +276,88 @@ def bind_double_support(*fields):
     """The `DoubleSupportBound` of `fields`, in the order of `_DOUBLE_SUPPORT_FIELDS` (a
     cached constructor: see wbc.kernel_context)."""
     return DoubleSupportBound(*fields)
+
+
+@numba.njit(cache=True)
+def feet_pass(
+    bound,
+    com_jacobian: np.ndarray,
+    points: np.ndarray,
+    contact_jacobian: np.ndarray,
+    soles: np.ndarray,
+    yaw: np.ndarray,
+    com_vel: np.ndarray,
+) -> None:
+    """Stage kinematics from the pinocchio pass: every contact point, its J_S rows, the
+    soles and their yaws, the CoM velocity (`place_feet_into`, on the joint placements
+    `gather_placements` reads), into the given arrays.
+
+    Args:
+        bound: a tick's context with the fields `joint_frames`, `placements`,
+            `joint_jacobian`, `v` and `feet` (`DoubleSupportBound`'s, or the
+            single-support tick's).
+        com_jacobian: (3, nv) J_C.
+    """
+    joint_rotations, joint_translations = bound.joint_frames
+    placements = bound.placements
+    chain, offsets, point_foot, sole_offsets, sole_axes = bound.feet
+    gather_placements(joint_rotations, joint_translations, placements)
+    place_feet_into(
+        placements[: sole_offsets.shape[0]],
+        bound.joint_jacobian,
+        com_jacobian,
+        bound.v,
+        chain,
+        offsets,
+        point_foot,
+        sole_offsets,
+        sole_axes,
+        points,
+        contact_jacobian,
+        soles,
+        yaw,
+        com_vel,
+    )
+
+
+@numba.njit(cache=True)
+def region_handled(
+    closed_form_region: bool, polygon: np.ndarray, m: int, cop_margin: float
+) -> bool:
+    """Whether `project_cop` can project onto the CoP region of a support polygon of m
+    vertices (its `monotone_chain` table): any hull for the closed form's region; a
+    proper polygon that keeps every edge once shrunk by `cop_margin` for the shrunk one.
+    Else the staged path's Python fallbacks are needed."""
+    if closed_form_region:
+        return m > 0
+    ok = m >= 3 and cop_margin >= 0.0
+    if ok and cop_margin > 0.0:
+        ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
+    return ok
+
+
+@numba.njit(cache=True)
+def torso_attitude_into(bound, heading: float, kp: float, kd: float, extra: np.ndarray) -> None:
+    """The torso attitude PD of Section III-A (`_attitude_torques`) towards `heading`
+    [rad], with the torso's rotation and angular Jacobian from the pass
+    (`frame_orientation`), into the torso rows of `extra` (zero elsewhere).
+
+    Args:
+        bound: a tick's context with `placements` (gathered by `feet_pass`, the torso's
+            parent joint last), `joint_jacobian`, `v` and `torso`.
+    """
+    torso_rotation_in_joint, torso_chain, torso_v, torso_rows = bound.torso
+    placements = bound.placements
+    rotation, angular_jacobian = frame_orientation(
+        placements[placements.shape[0] - 1],
+        torso_rotation_in_joint,
+        bound.joint_jacobian,
+        torso_chain,
+    )
+    attitude = _attitude_torques(rotation, angular_jacobian, bound.v, torso_v, heading, kp, kd)
+    extra[:] = 0.0
+    for n in range(torso_rows.shape[0]):
+        extra[torso_rows[n]] = attitude[n]
 
 
 @numba.njit(cache=True)
@@ -307,22 +392,14 @@ def support_and_posture(
             Python fallbacks are needed;
         excess: how far the capture point lies from the CoP region (the step gate) [m].
     """
-    joint_rotations, joint_translations = bound.joint_frames
-    placements, joint_jacobian, com_world, v = (
-        bound.placements,
-        bound.joint_jacobian,
-        bound.com_world,
-        bound.v,
-    )
-    chain, offsets, point_foot, sole_offsets, sole_axes = bound.feet
-    torso_rotation_in_joint, torso_chain, torso_v, torso_rows = bound.torso
+    com_world = bound.com_world
+    sole_offsets = bound.feet[3]
     actuated_v, damping, attitude_kp, attitude_kd, closed_form_region, cop_margin = (
         bound.posture_and_map
     )
     hull, polygon = bound.hull, bound.polygon
     out = tick_views(bound.work, bound.dims)
     n_feet = sole_offsets.shape[0]
-    gather_placements(joint_rotations, joint_translations, placements)
     points, contact_jacobian, soles, yaw, com_vel = (
         out.points,
         out.contact_jacobian,
@@ -330,22 +407,7 @@ def support_and_posture(
         out.yaw,
         out.com_vel,
     )
-    place_feet_into(
-        placements[:n_feet],
-        joint_jacobian,
-        com_jacobian,
-        v,
-        chain,
-        offsets,
-        point_foot,
-        sole_offsets,
-        sole_axes,
-        points,
-        contact_jacobian,
-        soles,
-        yaw,
-        com_vel,
-    )
+    feet_pass(bound, com_jacobian, points, contact_jacobian, soles, yaw, com_vel)
     k = points.shape[0]
     points_local, com, com_local, support_centre = (
         out.points_local,
@@ -370,11 +432,7 @@ def support_and_posture(
     points_xy = points_local[:, 0:2]
 
     m = monotone_chain(points_xy, hull, polygon)
-    region_ok = m > 0
-    if not closed_form_region:
-        region_ok = m >= 3 and cop_margin >= 0.0
-        if region_ok and cop_margin > 0.0:
-            region_ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
+    region_ok = region_handled(closed_form_region, polygon, m, cop_margin)
     excess = np.inf
     if region_ok:
         omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
@@ -384,16 +442,8 @@ def support_and_posture(
         )
         excess = math.hypot(capture[0] - x, capture[1] - y)
 
-    heading = mean_angle(yaw)
-    rotation, angular_jacobian = frame_orientation(
-        placements[n_feet], torso_rotation_in_joint, joint_jacobian, torso_chain
-    )
-    extra = np.zeros(actuated_v.shape[0])
-    attitude = _attitude_torques(
-        rotation, angular_jacobian, v, torso_v, heading, attitude_kp, attitude_kd
-    )
-    for n in range(torso_rows.shape[0]):
-        extra[torso_rows[n]] = attitude[n]
+    extra = np.empty(actuated_v.shape[0])
+    torso_attitude_into(bound, mean_angle(yaw), attitude_kp, attitude_kd, extra)
     _force_to_torque_and_bias_into(
         contact_jacobian,
         actuated_v,
@@ -458,7 +508,16 @@ def balance_law(bound: DoubleSupportBound, com_des_height: float, m: int) -> boo
     return limited
 
 
-KERNELS = (project_cop, tick_views, bind_double_support, support_and_posture, balance_law)
+KERNELS = (
+    project_cop,
+    tick_views,
+    bind_double_support,
+    feet_pass,
+    region_handled,
+    torso_attitude_into,
+    support_and_posture,
+    balance_law,
+)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
@@ -485,6 +544,31 @@ def drop_stale_cache() -> bool:
 
 
 drop_stale_cache()
+
+
+def kinematics_fields(robot: RobotModel, v: np.ndarray) -> tuple:
+    """The values of `KINEMATICS_FIELDS` for a robot: live views of its pinocchio data
+    (the feet's joints, then the torso's parent joint; data.J, data.com), which follow
+    each pass; a scratch for their placements; the tick's generalized velocity `v`
+    (written before the pass); the feet as `RobotModel.update` passes them to
+    `place_feet`; the torso (its frame in its joint, the coordinates that move it, its
+    joints' velocity indices and actuated rows)."""
+    placements = np.zeros((len(robot.joint_frames.rotations), 4, 4))
+    placements[:, 3, 3] = 1.0
+    return (
+        robot.joint_frames,
+        placements,
+        robot.joint_jacobian,
+        robot.data.com[0],
+        v,
+        tuple(robot.foot_geometry),
+        (
+            robot.torso_in_joint,
+            robot.torso_chain,
+            robot.actuated_v[robot.torso_joint_rows],
+            robot.torso_joint_rows,
+        ),
+    )
 
 
 class DoubleSupportTick:
@@ -526,24 +610,9 @@ class DoubleSupportTick:
             for lim in (False, True)
         )
         # The kernels' constant arrays and settings, held by the context alone.
-        placements = np.zeros((len(robot.joint_frames.rotations), 4, 4))
-        placements[:, 3, 3] = 1.0
         closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
         self._bound = bind_double_support(
-            # Live views of robot.data (the feet's joints, then the torso's; data.J,
-            # data.com): they follow each pinocchio pass.
-            robot.joint_frames,
-            placements,
-            robot.joint_jacobian,
-            robot.data.com[0],
-            self._v,
-            tuple(robot.foot_geometry),  # the feet as `RobotModel.update` passes them
-            (
-                robot.torso_in_joint,
-                robot.torso_chain,
-                robot.actuated_v[robot.torso_joint_rows],
-                robot.torso_joint_rows,
-            ),
+            *kinematics_fields(robot, self._v),
             (
                 robot.actuated_v,
                 settings.damping,
@@ -583,7 +652,7 @@ class DoubleSupportTick:
         if controller.robot is not robot:
             raise ValueError("DoubleSupportTick: built from another controller")
         if stepping is not None and (
-            stepping.phase is not Phase.DOUBLE_SUPPORT
+            stepping.phase is not _DOUBLE_SUPPORT
             or stepping._kept is not None
             or measured_normal_force is None
         ):
@@ -626,7 +695,7 @@ class DoubleSupportTick:
             self._balance_commands[limited],  # balance
             distribution,
             self._torque_map,
-            Phase.DOUBLE_SUPPORT,  # phase
+            _DOUBLE_SUPPORT,  # phase
             None,  # swing_target
             KinematicState(
                 out.com,

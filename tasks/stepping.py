@@ -23,17 +23,20 @@ from tasks.swing import (
     CrossoverRule,
     FootGuard,
     capture_point,
+    capture_point_swing,
     guard_numbers,
     landing_point,
-    min_jerk_path,
     predict_lipm,
     signed_stride,
     swc_foot_target,
     swing_height,
-    swing_height_in_time,
+    touchdown_point,
 )
 from tasks.trigger import StepTrigger, TriggerSettings
 from wbc.distribution.polygon import support_polygon
+
+_NO_PLANNED_TARGET = np.empty(0)
+"""`capture_point_swing`'s `planned` while the touchdown target is re-planned every tick."""
 
 
 class Placement(enum.StrEnum):
@@ -268,6 +271,9 @@ class SteppingController:
     def crouch_depth(self, time: float) -> float:
         """How far the CoM target is lowered now [m]: towards `crouch` while recovering,
         back to 0 after, at `crouch_rate` (a step in the target would unload the feet)."""
+        if not self.recovering and self._crouch == 0.0:
+            self._crouch_time = time
+            return 0.0  # standing: no crouch, none to undo (what the law below gives)
         s = self.settings
         dt = 0.0 if self._crouch_time is None else max(time - self._crouch_time, 0.0)
         self._crouch_time = time
@@ -348,14 +354,22 @@ class SteppingController:
                 )
             )
             return
-        step = self.steps[-1]
-        elapsed = time - step.trigger_time
-        if elapsed >= s.min_swing_time and normal_force[step.foot] > s.touchdown_force:
+        if self.touches_down(time, normal_force):
+            step = self.steps[-1]
             step.touchdown_time = time
             step.touchdown_xy = sole_world[step.foot][:2].copy()
             stance = tuple(f for f in self.feet if f != step.foot)
             self.phase = Phase.DOUBLE_SUPPORT
             self.trigger.reset(armed=stance)
+
+    def touches_down(self, time: float, normal_force: dict[str, float]) -> bool:
+        """In single support, whether the swing foot touches down now (and `update_phase`
+        ends the step): it has swung `min_swing_time` and its measured normal force [N]
+        exceeds `touchdown_force`. Nothing changes."""
+        s = self.settings
+        step = self.steps[-1]
+        elapsed = time - step.trigger_time
+        return elapsed >= s.min_swing_time and normal_force[step.foot] > s.touchdown_force
 
     def hold_double_support(
         self, time: float, normal_force: dict[str, float], com_vel_xy: np.ndarray
@@ -390,8 +404,7 @@ class SteppingController:
             stride = signed_stride(target_xy, cop_xy, step.heading)
             reached = stride >= s.design_stride
             progress = (stride, step.stride_start, s.design_stride)
-            side = 1.0 if step.foot == self.feet[0] else -1.0
-            guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, side)
+            guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
             if np.any(guarded != target_xy):
                 target_vel = np.zeros(2)
             reached = reached or elapsed >= s.max_swing_time
@@ -407,57 +420,59 @@ class SteppingController:
                 height = -s.descent_speed * (time - step.descending_since)
                 z_vel = -s.descent_speed
         else:
-            return self._capture_point_reference(state._replace(stance_yaw=stance_yaw))
+            return self._capture_point_reference(state, stance_yaw)
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
         return SwingTarget(position=position, velocity=velocity, rotation=yaw_rotation(stance_yaw))
 
-    def _capture_point_reference(self, state: SwingState) -> SwingTarget:
-        """Swing-foot reference of the capture-point law (world).
+    def _capture_point_reference(self, state: SwingState, stance_yaw: float) -> SwingTarget:
+        """Swing-foot reference of the capture-point law (world), framed by `stance_yaw`.
 
         The touchdown target is re-planned every tick from the current state; the
         reference blends from the lift-off point to it by a minimum-jerk phase in time,
         so it starts and ends at rest. After the planned swing time the target is frozen
-        and the foot is pressed down until touchdown.
+        and the foot is pressed down until touchdown. The arithmetic is one compiled call
+        (`tasks.swing.capture_point_swing`); the step's state is kept here.
         """
         s = self.settings
         step = self.steps[-1]
-        time, stance_yaw = state.time, state.stance_yaw
+        time = state.time
         elapsed = time - step.trigger_time
-        duration = s.swing_time
-        if step.final_target_xy is None:
-            target, crosses = self.touchdown_target(state)
-            step.crosses = step.crosses or crosses
-            if elapsed >= duration:
-                step.final_target_xy = target
-        else:
-            target = step.final_target_xy
+        descending = elapsed >= s.swing_time
+        if descending and step.descending_since is None:
+            step.descending_since = time
+        planning = step.final_target_xy is None
         crossover = step.crossover
-        crossing = step.crosses and crossover is not None
-        reference, velocity, acceleration = min_jerk_path(
-            step.lift_off_xy,
-            target,
-            elapsed,
-            duration,
+        target, crosses, position, velocity, acceleration, rotation = capture_point_swing(
+            state.com_xy,
+            state.com_vel_xy,
+            state.cop_xy,
+            state.com_height,
+            state.stance_xy,
             stance_yaw,
-            crossing,
-            crossover.lateral_delay if crossing else 0.0,
+            elapsed,
+            _NO_PLANNED_TARGET if planning else step.final_target_xy,
+            step.lift_off_xy,
+            step.ground_z,
+            self._swing_side(step),
+            step.crosses,
+            0.0 if crossover is None else crossover.lateral_delay,
+            time - step.descending_since if descending else 0.0,
+            (s.swing_time, s.apex, s.landing_depth, s.descent_speed),
+            s.landing_margin,
+            s.max_step_from_com,
+            *guard_numbers(s.guard, crossover),
         )
-        if elapsed < duration:
-            z, z_vel, z_acc = swing_height_in_time(elapsed, duration, s.apex, s.landing_depth)
-        else:
-            if step.descending_since is None:
-                step.descending_since = time
-            reference, velocity, acceleration = target, np.zeros(2), np.zeros(2)
-            sink = s.landing_depth + s.descent_speed * (time - step.descending_since)
-            z, z_vel, z_acc = -sink, -s.descent_speed, 0.0
-        return SwingTarget(
-            position=np.array([reference[0], reference[1], step.ground_z + z]),
-            velocity=np.array([velocity[0], velocity[1], z_vel]),
-            rotation=yaw_rotation(stance_yaw),
-            acceleration=np.array([acceleration[0], acceleration[1], z_acc]),
-        )
+        if planning:
+            step.crosses = crosses
+            if descending:
+                step.final_target_xy = target
+        return SwingTarget(position, velocity, rotation, acceleration)
+
+    def _swing_side(self, step: Step) -> float:
+        """+1 for a step of `feet[0]` (it swings on the stance foot's left), else -1."""
+        return 1.0 if step.foot == self.feet[0] else -1.0
 
     def touchdown_target(self, state: SwingState) -> tuple[np.ndarray, bool]:
         """Capture-point touchdown target (world) and whether it crosses the stance foot.
@@ -469,14 +484,18 @@ class SteppingController:
         """
         s = self.settings
         step = self.steps[-1]
-        omega = math.sqrt(GRAVITY / max(state.com_height, 1e-3))
-        remaining = max(s.swing_time - (state.time - step.trigger_time), 0.0)
-        com_td, vel_td = predict_lipm(
-            state.com_xy, state.com_vel_xy, state.cop_xy, omega, remaining
-        )
-        side = 1.0 if step.foot == self.feet[0] else -1.0
-        return self.landing_target(
-            com_td, vel_td, omega, state.stance_xy, state.stance_yaw, side, step.crossover
+        return touchdown_point(
+            state.com_xy,
+            state.com_vel_xy,
+            state.cop_xy,
+            state.com_height,
+            max(s.swing_time - (state.time - step.trigger_time), 0.0),
+            state.stance_xy,
+            state.stance_yaw,
+            self._swing_side(step),
+            s.landing_margin,
+            s.max_step_from_com,
+            *guard_numbers(s.guard, step.crossover),
         )
 
     def landing_target(

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from tasks.balance import GRAVITY
 from wbc.distribution.polygon import support_polygon
 
 
@@ -360,6 +361,145 @@ def min_jerk_path(
         sigma = min_jerk(phase)
         terms = [sigma[n] * delta for n in range(3)]
     return start + terms[0], terms[1] / duration, terms[2] / duration**2
+
+
+@numba.njit(cache=True)
+def touchdown_point(
+    com_xy: np.ndarray,
+    com_vel_xy: np.ndarray,
+    cop_xy: np.ndarray,
+    com_height: float,
+    remaining: float,
+    stance_xy: np.ndarray,
+    stance_yaw: float,
+    swing_side: float,
+    landing_margin: float,
+    max_step_from_com: float,
+    min_lateral_gap: float,
+    max_reach: float,
+    may_cross: bool,
+    clearance: float,
+) -> tuple[np.ndarray, bool]:
+    """The capture-point law's touchdown target (world) and whether it crosses: the LIPM
+    (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
+    CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
+    `landing_point` for that CoM state (`SteppingController.touchdown_target`,
+    `capture_point_swing`)."""
+    omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
+    com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
+    return landing_point(
+        com_td,
+        vel_td,
+        omega,
+        stance_xy,
+        stance_yaw,
+        swing_side,
+        landing_margin,
+        max_step_from_com,
+        min_lateral_gap,
+        max_reach,
+        may_cross,
+        clearance,
+    )
+
+
+@numba.njit(cache=True)
+def capture_point_swing(
+    com_xy: np.ndarray,
+    com_vel_xy: np.ndarray,
+    cop_xy: np.ndarray,
+    com_height: float,
+    stance_xy: np.ndarray,
+    stance_yaw: float,
+    elapsed: float,
+    planned: np.ndarray,
+    lift_off_xy: np.ndarray,
+    ground_z: float,
+    swing_side: float,
+    crosses: bool,
+    lateral_delay: float,
+    sinking: float,
+    swing_law: tuple,
+    landing_margin: float,
+    max_step_from_com: float,
+    min_lateral_gap: float,
+    max_reach: float,
+    may_cross: bool,
+    clearance: float,
+) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One tick of the capture-point law's swing reference (world), its state apart
+    (`SteppingController._capture_point_reference` keeps that).
+
+    While the target is planned (`planned` empty) it is `touchdown_point` for the rest of
+    the swing; the reference blends from the lift-off point to it by a minimum-jerk
+    phase (`min_jerk_path`, a crossing foot forward first) at the height of
+    `swing_height_in_time`; after `swing_time` the foot is held over the target and
+    pressed down at `descent_speed`, `sinking` [s] after its descent began.
+
+    Args:
+        com_xy .. stance_yaw: the tick's `SwingState` (the stance frame's yaw).
+        elapsed: time since the trigger [s].
+        planned: the target frozen at the end of the planned swing, or (0,) before.
+        lift_off_xy, ground_z: where the foot left the floor [m].
+        swing_side: +1 when the swing foot is the stance foot's left, else -1.
+        crosses: whether the step crossed the stance foot so far.
+        lateral_delay: the crossover rule's (0 without one).
+        sinking: time since the descent began [s] (0 before).
+        swing_law: (swing_time [s], apex, landing_depth [m], descent_speed [m/s]).
+        landing_margin .. clearance: `touchdown_point`'s, the last four `guard_numbers`.
+
+    Returns:
+        The target (2,), whether the step crosses, the reference's position, velocity,
+        acceleration (3,) and rotation (3, 3), upright at `stance_yaw`.
+    """
+    swing_time, apex, landing_depth, descent_speed = swing_law
+    if planned.shape[0] == 0:
+        target, crossing_now = touchdown_point(
+            com_xy,
+            com_vel_xy,
+            cop_xy,
+            com_height,
+            max(swing_time - elapsed, 0.0),
+            stance_xy,
+            stance_yaw,
+            swing_side,
+            landing_margin,
+            max_step_from_com,
+            min_lateral_gap,
+            max_reach,
+            may_cross,
+            clearance,
+        )
+        crosses = crosses or crossing_now
+    else:
+        target = planned
+    position, velocity, acceleration = np.empty(3), np.empty(3), np.empty(3)
+    if elapsed < swing_time:
+        crossing = crosses and may_cross
+        reference, reference_vel, reference_acc = min_jerk_path(
+            lift_off_xy,
+            target,
+            elapsed,
+            swing_time,
+            stance_yaw,
+            crossing,
+            lateral_delay if crossing else 0.0,
+        )
+        z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, landing_depth)
+        for i in range(2):
+            position[i], velocity[i], acceleration[i] = (
+                reference[i],
+                reference_vel[i],
+                reference_acc[i],
+            )
+    else:  # held over the target, pressed down
+        z, z_vel, z_acc = -(landing_depth + descent_speed * sinking), -descent_speed, 0.0
+        for i in range(2):
+            position[i], velocity[i], acceleration[i] = target[i], 0.0, 0.0
+    position[2], velocity[2], acceleration[2] = ground_z + z, z_vel, z_acc
+    c, s = math.cos(stance_yaw), math.sin(stance_yaw)  # `yaw_rotation`
+    rotation = np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
+    return target, crosses, position, velocity, acceleration, rotation
 
 
 def hull_excess(points_xy: np.ndarray, point: np.ndarray) -> float:

@@ -7,13 +7,14 @@ time; on a robot ticking at 1 kHz a 100 ms tick in the middle of a step is a fal
 
 `warm_up` runs a twin of the controller (the same robot model and settings, a fresh
 distribution of the same kind, a stepping state of its own) through every path a tick
-takes, on one sensor reading of the robot standing: the compiled double-support tick, the
-staged tick, a step decision (the reading's CoM velocity raised until the capture point
-leaves the support), a foot released for that step, and single support on either foot,
-the swing just begun, half-way and past its planned time. The controller itself is left
-as it was: its stepping state, its distribution (warm starts, last good forces) and its
-last CoP are not touched. The robot model's pinocchio Data is rewritten, as by any tick;
-each tick computes it again from its own reading.
+takes, on one sensor reading of the robot standing: the compiled double-support tick
+(three times: the QP's compiled tick has two ways in), the staged tick, a step decision
+(the reading's CoM velocity raised until the capture point leaves the support), a foot
+released for that step, and single support on either foot, the swing just begun,
+half-way and past its planned time (the compiled single-support tick), then staged.
+The controller itself is left as it was: its stepping state, its distribution (warm
+starts, last good forces) and its last CoP are not touched. The robot model's pinocchio
+Data is rewritten, as by any tick; each tick computes it again from its own reading.
 
 Use: `warm_up(controller, reading, normal_force)` once before the first tick, with the
 robot standing, then `gc.freeze()`, so that the garbage collector's passes during the ticks
@@ -78,7 +79,11 @@ def warm_up(
         twin.step(sample, normal, [] if staged else None)
         ticks += 1
 
-    tick(reading, normal_force)  # the compiled double-support tick
+    # The compiled double-support tick, three times: a QP solves the first on its general
+    # path, the second on its compiled tick with the request's arrays as arguments, and
+    # the third with them bound (`wbc.distribution.qp_tick.CompiledTick.solve`).
+    for _ in range(3):
+        tick(reading, normal_force)
     tick(reading, normal_force, staged=True)  # the staged one
     stepping = twin.stepping
     if stepping is None:
@@ -110,4 +115,7 @@ def warm_up(
         normal = {foot: (0.0 if n == swing else weight) for n, foot in enumerate(feet)}
         for elapsed in (0.0, 0.5 * settings.swing_time, 1.2 * settings.swing_time):
             tick(reading._replace(time=reading.time + elapsed), normal)
+        # The staged single-support tick too: the touchdown's and any the compiled one
+        # refuses (tasks/single_support_tick.py).
+        tick(reading._replace(time=reading.time + 1.2 * settings.swing_time), normal, staged=True)
     return ticks

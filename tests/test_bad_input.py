@@ -34,6 +34,10 @@ CASES = {
         "duration: 1.0\ncontroller: {distribution: magic}\n",
         "controller.distribution",
     ),
+    "step_range_reversed": (
+        "duration: 1.0\nexpect: {recovered: true, steps: {at_least: 3, at_most: 2}}\n",
+        "expect.steps: Value error, at_least (3) exceeds at_most (2)",
+    ),
     "not_yaml": ("duration: [1.0\n", "not valid YAML"),
     "not_a_mapping": ("- 1\n- 2\n", "top level must be a mapping"),
     "negative_gain": (

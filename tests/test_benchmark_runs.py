@@ -31,6 +31,11 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         assert payload["whole_tick_us"][name]["median"] > 0.0
         single = payload["stepping_ticks_us"][name]["single support"]
         assert 0.0 < single["share"] < 0.5  # the stepping run did step
+        # One step: the foot's release, single support's start, the touchdown; the largest
+        # of those ticks is at most the run's largest.
+        changes = payload["stepping_ticks_us"][name]["support changes"]
+        assert changes["count"] >= 3
+        assert 0.0 < changes["max"] <= changes["run_max"]
     assert payload["distributions_us"]["QP daqp_direct"]["fallbacks"] == 0
     # The QP tick costs more than its library calls alone, and more than the closed form's.
     beyond = payload["beyond_library_us"]

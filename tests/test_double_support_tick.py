@@ -97,6 +97,20 @@ def state_of(controller: DisturbanceRejectionController) -> tuple:
     )
 
 
+def replayed_inputs(setup, run, start: int, end: int):
+    """(tick, reading, measured normal forces) of ticks [start, end) of `run`, read from
+    `setup`'s plant put in each logged state."""
+    plant = setup.plant
+    qpos, qvel, t = run.log["qpos"], run.log["qvel"], run.log["t"]
+    for i in range(start, end):
+        plant.data.qpos[:], plant.data.qvel[:] = qpos[i], qvel[i]
+        plant.data.time = float(t[i])
+        mujoco.mj_forward(plant.model, plant.data)
+        reading = plant.read_sensors()
+        contact, _ = plant.contacts()
+        yield i, reading, normal_forces(contact, setup.robot)
+
+
 class Replay(NamedTuple):
     ticks: int
     fast: int
@@ -114,16 +128,9 @@ def replay(window: Window, kind: DistributionKind) -> Replay:
     fast_setup = make_setup(scenario, path.parent, kind)
     fast_controller = fast_setup.controller
     tick = DoubleSupportTick(fast_controller)
-    plant = staged.plant
-    qpos, qvel, t = run.log["qpos"], run.log["qvel"], run.log["t"]
+    t = run.log["t"]
     taken, worst, worst_signal = 0, 0.0, ""
-    for i in range(window.start, window.end):
-        plant.data.qpos[:], plant.data.qvel[:] = qpos[i], qvel[i]
-        plant.data.time = float(t[i])
-        mujoco.mj_forward(plant.model, plant.data)
-        reading = plant.read_sensors()
-        contact, _ = plant.contacts()
-        normal = normal_forces(contact, staged.robot)
+    for i, reading, normal in replayed_inputs(staged, run, window.start, window.end):
         expected = staged.controller.step(reading, normal, clock=[])  # the staged path
         has_stepping = fast_controller.stepping is not None
         before = state_of(fast_controller) if has_stepping else None

@@ -153,24 +153,60 @@ def test_the_tick_holds_the_qps_own_arrays_bound_once() -> None:
         np.testing.assert_array_equal(qp_distribution.last_solver_output.x, tick.x)
 
 
+@numba.njit
+def terms_of(request_tick):
+    """A RequestTick's bound request arrays (its `terms` field)."""
+    return request_tick.terms
+
+
+def test_one_request_asked_again_is_solved_with_its_terms_bound() -> None:
+    """A controller that asks with one request object, its arrays rewritten in place (the
+    compiled double-support tick's), has the request's arrays bound from its second
+    compiled tick on (`RequestTick`): the general path's bits, tick after tick; a new
+    request object is passed as arguments again, nothing bound."""
+    bound, general = QPDistribution(), QPDistribution()
+    general._arm = lambda qp: None  # never armed: the general path
+    ticks = sequence(186, 12)
+    asked = ticks[0]._replace(gaf_des=ticks[0].gaf_des.copy())  # one object, rewritten
+    for n, request in enumerate(ticks):
+        asked.gaf_des[:] = request.gaf_des
+        a, b = bound.solve(asked), general.solve(request)
+        assert a.status == b.status == DistributionStatus.SOLVED
+        assert a.forces.tobytes() == b.forces.tobytes()
+        assert bound.last_solver_output.x.tobytes() == general.last_solver_output.x.tobytes()
+        tick = bound._compiled_tick
+        assert tick is not None
+        # Tick 0 arms; tick 1 passes the terms as arguments; from tick 2 on they are bound.
+        assert (tick._request_tick is not None) == (n >= 2)
+    terms = terms_of(tick._request_tick)
+    assert all(np.shares_memory(t, a) for t, a in zip(terms, tick.terms(asked), strict=True))
+    other = sequence(186, 13)[-1]  # another request object of the same shape
+    out = bound.solve(other)
+    assert out.forces.tobytes() == general.solve(other).forces.tobytes()
+    assert bound._compiled_tick is tick and tick._request_tick is None
+
+
 def test_the_bound_tick_loads_from_the_cache_in_a_fresh_process() -> None:
     """A context type is a module-level class: kernels that take it are cached like any
     other, and so is its constructor (numba's own would compile in every process)."""
     qp_distribution = QPDistribution()
-    for request in sequence(3, 3):  # this process has compiled and saved them, if stale
+    requests = sequence(3, 3)
+    for request in [*requests, requests[-1]]:  # compiled and saved here, if stale
         qp_distribution.solve(request)
     code = (
         "import sys; sys.path.insert(0, 'tests')\n"
         "from test_qp_tick import sequence\n"
         "from wbc.distribution.qp import QPDistribution\n"
-        "from wbc.distribution.qp_tick import bind_tick, solve_tick\n"
+        "from wbc.distribution import qp_tick\n"
         "d = QPDistribution()\n"
-        "for r in sequence(3, 3): d.solve(r)\n"
-        "for k in (bind_tick, solve_tick):\n"
+        "r = sequence(3, 3)\n"
+        "for q in [*r, r[-1]]: d.solve(q)\n"
+        "for name in ('bind_tick', 'solve_tick', 'bind_request_tick', 'solve_request_tick'):\n"
+        "    k = getattr(qp_tick, name)\n"
         "    print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))\n"
     )
     root = Path(__file__).resolve().parents[1]
     run = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root
     )
-    assert run.stdout.split() == ["1", "0", "1", "0"]  # hits, misses of each
+    assert run.stdout.split() == ["1", "0"] * 4  # hits, misses of each

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.config.scenario import load_scenario
+from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.runner.run import run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -40,7 +40,7 @@ def test_scenario_runs_with_expected_outcome(path: Path, results):
         assert np.all(np.isfinite(result.log[name])), name
     assert summary.recovered is scenario.expect.recovered, summary.error
     if scenario.expect.steps is not None:
-        assert summary.steps == scenario.expect.steps
+        assert scenario.expect.steps.admits(summary.steps), (summary.steps, scenario.expect.steps)
     for name in ("summary.json", "log.npz", "timing.npz", "plot.png"):
         assert (result.out_dir / name).stat().st_size > 0
     written = json.loads((result.out_dir / "summary.json").read_text())
@@ -73,3 +73,24 @@ def test_pushes_recovered_without_stepping(name: str, results):
     # The measured GRF carried the weight through the run (both feet, at the end).
     grf_z = result.log["grf_left"][-1, 2] + result.log["grf_right"][-1, 2]
     assert grf_z == pytest.approx(93.0 * 9.81, rel=0.02)
+
+
+@pytest.mark.parametrize(
+    ("name", "paper_steps"),
+    [("paper_fig4_push_back_550N", 1), ("paper_fig6_push_front_650N", 2)],
+)
+def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(name: str, paper_steps: int, tmp_path):
+    """With the QP distribution, Fig. 4's push (110 N s) is stopped by one step and Fig. 6's
+    (130 N s) by two, as in the paper; a count that holds with the push 1 % softer or
+    harder too (the closed form's several steps do not: its scenarios expect a range)."""
+    path = SCENARIOS / f"{name}.yaml"
+    base = load_scenario(path)
+    controller = base.controller.model_copy(update={"distribution": DistributionKind.QP})
+    for scale in (0.99, 1.0, 1.01):
+        push = base.pushes[0].model_copy(
+            update={"force": tuple(f * scale for f in base.pushes[0].force)}
+        )
+        scenario = base.model_copy(update={"controller": controller, "pushes": (push,)})
+        summary = run_scenario(scenario, path.parent, tmp_path / f"{scale}").summary
+        assert summary.recovered and not summary.fallen, (scale, summary.error)
+        assert summary.steps == paper_steps, scale

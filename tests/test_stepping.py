@@ -289,6 +289,19 @@ def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
     assert stepping.crouch_depth(trigger + 0.6) == pytest.approx(0.05)  # rising again
 
 
+def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
+    """Before any recovery the CoM target is not lowered, and the crouch clock still
+    follows the ticks: the first recovering tick lowers it by crouch_rate times the time
+    since the last tick, not since the first."""
+    stepping = SteppingController(("left", "right"), settings())
+    for n in range(200):
+        assert stepping.crouch_depth(n * 1e-3) == 0.0
+    trigger = lift_right(stepping, start=0.2)
+    assert stepping.recovering
+    rate = stepping.settings.crouch_rate
+    assert stepping.crouch_depth(trigger + 0.01) == pytest.approx(rate * (trigger + 0.01 - 0.199))
+
+
 # --- which foot steps: the capture test of both steps (issue #5) ---------------------
 
 

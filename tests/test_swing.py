@@ -184,3 +184,102 @@ def test_min_jerk_path_runs_from_rest_to_rest_and_its_rates_are_its_derivatives(
         assert max(sideways) < 1e-12  # forward first: not across before the delay
     else:
         assert max(sideways) > 1e-3
+
+
+@pytest.mark.parametrize("crossing", [False, True])
+def test_capture_point_swing_is_the_law_of_its_parts(crossing):
+    """`capture_point_swing` is `touchdown_point`, `min_jerk_path` and
+    `swing_height_in_time` put together, bit for bit: re-planned, frozen, and pressed
+    down after the planned swing (with a crossing rule and without)."""
+    import math
+
+    from tasks.attitude import yaw_rotation
+    from tasks.swing import (
+        capture_point_swing,
+        min_jerk_path,
+        swing_height_in_time,
+        touchdown_point,
+    )
+
+    rng = np.random.default_rng(11 + crossing)
+    swing_time, margin, max_step, gap, reach, clearance = 0.3, 0.08, 0.4, 0.2, 0.8, 0.2
+    apex, depth, descent = 0.06, 0.02, 1.0
+    for _ in range(200):
+        com, vel = rng.uniform(-0.2, 0.2, 2), rng.uniform(-1.0, 1.0, 2)
+        cop, stance, lift_off = (
+            rng.uniform(-0.1, 0.1, 2),
+            rng.uniform(-0.1, 0.1, 2),
+            rng.uniform(-0.3, 0.3, 2),
+        )
+        height, yaw, side = rng.uniform(0.7, 0.9), rng.uniform(-0.5, 0.5), rng.choice([-1.0, 1.0])
+        elapsed, ground, sinking = (
+            rng.uniform(0.0, 0.5),
+            rng.uniform(-0.01, 0.01),
+            rng.uniform(0.0, 0.05),
+        )
+        planned = np.empty(0) if rng.random() < 0.5 else rng.uniform(-0.5, 0.5, 2)
+        crosses, delay = bool(rng.random() < 0.5), 0.4 if crossing else 0.0
+        got = capture_point_swing(
+            com,
+            vel,
+            cop,
+            height,
+            stance,
+            yaw,
+            elapsed,
+            planned,
+            lift_off,
+            ground,
+            side,
+            crosses,
+            delay,
+            sinking,
+            (swing_time, apex, depth, descent),
+            margin,
+            max_step,
+            gap,
+            reach,
+            crossing,
+            clearance,
+        )
+        if planned.size == 0:
+            target, now = touchdown_point(
+                com,
+                vel,
+                cop,
+                height,
+                max(swing_time - elapsed, 0.0),
+                stance,
+                yaw,
+                side,
+                margin,
+                max_step,
+                gap,
+                reach,
+                crossing,
+                clearance,
+            )
+            crosses = crosses or now
+        else:
+            target = planned
+        if elapsed < swing_time:
+            on = crosses and crossing
+            xy, xy_vel, xy_acc = min_jerk_path(
+                lift_off, target, elapsed, swing_time, yaw, on, delay if on else 0.0
+            )
+            z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, depth)
+        else:
+            xy, xy_vel, xy_acc = target, np.zeros(2), np.zeros(2)
+            z, z_vel, z_acc = -(depth + descent * sinking), -descent, 0.0
+        expected = (
+            target,
+            crosses,
+            np.array([xy[0], xy[1], ground + z]),
+            np.array([xy_vel[0], xy_vel[1], z_vel]),
+            np.array([xy_acc[0], xy_acc[1], z_acc]),
+            yaw_rotation(yaw),
+        )
+        assert got[1] == expected[1]
+        for a, b in zip(got[:1] + got[2:], expected[:1] + expected[2:], strict=True):
+            assert a.tobytes() == b.tobytes()
+    assert math.isfinite(float(got[2][2]))

@@ -48,10 +48,10 @@ def test_after_the_warm_up_a_stepping_run_loads_no_kernel(kind):
 
 def test_without_the_warm_up_the_probe_sees_the_ticks_load_kernels():
     """Guard the guard: the same run, not warmed up, loads its kernels in its ticks, the
-    single-support ones (the swing geometry) among them."""
+    single-support ones (the swing reference) among them."""
     gained = probe("closed-form", "cold")["gained"]
     assert "tasks.double_support_tick.support_and_posture" in gained
-    assert "tasks.swing.min_jerk_path" in gained
+    assert "tasks.swing.capture_point_swing" in gained
 
 
 @pytest.mark.parametrize("kind", [DistributionKind.CLOSED_FORM, DistributionKind.QP])

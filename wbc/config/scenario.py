@@ -230,11 +230,38 @@ class FloorConfig(Frozen):
     """Coulomb coefficient mu, known to the controller too."""
 
 
+class StepRange(Frozen):
+    """A number of steps between two bounds, both included; a plain integer n in YAML is the
+    range [n, n]. A range is for a recovery whose count of steps moves with a rounding
+    (several small steps, a LIPM "running stop"): the bits of another CPU's BLAS or compiled
+    kernels, or a push 0.2 % harder, change it."""
+
+    at_least: Annotated[int, Field(ge=0)]
+    at_most: Annotated[int, Field(ge=0)]
+
+    @model_validator(mode="before")
+    @classmethod
+    def _exactly(cls, value: object) -> object:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return {"at_least": value, "at_most": value}
+        return value
+
+    @model_validator(mode="after")
+    def _ordered(self) -> StepRange:
+        if self.at_least > self.at_most:
+            raise ValueError(f"at_least ({self.at_least}) exceeds at_most ({self.at_most})")
+        return self
+
+    def admits(self, steps: int) -> bool:
+        return self.at_least <= steps <= self.at_most
+
+
 class ExpectConfig(Frozen):
     """What the smoke test asserts about the outcome of this scenario."""
 
     recovered: bool
-    steps: Annotated[int, Field(ge=0)] | None = None
+    steps: StepRange | None = None
+    """None: not asserted."""
 
 
 class ScenarioConfig(Frozen):

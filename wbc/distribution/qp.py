@@ -31,7 +31,7 @@ from wbc.distribution.qp_problem import (
     ForceQPBuilder,
     QPSettings,
 )
-from wbc.distribution.qp_tick import CompiledTick, solve_tick
+from wbc.distribution.qp_tick import CompiledTick
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
 
 
@@ -489,8 +489,8 @@ class QPDistribution:
         self, tick: CompiledTick, request: DistributionRequest
     ) -> ForceDistribution | None:
         """The tick through `solve_tick`; None (disarmed) if it must be built anew."""
-        written, exitflag, iterations, solve_ns, residual, active, forces, slack = solve_tick(
-            tick.terms(request), tick.bound
+        written, exitflag, iterations, solve_ns, residual, active, forces, slack = tick.solve(
+            request
         )
         if written != TICK_WRITTEN:  # a new shape: the general path builds it
             self._compiled_tick = None

@@ -110,6 +110,42 @@ def solve_tick(
     return written, exitflag, iterations, solve_ns, residual, active, forces, slack
 
 
+@structref.register
+class RequestTickType(ContextType):
+    """numba type of `RequestTick`."""
+
+
+class RequestTick(KernelContext):
+    """A `TickBound` with the terms of one request, bound once: `solve_request_tick`'s
+    one argument, for a controller that asks with the same request object every tick
+    (the compiled double-support tick's). Its seven arrays then cost nothing per tick
+    (about 0.7 us as a tuple argument).
+
+    Fields:
+        terms: the request's arrays (`request_terms`).
+        bound: the QP's `TickBound`.
+    """
+
+    __slots__ = ()
+
+
+structref.define_proxy(RequestTick, RequestTickType, ["terms", "bound"])
+
+
+@numba.njit(cache=True)
+def bind_request_tick(terms: tuple, bound: TickBound) -> RequestTick:
+    """The `RequestTick` of `terms` and `bound` (a cached constructor)."""
+    return RequestTick(terms, bound)
+
+
+@numba.njit(cache=True)
+def solve_request_tick(
+    request_tick: RequestTick,
+) -> tuple[int, int, int, int, float, int, np.ndarray, float]:
+    """`solve_tick` of the bound request's terms: the same call, the same results."""
+    return solve_tick(request_tick.terms, request_tick.bound)
+
+
 class CompiledTick:
     """`solve_tick`'s arguments that stay from tick to tick of one QP shape.
 
@@ -151,18 +187,33 @@ class CompiledTick:
         """`solve_tick`'s argument after the request's terms."""
         self._request: DistributionRequest | None = None
         self._terms: tuple = ()
+        self._request_tick: RequestTick | None = None
 
     def terms(self, request: DistributionRequest) -> tuple:
-        """`request_terms(request)`, kept for the last request object: a controller that
-        asks with the same request every tick (the compiled double-support tick's, on
-        arrays it rewrites) has its terms gathered once (a NamedTuple's fields never
-        change)."""
+        """`request_terms(request)`, kept for the last request object (a NamedTuple's
+        fields never change)."""
         if request is not self._request:
             self._request, self._terms = request, request_terms(request)
+            self._request_tick = None
         return self._terms
 
+    def solve(self, request: DistributionRequest) -> tuple:
+        """`solve_tick(request_terms(request), bound)`'s results.
 
-KERNELS = (bind_tick, solve_tick)
+        A controller that asks with the same request object tick after tick (the
+        compiled double-support tick's, on arrays it rewrites) has its terms bound with
+        the QP's arrays from the second such tick on (`RequestTick`); a new request
+        object each tick (the staged path's) passes them as a tuple, nothing bound.
+        """
+        if request is self._request:
+            request_tick = self._request_tick
+            if request_tick is None:
+                request_tick = self._request_tick = bind_request_tick(self._terms, self.bound)
+            return solve_request_tick(request_tick)
+        return solve_tick(self.terms(request), self.bound)
+
+
+KERNELS = (bind_tick, solve_tick, bind_request_tick, solve_request_tick)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(

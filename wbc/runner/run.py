@@ -181,7 +181,7 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
 
 def normal_forces(contact: FootContact, robot: RobotModel) -> dict[str, float]:
     """The measured vertical GRF of each foot [N], as the trigger and touchdown read it."""
-    return {name: float(contact.grf[n, 2]) for n, name in enumerate(robot.foot_names)}
+    return dict(zip(robot.foot_names, contact.grf[:, 2].tolist(), strict=True))
 
 
 class Setup(NamedTuple):
@@ -293,7 +293,7 @@ def run_scenario(
         sampled.base_position,
     )
     wall_start = time.perf_counter()
-    ticks = tqdm(range(n_ticks), disable=not progress, unit="tick", mininterval=0.5)
+    ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
         for i in ticks:
             reading, contact, legs_touching = plant.sample()  # the plant's buffers
