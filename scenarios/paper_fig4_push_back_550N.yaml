@@ -1,10 +1,12 @@
 description: >
-  The paper's Fig. 4/5: double support with the right foot forward; a 550 N backward push
-  on the abdomen at t = 2 s for 0.2 s (110 N s). The paper reports a trigger at 2.15 s, one
-  step, and balancing again from 2.75 s. Here the closed form (this file's distribution)
-  needs several steps (one cannot capture: docs/equations.md), a count that moves with the
-  push's last percent and the CPU (4-6 over 0.98-1.02 x this force, 5 and 6 on two CPUs);
-  the QP (--distribution qp) takes one, as in the paper (tests/test_scenarios.py).
+  The paper's Fig. 4/5: double support with the right foot forward; a 550 N backward
+  push on the abdomen at t = 2 s for 0.2 s (110 N s). The paper reports a trigger at
+  2.15 s, one step, and balancing again from 2.75 s. The QP (this file's distribution,
+  the default) takes one step, as cleanly with the push 1-2 % softer or 2 % harder,
+  three at 1 % harder (tests/test_scenarios.py). The closed form (--distribution
+  closed-form) needs several (one cannot capture: docs/equations.md), a count that moves
+  with the push's last percent and the CPU (4-6 over 0.98-1.02 x this force, 5 and 6 on
+  two CPUs).
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]
@@ -17,8 +19,9 @@ pushes:
     start: 2.0
     duration: 0.2
 controller:
+  distribution: qp
   stepping:
     enabled: true
 expect:
   recovered: true
-  steps: {at_least: 2, at_most: 8}
+  steps: 1

@@ -38,6 +38,14 @@ CASES = {
         "duration: 1.0\nexpect: {recovered: true, steps: {at_least: 3, at_most: 2}}\n",
         "expect.steps: Value error, at_least (3) exceeds at_most (2)",
     ),
+    "friction_share_above_one": (
+        "duration: 1.0\ncontroller:\n  qp: {friction_share: 1.5}\n",
+        "controller.qp.friction_share: Input should be less than or equal to 1",
+    ),
+    "three_friction_faces": (
+        "duration: 1.0\ncontroller:\n  qp: {friction_faces: 3}\n",
+        "controller.qp.friction_faces: Input should be greater than or equal to 4",
+    ),
     "not_yaml": ("duration: [1.0\n", "not valid YAML"),
     "not_a_mapping": ("- 1\n- 2\n", "top level must be a mapping"),
     "negative_gain": (

@@ -168,6 +168,7 @@ CONSTRAINT_SETS = {
     "default": ContactConstraints(),
     "fmin_hexagon": ContactConstraints(f_min=15.0, n_faces=6, cop_margin=0.02, sole_margin=0.01),
     "octagon_no_margin": ContactConstraints(n_faces=8, cop_margin=0.0, sole_margin=0.0),
+    "half_friction": ContactConstraints(f_min=10.0, friction_share=0.5),
 }
 
 
@@ -504,7 +505,7 @@ def test_qp_matrices_encode_the_documented_cost() -> None:
 
 def test_qp_constraint_rows_are_the_physical_constraints() -> None:
     rng = np.random.default_rng(102)
-    c = ContactConstraints(n_faces=6)
+    c = ContactConstraints(n_faces=6, friction_share=0.8)
     for _ in range(20):
         req = sample_request(rng, torque=True)
         qp = build_force_qp(req, QPSettings(constraints=c))
@@ -514,7 +515,7 @@ def test_qp_constraint_rows_are_the_physical_constraints() -> None:
         x = np.zeros(qp.q.shape[0])
         x[lay.forces] = f.ravel()
         rows = qp.G @ x - qp.h
-        faces = friction_faces(req.mu, c.n_faces)
+        faces = friction_faces(req.mu * c.friction_share, c.n_faces)
         np.testing.assert_allclose(rows[lay.friction_rows], (f @ faces.T).ravel(), atol=1e-9)
         cop = cop_rows(req.contact_points, req.foot_of_point, c)
         np.testing.assert_allclose(rows[lay.cop_rows], cop.coefficients @ f[:, 2], atol=1e-9)
@@ -549,6 +550,34 @@ def test_inner_pyramid_lies_inside_the_cone() -> None:
         vertex = np.column_stack([0.7 * np.cos(t), 0.7 * np.sin(t), np.ones(n_faces)])
         assert np.abs(vertex @ faces.T).min(axis=1).max() < 1e-12
     assert friction_faces(1.0, 4)[0, 2] == pytest.approx(-1.0 / math.sqrt(2.0))
+
+
+@pytest.mark.parametrize("solver", ["proxsuite", "daqp_direct"])
+def test_the_qp_plans_inside_its_share_of_the_friction_cone(solver: str) -> None:
+    """With friction_share s every point's planned force is inside the cone of s mu, and the
+    share binds: on the same requests the full mu plans some points beyond s mu."""
+    share = 0.5
+    reqs = requests(121, 40, double=True, cop_inside=True)
+
+    def friction_used(constraints: ContactConstraints) -> np.ndarray:
+        dist = QPDistribution(QPSettings(solver=solver, constraints=constraints))
+        used = []
+        for req in reqs:
+            f = dist.solve(req).forces
+            loaded = f[:, 2] > 1.0
+            used.append(np.hypot(f[loaded, 0], f[loaded, 1]) / (req.mu * f[loaded, 2]))
+        return np.concatenate(used)
+
+    shared = friction_used(ContactConstraints(f_min=10.0, friction_share=share))
+    full = friction_used(ContactConstraints(f_min=10.0))
+    assert shared.max() <= share + 1e-6
+    assert full.max() > share + 0.1
+
+
+def test_friction_share_outside_zero_to_one_is_refused() -> None:
+    for share in (0.0, -0.1, 1.5, math.nan):
+        with pytest.raises(ValueError, match="friction_share"):
+            ContactConstraints(friction_share=share)
 
 
 def test_margin_larger_than_the_sole_is_capped_and_still_feasible() -> None:

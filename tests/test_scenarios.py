@@ -19,13 +19,19 @@ SCENARIO_FILES = sorted(SCENARIOS.glob("*.yaml"))
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     """Run each scenario once for the whole module."""
-    cache: dict[Path, object] = {}
+    cache: dict[tuple[Path, DistributionKind | None], object] = {}
 
-    def get(path: Path):
-        if path not in cache:
-            out = tmp_path_factory.mktemp(path.stem)
-            cache[path] = run_scenario(load_scenario(path), path.parent, out)
-        return cache[path]
+    def get(path: Path, distribution: DistributionKind | None = None):
+        """The scenario's run, with its own distribution or `distribution` instead."""
+        key = (path, distribution)
+        if key not in cache:
+            scenario = load_scenario(path)
+            if distribution is not None:
+                controller = scenario.controller.model_copy(update={"distribution": distribution})
+                scenario = scenario.model_copy(update={"controller": controller})
+            out = tmp_path_factory.mktemp(f"{path.stem}_{distribution or 'own'}")
+            cache[key] = run_scenario(scenario, path.parent, out)
+        return cache[key]
 
     return get
 
@@ -56,11 +62,13 @@ def test_standing_still_drifts_less_than_5mm_without_slip(results):
     assert summary.max_foot_slip_m < 1e-3
 
 
+@pytest.mark.parametrize("distribution", list(DistributionKind))
 @pytest.mark.parametrize(
     "name", ["side_push_back_20Ns", "side_push_hip_20Ns", "push_forward_10Ns", "push_backward_10Ns"]
 )
-def test_pushes_recovered_without_stepping(name: str, results):
-    result = results(SCENARIOS / f"{name}.yaml")
+def test_pushes_recovered_without_stepping(name: str, distribution: DistributionKind, results):
+    """Both distributions balance these pushes without a step and keep the feet in place."""
+    result = results(SCENARIOS / f"{name}.yaml", distribution)
     summary = result.summary
     scenario = load_scenario(SCENARIOS / f"{name}.yaml")
     impulse = sum(np.linalg.norm(p.force) * p.duration for p in scenario.pushes)
@@ -76,13 +84,16 @@ def test_pushes_recovered_without_stepping(name: str, results):
 
 
 @pytest.mark.parametrize(
-    ("name", "paper_steps"),
-    [("paper_fig4_push_back_550N", 1), ("paper_fig6_push_front_650N", 2)],
+    ("name", "paper_steps", "most_steps_near"),
+    [("paper_fig4_push_back_550N", 1, 3), ("paper_fig6_push_front_650N", 2, 2)],
 )
-def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(name: str, paper_steps: int, tmp_path):
+def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(
+    name: str, paper_steps: int, most_steps_near: int, tmp_path
+):
     """With the QP distribution, Fig. 4's push (110 N s) is stopped by one step and Fig. 6's
-    (130 N s) by two, as in the paper; a count that holds with the push 1 % softer or
-    harder too (the closed form's several steps do not: its scenarios expect a range)."""
+    (130 N s) by two, as in the paper, and the legs never touch. With the push 1 % softer or
+    harder the recovery is as clean, in the paper's steps or a few more (Fig. 4 at 1.01 x:
+    3; the closed form's counts move far more: its Fig. 4 test expects a range)."""
     path = SCENARIOS / f"{name}.yaml"
     base = load_scenario(path)
     controller = base.controller.model_copy(update={"distribution": DistributionKind.QP})
@@ -93,4 +104,19 @@ def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(name: str, paper_ste
         scenario = base.model_copy(update={"controller": controller, "pushes": (push,)})
         summary = run_scenario(scenario, path.parent, tmp_path / f"{scale}").summary
         assert summary.recovered and not summary.fallen, (scale, summary.error)
-        assert summary.steps == paper_steps, scale
+        if scale == 1.0:
+            assert summary.steps == paper_steps
+        else:
+            assert paper_steps <= summary.steps <= most_steps_near, (scale, summary.steps)
+        # A clean recovery: the legs never touch (a front foot dragged over the floor
+        # towards the other, as with the full mu planned, ends with the thighs rubbing).
+        assert summary.extra["leg_collisions"] == 0, scale
+
+
+def test_the_closed_form_stops_fig_4s_push_in_several_steps(results):
+    """The paper's closed form recovers Fig. 4's push too, but its first step cannot capture
+    the motion (docs/equations.md): several steps, a count that moves with the CPU."""
+    path = SCENARIOS / "paper_fig4_push_back_550N.yaml"
+    summary = results(path, DistributionKind.CLOSED_FORM).summary
+    assert summary.recovered and not summary.fallen, summary.error
+    assert 2 <= summary.steps <= 8, summary.steps

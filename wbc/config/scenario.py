@@ -205,8 +205,17 @@ class QPConfig(Frozen):
     for CB), so a foot the controller keeps in support is never left unloaded, where the
     rolling pelvis lifts it without a step (docs/sweep.md); a foot released for a step is
     out of the supporting set and unloads."""
-    friction_faces: Annotated[int, Field(ge=3)] = 4
+    friction_faces: Annotated[int, Field(ge=4)] = 4
     """Faces of the inner friction pyramid."""
+    friction_share: Annotated[float, Field(gt=0.0, le=1.0)] = 0.7
+    """The share of the floor's mu the QP plans with: its pyramid is inscribed in the cone
+    of friction_share x mu (the audit keeps the floor's mu). eq. (16) has no leg dynamics,
+    so a foot's realised force is off the planned one: where the plan used more than half
+    of mu, the realised ratio |f_t| / f_z exceeded the planned by 0.22-0.28 (95th
+    percentile, `side_push_back_20Ns.yaml` and Fig. 4 with the full mu), and a lightly
+    loaded foot planned at the pyramid's face slid (7 mm, 0.22 m). 0.7 keeps that 95th
+    percentile inside mu; it costs the envelope nothing measurable (docs/qp.md, "Why the QP
+    is the default")."""
     cop_margin: NonNegativeFloat = 0.01
     """The total CoP stays this far inside the support polygon [m]."""
     sole_margin: NonNegativeFloat = 0.005
@@ -216,7 +225,9 @@ class QPConfig(Frozen):
 class ControllerConfig(Frozen):
     """Controller options and gain overrides."""
 
-    distribution: DistributionKind = DistributionKind.CLOSED_FORM
+    distribution: DistributionKind = DistributionKind.QP
+    """The contact-force distribution: the constrained QP (docs/qp.md) or the paper's closed
+    form, eqs. (13)-(15)."""
     qp: QPConfig = QPConfig()
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()

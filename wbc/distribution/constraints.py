@@ -35,12 +35,16 @@ class ContactConstraints:
     Attributes:
         f_min: lower bound on every normal force [N], >= 0 (0: unilateral contact only).
         n_faces: faces of the friction pyramid, >= 4; inscribed in the Coulomb cone.
+        friction_share: the share of the floor's mu the pyramid is inscribed in, in (0, 1]:
+            the forces are planned inside the cone of friction_share x mu, so that a
+            realised force off the planned one by its tracking error stays inside mu's.
         cop_margin: the total CoP must stay this far inside the support polygon [m].
         sole_margin: each foot's own CoP must stay this far inside its sole [m].
     """
 
     f_min: float = 0.0
     n_faces: int = 4
+    friction_share: float = 1.0
     cop_margin: float = 0.01
     sole_margin: float = 0.005
 
@@ -49,6 +53,8 @@ class ContactConstraints:
             raise ValueError(f"f_min must be a finite force >= 0 [N], got {self.f_min}")
         if not (isinstance(self.n_faces, int) and self.n_faces >= 4):
             raise ValueError(f"n_faces must be an integer >= 4, got {self.n_faces!r}")
+        if not (math.isfinite(self.friction_share) and 0.0 < self.friction_share <= 1.0):
+            raise ValueError(f"friction_share must be in (0, 1], got {self.friction_share}")
         for name in ("cop_margin", "sole_margin"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
@@ -256,7 +262,8 @@ class ConstraintViolation(NamedTuple):
     Attributes:
         normal: worst f_min - f_zj [N] (with f_min = 0: the worst pulling force).
         friction: worst ||f_tj|| - mu f_zj, the true Coulomb cone [N].
-        pyramid: worst excess over the inner friction pyramid the QP enforces [N].
+        pyramid: worst excess over the inner friction pyramid the QP enforces (of
+            friction_share x mu) [N].
         cop: worst distance of a CoP beyond its polygon's shrunk edge [m], over the total
             CoP and every sole carrying at least `min_load` (the CoP of a nearly unloaded
             foot is meaningless).
@@ -301,7 +308,7 @@ def constraint_violation(
     normal = max(0.0, float(np.max(constraints.f_min - fz)))
     tangential = np.hypot(forces[:, 0], forces[:, 1])
     friction = max(0.0, float(np.max(tangential - request.mu * fz)))
-    faces = friction_faces(request.mu, constraints.n_faces)
+    faces = friction_faces(request.mu * constraints.friction_share, constraints.n_faces)
     pyramid = max(0.0, float(np.max(forces @ faces.T)))
     rows = cop_rows(request.contact_points, request.foot_of_point, constraints)
     cop_moment = cop = 0.0
@@ -353,7 +360,7 @@ def project_onto_constraints(
             alpha = np.max(broken[over] / (broken[over] - safe[over]))
             fz = (1.0 - alpha) * fz + alpha * uniform
     out[:, 2] = fz
-    faces = friction_faces(request.mu, constraints.n_faces)
+    faces = friction_faces(request.mu * constraints.friction_share, constraints.n_faces)
     # Largest face load of the tangential part, per point, against the pyramid's apothem.
     lateral = out[:, :2] @ faces[:, :2].T  # (k, n_faces)
     worst = lateral.max(axis=1)

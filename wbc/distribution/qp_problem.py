@@ -370,7 +370,10 @@ class ForceQPBuilder:
             self._gaf_component = np.arange(3)
             self._gaf_scale = np.ones(3)
             self._moment = True
-        self._mu_coefficient = -math.cos(math.pi / settings.constraints.n_faces)
+        # The pyramid rows' f_z coefficient over mu: the apothem of friction_faces, in the
+        # cone of friction_share x mu.
+        c = settings.constraints
+        self._mu_coefficient = -math.cos(math.pi / c.n_faces) * c.friction_share
         self._mu: float | None = None  # mu written into the pyramid rows, None: not yet
         self._no_torque = np.zeros((0, 0)), np.zeros(0)
         #: write_tick's arguments after the request's, while its arrays are the last

@@ -75,6 +75,7 @@ def make_distribution(kind: DistributionKind, config: QPConfig) -> Distribution:
     constraints = ContactConstraints(
         f_min=config.f_min,
         n_faces=config.friction_faces,
+        friction_share=config.friction_share,
         cop_margin=config.cop_margin,
         sole_margin=config.sole_margin,
     )
