@@ -20,6 +20,11 @@ compares each copy's Hessian with its own, about a microsecond that the
 qpsolvers), and the full ``QPDistribution.solve`` (build, solve, post-check), each also
 as a median ratio to the closed form measured in the same run (the machine is shared:
 compare ratios).
+
+Then "support changes": double and single support by turns, 6 ticks each, every stance
+new. ``QPDistribution.solve`` on the ticks that change the QP's shape, with each shape's
+arrays and DAQP workspace kept (the package, session 11) and made anew at each change
+(the code before, subclassed here), in the same run, and their ratio.
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ import numpy as np
 import qpsolvers
 
 from wbc.distribution.closed_form import closed_form_forces
+from wbc.distribution.constraints import CopRows
 from wbc.distribution.polygon import support_polygon
 from wbc.distribution.qp import (
     DaqpBackend,
@@ -47,7 +53,13 @@ from wbc.distribution.qp import (
     QpsolversBackend,
     SolverBackend,
 )
-from wbc.distribution.qp_problem import DAQP_DIRECT, ForceQP, ForceQPBuilder, QPSettings
+from wbc.distribution.qp_problem import (
+    DAQP_DIRECT,
+    ForceQP,
+    ForceQPBuilder,
+    QPSettings,
+    ShapeArrays,
+)
 from wbc.distribution.types import DistributionRequest, TorqueMap
 
 SOLE = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
@@ -107,6 +119,76 @@ def independent_requests(rng: np.random.Generator, n: int) -> list:
         mu = float(rng.uniform(0.4, 1.0))
         out.append(DistributionRequest(points, feet, gaf, cop, mu, torque_map(rng)))
     return out
+
+
+def stepping_requests(rng: np.random.Generator, n: int, hold: int = 6) -> list:
+    """A controller that steps: double support and single support (the first foot's 4
+    points, its torque map's columns) by turns, each held `hold` ticks; every stance
+    new, so the double support hulls differ, their shapes (edge counts) repeat."""
+    out: list[DistributionRequest] = []
+    while len(out) < n:
+        points, feet = stance(rng)
+        tm = torque_map(rng)
+        gaf, cop = command(rng)
+        single = DistributionRequest(
+            points[:4],
+            feet[:4],
+            gaf,
+            points[:4, :2].mean(axis=0),
+            0.7,
+            tm._replace(force_to_torque=tm.force_to_torque[:, :12].copy()),
+        )
+        for request in (DistributionRequest(points, feet, gaf, cop, 0.7, tm), single):
+            for i in range(hold):
+                drift = np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)])
+                out.append(request._replace(gaf_des=request.gaf_des + drift))
+    return out[:n]
+
+
+class NewShapeBuilder(ForceQPBuilder):
+    """The builder allocating every new shape's arrays (as before session 11)."""
+
+    def _arrays_of(self, key: tuple, cop: CopRows) -> ShapeArrays:
+        self._shapes.clear()
+        return super()._arrays_of(key, cop)
+
+
+class NewShapeBackend(DaqpBackend):
+    """DaqpBackend setting a workspace up at every change of shape (as before)."""
+
+    def _switch(self, shape: tuple[int, int, int, int, int]) -> None:
+        self._shapes.clear()
+        super()._switch(shape)
+
+
+def run_support_changes(reqs: list, settings: QPSettings, hold: int = 6) -> dict:
+    """QPDistribution.solve on the ticks that change the shape, with each shape's arrays
+    and workspace kept (the package) and made anew (the baseline), in the same run."""
+    rows: dict[str, dict] = {}
+    for name in ("made anew at each change", "kept per shape"):
+        dist = QPDistribution(settings)
+        if name.startswith("made"):
+            dist = QPDistribution(settings, NewShapeBackend(settings))
+            dist._builder = NewShapeBuilder(settings)
+        times = time_calls(dist.solve, reqs)
+        change = times[::hold][2:]  # the first two changes meet new shapes in both
+        usual = np.delete(times, np.arange(0, len(times), hold))
+        rows[name] = {
+            "change_median_us": float(np.median(change)),
+            "change_p90_us": float(np.percentile(change, 90)),
+            "usual_median_us": float(np.median(usual)),
+        }
+    kept, anew = rows["kept per shape"], rows["made anew at each change"]
+    kept["change_ratio_to_anew"] = kept["change_median_us"] / anew["change_median_us"]
+    print(f"\nsupport changes: {len(reqs)} requests, double and single support by turns")
+    print(f"{'shape arrays and DAQP workspace':38s} {'change med':>10s} {'p90':>9s} {'usual':>9s}")
+    for name, row in rows.items():
+        print(
+            f"{name:38s} {row['change_median_us']:10.1f} {row['change_p90_us']:9.1f} "
+            f"{row['usual_median_us']:9.1f}"
+        )
+    print(f"{'kept / made anew, support changes':38s} {kept['change_ratio_to_anew']:10.2f}")
+    return rows
 
 
 def time_calls(fn: Callable, args: Sequence) -> np.ndarray:
@@ -230,6 +312,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "sequence": run_set("sequence", sequence_requests(rng, args.n), settings),
             "independent": run_set("independent", independent_requests(rng, args.n), settings),
         },
+        "support_changes": run_support_changes(stepping_requests(rng, args.n), settings),
     }
     if args.json is not None:
         args.json.write_text(json.dumps(results, indent=2))

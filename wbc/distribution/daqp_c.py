@@ -60,8 +60,10 @@ SETTINGS_BYTES = 136
 PRIMAL_TOL_AT = 0  # as a float64 index
 CYCLE_TOL_AT, ITER_LIMIT_AT = 10, 11  # as int32 indices
 DEFAULT_PRIMAL_TOL, DEFAULT_CYCLE_TOL, DEFAULT_ITER_LIMIT = 1e-6, 10, 10000
-UPDATE_RINV, UPDATE_M, UPDATE_V, UPDATE_D = 1, 2, 4, 8
-"""daqp_update_ldp's mask bits (constants.h): new H, A, f, bounds."""
+UPDATE_RINV, UPDATE_M, UPDATE_V, UPDATE_D, UPDATE_SENSE = 1, 2, 4, 8, 16
+"""daqp_update_ldp's mask bits (constants.h): new H, A, f, bounds, constraint kinds
+(DAQP keeps a copy of `sense` and marks the active constraints in it: the working set
+a solve starts from)."""
 UPDATE_TICK = UPDATE_M | UPDATE_V | UPDATE_D
 """What a tick of one QP shape changes: the constraint rows, the cost vector, the limits."""
 
@@ -70,6 +72,7 @@ _C_FUNCTIONS = {
     "allocate_daqp_settings": (None, [ctypes.c_void_p]),
     "free_daqp_workspace": (None, [ctypes.c_void_p]),
     "free_daqp_ldp": (None, [ctypes.c_void_p]),
+    "reset_daqp_workspace": (None, [ctypes.c_void_p]),
     "daqp_update_ldp": (ctypes.c_int, [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p]),
     "daqp_solve": (None, [ctypes.c_void_p] * 2),
 }
@@ -229,6 +232,21 @@ class DaqpWorkspace:
             return  # DAQP has freed what it allocated; solve() refuses
         doubles, ints = settings_of(self._work)
         doubles[PRIMAL_TOL_AT], ints[ITER_LIMIT_AT] = primal_tol, iter_limit
+        self._sense_after_setup = sense.copy()
+
+    def restart(self) -> None:
+        """Forget the working set, as a new setup would: no constraint active
+        (`reset_daqp_workspace`), and `sense` as setup had it. The next solve must then
+        update the constraint kinds from `sense` with what else changed since
+        (`UPDATE_SENSE | UPDATE_TICK`): it starts cold, from the state of a new
+        workspace's first solve (tests/test_daqp_c.py compares their answers bit for
+        bit; without UPDATE_SENSE the solve starts from DAQP's copy of the kinds, which
+        marks the last working set).
+        """
+        if self.setup_flag < 0:
+            raise RuntimeError(f"DAQP setup failed (exitflag {self.setup_flag})")
+        self._sense[:] = self._sense_after_setup
+        _library.reset_daqp_workspace(self._work.ctypes.data)
 
     def __reduce__(self):
         """Refused: the copy would hold this process's addresses (pickle, copy)."""

@@ -12,6 +12,7 @@ forces if they still meet this tick's constraints, else to the closed form repai
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
 import daqp
@@ -22,10 +23,17 @@ from proxsuite import proxqp
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.constraints import constraint_violation, project_onto_constraints
 from wbc.distribution.daqp_c import AVAILABLE as C_API_AVAILABLE
-from wbc.distribution.daqp_c import UPDATE_RINV, UPDATE_TICK, DaqpWorkspace, ProblemArrays
+from wbc.distribution.daqp_c import (
+    UPDATE_RINV,
+    UPDATE_SENSE,
+    UPDATE_TICK,
+    DaqpWorkspace,
+    ProblemArrays,
+)
 from wbc.distribution.qp_kernels import TICK_WRITTEN, daqp_limits
 from wbc.distribution.qp_problem import (
     DAQP_DIRECT,
+    MAX_SHAPES,
     PROXSUITE,
     ForceQP,
     ForceQPBuilder,
@@ -200,6 +208,7 @@ class _CWorkspace:
         )
         self.setup_flag = self._work.setup_flag
         self._fresh = True
+        self._restart = 0  # UPDATE_SENSE for the first solve after `restart`
 
     def solve(
         self, qp: ForceQP, rows: np.ndarray, limits: tuple, new_hessian: bool
@@ -211,10 +220,16 @@ class _CWorkspace:
                 upper, lower, _ = limits
                 work.point_to(ProblemArrays(qp.P, qp.q, rows, upper, lower))
                 self._arrays = (qp.P, qp.q, rows)
-            mask = UPDATE_TICK | (UPDATE_RINV if new_hessian else 0)
-        self._fresh = False
+            mask = UPDATE_TICK | self._restart | (UPDATE_RINV if new_hessian else 0)
+        self._fresh, self._restart = False, 0
         exitflag, iterations, _ = work.solve(mask)
         return (work.x.copy() if exitflag >= 0 else None), exitflag, iterations
+
+    def restart(self) -> None:
+        """Start the next solve cold, as a new workspace's first (its working set
+        forgotten), with the arrays updated: taken up again after other shapes."""
+        self._work.restart()
+        self._fresh, self._restart = False, UPDATE_SENSE
 
     def tick_workspace(self, qp: ForceQP, rows: np.ndarray) -> DaqpWorkspace | None:
         """The C workspace, if the next update may be the usual one (solved before, on
@@ -225,6 +240,17 @@ class _CWorkspace:
         """Whether the workspace's problem is set on qp's P, q and these rows."""
         P, q, known_rows = self._arrays
         return qp.P is P and qp.q is q and rows is known_rows
+
+
+@dataclass
+class _ShapeWorkspace:
+    """A DaqpBackend's arrays and workspace of one QP shape (None: not set up yet)."""
+
+    upper: np.ndarray
+    lower: np.ndarray
+    sense: np.ndarray
+    model: _CWorkspace | _ModelWorkspace | None = None
+    hessian: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
 
 class DaqpBackend:
@@ -241,7 +267,11 @@ class DaqpBackend:
     G R^-1. Without torque slacks, where the lower torque rows of G are the upper ones
     negated (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one
     two-sided row; its rows are then a prefix of the QP's own [A; G] array (no copy).
-    The workspace is set up again when the shape changes (points, hull edges, slacks).
+    Each shape (points, hull edges, slacks) has a workspace of its own, set up when the
+    shape is first met and kept while it is among the last MAX_SHAPES: a support change
+    back to a known shape restarts that workspace cold (:meth:`DaqpWorkspace.restart`,
+    the same answers as a new one's) instead of setting one up, 70-150 us of Python and
+    C at each step's release and touchdown (session 11).
     Bounds are passed only when the QP has finite ones. What follows from the QP's
     layout (DAQP's rows, the arguments of its limits) is derived again only for a
     ForceQP object other than the last one: the builder returns the same object, its
@@ -270,6 +300,8 @@ class DaqpBackend:
         self._workspace_type = _CWorkspace if self.c_api else _ModelWorkspace
         self._model: _CWorkspace | _ModelWorkspace | None = None
         self._shape: tuple[int, int, int, int, int] | None = None
+        #: Each shape's limits and workspace, kept while it is among the last MAX_SHAPES.
+        self._shapes: dict[tuple[int, int, int, int, int], _ShapeWorkspace] = {}
         self._hessian = np.zeros((0, 0))
         self._upper = np.zeros(0)
         self._lower = np.zeros(0)
@@ -278,18 +310,33 @@ class DaqpBackend:
         self._rows = np.zeros((0, 0))
         self._limits: tuple = ()
 
-    def _allocate(self, shape: tuple[int, int, int, int, int]) -> None:
-        _, n_eq, m_rows, nb, _ = shape
-        total = nb + n_eq + m_rows
-        self._upper = np.empty(total)
-        self._lower = np.empty(total)
-        self._sense = np.zeros(total, dtype=np.intc)
-        self._sense[nb : nb + n_eq] = 5  # equality rows
+    def _switch(self, shape: tuple[int, int, int, int, int]) -> None:
+        """Make `shape` the current one: its limits and workspace as its last tick left
+        them (the workspace restarted cold, as a new one would solve), or new ones."""
+        if self._shape is not None:
+            kept = self._shapes.get(self._shape)
+            if kept is not None:
+                kept.model, kept.hessian = self._model, self._hessian
+        state = self._shapes.pop(shape, None)  # re-inserted last: the most recent
+        if state is None:
+            if len(self._shapes) >= MAX_SHAPES:
+                del self._shapes[next(iter(self._shapes))]
+            _, n_eq, m_rows, nb, _ = shape
+            total = nb + n_eq + m_rows
+            sense = np.zeros(total, dtype=np.intc)
+            sense[nb : nb + n_eq] = 5  # equality rows
+            state = _ShapeWorkspace(np.empty(total), np.empty(total), sense)
+        elif isinstance(state.model, _CWorkspace):
+            state.model.restart()
+        else:  # daqp.Model's working set cannot be reset: set up anew
+            state.model = None
+        self._shapes[shape] = state
+        self._upper, self._lower, self._sense = state.upper, state.lower, state.sense
+        self._model, self._hessian = state.model, state.hessian
         self._shape = shape
-        self._model = None
 
     def _derive(self, qp: ForceQP) -> None:
-        """DAQP's rows of qp and the arguments of daqp_limits; a new model if reshaped."""
+        """DAQP's rows of qp and the arguments of daqp_limits; the shape's workspace."""
         lay = qp.layout
         n = qp.q.shape[0]
         n_eq = lay.n_equalities
@@ -300,7 +347,7 @@ class DaqpBackend:
         rows = qp.stacked[: qp.stacked.shape[0] - paired]
         shape = (n, n_eq, rows.shape[0] - n_eq, nb, paired)
         if shape != self._shape:
-            self._allocate(shape)
+            self._switch(shape)
         self._qp, self._rows = qp, rows
         self._limits = (qp.h, qp.b, qp.lb, qp.ub, nb, paired, _DAQP_INF, self._upper, self._lower)
 

@@ -338,26 +338,58 @@ def request_terms(request: DistributionRequest) -> tuple[np.ndarray, ...]:
     )
 
 
+MAX_SHAPES = 16
+"""Shapes whose arrays a builder keeps; a controller meets a few (double support's hull
+of 4 to 8 edges, each foot alone, with or without slacks)."""
+
+
+@dataclass
+class ShapeArrays:
+    """A builder's arrays of one QP shape, and the mu written into its pyramid rows.
+
+    Everything in them but the request's terms (which every build writes: `fill_tick`)
+    and mu is constant for the shape, so arrays taken up again after other shapes hold
+    what new ones would after the same build, bit for bit.
+
+    Attributes:
+        qp: the arrays and layout, as the ForceQP of the build that made them (each
+            build returns them with its own CoP rows).
+        moment_row: the first CoP-moment row of `qp.stacked`, -1 without one.
+        mu_index: the pyramid rows' f_z entries in the flattened `qp.stacked`.
+        mu: the mu written there, None: not yet.
+    """
+
+    qp: ForceQP
+    moment_row: int
+    mu_index: np.ndarray
+    mu: float | None = None
+
+
 class ForceQPBuilder:
     """Builds :class:`ForceQP` in preallocated arrays, reused from tick to tick.
 
     The arrays of the returned ForceQP (its CoP rows too) belong to the builder and are
-    overwritten by the next :meth:`build`; use :func:`build_force_qp` for independent
-    copies. Everything but the request's terms is written once per problem shape (P, the
-    pyramid, the equality rows' constant entries, the slack columns) or when mu changes.
+    overwritten by the next :meth:`build` of its shape; use :func:`build_force_qp` for
+    independent copies. Everything but the request's terms is written once per problem
+    shape (P, the pyramid, the equality rows' constant entries, the slack columns) or
+    when mu changes, and the arrays of the last MAX_SHAPES shapes are kept
+    (:class:`ShapeArrays`): a support change back to a shape met before, the usual one
+    (each step's release and touchdown, the hull of two feet gaining or losing an
+    edge), allocates nothing.
 
     A tick that keeps the shape (points, feet, hull edges, slacks, mu and the torque
     map's size: the usual tick) is one compiled call,
     :func:`~wbc.distribution.qp_kernels.write_tick`, which checks that and writes the
     request's terms, and returns the same ForceQP object as the tick before. Any other
     tick takes the general path (:meth:`_build`: validation, CoP rows, slack decision,
-    allocation when the shape changed, then the same compiled fill), which also rearms
-    the compiled one.
+    the shape's arrays, then the same compiled fill), which also rearms the compiled
+    one.
     """
 
     def __init__(self, settings: QPSettings) -> None:
         self.settings = settings
-        self._key: tuple | None = None
+        #: The arrays of each shape met, by (points, CoP rows, joints, slacks).
+        self._shapes: dict[tuple, ShapeArrays] = {}
         self._edges: SupportEdges | None = None
         self._cost_mode = settings.mode is TrackingMode.COST
         w = settings.weights
@@ -374,7 +406,7 @@ class ForceQPBuilder:
         # cone of friction_share x mu.
         c = settings.constraints
         self._mu_coefficient = -math.cos(math.pi / c.n_faces) * c.friction_share
-        self._mu: float | None = None  # mu written into the pyramid rows, None: not yet
+        self._mu: float | None = None  # mu in the last QP's pyramid rows, None: not yet
         self._no_torque = np.zeros((0, 0)), np.zeros(0)
         #: write_tick's arguments after the request's, while its arrays are the last
         #: QP's; None: take the general path.
@@ -417,15 +449,13 @@ class ForceQPBuilder:
                 f"torque_map.force_to_torque must have shape ({na}, {3 * k}), "
                 f"got {tm.force_to_torque.shape}"
             )
-        key = (k, cop.coefficients.shape[0], na, need)
-        if key != self._key:
-            self._allocate(k, cop.coefficients.shape[0], na, need)
-            self._key = key
-            self._mu = None
-        if request.mu != self._mu:  # the floor's friction: the same from tick to tick
-            self._stacked.reshape(-1)[self._mu_index] = self._mu_coefficient * request.mu
-            self._mu = request.mu
-        lay = self._layout
+        arrays = self._arrays_of((k, cop.coefficients.shape[0], na, need), cop)
+        qp = arrays.qp._replace(cop=cop)
+        if request.mu != arrays.mu:  # the floor's friction: the same from tick to tick
+            qp.stacked.reshape(-1)[arrays.mu_index] = self._mu_coefficient * request.mu
+            arrays.mu = request.mu
+        self._mu = arrays.mu
+        lay = qp.layout
         n_eq = lay.n_equalities
         if tm is None:
             force_to_torque, tau_bias = self._no_torque
@@ -440,14 +470,14 @@ class ForceQPBuilder:
         fill = (
             self._gaf_scale,
             self._gaf_component,
-            self._q if self._cost_mode else self._b,
+            qp.q if self._cost_mode else qp.b,
             lay.tracking.start if self._cost_mode else 0,
-            self._moment_row,
+            arrays.moment_row,
             n_eq + lay.cop_rows.start,
             n_eq + lay.torque_rows.start,
             lay.torque_rows.start,
-            self._stacked,
-            self._h,
+            qp.stacked,
+            qp.h,
         )
         fill_tick(
             points,
@@ -458,9 +488,6 @@ class ForceQPBuilder:
             effort_limit,
             cop.coefficients,
             *fill,
-        )
-        qp = ForceQP(
-            self._P, self._q, self._stacked, self._h, self._b, self._lb, self._ub, lay, cop
         )
         edges = cop.edges
         if edges.cacheable:
@@ -480,7 +507,21 @@ class ForceQPBuilder:
             self._qp = qp
         return qp
 
-    def _allocate(self, k: int, n_cop: int, na: int, need: SlackNeed) -> None:
+    def _arrays_of(self, key: tuple, cop: CopRows) -> ShapeArrays:
+        """The arrays of the shape `key` (points, CoP rows, joints, slacks): those of its
+        last tick if it was among the last MAX_SHAPES shapes, else new ones (for the
+        tick of these CoP rows)."""
+        shapes = self._shapes
+        arrays = shapes.get(key)
+        if arrays is None:
+            if len(shapes) >= MAX_SHAPES:
+                del shapes[next(iter(shapes))]  # the shape made longest ago
+            k, n_cop, na, need = key
+            arrays = shapes[key] = self._allocate(k, n_cop, na, need, cop)
+        return arrays
+
+    def _allocate(self, k: int, n_cop: int, na: int, need: SlackNeed, cop: CopRows) -> ShapeArrays:
+        """The arrays of a new shape, their constant entries written, mu not yet."""
         s = self.settings
         w = s.weights
         c = s.constraints
@@ -507,7 +548,6 @@ class ForceQPBuilder:
             n_equalities=n_eq,
             has_bounds=n > nf3 + n_track or c.f_min > 0.0,
         )
-        self._layout = lay
 
         # Cost, diagonal: the minimum norm on the forces, the tracking weights on the
         # tracked wrench, the slacks' quadratic penalty.
@@ -519,19 +559,16 @@ class ForceQPBuilder:
         tracked = np.append(np.asarray(w.force)[self._gaf_component], [w.moment] * 2)
         diagonal[nf3:t0] = 2.0 * tracked[:n_track]
         diagonal[t0:] = 2.0 * w.slack_quadratic
-        self._P = np.diag(diagonal)
-        self._q = np.zeros(n)
-        self._q[lay.fmin_slack] = w.fmin_slack
-        self._q[lay.torque_slack] = w.torque_slack
+        q = np.zeros(n)
+        q[lay.fmin_slack] = w.fmin_slack
+        q[lay.torque_slack] = w.torque_slack
 
         # [A; G]. A: sum_j f_jc (- t_c) = F_c (0), then sum_j (x_Sj - x_P) f_zj (- t_M) = 0.
         stacked = np.zeros((n_eq + m, n))
         for row, comp in enumerate(self._gaf_component):
             stacked[row, comp:nf3:3] = 1.0
-        self._moment_row = n_gaf if self._moment else -1
         if self._cost_mode:
             stacked[np.arange(n_track), nf3 + np.arange(n_track)] = -1.0
-        self._b = np.zeros(n_eq)
         G = stacked[n_eq:]
         faces = friction_faces(1.0, c.n_faces)
         pts = np.arange(k)
@@ -541,7 +578,7 @@ class ForceQPBuilder:
         G_fric[pts, :, 3 * pts + 1] = faces[:, 1]
         rows = n_eq + (pts[:, None] * c.n_faces + np.arange(c.n_faces)[None, :]).ravel()
         cols = np.repeat(3 * pts + 2, c.n_faces)
-        self._mu_index = np.ravel_multi_index((rows, cols), stacked.shape)
+        mu_index = np.ravel_multi_index((rows, cols), stacked.shape)
         h = np.zeros(m)
         if n_smin:
             # -f_zj - s_min,j <= -f_min
@@ -553,7 +590,6 @@ class ForceQPBuilder:
             joints = np.arange(na)
             G[lay.torque_rows.start + joints, lay.torque_slack.start + joints] = -1.0
             G[lay.torque_rows.start + na + joints, lay.torque_slack.start + joints] = -1.0
-        self._stacked, self._h = stacked, h
 
         lb = np.full(n, -np.inf)
         ub = np.full(n, np.inf)
@@ -564,7 +600,8 @@ class ForceQPBuilder:
             lb[2:nf3:3] = c.f_min
         lb[t0:] = 0.0
         ub[lay.fmin_slack] = c.f_min
-        self._lb, self._ub = lb, ub
+        qp = ForceQP(np.diag(diagonal), q, stacked, h, np.zeros(n_eq), lb, ub, lay, cop)
+        return ShapeArrays(qp, n_gaf if self._moment else -1, mu_index)
 
 
 def build_force_qp(request: DistributionRequest, settings: QPSettings | None = None) -> ForceQP:
