@@ -51,6 +51,7 @@ from wbc.distribution.qp_problem import (
     SlackNeed,
     TrackingMode,
     build_force_qp,
+    cop_capacity,
     slack_needed,
 )
 from wbc.distribution.types import (
@@ -518,7 +519,12 @@ def test_qp_constraint_rows_are_the_physical_constraints() -> None:
         faces = friction_faces(req.mu * c.friction_share, c.n_faces)
         np.testing.assert_allclose(rows[lay.friction_rows], (f @ faces.T).ravel(), atol=1e-9)
         cop = cop_rows(req.contact_points, req.foot_of_point, c)
-        np.testing.assert_allclose(rows[lay.cop_rows], cop.coefficients @ f[:, 2], atol=1e-9)
+        r = cop.coefficients.shape[0]
+        np.testing.assert_allclose(rows[lay.cop_rows][:r], cop.coefficients @ f[:, 2], atol=1e-9)
+        # The rest pad the CoP rows to the most these points can give: 0 <= 1.
+        assert lay.cop_rows.stop - lay.cop_rows.start == cop_capacity(req.foot_of_point)
+        assert np.all(rows[lay.cop_rows][r:] == -1.0)
+        assert not qp.G[lay.cop_rows][r:].any()
         tm = req.torque_map
         assert tm is not None
         tau = tm.tau_bias + tm.force_to_torque @ f.ravel()

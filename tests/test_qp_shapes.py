@@ -10,11 +10,14 @@ which is what the backend did before it kept them).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from test_qp_distribution import CONSTRAINT_SETS, sample_request
 
 import wbc.distribution.qp as qp_module
+from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.distribution.qp import DaqpBackend, QPDistribution
 from wbc.distribution.qp_problem import (
     MAX_SHAPES,
@@ -22,7 +25,10 @@ from wbc.distribution.qp_problem import (
     QPSettings,
     build_force_qp,
 )
-from wbc.distribution.types import DistributionRequest
+from wbc.distribution.types import DistributionRequest, ForceDistribution
+from wbc.runner.run import make_setup, warm_up_setup
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 ARRAYS = ("P", "q", "stacked", "h", "b", "lb", "ub")
 
@@ -40,6 +46,16 @@ def alternating_supports(seed: int, rounds: int = 4, ticks: int = 6) -> list[Dis
                 drift = np.array([5.0 * (i + r), -4.0 * i, 8.0 * np.sin(i + r)])
                 out.append(base._replace(gaf_des=base.gaf_des + drift))
     return out
+
+
+def assert_same_answers(a: ForceDistribution, b: ForceDistribution) -> None:
+    """The same status, iterations, active set and forces, bit for bit."""
+    assert (a.status, a.iterations, a.active_constraints) == (
+        b.status,
+        b.iterations,
+        b.active_constraints,
+    )
+    assert a.forces.tobytes() == b.forces.tobytes()
 
 
 class ForgetfulBackend(DaqpBackend):
@@ -72,13 +88,7 @@ def test_a_restarted_workspace_answers_as_a_new_one(name: str) -> None:
     settings = QPSettings(constraints=CONSTRAINT_SETS[name])
     kept, forgetful = QPDistribution(settings), QPDistribution(settings, ForgetfulBackend(settings))
     for request in alternating_supports(32):
-        a, b = kept.solve(request), forgetful.solve(request)
-        assert (a.status, a.iterations, a.active_constraints) == (
-            b.status,
-            b.iterations,
-            b.active_constraints,
-        )
-        assert a.forces.tobytes() == b.forces.tobytes()
+        assert_same_answers(kept.solve(request), forgetful.solve(request))
         x_kept, x_new = kept.last_solver_output.x, forgetful.last_solver_output.x
         assert x_kept.tobytes() == x_new.tobytes()
     # Both shapes' workspaces were kept, and each was set up once: taken up again, the
@@ -129,3 +139,33 @@ def test_the_builder_keeps_the_last_max_shapes() -> None:
     assert builder.build(shapes[-1]).stacked is stacked[-1]
     assert builder.build(shapes[2]).stacked is stacked[2]
     assert builder.build(shapes[0]).stacked is not stacked[0]  # pushed out: made again
+
+
+def test_shapes_taken_from_another_distribution_change_no_answer() -> None:
+    """A distribution handed a twin's shapes (as by tasks/warm_up.py) answers as a new one,
+    and its first support changes take up the handed arrays and workspaces."""
+    settings = QPSettings()
+    twin, taker, fresh = (QPDistribution(settings) for _ in range(3))
+    ticks = alternating_supports(35)
+    for request in alternating_supports(36, rounds=1):  # the twin's own stances
+        twin.solve(request)
+    handed = dict(twin._builder._shapes)
+    assert taker.take_shapes(twin)
+    assert not twin._builder._shapes and not twin._backend._shapes
+    for request in ticks:
+        assert_same_answers(taker.solve(request), fresh.solve(request))
+    assert all(taker._builder._shapes[key] is arrays for key, arrays in handed.items())
+    with pytest.raises(ValueError, match="settings differ"):
+        taker.take_shapes(QPDistribution(QPSettings(constraints=CONSTRAINT_SETS["fmin_hexagon"])))
+
+
+def test_the_warm_up_hands_its_twins_shapes_to_the_controller() -> None:
+    scenario = load_scenario(SCENARIOS / "side_push_step.yaml")
+    setup = make_setup(scenario, SCENARIOS, DistributionKind.QP)
+    distribution = setup.controller.distribution
+    assert isinstance(distribution, QPDistribution)
+    assert not distribution._builder._shapes
+    warm_up_setup(setup, scenario, DistributionKind.QP)
+    # Both feet, and each foot alone (4 points; with and without slacks).
+    assert {key[0] for key in distribution._builder._shapes} == {4, 8}
+    assert len(distribution._backend._shapes) == len(distribution._builder._shapes)

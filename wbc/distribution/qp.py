@@ -307,12 +307,13 @@ class DaqpBackend:
         self._lower = np.zeros(0)
         self._sense = np.zeros(0, dtype=np.intc)
         self._qp: ForceQP | None = None  # the QP that _rows and _limits were derived for
+        self._n_cop = 0  # its CoP rows in use
         self._rows = np.zeros((0, 0))
         self._limits: tuple = ()
 
     def _switch(self, shape: tuple[int, int, int, int, int]) -> None:
         """Make `shape` the current one: its limits and workspace as its last tick left
-        them (the workspace restarted cold, as a new one would solve), or new ones."""
+        them (the workspace restarted), or new ones."""
         if self._shape is not None:
             kept = self._shapes.get(self._shape)
             if kept is not None:
@@ -326,17 +327,38 @@ class DaqpBackend:
             sense = np.zeros(total, dtype=np.intc)
             sense[nb : nb + n_eq] = 5  # equality rows
             state = _ShapeWorkspace(np.empty(total), np.empty(total), sense)
-        elif isinstance(state.model, _CWorkspace):
-            state.model.restart()
-        else:  # daqp.Model's working set cannot be reset: set up anew
-            state.model = None
         self._shapes[shape] = state
         self._upper, self._lower, self._sense = state.upper, state.lower, state.sense
         self._model, self._hessian = state.model, state.hessian
         self._shape = shape
+        self._restart()
+
+    def take_shapes(self, other: DaqpBackend) -> None:
+        """Take `other`'s shape workspaces that this backend has none of (a backend of
+        the same settings and interface, e.g. a warm-up twin's); `other` keeps none.
+        Each is restarted when first used here, so its answers are a new one's."""
+        if (other._settings, other.c_api) != (self._settings, self.c_api):
+            raise ValueError("take_shapes: the backends' settings differ")
+        if other._shape is not None and other._shape in other._shapes:
+            state = other._shapes[other._shape]  # what only other's attributes hold
+            state.model, state.hessian = other._model, other._hessian
+        for shape, state in other._shapes.items():
+            if shape not in self._shapes and len(self._shapes) < MAX_SHAPES:
+                self._shapes[shape] = state
+        other._shapes, other._shape, other._model, other._qp = {}, None, None, None
+
+    def _restart(self) -> None:
+        """Start the next solve cold, as a new workspace's first: the C workspace
+        restarted, a ``daqp.Model`` (whose working set cannot be reset) set up anew."""
+        if isinstance(self._model, _CWorkspace):
+            self._model.restart()
+        else:
+            self._model = None
 
     def _derive(self, qp: ForceQP) -> None:
-        """DAQP's rows of qp and the arguments of daqp_limits; the shape's workspace."""
+        """DAQP's rows of qp and the arguments of daqp_limits; the shape's workspace,
+        restarted if the shape or the CoP rows in use changed (the same QP as before
+        the padding of the CoP rows, which set a workspace up anew on both)."""
         lay = qp.layout
         n = qp.q.shape[0]
         n_eq = lay.n_equalities
@@ -346,8 +368,12 @@ class DaqpBackend:
             paired = (lay.torque_rows.stop - lay.torque_rows.start) // 2
         rows = qp.stacked[: qp.stacked.shape[0] - paired]
         shape = (n, n_eq, rows.shape[0] - n_eq, nb, paired)
+        n_cop = qp.cop.coefficients.shape[0]
         if shape != self._shape:
             self._switch(shape)
+        elif n_cop != self._n_cop:
+            self._restart()
+        self._n_cop = n_cop
         self._qp, self._rows = qp, rows
         self._limits = (qp.h, qp.b, qp.lb, qp.ub, nb, paired, _DAQP_INF, self._upper, self._lower)
 
@@ -531,6 +557,24 @@ class QPDistribution:
         done = self._conclude(request, qp, out, solve_time)
         self._compiled_tick = self._arm(qp) if done.status is _SOLVED else None
         return done
+
+    def take_shapes(self, other: QPDistribution) -> bool:
+        """Take the QP shapes `other` has met and this one has not: the builder's arrays
+        and DAQP's workspaces, so that this one's first tick of such a shape (a support
+        change) neither allocates nor sets up (`tasks/warm_up.py` hands a twin's over).
+        Its answers are the same bits: the arrays hold only the shape's constants between
+        builds, and a workspace taken up restarts cold. `other` keeps none of them and
+        needs the same settings; False (nothing taken) for a backend other than DAQP's.
+        """
+        if other.settings != self.settings:
+            raise ValueError("take_shapes: the distributions' settings differ")
+        mine, theirs = self._backend, other._backend
+        if not (isinstance(mine, DaqpBackend) and isinstance(theirs, DaqpBackend)):
+            return False
+        self._builder.take_shapes(other._builder)
+        mine.take_shapes(theirs)
+        other._compiled_tick = None
+        return True
 
     def _solve_compiled(
         self, tick: CompiledTick, request: DistributionRequest

@@ -339,8 +339,22 @@ def request_terms(request: DistributionRequest) -> tuple[np.ndarray, ...]:
 
 
 MAX_SHAPES = 16
-"""Shapes whose arrays a builder keeps; a controller meets a few (double support's hull
-of 4 to 8 edges, each foot alone, with or without slacks)."""
+"""Shapes whose arrays a builder keeps; a controller meets a few (both feet, each foot
+alone, with or without slacks)."""
+
+
+def cop_capacity(foot_of_point: np.ndarray) -> int:
+    """The most CoP rows k points can give, the QP's CoP rows of any hull of them: k on
+    one foot (its hull has at most k edges), 2 k on more (the support's hull at most k,
+    the soles' hulls at most their points).
+
+    The QP has this many, those beyond the tick's hulls reading 0 <= 1 (rows that cannot
+    bind; DAQP leaves zero rows out of its working set), so that the hulls of two feet
+    gaining or losing an edge (12 to 16 rows on two soles of 4 corners) keep the QP's
+    shape, its arrays and DAQP's workspace.
+    """
+    k = foot_of_point.shape[0]
+    return 2 * k if k and bool((foot_of_point != foot_of_point[0]).any()) else k
 
 
 @dataclass
@@ -357,12 +371,15 @@ class ShapeArrays:
         moment_row: the first CoP-moment row of `qp.stacked`, -1 without one.
         mu_index: the pyramid rows' f_z entries in the flattened `qp.stacked`.
         mu: the mu written there, None: not yet.
+        n_cop: the CoP rows in use, those of the last build's hulls; the rest of
+            `qp.layout.cop_rows` reads 0 <= 1.
     """
 
     qp: ForceQP
     moment_row: int
     mu_index: np.ndarray
     mu: float | None = None
+    n_cop: int = 0
 
 
 class ForceQPBuilder:
@@ -449,7 +466,7 @@ class ForceQPBuilder:
                 f"torque_map.force_to_torque must have shape ({na}, {3 * k}), "
                 f"got {tm.force_to_torque.shape}"
             )
-        arrays = self._arrays_of((k, cop.coefficients.shape[0], na, need), cop)
+        arrays = self._arrays_of((k, cop_capacity(request.foot_of_point), na, need), cop)
         qp = arrays.qp._replace(cop=cop)
         if request.mu != arrays.mu:  # the floor's friction: the same from tick to tick
             qp.stacked.reshape(-1)[arrays.mu_index] = self._mu_coefficient * request.mu
@@ -457,6 +474,13 @@ class ForceQPBuilder:
         self._mu = arrays.mu
         lay = qp.layout
         n_eq = lay.n_equalities
+        n_cop = cop.coefficients.shape[0]
+        if n_cop != arrays.n_cop:  # the CoP rows beyond this tick's hulls: 0 <= 1
+            first, stop = lay.cop_rows.start, lay.cop_rows.stop
+            qp.stacked[n_eq + first + n_cop : n_eq + stop, 2 : 3 * k : 3] = 0.0
+            qp.h[first : first + n_cop] = 0.0
+            qp.h[first + n_cop : stop] = 1.0
+            arrays.n_cop = n_cop
         if tm is None:
             force_to_torque, tau_bias = self._no_torque
             effort_limit = tau_bias
@@ -506,6 +530,16 @@ class ForceQPBuilder:
             )
             self._qp = qp
         return qp
+
+    def take_shapes(self, other: ForceQPBuilder) -> None:
+        """Take `other`'s shape arrays that this builder has none of (a builder of the
+        same settings, e.g. a warm-up twin's); `other` keeps none."""
+        if other.settings != self.settings:
+            raise ValueError("take_shapes: the builders' settings differ")
+        for key, arrays in other._shapes.items():
+            if key not in self._shapes and len(self._shapes) < MAX_SHAPES:
+                self._shapes[key] = arrays
+        other._shapes, other._tick, other._qp = {}, None, None
 
     def _arrays_of(self, key: tuple, cop: CopRows) -> ShapeArrays:
         """The arrays of the shape `key` (points, CoP rows, joints, slacks): those of its
@@ -601,7 +635,7 @@ class ForceQPBuilder:
         lb[t0:] = 0.0
         ub[lay.fmin_slack] = c.f_min
         qp = ForceQP(np.diag(diagonal), q, stacked, h, np.zeros(n_eq), lb, ub, lay, cop)
-        return ShapeArrays(qp, n_gaf if self._moment else -1, mu_index)
+        return ShapeArrays(qp, n_gaf if self._moment else -1, mu_index, n_cop=n_cop)
 
 
 def build_force_qp(request: DistributionRequest, settings: QPSettings | None = None) -> ForceQP:
