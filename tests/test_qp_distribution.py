@@ -28,13 +28,15 @@ import numpy as np
 import pytest
 
 from wbc.distribution.constraints import (
+    MARGIN_CAP_FRACTION,
     ContactConstraints,
     constraint_violation,
     cop_rows,
     friction_faces,
     project_onto_constraints,
+    support_edges,
 )
-from wbc.distribution.polygon import support_polygon
+from wbc.distribution.polygon import hull_indices, support_polygon
 from wbc.distribution.qp import (
     DaqpBackend,
     ProxsuiteBackend,
@@ -596,6 +598,50 @@ def test_margin_larger_than_the_sole_is_capped_and_still_feasible() -> None:
         rows = cop_rows(req.contact_points, req.foot_of_point, c)
         # Every polygon kept a non-empty interior: the uniform distribution fits.
         assert np.all(rows.coefficients @ np.ones(req.n_points) < 0.0)
+
+
+def test_support_edges_are_the_hulls_of_the_support_and_of_every_sole() -> None:
+    """Each polygon's rows are its hull's edges, counter-clockwise, with its members,
+    margin and margin cap: the support's hull (of the soles' vertices) first, then each
+    sole's; a sole on a line has none, and the edges are then not cacheable."""
+    rng = np.random.default_rng(123)
+    c = ContactConstraints(cop_margin=0.02, sole_margin=0.01)
+    for trial in range(200):
+        req = sample_request(rng)
+        points, feet = req.contact_points.copy(), req.foot_of_point
+        if trial % 4 == 0:  # the first foot's points on a line
+            points[:4, 1] = points[0, 1]
+        edges = support_edges(points, feet, c)
+        ids = sorted(set(feet.tolist()))
+        soles = [np.flatnonzero(feet == f) for f in ids]
+        sole_hulls = [idx[hull_indices(points[idx])] for idx in soles]
+        if len(ids) == 1:
+            polygons = [(sole_hulls[0], soles[0], max(c.cop_margin, c.sole_margin))]
+        else:
+            corners = np.concatenate(sole_hulls)
+            everyone = np.arange(len(feet))
+            polygons = [(corners[hull_indices(points[corners])], everyone, c.cop_margin)]
+            polygons += [(h, idx, c.sole_margin) for h, idx in zip(sole_hulls, soles, strict=True)]
+        row, group = 0, 0
+        for pid, (hull, members, margin) in enumerate(polygons):
+            if len(hull) < 3:
+                continue
+            rows = slice(row, row + len(hull))
+            assert np.array_equal(edges.tail[rows], hull)
+            assert np.array_equal(edges.head[rows], np.roll(hull, -1))
+            assert np.all(edges.polygon[rows] == pid) and np.all(edges.group_of_row[rows] == group)
+            mask = np.zeros(len(feet))
+            mask[members] = 1.0
+            assert np.all(edges.member[rows] == mask)
+            assert np.all(edges.margin[rows] == margin)
+            assert np.all(edges.neg_cap_weight[rows] == -MARGIN_CAP_FRACTION / len(members))
+            row, group = row + len(hull), group + 1
+        assert edges.tail.shape == (row,)
+        assert edges.cacheable == all(len(h) >= 3 for h, _, _ in polygons)
+    with pytest.raises(ValueError, match="finite"):
+        bad = req.contact_points.copy()
+        bad[0, 0] = np.nan
+        support_edges(bad, req.foot_of_point, c)
 
 
 def test_support_edges_are_reused_while_the_feet_stay() -> None:

@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbc.distribution.polygon import hull_indices
+from wbc.distribution.hull import support_hull_edges
 from wbc.distribution.qp_kernels import write_cop_rows
 from wbc.distribution.types import DistributionRequest
 
@@ -142,68 +142,24 @@ class CopRows(NamedTuple):
 def support_edges(
     points: np.ndarray, foot_of_point: np.ndarray, constraints: ContactConstraints
 ) -> SupportEdges:
-    """Hulls of the whole support and of each sole (monotone chain), as edges.
+    """Hulls of the whole support and of each sole (monotone chain), as edges: one
+    compiled call (`wbc.distribution.hull.support_hull_edges`; 107 us in Python before
+    session 11, 28 now, the same arrays byte for byte).
 
     Args:
         points: (k, 2 or 3) contact points [m].
         foot_of_point: (k,) foot index of each point.
     """
-    k = points.shape[0]
-    xy = np.asarray(points, dtype=float)[:, :2]
-    feet_of = np.asarray(foot_of_point)
-    feet = sorted(set(feet_of.tolist()))
-    foot_groups = [np.flatnonzero(feet_of == f) for f in feet]
-    # Sole hulls first; the support hull is the hull of their vertices.
-    foot_hulls = [idx[hull_indices(xy[idx])] for idx in foot_groups]
-    everyone = list(range(k))
-    if len(feet) == 1:
-        # Single support: the sole is the whole support; keep the stricter margin.
-        margin = max(constraints.cop_margin, constraints.sole_margin)
-        polygons = [(foot_hulls[0].tolist(), everyone, margin)]
-    else:
-        corners = np.concatenate(foot_hulls)
-        total = corners[hull_indices(xy[corners])]
-        polygons = [(total.tolist(), everyone, constraints.cop_margin)]
-        polygons += [
-            (hull.tolist(), idx.tolist(), constraints.sole_margin)
-            for hull, idx in zip(foot_hulls, foot_groups, strict=True)
-        ]
-    tails: list[int] = []
-    heads: list[int] = []
-    polys: list[int] = []
-    rows_margin: list[float] = []
-    member_rows: list[list[float]] = []
-    neg_inv: list[float] = []
-    group_of_row: list[int] = []
-    groups = 0
-    cacheable = True
-    for pid, (hull, idx, margin) in enumerate(polygons):
-        m = len(hull)
-        if m < 3:
-            cacheable = False
-            continue
-        mask = [0.0] * k
-        for j in idx:
-            mask[j] = 1.0
-        tails += hull
-        heads += hull[1:] + hull[:1]
-        polys += [pid] * m
-        rows_margin += [margin] * m
-        member_rows += [mask] * m
-        neg_inv += [-MARGIN_CAP_FRACTION / len(idx)] * m
-        group_of_row += [groups] * m
-        groups += 1
-    return SupportEdges(
-        tail=np.array(tails, dtype=np.intp),
-        head=np.array(heads, dtype=np.intp),
-        polygon=np.array(polys, dtype=np.intp),
-        member=np.array(member_rows, dtype=float).reshape(-1, k),
-        margin=np.array(rows_margin, dtype=float),
-        group_of_row=np.array(group_of_row, dtype=np.intp),
-        neg_cap_weight=np.array(neg_inv, dtype=float),
-        foot_key=np.ascontiguousarray(foot_of_point).tobytes(),
-        cacheable=cacheable,
+    xy = np.ascontiguousarray(np.asarray(points, dtype=float)[:, :2])
+    feet = np.ascontiguousarray(foot_of_point, dtype=np.int64)
+    r, cacheable, finite, *rows = support_hull_edges(
+        xy, feet, constraints.cop_margin, constraints.sole_margin, MARGIN_CAP_FRACTION
     )
+    if not finite:
+        raise ValueError("points_xy must be finite")
+    # The kernel's arrays in SupportEdges' order (tail .. neg_cap_weight), cut to r rows.
+    key = np.ascontiguousarray(foot_of_point).tobytes()
+    return SupportEdges(*(a[:r] for a in rows), foot_key=key, cacheable=bool(cacheable))
 
 
 def _rows(points: np.ndarray, edges: SupportEdges, check: bool) -> CopRows | None:

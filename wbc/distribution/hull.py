@@ -167,3 +167,93 @@ def _segment(xy: np.ndarray, uniq: np.ndarray, hull: np.ndarray) -> int:
         start, end = end, start
     hull[0], hull[1] = start, end
     return 2
+
+
+@numba.njit(cache=True)
+def _hull_of(
+    xy: np.ndarray, members: np.ndarray, hull: np.ndarray, table: np.ndarray, out: np.ndarray
+) -> int:
+    """The hull of the points `members` (indices into xy), as indices into xy written to
+    `out`: its vertex count, 0 if a point is not finite (as :func:`monotone_chain`)."""
+    n = members.shape[0]
+    sub = np.empty((n, 2))
+    for a in range(n):
+        sub[a, 0], sub[a, 1] = xy[members[a], 0], xy[members[a], 1]
+    m = monotone_chain(sub, hull, table)
+    for a in range(m):
+        out[a] = members[hull[a]]
+    return m
+
+
+@numba.njit(cache=True)
+def support_hull_edges(
+    xy: np.ndarray,
+    foot_of_point: np.ndarray,
+    cop_margin: float,
+    sole_margin: float,
+    cap_fraction: float,
+) -> tuple:
+    """The edges of the support's hull and of every sole's, as rows of CoP constraints.
+
+    Each foot's hull (its points' `monotone_chain`), then, with more than one foot, the
+    hull of the soles' vertices: polygon 0 is the whole support (all points, margin
+    `cop_margin`), polygon 1 + f foot f's sole (its points, `sole_margin`); with one foot
+    its sole is the whole support, with the larger margin. A polygon of fewer than 3
+    vertices has no edge (and the edges are then not `cacheable`). Row i: the edge from
+    `tail` to `head` (counter-clockwise), its polygon, its members (1.0 on the polygon's
+    points), margin, the polygon's index among those with edges, and
+    -cap_fraction / its number of points.
+
+    Args:
+        xy: (k, 2 or more) contact points [m]; foot_of_point: (k,) int64 foot indices.
+
+    Returns:
+        (r, cacheable, finite, tail, head, polygon, member, margin, group_of_row,
+        neg_cap_weight): the first r rows of the arrays (2 k rows allocated) are the
+        edges; finite False (and nothing else meaningful) if a point is not finite.
+    """
+    k = xy.shape[0]
+    feet = np.unique(foot_of_point)
+    n_feet = feet.shape[0]
+    hull, table = np.empty(k, dtype=np.intp), np.empty((k, 5))
+    corners = np.empty(k, dtype=np.intp)  # every sole's hull, foot after foot
+    start = np.zeros(n_feet + 1, dtype=np.intp)
+    m = 1
+    for f in range(n_feet):
+        members = np.flatnonzero(foot_of_point == feet[f])
+        m = _hull_of(xy, members, hull, table, corners[start[f] :])
+        if m == 0:
+            break
+        start[f + 1] = start[f] + m
+    rows = 2 * k
+    tail, head = np.empty(rows, dtype=np.intp), np.empty(rows, dtype=np.intp)
+    polygon, group_of_row = np.empty(rows, dtype=np.intp), np.empty(rows, dtype=np.intp)
+    member, margin, neg_cap_weight = np.zeros((rows, k)), np.empty(rows), np.empty(rows)
+    if m == 0:
+        return 0, False, False, tail, head, polygon, member, margin, group_of_row, neg_cap_weight
+    vertices = np.empty(k, dtype=np.intp)
+    r, groups, cacheable = 0, 0, True
+    for pid in range(1 if n_feet == 1 else 1 + n_feet):
+        if n_feet == 1 or pid > 0:
+            f = 0 if n_feet == 1 else pid - 1
+            m = start[f + 1] - start[f]
+            vertices[:m] = corners[start[f] : start[f + 1]]
+            members = np.flatnonzero(foot_of_point == feet[f])
+            edge_margin = max(cop_margin, sole_margin) if n_feet == 1 else sole_margin
+        else:  # the whole support: the hull of the soles' vertices
+            m = _hull_of(xy, corners[: start[n_feet]], hull, table, vertices)
+            members = np.arange(k)
+            edge_margin = cop_margin
+        if m < 3:
+            cacheable = False
+            continue
+        weight = -cap_fraction / members.shape[0]
+        for i in range(m):
+            tail[r], head[r] = vertices[i], vertices[(i + 1) % m]
+            polygon[r], group_of_row[r] = pid, groups
+            for j in members:
+                member[r, j] = 1.0
+            margin[r], neg_cap_weight[r] = edge_margin, weight
+            r += 1
+        groups += 1
+    return r, cacheable, True, tail, head, polygon, member, margin, group_of_row, neg_cap_weight
