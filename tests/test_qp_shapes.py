@@ -118,7 +118,7 @@ def test_without_the_restart_a_kept_workspace_starts_warm(monkeypatch) -> None:
 
 
 def test_the_builder_keeps_the_last_max_shapes() -> None:
-    """A shape beyond MAX_SHAPES pushes out the one made longest ago (shapes here: torque
+    """A shape beyond MAX_SHAPES pushes out the one used longest ago (shapes here: torque
     maps of 1, 2, ... joints)."""
     builder = ForceQPBuilder(QPSettings())
     base = sample_request(np.random.default_rng(34), double=True, torque=True, cop_inside=True)
@@ -139,6 +139,10 @@ def test_the_builder_keeps_the_last_max_shapes() -> None:
     assert builder.build(shapes[-1]).stacked is stacked[-1]
     assert builder.build(shapes[2]).stacked is stacked[2]
     assert builder.build(shapes[0]).stacked is not stacked[0]  # pushed out: made again
+    # Made again, shapes[0] pushed out the one used longest ago: shapes[3], not shapes[2]
+    # (used since).
+    assert builder.build(shapes[2]).stacked is stacked[2]
+    assert builder.build(shapes[3]).stacked is not stacked[3]
 
 
 def test_shapes_taken_from_another_distribution_change_no_answer() -> None:

@@ -543,15 +543,16 @@ class ForceQPBuilder:
 
     def _arrays_of(self, key: tuple, cop: CopRows) -> ShapeArrays:
         """The arrays of the shape `key` (points, CoP rows, joints, slacks): those of its
-        last tick if it was among the last MAX_SHAPES shapes, else new ones (for the
+        last tick if it was among the MAX_SHAPES shapes used last, else new ones (for the
         tick of these CoP rows)."""
         shapes = self._shapes
-        arrays = shapes.get(key)
+        arrays = shapes.pop(key, None)  # re-inserted last: the most recent
         if arrays is None:
             if len(shapes) >= MAX_SHAPES:
-                del shapes[next(iter(shapes))]  # the shape made longest ago
+                del shapes[next(iter(shapes))]  # the shape used longest ago
             k, n_cop, na, need = key
-            arrays = shapes[key] = self._allocate(k, n_cop, na, need, cop)
+            arrays = self._allocate(k, n_cop, na, need, cop)
+        shapes[key] = arrays
         return arrays
 
     def _allocate(self, k: int, n_cop: int, na: int, need: SlackNeed, cop: CopRows) -> ShapeArrays:
