@@ -267,11 +267,13 @@ class DaqpBackend:
     G R^-1. Without torque slacks, where the lower torque rows of G are the upper ones
     negated (-e - tau_bias <= T f <= e - tau_bias), DAQP gets each pair as one
     two-sided row; its rows are then a prefix of the QP's own [A; G] array (no copy).
-    Each shape (points, hull edges, slacks) has a workspace of its own, set up when the
-    shape is first met and kept while it is among the last MAX_SHAPES: a support change
-    back to a known shape restarts that workspace cold (:meth:`DaqpWorkspace.restart`,
-    the same answers as a new one's) instead of setting one up, 70-150 us of Python and
-    C at each step's release and touchdown (session 11).
+    Each shape (points, feet, slacks; the CoP rows are padded to the most the points can
+    give, `qp_problem.cop_capacity`) has a workspace of its own, set up when the shape is
+    first met and kept while it is among the MAX_SHAPES used last: a support change back
+    to a known shape restarts that workspace cold (:meth:`DaqpWorkspace.restart`, the
+    same answers as a new one's) instead of setting one up, 70-150 us of Python and C at
+    each step's release and touchdown (session 11); so does a change of the CoP rows in
+    use (the hull of two feet gaining or losing an edge).
     Bounds are passed only when the QP has finite ones. What follows from the QP's
     layout (DAQP's rows, the arguments of its limits) is derived again only for a
     ForceQP object other than the last one: the builder returns the same object, its
@@ -300,7 +302,7 @@ class DaqpBackend:
         self._workspace_type = _CWorkspace if self.c_api else _ModelWorkspace
         self._model: _CWorkspace | _ModelWorkspace | None = None
         self._shape: tuple[int, int, int, int, int] | None = None
-        #: Each shape's limits and workspace, kept while it is among the last MAX_SHAPES.
+        #: Each shape's limits and workspace, kept while among the MAX_SHAPES used last.
         self._shapes: dict[tuple[int, int, int, int, int], _ShapeWorkspace] = {}
         self._hessian = np.zeros((0, 0))
         self._upper = np.zeros(0)

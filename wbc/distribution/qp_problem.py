@@ -389,7 +389,7 @@ class ForceQPBuilder:
     overwritten by the next :meth:`build` of its shape; use :func:`build_force_qp` for
     independent copies. Everything but the request's terms is written once per problem
     shape (P, the pyramid, the equality rows' constant entries, the slack columns) or
-    when mu changes, and the arrays of the last MAX_SHAPES shapes are kept
+    when mu changes, and the arrays of the MAX_SHAPES shapes used last are kept
     (:class:`ShapeArrays`): a support change back to a shape met before, the usual one
     (each step's release and touchdown, the hull of two feet gaining or losing an
     edge), allocates nothing.
