@@ -33,7 +33,7 @@ from tasks.swing import (
     touchdown_point,
 )
 from tasks.trigger import StepTrigger, TriggerSettings
-from wbc.distribution.polygon import support_polygon
+from wbc.distribution.polygon import Polygon, support_polygon
 
 _NO_PLANNED_TARGET = np.empty(0)
 """`capture_point_swing`'s `planned` while the touchdown target is re-planned every tick."""
@@ -587,8 +587,10 @@ class SteppingController:
             self._kept = None
             return None
         feet = feet() if callable(feet) else feet
-        near = min(feet, key=lambda name: outside(support_polygon(feet[name].points_xy), capture))
-        options = {o.keep: o for o in self.step_options(feet, com_xy, com_vel_xy, omega, region_of)}
+        soles = {name: support_polygon(foot.points_xy) for name, foot in feet.items()}
+        near = min(feet, key=lambda name: outside(soles[name], capture))
+        options = self.step_options(feet, com_xy, com_vel_xy, omega, region_of, soles)
+        options = {o.keep: o for o in options}
         far = next(name for name in feet if name != near)
         r_near, r_far = options[near].residual, options[far].residual
         overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - s.capture_tolerance
@@ -602,6 +604,7 @@ class SteppingController:
         com_vel_xy: np.ndarray,
         omega: float,
         region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
+        soles: Mapping[str, Polygon] | None = None,
     ) -> list[StepOption]:
         """Both ways of stepping from double support, as the LIPM predicts them.
 
@@ -609,12 +612,16 @@ class SteppingController:
         capture point; the capture point then runs away from it as e^(omega t) until the
         planned touchdown (`swing_time`), and the swing foot lands where `landing_target`
         puts it, aligned with the kept foot.
+
+        Args:
+            soles: each foot's `support_polygon`, if the caller has them already.
         """
         capture = capture_point(com_xy, com_vel_xy, omega)
         options = []
         for keep, swing in ((self.feet[0], self.feet[1]), (self.feet[1], self.feet[0])):
             kept, swinging = feet[keep], feet[swing]
-            cop = support_polygon(kept.points_xy).project(capture)
+            kept_sole = support_polygon(kept.points_xy) if soles is None else soles[keep]
+            cop = kept_sole.project(capture)
             com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop, omega, self.settings.swing_time)
             side = 1.0 if swing == self.feet[0] else -1.0
             landing, crosses = self.landing_target(
