@@ -17,7 +17,8 @@
    Jacobians, CoM Jacobian; the tick reads the placements through views taken once), one
    QP solve (the default solver's own time: for `daqp_direct`, DAQP's two C calls, timed
    inside the compiled QP tick), the distribution with every installed solver on the QP
-   controller's requests, and `mj_step`.
+   controller's requests, one QP solve of those requests through DAQP's own Python
+   interface (a kept `daqp.Model`, and `daqp.solve` from scratch), and `mj_step`.
 4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
    distribution, `--loops` times: its ticks in double and in single support (each on its
    compiled tick but at a change of support) apart, the median of the runs'; the ticks
@@ -29,7 +30,8 @@ Python, so that tables from different machines can be compared.
 
 Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
 sum of the staged path's stage medians / the tick as run, QP tick / (pinocchio calls +
-one QP solve), and the targets of issue #6. Not a test: the machine is shared and noisy;
+one QP solve; also with the solve through daqp's Python interface), and the targets of
+issue #6. Not a test: the machine is shared and noisy;
 compare ratios taken in the same run.
 """
 
@@ -46,6 +48,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import daqp
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -53,7 +56,7 @@ import pinocchio as pin
 from tasks.controller import STAGES
 from tasks.stepping import Phase
 from wbc.config.scenario import DistributionKind, QPConfig, ScenarioConfig, load_scenario
-from wbc.distribution.qp import available_solvers
+from wbc.distribution.qp import DaqpBackend, QPDistribution, available_solvers
 from wbc.distribution.types import DistributionRequest
 from wbc.runner.run import RunResult, make_distribution, make_setup, normal_forces, run_scenario
 
@@ -216,6 +219,38 @@ def distribution_alone(
     return results
 
 
+def daqp_interface_alone(
+    scenario: ScenarioConfig, requests: list[DistributionRequest]
+) -> dict[str, dict[str, float]]:
+    """One QP solve per request through DAQP's own Python interface, as a user of the
+    library calls it: warm, a ``daqp.Model`` kept and updated (the QP distribution on
+    ``DaqpBackend(c_api=False)``: its solver time, the update and solve), and cold,
+    ``daqp.solve`` on the same rows and limits (a workspace set up and freed each call,
+    the call ../shared/notes times at 18-27 us). The controller's tick drives the same C
+    solver through its C API instead (`wbc.distribution.daqp_c`); these say what the
+    tick's QP solve costs a program that calls the library the usual way.
+    """
+    settings = make_distribution(DistributionKind.QP, scenario.controller.qp).settings
+    backend = DaqpBackend(settings, c_api=False)
+    distribution = QPDistribution(settings, backend)
+    warm_s, cold_ns, fallbacks, failed = [], [], 0, 0
+    for request in requests:
+        out = distribution.solve(request)
+        warm_s.append(out.solve_time_s)
+        fallbacks += int(out.status) >= 2
+        qp = distribution.last_qp
+        rows, upper, lower = backend._rows, backend._upper, backend._lower
+        sense = backend._sense.copy()  # daqp.solve may write its working set into it
+        start = time.perf_counter_ns()
+        _, _, exitflag, _ = daqp.solve(qp.P, qp.q, rows, upper, lower, sense)
+        cold_ns.append(time.perf_counter_ns() - start)
+        failed += exitflag != 1
+    return {
+        "daqp.Model, warm": {**stats(warm_s, 1e6), "failed": fallbacks},
+        "daqp.solve, cold": {**stats(cold_ns), "failed": failed},
+    }
+
+
 def stepping_ticks(
     path: Path, kinds: dict[str, DistributionKind], loops: int
 ) -> dict[str, dict[str, dict[str, float]]]:
@@ -313,6 +348,7 @@ def main() -> None:
         if kind is DistributionKind.QP:
             requests = reqs
     distributions = distribution_alone(scenario, requests)
+    interface = daqp_interface_alone(scenario, requests)
     default = f"QP {scenario.controller.qp.solver}"
     library = {
         "pinocchio": alone["qp"]["pinocchio"]["median"],
@@ -328,6 +364,16 @@ def main() -> None:
         "qp_tick_over_library_calls": whole["qp"]["median"]
         / (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
+        # The same ratio with the QP solve as a program calling daqp's Python interface
+        # pays it (not a target's reading: the target above takes DAQP's C time).
+        **{
+            f"qp_tick_over_pinocchio_and_{key}": whole["qp"]["median"]
+            / (library["pinocchio"] + value["median"])
+            for key, value in (
+                ("daqp_model_warm", interface["daqp.Model, warm"]),
+                ("daqp_solve_cold", interface["daqp.solve, cold"]),
+            )
+        },
     }
     # What a tick costs beyond the library calls it makes, and the ticks in units of one
     # warm-cache workload of this run: figures that do not move with the machine as much
@@ -421,6 +467,9 @@ def main() -> None:
             f"  {name:26}{d['call']['median']:9.1f}{d['call']['p90']:8.1f}"
             f"{d['solver_alone']['median']:9.1f}{d['fallbacks']:11d}"
         )
+    print("  one QP solve of the same requests through daqp's Python interface")
+    for name, d in interface.items():
+        print(f"  {name:26}{d['median']:9.1f}{d['p90']:8.1f}{'':9}{d['failed']:11d}")
     n_runs = len(rtf_runs["qp"])
     print(f"\nclosed loop, logging on: real-time factor (median of {n_runs} runs; each run)")
     for name, value in rtf.items():
@@ -452,7 +501,7 @@ def main() -> None:
     print(f"  {'largest tick of a run':22}{cf['run_max']:10.1f}{'':8}{qp['run_max']:10.1f}")
     print("\nratios")
     for key, value in ratios.items():
-        print(f"  {key:40}{value:6.2f}")
+        print(f"  {key:44}{value:6.2f}")
     print("\nbeyond the library calls [us]")
     for key, value in beyond.items():
         print(f"  {key:40}{value:6.1f}")
@@ -482,6 +531,7 @@ def main() -> None:
             "fast_path_share": fast_share,
             "library_us": library,
             "distributions_us": distributions,
+            "daqp_interface_us": interface,
             "realtime_factor": rtf,
             "realtime_factor_runs": rtf_runs,
             "loop_period_us": loop_tick,

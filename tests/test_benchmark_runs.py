@@ -37,6 +37,10 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         assert changes["count"] >= 3
         assert 0.0 < changes["max"] <= changes["run_max"]
     assert payload["distributions_us"]["QP daqp_direct"]["fallbacks"] == 0
+    # One solve of each request through daqp's own interface, warm and cold: all solved.
+    for interface in ("daqp.Model, warm", "daqp.solve, cold"):
+        assert payload["daqp_interface_us"][interface]["failed"] == 0
+        assert payload["daqp_interface_us"][interface]["median"] > 0.0
     # The QP tick costs more than its library calls alone, and more than the closed form's.
     beyond = payload["beyond_library_us"]
     assert beyond["qp_tick_beyond_library_calls_us"] > 0.0
