@@ -24,7 +24,7 @@ from tasks.attitude import (
     yaw_rotation,
 )
 from tasks.balance import BalanceCommand, BalanceGains, CopRegion, balance_command
-from tasks.cop_region import ClosedFormRegion, ShrunkPolygon
+from tasks.cop_region import CopLimitRule
 from tasks.stepping import (
     Phase,
     SteppingController,
@@ -291,6 +291,11 @@ class DisturbanceRejectionController:
         self._torso_v = robot.actuated_v[robot.torso_joint_rows]
         self._leg_v = tuple(robot.actuated_v[rows] for rows in robot.leg_rows)
         self._last_cop_world: np.ndarray | None = None
+        #: Where the balance law may put the desired CoP on a set of points (x, y,
+        #: support frame), as `support_of` and the step choice ask it.
+        self._cop_region = CopLimitRule(
+            settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE, settings.cop_margin
+        )
         self._com_des = np.array([0.0, 0.0, settings.com_height])
         self._inertia_data = robot.model.createData()  # the swing law's own mass matrix
         # The common case compiled (it imports this module, hence here).
@@ -354,15 +359,6 @@ class DisturbanceRejectionController:
             self._cop_region,
             region=support.region,
         )
-
-    def _cop_region(self, points_xy: np.ndarray, polygon: Polygon | None = None) -> CopRegion:
-        """Where the balance law may put the desired CoP on these points (x, y, support
-        frame; `polygon`: their hull, if already built)."""
-        if self.settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE:
-            return ClosedFormRegion(points_xy)
-        if polygon is None:
-            polygon = support_polygon(points_xy)
-        return ShrunkPolygon(polygon, self.settings.cop_margin)
 
     @property
     def phase(self) -> Phase:

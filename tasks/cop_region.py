@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from wbc.distribution.polygon import Polygon
+from wbc.distribution.polygon import Polygon, support_polygon
 
 
 @dataclass(frozen=True)
@@ -118,3 +118,30 @@ class ClosedFormRegion:
     @property
     def centroid(self) -> np.ndarray:
         return self._points.sum(axis=0) / self._points.shape[0]
+
+
+@dataclass(frozen=True)
+class CopLimitRule:
+    """Where the balance law may put the desired CoP on a set of supporting points:
+    eq. (14)'s non-negative region (`closed_form`), else their hull shrunk by `margin`.
+
+    Called as ``rule(points_xy, polygon=None)`` (`polygon`: the points' hull, if built
+    already); its two numbers also let the step choice run compiled
+    (tasks/step_choice.py).
+
+    Attributes:
+        closed_form: the `ClosedFormRegion` (the closed form's CoP limit).
+        margin: how far inside the hull the CoP stays otherwise [m].
+    """
+
+    closed_form: bool
+    margin: float
+
+    def __call__(
+        self, points_xy: np.ndarray, polygon: Polygon | None = None
+    ) -> ClosedFormRegion | ShrunkPolygon:
+        if self.closed_form:
+            return ClosedFormRegion(points_xy)
+        if polygon is None:
+            polygon = support_polygon(points_xy)
+        return ShrunkPolygon(polygon, self.margin)

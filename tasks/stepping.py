@@ -19,6 +19,8 @@ import numpy as np
 
 from tasks.attitude import AttitudeGains, rotation_vector, yaw_rotation
 from tasks.balance import GRAVITY, CopRegion
+from tasks.cop_region import CopLimitRule
+from tasks.step_choice import ChoiceNumbers, compiled_residuals, landed_sole
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
@@ -587,12 +589,31 @@ class SteppingController:
             self._kept = None
             return None
         feet = feet() if callable(feet) else feet
-        soles = {name: support_polygon(foot.points_xy) for name, foot in feet.items()}
-        near = min(feet, key=lambda name: outside(soles[name], capture))
-        options = self.step_options(feet, com_xy, com_vel_xy, omega, region_of, soles)
-        options = {o.keep: o for o in options}
+        found = None
+        if isinstance(region_of, CopLimitRule):  # the controller's: compiled
+            first, second = (feet[name] for name in self.feet)
+            found = compiled_residuals(
+                self.feet,
+                (first.points_xy, second.points_xy),
+                (first.centre_xy, second.centre_xy),
+                (first.yaw, second.yaw),
+                com_xy,
+                com_vel_xy,
+                omega,
+                self._choice_numbers,
+                region_of,
+            )
+        if found is None:  # another region, or soles the compiled projections leave
+            soles = {name: support_polygon(foot.points_xy) for name, foot in feet.items()}
+            options = self.step_options(feet, com_xy, com_vel_xy, omega, region_of, soles)
+            found = (
+                {name: outside(soles[name], capture) for name in feet},
+                {o.keep: o.residual for o in options},
+            )
+        excess, residual = found
+        near = min(feet, key=excess.__getitem__)  # the first of equals, in feet's order
         far = next(name for name in feet if name != near)
-        r_near, r_far = options[near].residual, options[far].residual
+        r_near, r_far = residual[near], residual[far]
         overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - s.capture_tolerance
         self._kept = far if overrule else near
         return self._kept
@@ -627,12 +648,24 @@ class SteppingController:
             landing, crosses = self.landing_target(
                 com_td, vel_td, omega, kept.centre_xy, kept.yaw, side, self.choice_crossover
             )
-            turn = yaw_rotation(kept.yaw - swinging.yaw)[:2, :2]
-            sole = landing + (swinging.points_xy - swinging.centre_xy) @ turn.T
+            sole = landed_sole(
+                landing, swinging.points_xy, swinging.centre_xy, kept.yaw - swinging.yaw
+            )
             capture_td = capture_point(com_td, vel_td, omega)
             residual = outside(region_of(np.vstack([kept.points_xy, sole])), capture_td)
             options.append(StepOption(keep, swing, landing, capture_td, residual, crosses))
         return options
+
+    @property
+    def _choice_numbers(self) -> ChoiceNumbers:
+        """The settings `compiled_residuals` takes."""
+        s = self.settings
+        return ChoiceNumbers(
+            s.swing_time,
+            s.landing_margin,
+            s.max_step_from_com,
+            *guard_numbers(s.guard, self.choice_crossover),
+        )
 
     @property
     def choice_crossover(self) -> CrossoverRule | None:
