@@ -524,7 +524,7 @@ class DisturbanceRejectionController:
                 (benchmarks/tick.py times the stages of real ticks with it); the tick
                 then always takes the staged path.
         """
-        robot, settings = self.robot, self.settings
+        robot, settings, phase = self.robot, self.settings, self.phase
         if clock is None:
             # Double support and no step needed: the same tick in two compiled calls
             # (tasks/double_support_tick.py); a foot swinging: tasks/single_support_tick.py;
@@ -548,6 +548,17 @@ class DisturbanceRejectionController:
         kin = robot.update(q, v)
         mark()
         support = self.support(kin, reading.time, measured_normal_force)
+        lifted = phase is Phase.DOUBLE_SUPPORT and self.phase is not phase
+        if lifted and clock is None and self._single_support_tick is not None:
+            # The trigger lifted a foot in this tick's support stage: the rest of the
+            # tick is a step's first, which the compiled single-support tick makes (its
+            # stages are the staged path's, the same bits; None if it cannot).
+            assert self.stepping is not None
+            kept = self.stepping._kept
+            fast = self._single_support_tick.step(self, reading, measured_normal_force)
+            if fast is not None:
+                self.stepping._kept = kept  # this tick's gate chose it (the staged state)
+                return fast
         mark()
         command = self.balance(kin, support, reading.time)
         mark()

@@ -97,6 +97,29 @@ def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
         assert signal.tobytes() == staged.log.signals[name].tobytes(), name
 
 
+def test_the_tick_that_lifts_the_foot_ends_on_the_compiled_tick(monkeypatch):
+    """The trigger lifts the foot in the staged support stage; the compiled single-support
+    tick makes the rest of that tick (the staged balance law never runs in it), and the
+    run logs the same bytes as with the staged tick throughout (above)."""
+    path = SCENARIOS / "side_push_step.yaml"
+    scenario = load_scenario(path).model_copy(update={"duration": 1.45})
+    staged_balance = []
+    balance = DisturbanceRejectionController.balance
+
+    def recorded(self, kin, support, time):
+        staged_balance.append(time)
+        return balance(self, kin, support, time)
+
+    monkeypatch.setattr(DisturbanceRejectionController, "balance", recorded)
+    run = run_scenario(scenario, path.parent, None, DistributionKind.QP)
+    phase, t = run.log["phase"][: run.log.n], run.log["t"][: run.log.n]
+    single = np.flatnonzero(phase != int(Phase.DOUBLE_SUPPORT))
+    lifted, touchdown = t[single[0]], t[single[-1] + 1]
+    assert lifted not in staged_balance  # the trigger's tick: compiled from its posture on
+    assert t[single[0] - 1] in staged_balance  # the released foot's ticks before: staged
+    assert touchdown in staged_balance  # the touchdown's: staged
+
+
 def test_the_plain_swing_pd_keeps_the_staged_path():
     """`swing_frequency: null` (the plain PD gains): no compiled single-support tick."""
     path = SCENARIOS / "side_push_step.yaml"
