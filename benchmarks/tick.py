@@ -151,8 +151,8 @@ def replay(
     fast_tick, fast_ticks = as_run._double_support_tick, [0]
     fast_step = fast_tick.step
 
-    def counted(*args: object) -> object:
-        out = fast_step(*args)
+    def counted(*args: object, **kwargs: object) -> object:
+        out = fast_step(*args, **kwargs)
         fast_ticks[0] += out is not None
         return out
 

@@ -508,6 +508,24 @@ class DisturbanceRejectionController:
             )
         return Posture(extra, superimposed, support.contacts.without_columns(leg_v), swing_target)
 
+    def _after_support_change(
+        self, reading: SensorReading, measured_normal_force: dict[str, float] | None
+    ) -> ControlOutput | None:
+        """The rest of a tick whose support stage changed the phase, on a compiled tick."""
+        stepping = self.stepping
+        assert stepping is not None
+        if self.phase is Phase.DOUBLE_SUPPORT:  # a touchdown; the phase machine has run
+            return self._double_support_tick.step(
+                self, reading, measured_normal_force, phase_updated=True
+            )
+        if self._single_support_tick is None:
+            return None
+        kept = stepping._kept
+        fast = self._single_support_tick.step(self, reading, measured_normal_force)
+        if fast is not None:
+            stepping._kept = kept  # this tick's gate chose it (the staged path's state)
+        return fast
+
     def step(
         self,
         reading: SensorReading,
@@ -548,16 +566,13 @@ class DisturbanceRejectionController:
         kin = robot.update(q, v)
         mark()
         support = self.support(kin, reading.time, measured_normal_force)
-        lifted = phase is Phase.DOUBLE_SUPPORT and self.phase is not phase
-        if lifted and clock is None and self._single_support_tick is not None:
-            # The trigger lifted a foot in this tick's support stage: the rest of the
-            # tick is a step's first, which the compiled single-support tick makes (its
-            # stages are the staged path's, the same bits; None if it cannot).
-            assert self.stepping is not None
-            kept = self.stepping._kept
-            fast = self._single_support_tick.step(self, reading, measured_normal_force)
+        if clock is None and self.phase is not phase:
+            # The trigger lifted a foot, or the swing foot touched down, in this tick's
+            # support stage: the rest of the tick is a step's first tick, or a double
+            # support's, which the compiled ticks make (their stages are the staged
+            # path's, the same bits; None if they cannot, the state untouched).
+            fast = self._after_support_change(reading, measured_normal_force)
             if fast is not None:
-                self.stepping._kept = kept  # this tick's gate chose it (the staged state)
                 return fast
         mark()
         command = self.balance(kin, support, reading.time)

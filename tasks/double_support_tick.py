@@ -635,6 +635,7 @@ class DoubleSupportTick:
         controller: DisturbanceRejectionController,
         reading: SensorReading,
         measured_normal_force: dict[str, float] | None,
+        phase_updated: bool = False,
     ) -> ControlOutput | None:
         """One tick of `controller`, or None (state untouched) if it is not the common case.
 
@@ -647,6 +648,8 @@ class DoubleSupportTick:
             controller: the controller this was built from.
             reading: the robot's sensors.
             measured_normal_force: measured vertical GRF per foot [N] (the trigger).
+            phase_updated: the phase machine has run in this tick already (the staged
+                support stage of a touchdown): it is not run again.
         """
         robot, settings, stepping = self._robot, controller.settings, controller.stepping
         if controller.robot is not robot:
@@ -673,7 +676,8 @@ class DoubleSupportTick:
             # From here on the controller's state changes, as in its stages support and
             # balance: the phase machine (`update_phase` with no step needed and no foot
             # released: it stays in double support) and the crouch.
-            stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
+            if not phase_updated:
+                stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
             com_des_height -= stepping.crouch_depth(reading.time)
         limited = balance_law(bound, com_des_height, m)
         # Stages distribution and torques, as in `step`.

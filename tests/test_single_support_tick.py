@@ -97,10 +97,11 @@ def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
         assert signal.tobytes() == staged.log.signals[name].tobytes(), name
 
 
-def test_the_tick_that_lifts_the_foot_ends_on_the_compiled_tick(monkeypatch):
-    """The trigger lifts the foot in the staged support stage; the compiled single-support
-    tick makes the rest of that tick (the staged balance law never runs in it), and the
-    run logs the same bytes as with the staged tick throughout (above)."""
+def test_the_ticks_that_lift_and_land_the_foot_end_on_the_compiled_ticks(monkeypatch):
+    """The trigger lifts the foot, and the touchdown lands it, in the staged support
+    stage; the compiled single-support tick, and the double-support tick, make the rest
+    of those ticks (the staged balance law never runs in them). `replay` above checks
+    them against the staged path, tick by tick."""
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.45})
     staged_balance = []
@@ -117,7 +118,7 @@ def test_the_tick_that_lifts_the_foot_ends_on_the_compiled_tick(monkeypatch):
     lifted, touchdown = t[single[0]], t[single[-1] + 1]
     assert lifted not in staged_balance  # the trigger's tick: compiled from its posture on
     assert t[single[0] - 1] in staged_balance  # the released foot's ticks before: staged
-    assert touchdown in staged_balance  # the touchdown's: staged
+    assert touchdown not in staged_balance  # the touchdown's: compiled from its balance on
 
 
 def test_the_plain_swing_pd_keeps_the_staged_path():
