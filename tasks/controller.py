@@ -542,7 +542,7 @@ class DisturbanceRejectionController:
                 (benchmarks/tick.py times the stages of real ticks with it); the tick
                 then always takes the staged path.
         """
-        robot, settings, phase = self.robot, self.settings, self.phase
+        robot, settings = self.robot, self.settings
         if clock is None:
             # Double support and no step needed: the same tick in two compiled calls
             # (tasks/double_support_tick.py); a foot swinging: tasks/single_support_tick.py;
@@ -565,6 +565,7 @@ class DisturbanceRejectionController:
         mark()
         kin = robot.update(q, v)
         mark()
+        phase = self.phase
         support = self.support(kin, reading.time, measured_normal_force)
         if clock is None and self.phase is not phase:
             # The trigger lifted a foot, or the swing foot touched down, in this tick's
