@@ -511,20 +511,15 @@ class DisturbanceRejectionController:
     def _after_support_change(
         self, reading: SensorReading, measured_normal_force: dict[str, float] | None
     ) -> ControlOutput | None:
-        """The rest of a tick whose support stage changed the phase, on a compiled tick."""
-        stepping = self.stepping
-        assert stepping is not None
-        if self.phase is Phase.DOUBLE_SUPPORT:  # a touchdown; the phase machine has run
-            return self._double_support_tick.step(
-                self, reading, measured_normal_force, phase_updated=True
-            )
-        if self._single_support_tick is None:
+        """The rest of a tick whose support stage changed the phase, on a compiled tick
+        (its phase machine not run again)."""
+        if self.phase is Phase.DOUBLE_SUPPORT:  # a touchdown
+            tick = self._double_support_tick
+        elif self._single_support_tick is not None:  # the trigger lifted a foot
+            tick = self._single_support_tick
+        else:
             return None
-        kept = stepping._kept
-        fast = self._single_support_tick.step(self, reading, measured_normal_force)
-        if fast is not None:
-            stepping._kept = kept  # this tick's gate chose it (the staged path's state)
-        return fast
+        return tick.step(self, reading, measured_normal_force, phase_updated=True)
 
     def step(
         self,

@@ -10,13 +10,16 @@ combination of the points.
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from wbc.distribution.polygon import Polygon, support_polygon
+from wbc import kernel_cache
+from wbc.distribution.polygon import Polygon, _offset_ring, _project_one, support_polygon
 
 
 @dataclass(frozen=True)
@@ -145,3 +148,59 @@ class CopLimitRule:
         if polygon is None:
             polygon = support_polygon(points_xy)
         return ShrunkPolygon(polygon, self.margin)
+
+
+@numba.njit(cache=True)
+def project_cop(
+    closed_form_region: bool,
+    points_xy: np.ndarray,
+    polygon: np.ndarray,
+    margin: float,
+    cop_x: float,
+    cop_y: float,
+) -> tuple[float, float]:
+    """The CoP (cop_x, cop_y) limited to the CoP region, support frame [m] (itself inside).
+
+    The regions' `project` above: `ClosedFormRegion` (where eq. (14)
+    pulls at no point; moved along the ray from the points' centroid,
+    `_project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
+    shrunk by `margin`, `_project_one`; the caller has checked that no edge vanishes).
+
+    Args:
+        closed_form_region: which of the two.
+        points_xy: (k, 2) the supporting points [m].
+        polygon: (m, 5) the support polygon's table of `monotone_chain`, m >= 3.
+        margin: the shrink of the polygon [m].
+    """
+    cop = np.empty(2)
+    cop[0], cop[1] = cop_x, cop_y
+    if closed_form_region:
+        projected, _ = _project_along_ray(points_xy, cop)
+        return projected[0], projected[1]
+    _, x, y = _project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
+    return x, y
+
+
+@numba.njit(cache=True)
+def region_handled(
+    closed_form_region: bool, polygon: np.ndarray, m: int, cop_margin: float
+) -> bool:
+    """Whether `project_cop` can project onto the CoP region of a support polygon of m
+    vertices (its `monotone_chain` table): any hull for the closed form's region; a
+    proper polygon that keeps every edge once shrunk by `cop_margin` for the shrunk one.
+    Else the staged path's Python fallbacks are needed."""
+    if closed_form_region:
+        return m > 0
+    ok = m >= 3 and cop_margin >= 0.0
+    if ok and cop_margin > 0.0:
+        ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
+    return ok
+
+
+KERNELS = (_eq14_weights_along, _project_along_ray, project_cop, region_handled)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = (Path(inspect.getfile(_project_one.py_func)).resolve(),)
+"""Source files of the kernels elsewhere that `KERNELS` call (polygon.py's)."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

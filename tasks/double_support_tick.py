@@ -63,14 +63,14 @@ from tasks.balance import (
     gaf_and_cop,
 )
 from tasks.controller import ControlOutput, DisturbanceRejectionController
-from tasks.cop_region import _project_along_ray
+from tasks.cop_region import _project_along_ray, project_cop, region_handled
 from tasks.stepping import Phase
 from tasks.swing import capture_point
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
-from wbc.distribution.polygon import _offset_ring, _project_one
+from wbc.distribution.polygon import _project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, place_feet_into
@@ -84,37 +84,6 @@ _DOUBLE_SUPPORT = Phase.DOUBLE_SUPPORT
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m] (`SteppingController.foot_to_keep`)."""
-
-
-@numba.njit(cache=True)
-def project_cop(
-    closed_form_region: bool,
-    points_xy: np.ndarray,
-    polygon: np.ndarray,
-    margin: float,
-    cop_x: float,
-    cop_y: float,
-) -> tuple[float, float]:
-    """The CoP (cop_x, cop_y) limited to the CoP region, support frame [m] (itself inside).
-
-    The regions' `project` of `tasks/cop_region.py`: `ClosedFormRegion` (where eq. (14)
-    pulls at no point; moved along the ray from the points' centroid,
-    `_project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
-    shrunk by `margin`, `_project_one`; the caller has checked that no edge vanishes).
-
-    Args:
-        closed_form_region: which of the two.
-        points_xy: (k, 2) the supporting points [m].
-        polygon: (m, 5) the support polygon's table of `monotone_chain`, m >= 3.
-        margin: the shrink of the polygon [m].
-    """
-    cop = np.empty(2)
-    cop[0], cop[1] = cop_x, cop_y
-    if closed_form_region:
-        projected, _ = _project_along_ray(points_xy, cop)
-        return projected[0], projected[1]
-    _, x, y = _project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
-    return x, y
 
 
 class TickViews(NamedTuple):
@@ -321,22 +290,6 @@ def feet_pass(
 
 
 @numba.njit(cache=True)
-def region_handled(
-    closed_form_region: bool, polygon: np.ndarray, m: int, cop_margin: float
-) -> bool:
-    """Whether `project_cop` can project onto the CoP region of a support polygon of m
-    vertices (its `monotone_chain` table): any hull for the closed form's region; a
-    proper polygon that keeps every edge once shrunk by `cop_margin` for the shrunk one.
-    Else the staged path's Python fallbacks are needed."""
-    if closed_form_region:
-        return m > 0
-    ok = m >= 3 and cop_margin >= 0.0
-    if ok and cop_margin > 0.0:
-        ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
-    return ok
-
-
-@numba.njit(cache=True)
 def torso_attitude_into(bound, heading: float, kp: float, kd: float, extra: np.ndarray) -> None:
     """The torso attitude PD of Section III-A (`_attitude_torques`) towards `heading`
     [rad], with the torso's rotation and angular Jacobian from the pass
@@ -509,11 +462,9 @@ def balance_law(bound: DoubleSupportBound, com_des_height: float, m: int) -> boo
 
 
 KERNELS = (
-    project_cop,
     tick_views,
     bind_double_support,
     feet_pass,
-    region_handled,
     torso_attitude_into,
     support_and_posture,
     balance_law,

@@ -450,6 +450,7 @@ class SingleSupportTick:
         controller: DisturbanceRejectionController,
         reading: SensorReading,
         measured_normal_force: dict[str, float] | None,
+        phase_updated: bool = False,
     ) -> ControlOutput | None:
         """One tick of `controller` in single support, or None (state untouched) if it is
         not the case: a foot swings, it does not touch down this tick, and the stance
@@ -459,6 +460,9 @@ class SingleSupportTick:
             controller: the controller this was built from.
             reading: the robot's sensors.
             measured_normal_force: measured vertical GRF per foot [N] (the touchdown).
+            phase_updated: the step gate and the phase machine have run in this tick
+                already (the staged support stage of the tick the trigger lifts the
+                foot in): their state is left as they left it.
         """
         robot, stepping = self._robot, controller.stepping
         if controller.robot is not robot or stepping is None:
@@ -484,7 +488,8 @@ class SingleSupportTick:
             return None
         # From here on the controller's state changes, as in its stages support (the
         # step gate: no foot to keep in single support; no touchdown) and balance.
-        stepping._kept = None
+        if not phase_updated:
+            stepping._kept = None
         settings = controller.settings
         limited = balance_law(bound, settings.com_height - stepping.crouch_depth(now), m)
         # Stage posture: the swing target (the placement law, in Python) and pinocchio's.

@@ -24,11 +24,10 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from tasks.cop_region import CopLimitRule, _project_along_ray
+from tasks.cop_region import CopLimitRule, project_cop, region_handled
 from tasks.swing import capture_point, landing_point, predict_lipm
 from wbc import kernel_cache
 from wbc.distribution.hull import monotone_chain
-from wbc.distribution.polygon import _project_one
 
 
 class ChoiceNumbers(NamedTuple):
@@ -50,20 +49,20 @@ class ChoiceNumbers(NamedTuple):
 
 
 @numba.njit(cache=True)
-def _hull_projection(
-    points_xy: np.ndarray, p: np.ndarray, margin: float
+def _projection(
+    points_xy: np.ndarray, p: np.ndarray, closed_form: bool, margin: float
 ) -> tuple[bool, float, float]:
-    """`support_polygon(points_xy).project(p, margin)` for margin >= 0 (ok, x, y); ok False
-    where `Polygon.project` would take its Python path: a hull of fewer than three
-    vertices (or non-finite points), or a shrunk hull that loses an edge."""
+    """`CopLimitRule(closed_form, margin)(points_xy).project(p)` (ok, x, y), by the
+    compiled ticks' `region_handled` and `project_cop`; ok False where the Python path
+    must decide (`region_handled`: a hull of fewer than three vertices, a shrunk one
+    that loses an edge)."""
     n = points_xy.shape[0]
-    hull = np.empty(n, dtype=np.intp)
-    table = np.empty((n, 5))
-    m = monotone_chain(points_xy, hull, table)
-    if m < 3 or margin < 0.0:
+    table = np.empty((n, 5))  # as support_polygon: vertices, normals, offsets
+    m = monotone_chain(points_xy, np.empty(n, dtype=np.intp), table)
+    if not region_handled(closed_form, table, m, margin):
         return False, p[0], p[1]
-    rows = table[:m]  # as support_polygon: vertices, normals, offsets
-    return _project_one(rows[:, :2], rows[:, 2:4], rows[:, 4], p, margin)
+    x, y = project_cop(closed_form, points_xy, table[:m], margin, p[0], p[1])
+    return True, x, y
 
 
 @numba.njit(cache=True)
@@ -79,18 +78,6 @@ def landed_sole(
         landed[j, 0] = landing[0] + (c * x - s * y)
         landed[j, 1] = landing[1] + (s * x + c * y)
     return landed
-
-
-@numba.njit(cache=True)
-def _region_projection(
-    points_xy: np.ndarray, p: np.ndarray, closed_form: bool, margin: float
-) -> tuple[bool, float, float]:
-    """`CopLimitRule(closed_form, margin)(points_xy).project(p)` (ok, x, y); ok False
-    where the Python path must decide."""
-    if closed_form:
-        cop, _ = _project_along_ray(points_xy, p)
-        return True, cop[0], cop[1]
-    return _hull_projection(points_xy, p, margin)
 
 
 @numba.njit(cache=True)
@@ -130,7 +117,7 @@ def step_choice_gaps(
             kept, centre, yaw = points_b, centre_b, yaw_b
             swing, swing_centre, swing_yaw = points_a, centre_a, yaw_a
         # The CoP held on the kept sole at the point nearest the capture point.
-        ok, x, y = _hull_projection(kept, capture, 0.0)
+        ok, x, y = _projection(kept, capture, False, 0.0)  # the kept sole
         if not ok:
             return False, gaps
         gaps[i, 0], gaps[i, 1] = capture[0] - x, capture[1] - y
@@ -158,7 +145,7 @@ def step_choice_gaps(
         points[:k] = kept
         points[k:] = landed
         capture_td = capture_point(com_td, vel_td, omega)
-        ok, x, y = _region_projection(points, capture_td, closed_form, margin)
+        ok, x, y = _projection(points, capture_td, closed_form, margin)
         if not ok:
             return False, gaps
         gaps[2 + i, 0], gaps[2 + i, 1] = capture_td[0] - x, capture_td[1] - y
@@ -194,12 +181,12 @@ def compiled_residuals(
     return {feet[0]: a, feet[1]: b}, {feet[0]: keep_a, feet[1]: keep_b}
 
 
-KERNELS = (_hull_projection, landed_sole, _region_projection, step_choice_gaps)
+KERNELS = (_projection, landed_sole, step_choice_gaps)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
     Path(inspect.getfile(kernel.py_func)).resolve()
-    for kernel in (monotone_chain, _project_one, _project_along_ray, landing_point)
+    for kernel in (monotone_chain, project_cop, landing_point)
 )
 """Source files of the kernels elsewhere that `KERNELS` call (a test keeps it complete)."""
 

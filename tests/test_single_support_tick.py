@@ -90,7 +90,7 @@ def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.6})
     compiled = run_scenario(scenario, path.parent, None, DistributionKind.QP)
-    monkeypatch.setattr(SingleSupportTick, "step", lambda self, *args: None)
+    monkeypatch.setattr(SingleSupportTick, "step", lambda self, *args, **kwargs: None)
     staged = run_scenario(scenario, path.parent, None, DistributionKind.QP)
     assert compiled.summary.steps == staged.summary.steps == 1
     for name, signal in compiled.log.signals.items():
