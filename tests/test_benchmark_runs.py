@@ -41,11 +41,15 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
     for interface in ("daqp.Model, warm", "daqp.solve, cold"):
         assert payload["daqp_interface_us"][interface]["failed"] == 0
         assert payload["daqp_interface_us"][interface]["median"] > 0.0
-    # The QP tick costs more than its library calls alone, and more than the closed form's.
+    # The QP tick costs more than its library calls alone.
     beyond = payload["beyond_library_us"]
     assert beyond["qp_tick_beyond_library_calls_us"] > 0.0
+    # Each tick in units of the run's fixed Python workload. (Not QP > closed form: two
+    # wall-clock medians of separate runs, which a host's speed swing reversed in CI.)
     ratio = payload["tick_over_python_workload"]
-    assert ratio["qp"] > ratio["closed-form"] > 0.0
+    workload = payload["machine"]["python_workload_us"]
+    for name in ("closed-form", "qp"):
+        assert ratio[name] == payload["whole_tick_us"][name]["median"] / workload > 0.0
     # A control period of the loop splits into the controller tick and the rest of it.
     for name, period in payload["loop_period_us"].items():
         assert period["rest"] > 0.0  # mj_step at least
