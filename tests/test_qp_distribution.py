@@ -825,7 +825,7 @@ def test_post_check_measures_every_constraint() -> None:
 class GeneralPathBuilder(ForceQPBuilder):
     """The builder without its compiled tick: the general path (the code it replaced)."""
 
-    def build(self, request: DistributionRequest) -> ForceQP:
+    def build(self, request: DistributionRequest, anew: bool = False) -> ForceQP:
         return self._build(request)
 
 

@@ -545,11 +545,15 @@ class QPDistribution:
             than ``settings.residual_tol``.
         """
         tick = self._compiled_tick
+        refused = False
         if tick is not None and request.torque_map is not None and request.mu == tick.mu:
             done = self._solve_compiled(tick, request)
             if done is not None:
                 return done
-        qp = self._builder.build(request)
+            # write_tick refused the request on the builder's own arguments (a new
+            # shape): the builder's would refuse it again.
+            refused = True
+        qp = self._builder.build(request, anew=refused)
         start = _clock()
         try:
             out = self._backend.solve(qp)

@@ -430,9 +430,15 @@ class ForceQPBuilder:
         self._tick: tuple | None = None
         self._qp: ForceQP | None = None
 
-    def build(self, request: DistributionRequest) -> ForceQP:
-        """The QP of one tick; see the module docstring for its terms."""
-        tick = self._tick
+    def build(self, request: DistributionRequest, anew: bool = False) -> ForceQP:
+        """The QP of one tick; see the module docstring for its terms.
+
+        Args:
+            request: the tick's request.
+            anew: take the general path at once: `write_tick` on these arguments has
+                refused the request already (a compiled tick armed from them, `qp_tick`).
+        """
+        tick = None if anew else self._tick
         if tick is not None and request.torque_map is not None and request.mu == self._mu:
             written = write_tick(*request_terms(request), *tick)
             if written == TICK_WRITTEN:
