@@ -146,6 +146,47 @@ def test_resume_after_interrupt_repeats_no_run(tmp_path: Path):
     assert env_third == env_full and not third.keys
 
 
+def test_ctrl_c_that_a_library_raises_as_its_own_error_still_interrupts(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    """Ctrl-C during pydantic-core's serializer of a probe's scenario reaches the driver as
+    a PydanticSerializationError ("KeyboardInterrupt: "), seen once in
+    test_ctrl_c_keeps_finished_runs_and_resumes: the sweep still ends as interrupted,
+    with the runs before it kept, and no traceback."""
+    from wbc.sweep.config import Sweep
+
+    sweep = load_sweep(synthetic_sweep(tmp_path))
+    resolved = Sweep.scenario
+    probes: list[float] = []
+
+    def scenario(self, variant: str, direction_deg: float, impulse: float):
+        probes.append(impulse)
+        if len(probes) == 12:  # after 8 first probes and 4 runs: a Ctrl-C in the call
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(5.0)  # the handler runs here
+            except KeyboardInterrupt:
+                raise ValueError("Error serializing to JSON: KeyboardInterrupt: ") from None
+        return resolved(self, variant, direction_deg, impulse)
+
+    monkeypatch.setattr(Sweep, "scenario", scenario)
+    cache = tmp_path / "runs.jsonl"
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0})
+    result = run_sweep(sweep, SerialBackend(), cache, oracle, progress=False)
+    assert result.interrupted
+    assert len(cache.read_text().splitlines()) == result.runs_new == 4
+    # The same error with no Ctrl-C behind it is an error: it propagates.
+    probes.clear()
+
+    def failing(self, variant: str, direction_deg: float, impulse: float):
+        raise ValueError("not an interrupt")
+
+    monkeypatch.setattr(Sweep, "scenario", failing)
+    with pytest.raises(ValueError, match="not an interrupt"):
+        run_sweep(sweep, SerialBackend(), None, oracle, progress=False)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def test_renamed_variant_reuses_its_runs(tmp_path: Path):
     oracle = SyntheticOracle()
     _, first, out = sweep_main(

@@ -8,8 +8,10 @@ depends only on that bisection's earlier outcomes (deterministic for any backend
 from __future__ import annotations
 
 import json
+import signal
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,6 +69,36 @@ class SweepRun:
     workers: int
     backend: str
     interrupted: bool
+
+
+@contextmanager
+def noting_interrupts() -> Iterator[list[bool]]:
+    """SIGINT raises KeyboardInterrupt, as Python's own handler does, and is noted (the
+    flag yielded turns True).
+
+    A library may turn the KeyboardInterrupt into an error of its own: Ctrl-C during
+    pydantic-core's serializer (`model_dump_json`, each probe's key) reaches the caller
+    as a PydanticSerializationError ("KeyboardInterrupt: "). With the note, the sweep
+    still ends as an interrupt, its finished runs kept. Where SIGINT is not Python's
+    default (ignored, another handler, not the main thread) nothing is installed.
+    """
+    noted = [False]
+
+    def handler(signum: int, frame: object) -> None:
+        noted[0] = True
+        raise KeyboardInterrupt
+
+    try:
+        installed = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        if installed:
+            signal.signal(signal.SIGINT, handler)
+    except ValueError:  # not the main thread
+        installed = False
+    try:
+        yield noted
+    finally:
+        if installed:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def evaluate(args: tuple[Runner, Job]) -> tuple[str, dict, float]:
@@ -143,34 +175,37 @@ def run_sweep(
             cached += 1
             finish(cell, job, record)
 
-    try:
-        for cell in cells:
-            advance(cell)
-        while in_flight:
-            for handle in backend.wait(list(in_flight)):
-                cell, job = in_flight.pop(handle)
-                key, outcome, wall = backend.result(handle)
-                record = {
-                    "key": key,
-                    "variant": job.variant,
-                    "direction_deg": job.direction_deg,
-                    "impulse_Ns": job.impulse,
-                    **outcome,
-                    "wall_s": round(wall, 3),
-                }
-                cache.add(record)
-                new += 1
-                finish(cell, job, record)
+    with noting_interrupts() as sigint:
+        try:
+            for cell in cells:
                 advance(cell)
-        backend.close()
-    except (KeyboardInterrupt, InterruptedRunError):
-        interrupted = True
-        backend.close(cancel=True)
-    except BaseException:
-        backend.close(cancel=True)
-        raise
-    finally:
-        bar.close()
+            while in_flight:
+                for handle in backend.wait(list(in_flight)):
+                    cell, job = in_flight.pop(handle)
+                    key, outcome, wall = backend.result(handle)
+                    record = {
+                        "key": key,
+                        "variant": job.variant,
+                        "direction_deg": job.direction_deg,
+                        "impulse_Ns": job.impulse,
+                        **outcome,
+                        "wall_s": round(wall, 3),
+                    }
+                    cache.add(record)
+                    new += 1
+                    finish(cell, job, record)
+                    advance(cell)
+            backend.close()
+        except (KeyboardInterrupt, InterruptedRunError):
+            interrupted = True
+            backend.close(cancel=True)
+        except BaseException:
+            backend.close(cancel=True)
+            if not sigint[0]:
+                raise
+            interrupted = True  # a Ctrl-C that a library raised as its own error
+        finally:
+            bar.close()
     return SweepRun(
         sweep=sweep,
         bisections=bisections,
