@@ -228,7 +228,7 @@ def pelvis_hold_torques(
     # log3 compiled (`rotation_vector`), called from here: a kernel of this file calling
     # one of tasks/attitude.py's would keep a stale copy of it in numba's cache.
     error = rotation_vector(base_rotation @ rotation_des.T)
-    return _pelvis_yaw_torques(
+    return pelvis_yaw_torques(
         sole_jacobian,
         leg_v,
         base_rotation,
@@ -239,7 +239,7 @@ def pelvis_hold_torques(
 
 
 @numba.njit(cache=True)
-def _pelvis_yaw_torques(
+def pelvis_yaw_torques(
     sole_jacobian: np.ndarray,
     leg_v: np.ndarray,
     base_rotation: np.ndarray,

@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from wbc import kernel_cache
-from wbc.distribution.polygon import Polygon, _offset_ring, _project_one, support_polygon
+from wbc.distribution.polygon import Polygon, offset_ring, project_one, support_polygon
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndar
 
 
 @numba.njit(cache=True)
-def _project_along_ray(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, bool]:
+def project_along_ray(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, bool]:
     """The CoP moved towards the centroid until eq. (14) pulls nowhere; whether it moved.
 
     f_zj / F = 1/k + s rate_j along the segment (s = 1 at `cop`): non-negative for
@@ -111,7 +111,7 @@ class ClosedFormRegion:
 
         Returns `cop` itself when it is inside.
         """
-        projected, moved = _project_along_ray(self._points, cop)
+        projected, moved = project_along_ray(self._points, cop)
         return projected if moved else cop
 
     def contains(self, cop: np.ndarray, margin: float = 0.0) -> bool:
@@ -163,8 +163,8 @@ def project_cop(
 
     The regions' `project` above: `ClosedFormRegion` (where eq. (14)
     pulls at no point; moved along the ray from the points' centroid,
-    `_project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
-    shrunk by `margin`, `_project_one`; the caller has checked that no edge vanishes).
+    `project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
+    shrunk by `margin`, `project_one`; the caller has checked that no edge vanishes).
 
     Args:
         closed_form_region: which of the two.
@@ -175,9 +175,9 @@ def project_cop(
     cop = np.empty(2)
     cop[0], cop[1] = cop_x, cop_y
     if closed_form_region:
-        projected, _ = _project_along_ray(points_xy, cop)
+        projected, _ = project_along_ray(points_xy, cop)
         return projected[0], projected[1]
-    _, x, y = _project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
+    _, x, y = project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
     return x, y
 
 
@@ -193,14 +193,14 @@ def region_handled(
         return m > 0
     ok = m >= 3 and cop_margin >= 0.0
     if ok and cop_margin > 0.0:
-        ok = _offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
+        ok = offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
     return ok
 
 
-KERNELS = (_eq14_weights_along, _project_along_ray, project_cop, region_handled)
+KERNELS = (_eq14_weights_along, project_along_ray, project_cop, region_handled)
 """The compiled kernels of this module."""
 
-CALLEE_FILES = (Path(inspect.getfile(_project_one.py_func)).resolve(),)
+CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)
 """Source files of the kernels elsewhere that `KERNELS` call (polygon.py's)."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

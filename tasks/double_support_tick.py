@@ -25,8 +25,8 @@ own state (the last CoP) is a copy.
 The distribution stays the controller's own object (closed form or QP, with its
 fallbacks), and eq. (16) is evaluated and clipped as in `step`. Every formula that has a
 compiled kernel elsewhere is called from here (`gather_placements`, `place_feet_into`,
-`frame_orientation`, `monotone_chain`, `_project_one`, `_project_along_ray`,
-`_attitude_torques`, `_force_to_torque_and_bias_into`, `capture_point`, `mean_angle`, and
+`frame_orientation`, `monotone_chain`, `project_one`, `project_along_ray`,
+`_attitude_torques`, `force_to_torque_and_bias_into`, `capture_point`, `mean_angle`, and
 the balance law's `gaf_and_cop` and `force_through_com`, which `balance_command` uses
 too); what is written here is what was Python in the staged path: the support centre.
 
@@ -63,21 +63,21 @@ from tasks.balance import (
     gaf_and_cop,
 )
 from tasks.controller import ControlOutput, DisturbanceRejectionController
-from tasks.cop_region import _project_along_ray, project_cop, region_handled
+from tasks.cop_region import project_along_ray, project_cop, region_handled
 from tasks.stepping import Phase
 from tasks.swing import capture_point
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet
 from wbc.distribution.hull import monotone_chain
-from wbc.distribution.polygon import _project_one
+from wbc.distribution.polygon import project_one
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, place_feet_into
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.robot_model import KinematicState, RobotModel
 from wbc.sensors import SensorReading, write_configuration
-from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
+from wbc.torque_map import force_to_torque_and_bias_into, write_limited_joint_torques
 
 _DOUBLE_SUPPORT = Phase.DOUBLE_SUPPORT
 """Bound once: an enum member's lookup on its class costs 0.1 us, and a tick made four."""
@@ -397,7 +397,7 @@ def support_and_posture(
 
     extra = np.empty(actuated_v.shape[0])
     torso_attitude_into(bound, mean_angle(yaw), attitude_kp, attitude_kd, extra)
-    _force_to_torque_and_bias_into(
+    force_to_torque_and_bias_into(
         contact_jacobian,
         actuated_v,
         joint_velocity,
@@ -476,12 +476,12 @@ CALLEE_FILES = tuple(
     for kernel in (
         _attitude_torques,
         gaf_and_cop,
-        _project_along_ray,
+        project_along_ray,
         monotone_chain,
-        _project_one,
+        project_one,
         place_feet_into,
         frame_orientation,
-        _force_to_torque_and_bias_into,
+        force_to_torque_and_bias_into,
         capture_point,
     )
 )

@@ -49,7 +49,7 @@ from tasks.balance import BalanceCommand
 from tasks.controller import (
     ControlOutput,
     DisturbanceRejectionController,
-    _pelvis_yaw_torques,
+    pelvis_yaw_torques,
     saturation_scale,
 )
 from tasks.double_support_tick import (
@@ -63,7 +63,7 @@ from tasks.double_support_tick import (
     tick_views,
     torso_attitude_into,
 )
-from tasks.stepping import Phase, SwingState, SwingTarget, _inertia_shaped
+from tasks.stepping import Phase, SwingState, SwingTarget, inertia_shaped
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.contact.contact_set import ContactSet
@@ -73,7 +73,7 @@ from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.mass_matrix import symmetric_block
 from wbc.model.robot_model import KinematicState
 from wbc.sensors import SensorReading, write_configuration
-from wbc.torque_map import _force_to_torque_and_bias_into, write_limited_joint_torques
+from wbc.torque_map import force_to_torque_and_bias_into, write_limited_joint_torques
 
 
 @structref.register
@@ -261,7 +261,7 @@ def swing_and_map(
         for c in range(n_leg):
             jacobian_leg[r, c] = swing_jacobian[r, swing_v[c]]
     leg_mass = symmetric_block(mass_upper, swing_v)
-    pd = _inertia_shaped(jacobian_leg, leg_mass, acc, max_mass)
+    pd = inertia_shaped(jacobian_leg, leg_mass, acc, max_mass)
 
     # Its gravity compensation, and the PD scaled to the effort limits.
     base = np.empty(n_leg)
@@ -285,13 +285,13 @@ def swing_and_map(
         c, s = math.cos(heading), math.sin(heading)
         rotation_des = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])  # yaw_rotation
         error = rotation_vector(base_rotation @ rotation_des.T)
-        hold = _pelvis_yaw_torques(
+        hold = pelvis_yaw_torques(
             stance_jacobian, stance_v, base_rotation, v[3:6], -pelvis_kp * error[2], pelvis_kd
         )
         for n in range(stance_rows.shape[0]):
             extra[stance_rows[n]] += hold[n]
 
-    _force_to_torque_and_bias_into(
+    force_to_torque_and_bias_into(
         out.contact_jacobian,
         actuated_v,
         joint_velocity,
@@ -312,9 +312,9 @@ CALLEE_FILES = tuple(
             for kernel in (
                 rotation_vector,
                 monotone_chain,
-                _force_to_torque_and_bias_into,
+                force_to_torque_and_bias_into,
                 symmetric_block,
-                _inertia_shaped,
+                inertia_shaped,
                 saturation_scale,
                 tick_views,
             )

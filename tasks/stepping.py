@@ -731,11 +731,11 @@ def swing_torques(
             -w * w * rot_error - 2.0 * z * w * velocity_twist[3:],
         ]
     )
-    return _inertia_shaped(jacobian_leg, leg_mass_matrix, acc, gains.max_mass)
+    return inertia_shaped(jacobian_leg, leg_mass_matrix, acc, gains.max_mass)
 
 
 @numba.njit(cache=True)
-def _inertia_shaped(
+def inertia_shaped(
     jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
 ) -> np.ndarray:
     """J^T Lambda a, Lambda = (J M^-1 J^T + C)^-1 the sole's task-space inertia with its

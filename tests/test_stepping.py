@@ -566,7 +566,7 @@ def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
 def test_inertia_shaped_swing_law_is_its_formula():
     """The compiled J^T (J M^-1 J^T + C)^-1 a of the swing PD is the numpy formula: random
     leg inertias (SPD) and sole Jacobians, to 1e-12 relative."""
-    from tasks.stepping import _inertia_shaped
+    from tasks.stepping import inertia_shaped
 
     rng = np.random.default_rng(11)
     for _ in range(50):
@@ -579,5 +579,5 @@ def test_inertia_shaped_swing_law_is_its_formula():
         expected = (
             jacobian.T @ np.linalg.inv(jacobian @ np.linalg.solve(mass, jacobian.T) + cap) @ acc
         )
-        got = _inertia_shaped(jacobian, mass, acc, max_mass)
+        got = inertia_shaped(jacobian, mass, acc, max_mass)
         np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())

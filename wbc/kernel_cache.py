@@ -2,7 +2,7 @@
 
 numba checks a cached kernel against its own source file only, while the kernels it calls
 from other files are compiled into it: after an edit of, say, wbc/distribution/polygon.py
-a cache elsewhere would keep the old `_project_one`, and a compiled path would silently
+a cache elsewhere would keep the old `project_one`, and a compiled path would silently
 differ from the one it stands for. A module whose kernels make such calls keeps the
 callees' files in `CALLEE_FILES` and calls `drop_stale_cache` on import (a test,
 tests/test_kernel_caches.py, fails for any such call without it).

@@ -21,14 +21,14 @@ def _force_to_torque_and_bias(
     n_rows, n_a = contact_jacobian.shape[0], actuated_v.shape[0]
     force_to_torque = np.empty((n_a, n_rows))
     bias = np.empty(n_a)
-    _force_to_torque_and_bias_into(
+    force_to_torque_and_bias_into(
         contact_jacobian, actuated_v, joint_velocity, damping, extra_torque, force_to_torque, bias
     )
     return force_to_torque, bias
 
 
 @numba.njit(cache=True)
-def _force_to_torque_and_bias_into(
+def force_to_torque_and_bias_into(
     contact_jacobian: np.ndarray,
     actuated_v: np.ndarray,
     joint_velocity: np.ndarray,

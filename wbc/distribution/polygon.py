@@ -98,7 +98,7 @@ class Polygon(NamedTuple):
                 f"a degenerate polygon ({self.vertices.shape[0]} vertices) is empty once "
                 f"shrunk by margin {margin} m; only margin 0 is valid"
             )
-        ring = _offset_ring(self.vertices, self.normals, margin)
+        ring = offset_ring(self.vertices, self.normals, margin)
         if ring.shape[0]:
             return Polygon(ring, self.normals, self.offsets - margin)
         # Some edge vanishes: Sutherland-Hodgman, clipping by each inward-shifted
@@ -143,7 +143,7 @@ class Polygon(NamedTuple):
                 if self.edge_excess(p) <= -margin:
                     return p.copy()
             else:
-                done, x, y = _project_one(self.vertices, self.normals, self.offsets, p, margin)
+                done, x, y = project_one(self.vertices, self.normals, self.offsets, p, margin)
                 if done:  # else an edge vanishes once shrunk: clip, below
                     return p if x == p[0] and y == p[1] else np.array((x, y))
         target = self.shrink(margin)
@@ -178,7 +178,7 @@ def _max_excess(normals: np.ndarray, offsets: np.ndarray, x: float, y: float) ->
 
 
 @numba.njit(cache=True)
-def _offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.ndarray:
+def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.ndarray:
     """Vertices (m, 2) of the polygon shrunk by margin when it keeps every edge, else (0, 2).
 
     Vertex i moves to where the shifted lines of edges i - 1 and i meet,
@@ -205,7 +205,7 @@ def _offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np
 
 
 @numba.njit(cache=True)
-def _project_one(
+def project_one(
     vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, p: np.ndarray, margin: float
 ) -> tuple[bool, float, float]:
     """:meth:`Polygon.project` of one point p (2,) for a proper polygon, compiled.
@@ -216,7 +216,7 @@ def _project_one(
     x, y = p[0], p[1]
     if _max_excess(normals, offsets, x, y) <= -margin:
         return True, x, y  # already inside the shrunk polygon: no need to build it
-    ring = _offset_ring(vertices, normals, margin) if margin > 0.0 else vertices
+    ring = offset_ring(vertices, normals, margin) if margin > 0.0 else vertices
     m = ring.shape[0]
     if m == 0:
         return False, x, y
