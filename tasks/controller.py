@@ -539,7 +539,8 @@ class DisturbanceRejectionController:
         """
         robot, settings = self.robot, self.settings
         if clock is None:
-            # Double support and no step needed: the same tick in two compiled calls
+            # Double support and no step needed (a touchdown too, when the new double
+            # support needs no step): the same tick in two compiled calls
             # (tasks/double_support_tick.py); a foot swinging: tasks/single_support_tick.py;
             # None: the staged path below.
             fast = self._double_support_tick.step(self, reading, measured_normal_force)

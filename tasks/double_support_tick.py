@@ -30,9 +30,16 @@ compiled kernel elsewhere is called from here (`gather_placements`, `place_feet_
 the balance law's `gaf_and_cop` and `force_through_com`, which `balance_command` uses
 too); what is written here is what was Python in the staged path: the support centre.
 
+A step's touchdown is such a tick too when the double support it begins needs no further
+step (the last touchdown of a recovery): the step ends in `SteppingController.land`,
+what the staged support stage's phase machine does on that tick, and the tick goes on as
+a double-support one (since session 13; before, the staged sense, kinematics and support
+stages ran first, a third of the touchdown's tick, and only the rest was compiled).
+
 When the common case does not hold, `DoubleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead. A test replays
-real push runs through both paths (tests/test_double_support_tick.py).
+real push runs through both paths (tests/test_double_support_tick.py; the touchdowns in
+tests/test_single_support_tick.py).
 
 Use, from the controller (this module imports tasks.controller, so the controller imports
 it inside `__init__`): `self._double_support_tick = DoubleSupportTick(self)`, and first
@@ -546,6 +553,7 @@ class DoubleSupportTick:
         out = self._views = tick_views(self._work, dims)
         self._com_vel_xy = out.com_vel[:2]
         self._q, self._v = np.zeros(robot.nq), np.zeros(robot.nv)
+        self._foot_row = {name: i for i, name in enumerate(robot.foot_names)}  # of soles
         self._last_cop_world = np.zeros(2)  # the controller's state, written by balance_law
         foot_of_point = robot.support_rows(robot.foot_names).foot_of_point
         self._torque_map = TorqueMap(out.force_to_torque, out.tau_bias, robot.effort_limit)
@@ -593,24 +601,30 @@ class DoubleSupportTick:
         The common case: the stepping phase is double support (or there is no stepping),
         no foot is kept for a step already, and the capture point is within
         `capture_tolerance` of the CoP region (the step gate needs no step), on a support
-        polygon the compiled projections handle.
+        polygon the compiled projections handle. Or a step's last tick: the swing foot
+        touches down now (`SteppingController.touches_down`) and the new double support
+        is that case; the step then ends here (`SteppingController.land`), as the staged
+        support stage would end it, before the tick goes on as a double-support one.
 
         Args:
             controller: the controller this was built from.
             reading: the robot's sensors.
-            measured_normal_force: measured vertical GRF per foot [N] (the trigger).
+            measured_normal_force: measured vertical GRF per foot [N] (the trigger, the
+                touchdown).
             phase_updated: the phase machine has run in this tick already (the staged
                 support stage of a touchdown): it is not run again.
         """
         robot, settings, stepping = self._robot, controller.settings, controller.stepping
         if controller.robot is not robot:
             raise ValueError("DoubleSupportTick: built from another controller")
-        if stepping is not None and (
-            stepping.phase is not _DOUBLE_SUPPORT
-            or stepping._kept is not None
-            or measured_normal_force is None
-        ):
-            return None
+        landing = False
+        if stepping is not None:
+            if measured_normal_force is None or stepping._kept is not None:
+                return None
+            if stepping.phase is not _DOUBLE_SUPPORT:
+                if phase_updated or not stepping.touches_down(reading.time, measured_normal_force):
+                    return None  # a foot swings: the single-support tick's
+                landing = True
         # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`.
         q, v = self._q, self._v
         write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
@@ -626,8 +640,12 @@ class DoubleSupportTick:
                 return None  # the step gate: a step is needed
             # From here on the controller's state changes, as in its stages support and
             # balance: the phase machine (`update_phase` with no step needed and no foot
-            # released: it stays in double support) and the crouch.
-            if not phase_updated:
+            # released: it stays in double support, or, landing, the step ends) and the
+            # crouch.
+            if landing:
+                swing = self._foot_row[stepping.steps[-1].foot]
+                stepping.land(reading.time, out.soles[swing])
+            elif not phase_updated:
                 stepping.hold_double_support(reading.time, measured_normal_force, self._com_vel_xy)
             com_des_height -= stepping.crouch_depth(reading.time)
         limited = balance_law(bound, com_des_height, m)

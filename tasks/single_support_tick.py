@@ -27,8 +27,9 @@ foot (`TickViews`, as in double support): they hold until the next tick
 
 When the tick is not that case, `SingleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead: double support, a
-touchdown this tick (`SteppingController.touches_down`), a support polygon the compiled
-projections do not handle. A test replays real stepping runs through both paths
+touchdown this tick (`SteppingController.touches_down`: the double-support tick's when
+the new double support needs no step, else the staged path's), a support polygon the
+compiled projections do not handle. A test replays real stepping runs through both paths
 (tests/test_single_support_tick.py), and the runs log the same bytes either way.
 """
 

@@ -357,12 +357,18 @@ class SteppingController:
             )
             return
         if self.touches_down(time, normal_force):
-            step = self.steps[-1]
-            step.touchdown_time = time
-            step.touchdown_xy = sole_world[step.foot][:2].copy()
-            stance = tuple(f for f in self.feet if f != step.foot)
-            self.phase = Phase.DOUBLE_SUPPORT
-            self.trigger.reset(armed=stance)
+            self.land(time, sole_world[self.steps[-1].foot])
+
+    def land(self, time: float, swing_sole_world: np.ndarray) -> None:
+        """End the step at `time` [s]: its foot is down (`touches_down` holds), its sole
+        centre at `swing_sole_world` (world [m]); double support again, the trigger armed
+        for the stance foot only (the foot just landed waits to be loaded)."""
+        step = self.steps[-1]
+        step.touchdown_time = time
+        step.touchdown_xy = swing_sole_world[:2].copy()
+        stance = tuple(f for f in self.feet if f != step.foot)
+        self.phase = Phase.DOUBLE_SUPPORT
+        self.trigger.reset(armed=stance)
 
     def touches_down(self, time: float, normal_force: dict[str, float]) -> bool:
         """In single support, whether the swing foot touches down now (and `update_phase`

@@ -98,27 +98,35 @@ def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
 
 
 def test_the_ticks_that_lift_and_land_the_foot_end_on_the_compiled_ticks(monkeypatch):
-    """The trigger lifts the foot, and the touchdown lands it, in the staged support
-    stage; the compiled single-support tick, and the double-support tick, make the rest
-    of those ticks (the staged balance law never runs in them). `replay` above checks
-    them against the staged path, tick by tick."""
+    """The trigger lifts the foot in the staged support stage, and the compiled
+    single-support tick makes the rest of that tick (the staged balance law never runs
+    in it); the touchdown's tick is the compiled double-support tick's from its start
+    (`SteppingController.land` in place of the staged support stage). `replay` above
+    checks both against the staged path, tick by tick."""
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.45})
-    staged_balance = []
-    balance = DisturbanceRejectionController.balance
+    staged: dict[str, list[float]] = {"support": [], "balance": []}
 
-    def recorded(self, kin, support, time):
-        staged_balance.append(time)
-        return balance(self, kin, support, time)
+    def recorded(name: str):
+        stage = getattr(DisturbanceRejectionController, name)
+        # Where the time is: support(kin, time, ...), balance(kin, support, time).
+        at = {"support": 1, "balance": 2}[name]
 
-    monkeypatch.setattr(DisturbanceRejectionController, "balance", recorded)
+        def timed(self, *args):
+            staged[name].append(args[at])
+            return stage(self, *args)
+
+        return timed
+
+    for name in staged:
+        monkeypatch.setattr(DisturbanceRejectionController, name, recorded(name))
     run = run_scenario(scenario, path.parent, None, DistributionKind.QP)
     phase, t = run.log["phase"][: run.log.n], run.log["t"][: run.log.n]
     single = np.flatnonzero(phase != int(Phase.DOUBLE_SUPPORT))
     lifted, touchdown = t[single[0]], t[single[-1] + 1]
-    assert lifted not in staged_balance  # the trigger's tick: compiled from its posture on
-    assert t[single[0] - 1] in staged_balance  # the released foot's ticks before: staged
-    assert touchdown not in staged_balance  # the touchdown's: compiled from its balance on
+    assert lifted in staged["support"] and lifted not in staged["balance"]
+    assert t[single[0] - 1] in staged["balance"]  # the released foot's ticks before: staged
+    assert touchdown not in staged["support"] and touchdown not in staged["balance"]
 
 
 def test_the_plain_swing_pd_keeps_the_staged_path():
