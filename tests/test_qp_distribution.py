@@ -917,3 +917,29 @@ def test_compiled_distribution_gives_the_general_path_bytes(name: str) -> None:
         assert np.float64(a.slack).tobytes() == np.float64(b.slack).tobytes()
         statuses.add(a.status)
     assert DistributionStatus.SOLVED in statuses
+
+
+def test_a_request_of_another_point_count_skips_the_compiled_tick(monkeypatch) -> None:
+    """A foot released or landed changes the point count: the general path builds the
+    new shape without a call of the compiled tick (write_tick would refuse it at its
+    first check), with the general path's bytes."""
+    from wbc.distribution.qp_tick import CompiledTick
+
+    rng = np.random.default_rng(174)
+    double, single = (
+        sample_request(rng, double=True, torque=True),
+        sample_request(rng, double=False, torque=True),
+    )
+    fast, general = QPDistribution(), QPDistribution()
+    general._builder = GeneralPathBuilder(general.settings)
+    for req in (double, double):
+        fast.solve(req), general.solve(req)
+    assert fast._compiled_tick is not None and fast._compiled_tick.n_points == 8
+    calls = []
+    solve = CompiledTick.solve
+    monkeypatch.setattr(CompiledTick, "solve", lambda self, r: calls.append(r) or solve(self, r))
+    a, b = fast.solve(single), general.solve(single)
+    assert not calls
+    assert a.forces.tobytes() == b.forces.tobytes() and a.status == b.status
+    fast.solve(single)  # the new shape's compiled tick, armed by the general path
+    assert len(calls) == 1

@@ -547,9 +547,12 @@ class QPDistribution:
         tick = self._compiled_tick
         refused = False
         if tick is not None and request.torque_map is not None and request.mu == tick.mu:
-            done = self._solve_compiled(tick, request)
-            if done is not None:
-                return done
+            if request.contact_points.shape[0] == tick.n_points:
+                done = self._solve_compiled(tick, request)
+                if done is not None:
+                    return done
+            else:  # a foot released or landed: write_tick's first check, without its call
+                self._compiled_tick = None
             # write_tick refused the request on the builder's own arguments (a new
             # shape): the builder's would refuse it again.
             refused = True

@@ -174,6 +174,8 @@ class CompiledTick:
         ):
             raise ValueError("CompiledTick: the builder's or the backend's arrays are not qp's")
         self.qp, self.mu, self.x = qp, mu, workspace.x
+        self.n_points = lay.n_points
+        """The contact points of the shape: a request of another count is a new shape."""
         self._workspace = workspace
         solver, x = workspace.solver_arguments, workspace.x
         self.bound = bind_tick(
