@@ -547,7 +547,12 @@ class DisturbanceRejectionController:
             if fast is not None:
                 return fast
             if self._single_support_tick is not None:
-                fast = self._single_support_tick.step(self, reading, measured_normal_force)
+                # A foot swings; or one keeps the weight while the other, released for a
+                # step, unloads (the same tick's stages with both feet down).
+                one_foot = self._single_support_tick
+                fast = one_foot.step(self, reading, measured_normal_force)
+                if fast is None:
+                    fast = one_foot.released(self, reading, measured_normal_force)
                 if fast is not None:
                     return fast
             mark = _no_mark

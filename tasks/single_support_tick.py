@@ -25,6 +25,14 @@ with the plain PD the staged path runs. The outputs are views of one buffer per 
 foot (`TickViews`, as in double support): they hold until the next tick
 (`ControlOutput`).
 
+The ticks before a step, while the foot released by the step gate unloads (double
+support, the other foot keeping the weight: `SingleSupportTick.released`), have the same
+support: the kept foot's, with the released leg's columns of J_S kept (it still stands).
+They run `stance_support` on a context of their own per kept foot, after the step gate's
+excess on both feet (`support_and_posture`, the double-support tick's), then the phase
+machine, `balance_law`, eq. (16)'s map and the distribution; the tick the trigger lifts
+the foot in goes on as the step's first tick.
+
 When the tick is not that case, `SingleSupportTick.step` returns None before it has
 changed any state of the controller, and the staged path runs instead: double support, a
 touchdown this tick (`SteppingController.touches_down`: the double-support tick's when
@@ -60,6 +68,7 @@ from tasks.double_support_tick import (
     feet_pass,
     kinematics_fields,
     region_handled,
+    support_and_posture,
     tick_buffer_size,
     tick_views,
     torso_attitude_into,
@@ -339,10 +348,19 @@ drop_stale_cache()
 
 
 class _Stance:
-    """One stance foot's context, buffer and the objects built on its views."""
+    """One stance foot's context, buffer and the objects built on its views.
+
+    With `released`, the context of a foot that keeps the weight in double support while
+    the other, released for a step, unloads: the other leg is still on the floor and part
+    of the supporting chain, so its columns of J_S stay (`stance_support` zeroes none).
+    """
 
     def __init__(
-        self, tick: SingleSupportTick, controller: DisturbanceRejectionController, stance: int
+        self,
+        tick: SingleSupportTick,
+        controller: DisturbanceRejectionController,
+        stance: int,
+        released: bool = False,
     ) -> None:
         robot, settings = controller.robot, controller.settings
         gains = controller.stepping.settings  # type: ignore[union-attr]
@@ -387,7 +405,7 @@ class _Stance:
             tick.all_jacobian,
             (stance, rows.points, rows.centre_weights),
             (
-                controller._leg_v[swing],
+                np.empty(0, np.intp) if released else controller._leg_v[swing],
                 robot.leg_rows[swing],
                 controller._leg_v[stance],
                 robot.leg_rows[stance],
@@ -445,6 +463,11 @@ class SingleSupportTick:
         self.q, self.v = np.zeros(robot.nq), np.zeros(robot.nv)
         self.all_points, self.all_jacobian = np.zeros((k, 3)), np.zeros((3 * k, robot.nv))
         self._stances = (_Stance(self, controller, 0), _Stance(self, controller, 1))
+        self._kept = {
+            name: _Stance(self, controller, i, released=True)
+            for i, name in enumerate(robot.foot_names)
+        }
+        """The released-foot ticks' context of each foot that keeps the weight."""
 
     def step(
         self,
@@ -529,14 +552,29 @@ class SingleSupportTick:
             reading.joint_position,
             reading.joint_velocity,
         )
-        # Stages distribution and torques, as in `step`.
-        request = s.request
+        return self._distribute(controller, s, com_jacobian, limited, s.phase, target)
+
+    def _distribute(
+        self,
+        controller: DisturbanceRejectionController,
+        s: _Stance,
+        com_jacobian: np.ndarray,
+        limited: bool,
+        phase: Phase,
+        target: SwingTarget | None,
+    ) -> ControlOutput:
+        """Stages distribution and torques, as in the controller's `step`, on the stance
+        context `s` (its request, its torque map, what is superimposed after eq. (16):
+        the trunk hold while a foot swings, nothing while it is only released), and the
+        tick's output on its views."""
+        out, request = s.views, s.request
         call_start = time.perf_counter()
         distribution = controller.distribution.solve(request)
         distribution_call_s = time.perf_counter() - call_start
         tau_commanded, tau = out.tau_commanded, out.tau
+        superimposed = s.superimposed if target is not None else None
         write_limited_joint_torques(
-            s.torque_map, distribution.forces, tau_commanded, tau, s.superimposed
+            s.torque_map, distribution.forces, tau_commanded, tau, superimposed
         )
         controller._last_cop_world = s.last_cop_world  # state: not the buffer
         return ControlOutput(
@@ -549,7 +587,7 @@ class SingleSupportTick:
             s.balance_commands[limited],  # balance
             distribution,
             s.torque_map,
-            s.phase,
+            phase,
             target,  # swing_target
             KinematicState(
                 out.com,
@@ -563,3 +601,90 @@ class SingleSupportTick:
             request,
             distribution_call_s,
         )
+
+    def released(
+        self,
+        controller: DisturbanceRejectionController,
+        reading: SensorReading,
+        measured_normal_force: dict[str, float] | None,
+    ) -> ControlOutput | None:
+        """One tick of `controller` while a foot released for a step unloads, or None
+        (state untouched) if it is not that case.
+
+        The case: double support, the step gate has chosen the foot that keeps the weight
+        (`SteppingController._kept`) and the capture point is still outside the CoP region
+        of both feet (the gate holds its choice), on polygons the compiled projections
+        handle. The staged path's stages, in its order: the step gate's excess on both
+        feet (the double-support tick's `support_and_posture`, on its own buffer), the
+        kept foot as the support and the attitude PD (`stance_support`, no column of J_S
+        zeroed: the released leg still stands), the phase machine (`update_phase`: the
+        trigger follows the released foot), then the balance law, eq. (16)'s map with the
+        joint damping, the distribution and the torques. If the trigger lifts the foot
+        in this tick, the rest of it is the step's first tick (`step(..., phase_updated=True)`).
+
+        Args:
+            controller: the controller this was built from.
+            reading: the robot's sensors.
+            measured_normal_force: measured vertical GRF per foot [N] (the trigger).
+        """
+        robot, stepping = self._robot, controller.stepping
+        if controller.robot is not robot or stepping is None:
+            raise ValueError("SingleSupportTick: built from another controller")
+        kept = stepping._kept
+        if kept is None or stepping.phase is not Phase.DOUBLE_SUPPORT:
+            return None
+        if measured_normal_force is None or not stepping.settings.min_swing_time > 0.0:
+            # (With no minimum swing time a foot lifted in this tick could also touch
+            # down in it, a tick `step` refuses, after the phase machine has run.)
+            return None
+        s = self._kept[kept]
+        # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`; the
+        # double-support tick's context reads its own (q, v).
+        both = controller._double_support_tick
+        q, v = both._q, both._v
+        write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
+        model, data = robot.model, robot.data
+        com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
+        self.v[:] = v
+        # Stage support: the step gate on both feet (it holds its choice while the
+        # capture point is outside their region), the kept foot as the support.
+        _, both_ok, excess = support_and_posture(both._bound, com_jacobian, reading.joint_velocity)
+        if not (both_ok and excess > 0.0):
+            return None  # the capture point is back inside: the gate lets the foot go
+        m, region_ok = stance_support(s.bound, com_jacobian)
+        if not region_ok:
+            return None
+        # From here on the controller's state changes, as in its stage support: the phase
+        # machine, with the released foot armed.
+        out = s.views
+        now = reading.time
+        last_cop = controller._last_cop_world
+        stepping.update_phase(
+            now,
+            measured_normal_force,
+            dict(zip(robot.foot_names, out.soles, strict=True)),
+            out.com[:2],
+            out.com_vel[:2],
+            out.com[:2] if last_cop is None else last_cop,
+            step_needed=True,
+            released=robot.foot_names[s.swing],
+        )
+        if stepping.phase is not Phase.DOUBLE_SUPPORT:  # the trigger lifted the foot
+            lifted = self.step(controller, reading, measured_normal_force, phase_updated=True)
+            if lifted is None:  # unreachable: the same stance polygon, no touchdown yet
+                raise RuntimeError("SingleSupportTick: the step's first tick was refused")
+            return lifted
+        settings = controller.settings
+        limited = balance_law(s.bound, settings.com_height - stepping.crouch_depth(now), m)
+        # Stage torque map: -J_S^T of the kept foot's points and the bias, attitude PD -
+        # D q-dot (eqs. (10), (16)); nothing superimposed.
+        force_to_torque_and_bias_into(
+            out.contact_jacobian,
+            robot.actuated_v,
+            reading.joint_velocity,
+            settings.damping,
+            s.extra,
+            out.force_to_torque,
+            out.tau_bias,
+        )
+        return self._distribute(controller, s, com_jacobian, limited, Phase.DOUBLE_SUPPORT, None)

@@ -86,23 +86,25 @@ def test_compiled_single_support_agrees_with_the_staged_tick(
 
 
 def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
-    """One step and its touchdown, the compiled single-support tick on and off."""
+    """One step and its touchdown, the compiled single-support tick (and the released
+    foot's ticks before it) on and off."""
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.6})
     compiled = run_scenario(scenario, path.parent, None, DistributionKind.QP)
     monkeypatch.setattr(SingleSupportTick, "step", lambda self, *args, **kwargs: None)
+    monkeypatch.setattr(SingleSupportTick, "released", lambda self, *args, **kwargs: None)
     staged = run_scenario(scenario, path.parent, None, DistributionKind.QP)
     assert compiled.summary.steps == staged.summary.steps == 1
     for name, signal in compiled.log.signals.items():
         assert signal.tobytes() == staged.log.signals[name].tobytes(), name
 
 
-def test_the_ticks_that_lift_and_land_the_foot_end_on_the_compiled_ticks(monkeypatch):
-    """The trigger lifts the foot in the staged support stage, and the compiled
-    single-support tick makes the rest of that tick (the staged balance law never runs
-    in it); the touchdown's tick is the compiled double-support tick's from its start
-    (`SteppingController.land` in place of the staged support stage). `replay` above
-    checks both against the staged path, tick by tick."""
+def test_a_step_after_its_decision_runs_on_the_compiled_ticks(monkeypatch):
+    """The step gate decides in the staged support stage (the tick that keeps a foot);
+    from the next tick on, the released foot's ticks (`SingleSupportTick.released`), the
+    tick the trigger lifts it in, the swing and the touchdown (the double-support tick's,
+    `SteppingController.land`) run no staged stage. `replay` above checks them against
+    the staged path, tick by tick."""
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.45})
     staged: dict[str, list[float]] = {"support": [], "balance": []}
@@ -124,9 +126,12 @@ def test_the_ticks_that_lift_and_land_the_foot_end_on_the_compiled_ticks(monkeyp
     phase, t = run.log["phase"][: run.log.n], run.log["t"][: run.log.n]
     single = np.flatnonzero(phase != int(Phase.DOUBLE_SUPPORT))
     lifted, touchdown = t[single[0]], t[single[-1] + 1]
-    assert lifted in staged["support"] and lifted not in staged["balance"]
-    assert t[single[0] - 1] in staged["balance"]  # the released foot's ticks before: staged
-    assert touchdown not in staged["support"] and touchdown not in staged["balance"]
+    decided = max(x for x in staged["support"] if x < lifted)
+    assert decided in staged["balance"]  # the decision's tick: staged throughout
+    released_ticks = round((lifted - decided) / scenario.control_period) - 1
+    assert released_ticks >= 5  # the released foot unloads for the trigger's debounce
+    after = [x for x in staged["support"] + staged["balance"] if decided < x <= touchdown]
+    assert not after, f"staged stages at {after}"
 
 
 def test_the_plain_swing_pd_keeps_the_staged_path():
