@@ -511,15 +511,20 @@ class DisturbanceRejectionController:
     def _after_support_change(
         self, reading: SensorReading, measured_normal_force: dict[str, float] | None
     ) -> ControlOutput | None:
-        """The rest of a tick whose support stage changed the phase, on a compiled tick
-        (its phase machine not run again)."""
-        if self.phase is Phase.DOUBLE_SUPPORT:  # a touchdown
-            tick = self._double_support_tick
-        elif self._single_support_tick is not None:  # the trigger lifted a foot
-            tick = self._single_support_tick
-        else:
-            return None
-        return tick.step(self, reading, measured_normal_force, phase_updated=True)
+        """The rest of a tick whose support stage changed the phase, or in which the step
+        gate kept a foot, on a compiled tick (its phase machine not run again)."""
+        one_foot = self._single_support_tick
+        if self.phase is not Phase.DOUBLE_SUPPORT:  # the trigger lifted a foot
+            if one_foot is None:
+                return None
+            return one_foot.step(self, reading, measured_normal_force, phase_updated=True)
+        if self.stepping is not None and self.stepping._kept is not None:  # a foot released
+            if one_foot is None:
+                return None
+            return one_foot.released(self, reading, measured_normal_force, phase_updated=True)
+        return self._double_support_tick.step(  # a touchdown
+            self, reading, measured_normal_force, phase_updated=True
+        )
 
     def step(
         self,
@@ -566,13 +571,16 @@ class DisturbanceRejectionController:
         mark()
         kin = robot.update(q, v)
         mark()
-        phase = self.phase
+        stepping = self.stepping
+        phase, kept = self.phase, None if stepping is None else stepping._kept
         support = self.support(kin, reading.time, measured_normal_force)
-        if clock is None and self.phase is not phase:
-            # The trigger lifted a foot, or the swing foot touched down, in this tick's
-            # support stage: the rest of the tick is a step's first tick, or a double
-            # support's, which the compiled ticks make (their stages are the staged
-            # path's, the same bits; None if they cannot, the state untouched).
+        released = stepping is not None and kept is None and stepping._kept is not None
+        if clock is None and (self.phase is not phase or released):
+            # The trigger lifted a foot, the swing foot touched down, or the step gate
+            # released a foot, in this tick's support stage: the rest of the tick is a
+            # step's first tick, a double support's or a released foot's, which the
+            # compiled ticks make (their stages are the staged path's, the same bits;
+            # None if they cannot, the state untouched).
             fast = self._after_support_change(reading, measured_normal_force)
             if fast is not None:
                 return fast

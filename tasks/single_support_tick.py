@@ -607,6 +607,7 @@ class SingleSupportTick:
         controller: DisturbanceRejectionController,
         reading: SensorReading,
         measured_normal_force: dict[str, float] | None,
+        phase_updated: bool = False,
     ) -> ControlOutput | None:
         """One tick of `controller` while a foot released for a step unloads, or None
         (state untouched) if it is not that case.
@@ -626,6 +627,9 @@ class SingleSupportTick:
             controller: the controller this was built from.
             reading: the robot's sensors.
             measured_normal_force: measured vertical GRF per foot [N] (the trigger).
+            phase_updated: the step gate and the phase machine have run in this tick
+                already (the staged support stage of the tick the gate kept the foot
+                in): the rest of the tick only.
         """
         robot, stepping = self._robot, controller.stepping
         if controller.robot is not robot or stepping is None:
@@ -648,9 +652,12 @@ class SingleSupportTick:
         self.v[:] = v
         # Stage support: the step gate on both feet (it holds its choice while the
         # capture point is outside their region), the kept foot as the support.
-        _, both_ok, excess = support_and_posture(both._bound, com_jacobian, reading.joint_velocity)
-        if not (both_ok and excess > 0.0):
-            return None  # the capture point is back inside: the gate lets the foot go
+        if not phase_updated:
+            _, both_ok, excess = support_and_posture(
+                both._bound, com_jacobian, reading.joint_velocity
+            )
+            if not (both_ok and excess > 0.0):
+                return None  # the capture point is back inside: the gate lets the foot go
         m, region_ok = stance_support(s.bound, com_jacobian)
         if not region_ok:
             return None
@@ -658,17 +665,18 @@ class SingleSupportTick:
         # machine, with the released foot armed.
         out = s.views
         now = reading.time
-        last_cop = controller._last_cop_world
-        stepping.update_phase(
-            now,
-            measured_normal_force,
-            dict(zip(robot.foot_names, out.soles, strict=True)),
-            out.com[:2],
-            out.com_vel[:2],
-            out.com[:2] if last_cop is None else last_cop,
-            step_needed=True,
-            released=robot.foot_names[s.swing],
-        )
+        if not phase_updated:
+            last_cop = controller._last_cop_world
+            stepping.update_phase(
+                now,
+                measured_normal_force,
+                dict(zip(robot.foot_names, out.soles, strict=True)),
+                out.com[:2],
+                out.com_vel[:2],
+                out.com[:2] if last_cop is None else last_cop,
+                step_needed=True,
+                released=robot.foot_names[s.swing],
+            )
         if stepping.phase is not Phase.DOUBLE_SUPPORT:  # the trigger lifted the foot
             lifted = self.step(controller, reading, measured_normal_force, phase_updated=True)
             if lifted is None:  # unreachable: the same stance polygon, no touchdown yet

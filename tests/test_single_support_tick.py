@@ -100,11 +100,12 @@ def test_a_stepping_run_logs_the_same_bytes_with_or_without_it(monkeypatch):
 
 
 def test_a_step_after_its_decision_runs_on_the_compiled_ticks(monkeypatch):
-    """The step gate decides in the staged support stage (the tick that keeps a foot);
-    from the next tick on, the released foot's ticks (`SingleSupportTick.released`), the
-    tick the trigger lifts it in, the swing and the touchdown (the double-support tick's,
-    `SteppingController.land`) run no staged stage. `replay` above checks them against
-    the staged path, tick by tick."""
+    """The step gate decides in the staged support stage (the tick that keeps a foot),
+    and the rest of that tick is a released foot's (`SingleSupportTick.released(...,
+    phase_updated=True)`: no staged balance); from the next tick on, the released foot's
+    ticks, the tick the trigger lifts it in, the swing and the touchdown (the
+    double-support tick's, `SteppingController.land`) run no staged stage. `replay` above
+    checks them against the staged path, tick by tick."""
     path = SCENARIOS / "side_push_step.yaml"
     scenario = load_scenario(path).model_copy(update={"duration": 1.45})
     staged: dict[str, list[float]] = {"support": [], "balance": []}
@@ -127,7 +128,7 @@ def test_a_step_after_its_decision_runs_on_the_compiled_ticks(monkeypatch):
     single = np.flatnonzero(phase != int(Phase.DOUBLE_SUPPORT))
     lifted, touchdown = t[single[0]], t[single[-1] + 1]
     decided = max(x for x in staged["support"] if x < lifted)
-    assert decided in staged["balance"]  # the decision's tick: staged throughout
+    assert decided not in staged["balance"]  # the decision's tick: staged support only
     released_ticks = round((lifted - decided) / scenario.control_period) - 1
     assert released_ticks >= 5  # the released foot unloads for the trigger's debounce
     after = [x for x in staged["support"] + staged["balance"] if decided < x <= touchdown]
