@@ -380,18 +380,8 @@ class DisturbanceRejectionController:
             return support
         if measured_normal_force is None:
             raise ValueError("stepping needs the measured normal force of each foot")
-        cop = kin.com[:2] if self._last_cop_world is None else self._last_cop_world
         keep = self._foot_to_keep(support, kin.com_vel, kin.soles, kin.sole_yaw)
-        stepping.update_phase(
-            time,
-            measured_normal_force,
-            dict(zip(robot.foot_names, kin.soles, strict=True)),
-            kin.com[:2],
-            kin.com_vel[:2],
-            cop,
-            step_needed=keep is not None,
-            released=None if keep is None else next(f for f in stepping.supporting if f != keep),
-        )
+        self.advance_phase(time, measured_normal_force, kin.soles, kin.com, kin.com_vel, keep)
         if keep is not None and len(stepping.supporting) > 1:
             # A step is needed: the far foot is released from the distribution (zero
             # desired force, what the QP gives it anyway with the CoP on the near
@@ -403,6 +393,39 @@ class DisturbanceRejectionController:
         if supporting == support.contacts.supporting:
             return support
         return support_of(robot, kin, supporting, self._cop_region)
+
+    def advance_phase(
+        self,
+        time: float,
+        measured_normal_force: dict[str, float],
+        soles: np.ndarray,
+        com: np.ndarray,
+        com_vel: np.ndarray,
+        keep: str | None,
+    ) -> None:
+        """Stage 3's phase machine (`SteppingController.update_phase`, III-C): a step is
+        needed when the step gate keeps a foot, and the other supporting foot is released.
+
+        Args:
+            time: now [s].
+            measured_normal_force: measured vertical GRF per foot [N].
+            soles: (F, 3) every sole centre, world [m].
+            com, com_vel: r_C and its velocity, world [m], [m/s].
+            keep: the foot the step gate keeps (`_foot_to_keep`), or None.
+        """
+        stepping = self.stepping
+        assert stepping is not None
+        cop = com[:2] if self._last_cop_world is None else self._last_cop_world
+        stepping.update_phase(
+            time,
+            measured_normal_force,
+            dict(zip(self.robot.foot_names, soles, strict=True)),
+            com[:2],
+            com_vel[:2],
+            cop,
+            step_needed=keep is not None,
+            released=None if keep is None else next(f for f in stepping.supporting if f != keep),
+        )
 
     def balance(self, kin: KinematicState, support: Support, time: float) -> BalanceCommand:
         """Stage 4: the balance law, eqs. (17)-(19), with the CoP limited to its region."""

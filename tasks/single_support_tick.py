@@ -400,7 +400,9 @@ class _Stance:
         trunk, pelvis = gains.trunk, gains.pelvis
         swing_gains = gains.gains
         self.bound = bind_single_support(
-            *kinematics_fields(robot, tick.v),
+            # A released foot's tick makes the double-support tick's pass (its step
+            # gate is that tick's kernel): the context reads that tick's velocity.
+            *kinematics_fields(robot, controller._double_support_tick._v if released else tick.v),
             tick.all_points,
             tick.all_jacobian,
             (stance, rows.points, rows.centre_weights),
@@ -642,14 +644,13 @@ class SingleSupportTick:
             # down in it, a tick `step` refuses, after the phase machine has run.)
             return None
         s = self._kept[kept]
-        # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`; the
-        # double-support tick's context reads its own (q, v).
+        # Stages sense and kinematics: pinocchio's pass, as in `RobotModel.update`, on the
+        # double-support tick's (q, v), which both contexts below read.
         both = controller._double_support_tick
         q, v = both._q, both._v
         write_configuration(reading, robot.actuated_q, robot.actuated_v, q, v)
         model, data = robot.model, robot.data
         com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
-        self.v[:] = v
         # Stage support: the step gate on both feet (it holds its choice while the
         # capture point is outside their region), the kept foot as the support.
         if not phase_updated:
@@ -666,16 +667,8 @@ class SingleSupportTick:
         out = s.views
         now = reading.time
         if not phase_updated:
-            last_cop = controller._last_cop_world
-            stepping.update_phase(
-                now,
-                measured_normal_force,
-                dict(zip(robot.foot_names, out.soles, strict=True)),
-                out.com[:2],
-                out.com_vel[:2],
-                out.com[:2] if last_cop is None else last_cop,
-                step_needed=True,
-                released=robot.foot_names[s.swing],
+            controller.advance_phase(
+                now, measured_normal_force, out.soles, out.com, out.com_vel, kept
             )
         if stepping.phase is not Phase.DOUBLE_SUPPORT:  # the trigger lifted the foot
             lifted = self.step(controller, reading, measured_normal_force, phase_updated=True)
