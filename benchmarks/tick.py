@@ -1,38 +1,27 @@
-"""Where a controller tick's time goes: per stage, whole, against its library calls, in one run.
+"""Where a controller tick's time goes: whole, by part, against its library calls, in one run.
 
-    python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--json PATH]
+    python benchmarks/tick.py [--scenario scenarios/side_push_hip_20Ns.yaml] [--loops 3]
+                              [--stepping scenarios/side_push_step.yaml] [--json PATH]
 
-1. Closed loop: the push scenario with each distribution through `run_scenario`, logging
-   on, nothing written, `--loops` times (default 3): the whole controller tick as the
-   runner times it (`controller.step`: each run's median and p90, then their medians) and
-   the real-time factor, the median of the runs' (each a mean over its run), so that a
-   stall of the machine lands in one run's figures, not in the medians; all are printed
-   (docs/performance.md).
-2. Replay: the plant states of the QP run (its logged qpos, qvel), tick by tick, through
-   a fresh controller of each distribution on the staged path, every stage of the tick
-   timed on the way (`DisturbanceRejectionController.step(..., clock=...)`, stages in
-   `STAGES`), and through a second one ticking as the runner does (`controller.step`:
-   the compiled double-support tick, tasks/double_support_tick.py, where it applies).
-3. Alone, on the same ticks: the pinocchio call a tick needs (one pass: kinematics, joint
-   Jacobians, CoM Jacobian; the tick reads the placements through views taken once), one
-   QP solve (the default solver's own time: for `daqp_direct`, DAQP's two C calls, timed
-   inside the compiled QP tick), the distribution with every installed solver on the QP
-   controller's requests, one QP solve of those requests through DAQP's own Python
-   interface (a kept `daqp.Model`, and `daqp.solve` from scratch), and `mj_step`.
-4. A scenario that steps (`--stepping`, side_push_step.yaml), closed loop with each
-   distribution, `--loops` times: its ticks in double and in single support (each on its
-   compiled tick but at a change of support) apart, the median of the runs'; the ticks
-   that change the support (their largest) and the run's largest tick.
+1. Closed loop: the push scenario with each distribution through `run_scenario` (logging
+   on, nothing written), `--loops` times: the controller tick as the runner times it (each
+   run's median and p90, then their medians) and the real-time factor (the median of the
+   runs'), so that a stall of the machine lands in one run's figures, not in the medians.
+2. Parts of real ticks: the QP run's plant states (logged qpos, qvel) replayed tick by tick
+   through a fresh controller of each distribution, with the tick's clock on
+   (`DisturbanceRejectionController.step(..., clock=...)`, parts in `STAGES`), and through
+   a second one without it (the tick as run).
+3. Alone, on the same ticks: the pinocchio pass a tick makes, `mj_step`, and every
+   distribution on the QP controller's requests (the whole call, and the solver's time).
+4. A scenario that steps (`--stepping`), closed loop with each distribution, `--loops`
+   times: its ticks in double and in single support apart, the ticks that change the
+   support (the phase, or which feet carry desired force) and the run's largest tick.
 
-First the machine: its CPU, the library versions, and two fixed workloads timed in the
-same run (a pure-Python loop and a small numpy call) that say how fast this machine runs
-Python, so that tables from different machines can be compared.
-
-Medians and 90th percentiles over every tick [us]. Ratios: QP tick / closed-form tick,
-sum of the staged path's stage medians / the tick as run, QP tick / (pinocchio calls +
-one QP solve; also with the solve through daqp's Python interface), and the targets of
-issue #6. Not a test: the machine is shared and noisy;
-compare ratios taken in the same run.
+First the machine: its CPU, the library versions, and two fixed workloads timed at the
+start and the end (a pure-Python loop, a small numpy call), so that tables from different
+machines can be compared and a machine whose speed changed is flagged. Medians and 90th
+percentiles over the ticks [us]; ratios are taken within the run. Not a test: the
+machine is shared and noisy; compare ratios of one run, or runs made alternately.
 """
 
 from __future__ import annotations
@@ -48,50 +37,33 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import daqp
 import mujoco
 import numpy as np
 import pinocchio as pin
 
 from tasks.controller import STAGES
 from tasks.stepping import Phase
-from wbc.config.scenario import DistributionKind, QPConfig, ScenarioConfig, load_scenario
-from wbc.distribution.qp import DaqpBackend, QPDistribution, available_solvers
-from wbc.distribution.types import DistributionRequest
+from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
+from wbc.distribution.qp import available_solvers
+from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.runner.run import RunResult, make_distribution, make_setup, normal_forces, run_scenario
 
 REPO = Path(__file__).resolve().parents[1]
-#: Issue #6 targets [us] and real-time factors.
-TARGET_QP_TICK_US, TARGET_CF_TICK_US, TARGET_QP_OVER_LIBRARY = 50.0, 30.0, 1.5
-TARGET_RTF = {"qp": 12.0, "closed-form": 20.0}
+KINDS = {"closed-form": DistributionKind.CLOSED_FORM, "qp": DistributionKind.QP}
+DRIFT_LIMIT = 1.15
+"""Largest change of the fixed Python workload between the start and the end of a run, and
+largest spread of one distribution's closed-loop runs, before the figures are flagged."""
 
 
-def stats(samples_ns: np.ndarray | list[float], scale: float = 1e-3) -> dict[str, float]:
+def stats(samples: np.ndarray | list[float], scale: float = 1e-3) -> dict[str, float]:
     """Median and 90th percentile [us] of samples [ns] (or [s] with scale=1e6)."""
-    us = np.asarray(samples_ns, dtype=float) * scale
+    us = np.asarray(samples, dtype=float) * scale
     return {"median": float(np.median(us)), "p90": float(np.percentile(us, 90))}
 
 
-def _cpu_model() -> str:
-    """The CPU's model name (Linux), else what `platform` knows."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-DRIFT_LIMIT = 1.15
-"""Largest change of the fixed Python workload between the start and the end of a run, and
-largest spread of one distribution's closed-loop runs (slowest / fastest), before the
-run's figures are flagged as taken on a machine whose speed changed."""
-
-
 def _python_workload() -> int:
-    """A fixed pure-Python workload: attribute reads, calls and float arithmetic on
-    scalars, the kind of code between a tick's compiled calls."""
+    """A fixed pure-Python workload: calls and float arithmetic on scalars, the kind of
+    code between a tick's compiled calls."""
     total = 0.0
     for i in range(200):
         total += math.hypot(float(i), 1.0)
@@ -110,16 +82,21 @@ def timed_us(work: Callable[[], object], repeat: int) -> float:
 
 def machine() -> dict[str, object]:
     """The machine this run measured: CPU, versions, and two fixed workloads [us]."""
-    versions = {
-        name: importlib.metadata.version(name)
-        for name in ("numpy", "numba", "pin", "mujoco", "daqp", "proxsuite")
-    }
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    names = ("numpy", "numba", "pin", "mujoco", "daqp", "proxsuite")
     small = np.zeros(3)
     return {
-        "cpu": _cpu_model(),
+        "cpu": cpu,
         "cores": os.cpu_count(),
         "python": platform.python_version(),
-        "versions": versions,
+        "versions": {name: importlib.metadata.version(name) for name in names},
         "python_workload_us": timed_us(_python_workload, 2000),
         "numpy_add_us": timed_us(lambda: small + small, 20000),
     }
@@ -131,35 +108,28 @@ def closed_loop(scenario: ScenarioConfig, directory: Path, kind: DistributionKin
     return run_scenario(scenario, directory, None, kind)
 
 
-def replay(
-    scenario: ScenarioConfig, directory: Path, kind: DistributionKind, states: RunResult
-) -> tuple[dict[str, list[int]], list[DistributionRequest], dict[str, list[int]], float]:
-    """Drive fresh controllers through the logged plant states, timing every stage.
+def copy_request(request: DistributionRequest) -> DistributionRequest:
+    """A request with arrays of its own (the tick's are rewritten by the next tick)."""
+    tm = request.torque_map
+    assert tm is not None
+    return request._replace(
+        contact_points=request.contact_points.copy(),
+        gaf_des=request.gaf_des.copy(),
+        cop_des=request.cop_des.copy(),
+        torque_map=TorqueMap(tm.force_to_torque.copy(), tm.tau_bias.copy(), tm.effort_limit),
+    )
 
-    Returns:
-        ns per stage per tick (the staged path); the distribution requests; ns per tick
-        of `controller.step` as the runner calls it ('step') and of the library calls
-        alone ('pinocchio', 'mj_step'); the share of ticks on the compiled double-support
-        tick.
-    """
+
+def replay(scenario: ScenarioConfig, directory: Path, kind: DistributionKind, states: RunResult):
+    """Fresh controllers through the logged plant states: ns per part per tick (clock on),
+    ns per tick as run (clock off), ns of the pinocchio pass and of mj_step alone, and
+    the distribution requests (copies)."""
     setup = make_setup(scenario, directory, kind)
     robot, controller, plant = setup.robot, setup.controller, setup.plant
-    model, data = robot.model, robot.data
-    # A second controller ticks as the runner does (no stage clock: the compiled
-    # double-support tick wherever it applies); its hook counts the ticks it took.
     as_run = make_setup(scenario, directory, kind).controller
-    fast_tick, fast_ticks = as_run._double_support_tick, [0]
-    fast_step = fast_tick.step
-
-    def counted(*args: object, **kwargs: object) -> object:
-        out = fast_step(*args, **kwargs)
-        fast_ticks[0] += out is not None
-        return out
-
-    fast_tick.step = counted
     qpos, qvel = states.log["qpos"], states.log["qvel"]
-    stage_ns: dict[str, list[int]] = {name: [] for name in STAGES}
-    alone_ns: dict[str, list[int]] = {"pinocchio": [], "mj_step": [], "step": []}
+    parts: dict[str, list[int]] = {name: [] for name in STAGES}
+    alone: dict[str, list[int]] = {"as run": [], "pinocchio": [], "mj_step": []}
     requests = []
     clock: list[int] = []
     for i in range(states.log.n):
@@ -170,34 +140,27 @@ def replay(
         contact, _ = plant.contacts()
         normal = normal_forces(contact, robot)
         clock.clear()
+        start = time.perf_counter_ns()
         out = controller.step(reading, normal, clock)
-        for name, start, end in zip(STAGES, clock[:-1], clock[1:], strict=True):
-            stage_ns[name].append(end - start)
+        for name, begin, end in zip(STAGES, [start, *clock[:-1]], clock, strict=True):
+            parts[name].append(end - begin)
+        requests.append(copy_request(out.request))
         start = time.perf_counter_ns()
         as_run.step(reading, normal)
-        alone_ns["step"].append(time.perf_counter_ns() - start)
-        requests.append(out.request)
-        # The pinocchio call of the tick, alone: one pass with the joint Jacobians, the
-        # CoM and its Jacobian. The compiled tick reads data.J, data.com and the joint
-        # placements it needs (the feet's, the torso's parent joint's) through views of
-        # pinocchio's memory taken once (`wbc.model.foot_kinematics.joint_frames`).
-        q, _ = controller.sense(reading)
+        alone["as run"].append(time.perf_counter_ns() - start)
+        q = controller._tick.q
         start = time.perf_counter_ns()
-        pin.jacobianCenterOfMass(model, data, q, False)
-        alone_ns["pinocchio"].append(time.perf_counter_ns() - start)
+        pin.jacobianCenterOfMass(robot.model, robot.data, q, False)
+        alone["pinocchio"].append(time.perf_counter_ns() - start)
         start = time.perf_counter_ns()
         mujoco.mj_step(plant.model, plant.data)
-        alone_ns["mj_step"].append(time.perf_counter_ns() - start)
-    return stage_ns, requests, alone_ns, fast_ticks[0] / states.log.n
+        alone["mj_step"].append(time.perf_counter_ns() - start)
+    return parts, alone, requests
 
 
-def distribution_alone(
-    scenario: ScenarioConfig, requests: list[DistributionRequest]
-) -> dict[str, dict[str, float]]:
+def distribution_alone(scenario: ScenarioConfig, requests: list[DistributionRequest]) -> dict:
     """Every distribution on the same sequence of requests: whole call, and solver alone."""
-    variants: dict[str, tuple[DistributionKind, QPConfig]] = {
-        "closed form": (DistributionKind.CLOSED_FORM, scenario.controller.qp)
-    }
+    variants = {"closed form": (DistributionKind.CLOSED_FORM, scenario.controller.qp)}
     for solver in available_solvers():
         config = scenario.controller.qp.model_copy(update={"solver": solver})
         variants[f"QP {solver}"] = (DistributionKind.QP, config)
@@ -219,54 +182,15 @@ def distribution_alone(
     return results
 
 
-def daqp_interface_alone(
-    scenario: ScenarioConfig, requests: list[DistributionRequest]
-) -> dict[str, dict[str, float]]:
-    """One QP solve per request through DAQP's own Python interface, as a user of the
-    library calls it: warm, a ``daqp.Model`` kept and updated (the QP distribution on
-    ``DaqpBackend(c_api=False)``: its solver time, the update and solve), and cold,
-    ``daqp.solve`` on the same rows and limits (a workspace set up and freed each call,
-    the call ../shared/notes times at 18-27 us). The controller's tick drives the same C
-    solver through its C API instead (`wbc.distribution.daqp_c`); these say what the
-    tick's QP solve costs a program that calls the library the usual way.
-    """
-    settings = make_distribution(DistributionKind.QP, scenario.controller.qp).settings
-    backend = DaqpBackend(settings, c_api=False)
-    distribution = QPDistribution(settings, backend)
-    warm_s, cold_ns, fallbacks, failed = [], [], 0, 0
-    for request in requests:
-        out = distribution.solve(request)
-        warm_s.append(out.solve_time_s)
-        fallbacks += int(out.status) >= 2
-        qp = distribution.last_qp
-        rows, upper, lower = backend._rows, backend._upper, backend._lower
-        sense = backend._sense.copy()  # daqp.solve may write its working set into it
-        start = time.perf_counter_ns()
-        _, _, exitflag, _ = daqp.solve(qp.P, qp.q, rows, upper, lower, sense)
-        cold_ns.append(time.perf_counter_ns() - start)
-        failed += exitflag != 1
-    return {
-        "daqp.Model, warm": {**stats(warm_s, 1e6), "failed": fallbacks},
-        "daqp.solve, cold": {**stats(cold_ns), "failed": failed},
-    }
-
-
-def stepping_ticks(
-    path: Path, kinds: dict[str, DistributionKind], loops: int
-) -> dict[str, dict[str, dict[str, float]]]:
-    """Median and p90 of the controller tick [us] in double and in single support, and the
-    share of ticks in each, over closed loops of a scenario that steps, per distribution;
-    and the ticks that change the support (the phase, or which feet carry desired force:
-    a foot released for its step, a touchdown): their number and the largest of them, and
-    the largest tick of the run.
-
-    The run is made `loops` times and each figure is the median of the runs' (a run has
-    about 200 single-support ticks: a stall of the machine during them moves its median,
-    not the median of three). The first 50 ticks of each run are left out (the first tick
-    loads numba's cached kernels)."""
+def stepping_ticks(path: Path, loops: int) -> dict:
+    """Per distribution, over `loops` closed loops of a scenario that steps (each figure
+    the median of the runs'): the tick in double and in single support (median, p90,
+    share), and the ticks that change the support (the phase, or which feet carry desired
+    force: a foot released for its step, the lift-off, the touchdown): their number, the
+    largest of them, and the largest tick of the run. The first 50 ticks are left out."""
     scenario = load_scenario(path)
-    out: dict[str, dict[str, dict[str, float]]] = {}
-    for name, kind in kinds.items():
+    out = {}
+    for name, kind in KINDS.items():
         per_run = []
         for _ in range(max(loops, 1)):
             run = closed_loop(scenario, path.parent, kind)
@@ -274,16 +198,13 @@ def stepping_ticks(
             tick = run.log.timing["controller_tick_us"][50:n]
             phase = run.log["phase"][:n]
             single = phase[50:] != int(Phase.DOUBLE_SUPPORT)
-            # Which points carry desired force: NaN rows are those of feet out of support.
             carried = ~np.isnan(run.log["contact_forces_des"][:n, :, 2])
             change = (phase[1:] != phase[:-1]) | np.any(carried[1:] != carried[:-1], axis=1)
             changing = tick[change[49:]]  # change[i]: tick i + 1 against tick i
+            masks = (("double support", ~single), ("single support", single))
             per_run.append(
                 {
-                    **{
-                        phase: {**stats(tick[mask], 1.0), "share": float(mask.mean())}
-                        for phase, mask in (("double support", ~single), ("single support", single))
-                    },
+                    **{k: {**stats(tick[m], 1.0), "share": float(m.mean())} for k, m in masks},
                     "support changes": {
                         "count": float(changing.size),
                         "max": float(changing.max()) if changing.size else 0.0,
@@ -292,11 +213,8 @@ def stepping_ticks(
                 }
             )
         out[name] = {
-            phase: {
-                key: float(np.median([run[phase][key] for run in per_run]))
-                for key in per_run[0][phase]
-            }
-            for phase in ("double support", "single support", "support changes")
+            part: {key: float(np.median([run[part][key] for run in per_run])) for key in values}
+            for part, values in per_run[0].items()
         }
     return out
 
@@ -306,111 +224,79 @@ def main() -> None:
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/side_push_hip_20Ns.yaml")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--loops", type=int, default=3, help="closed-loop runs per distribution")
-    parser.add_argument(
-        "--stepping",
-        type=Path,
-        default=REPO / "scenarios/side_push_step.yaml",
-        help="a scenario that steps: its ticks by phase",
-    )
+    parser.add_argument("--stepping", type=Path, default=REPO / "scenarios/side_push_step.yaml")
     args = parser.parse_args()
     started = time.time()
     host = machine()
-    scenario = load_scenario(args.scenario)
-    directory = args.scenario.parent
-    kinds = {"closed-form": DistributionKind.CLOSED_FORM, "qp": DistributionKind.QP}
-    warm_up = scenario.model_copy(update={"duration": 0.05})
-    for kind in kinds.values():  # compiled kernels, caches: not part of any tick
-        closed_loop(warm_up, directory, kind)
+    scenario, directory = load_scenario(args.scenario), args.scenario.parent
+    for kind in KINDS.values():  # compiled kernels, caches: not part of any tick
+        closed_loop(scenario.model_copy(update={"duration": 0.05}), directory, kind)
+    loops = max(args.loops, 1)
     runs = {
-        name: [closed_loop(scenario, directory, kind) for _ in range(max(args.loops, 1))]
-        for name, kind in kinds.items()
+        name: [closed_loop(scenario, directory, kind) for _ in range(loops)]
+        for name, kind in KINDS.items()
     }
-    loops = {name: done[0] for name, done in runs.items()}
-    # Each run's median and p90, then the median over the runs: a run the host slowed
-    # down (a shared machine) moves a pooled median, not the median of the runs'.
     each_run = {
-        name: [stats(run.log.timing["controller_tick_us"][: run.log.n], 1.0) for run in done]
+        name: [stats(r.log.timing["controller_tick_us"][: r.log.n], 1.0) for r in done]
         for name, done in runs.items()
     }
     whole = {
         name: {
-            "median": float(np.median([run["median"] for run in done])),
-            "p90": float(np.median([run["p90"] for run in done])),
+            "median": float(np.median([r["median"] for r in done])),
+            "p90": float(np.median([r["p90"] for r in done])),
             "runs": done,
         }
         for name, done in each_run.items()
     }
-    stages, alone, requests, fast_share = {}, {}, [], {}
-    for name, kind in kinds.items():
-        stage_ns, reqs, alone_ns, fast_share[name] = replay(scenario, directory, kind, loops["qp"])
-        stages[name] = {stage: stats(ns) for stage, ns in stage_ns.items()}
+    rtf_runs = {name: [r.summary.realtime_factor for r in done] for name, done in runs.items()}
+    rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
+    parts, alone, requests = {}, {}, []
+    for name, kind in KINDS.items():
+        part_ns, alone_ns, reqs = replay(scenario, directory, kind, runs["qp"][0])
+        parts[name] = {part: stats(ns) for part, ns in part_ns.items()}
         alone[name] = {call: stats(ns) for call, ns in alone_ns.items()}
-        if kind is DistributionKind.QP:
-            requests = reqs
+        requests = reqs if kind is DistributionKind.QP else requests
     distributions = distribution_alone(scenario, requests)
-    interface = daqp_interface_alone(scenario, requests)
     default = f"QP {scenario.controller.qp.solver}"
     library = {
         "pinocchio": alone["qp"]["pinocchio"]["median"],
         "qp_solve": distributions[default]["solver_alone"]["median"],
         "mj_step": alone["qp"]["mj_step"]["median"],
     }
-    sums = {name: sum(s["median"] for s in stages[name].values()) for name in kinds}
+    by_phase = stepping_ticks(args.stepping, args.loops)
     ratios = {
         "qp_over_closed_form_tick": whole["qp"]["median"] / whole["closed-form"]["median"],
-        "closed_form_staged_over_as_run": sums["closed-form"]
-        / alone["closed-form"]["step"]["median"],
-        "qp_staged_over_as_run": sums["qp"] / alone["qp"]["step"]["median"],
         "qp_tick_over_library_calls": whole["qp"]["median"]
         / (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_over_pinocchio": whole["closed-form"]["median"] / library["pinocchio"],
-        # The same ratio with the QP solve as a program calling daqp's Python interface
-        # pays it (not a target's reading: the target above takes DAQP's C time).
-        **{
-            f"qp_tick_over_pinocchio_and_{key}": whole["qp"]["median"]
-            / (library["pinocchio"] + value["median"])
-            for key, value in (
-                ("daqp_model_warm", interface["daqp.Model, warm"]),
-                ("daqp_solve_cold", interface["daqp.solve, cold"]),
-            )
-        },
+        "qp_single_over_double_support": by_phase["qp"]["single support"]["median"]
+        / by_phase["qp"]["double support"]["median"],
     }
-    # What a tick costs beyond the library calls it makes, and the ticks in units of one
-    # warm-cache workload of this run: figures that do not move with the machine as much
-    # as microseconds do (docs/performance.md, "Two machines").
     beyond = {
         "qp_tick_beyond_library_calls_us": whole["qp"]["median"]
         - (library["pinocchio"] + library["qp_solve"]),
         "closed_form_tick_beyond_pinocchio_us": whole["closed-form"]["median"]
         - library["pinocchio"],
     }
-    in_workloads = {name: whole[name]["median"] / host["python_workload_us"] for name in kinds}
-    rtf_runs = {name: [run.summary.realtime_factor for run in done] for name, done in runs.items()}
-    by_phase = stepping_ticks(args.stepping, kinds, args.loops)
-    rtf = {name: float(np.median(values)) for name, values in rtf_runs.items()}
-    # The wall time of one control period at the median factor, split into the controller
-    # tick (its median) and the rest of the loop: what a real-time target leaves for each.
     period_us = scenario.control_period * 1e6
-    loop_tick = {
+    loop_period = {
         name: {
             "wall": period_us / rtf[name],
             "controller": whole[name]["median"],
             "rest": period_us / rtf[name] - whole[name]["median"],
-            "allowed": period_us / TARGET_RTF[name],
         }
-        for name in kinds
+        for name in KINDS
     }
-    # The same workload at the end: a machine whose speed changed during the run (a
-    # shared host, session 6 saw it run 2-3 x slower for an hour) gives no figures to quote.
+    in_workloads = {name: whole[name]["median"] / host["python_workload_us"] for name in KINDS}
     host["python_workload_end_us"] = timed_us(_python_workload, 2000)
     drift = host["python_workload_end_us"] / host["python_workload_us"]
     spread = {
         name: max(
-            max(run["median"] for run in whole[name]["runs"])
-            / min(run["median"] for run in whole[name]["runs"]),
+            max(r["median"] for r in whole[name]["runs"])
+            / min(r["median"] for r in whole[name]["runs"]),
             max(rtf_runs[name]) / min(rtf_runs[name]),
         )
-        for name in kinds
+        for name in KINDS
     }
 
     print(f"machine: {host['cpu']}, {host['cores']} cores, Python {host['python']}")
@@ -421,45 +307,31 @@ def main() -> None:
         f" numpy add of two 3-vectors {host['numpy_add_us']:.2f} us"
     )
     if not 1 / DRIFT_LIMIT <= drift <= DRIFT_LIMIT:
-        print(
-            f"  WARNING: the machine's speed changed during the run (the Python loop"
-            f" x {drift:.2f}): these figures do not compare with another run's; run again"
-        )
-    # The closed-loop runs of one distribution repeat the same work: runs that disagree
-    # saw the host's speed change (which the workload, timed at the start and the end
-    # only, can miss).
+        print(f"  WARNING: the machine's speed changed during the run (x {drift:.2f}); run again")
     for name, each in spread.items():
         if each > DRIFT_LIMIT:
-            print(
-                f"  WARNING: the {name} runs disagree (slowest / fastest x {each:.2f}, whole"
-                " tick or real-time factor): the host's speed changed; run again"
-            )
-    print(f"scenario: {args.scenario.name}, {loops['qp'].log.n} ticks")
-    print("\nstages of a tick, replayed on the QP run's states (medians, p90) [us]")
-    print(f"{'stage':16}{'closed form':>18}{'QP':>18}")
-    for stage in STAGES:
-        cf, qp = stages["closed-form"][stage], stages["qp"][stage]
-        print(f"{stage:16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}")
+            print(f"  WARNING: the {name} runs disagree (x {each:.2f}): the host's speed changed")
+    print(f"scenario: {args.scenario.name}, {runs['qp'][0].log.n} ticks")
+    print("\nparts of a tick, replayed on the QP run's states (medians, p90) [us]")
+    print(f"{'part':16}{'closed form':>18}{'QP':>18}")
+    for part in STAGES:
+        cf, qp = parts["closed-form"][part], parts["qp"][part]
+        print(f"{part:16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}")
+    cf, qp = alone["closed-form"]["as run"], alone["qp"]["as run"]
     print(
-        f"{'sum of stages':16}{sums['closed-form']:10.1f}{'':8}{sums['qp']:10.1f}   (staged path)"
+        f"{'tick as run':16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}"
+        f"{qp['p90']:8.1f}   (replayed controller.step, no clock)"
     )
-    cf, qp = alone["closed-form"]["step"], alone["qp"]["step"]
+    cf, qp = whole["closed-form"], whole["qp"]
     print(
-        f"{'tick as run':16}{cf['median']:10.1f}{cf['p90']:8.1f}"
-        f"{qp['median']:10.1f}{qp['p90']:8.1f}"
-        f"   (replayed controller.step; compiled double-support tick in"
-        f" {100 * fast_share['closed-form']:.0f} / {100 * fast_share['qp']:.0f} % of ticks)"
-    )
-    print(
-        f"{'whole tick':16}{whole['closed-form']['median']:10.1f}"
-        f"{whole['closed-form']['p90']:8.1f}{whole['qp']['median']:10.1f}{whole['qp']['p90']:8.1f}"
-        f"   (closed loop, controller.step: median of {len(runs['qp'])} runs' medians, p90s)"
+        f"{'whole tick':16}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}"
+        f"{qp['p90']:8.1f}   (closed loop: median of {loops} runs' medians, p90s)"
     )
     for name, done in whole.items():
-        medians = ", ".join(f"{run['median']:.1f}" for run in done["runs"])
+        medians = ", ".join(f"{r['median']:.1f}" for r in done["runs"])
         print(f"{'':16}{name}: each run's median {medians}")
     print("\nalone, same ticks (medians) [us]")
-    print(f"  pinocchio calls of a tick   {library['pinocchio']:8.1f}")
+    print(f"  pinocchio pass of a tick    {library['pinocchio']:8.1f}")
     print(f"  mj_step                     {library['mj_step']:8.1f}")
     print(f"  {'distribution':26}{'call':>9}{'p90':>8}{'solver':>9}{'fallbacks':>11}")
     for name, d in distributions.items():
@@ -467,31 +339,22 @@ def main() -> None:
             f"  {name:26}{d['call']['median']:9.1f}{d['call']['p90']:8.1f}"
             f"{d['solver_alone']['median']:9.1f}{d['fallbacks']:11d}"
         )
-    print("  one QP solve of the same requests through daqp's Python interface")
-    for name, d in interface.items():
-        print(f"  {name:26}{d['median']:9.1f}{d['p90']:8.1f}{'':9}{d['failed']:11d}")
-    n_runs = len(rtf_runs["qp"])
-    print(f"\nclosed loop, logging on: real-time factor (median of {n_runs} runs; each run)")
+    print(f"\nclosed loop, logging on: real-time factor (median of {loops} runs; each run)")
     for name, value in rtf.items():
-        each = ", ".join(f"{v:.2f}" for v in rtf_runs[name])
-        print(f"  {name:12}{value:8.2f}   ({each})")
+        print(f"  {name:12}{value:8.2f}   ({', '.join(f'{v:.2f}' for v in rtf_runs[name])})")
     print("  one control period of the loop at that factor [us]")
-    for name, loop in loop_tick.items():
+    for name, loop in loop_period.items():
         print(
             f"  {name:12}{loop['wall']:8.1f}   = controller tick {loop['controller']:.1f}"
-            f" + the rest {loop['rest']:.1f} (mj_step, the plant's readout, the log;"
-            f" {loop['allowed']:.1f} allowed)"
+            f" + the rest {loop['rest']:.1f} (mj_step, the plant's readout, the log)"
         )
-    print(
-        f"\nticks of a run that steps ({args.stepping.name}), by phase, median of"
-        f" {max(args.loops, 1)} runs [us]"
-    )
+    print(f"\nticks of a run that steps ({args.stepping.name}), median of {loops} runs [us]")
     print(f"  {'':22}{'closed form':>18}{'QP':>18}")
     for phase in ("double support", "single support"):
         cf, qp = by_phase["closed-form"][phase], by_phase["qp"][phase]
         print(
             f"  {phase:22}{cf['median']:10.1f}{cf['p90']:8.1f}{qp['median']:10.1f}{qp['p90']:8.1f}"
-            f"   ({100 * by_phase['qp'][phase]['share']:.0f} % of the QP run's ticks)"
+            f"   ({100 * qp['share']:.0f} % of the QP run's ticks)"
         )
     cf, qp = by_phase["closed-form"]["support changes"], by_phase["qp"]["support changes"]
     print(
@@ -504,43 +367,27 @@ def main() -> None:
         print(f"  {key:44}{value:6.2f}")
     print("\nbeyond the library calls [us]")
     for key, value in beyond.items():
-        print(f"  {key:40}{value:6.1f}")
+        print(f"  {key:44}{value:6.1f}")
     print("\nwhole tick / the fixed Python workload of this run")
     for name, value in in_workloads.items():
-        print(f"  {name:40}{value:6.2f}")
-    checks = {
-        f"QP tick median <= {TARGET_QP_TICK_US:g} us": whole["qp"]["median"] <= TARGET_QP_TICK_US,
-        f"QP tick <= {TARGET_QP_OVER_LIBRARY:g} x (pinocchio + QP solve)": ratios[
-            "qp_tick_over_library_calls"
-        ]
-        <= TARGET_QP_OVER_LIBRARY,
-        f"closed-form tick median <= {TARGET_CF_TICK_US:g} us": whole["closed-form"]["median"]
-        <= TARGET_CF_TICK_US,
-        **{f"RTF {name} >= {target:g}": rtf[name] >= target for name, target in TARGET_RTF.items()},
-    }
-    print("\nissue #6 targets")
-    for label, ok in checks.items():
-        print(f"  {'met ' if ok else 'MISS'}  {label}")
+        print(f"  {name:44}{value:6.2f}")
     if args.json:
         payload = {
             "machine": host,
             "scenario": str(args.scenario),
             "whole_tick_us": whole,
-            "stages_us": stages,
+            "parts_us": parts,
             "replayed_us": alone,
-            "fast_path_share": fast_share,
             "library_us": library,
             "distributions_us": distributions,
-            "daqp_interface_us": interface,
             "realtime_factor": rtf,
             "realtime_factor_runs": rtf_runs,
-            "loop_period_us": loop_tick,
+            "loop_period_us": loop_period,
             "run_spread": spread,
             "stepping_ticks_us": by_phase,
             "ratios": ratios,
             "beyond_library_us": beyond,
             "tick_over_python_workload": in_workloads,
-            "targets_met": checks,
             "wall_s": time.time() - started,
         }
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -1,48 +1,40 @@
 """Where the desired CoP may go: the support polygon, or the part of it the closed form can realise.
 
 The paper limits the desired CoP to the convex hull of the supporting points (Section
-III-A). The minimum-norm distribution of eq. (14) is affine in the contact positions,
-f_zj = lambda . [x_j, y_j, 1], so near the hull's edges it commands negative (pulling)
-normal forces. `ClosedFormRegion` is the set of CoPs for which eq. (14) gives f_zj >= 0
-at every point; it lies inside the hull, since a CoP with non-negative weights is a convex
-combination of the points.
+III-A). Two regions, one compiled projection (`project_cop`):
+
+- the support polygon shrunk by a margin (the QP's CoP rows keep the same margin, so a CoP
+  inside is one the QP can realise);
+- `closed_form` region: eq. (14) is affine in the contact positions,
+  f_zj = lambda . [x_j, y_j, 1], so near the hull's edges it commands negative (pulling)
+  normal forces. The region is the set of CoPs for which eq. (14) gives f_zj >= 0 at
+  every point; it lies inside the hull, since a CoP with non-negative weights is a convex
+  combination of the points.
 """
 
 from __future__ import annotations
 
 import inspect
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numba
 import numpy as np
 
 from wbc import kernel_cache
-from wbc.distribution.polygon import Polygon, offset_ring, project_one, support_polygon
-
-
-@dataclass(frozen=True)
-class ShrunkPolygon:
-    """The support polygon shrunk by a margin, built only when a CoP must be moved.
-
-    A sole tipped onto its edge (a landing gone wrong) projects to a sliver thinner than
-    twice the margin; the CoP is then limited to the sliver itself rather than failing.
-    """
-
-    polygon: Polygon
-    margin: float
-
-    def project(self, cop: np.ndarray) -> np.ndarray:
-        try:
-            return self.polygon.project(cop, self.margin)
-        except ValueError:
-            return self.polygon.project(cop)
+from wbc.distribution.polygon import project_one
 
 
 @numba.njit(cache=True)
 def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centroid, and the (k,) rate X S^-1 d of eq. (14)'s weights along d = cop - centroid."""
+    """Centroid, and the (k,) rate X S^-1 d of eq. (14)'s weights along d = cop - centroid.
+
+    Eq. (14) gives, per unit total normal force, the weights A^T (A A^T)^-1 [c; 1],
+    A = [x; y; 1]. That minimum-norm solution does not depend on where the origin is, so
+    take it at the points' centroid: there A A^T = blockdiag(S, k) with S = X^T X the
+    (2, 2) second moment of the centred points X, and the weights are
+    1/k + X S^-1 (c - centroid): uniform at the centroid, linear along any ray from it.
+    """
     k = points_xy.shape[0]
     centroid = np.zeros(2)
     for j in range(k):
@@ -88,116 +80,113 @@ def project_along_ray(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarra
     return centroid + scale * (cop - centroid), True
 
 
-class ClosedFormRegion:
-    """CoPs whose eq. (14) forces are all non-negative; projection along rays from the centroid.
-
-    Eq. (14) gives, per unit total normal force F, the weights f_zj / F = A^T (A A^T)^-1
-    [c; 1], A = [x; y; 1] (3, k), for a CoP c. That minimum-norm solution does not depend
-    on where the origin is, so take it at the points' centroid: there the rows of A are
-    orthogonal to its row of ones, A A^T = blockdiag(S, k) with S = X^T X the (2, 2)
-    second moment of the centred points X, and the weights are 1/k + X S^-1 (c -
-    centroid): uniform at the centroid, changing linearly along any ray from it.
-
-    Args:
-        points_xy: (k, 2) supporting contact points [m].
-    """
-
-    def __init__(self, points_xy: np.ndarray) -> None:
-        self._points = points_xy
-        self._uniform = 1.0 / points_xy.shape[0]
-
-    def project(self, cop: np.ndarray) -> np.ndarray:
-        """The point of the region on the segment centroid -> `cop` closest to `cop` [m].
-
-        Returns `cop` itself when it is inside.
-        """
-        projected, moved = project_along_ray(self._points, cop)
-        return projected if moved else cop
-
-    def contains(self, cop: np.ndarray, margin: float = 0.0) -> bool:
-        _, rate = _eq14_weights_along(self._points, cop)
-        return bool(np.all(self._uniform + rate >= -1e-12))
-
-    @property
-    def centroid(self) -> np.ndarray:
-        return self._points.sum(axis=0) / self._points.shape[0]
+@numba.njit(cache=True)
+def _nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
+    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
+    nearest (x, y) [m]."""
+    if m == 1:
+        return ring[0, 0], ring[0, 1]
+    best, bx, by = np.inf, x, y
+    for i in range(m if m > 2 else 1):
+        j = (i + 1) % m
+        ax, ay = ring[i, 0], ring[i, 1]
+        ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
+        length2 = ex * ex + ey * ey
+        t = 0.0 if length2 == 0.0 else ((x - ax) * ex + (y - ay) * ey) / length2
+        t = min(max(t, 0.0), 1.0)
+        qx, qy = ax + t * ex, ay + t * ey
+        gap = (x - qx) ** 2 + (y - qy) ** 2
+        if gap < best:
+            best, bx, by = gap, qx, qy
+    return bx, by
 
 
-@dataclass(frozen=True)
-class CopLimitRule:
-    """Where the balance law may put the desired CoP on a set of supporting points:
-    eq. (14)'s non-negative region (`closed_form`), else their hull shrunk by `margin`.
-
-    Called as ``rule(points_xy, polygon=None)`` (`polygon`: the points' hull, if built
-    already); its two numbers also let the step choice run compiled
-    (tasks/step_choice.py).
-
-    Attributes:
-        closed_form: the `ClosedFormRegion` (the closed form's CoP limit).
-        margin: how far inside the hull the CoP stays otherwise [m].
-    """
-
-    closed_form: bool
-    margin: float
-
-    def __call__(
-        self, points_xy: np.ndarray, polygon: Polygon | None = None
-    ) -> ClosedFormRegion | ShrunkPolygon:
-        if self.closed_form:
-            return ClosedFormRegion(points_xy)
-        if polygon is None:
-            polygon = support_polygon(points_xy)
-        return ShrunkPolygon(polygon, self.margin)
+@numba.njit(cache=True)
+def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
+    """The convex polygon of `polygon`'s table shrunk by `margin`, by clipping with each
+    inward-shifted edge in turn (Sutherland-Hodgman): its vertices (n, 2), n = 0 when
+    the margin empties it. For the rare hull whose edge vanishes once shrunk, where
+    `offset_ring`'s vertex offsets no longer give the erosion."""
+    m = polygon.shape[0]
+    ring = polygon[:, 0:2].copy()
+    n = m
+    for e in range(m):
+        nx, ny, b = polygon[e, 2], polygon[e, 3], polygon[e, 4] - margin
+        out = np.empty((2 * n + 1, 2))
+        count = 0
+        for i in range(n):
+            j = (i + 1) % n
+            sa = nx * ring[i, 0] + ny * ring[i, 1] - b
+            sb = nx * ring[j, 0] + ny * ring[j, 1] - b
+            if sa <= 0.0:
+                out[count] = ring[i]
+                count += 1
+            if (sa <= 0.0) != (sb <= 0.0):
+                t = sa / (sa - sb)
+                out[count, 0] = ring[i, 0] + t * (ring[j, 0] - ring[i, 0])
+                out[count, 1] = ring[i, 1] + t * (ring[j, 1] - ring[i, 1])
+                count += 1
+        ring, n = out[:count], count
+        if n == 0:
+            break
+    return ring
 
 
 @numba.njit(cache=True)
 def project_cop(
-    closed_form_region: bool,
+    closed_form: bool,
     points_xy: np.ndarray,
+    hull: np.ndarray,
     polygon: np.ndarray,
+    m: int,
     margin: float,
     cop_x: float,
     cop_y: float,
 ) -> tuple[float, float]:
     """The CoP (cop_x, cop_y) limited to the CoP region, support frame [m] (itself inside).
 
-    The regions' `project` above: `ClosedFormRegion` (where eq. (14)
-    pulls at no point; moved along the ray from the points' centroid,
-    `project_along_ray`) or `ShrunkPolygon` (the nearest point of the support polygon
-    shrunk by `margin`, `project_one`; the caller has checked that no edge vanishes).
+    - `closed_form`: moved along the ray from the points' centroid to where eq. (14)
+      pulls at no point (`project_along_ray`).
+    - else the nearest point of the support polygon shrunk by `margin`: `project_one` on
+      the offset ring; the clipped polygon where an edge vanishes once shrunk; the hull
+      itself where the margin empties it (a sole tipped onto its edge projects to a
+      sliver), and the segment or point a degenerate hull (m < 3) is.
 
     Args:
-        closed_form_region: which of the two.
+        closed_form: which region.
         points_xy: (k, 2) the supporting points [m].
-        polygon: (m, 5) the support polygon's table of `monotone_chain`, m >= 3.
-        margin: the shrink of the polygon [m].
+        hull: (k,) `monotone_chain`'s vertex indices (hull[:m]).
+        polygon: (k, 5) its table (rows [:m] valid for m >= 3).
+        m: the hull's vertex count; 0 (non-finite points) leaves the CoP as it is.
+        margin: the shrink of the polygon [m], >= 0.
     """
+    if m == 0:
+        return cop_x, cop_y
     cop = np.empty(2)
     cop[0], cop[1] = cop_x, cop_y
-    if closed_form_region:
+    if closed_form:
         projected, _ = project_along_ray(points_xy, cop)
         return projected[0], projected[1]
-    _, x, y = project_one(polygon[:, 0:2], polygon[:, 2:4], polygon[:, 4], cop, margin)
-    return x, y
+    if m < 3:
+        ends = np.empty((m, 2))
+        for i in range(m):
+            ends[i, 0], ends[i, 1] = points_xy[hull[i], 0], points_xy[hull[i], 1]
+        return _nearest_on_ring(ends, m, cop_x, cop_y)
+    table = polygon[:m]
+    done, x, y = project_one(table[:, 0:2], table[:, 2:4], table[:, 4], cop, margin)
+    if done:
+        return x, y
+    ring = _clipped(table, margin)
+    if ring.shape[0] == 0:  # the margin empties it: the hull itself
+        _, x, y = project_one(table[:, 0:2], table[:, 2:4], table[:, 4], cop, 0.0)
+        return x, y
+    for e in range(m):  # inside the clipped polygon: the CoP itself
+        if table[e, 2] * cop_x + table[e, 3] * cop_y > table[e, 4] - margin:
+            return _nearest_on_ring(ring, ring.shape[0], cop_x, cop_y)
+    return cop_x, cop_y
 
 
-@numba.njit(cache=True)
-def region_handled(
-    closed_form_region: bool, polygon: np.ndarray, m: int, cop_margin: float
-) -> bool:
-    """Whether `project_cop` can project onto the CoP region of a support polygon of m
-    vertices (its `monotone_chain` table): any hull for the closed form's region; a
-    proper polygon that keeps every edge once shrunk by `cop_margin` for the shrunk one.
-    Else the staged path's Python fallbacks are needed."""
-    if closed_form_region:
-        return m > 0
-    ok = m >= 3 and cop_margin >= 0.0
-    if ok and cop_margin > 0.0:
-        ok = offset_ring(polygon[:m, 0:2], polygon[:m, 2:4], cop_margin).shape[0] > 0
-    return ok
-
-
-KERNELS = (_eq14_weights_along, project_along_ray, project_cop, region_handled)
+KERNELS = (_eq14_weights_along, project_along_ray, _nearest_on_ring, _clipped, project_cop)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)

@@ -1,17 +1,13 @@
 """Which foot steps (`SteppingController.foot_to_keep`), in one compiled call.
 
 When the capture point leaves the region the balance law may put the CoP in, the step
-gate compares the two ways of stepping from double support (`step_options`): for each,
-the CoP held on the kept sole at the point nearest the capture point, the LIPM to the
-planned touchdown, the landing by the placement law, and how far the capture point then
-lies from where the balance law may put the CoP on the kept sole and the landed one. In
-Python that is about twenty calls (hulls, projections, the LIPM, the landing), each on
-cold caches once a step: 0.25 ms of the tick that decides the step on a slow host
-(docs/performance.md). Here it is one kernel of the same arithmetic, but the lengths of
-the gaps, which Python's math.hypot takes (numba's rounds otherwise in about 1 of 200
-cases). The answers are the Python path's bit for bit (tests/test_step_choice.py); a
-case the compiled projections do not handle (a sole whose hull is a segment or a point,
-a shrunk hull that loses an edge) says so, and the Python path decides.
+gate compares the two ways of stepping from double support: for each, the CoP held on
+the kept sole at the point nearest the capture point, the LIPM to the planned touchdown,
+the landing by the placement law, and how far the capture point then lies from where
+the balance law may put the CoP on the kept sole and the landed one. One kernel of that
+arithmetic (about twenty Python calls otherwise, a quarter of a millisecond once a
+step), on the compiled CoP regions of the tick (tasks/cop_region.py: `project_cop`,
+degenerate soles included). The lengths of the gaps are taken by Python's math.hypot.
 """
 
 from __future__ import annotations
@@ -24,7 +20,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from tasks.cop_region import CopLimitRule, project_cop, region_handled
+from tasks import cop_region
+from tasks.cop_region import project_cop
 from tasks.swing import capture_point, landing_point, predict_lipm
 from wbc import kernel_cache
 from wbc.distribution.hull import monotone_chain
@@ -48,21 +45,28 @@ class ChoiceNumbers(NamedTuple):
     clearance: float
 
 
+class StepChoice(NamedTuple):
+    """What the step gate chooses from (`SteppingController.foot_to_keep`), feet in order.
+
+    Attributes:
+        sole_distance: the capture point's distance from each foot's sole [m].
+        residual: keeping each foot, how far the capture point predicted to the
+            touchdown lies from the CoP region of the new support (0 inside) [m].
+    """
+
+    sole_distance: tuple[float, float]
+    residual: tuple[float, float]
+
+
 @numba.njit(cache=True)
 def _projection(
     points_xy: np.ndarray, p: np.ndarray, closed_form: bool, margin: float
-) -> tuple[bool, float, float]:
-    """`CopLimitRule(closed_form, margin)(points_xy).project(p)` (ok, x, y), by the
-    compiled ticks' `region_handled` and `project_cop`; ok False where the Python path
-    must decide (`region_handled`: a hull of fewer than three vertices, a shrunk one
-    that loses an edge)."""
+) -> tuple[float, float]:
+    """p limited to the CoP region (`project_cop`) of the points (k, 2) [m]."""
     n = points_xy.shape[0]
-    table = np.empty((n, 5))  # as support_polygon: vertices, normals, offsets
-    m = monotone_chain(points_xy, np.empty(n, dtype=np.intp), table)
-    if not region_handled(closed_form, table, m, margin):
-        return False, p[0], p[1]
-    x, y = project_cop(closed_form, points_xy, table[:m], margin, p[0], p[1])
-    return True, x, y
+    hull, table = np.empty(n, dtype=np.intp), np.empty((n, 5))
+    m = monotone_chain(points_xy, hull, table)
+    return project_cop(closed_form, points_xy, hull, table, m, margin, p[0], p[1])
 
 
 @numba.njit(cache=True)
@@ -70,7 +74,7 @@ def landed_sole(
     landing: np.ndarray, points_xy: np.ndarray, centre_xy: np.ndarray, turn: float
 ) -> np.ndarray:
     """A swing sole's points (k, 2) once landed at `landing`, turned by `turn` onto the
-    kept foot's heading about its centre [m] (`step_options` and the kernel below)."""
+    kept foot's heading about its centre [m]."""
     c, s = math.cos(turn), math.sin(turn)
     landed = np.empty((points_xy.shape[0], 2))
     for j in range(points_xy.shape[0]):
@@ -94,18 +98,13 @@ def step_choice_gaps(
     numbers: ChoiceNumbers,
     closed_form: bool,
     margin: float,
-) -> tuple[bool, np.ndarray]:
-    """`step_options` of feet a and b (in `SteppingController.feet` order) with the
-    region `CopLimitRule(closed_form, margin)`, and the capture point against each sole.
+) -> np.ndarray:
+    """The step options of feet a and b (in `SteppingController.feet` order).
 
     Returns:
-        ok: False where the Python path must decide (a sole whose hull is degenerate, a
-            shrunk hull that loses an edge); nothing else is meaningful then.
-        gaps: (4, 2) point minus its projection [m]: rows 0, 1 the capture point against
-            sole a, b (`outside` of each sole: which is nearer); rows 2, 3 the capture
-            point at touchdown against the region of the kept sole and the landed one,
-            keeping a, then b (`StepOption.residual`). Their lengths are the distances
-            (taken in Python, whose math.hypot rounds otherwise than numba's).
+        (4, 2) point minus its projection [m]: rows 0, 1 the capture point against sole
+        a, b; rows 2, 3 the capture point at touchdown against the CoP region of the
+        kept sole and the landed one, keeping a, then b. Their lengths are the distances.
     """
     gaps = np.zeros((4, 2))
     capture = capture_point(com_xy, com_vel_xy, omega)
@@ -117,9 +116,7 @@ def step_choice_gaps(
             kept, centre, yaw = points_b, centre_b, yaw_b
             swing, swing_centre, swing_yaw = points_a, centre_a, yaw_a
         # The CoP held on the kept sole at the point nearest the capture point.
-        ok, x, y = _projection(kept, capture, False, 0.0)  # the kept sole
-        if not ok:
-            return False, gaps
+        x, y = _projection(kept, capture, False, 0.0)
         gaps[i, 0], gaps[i, 1] = capture[0] - x, capture[1] - y
         com_td, vel_td = predict_lipm(
             com_xy, com_vel_xy, np.array((x, y)), omega, numbers.swing_time
@@ -141,19 +138,16 @@ def step_choice_gaps(
         )
         landed = landed_sole(landing, swing, swing_centre, yaw - swing_yaw)
         k = kept.shape[0]
-        points = np.empty((k + landed.shape[0], 2))  # np.vstack([kept, landed])
+        points = np.empty((k + landed.shape[0], 2))
         points[:k] = kept
         points[k:] = landed
         capture_td = capture_point(com_td, vel_td, omega)
-        ok, x, y = _projection(points, capture_td, closed_form, margin)
-        if not ok:
-            return False, gaps
+        x, y = _projection(points, capture_td, closed_form, margin)
         gaps[2 + i, 0], gaps[2 + i, 1] = capture_td[0] - x, capture_td[1] - y
-    return True, gaps
+    return gaps
 
 
-def compiled_residuals(
-    feet: tuple[str, str],
+def step_choice(
     points: tuple[np.ndarray, np.ndarray],
     centres: tuple[np.ndarray, np.ndarray],
     yaws: tuple[float, float],
@@ -161,33 +155,40 @@ def compiled_residuals(
     com_vel_xy: np.ndarray,
     omega: float,
     numbers: ChoiceNumbers,
-    rule: CopLimitRule,
-) -> tuple[dict[str, float], dict[str, float]] | None:
-    """Each foot's distance from the capture point, and each kept foot's residual (as
-    `StepOption.residual`), by name; None where the Python path must decide.
+    closed_form: bool,
+    margin: float,
+) -> StepChoice:
+    """The distances `foot_to_keep` chooses by, for the two feet in order.
 
     Args:
-        feet: the two feet in `SteppingController.feet` order; points, centres and yaws
-            theirs, as in `SupportFoot` (support frame).
-        rule: the region the balance law limits the CoP to.
+        points, centres, yaws: each foot's contact points (k, 2), sole centre (2,) and
+            heading, in the support frame [m], [rad].
+        com_xy, com_vel_xy: the CoM (support frame) and its velocity [m], [m/s].
+        omega: the LIPM's sqrt(g / z) [1/s].
+        numbers: the placement law's settings.
+        closed_form, margin: the CoP region the balance law limits the CoP to.
     """
-    ok, gaps = step_choice_gaps(
+    gaps = step_choice_gaps(
         points[0], centres[0], yaws[0], points[1], centres[1], yaws[1],
-        com_xy, com_vel_xy, omega, numbers, rule.closed_form, rule.margin,
+        com_xy, com_vel_xy, omega, numbers, closed_form, margin,
     )  # fmt: skip
-    if not ok:
-        return None
-    (a, b, keep_a, keep_b) = (math.hypot(x, y) for x, y in gaps.tolist())
-    return {feet[0]: a, feet[1]: b}, {feet[0]: keep_a, feet[1]: keep_b}
+    a, b, keep_a, keep_b = (math.hypot(x, y) for x, y in gaps.tolist())
+    return StepChoice((a, b), (keep_a, keep_b))
 
 
 KERNELS = (_projection, landed_sole, step_choice_gaps)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
-    Path(inspect.getfile(kernel.py_func)).resolve()
-    for kernel in (monotone_chain, project_cop, landing_point)
+    sorted(
+        {
+            Path(inspect.getfile(kernel.py_func)).resolve()
+            for kernel in (monotone_chain, project_cop, landing_point)
+        }
+        | set(cop_region.CALLEE_FILES)
+    )
 )
-"""Source files of the kernels elsewhere that `KERNELS` call (a test keeps it complete)."""
+"""Source files of the kernels elsewhere that `KERNELS` call, directly or through
+cop_region.py's (a test keeps it complete)."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

@@ -10,32 +10,25 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
-from tasks.attitude import AttitudeGains, rotation_vector, yaw_rotation
-from tasks.balance import GRAVITY, CopRegion
-from tasks.cop_region import CopLimitRule
-from tasks.step_choice import ChoiceNumbers, compiled_residuals, landed_sole
+from tasks.attitude import AttitudeGains, yaw_rotation
+from tasks.step_choice import ChoiceNumbers, StepChoice
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
-    capture_point,
     capture_point_swing,
     guard_numbers,
-    landing_point,
-    predict_lipm,
     signed_stride,
     swc_foot_target,
     swing_height,
-    touchdown_point,
 )
 from tasks.trigger import StepTrigger, TriggerSettings
-from wbc.distribution.polygon import Polygon, support_polygon
 
 _NO_PLANNED_TARGET = np.empty(0)
 """`capture_point_swing`'s `planned` while the touchdown target is re-planned every tick."""
@@ -219,41 +212,6 @@ class SwingState(NamedTuple):
     com_height: float
 
 
-class SupportFoot(NamedTuple):
-    """A foot on the ground, as the step choice sees it (world, horizontal).
-
-    Attributes:
-        points_xy: (k, 2) its contact points [m].
-        centre_xy: (2,) its sole centre [m].
-        yaw: its heading [rad].
-    """
-
-    points_xy: np.ndarray
-    centre_xy: np.ndarray
-    yaw: float
-
-
-@dataclass(frozen=True)
-class StepOption:
-    """One candidate step of the choice in `SteppingController.foot_to_keep`.
-
-    Attributes:
-        keep, swing: the foot that carries the robot and the one that steps.
-        landing_xy: where the swing foot would land (guarded target) [m].
-        capture_xy: the LIPM capture point at the planned touchdown [m].
-        residual: how far that capture point lies from where the balance law may put
-            the CoP once both feet are down again (0 inside) [m].
-        crosses: the swing foot would cross the kept one.
-    """
-
-    keep: str
-    swing: str
-    landing_xy: np.ndarray
-    capture_xy: np.ndarray
-    residual: float
-    crosses: bool
-
-
 class SteppingController:
     """Phase machine plus SWC swing-foot targets; the balance controller does the rest."""
 
@@ -304,7 +262,7 @@ class SteppingController:
         self,
         time: float,
         normal_force: dict[str, float],
-        sole_world: dict[str, np.ndarray],
+        soles: np.ndarray,
         com_xy: np.ndarray,
         com_vel_xy: np.ndarray,
         cop_xy: np.ndarray,
@@ -314,6 +272,9 @@ class SteppingController:
         """Advance the phase from the measured normal forces [N] (trigger and touchdown).
 
         Args:
+            soles: (F, 3) every sole centre, world, feet in `feet` order [m].
+            com_xy, com_vel_xy, cop_xy: the CoM, its velocity and the last desired CoP
+                (world) [m], [m/s].
             step_needed: whether balancing alone cannot stop the CoM (the capture point
                 is outside the support); an unloaded foot starts a step only then.
             released: a foot the controller has taken out of the distribution because a
@@ -346,8 +307,8 @@ class SteppingController:
                 Step(
                     foot=foot,
                     trigger_time=time,
-                    lift_off_xy=sole_world[foot][:2].copy(),
-                    ground_z=float(sole_world[foot][2]),
+                    lift_off_xy=soles[self.feet.index(foot), :2].copy(),
+                    ground_z=float(soles[self.feet.index(foot), 2]),
                     stride_start=min(signed_stride(target, cop_xy, heading), 0.0),
                     heading=heading,
                     # A step chosen by `foot_to_keep` follows its crossing rule; one
@@ -357,7 +318,7 @@ class SteppingController:
             )
             return
         if self.touches_down(time, normal_force):
-            self.land(time, sole_world[self.steps[-1].foot])
+            self.land(time, soles[self.feet.index(self.steps[-1].foot)])
 
     def land(self, time: float, swing_sole_world: np.ndarray) -> None:
         """End the step at `time` [s]: its foot is down (`touches_down` holds), its sole
@@ -482,88 +443,24 @@ class SteppingController:
         """+1 for a step of `feet[0]` (it swings on the stance foot's left), else -1."""
         return 1.0 if step.foot == self.feet[0] else -1.0
 
-    def touchdown_target(self, state: SwingState) -> tuple[np.ndarray, bool]:
-        """Capture-point touchdown target (world) and whether it crosses the stance foot.
-
-        LIPM with the CoP held at `state.cop_xy` until the planned touchdown: the predicted
-        capture point, plus `landing_margin` along the predicted CoM velocity (so that the
-        new foot's CoP range extends beyond the capture point and the balance law can
-        decelerate), limited to `max_step_from_com` from the predicted CoM, then guarded.
-        """
-        s = self.settings
-        step = self.steps[-1]
-        return touchdown_point(
-            state.com_xy,
-            state.com_vel_xy,
-            state.cop_xy,
-            state.com_height,
-            max(s.swing_time - (state.time - step.trigger_time), 0.0),
-            state.stance_xy,
-            state.stance_yaw,
-            self._swing_side(step),
-            s.landing_margin,
-            s.max_step_from_com,
-            *guard_numbers(s.guard, step.crossover),
-        )
-
-    def landing_target(
-        self,
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        omega: float,
-        stance_xy: np.ndarray,
-        stance_yaw: float,
-        side: float,
-        crossover: CrossoverRule | None,
-    ) -> tuple[np.ndarray, bool]:
-        """Capture-point landing for the CoM state at touchdown (world); whether it crosses
-        (`tasks.swing.landing_point` with these settings).
-
-        Args:
-            com_xy, com_vel_xy: predicted CoM state at touchdown.
-            side: +1 when the swing foot is the stance foot's left.
-            crossover: how it may cross the stance foot (None: clamped to its own side).
-        """
-        s = self.settings
-        return landing_point(
-            com_xy,
-            com_vel_xy,
-            omega,
-            stance_xy,
-            stance_yaw,
-            side,
-            s.landing_margin,
-            s.max_step_from_com,
-            *guard_numbers(s.guard, crossover),
-        )
-
-    def foot_to_keep(
-        self,
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        com_height: float,
-        feet: Mapping[str, SupportFoot] | Callable[[], Mapping[str, SupportFoot]],
-        region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
-        region: CopRegion | None = None,
-    ) -> str | None:
-        """In double support, the foot that keeps the weight when a step is needed.
+    def foot_to_keep(self, excess: float, choose: Callable[[], StepChoice]) -> str | None:
+        """The step gate (III-C's trigger needs it): in double support, the foot that keeps
+        the weight when a step is needed; None when none is, or a foot swings already.
 
         A step is needed when the LIPM capture point x_C + v / omega lies farther than
-        `capture_tolerance` from every CoP the balance law may command (`cop_region`):
-        a CoP at the capture point stops the CoM there, and a capture point out of the
-        region's reach can only run away. None when no step is needed or a foot is
-        already swinging.
+        `capture_tolerance` from every CoP the balance law may command (its CoP region;
+        `excess` is that distance, tasks/tick.py): a CoP at the capture point stops the
+        CoM there, one out of the region's reach can only run away.
 
         Which foot steps: the paper's, the far one (the foot nearest the capture point
-        keeps the weight; the balance law's CoP is on it already, and the capture point
+        keeps the weight: the balance law's CoP is on it already and the capture point
         runs away from it the least), unless that step cannot capture and the other one
-        can (`step_options`: the capture point predicted to the planned touchdown with
-        the CoP held on the kept sole, the landing by the placement law with its reach
-        and guard, and whether the capture point then lies where the balance law may put
-        the CoP on the new support). If neither captures, the one leaving the capture
-        point nearer that region, the paper's unless the other is nearer by more than
-        `capture_tolerance` (closer than that the LIPM cannot tell them apart, and the
-        paper's step is the shorter one).
+        can (`choose`, tasks/step_choice.py: the capture point predicted to the planned
+        touchdown with the CoP held on the kept sole, the landing by the placement law,
+        and whether the capture point then lies in the CoP region of the new support).
+        If neither captures, the one leaving the capture point nearer that region, the
+        paper's unless the other is nearer by more than `capture_tolerance` (closer than
+        that the LIPM cannot tell them apart, and the paper's step is the shorter one).
 
         The choice holds while the capture point stays outside the region, also within
         `capture_tolerance`, until the step begins: decided afresh every tick, a capture
@@ -571,100 +468,29 @@ class SteppingController:
         released foot stayed unloaded for the trigger's debounce time.
 
         Args:
-            com_xy, com_vel_xy: CoM and its velocity (horizontal) [m], [m/s].
-            com_height: CoM height above the soles [m].
-            feet: the supporting feet (same frame as the CoM), or a function that gives
-                both of them: with `region` given, it is called only when a step is needed.
-            region_of: where the balance law may put the CoP on a set of contact points
-                ((k, 2) -> a region with `project`); default: their convex hull.
-            region: `region_of` all the feet's points, if the caller has it already.
+            excess: the capture point's distance from the CoP region of both feet [m].
+            choose: the step choice's distances, called only when a new choice is needed.
         """
-        s = self.settings
-        if self.phase is not Phase.DOUBLE_SUPPORT or (not callable(feet) and len(feet) < 2):
+        if self.phase is not Phase.DOUBLE_SUPPORT:
             self._kept = None
             return None
-        omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
-        capture = capture_point(com_xy, com_vel_xy, omega)
-        if region is None:
-            feet = feet() if callable(feet) else feet
-            region = region_of(np.vstack([f.points_xy for f in feet.values()]))
-        excess = outside(region, capture)
         if self._kept is not None and excess > 0.0:
             return self._kept  # chosen in this double support: both feet are in it
-        if excess <= s.capture_tolerance:
+        tolerance = self.settings.capture_tolerance
+        if excess <= tolerance:
             self._kept = None
             return None
-        feet = feet() if callable(feet) else feet
-        found = None
-        if isinstance(region_of, CopLimitRule):  # the controller's: compiled
-            first, second = (feet[name] for name in self.feet)
-            found = compiled_residuals(
-                self.feet,
-                (first.points_xy, second.points_xy),
-                (first.centre_xy, second.centre_xy),
-                (first.yaw, second.yaw),
-                com_xy,
-                com_vel_xy,
-                omega,
-                self._choice_numbers,
-                region_of,
-            )
-        if found is None:  # another region, or soles the compiled projections leave
-            soles = {name: support_polygon(foot.points_xy) for name, foot in feet.items()}
-            options = self.step_options(feet, com_xy, com_vel_xy, omega, region_of, soles)
-            found = (
-                {name: outside(soles[name], capture) for name in feet},
-                {o.keep: o.residual for o in options},
-            )
-        excess, residual = found
-        near = min(feet, key=excess.__getitem__)  # the first of equals, in feet's order
-        far = next(name for name in feet if name != near)
-        r_near, r_far = residual[near], residual[far]
-        overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - s.capture_tolerance
-        self._kept = far if overrule else near
+        choice = choose()
+        near = 0 if choice.sole_distance[0] <= choice.sole_distance[1] else 1
+        far = 1 - near
+        r_near, r_far = choice.residual[near], choice.residual[far]
+        overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - tolerance
+        self._kept = self.feet[far if overrule else near]
         return self._kept
 
-    def step_options(
-        self,
-        feet: dict[str, SupportFoot],
-        com_xy: np.ndarray,
-        com_vel_xy: np.ndarray,
-        omega: float,
-        region_of: Callable[[np.ndarray], CopRegion] = support_polygon,
-        soles: Mapping[str, Polygon] | None = None,
-    ) -> list[StepOption]:
-        """Both ways of stepping from double support, as the LIPM predicts them.
-
-        During the swing the CoP can at best sit on the kept sole at the point nearest the
-        capture point; the capture point then runs away from it as e^(omega t) until the
-        planned touchdown (`swing_time`), and the swing foot lands where `landing_target`
-        puts it, aligned with the kept foot.
-
-        Args:
-            soles: each foot's `support_polygon`, if the caller has them already.
-        """
-        capture = capture_point(com_xy, com_vel_xy, omega)
-        options = []
-        for keep, swing in ((self.feet[0], self.feet[1]), (self.feet[1], self.feet[0])):
-            kept, swinging = feet[keep], feet[swing]
-            kept_sole = support_polygon(kept.points_xy) if soles is None else soles[keep]
-            cop = kept_sole.project(capture)
-            com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop, omega, self.settings.swing_time)
-            side = 1.0 if swing == self.feet[0] else -1.0
-            landing, crosses = self.landing_target(
-                com_td, vel_td, omega, kept.centre_xy, kept.yaw, side, self.choice_crossover
-            )
-            sole = landed_sole(
-                landing, swinging.points_xy, swinging.centre_xy, kept.yaw - swinging.yaw
-            )
-            capture_td = capture_point(com_td, vel_td, omega)
-            residual = outside(region_of(np.vstack([kept.points_xy, sole])), capture_td)
-            options.append(StepOption(keep, swing, landing, capture_td, residual, crosses))
-        return options
-
     @property
-    def _choice_numbers(self) -> ChoiceNumbers:
-        """The settings `compiled_residuals` takes."""
+    def choice_numbers(self) -> ChoiceNumbers:
+        """The settings the step choice takes (`tasks.step_choice.step_choice`)."""
         s = self.settings
         return ChoiceNumbers(
             s.swing_time,
@@ -682,15 +508,6 @@ class SteppingController:
         return s.crossover if s.cross_kept_leg else None
 
 
-def outside(region: CopRegion, point: np.ndarray) -> float:
-    """How far `point` lies from `region` [m] (0 inside)."""
-    projected = region.project(point)
-    if projected is point:  # inside: the region gives the point itself back
-        return 0.0
-    (x, y), (p_x, p_y) = point.tolist(), projected.tolist()
-    return math.hypot(x - p_x, y - p_y)
-
-
 @numba.njit(cache=True)
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """Unit direction of the CoM's horizontal motion; `fallback`'s direction when slow."""
@@ -699,56 +516,3 @@ def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:
         return com_vel_xy / speed
     norm = math.hypot(fallback[0], fallback[1])
     return fallback / norm if norm > 0.0 else np.array([1.0, 0.0])
-
-
-def swing_torques(
-    target: SwingTarget,
-    position: np.ndarray,
-    rotation: np.ndarray,
-    jacobian_leg: np.ndarray,
-    velocity_twist: np.ndarray,
-    gains: SwingGains,
-    leg_mass_matrix: np.ndarray | None = None,
-) -> np.ndarray:
-    """Swing-leg joint torques of the task-space PD: J_leg^T [force; moment].
-
-    Args:
-        target: desired sole pose, velocity and acceleration (world).
-        position, rotation: sole centre and orientation (world).
-        jacobian_leg: (6, n_leg) world-aligned Jacobian of the sole site, leg columns.
-        velocity_twist: (6,) sole linear and angular velocity (world-aligned).
-        gains: PD gains.
-        leg_mass_matrix: (n_leg, n_leg) the leg's block of the mass matrix; required by
-            the inertia-shaped form.
-    """
-    e_pos = target.position - position
-    e_vel = target.velocity - velocity_twist[:3]
-    rot_error = rotation_vector(rotation @ target.rotation.T)  # log3, compiled
-    if gains.frequency is None:
-        force = gains.kp * e_pos + gains.kd * e_vel
-        moment = -gains.kp_rot * rot_error - gains.kd_rot * velocity_twist[3:]
-        return jacobian_leg.T @ np.concatenate([force, moment])
-    if leg_mass_matrix is None:
-        raise ValueError("the inertia-shaped swing law needs the leg's mass matrix")
-    w, z = gains.frequency, gains.damping_ratio
-    acc = np.concatenate(
-        [
-            target.acceleration + w * w * e_pos + 2.0 * z * w * e_vel,
-            -w * w * rot_error - 2.0 * z * w * velocity_twist[3:],
-        ]
-    )
-    return inertia_shaped(jacobian_leg, leg_mass_matrix, acc, gains.max_mass)
-
-
-@numba.njit(cache=True)
-def inertia_shaped(
-    jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
-) -> np.ndarray:
-    """J^T Lambda a, Lambda = (J M^-1 J^T + C)^-1 the sole's task-space inertia with its
-    apparent mass capped at `max_mass` [kg] (C = diag(1 / max_mass, 1 / (0.01 max_mass)))."""
-    shaped = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
-    for i in range(3):
-        shaped[i, i] += 1.0 / max_mass
-        shaped[3 + i, 3 + i] += 1.0 / (max_mass * 0.01)
-    # Lambda a without forming Lambda: one LAPACK solve (gesv) with a as its right side.
-    return jacobian_leg.T.copy() @ np.linalg.solve(shaped, acc)

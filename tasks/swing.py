@@ -20,7 +20,6 @@ import numba
 import numpy as np
 
 from tasks.balance import GRAVITY
-from wbc.distribution.polygon import support_polygon
 
 
 def swc_foot_target(com_xy: np.ndarray, cop_xy: np.ndarray) -> np.ndarray:
@@ -383,8 +382,7 @@ def touchdown_point(
     """The capture-point law's touchdown target (world) and whether it crosses: the LIPM
     (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
     CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
-    `landing_point` for that CoM state (`SteppingController.touchdown_target`,
-    `capture_point_swing`)."""
+    `landing_point` for that CoM state (`capture_point_swing`)."""
     omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
     com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
     return landing_point(
@@ -500,12 +498,3 @@ def capture_point_swing(
     c, s = math.cos(stance_yaw), math.sin(stance_yaw)  # `yaw_rotation`
     rotation = np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
     return target, crosses, position, velocity, acceleration, rotation
-
-
-def hull_excess(points_xy: np.ndarray, point: np.ndarray) -> float:
-    """How far `point` lies outside the convex hull of `points_xy` [m] (negative inside).
-
-    The largest signed distance to the hull's edge lines; it equals the distance to the
-    hull outside it unless the nearest hull point is a vertex.
-    """
-    return float(support_polygon(points_xy).edge_excess(point))

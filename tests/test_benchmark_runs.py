@@ -20,15 +20,16 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         timeout=900,
         check=True,
     )
-    headings = ("machine:", "stages of a tick", "alone, same ticks", "ratios", "beyond the")
-    for heading in (*headings, "issue #6"):
+    for heading in ("machine:", "parts of a tick", "alone, same ticks", "ratios", "beyond the"):
         assert heading in done.stdout
     payload = json.loads(out.read_text())
     assert payload["machine"]["versions"]["daqp"]
     assert payload["machine"]["python_workload_end_us"] > 0.0  # the drift check's second look
-    assert payload["fast_path_share"]["qp"] == 1.0  # the push run: every tick compiled
     for name in ("closed-form", "qp"):
         assert payload["whole_tick_us"][name]["median"] > 0.0
+        # The parts of a replayed tick add up to about the tick (the clock costs a little).
+        parts = sum(part["median"] for part in payload["parts_us"][name].values())
+        assert 0.5 < parts / payload["replayed_us"][name]["as run"]["median"] < 3.0
         single = payload["stepping_ticks_us"][name]["single support"]
         assert 0.0 < single["share"] < 0.5  # the stepping run did step
         # One step: the foot's release, single support's start, the touchdown; the largest
@@ -37,15 +38,8 @@ def test_tick_benchmark_prints_the_table_and_writes_json(tmp_path):
         assert changes["count"] >= 3
         assert 0.0 < changes["max"] <= changes["run_max"]
     assert payload["distributions_us"]["QP daqp_direct"]["fallbacks"] == 0
-    # One solve of each request through daqp's own interface, warm and cold: all solved.
-    for interface in ("daqp.Model, warm", "daqp.solve, cold"):
-        assert payload["daqp_interface_us"][interface]["failed"] == 0
-        assert payload["daqp_interface_us"][interface]["median"] > 0.0
-    # The QP tick costs more than its library calls alone.
     beyond = payload["beyond_library_us"]
     assert beyond["qp_tick_beyond_library_calls_us"] > 0.0
-    # Each tick in units of the run's fixed Python workload. (Not QP > closed form: two
-    # wall-clock medians of separate runs, which a host's speed swing reversed in CI.)
     ratio = payload["tick_over_python_workload"]
     workload = payload["machine"]["python_workload_us"]
     for name in ("closed-form", "qp"):

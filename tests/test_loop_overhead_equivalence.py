@@ -48,8 +48,8 @@ def reference_signals(scenario: ScenarioConfig, kind: DistributionKind) -> list[
         normal = {name: float(grf[n, 2]) for n, name in enumerate(robot.foot_names)}
         out = controller.step(reading, normal)
         plant.apply(out.tau, reading.time)
-        origin = out.contacts.support_centre
-        rows = robot.support_rows(out.contacts.supporting)
+        origin = out.support_centre
+        rows = robot.support_rows(out.supporting)
         forces = np.full((len(robot.point_foot), 3), np.nan)
         forces[rows.points] = out.distribution.forces
         swing = NO_TARGET if out.swing_target is None else out.swing_target.position
@@ -66,9 +66,9 @@ def reference_signals(scenario: ScenarioConfig, kind: DistributionKind) -> list[
             "grf_left": grf[0],
             "grf_right": grf[1],
             "contact_forces_des": forces,
-            "contact_points": out.kinematics.points,
-            "foot_left": out.kinematics.soles[0],
-            "foot_right": out.kinematics.soles[1],
+            "contact_points": out.points,
+            "foot_left": out.soles[0],
+            "foot_right": out.soles[1],
             "support_centre": origin,
             "base_position": reading.base_position,
             "qpos": d.qpos.copy(),

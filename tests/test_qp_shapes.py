@@ -17,7 +17,6 @@ import pytest
 from test_qp_distribution import CONSTRAINT_SETS, sample_request
 
 import wbc.distribution.qp as qp_module
-from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.distribution.qp import DaqpBackend, QPDistribution
 from wbc.distribution.qp_problem import (
     MAX_SHAPES,
@@ -26,7 +25,6 @@ from wbc.distribution.qp_problem import (
     build_force_qp,
 )
 from wbc.distribution.types import DistributionRequest, ForceDistribution
-from wbc.runner.run import make_setup, warm_up_setup
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
@@ -161,15 +159,3 @@ def test_shapes_taken_from_another_distribution_change_no_answer() -> None:
     assert all(taker._builder._shapes[key] is arrays for key, arrays in handed.items())
     with pytest.raises(ValueError, match="settings differ"):
         taker.take_shapes(QPDistribution(QPSettings(constraints=CONSTRAINT_SETS["fmin_hexagon"])))
-
-
-def test_the_warm_up_hands_its_twins_shapes_to_the_controller() -> None:
-    scenario = load_scenario(SCENARIOS / "side_push_step.yaml")
-    setup = make_setup(scenario, SCENARIOS, DistributionKind.QP)
-    distribution = setup.controller.distribution
-    assert isinstance(distribution, QPDistribution)
-    assert not distribution._builder._shapes
-    warm_up_setup(setup, scenario, DistributionKind.QP)
-    # Both feet, and each foot alone (4 points; with and without slacks).
-    assert {key[0] for key in distribution._builder._shapes} == {4, 8}
-    assert len(distribution._backend._shapes) == len(distribution._builder._shapes)

@@ -1,43 +1,37 @@
 """Stepping beyond the paper's SWC: capture-point placement, timed swing, gate, release, crouch.
 
-Unit tests of the pieces in tasks/swing.py, tasks/stepping.py and the stepping helpers of
-tasks/controller.py, plus the MuJoCo leg-collision count. The closed-loop outcomes are in
+Unit tests of the pieces in tasks/swing.py, tasks/stepping.py, tasks/step_choice.py and
+tasks/swing_leg.py, plus the MuJoCo leg-collision count. The closed-loop outcomes are in
 tests/test_scenarios.py (every file in scenarios/ with its `expect`).
 """
 
 from __future__ import annotations
 
 from functools import partial
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 import pytest
 from stepping_settings import stepping_settings
 
-from tasks.attitude import AttitudeGains
+from tasks.attitude import rotation_vector
 from tasks.balance import GRAVITY
-from tasks.controller import pelvis_hold_torques, saturation_scale
-from tasks.stepping import (
-    Phase,
-    SteppingController,
-    SupportFoot,
-    SwingGains,
-    SwingState,
-    SwingTarget,
-    swing_torques,
-)
+from tasks.step_choice import StepChoice, _projection, step_choice
+from tasks.stepping import Phase, SteppingController, SwingState, SwingTarget
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
     capture_point,
-    hull_excess,
+    guard_numbers,
     min_jerk,
     place_foot,
     predict_lipm,
     swing_height_in_time,
+    touchdown_point,
 )
+from tasks.swing_leg import pelvis_yaw_torques, saturation_scale
 from wbc.config.robot import load_robot
-from wbc.distribution.polygon import support_polygon
 from wbc.plant.mujoco_plant import MujocoPlant
 
 OMEGA = float(np.sqrt(GRAVITY / 0.85))
@@ -48,7 +42,7 @@ CROSS = CrossoverRule(clearance=0.2, lateral_delay=0.4)
 settings = partial(stepping_settings, guard=GUARD, crossover=CROSS)
 
 
-SOLES = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+SOLES = np.array([[0.0, 0.09, 0.0], [0.1, -0.09, 0.0]])  # left, right
 
 
 def lift_right(stepping: SteppingController, vel=(-0.5, 0.0), start: float = 0.0) -> float:
@@ -91,17 +85,6 @@ def test_cop_on_the_capture_point_brings_the_com_to_rest_there():
     # A CoP short of the capture point lets the CoM run away.
     x, v = predict_lipm(x0, v0, xi + np.array([0.05, 0.0]), OMEGA, 3.0)
     assert np.linalg.norm(v) > 1.0
-
-
-def test_hull_excess_is_the_signed_distance_to_the_support_edges():
-    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])
-    assert hull_excess(square, np.array([0.5, 0.5])) == pytest.approx(-0.5)
-    assert hull_excess(square, np.array([0.9, 0.5])) == pytest.approx(-0.1)
-    assert hull_excess(square, np.array([1.03, 0.5])) == pytest.approx(0.03)
-    assert hull_excess(square, np.array([0.5, -0.2])) == pytest.approx(0.2)
-
-
-# --- timed swing: minimum jerk and height --------------------------------------------
 
 
 def test_min_jerk_starts_and_ends_at_rest_and_its_derivatives_are_consistent():
@@ -159,12 +142,25 @@ def test_crossing_behind_the_stance_leg_is_clamped_to_the_own_side():
     assert not crosses and target[1] == pytest.approx(0.09 - 0.16)
 
 
+def touchdown_target(stepping: SteppingController, state: SwingState):
+    """The capture-point law's touchdown target of the step begun (`touchdown_point` with
+    the stepping settings, as `capture_point_swing` plans it)."""
+    s, step = stepping.settings, stepping.steps[-1]
+    side = 1.0 if step.foot == stepping.feet[0] else -1.0
+    return touchdown_point(
+        state.com_xy, state.com_vel_xy, state.cop_xy, state.com_height,
+        max(s.swing_time - (state.time - step.trigger_time), 0.0),
+        state.stance_xy, state.stance_yaw, side, s.landing_margin, s.max_step_from_com,
+        *guard_numbers(s.guard, step.crossover),
+    )  # fmt: skip
+
+
 def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     stepping = SteppingController(("left", "right"), settings())
     trigger = lift_right(stepping, vel=(-0.5, 0.0))
     com, vel, cop = np.array([0.0, -0.02]), np.array([-0.5, 0.0]), np.array([-0.075, -0.02])
-    target, crosses = stepping.touchdown_target(
-        SwingState(trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85)
+    target, crosses = touchdown_target(
+        stepping, SwingState(trigger, com, vel, cop, SOLES[0][:2], 0.0, 0.85)
     )
     x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
     xi_td = capture_point(x_td, v_td, OMEGA)
@@ -173,8 +169,8 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     assert target[1] == pytest.approx(0.09 - 0.16)  # lateral gap to the stance foot
     # A faster CoM asks for more than the leg reaches: limited to 0.4 m from the CoM.
     fast = np.array([-1.0, 0.0])
-    far, _ = stepping.touchdown_target(
-        SwingState(trigger, com, fast, cop, SOLES["left"][:2], 0.0, 0.85)
+    far, _ = touchdown_target(
+        stepping, SwingState(trigger, com, fast, cop, SOLES[0][:2], 0.0, 0.85)
     )
     x_td, v_td = predict_lipm(com, fast, cop, OMEGA, 0.3)
     assert np.linalg.norm(capture_point(x_td, v_td, OMEGA) - x_td) + 0.08 > 0.4
@@ -189,8 +185,8 @@ def test_landing_margin_lies_along_the_motion_not_per_axis():
     vel = np.array([-0.05, -0.4])
     trigger = lift_right(stepping, vel=tuple(vel))
     com, cop = np.array([0.0, 0.0]), np.array([0.0, 0.05])
-    target, _ = stepping.touchdown_target(
-        SwingState(trigger, com, vel, cop, SOLES["left"][:2], 0.0, 0.85)
+    target, _ = touchdown_target(
+        stepping, SwingState(trigger, com, vel, cop, SOLES[0][:2], 0.0, 0.85)
     )
     x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
     xi_td = capture_point(x_td, v_td, OMEGA)
@@ -203,13 +199,13 @@ def test_landing_margin_lies_along_the_motion_not_per_axis():
 def test_timed_reference_goes_from_lift_off_to_the_target_and_lands_at_rest():
     stepping = SteppingController(("left", "right"), settings())
     trigger = lift_right(stepping)
-    args = (np.zeros(2), np.array([-0.5, 0.0]), np.array([-0.075, 0.09]), SOLES["left"][:2])
+    args = (np.zeros(2), np.array([-0.5, 0.0]), np.array([-0.075, 0.09]), SOLES[0][:2])
 
     def target_at(time: float) -> SwingTarget:
-        return stepping.swing_target(SwingState(time, *args, 0.0, 0.85), SOLES["right"][:2])
+        return stepping.swing_target(SwingState(time, *args, 0.0, 0.85), SOLES[1][:2])
 
     start = target_at(trigger)
-    assert np.allclose(start.position[:2], SOLES["right"][:2])
+    assert np.allclose(start.position[:2], SOLES[1][:2])
     assert start.position[2] == pytest.approx(0.0)
     middle = target_at(trigger + 0.15)
     assert middle.position[2] == pytest.approx(0.06)
@@ -268,7 +264,7 @@ def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
     assert stepping.crouch_depth(trigger + 0.1) == pytest.approx(0.05)
     assert stepping.crouch_depth(trigger + 0.5) == pytest.approx(0.1)
     # Early contact is lift-off noise; later contact is the touchdown.
-    soles = dict(SOLES, right=np.array([-0.45, -0.09, 0.0]))
+    soles = np.array([SOLES[0], [-0.45, -0.09, 0.0]])
     args = (soles, np.zeros(2), np.array([-0.3, 0.0]), np.zeros(2))
     stepping.update_phase(trigger + 0.05, {"left": 900.0, "right": 80.0}, *args)
     assert stepping.phase is Phase.LEFT_SUPPORT
@@ -305,14 +301,24 @@ def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
 # --- which foot steps: the capture test of both steps (issue #5) ---------------------
 
 
-def support_feet(left=(-0.05, 0.09), right=(0.05, -0.09), right_yaw=0.0) -> dict:
+CORNERS = np.array([[0.075, 0.05], [0.075, -0.05], [-0.075, -0.05], [-0.075, 0.05]])
+
+
+class Foot(NamedTuple):
+    """A sole on the floor as the step choice sees it (support frame)."""
+
+    points_xy: np.ndarray
+    centre_xy: np.ndarray
+    yaw: float
+
+
+def support_feet(left=(-0.05, 0.09), right=(0.05, -0.09), right_yaw=0.0) -> dict[str, Foot]:
     """The paper's stance in the support frame (right foot 0.10 m ahead): 0.15 x 0.10 soles."""
-    corners = np.array([[0.075, 0.05], [0.075, -0.05], [-0.075, -0.05], [-0.075, 0.05]])
     feet = {}
     for name, centre, yaw in (("left", left, 0.0), ("right", right, right_yaw)):
         c, s_ = np.cos(yaw), np.sin(yaw)
         turn = np.array([[c, -s_], [s_, c]])
-        feet[name] = SupportFoot(np.asarray(centre) + corners @ turn.T, np.asarray(centre), yaw)
+        feet[name] = Foot(np.asarray(centre) + CORNERS @ turn.T, np.asarray(centre), yaw)
     return feet
 
 
@@ -324,13 +330,42 @@ def paper_choice(**changes) -> SteppingController:
     return SteppingController(("left", "right"), stepping_settings(**base))
 
 
+def distance_outside(points_xy: np.ndarray, point: np.ndarray, closed_form: bool = False) -> float:
+    """How far `point` lies from the CoP region of the points [m] (the gate's excess)."""
+    x, y = _projection(np.ascontiguousarray(points_xy), point, closed_form, 0.0)
+    return float(np.hypot(point[0] - x, point[1] - y))
+
+
+def choice_of(stepping, feet, com, vel, height, closed_form=False) -> StepChoice:
+    omega = float(np.sqrt(GRAVITY / height))
+    return step_choice(
+        (feet["left"].points_xy, feet["right"].points_xy),
+        (feet["left"].centre_xy, feet["right"].centre_xy),
+        (feet["left"].yaw, feet["right"].yaw),
+        np.asarray(com, float),
+        np.asarray(vel, float),
+        omega,
+        stepping.choice_numbers,
+        closed_form,
+        0.0,
+    )
+
+
+def gate(stepping, com, vel, height, feet, closed_form=False) -> str | None:
+    """`foot_to_keep` on the capture point of (com, vel) against the region of both feet."""
+    com, vel = np.asarray(com, float), np.asarray(vel, float)
+    capture = capture_point(com, vel, float(np.sqrt(GRAVITY / height)))
+    both = np.vstack([foot.points_xy for foot in feet.values()])
+    excess = distance_outside(both, capture, closed_form)
+    return stepping.foot_to_keep(
+        excess, lambda: choice_of(stepping, feet, com, vel, height, closed_form)
+    )
+
+
 def test_backward_exit_the_front_foot_steps_as_in_the_paper():
     stepping = paper_choice()
-    feet = support_feet()
     # Capture point 0.18 m behind the CoM, straight back: the rear (left) foot is nearest.
-    assert stepping.foot_to_keep(np.array([0.0, 0.0]), np.array([-0.6, 0.0]), 0.85, feet) == (
-        "left"
-    )
+    assert gate(stepping, (0.0, 0.0), (-0.6, 0.0), 0.85, support_feet()) == "left"
 
 
 def test_the_other_foot_steps_when_the_far_feet_step_cannot_capture():
@@ -341,63 +376,75 @@ def test_the_other_foot_steps_when_the_far_feet_step_cannot_capture():
     stepping = paper_choice()
     feet = support_feet()
     com, vel = np.array([-0.07, -0.035]), np.array([-0.14, -0.08])
+    choice = choice_of(stepping, feet, com, vel, 0.844)
     capture = capture_point(com, vel, float(np.sqrt(GRAVITY / 0.844)))
-    near = min(feet, key=lambda name: hull_excess(feet[name].points_xy, capture))
-    assert near == "right"
-    options = {o.keep: o for o in stepping.step_options(feet, com, vel, np.sqrt(GRAVITY / 0.844))}
-    assert options["right"].residual > 0.0  # the left foot, kept at y >= 0.11, misses
-    assert options["right"].landing_xy[1] >= -0.09 + 0.2 - 1e-9
-    assert options["left"].residual == 0.0  # the right foot lands beyond the capture point
-    assert stepping.foot_to_keep(com, vel, 0.844, feet) == "left"
+    distances = [distance_outside(feet[name].points_xy, capture) for name in ("left", "right")]
+    np.testing.assert_allclose(choice.sole_distance, distances, rtol=1e-12)
+    assert distances[1] < distances[0]  # the right foot is the near one
+    assert choice.residual[1] > 0.0  # the left foot, kept at y >= 0.11, misses
+    assert choice.residual[0] == 0.0  # the right foot lands beyond the capture point
+    assert gate(stepping, com, vel, 0.844, feet) == "left"
 
 
 def test_the_choice_holds_until_the_capture_point_is_back_inside():
     stepping = paper_choice()
     feet = support_feet()
-    assert stepping.foot_to_keep(np.zeros(2), np.array([-0.6, 0.0]), 0.85, feet) == "left"
+    assert gate(stepping, np.zeros(2), (-0.6, 0.0), 0.85, feet) == "left"
     # Now nearer the right sole, outside by less than the tolerance or by more: kept.
     for vel in ((-0.25, -0.35), (-0.4, -0.3)):
         capture = capture_point(np.zeros(2), np.array(vel), OMEGA)
-        assert hull_excess(feet["right"].points_xy, capture) < hull_excess(
+        assert distance_outside(feet["right"].points_xy, capture) < distance_outside(
             feet["left"].points_xy, capture
         )
-        assert stepping.foot_to_keep(np.zeros(2), np.array(vel), 0.85, feet) == "left"
+        assert gate(stepping, np.zeros(2), vel, 0.85, feet) == "left"
     # Back inside: no step needed, and the next exit is decided afresh (behind and far
     # to the left: the right foot cannot get there on its own side, the left steps out).
-    assert stepping.foot_to_keep(np.zeros(2), np.zeros(2), 0.85, feet) is None
-    assert stepping.foot_to_keep(np.zeros(2), np.array([-0.6, 0.6]), 0.85, feet) == "right"
+    assert gate(stepping, np.zeros(2), np.zeros(2), 0.85, feet) is None
+    assert gate(stepping, np.zeros(2), (-0.6, 0.6), 0.85, feet) == "right"
 
 
 def test_the_gate_is_the_region_the_balance_law_may_use():
-    from tasks.cop_region import ClosedFormRegion
-
     feet = support_feet()
     vel = np.array([-0.3, 0.0])  # capture point 0.09 m behind the CoM: inside the hull
-    assert paper_choice().foot_to_keep(np.zeros(2), vel, 0.85, feet) is None
+    assert gate(paper_choice(), np.zeros(2), vel, 0.85, feet) is None
     # Eq. (14)'s non-negative region does not reach the heels: balancing cannot stop it.
-    kept = paper_choice().foot_to_keep(np.zeros(2), vel, 0.85, feet, ClosedFormRegion)
-    assert kept == "left"
+    assert gate(paper_choice(), np.zeros(2), vel, 0.85, feet, closed_form=True) == "left"
+
+
+def test_the_choice_is_asked_for_only_when_a_step_is_needed():
+    stepping = paper_choice()
+
+    def no_choice() -> StepChoice:
+        raise AssertionError("the gate needed no choice: the capture point is inside")
+
+    assert stepping.foot_to_keep(0.0, no_choice) is None
+    assert stepping.foot_to_keep(0.02, no_choice) is None  # within capture_tolerance
+    assert stepping.foot_to_keep(0.05, lambda: StepChoice((0.1, 0.0), (0.0, 0.0))) == "right"
+    assert stepping.foot_to_keep(0.01, no_choice) == "right"  # held while outside
+    stepping.phase = Phase.LEFT_SUPPORT
+    assert stepping.foot_to_keep(0.05, no_choice) is None  # a foot swings: no gate
 
 
 def test_sideways_exit_the_near_foot_steps_out_instead_of_crossing():
     feet = support_feet(left=(0.0, 0.09), right=(0.0, -0.09))
     vel = np.array([0.0, 1.0])  # capture point 0.3 m to the left
     stepping = paper_choice()
-    assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "right"
-    options = {o.keep: o for o in stepping.step_options(feet, np.zeros(2), vel, OMEGA)}
-    assert not options["left"].crosses and options["left"].residual > 0.0
-    # Crossing allowed: the far foot crosses in front and captures.
+    assert gate(stepping, np.zeros(2), vel, 0.85, feet) == "right"
+    own_side = choice_of(stepping, feet, np.zeros(2), vel, 0.85)
+    # Keeping the near (left) foot, the right one could not get there on its own side.
+    assert own_side.residual[1] < own_side.residual[0] - 0.03
+    # Crossing allowed: the far foot crosses in front and gets nearer the capture point.
     crossing = paper_choice(cross_kept_leg=True)
-    options = {o.keep: o for o in crossing.step_options(feet, np.zeros(2), vel, OMEGA)}
-    assert options["left"].crosses
-    assert crossing.foot_to_keep(np.zeros(2), vel, 0.85, feet) == "left"
+    crossed = choice_of(crossing, feet, np.zeros(2), vel, 0.85)
+    assert crossed.residual[0] < own_side.residual[0] - 0.03
+    assert gate(crossing, np.zeros(2), vel, 0.85, feet) == "left"
 
 
 def test_a_step_chosen_by_the_capture_test_never_crosses():
     stepping = paper_choice()
     feet = support_feet(left=(0.0, 0.09), right=(0.1, -0.09))
     com, vel = np.array([0.0, 0.0]), np.array([-0.6, -0.2])
-    assert stepping.foot_to_keep(com, vel, 0.85, feet) == "left"
+    assert gate(stepping, com, vel, 0.85, feet) == "left"
     lift_right(stepping, vel=tuple(vel))
     assert stepping.steps[-1].crossover is None
     # A step released by the caller's own rule (no foot_to_keep) keeps the older one.
@@ -409,25 +456,6 @@ def test_a_step_chosen_by_the_capture_test_never_crosses():
 # --- swing-leg and stance-leg torques --------------------------------------------------
 
 
-def test_inertia_shaped_swing_pd_is_lambda_times_the_desired_acceleration():
-    mass = 4.0
-    gains = SwingGains(kp=0, kd=0, kp_rot=0, kd_rot=0, frequency=30.0, max_mass=1e9)
-    target = SwingTarget(
-        position=np.array([0.1, 0.0, 0.05]),
-        velocity=np.array([0.5, 0.0, 0.0]),
-        rotation=np.eye(3),
-        acceleration=np.array([2.0, 0.0, 0.0]),
-    )
-    tau = swing_torques(
-        target, np.zeros(3), np.eye(3), np.eye(6), np.zeros(6), gains, mass * np.eye(6)
-    )
-    w = 30.0
-    expected = mass * (target.acceleration + w * w * target.position + 2 * w * target.velocity)
-    assert np.allclose(tau[:3], expected, rtol=1e-6)
-    with pytest.raises(ValueError):
-        swing_torques(target, np.zeros(3), np.eye(3), np.eye(6), np.zeros(6), gains)
-
-
 def test_saturation_scale_keeps_every_joint_within_its_limit():
     base, extra, limit = np.array([100.0, -50.0, 0.0]), np.array([300.0, -30.0, 10.0]), 250.0
     scale = saturation_scale(base, extra, np.full(3, limit))
@@ -436,29 +464,30 @@ def test_saturation_scale_keeps_every_joint_within_its_limit():
     assert saturation_scale(base, 0.1 * extra, np.full(3, limit)) == 1.0
 
 
+def pelvis_hold(jacobian, leg_v, rotation, gyro, kp, kd):
+    """The pelvis hold towards upright at yaw 0, as the tick calls it."""
+    error = rotation_vector(np.ascontiguousarray(rotation))
+    return pelvis_yaw_torques(jacobian, leg_v, rotation, gyro, -kp * error[2], kd)
+
+
 def test_pelvis_hold_is_a_yaw_moment_by_virtual_work():
     rng = np.random.default_rng(3)
     jacobian = rng.normal(size=(6, 12))
     leg_v = np.arange(6, 12)
-    rotation = np.eye(3)
     yawed = np.array([[np.cos(0.2), -np.sin(0.2), 0], [np.sin(0.2), np.cos(0.2), 0], [0, 0, 1]])
-    gains = AttitudeGains(kp=150.0, kd=0.0)
-    tau = pelvis_hold_torques(jacobian, leg_v, yawed, np.zeros(3), rotation, gains)
+    tau = pelvis_hold(jacobian, leg_v, yawed, np.zeros(3), 150.0, 0.0)
     qdot = rng.normal(size=6)
     base_twist = -np.linalg.solve(jacobian[:, :6], jacobian[:, leg_v] @ qdot)
     moment = np.array([0.0, 0.0, -150.0 * 0.2])
     assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
     # The damping acts on the world yaw rate of the pelvis (its gyro rate rotated).
     gyro = rng.normal(size=3)
-    damped = AttitudeGains(kp=150.0, kd=12.0)
-    tau = pelvis_hold_torques(jacobian, leg_v, yawed, gyro, rotation, damped)
+    tau = pelvis_hold(jacobian, leg_v, yawed, gyro, 150.0, 12.0)
     moment = np.array([0.0, 0.0, -150.0 * 0.2 - 12.0 * (yawed @ gyro)[2]])
     assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
     # Pitch errors give no moment: they would tip the stance foot.
     pitched = np.array([[np.cos(0.2), 0, np.sin(0.2)], [0, 1, 0], [-np.sin(0.2), 0, np.cos(0.2)]])
-    assert np.allclose(
-        pelvis_hold_torques(jacobian, leg_v, pitched, np.zeros(3), rotation, gains), 0
-    )
+    assert np.allclose(pelvis_hold(jacobian, leg_v, pitched, np.zeros(3), 150.0, 0.0), 0)
 
 
 # --- MuJoCo: legs touching -----------------------------------------------------------------
@@ -488,8 +517,7 @@ def test_leg_contacts_reports_crossed_legs_only():
 # --- controller: the capture-point gate and which foot keeps the weight -------------------
 
 
-@pytest.fixture(scope="module")
-def controller(robot):
+def stance_controller(robot):
     from tasks.controller import DisturbanceRejectionController
     from wbc.config.scenario import ScenarioConfig
     from wbc.distribution.closed_form import ClosedFormDistribution
@@ -520,36 +548,24 @@ def controller(robot):
         ((0.0, -0.9), "left"),  # far to the right: the right foot steps out
     ],
 )
-def test_gate_and_kept_foot_from_the_capture_point(controller, robot, stance_q, velocity, kept):
-    from tasks.controller import support_of
+def test_gate_and_kept_foot_from_the_capture_point(robot, stance_q, velocity, kept):
+    """One tick of the controller at the stance, the base moving at `velocity`: the step
+    gate keeps the expected foot and the tick's support is that foot alone."""
+    from wbc.sensors import SensorReading
 
-    kin = robot.update(stance_q, np.zeros(robot.nv))
-    com_vel = np.array([velocity[0], velocity[1], 0.0])
-
-    def gate(supporting: tuple[str, ...]) -> str | None:
-        return controller._foot_to_keep(
-            support_of(robot, kin, supporting, controller._cop_region),
-            com_vel,
-            kin.soles,
-            kin.sole_yaw,
-        )
-
-    assert gate(("left",)) is None  # already swinging (and forgets the last choice)
-    assert gate(robot.foot_names) == kept
-
-
-def test_the_feet_are_built_only_when_a_step_is_needed():
-    stepping = paper_choice()
-    feet = support_feet()
-    region = support_polygon(np.vstack([f.points_xy for f in feet.values()]))
-
-    def no_feet() -> dict:
-        raise AssertionError("the gate needed no foot: the capture point is inside")
-
-    assert stepping.foot_to_keep(np.zeros(2), np.zeros(2), 0.85, no_feet, region=region) is None
-    # Outside: the same choice as with the feet given.
-    vel = np.array([-0.6, 0.0])
-    assert stepping.foot_to_keep(np.zeros(2), vel, 0.85, lambda: feet, region=region) == "left"
+    controller = stance_controller(robot)
+    reading = SensorReading(
+        time=0.0,
+        joint_position=stance_q[robot.actuated_q],
+        joint_velocity=np.zeros(len(robot.actuated_q)),
+        base_quaternion_wxyz=np.array([stance_q[6], *stance_q[3:6]]),
+        base_angular_velocity=np.zeros(3),
+        base_position=stance_q[:3],
+        base_linear_velocity=np.array([velocity[0], velocity[1], 0.0]),
+    )
+    out = controller.step(reading, {"left": 450.0, "right": 450.0})
+    assert controller.stepping._kept == kept
+    assert out.supporting == (robot.foot_names if kept is None else (kept,))
 
 
 def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
@@ -566,7 +582,7 @@ def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
 def test_inertia_shaped_swing_law_is_its_formula():
     """The compiled J^T (J M^-1 J^T + C)^-1 a of the swing PD is the numpy formula: random
     leg inertias (SPD) and sole Jacobians, to 1e-12 relative."""
-    from tasks.stepping import inertia_shaped
+    from tasks.swing_leg import inertia_shaped
 
     rng = np.random.default_rng(11)
     for _ in range(50):

@@ -89,7 +89,7 @@ def settings() -> SteppingSettings:
 
 def test_phase_machine_goes_double_single_double():
     stepping = SteppingController(("left", "right"), settings())
-    soles = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+    soles = np.array([[0.0, 0.09, 0.0], [0.1, -0.09, 0.0]])  # left, right
     com, vel, cop = np.array([0.0, 0.0]), np.array([-0.5, 0.0]), np.array([-0.075, 0.05])
 
     def tick(time, left, right):
@@ -107,7 +107,7 @@ def test_phase_machine_goes_double_single_double():
     # Contact right after lift-off (within min_swing_time) is not a touchdown.
     tick(trigger_time + 0.05, 900.0, 80.0)
     assert stepping.phase is Phase.LEFT_SUPPORT
-    soles["right"] = np.array([-0.45, -0.09, 0.0])
+    soles[1] = (-0.45, -0.09, 0.0)
     tick(trigger_time + 0.3, 600.0, 300.0)
     assert stepping.phase is Phase.DOUBLE_SUPPORT
     step = stepping.steps[-1]
@@ -119,7 +119,7 @@ def test_phase_machine_goes_double_single_double():
 
 def test_swing_target_follows_swc_and_descends_after_the_stride():
     stepping = SteppingController(("left", "right"), settings())
-    soles = {"left": np.array([0.0, 0.09, 0.0]), "right": np.array([0.1, -0.09, 0.0])}
+    soles = np.array([[0.0, 0.09, 0.0], [0.1, -0.09, 0.0]])  # left, right
     cop = np.array([-0.075, 0.05])
     for n in range(10):
         stepping.update_phase(
@@ -133,8 +133,8 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     assert stepping.swing_foot == "right"
     com = np.array([-0.05, 0.0])
     target = stepping.swing_target(
-        SwingState(0.02, com, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85),
-        soles["right"][:2],
+        SwingState(0.02, com, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85),
+        soles[1, :2],
     )
     assert target.position[0] == pytest.approx(2 * com[0] - cop[0])
     assert target.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing
@@ -143,10 +143,10 @@ def test_swing_target_follows_swc_and_descends_after_the_stride():
     far = np.array([-0.3, 0.0])
     here = np.array([-0.5, -0.08])
     target = stepping.swing_target(
-        SwingState(0.3, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85), here
+        SwingState(0.3, far, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85), here
     )
     later = stepping.swing_target(
-        SwingState(0.35, far, np.array([-0.6, 0.0]), cop, soles["left"][:2], 0.0, 0.85), here
+        SwingState(0.35, far, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85), here
     )
     assert np.allclose(later.position[:2], here)
     assert later.position[2] < target.position[2] <= 0.0

@@ -11,9 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_double_support_tick import state_of
 
-from tasks.warm_up import warm_up
 from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.runner.run import make_setup, normal_forces, warm_up_setup
 
@@ -48,10 +46,27 @@ def test_after_the_warm_up_a_stepping_run_loads_no_kernel(kind):
 
 def test_without_the_warm_up_the_probe_sees_the_ticks_load_kernels():
     """Guard the guard: the same run, not warmed up, loads its kernels in its ticks, the
-    single-support ones (the swing reference) among them."""
+    swing's (the swing reference) and the step choice's among them."""
     gained = probe("closed-form", "cold")["gained"]
-    assert "tasks.double_support_tick.support_and_posture" in gained
+    assert "tasks.tick.support" in gained
     assert "tasks.swing.capture_point_swing" in gained
+    assert "tasks.step_choice.step_choice_gaps" in gained
+
+
+def state_of(controller) -> dict:
+    """What a controller carries from tick to tick: the stepping state, the trigger's,
+    whether it has a desired CoP yet."""
+    stepping = controller.stepping
+    trigger = stepping.trigger
+    return {
+        "phase": stepping.phase,
+        "steps": len(stepping.steps),
+        "recovering": stepping.recovering,
+        "kept": stepping._kept,
+        "crouch": (stepping._crouch, stepping._crouch_time),
+        "trigger": (dict(trigger._armed), dict(trigger._below_since)),
+        "has_cop": controller._has_cop,
+    }
 
 
 @pytest.mark.parametrize("kind", [DistributionKind.CLOSED_FORM, DistributionKind.QP])
@@ -65,9 +80,8 @@ def test_the_warm_up_leaves_the_controller_as_it_was(kind):
         robot, controller, plant = setup.robot, setup.controller, setup.plant
         if warm:
             before = state_of(controller)
-            warm_up_setup(setup, scenario, kind)
+            assert warm_up_setup(setup, scenario, kind) >= 8
             assert state_of(controller) == before
-            assert controller._last_cop_world is None
         torques = []
         for _ in range(round(scenario.duration / scenario.control_period)):
             reading = plant.read_sensors()
@@ -79,17 +93,3 @@ def test_the_warm_up_leaves_the_controller_as_it_was(kind):
         assert len(controller.stepping.steps) >= 1
         runs.append(np.array(torques))
     np.testing.assert_array_equal(runs[0], runs[1])
-
-
-def test_a_distribution_it_cannot_copy_must_be_given():
-    class Custom:
-        name = "custom"
-
-        def solve(self, request):  # pragma: no cover - never called
-            raise AssertionError
-
-    scenario = load_scenario(STEPPING)
-    setup = make_setup(scenario, STEPPING.parent, DistributionKind.CLOSED_FORM)
-    setup.controller.distribution = Custom()
-    with pytest.raises(ValueError, match="pass distribution"):
-        warm_up(setup.controller, setup.plant.read_sensors(), {"left": 1.0, "right": 1.0})

@@ -308,12 +308,12 @@ def run_scenario(
             tick_ns = time.perf_counter_ns() - tick_start
             plant.apply(out.tau, t)
 
-            contacts, distribution, balance = out.contacts, out.distribution, out.balance
-            if contacts.supporting == robot.foot_names:  # every foot, in order
+            distribution, balance = out.distribution, out.balance
+            if out.supporting == robot.foot_names:  # every foot, in order
                 forces_des = distribution.forces
             else:  # a foot out of support carries no desired force: NaN
                 forces_des = np.full((len(robot.point_foot), 3), np.nan)
-                forces_des[robot.support_rows(contacts.supporting).points] = distribution.forces
+                forces_des[robot.support_rows(out.supporting).points] = distribution.forces
             log.check_row(
                 record_tick(
                     bound,
@@ -326,9 +326,9 @@ def run_scenario(
                     balance.cop_unlimited,
                     balance.gaf_des,
                     forces_des,
-                    out.kinematics.points,
-                    out.kinematics.soles,
-                    contacts.support_centre,
+                    out.points,
+                    out.soles,
+                    out.support_centre,
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,

@@ -1,0 +1,97 @@
+"""The swing leg's torques (Section III-B) and the holds of single support, compiled.
+
+While a foot swings its leg leaves the supporting chain of eq. (16): its joints get their
+own gravity compensation and a task-space PD of the sole towards the swing target,
+tau = J_leg^T [force; moment], in one of two forms (`SwingGains`):
+
+- plain: [force; moment] = [kp e + kd e'; -kp_rot log(R R_ref^T) - kd_rot omega];
+- inertia-shaped: [force; moment] = Lambda a, a = a_ref + w^2 e + 2 z w e' (and the
+  rotational part alike), Lambda = (J M_leg^-1 J^T)^-1 the sole's task-space inertia of
+  the leg, so every direction tracks with the same natural frequency and the hip-knee
+  coupling no longer lifts the foot when it is pulled back.
+
+In single support nothing in eqs. (16)-(19) holds the pelvis' yaw: `pelvis_yaw_torques`
+puts a yaw PD moment on it through the stance leg.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
+    """Largest a in [0, 1] with |base + a extra| <= limit in every joint.
+
+    Scaling the swing PD as a whole, instead of clipping joint by joint, keeps the
+    direction of the commanded foot force when a joint saturates: per-joint clipping
+    of the hip alone turns a backward pull into a lift and a yaw of the foot.
+    """
+    scale = 1.0
+    for i in range(base.shape[0]):
+        b, e, lim = base[i], extra[i], limit[i]
+        if e == 0.0:
+            continue
+        bound = (lim - b) / e if e > 0.0 else (-lim - b) / e
+        scale = min(scale, max(bound, 0.0))
+    return scale
+
+
+@numba.njit(cache=True)
+def inertia_shaped(
+    jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
+) -> np.ndarray:
+    """J^T Lambda a, Lambda = (J M^-1 J^T + C)^-1 the sole's task-space inertia with its
+    apparent mass capped at `max_mass` [kg] (C = diag(1 / max_mass, 1 / (0.01 max_mass))).
+
+    Args:
+        jacobian_leg: (6, n_leg) world-aligned sole Jacobian, the leg's columns.
+        leg_mass_matrix: (n_leg, n_leg) the leg's block of M (fixed hip).
+        acc: (6,) desired sole acceleration [m/s^2, rad/s^2].
+    """
+    shaped = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
+    for i in range(3):
+        shaped[i, i] += 1.0 / max_mass
+        shaped[3 + i, 3 + i] += 1.0 / (max_mass * 0.01)
+    # Lambda a without forming Lambda: one LAPACK solve with a as its right side.
+    return jacobian_leg.T.copy() @ np.linalg.solve(shaped, acc)
+
+
+@numba.njit(cache=True)
+def pelvis_yaw_torques(
+    sole_jacobian: np.ndarray,
+    leg_v: np.ndarray,
+    base_rotation: np.ndarray,
+    base_angular_velocity_local: np.ndarray,
+    proportional: float,
+    kd: float,
+) -> np.ndarray:
+    """Stance-leg torques that put the yaw moment proportional - kd w_z on the pelvis.
+
+    With the sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole
+    Jacobian), so by virtual work the leg torques that apply the generalized base force
+    W_b are tau = -J_fl^T J_fb^-T W_b, with W_b = [0, R^T M] for the world moment
+    M = (0, 0, M_z). About the vertical only: a yaw moment is taken by the sole's
+    friction without moving the CoP, whereas pitch and roll moments would tip the foot.
+
+    Args:
+        sole_jacobian: (6, nv) world-aligned Jacobian of the stance sole (linear first).
+        leg_v: velocity indices of the stance leg's joints.
+        base_rotation: (3, 3) pelvis to world.
+        base_angular_velocity_local: (3,) pelvis angular velocity, pelvis frame (gyro).
+        proportional: -kp times the yaw error [N m]; kd [N m s/rad].
+    """
+    omega_z = 0.0
+    for j in range(3):
+        omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
+    moment_z = proportional - kd * omega_z
+    wrench = np.zeros(6)
+    for i in range(3):
+        wrench[3 + i] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
+    base_columns = np.ascontiguousarray(sole_jacobian[:, :6].T)
+    return -(sole_jacobian[:, leg_v].T @ np.linalg.solve(base_columns, wrench))
+
+
+KERNELS = (saturation_scale, inertia_shaped, pelvis_yaw_torques)
+"""The compiled kernels of this module (they call none elsewhere)."""

@@ -1,0 +1,567 @@
+"""The controller tick's numbers, compiled: one implementation for every phase.
+
+A tick (tasks/controller.py) is a few compiled calls on one context, `TickContext`,
+around what stays Python (pinocchio's pass, the decisions, the distribution):
+
+1. `support(ctx, s, kinematics=True)`: from pinocchio's pass every contact point r_Sj and
+   its rows of J_S = d(r_Sj - r_C)/dv (eq. 16), the soles, the CoM velocity; then the
+   support of layout s: its centre (the origin of Sigma_W, III-A), the points and the CoM
+   relative to it, the support polygon, and how far the LIPM capture point lies from the
+   CoP region (the step gate). Called again with kinematics=False when the decisions
+   change the support within the tick.
+2. `command(ctx, s, ...)` = `balance` then `posture`: eqs. (17)-(19) with the CoP limited
+   to its region; the torso attitude PD (III-A), the swing leg's PD with its gravity and
+   the pelvis and trunk holds (III-B) when layout s has a swing foot; eq. (16)'s map
+   -J_S^T (the swing leg's columns zeroed) and its bias with the damping of eq. (10).
+   In single support the swing target needs the desired CoP, so the tick calls
+   `balance`, computes the target, then `posture`.
+3. `torques(ctx, s, forces)`: eq. (16) for the distribution's forces, the trunk hold
+   added, clipped to the effort limits.
+
+What differs between the phases is the layout's data (tasks/support.py), not the code.
+The context holds views of pinocchio's Data (joint placements, data.J, data.Jcom, data.com
+and the dynamics Data's M and g) and buffers the kernels write in place: `Tick`'s arrays
+hold the last tick until the next one rewrites them.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from pathlib import Path
+from typing import NamedTuple
+
+import numba
+import numpy as np
+import pinocchio as pin
+from numba.experimental import structref
+
+from tasks import cop_region
+from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
+from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
+from tasks.cop_region import project_cop
+from tasks.support import SupportLayout
+from tasks.swing_leg import inertia_shaped, pelvis_yaw_torques, saturation_scale
+from wbc import kernel_cache
+from wbc.distribution.hull import monotone_chain
+from wbc.distribution.types import DistributionRequest, TorqueMap
+from wbc.kernel_context import ContextType, KernelContext
+from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
+from wbc.model.frame_kinematics import frame_orientation
+from wbc.model.mass_matrix import symmetric_block
+from wbc.model.robot_model import RobotModel
+
+MIN_COM_HEIGHT = 1e-3
+"""Floor on the CoM height of the step gate's LIPM [m]."""
+
+
+@structref.register
+class TickContextType(ContextType):
+    """numba type of `TickContext`."""
+
+
+class TickContext(KernelContext):
+    """Everything the tick kernels read and write, bound once (wbc/kernel_context.py).
+
+    Fields, by group (K contact points, F feet, L layouts, n_a actuated joints):
+
+    - pinocchio: `joint_rotations`, `joint_translations` (live views of data.oMi of the
+      feet's joints, the torso's and the base's parent joints), `placements` (their 4 x 4
+      scratch), `joint_jacobian` (data.J), `com_jacobian` (data.Jcom), `com_world`
+      (data.com[0]), `mass_matrix`, `gravity` (the dynamics Data's M, upper triangle,
+      and g, written by the controller in single support).
+    - robot: `actuated_v`; the feet as `place_feet_into` takes them (`chain`, `offsets`,
+      `point_foot`, `sole_offsets`, `sole_axes`) and `sole_rotations` (F, 3, 3) in their
+      joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
+      `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
+    - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
+      (kp, kd); `closed_form_region`, `cop_margin` [m]; `swing` (inertia-shaped flag,
+      frequency, damping ratio, max mass, kp, kd, kp_rot, kd_rot); `trunk`, `pelvis`
+      ((on, kp, kd) each, 0 for off).
+    - layouts (tasks/support.py): `layout_points`, `layout_feet` (per layout),
+      `layout_centre_weights` (L, F), `layout_zero_v` (L, nv), `layout_swing`,
+      `layout_stance`, `layout_m` (L,) (the polygon's vertex count, written);
+      per layout `points_local` (k, 3), `hull` (k,), `polygon` (k, 5) and
+      `force_to_torque` (n_a, 3 k), written.
+    - the tick: `v`; `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
+      (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
+      `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
+      `cop_des_world` (2,); `extra` (inside eq. 16's bias), `superimposed` (after it),
+      `tau_bias`, `tau_commanded`, `tau` (n_a,).
+    """
+
+    __slots__ = ()
+
+
+FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
+    "joint_rotations joint_translations placements joint_jacobian com_jacobian com_world "
+    "mass_matrix gravity actuated_v chain offsets point_foot sole_offsets sole_axes "
+    "sole_rotations torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v "
+    "leg_rows damping effort_limit balance_kp balance_kd mass attitude closed_form_region "
+    "cop_margin swing trunk pelvis layout_points layout_feet layout_centre_weights "
+    "layout_zero_v layout_swing layout_stance layout_m points_local hull polygon "
+    "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
+    "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
+    "superimposed tau_bias tau_commanded tau"
+).split()
+structref.define_proxy(TickContext, TickContextType, FIELDS)
+
+
+@numba.njit(cache=True)
+def bind_tick(*fields):
+    """The `TickContext` of `fields`, in the order of `FIELDS` (a cached constructor)."""
+    return TickContext(*fields)
+
+
+@numba.njit(cache=True)
+def _support(ctx, s: int) -> float:
+    """Layout s's support (module docstring, step 1); the capture point's distance from
+    its CoP region [m]."""
+    index, weights = ctx.layout_points[s], ctx.layout_centre_weights[s]
+    soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
+    local = ctx.points_local[s]
+    centre[:] = 0.0
+    for f in range(soles.shape[0]):
+        for i in range(3):
+            centre[i] += weights[f] * soles[f, i]
+    k = index.shape[0]
+    mean_height = 0.0
+    for n in range(k):
+        for i in range(3):
+            local[n, i] = points[index[n], i] - centre[i]
+        mean_height += local[n, 2] / k
+    for i in range(3):
+        com_local[i] = ctx.com[i] - centre[i]
+    xy = local[:, 0:2]
+    m = monotone_chain(xy, ctx.hull[s], ctx.polygon[s])
+    ctx.layout_m[s] = m
+    # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
+    # height above the points, against the region the balance law may put the CoP in.
+    omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
+    c_x = com_local[0] + ctx.com_vel[0] / omega
+    c_y = com_local[1] + ctx.com_vel[1] / omega
+    x, y = project_cop(
+        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, c_x, c_y
+    )
+    return math.hypot(c_x - x, c_y - y)
+
+
+@numba.njit(cache=True)
+def support(ctx, s: int, kinematics: bool) -> float:
+    """Step 1 of the tick (module docstring): with `kinematics`, every contact point, J_S,
+    the soles, their yaws and the CoM velocity from pinocchio's pass
+    (`place_feet_into`), then layout s's support; the capture point's distance from its
+    CoP region [m] (the step gate)."""
+    if kinematics:
+        gather_placements(ctx.joint_rotations, ctx.joint_translations, ctx.placements)
+        n_feet = ctx.sole_offsets.shape[0]
+        place_feet_into(
+            ctx.placements[:n_feet],
+            ctx.joint_jacobian,
+            ctx.com_jacobian,
+            ctx.v,
+            ctx.chain,
+            ctx.offsets,
+            ctx.point_foot,
+            ctx.sole_offsets,
+            ctx.sole_axes,
+            ctx.points,
+            ctx.contact_jacobian,
+            ctx.soles,
+            ctx.yaw,
+            ctx.com_vel,
+        )
+        for i in range(3):
+            ctx.com[i] = ctx.com_world[i]
+    return _support(ctx, s)
+
+
+@numba.njit(cache=True)
+def balance(ctx, s: int, com_des_height: float) -> bool:
+    """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
+    f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
+    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP.
+
+    Args:
+        com_des_height: height of r_C-bar above the support centre [m].
+    """
+    m = ctx.layout_m[s]
+    com, com_des = ctx.com_local, ctx.com_des
+    com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
+    f_u, f_z, cop = gaf_and_cop(
+        com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
+    )
+    xy = ctx.points_local[s][:, 0:2]
+    p_x, p_y = project_cop(
+        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, cop[0], cop[1]
+    )
+    limited = p_x != cop[0] or p_y != cop[1]
+    gaf = ctx.gaf_des
+    if limited:
+        gaf[0], gaf[1] = force_through_com(com, p_x, p_y, f_z)
+    else:
+        gaf[0], gaf[1] = f_u[0], f_u[1]
+    gaf[2] = f_z
+    centre = ctx.support_centre
+    for i in range(3):
+        ctx.f_u[i] = f_u[i]
+        ctx.com_des_world[i] = centre[i] + com_des[i]
+    ctx.cop_unlimited[0], ctx.cop_unlimited[1] = cop[0], cop[1]
+    ctx.cop_des[0], ctx.cop_des[1] = p_x, p_y
+    ctx.cop_des_world[0], ctx.cop_des_world[1] = p_x + centre[0], p_y + centre[1]
+    return limited
+
+
+@numba.njit(cache=True)
+def sole_jacobian(ctx, f: int) -> np.ndarray:
+    """(6, nv) world-aligned Jacobian of foot f's sole centre, linear rows first (as
+    pinocchio's getFrameJacobian(LOCAL_WORLD_ALIGNED)): under coordinate c in the foot's
+    chain the sole moves at v_c + w_c x r and turns at w_c (data.J's twist of c)."""
+    J, chain, r = ctx.joint_jacobian, ctx.chain, ctx.soles[f]
+    out = np.zeros((6, J.shape[1]))
+    for col in range(J.shape[1]):
+        if chain[f, col]:
+            w0, w1, w2 = J[3, col], J[4, col], J[5, col]
+            out[0, col] = J[0, col] + w1 * r[2] - w2 * r[1]
+            out[1, col] = J[1, col] + w2 * r[0] - w0 * r[2]
+            out[2, col] = J[2, col] + w0 * r[1] - w1 * r[0]
+            out[3, col], out[4, col], out[5, col] = w0, w1, w2
+    return out
+
+
+@numba.njit(cache=True)
+def _rotation(placement: np.ndarray, in_joint: np.ndarray) -> np.ndarray:
+    """(3, 3) world rotation of a frame: its joint's (placement's) times its own in it."""
+    out = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for n in range(3):
+                out[i, j] += placement[i, n] * in_joint[n, j]
+    return out
+
+
+@numba.njit(cache=True)
+def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, joint_velocity):
+    """The swing leg's PD (tasks/swing_leg.py) towards the target, with the leg's gravity
+    g(q) and the PD scaled as a whole to the effort limits (`saturation_scale`), into the
+    leg's rows of `extra`."""
+    leg_v, rows, v, extra = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v, ctx.extra
+    jacobian = sole_jacobian(ctx, swing)
+    twist = jacobian @ v
+    sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
+    rot_error = rotation_vector(sole_rotation @ rotation.T)
+    inertia, frequency, ratio, max_mass, kp, kd, kp_rot, kd_rot = ctx.swing
+    n = leg_v.shape[0]
+    jacobian_leg = np.empty((6, n))
+    for r in range(6):
+        for c in range(n):
+            jacobian_leg[r, c] = jacobian[r, leg_v[c]]
+    task = np.empty(6)  # a desired acceleration (inertia-shaped) or [force; moment]
+    ww, zw = frequency * frequency, 2.0 * ratio * frequency
+    for i in range(3):
+        e_pos = position[i] - ctx.soles[swing, i]
+        e_vel = velocity[i] - twist[i]
+        if inertia:
+            task[i] = acceleration[i] + ww * e_pos + zw * e_vel
+            task[3 + i] = -ww * rot_error[i] - zw * twist[3 + i]
+        else:
+            task[i] = kp * e_pos + kd * e_vel
+            task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
+    if inertia:
+        pd = inertia_shaped(jacobian_leg, symmetric_block(ctx.mass_matrix, leg_v), task, max_mass)
+    else:
+        pd = jacobian_leg.T @ task
+    base, limit = np.empty(n), np.empty(n)
+    for j in range(n):
+        a = rows[j]
+        base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * joint_velocity[a]
+        limit[j] = ctx.effort_limit[a]
+    scale = saturation_scale(base, pd, limit)
+    for j in range(n):
+        a = rows[j]
+        extra[a] = ctx.gravity[leg_v[j]] + extra[a] + pd[j] * scale
+
+
+@numba.njit(cache=True)
+def posture(
+    ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
+):
+    """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
+
+    - the torso attitude PD towards the support's heading (the circular mean of the
+      supporting soles' yaws), into `extra`;
+    - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
+      rotation (3, 3), world) and its gravity (`_swing_leg`); the trunk hold (torso
+      joints to zero) into `superimposed`, added after the distribution so the QP does
+      not bend the forces to make room for it; the pelvis yaw hold through the stance leg;
+    - eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
+      columns, tau_bias = extra - D q' (eq. 10).
+
+    Args:
+        joint_position, joint_velocity: (n_a,) the actuated joints' q, q' [rad], [rad/s].
+    """
+    extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
+    n_feet = ctx.sole_offsets.shape[0]
+    feet = ctx.layout_feet[s]
+    heading = mean_angle(ctx.yaw[feet])
+    torso_rotation, torso_jacobian = frame_orientation(
+        placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
+    )
+    kp, kd = ctx.attitude
+    attitude = _attitude_torques(
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd
+    )
+    extra[:] = 0.0
+    superimposed[:] = 0.0
+    for n in range(ctx.torso_rows.shape[0]):
+        extra[ctx.torso_rows[n]] = attitude[n]
+    swing = ctx.layout_swing[s]
+    if swing >= 0:
+        _swing_leg(ctx, swing, position, velocity, acceleration, rotation, joint_velocity)
+        trunk_on, trunk_kp, trunk_kd = ctx.trunk
+        if trunk_on:
+            for a in ctx.torso_rows:
+                superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
+        pelvis_on, pelvis_kp, pelvis_kd = ctx.pelvis
+        if pelvis_on:
+            stance = ctx.layout_stance[s]
+            base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
+            c, si = math.cos(heading), math.sin(heading)
+            upright = np.array(((c, -si, 0.0), (si, c, 0.0), (0.0, 0.0, 1.0)))  # yaw only
+            error = rotation_vector(base_rotation @ upright.T)
+            hold = pelvis_yaw_torques(
+                sole_jacobian(ctx, stance), ctx.leg_v[stance], base_rotation, ctx.v[3:6],
+                -pelvis_kp * error[2], pelvis_kd,
+            )  # fmt: skip
+            for n in range(hold.shape[0]):
+                extra[ctx.leg_rows[stance][n]] += hold[n]
+    index, zero_v = ctx.layout_points[s], ctx.layout_zero_v[s]
+    force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian
+    for a in range(ctx.actuated_v.shape[0]):
+        col = ctx.actuated_v[a]
+        for n in range(index.shape[0]):
+            for i in range(3):
+                force_to_torque[a, 3 * n + i] = (
+                    0.0 if zero_v[col] else -jacobian[3 * index[n] + i, col]
+                )
+        ctx.tau_bias[a] = extra[a] - ctx.damping[a] * joint_velocity[a]
+
+
+@numba.njit(cache=True)
+def command(
+    ctx, s: int, com_des_height: float, position, velocity, acceleration, rotation,
+    joint_position, joint_velocity,
+) -> bool:  # fmt: skip
+    """`balance` then `posture` in one call (a tick whose posture needs no swing target
+    computed between them); whether the CoP was limited."""
+    limited = balance(ctx, s, com_des_height)
+    posture(ctx, s, position, velocity, acceleration, rotation, joint_position, joint_velocity)
+    return limited
+
+
+@numba.njit(cache=True)
+def torques(ctx, s: int, forces: np.ndarray) -> None:
+    """Eq. (16) for the (k, 3) forces of layout s: tau_commanded = tau_bias +
+    force_to_torque f + superimposed, and tau the same clipped to the effort limits."""
+    force_to_torque = ctx.force_to_torque[s]
+    n_a, n_rows = force_to_torque.shape
+    for a in range(n_a):
+        total = 0.0
+        for r in range(n_rows):
+            total += force_to_torque[a, r] * forces[r // 3, r % 3]
+        commanded = ctx.tau_bias[a] + total + ctx.superimposed[a]
+        limit = ctx.effort_limit[a]
+        ctx.tau_commanded[a] = commanded
+        ctx.tau[a] = min(max(commanded, -limit), limit)
+
+
+KERNELS = (bind_tick, _support, support, balance, sole_jacobian, _rotation, _swing_leg)
+KERNELS += (posture, command, torques)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = tuple(
+    sorted(
+        {
+            Path(inspect.getfile(kernel.py_func)).resolve()
+            for kernel in (
+                _attitude_torques,
+                gaf_and_cop,
+                project_cop,
+                inertia_shaped,
+                monotone_chain,
+                place_feet_into,
+                frame_orientation,
+                symmetric_block,
+            )
+        }
+        | set(cop_region.CALLEE_FILES)
+    )
+)
+"""Source files of the kernels elsewhere that `KERNELS` call, directly or through
+cop_region.py's (a test keeps it complete)."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
+
+
+THREE_VECTORS = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")
+THREE_VECTORS += ("com_des_world",)
+JOINT_VECTORS = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
+
+
+class LayoutViews(NamedTuple):
+    """One layout's outputs, views of the context's buffers made once.
+
+    Attributes:
+        layout: the layout.
+        request: what the distribution is asked (support frame), rewritten every tick.
+        balance: the balance command, with cop_limited False and True.
+    """
+
+    layout: SupportLayout
+    request: DistributionRequest
+    balance: tuple[BalanceCommand, BalanceCommand]
+
+
+class Tick:
+    """The context of a controller's ticks and the views its outputs are made of.
+
+    Args:
+        robot: the controller's model (its Data is the one the tick's pass writes).
+        layouts: every support layout the ticks use (`support_layouts`).
+        balance_kp, balance_kd: (3,) K_PC [N/m], K_DC [N s/m] of eq. (17).
+        attitude: the torso attitude PD's (kp [N m/rad], kd [N m s/rad]).
+        damping: (n_a,) D of eq. (10) [N m s/rad].
+        closed_form_region, cop_margin: the CoP region (tasks/cop_region.py).
+        mu: the friction the distribution may assume.
+        swing: (inertia-shaped, frequency [rad/s], damping ratio, max mass [kg], kp, kd,
+            kp_rot, kd_rot) of the swing leg's PD (`SwingGains`).
+        trunk, pelvis: (on, kp, kd) of the single-support holds.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        layouts: tuple[SupportLayout, ...],
+        balance_kp: np.ndarray,
+        balance_kd: np.ndarray,
+        attitude: tuple[float, float],
+        damping: np.ndarray,
+        closed_form_region: bool,
+        cop_margin: float,
+        mu: float,
+        swing: tuple,
+        trunk: tuple[bool, float, float],
+        pelvis: tuple[bool, float, float],
+    ) -> None:
+        model, data = robot.model, robot.data
+        n_feet, k, nv, n_a = (
+            len(robot.foot_names),
+            len(robot.point_foot),
+            robot.nv,
+            len(robot.actuated_v),
+        )
+        self.robot = robot
+        self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
+        self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
+        base_joint = model.frames[robot.base_frame].parentJoint
+        torso_joint = model.frames[robot.torso_frame].parentJoint
+        frames = joint_frames(data, (*robot.foot_joints, torso_joint, base_joint))
+        placements = np.zeros((n_feet + 2, 4, 4))
+        placements[:, 3, 3] = 1.0
+        geometry = robot.foot_geometry
+        buffers = {
+            name: np.zeros(shape)
+            for name, shape in (
+                ("points", (k, 3)),
+                ("contact_jacobian", (3 * k, nv)),
+                ("soles", (n_feet, 3)),
+                ("yaw", (n_feet,)),
+                *((name, (3,)) for name in THREE_VECTORS),
+                *((name, (2,)) for name in ("cop_des", "cop_unlimited", "cop_des_world")),
+                *((name, (n_a,)) for name in JOINT_VECTORS),
+            )
+        }
+        sizes = [len(layout.points) for layout in layouts]
+        per_layout = {
+            "points_local": tuple(np.zeros((size, 3)) for size in sizes),
+            "hull": tuple(np.zeros(size, dtype=np.intp) for size in sizes),
+            "polygon": tuple(np.zeros((size, 5)) for size in sizes),
+            "force_to_torque": tuple(np.zeros((n_a, 3 * size)) for size in sizes),
+        }
+        values = {
+            "joint_rotations": frames.rotations,
+            "joint_translations": frames.translations,
+            "placements": placements,
+            "joint_jacobian": data.J,
+            "com_jacobian": data.Jcom,
+            "com_world": data.com[0],
+            "mass_matrix": self.dynamics.M,
+            "gravity": self.dynamics.g,
+            "actuated_v": robot.actuated_v.astype(np.int64),
+            "chain": geometry.chain,
+            "offsets": geometry.offsets,
+            "point_foot": geometry.point_foot.astype(np.int64),
+            "sole_offsets": geometry.sole_offsets,
+            "sole_axes": geometry.sole_axes,
+            "sole_rotations": np.array(
+                [model.frames[f].placement.rotation for f in robot.sole_frames]
+            ),
+            "torso_in_joint": robot.torso_in_joint,
+            "torso_chain": robot.torso_chain,
+            "torso_v": robot.actuated_v[robot.torso_joint_rows].astype(np.int64),
+            "torso_rows": robot.torso_joint_rows.astype(np.int64),
+            "base_in_joint": model.frames[robot.base_frame].placement.rotation.copy(),
+            "leg_v": tuple(robot.actuated_v[rows].astype(np.int64) for rows in robot.leg_rows),
+            "leg_rows": tuple(rows.astype(np.int64) for rows in robot.leg_rows),
+            "damping": np.asarray(damping, dtype=float),
+            "effort_limit": robot.effort_limit,
+            "balance_kp": np.asarray(balance_kp, dtype=float),
+            "balance_kd": np.asarray(balance_kd, dtype=float),
+            "mass": robot.total_mass,
+            "attitude": (float(attitude[0]), float(attitude[1])),
+            "closed_form_region": closed_form_region,
+            "cop_margin": float(cop_margin),
+            "swing": swing,
+            "trunk": trunk,
+            "pelvis": pelvis,
+            "layout_points": tuple(layout.points for layout in layouts),
+            "layout_feet": tuple(layout.feet for layout in layouts),
+            "layout_centre_weights": np.array([layout.centre_weights for layout in layouts]),
+            "layout_zero_v": np.array([layout.zero_v for layout in layouts]),
+            "layout_swing": np.array([layout.swing for layout in layouts], dtype=np.int64),
+            "layout_stance": np.array([layout.stance for layout in layouts], dtype=np.int64),
+            "layout_m": np.zeros(len(layouts), dtype=np.int64),
+            "v": self.v,
+            **per_layout,
+            **buffers,
+        }
+        self.ctx = bind_tick(*(values[name] for name in FIELDS))
+        self.buffers = buffers
+        self.layout_m = values["layout_m"]
+        b = buffers
+        commanded = (b["f_u"], b["gaf_des"], b["cop_des"], b["cop_unlimited"])
+        self.views = tuple(
+            LayoutViews(
+                layout,
+                DistributionRequest(
+                    per_layout["points_local"][s],
+                    layout.foot_of_point,
+                    b["gaf_des"],
+                    b["cop_des"],
+                    mu,
+                    TorqueMap(per_layout["force_to_torque"][s], b["tau_bias"], robot.effort_limit),
+                ),
+                tuple(
+                    BalanceCommand(*commanded, limited, b["com_des"]) for limited in (False, True)
+                ),
+            )
+            for s, layout in enumerate(layouts)
+        )
+
+    def dynamics_pass(self, mass_matrix: bool) -> None:
+        """g(q) (and, with `mass_matrix`, M's upper triangle by CRBA) of the tick's q into
+        the dynamics Data the context reads: the swing leg's gravity and inertia."""
+        model = self.robot.model
+        if mass_matrix:
+            pin.crba(model, self.dynamics, self.q)
+        pin.computeGeneralizedGravity(model, self.dynamics, self.q)

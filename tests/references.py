@@ -1,0 +1,207 @@
+"""Plain numpy references of what the compiled tick computes, for the kernel tests.
+
+Each function states one piece of the paper's controller the obvious way: pinocchio's own
+frame calls instead of the tick's in-kernel kinematics, matrix algebra instead of loops,
+the pseudo-inverse of eq. (14) instead of its centroid form, half-plane clipping for the
+shrunk polygon. They are slow and independent of tasks/ and of the kernels they check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+GRAVITY = 9.81
+
+
+def hull(points_xy: np.ndarray, tolerance: float = 1e-12) -> np.ndarray:
+    """Convex hull vertices (m, 2), counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted({(round(x, 15), round(y, 15)) for x, y in np.asarray(points_xy)[:, :2]})
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    chain = []
+    for sequence in (pts, pts[::-1]):
+        part: list = []
+        for p in sequence:
+            while len(part) >= 2 and cross(part[-2], part[-1], p) <= tolerance:
+                part.pop()
+            part.append(p)
+        chain += part[:-1]
+    return np.array(chain)
+
+
+def shrunk(vertices: np.ndarray, margin: float) -> np.ndarray:
+    """The convex polygon shrunk by `margin`: every edge's half-plane moved inward, then
+    intersected (clipping); (0, 2) when empty."""
+    m = len(vertices)
+    ring = vertices.copy()
+    for i in range(m):
+        a, b = vertices[i], vertices[(i + 1) % m]
+        edge = b - a
+        normal = np.array([edge[1], -edge[0]]) / np.hypot(*edge)  # outward
+        offset = normal @ a - margin
+        out = []
+        for j in range(len(ring)):
+            p, q = ring[j], ring[(j + 1) % len(ring)]
+            sp, sq = normal @ p - offset, normal @ q - offset
+            if sp <= 0:
+                out.append(p)
+            if sp * sq < 0:
+                out.append(p + (q - p) * sp / (sp - sq))
+        ring = np.array(out).reshape(-1, 2)
+        if not len(ring):
+            break
+    return ring
+
+
+def nearest_on_boundary(ring: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The point of the closed polyline `ring` (or segment, or point) nearest p."""
+    if len(ring) == 1:
+        return ring[0].copy()
+    best, point = np.inf, p
+    for i in range(len(ring) if len(ring) > 2 else 1):
+        a, b = ring[i], ring[(i + 1) % len(ring)]
+        length2 = (b - a) @ (b - a)
+        t = 0.0 if length2 == 0.0 else np.clip((p - a) @ (b - a) / length2, 0.0, 1.0)
+        q = a + t * (b - a)
+        if np.sum((p - q) ** 2) < best:
+            best, point = np.sum((p - q) ** 2), q
+    return point
+
+
+def inside(ring: np.ndarray, p: np.ndarray) -> bool:
+    """p inside the counter-clockwise convex polygon `ring` (m >= 3)."""
+    for i in range(len(ring)):
+        a, b = ring[i], ring[(i + 1) % len(ring)]
+        if (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < -1e-15:
+            return False
+    return True
+
+
+def project_polygon(points_xy: np.ndarray, p: np.ndarray, margin: float) -> np.ndarray:
+    """The nearest point to p in the hull of the points shrunk by `margin` (the hull
+    itself if the margin empties it; a degenerate hull's segment or point)."""
+    vertices = hull(points_xy)
+    if len(vertices) < 3:
+        return nearest_on_boundary(vertices, p)
+    ring = shrunk(vertices, margin)
+    if len(ring) < 3:
+        ring = vertices
+    return p.copy() if inside(ring, p) else nearest_on_boundary(ring, p)
+
+
+def eq14_weights(points_xy: np.ndarray, cop: np.ndarray) -> np.ndarray:
+    """Eq. (14)'s normal forces per unit f_zP: A_z^# [x_P, y_P, 1], by the pseudo-inverse."""
+    a_z = np.vstack([points_xy[:, 0], points_xy[:, 1], np.ones(len(points_xy))])
+    return np.linalg.pinv(a_z) @ np.array([cop[0], cop[1], 1.0])
+
+
+def project_closed_form(points_xy: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """p moved towards the points' centroid until eq. (14) pulls at no point."""
+    centroid = points_xy.mean(axis=0)
+    w0, w1 = eq14_weights(points_xy, centroid), eq14_weights(points_xy, p)
+    pulling = w1 < 0.0
+    if not pulling.any():
+        return p.copy()
+    s = np.min(w0[pulling] / (w0[pulling] - w1[pulling]))
+    return centroid + min(s, 1.0) * (p - centroid)
+
+
+def project_cop(points_xy, p, closed_form: bool, margin: float) -> np.ndarray:
+    """The CoP region's projection (tasks/cop_region.py), by the references above."""
+    if closed_form:
+        return project_closed_form(points_xy, p)
+    return project_polygon(points_xy, p, margin)
+
+
+def frame_jacobian(robot, frame: int) -> np.ndarray:
+    """(6, nv) pinocchio's world-aligned frame Jacobian (after a pass)."""
+    return pin.getFrameJacobian(robot.model, robot.data, frame, LWA)
+
+
+def contact_kinematics(robot, q: np.ndarray, v: np.ndarray):
+    """Every contact point (K, 3), J_S (3 K, nv) = J_point - J_C, the soles (F, 3), the CoM
+    and its velocity, by pinocchio's per-frame calls."""
+    model, data = robot.model, robot.data
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    jcom = pin.jacobianCenterOfMass(model, data, q, False)
+    frames = [f for foot in robot.contact_frames for f in foot]
+    points = np.array([data.oMf[f].translation for f in frames])
+    jacobian = np.vstack([frame_jacobian(robot, f)[:3] - jcom for f in frames])
+    soles = np.array([data.oMf[f].translation for f in robot.sole_frames])
+    return points, jacobian, soles, data.com[0].copy(), jcom @ v
+
+
+def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, margin):
+    """Eqs. (17)-(19), the CoP limited to its region and the force line through the CoM."""
+    f_u = -kp * (com - com_des) - kd * com_vel  # (17), no feed-forward
+    f_z = mass * GRAVITY + f_u[2]
+    cop = com[:2] - com[2] * f_u[:2] / f_z  # (19), z_P = -z_C
+    limited = project_cop(points_xy, cop, closed_form, margin)
+    gaf = np.array([*f_u[:2], f_z])
+    if np.any(limited != cop):
+        gaf[:2] = (com[:2] - limited) * f_z / com[2]  # (18) inverted
+    return f_u, gaf, cop, limited
+
+
+def attitude_torques(robot, v, heading, kp, kd) -> np.ndarray:
+    """Torso joint torques J_torso^T (-kp log(R R_des^T) - kd omega) (Section III-A)."""
+    data = robot.data
+    rotation = data.oMf[robot.torso_frame].rotation
+    c, s = np.cos(heading), np.sin(heading)
+    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    angular = frame_jacobian(robot, robot.torso_frame)[3:]
+    moment = -kp * pin.log3(rotation @ desired.T) - kd * angular @ v
+    torso_v = robot.actuated_v[robot.torso_joint_rows]
+    return angular[:, torso_v].T @ moment
+
+
+def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
+    """The swing leg's PD torques J_leg^T [force; moment] (plain) or J_leg^T Lambda a
+    (inertia-shaped, Lambda with the capped apparent mass), before gravity and saturation."""
+    data = robot.data
+    frame = robot.sole_frames[foot]
+    jacobian = frame_jacobian(robot, frame)
+    leg_v = robot.actuated_v[robot.leg_rows[foot]]
+    twist = jacobian @ v
+    e_pos = target.position - data.oMf[frame].translation
+    e_vel = target.velocity - twist[:3]
+    rot_error = pin.log3(data.oMf[frame].rotation @ target.rotation.T)
+    j_leg = jacobian[:, leg_v]
+    if gains.frequency is None:
+        force = gains.kp * e_pos + gains.kd * e_vel
+        moment = -gains.kp_rot * rot_error - gains.kd_rot * twist[3:]
+        return j_leg.T @ np.concatenate([force, moment])
+    w, z = gains.frequency, gains.damping_ratio
+    acc = np.concatenate(
+        [
+            target.acceleration + w * w * e_pos + 2 * z * w * e_vel,
+            -w * w * rot_error - 2 * z * w * twist[3:],
+        ]
+    )
+    mass = pin.crba(robot.model, robot.model.createData(), q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    leg_mass = mass[np.ix_(leg_v, leg_v)]
+    cap = np.diag(np.r_[np.full(3, 1 / gains.max_mass), np.full(3, 1 / (0.01 * gains.max_mass))])
+    inertia = np.linalg.inv(j_leg @ np.linalg.solve(leg_mass, j_leg.T) + cap)
+    return j_leg.T @ inertia @ acc
+
+
+def pelvis_hold(robot, v, stance: int, heading: float, kp: float, kd: float) -> np.ndarray:
+    """Stance-leg torques -J_fl^T J_fb^-T [0, R^T M] of the pelvis yaw PD M = (0, 0, M_z)."""
+    data = robot.data
+    jacobian = frame_jacobian(robot, robot.sole_frames[stance])
+    rotation = data.oMf[robot.base_frame].rotation
+    c, s = np.cos(heading), np.sin(heading)
+    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    yaw_error = pin.log3(rotation @ desired.T)[2]
+    moment = np.array([0.0, 0.0, -kp * yaw_error - kd * (rotation @ v[3:6])[2]])
+    wrench = np.concatenate([np.zeros(3), rotation.T @ moment])
+    leg_v = robot.actuated_v[robot.leg_rows[stance]]
+    return -jacobian[:, leg_v].T @ np.linalg.solve(jacobian[:, :6].T, wrench)

@@ -1,0 +1,251 @@
+"""The compiled tick (tasks/tick.py) against plain numpy references (tests/references.py).
+
+Every kernel of the tick on random states of the robot near its stance, in every support
+layout: the kinematics and the support with the step gate's capture-point distance, the
+balance law of eqs. (17)-(19), the posture (attitude PD, swing leg PD, pelvis and trunk
+holds) with eq. (16)'s map, and the torques.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import references as ref
+from stepping_settings import stepping_settings
+
+from tasks.attitude import AttitudeGains
+from tasks.balance import GRAVITY, BalanceGains
+from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.stepping import Phase, SwingGains, SwingTarget
+from tasks.tick import balance, posture, support, torques
+from wbc.config.scenario import CopLimit
+from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.sensors import SensorReading
+
+PLAIN = SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0)
+SHAPED = SwingGains(kp=0.0, kd=0.0, kp_rot=0.0, kd_rot=0.0, frequency=25.0, max_mass=12.0)
+
+
+def make_controller(robot, closed_form: bool, gains: SwingGains = SHAPED, margin: float = 0.01):
+    settings = ControllerSettings(
+        gains=BalanceGains.per_unit_mass(
+            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
+        ),
+        com_height=0.85,
+        attitude=AttitudeGains(kp=10.0, kd=10.0),
+        mu=0.8,
+        damping=robot.damping,
+        cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE if closed_form else CopLimit.SUPPORT_POLYGON,
+        cop_margin=0.0 if closed_form else margin,
+    )
+    stepping = stepping_settings(
+        gains=gains,
+        trunk=AttitudeGains(kp=300.0, kd=20.0),
+        pelvis=AttitudeGains(kp=150.0, kd=12.0),
+    )
+    return DisturbanceRejectionController(robot, ClosedFormDistribution(), settings, stepping)
+
+
+def random_state(robot, stance_q, rng) -> tuple[np.ndarray, np.ndarray]:
+    """A configuration near the stance (joints and base tilted) and a velocity."""
+    q = stance_q.copy()
+    q[robot.actuated_q] += rng.normal(scale=0.05, size=len(robot.actuated_q))
+    tilt = pin.exp3(rng.normal(scale=0.05, size=3))
+    base = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+    q[3:7] = pin.Quaternion(base @ tilt).coeffs()
+    v = rng.normal(scale=0.3, size=robot.nv)
+    return q, v
+
+
+def reading_of(robot, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> SensorReading:
+    """The sensors of pinocchio's (q, v): base velocity into the world, joints as they are."""
+    rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+    return SensorReading(
+        time=t,
+        joint_position=q[robot.actuated_q].copy(),
+        joint_velocity=v[robot.actuated_v].copy(),
+        base_quaternion_wxyz=np.array([q[6], q[3], q[4], q[5]]),
+        base_angular_velocity=v[3:6].copy(),
+        base_position=q[:3].copy(),
+        base_linear_velocity=rotation @ v[:3],
+    )
+
+
+def pass_of(controller, q, v) -> None:
+    """What the tick does before its kernels: (q, v) in place and pinocchio's pass."""
+    tick = controller._tick
+    tick.q[:], tick.v[:] = q, v
+    pin.jacobianCenterOfMass(controller.robot.model, controller.robot.data, tick.q, False)
+
+
+STATES = 12
+
+
+@pytest.mark.parametrize("closed_form", [False, True])
+def test_support_is_the_reference(robot, stance_q, closed_form):
+    controller = make_controller(robot, closed_form)
+    rng = np.random.default_rng(1)
+    b = controller._tick.buffers
+    for _ in range(STATES):
+        q, v = random_state(robot, stance_q, rng)
+        for layout in controller.layouts:
+            pass_of(controller, q, v)
+            excess = support(controller._tick.ctx, layout.index, True)
+            points, jacobian, soles, com, com_vel = ref.contact_kinematics(robot, q, v)
+            np.testing.assert_allclose(b["points"], points, atol=1e-12)
+            np.testing.assert_allclose(b["contact_jacobian"], jacobian, atol=1e-12)
+            np.testing.assert_allclose(b["soles"], soles, atol=1e-12)
+            np.testing.assert_allclose(b["com"], com, atol=1e-12)
+            np.testing.assert_allclose(b["com_vel"], com_vel, atol=1e-12)
+            centre = soles[layout.feet].mean(axis=0)
+            np.testing.assert_allclose(b["support_centre"], centre, atol=1e-12)
+            local = points[layout.points] - centre
+            request = controller._tick.views[layout.index].request
+            np.testing.assert_allclose(request.contact_points, local, atol=1e-12)
+            com_local = com - centre
+            omega = np.sqrt(GRAVITY / (com_local[2] - local[:, 2].mean()))
+            capture = com_local[:2] + com_vel[:2] / omega
+            region = ref.project_cop(local[:, :2], capture, closed_form, 0.01)
+            assert excess == pytest.approx(np.linalg.norm(capture - region), abs=1e-12)
+
+
+@pytest.mark.parametrize("closed_form", [False, True])
+def test_balance_is_eqs_17_to_19(robot, stance_q, closed_form):
+    controller = make_controller(robot, closed_form)
+    tick, rng = controller._tick, np.random.default_rng(2)
+    settings = controller.settings
+    limited_seen = 0
+    for _ in range(STATES):
+        q, v = random_state(robot, stance_q, rng)
+        v[:3] *= 3.0  # fast enough that the CoP leaves its region now and then
+        for layout in controller.layouts:
+            pass_of(controller, q, v)
+            support(tick.ctx, layout.index, True)
+            limited = balance(tick.ctx, layout.index, 0.83)
+            b, view = tick.buffers, tick.views[layout.index]
+            com_local = b["com"] - b["support_centre"]
+            f_u, gaf, cop, cop_des = ref.balance_law(
+                com_local, b["com_vel"], np.array([0.0, 0.0, 0.83]), robot.total_mass,
+                settings.gains.kp, settings.gains.kd, view.request.contact_points[:, :2],
+                closed_form, settings.cop_margin,
+            )  # fmt: skip
+            np.testing.assert_allclose(b["f_u"], f_u, rtol=1e-12, atol=1e-9)
+            np.testing.assert_allclose(b["cop_unlimited"], cop, atol=1e-12)
+            np.testing.assert_allclose(b["cop_des"], cop_des, atol=1e-12)
+            np.testing.assert_allclose(b["gaf_des"], gaf, rtol=1e-10, atol=1e-8)
+            assert limited == bool(np.any(np.abs(cop_des - cop) > 1e-12))
+            np.testing.assert_allclose(b["cop_des_world"], cop_des + b["support_centre"][:2])
+            # (18): the line of the GAF through the CoM meets the ground at the desired CoP.
+            line = com_local[:2] - com_local[2] * b["gaf_des"][:2] / b["gaf_des"][2]
+            np.testing.assert_allclose(line, b["cop_des"], atol=1e-12)
+            limited_seen += limited
+    assert limited_seen > 5  # the limit was exercised
+
+
+def swing_target(robot, foot: int, rng) -> SwingTarget:
+    """A target a few centimetres from the sole, moving, turned a little."""
+    sole = robot.data.oMf[robot.sole_frames[foot]]
+    return SwingTarget(
+        position=sole.translation + rng.normal(scale=0.03, size=3),
+        velocity=rng.normal(scale=0.2, size=3),
+        rotation=pin.exp3(rng.normal(scale=0.05, size=3)),
+        acceleration=rng.normal(scale=1.0, size=3),
+    )
+
+
+@pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
+def test_posture_and_map_are_the_reference(robot, stance_q, gains):
+    """Attitude PD, swing PD with its gravity and saturation, pelvis and trunk holds, and
+    eq. (16)'s map with the swing leg's columns zeroed, in every layout."""
+    controller = make_controller(robot, False, gains)
+    tick, rng = controller._tick, np.random.default_rng(3)
+    n_a = len(robot.actuated_v)
+    torso = robot.torso_joint_rows
+    swings = 0
+    for _ in range(STATES):
+        q, v = random_state(robot, stance_q, rng)
+        for layout in controller.layouts:
+            pass_of(controller, q, v)
+            s = layout.index
+            support(tick.ctx, s, True)
+            _, jacobian, _, _, _ = ref.contact_kinematics(robot, q, v)
+            yaw = [np.arctan2(*robot.data.oMf[f].rotation[[1, 0], 0]) for f in robot.sole_frames]
+            heading = np.arctan2(np.sin(yaw)[layout.feet].sum(), np.cos(yaw)[layout.feet].sum())
+            target = swing_target(robot, max(layout.swing, 0), rng)
+            tick.dynamics_pass(mass_matrix=True)
+            joint_q, joint_v = q[robot.actuated_q], v[robot.actuated_v]
+            posture(
+                tick.ctx, s, target.position, target.velocity, target.acceleration,
+                target.rotation, joint_q, joint_v,
+            )  # fmt: skip
+            b = tick.buffers
+            extra = np.zeros(n_a)
+            extra[torso] = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
+            superimposed = np.zeros(n_a)
+            if layout.swing >= 0:
+                swings += 1
+                rows, leg_v = (
+                    robot.leg_rows[layout.swing],
+                    robot.actuated_v[robot.leg_rows[layout.swing]],
+                )
+                pd = ref.swing_pd(robot, q, v, layout.swing, target, gains)
+                gravity = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)
+                base = extra[rows] + gravity[leg_v] - robot.damping[rows] * joint_v[rows]
+                bounds = [
+                    ((lim - b_) / e if e > 0 else (-lim - b_) / e)
+                    for b_, e, lim in zip(base, pd, robot.effort_limit[rows], strict=True)
+                    if e != 0.0
+                ]
+                scale = min([1.0, *(max(x, 0.0) for x in bounds)])
+                extra[rows] = gravity[leg_v] + extra[rows] + scale * pd
+                stance_rows = robot.leg_rows[layout.stance]
+                extra[stance_rows] += ref.pelvis_hold(robot, v, layout.stance, heading, 150.0, 12.0)
+                superimposed[torso] = -300.0 * joint_q[torso] - 20.0 * joint_v[torso]
+            np.testing.assert_allclose(b["extra"], extra, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(b["superimposed"], superimposed, atol=1e-12)
+            expected_map = -jacobian[np.ravel(3 * layout.points[:, None] + np.arange(3))][
+                :, robot.actuated_v
+            ].T
+            expected_map[layout.zero_v[robot.actuated_v]] = 0.0
+            request = tick.views[s].request
+            np.testing.assert_allclose(request.torque_map.force_to_torque, expected_map, atol=1e-12)
+            np.testing.assert_allclose(
+                request.torque_map.tau_bias, extra - robot.damping * joint_v, rtol=1e-9, atol=1e-9
+            )
+            forces = rng.normal(scale=100.0, size=(len(layout.points), 3))
+            torques(tick.ctx, s, forces)
+            commanded = request.torque_map.tau_bias + expected_map @ forces.ravel() + superimposed
+            np.testing.assert_allclose(b["tau_commanded"], commanded, rtol=1e-9, atol=1e-8)
+            limit = robot.effort_limit
+            np.testing.assert_array_equal(b["tau"], np.clip(b["tau_commanded"], -limit, limit))
+    assert swings == 2 * STATES
+
+
+def test_a_step_runs_through_every_layout_on_the_one_tick():
+    """A push that needs a step: the ticks use the double support, the released foot's
+    layout, the swing's, and the double support again, each on the same kernels, and the
+    output names the layout's feet and phase."""
+    from pathlib import Path
+
+    from wbc.config.scenario import DistributionKind, load_scenario
+    from wbc.runner.run import make_setup, normal_forces
+
+    path = Path(__file__).resolve().parents[1] / "scenarios" / "side_push_step.yaml"
+    scenario = load_scenario(path).model_copy(update={"duration": 2.2})
+    setup = make_setup(scenario, path.parent, DistributionKind.QP)
+    robot, controller, plant = setup.robot, setup.controller, setup.plant
+    seen = []
+    for _ in range(round(scenario.duration / scenario.control_period)):
+        reading = plant.read_sensors()
+        contact, _ = plant.contacts()
+        out = controller.step(reading, normal_forces(contact, robot))
+        key = (out.phase, out.supporting)
+        if not seen or seen[-1] != key:
+            seen.append(key)
+        plant.apply(out.tau, reading.time)
+        plant.step(scenario.physics_substeps)
+    both = (Phase.DOUBLE_SUPPORT, robot.foot_names)
+    kept = (Phase.DOUBLE_SUPPORT, ("right",))
+    swing = (Phase.RIGHT_SUPPORT, ("right",))
+    assert seen[:4] == [both, kept, swing, both], seen
