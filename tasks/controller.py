@@ -23,7 +23,7 @@ from tasks.balance import GRAVITY, BalanceCommand, BalanceGains
 from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingState, SwingTarget
 from tasks.support import SupportLayout, support_layouts
-from tasks.tick import MIN_COM_HEIGHT, Tick, balance, command, posture, support, torques
+from tasks.tick import BALANCE, MIN_COM_HEIGHT, POSTURE, Tick, command, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.types import DistributionRequest, ForceDistribution
 from wbc.model.robot_model import RobotModel
@@ -225,16 +225,20 @@ class DisturbanceRejectionController:
         target = None
         if layout.swing < 0:
             limited = command(
-                ctx, s, com_des_height, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR, _NO_ROTATION,
-                reading.joint_position, reading.joint_velocity,
+                ctx, s, com_des_height, BALANCE | POSTURE, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR,
+                _NO_ROTATION, reading.joint_position, reading.joint_velocity,
             )  # fmt: skip
         else:
-            limited = balance(ctx, s, com_des_height)
+            limited = command(
+                ctx, s, com_des_height, BALANCE, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR,
+                _NO_ROTATION, reading.joint_position, reading.joint_velocity,
+            )  # fmt: skip
             target = self._swing_target(layout, now)
             tick.dynamics_pass(self._inertia_shaped)
-            posture(
-                ctx, s, target.position, target.velocity, target.acceleration, target.rotation,
-                reading.joint_position, reading.joint_velocity,
+            command(
+                ctx, s, com_des_height, POSTURE, target.position, target.velocity,
+                target.acceleration, target.rotation, reading.joint_position,
+                reading.joint_velocity,
             )  # fmt: skip
         if clock is not None:
             clock.append(time.perf_counter_ns())

@@ -108,7 +108,9 @@ def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
     the margin empties it. For the rare hull whose edge vanishes once shrunk, where
     `offset_ring`'s vertex offsets no longer give the erosion."""
     m = polygon.shape[0]
-    ring = polygon[:, 0:2].copy()
+    ring = np.empty((m, 2))
+    for i in range(m):
+        ring[i, 0], ring[i, 1] = polygon[i, 0], polygon[i, 1]
     n = m
     for e in range(m):
         nx, ny, b = polygon[e, 2], polygon[e, 3], polygon[e, 4] - margin
@@ -119,7 +121,7 @@ def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
             sa = nx * ring[i, 0] + ny * ring[i, 1] - b
             sb = nx * ring[j, 0] + ny * ring[j, 1] - b
             if sa <= 0.0:
-                out[count] = ring[i]
+                out[count, 0], out[count, 1] = ring[i, 0], ring[i, 1]
                 count += 1
             if (sa <= 0.0) != (sb <= 0.0):
                 t = sa / (sa - sb)

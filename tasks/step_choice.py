@@ -22,7 +22,7 @@ import numpy as np
 
 from tasks import cop_region
 from tasks.cop_region import project_cop
-from tasks.swing import capture_point, landing_point, predict_lipm
+from tasks.swing import _landing, _lipm
 from wbc import kernel_cache
 from wbc.distribution.hull import monotone_chain
 
@@ -107,7 +107,10 @@ def step_choice_gaps(
         kept sole and the landed one, keeping a, then b. Their lengths are the distances.
     """
     gaps = np.zeros((4, 2))
-    capture = capture_point(com_xy, com_vel_xy, omega)
+    x, y, vx, vy = com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1]
+    capture = np.empty(2)
+    capture[0], capture[1] = x + vx / omega, y + vy / omega
+    n = numbers
     for i in range(2):
         if i == 0:
             kept, centre, yaw = points_a, centre_a, yaw_a
@@ -116,34 +119,26 @@ def step_choice_gaps(
             kept, centre, yaw = points_b, centre_b, yaw_b
             swing, swing_centre, swing_yaw = points_a, centre_a, yaw_a
         # The CoP held on the kept sole at the point nearest the capture point.
-        x, y = _projection(kept, capture, False, 0.0)
-        gaps[i, 0], gaps[i, 1] = capture[0] - x, capture[1] - y
-        com_td, vel_td = predict_lipm(
-            com_xy, com_vel_xy, np.array((x, y)), omega, numbers.swing_time
-        )
+        p_x, p_y = _projection(kept, capture, False, 0.0)
+        gaps[i, 0], gaps[i, 1] = capture[0] - p_x, capture[1] - p_y
+        x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, p_x, p_y, omega, n.swing_time)
         side = -1.0 if i == 0 else 1.0  # +1: the swing foot is the kept one's left (feet[0])
-        landing, _ = landing_point(
-            com_td,
-            vel_td,
-            omega,
-            centre,
-            yaw,
-            side,
-            numbers.landing_margin,
-            numbers.max_step_from_com,
-            numbers.min_lateral_gap,
-            numbers.max_reach,
-            numbers.may_cross,
-            numbers.clearance,
-        )
+        landing = np.empty(2)
+        landing[0], landing[1], _ = _landing(
+            x_td, y_td, vx_td, vy_td, omega, centre[0], centre[1], yaw, side,
+            n.landing_margin, n.max_step_from_com, n.min_lateral_gap, n.max_reach,
+            n.may_cross, n.clearance,
+        )  # fmt: skip
         landed = landed_sole(landing, swing, swing_centre, yaw - swing_yaw)
         k = kept.shape[0]
         points = np.empty((k + landed.shape[0], 2))
-        points[:k] = kept
-        points[k:] = landed
-        capture_td = capture_point(com_td, vel_td, omega)
-        x, y = _projection(points, capture_td, closed_form, margin)
-        gaps[2 + i, 0], gaps[2 + i, 1] = capture_td[0] - x, capture_td[1] - y
+        for j in range(points.shape[0]):
+            source, row = (kept, j) if j < k else (landed, j - k)
+            points[j, 0], points[j, 1] = source[row, 0], source[row, 1]
+        capture_td = np.empty(2)
+        capture_td[0], capture_td[1] = x_td + vx_td / omega, y_td + vy_td / omega
+        p_x, p_y = _projection(points, capture_td, closed_form, margin)
+        gaps[2 + i, 0], gaps[2 + i, 1] = capture_td[0] - p_x, capture_td[1] - p_y
     return gaps
 
 
@@ -183,7 +178,7 @@ CALLEE_FILES = tuple(
     sorted(
         {
             Path(inspect.getfile(kernel.py_func)).resolve()
-            for kernel in (monotone_chain, project_cop, landing_point)
+            for kernel in (monotone_chain, project_cop, _landing)
         }
         | set(cop_region.CALLEE_FILES)
     )

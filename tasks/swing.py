@@ -82,6 +82,20 @@ class FootGuard:
 
 
 @numba.njit(cache=True)
+def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float, float]:
+    """`guard_target` on scalars: the target (tx, ty) kept at least `min_lateral_gap` on
+    the swing side of the stance foot (sx, sy), heading `yaw`, and within `max_reach`."""
+    c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
+    along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
+    across = side * min(max(side * across, min_lateral_gap), max_reach)
+    if math.hypot(along, across) > max_reach:
+        # Shorten the step along the stance foot's axis first, keeping the gap.
+        shortened = math.sqrt(max(max_reach**2 - across**2, 0.0))
+        along = 0.0 if along == 0.0 else math.copysign(shortened, along)
+    return sx + along * c - across * s, sy + along * s + across * c
+
+
+@numba.njit(cache=True)
 def guard_target(
     target_xy: np.ndarray,
     stance_xy: np.ndarray,
@@ -91,37 +105,30 @@ def guard_target(
     max_reach: float,
 ) -> np.ndarray:
     """`FootGuard.apply` with the guard's two numbers [m]."""
-    forward, left, along, across = _in_stance_frame(target_xy, stance_xy, stance_yaw)
-    across = swing_side * min(max(swing_side * across, min_lateral_gap), max_reach)
-    rel = along * forward + across * left
-    if math.hypot(rel[0], rel[1]) > max_reach:
-        # Shorten the step along the stance foot's axis first, keeping the gap.
-        along = np.sign(along) * math.sqrt(max(max_reach**2 - across**2, 0.0))
-        rel = along * forward + across * left
-    return stance_xy + rel
+    out = np.empty(2)
+    out[0], out[1] = _guard(
+        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
+        min_lateral_gap, max_reach,
+    )  # fmt: skip
+    return out
 
 
-@numba.njit(cache=True)
-def _in_stance_frame(
-    target_xy: np.ndarray, stance_xy: np.ndarray, stance_yaw: float
-) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """The stance foot's forward and left axes, and the target's coordinates along them
-    relative to the stance sole [m]."""
-    forward, left = stance_frame(stance_yaw)
-    rel = target_xy - stance_xy
-    return forward, left, _dot(rel, forward), _dot(rel, left)
-
-
-@numba.njit(cache=True)
-def _dot(a: np.ndarray, b: np.ndarray) -> float:
-    """a . b of two 2-vectors."""
-    return a[0] * b[0] + a[1] * b[1]
-
-
-@numba.njit(cache=True)
 def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> np.ndarray:
     """Instantaneous capture point of the LIPM, x_C + v / omega (world) [m]."""
     return com_xy + com_vel_xy / omega
+
+
+@numba.njit(cache=True)
+def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, float]:
+    """`predict_lipm` on scalars: (x, y, vx, vy) after `horizon` with the CoP at (px, py)."""
+    c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
+    rx, ry = x - px, y - py
+    return (
+        px + rx * c + vx / omega * s,
+        py + ry * c + vy / omega * s,
+        rx * omega * s + vx * c,
+        ry * omega * s + vy * c,
+    )
 
 
 @numba.njit(cache=True)
@@ -132,10 +139,10 @@ def predict_lipm(
 
     x'' = omega^2 (x - p): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t).
     """
-    rel = com_xy - cop_xy
-    c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
-    position = cop_xy + rel * c + com_vel_xy / omega * s
-    velocity = rel * omega * s + com_vel_xy * c
+    position, velocity = np.empty(2), np.empty(2)
+    position[0], position[1], velocity[0], velocity[1] = _lipm(
+        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], omega, horizon
+    )
     return position, velocity
 
 
@@ -210,13 +217,6 @@ class CrossoverRule:
             )
 
 
-@numba.njit(cache=True)
-def stance_frame(stance_yaw: float) -> tuple[np.ndarray, np.ndarray]:
-    """Unit forward and left axes of a foot with yaw `stance_yaw` (world, horizontal)."""
-    c, s = math.cos(stance_yaw), math.sin(stance_yaw)
-    return np.array([c, s]), np.array([-s, c])
-
-
 def place_foot(
     target_xy: np.ndarray,
     stance_xy: np.ndarray,
@@ -253,6 +253,26 @@ def guard_numbers(
 
 
 @numba.njit(cache=True)
+def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
+    """`guarded_touchdown` on scalars: (x, y, crosses)."""
+    c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
+    along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
+    crosses = side * across < min_lateral_gap
+    if crosses and (not may_cross or along < -clearance):
+        # Crossing behind the stance leg needs more hip extension than it has: clamp.
+        x, y = _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach)
+        return x, y, False
+    if crosses:
+        along = max(along, clearance)
+    else:
+        across = side * min(side * across, max_reach)
+    distance = math.hypot(along, across)
+    if distance > max_reach:
+        along, across = along * (max_reach / distance), across * (max_reach / distance)
+    return sx + along * c - across * s, sy + along * s + across * c, crosses
+
+
+@numba.njit(cache=True)
 def guarded_touchdown(
     target_xy: np.ndarray,
     stance_xy: np.ndarray,
@@ -265,23 +285,28 @@ def guarded_touchdown(
 ) -> tuple[np.ndarray, bool]:
     """`place_foot` with the guard's numbers and the crossover rule's clearance (used
     only if `may_cross`) [m]."""
-    forward, left, along, across = _in_stance_frame(target_xy, stance_xy, stance_yaw)
-    crosses = swing_side * across < min_lateral_gap
-    if crosses and (not may_cross or along < -clearance):
-        # Crossing behind the stance leg needs more hip extension than it has: clamp.
-        guarded = guard_target(
-            target_xy, stance_xy, stance_yaw, swing_side, min_lateral_gap, max_reach
-        )
-        return guarded, False
-    if crosses:
-        along = max(along, clearance)
-    else:
-        across = swing_side * min(swing_side * across, max_reach)
-    rel = along * forward + across * left
-    distance = math.hypot(rel[0], rel[1])
-    if distance > max_reach:
-        rel = rel * (max_reach / distance)
-    return stance_xy + rel, crosses
+    out = np.empty(2)
+    out[0], out[1], crosses = _guarded(
+        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
+        min_lateral_gap, max_reach, may_cross, clearance,
+    )  # fmt: skip
+    return out, crosses
+
+
+@numba.njit(cache=True)
+def _landing(
+    x, y, vx, vy, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
+    min_lateral_gap, max_reach, may_cross, clearance,
+):  # fmt: skip
+    """`landing_point` on scalars: (x, y, crosses)."""
+    speed = max(math.hypot(vx, vy), 0.1)
+    tx = x + vx / omega + landing_margin * vx / speed
+    ty = y + vy / omega + landing_margin * vy / speed
+    distance = math.hypot(tx - x, ty - y)
+    if distance > max_step_from_com:
+        tx = x + (tx - x) * (max_step_from_com / distance)
+        ty = y + (ty - y) * (max_step_from_com / distance)
+    return _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
 
 
 @numba.njit(cache=True)
@@ -307,22 +332,13 @@ def landing_point(
     margin front or back, and the CoM then rested on the wide new hull's edge. Then at
     most `max_step_from_com` from the CoM, and guarded (`guarded_touchdown`).
     """
-    direction = com_vel_xy / max(math.hypot(com_vel_xy[0], com_vel_xy[1]), 0.1)
-    target = capture_point(com_xy, com_vel_xy, omega) + landing_margin * direction
-    rel = target - com_xy
-    distance = math.hypot(rel[0], rel[1])
-    if distance > max_step_from_com:
-        target = com_xy + rel * (max_step_from_com / distance)
-    return guarded_touchdown(
-        target,
-        stance_xy,
-        stance_yaw,
-        swing_side,
-        min_lateral_gap,
-        max_reach,
-        may_cross,
-        clearance,
-    )
+    out = np.empty(2)
+    out[0], out[1], crosses = _landing(
+        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], omega, stance_xy[0], stance_xy[1],
+        stance_yaw, swing_side, landing_margin, max_step_from_com, min_lateral_gap, max_reach,
+        may_cross, clearance,
+    )  # fmt: skip
+    return out, crosses
 
 
 @numba.njit(cache=True)
@@ -334,32 +350,52 @@ def min_jerk_path(
     stance_yaw: float,
     crossing: bool,
     lateral_delay: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> np.ndarray:
     """Horizontal reference from `start` to `target` by a minimum-jerk phase in time:
-    position, velocity, acceleration (world) [m], [m/s], [m/s^2].
+    (3, 2) rows position, velocity, acceleration (world) [m], [m/s], [m/s^2].
 
     Starts and ends at rest. A `crossing` foot moves forward first and sideways later
     (its lateral blend starts at `lateral_delay` of the swing), so it passes ahead of
-    the stance foot; the axes are the stance foot's (`stance_frame`).
+    the stance foot; the axes are the stance foot's.
     """
     phase = elapsed / duration
-    delta = target - start
+    dx, dy = target[0] - start[0], target[1] - start[1]
+    out = np.empty((3, 2))
     if crossing:
-        forward, left = stance_frame(stance_yaw)
-        d_along, d_across = _dot(delta, forward), _dot(delta, left)
+        c, s = math.cos(stance_yaw), math.sin(stance_yaw)  # forward (c, s), left (-s, c)
+        d_along, d_across = dx * c + dy * s, -dx * s + dy * c
         # Both blends are functions of (phase - offset) / (1 - delay): the same chain-rule
         # scale 1 / (1 - delay) per derivative.
         stretch = 1.0 - lateral_delay
         along = min_jerk(phase / stretch)
         across = min_jerk((phase - lateral_delay) / stretch)
-        terms = [
-            (along[n] * d_along * forward + across[n] * d_across * left) / stretch**n
-            for n in range(3)
-        ]
+        for n in range(3):
+            a, b = along[n] * d_along / stretch**n, across[n] * d_across / stretch**n
+            out[n, 0], out[n, 1] = a * c - b * s, a * s + b * c
     else:
         sigma = min_jerk(phase)
-        terms = [sigma[n] * delta for n in range(3)]
-    return start + terms[0], terms[1] / duration, terms[2] / duration**2
+        for n in range(3):
+            out[n, 0], out[n, 1] = sigma[n] * dx, sigma[n] * dy
+    out[0, 0] += start[0]
+    out[0, 1] += start[1]
+    for i in range(2):
+        out[1, i] /= duration
+        out[2, i] /= duration**2
+    return out
+
+
+@numba.njit(cache=True)
+def _touchdown(
+    x, y, vx, vy, px, py, com_height, remaining, sx, sy, yaw, side, landing_margin,
+    max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
+):  # fmt: skip
+    """`touchdown_point` on scalars: (x, y, crosses)."""
+    omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
+    x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, px, py, omega, remaining)
+    return _landing(
+        x_td, y_td, vx_td, vy_td, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
+        min_lateral_gap, max_reach, may_cross, clearance,
+    )  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -383,22 +419,13 @@ def touchdown_point(
     (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
     CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
     `landing_point` for that CoM state (`capture_point_swing`)."""
-    omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
-    com_td, vel_td = predict_lipm(com_xy, com_vel_xy, cop_xy, omega, remaining)
-    return landing_point(
-        com_td,
-        vel_td,
-        omega,
-        stance_xy,
-        stance_yaw,
-        swing_side,
-        landing_margin,
-        max_step_from_com,
-        min_lateral_gap,
-        max_reach,
-        may_cross,
-        clearance,
-    )
+    out = np.empty(2)
+    out[0], out[1], crosses = _touchdown(
+        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], com_height,
+        remaining, stance_xy[0], stance_xy[1], stance_yaw, swing_side, landing_margin,
+        max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
+    )  # fmt: skip
+    return out, crosses
 
 
 @numba.njit(cache=True)
@@ -451,50 +478,32 @@ def capture_point_swing(
         acceleration (3,) and rotation (3, 3), upright at `stance_yaw`.
     """
     swing_time, apex, landing_depth, descent_speed = swing_law
+    target = np.empty(2)
     if planned.shape[0] == 0:
-        target, crossing_now = touchdown_point(
-            com_xy,
-            com_vel_xy,
-            cop_xy,
-            com_height,
-            max(swing_time - elapsed, 0.0),
-            stance_xy,
-            stance_yaw,
-            swing_side,
-            landing_margin,
-            max_step_from_com,
-            min_lateral_gap,
-            max_reach,
-            may_cross,
-            clearance,
-        )
+        target[0], target[1], crossing_now = _touchdown(
+            com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1],
+            com_height, max(swing_time - elapsed, 0.0), stance_xy[0], stance_xy[1], stance_yaw,
+            swing_side, landing_margin, max_step_from_com, min_lateral_gap, max_reach,
+            may_cross, clearance,
+        )  # fmt: skip
         crosses = crosses or crossing_now
     else:
-        target = planned
+        target[0], target[1] = planned[0], planned[1]
     position, velocity, acceleration = np.empty(3), np.empty(3), np.empty(3)
     if elapsed < swing_time:
         crossing = crosses and may_cross
-        reference, reference_vel, reference_acc = min_jerk_path(
-            lift_off_xy,
-            target,
-            elapsed,
-            swing_time,
-            stance_yaw,
-            crossing,
-            lateral_delay if crossing else 0.0,
-        )
+        delay = lateral_delay if crossing else 0.0
+        path = min_jerk_path(lift_off_xy, target, elapsed, swing_time, stance_yaw, crossing, delay)
         z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, landing_depth)
         for i in range(2):
-            position[i], velocity[i], acceleration[i] = (
-                reference[i],
-                reference_vel[i],
-                reference_acc[i],
-            )
+            position[i], velocity[i], acceleration[i] = path[0, i], path[1, i], path[2, i]
     else:  # held over the target, pressed down
         z, z_vel, z_acc = -(landing_depth + descent_speed * sinking), -descent_speed, 0.0
         for i in range(2):
             position[i], velocity[i], acceleration[i] = target[i], 0.0, 0.0
     position[2], velocity[2], acceleration[2] = ground_z + z, z_vel, z_acc
     c, s = math.cos(stance_yaw), math.sin(stance_yaw)  # `yaw_rotation`
-    rotation = np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
+    rotation = np.zeros((3, 3))
+    rotation[0, 0], rotation[0, 1], rotation[1, 0], rotation[1, 1] = c, -s, s, c
+    rotation[2, 2] = 1.0
     return target, crosses, position, velocity, acceleration, rotation

@@ -39,6 +39,38 @@ def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> 
 
 
 @numba.njit(cache=True)
+def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b, a (n, n), b (n, m): Gaussian elimination with partial pivoting on
+    copies (for the few small systems here; LAPACK through numpy costs seconds of compile
+    time and nothing at run time for n <= 6)."""
+    n, m = b.shape
+    u, x = a.copy(), b.copy()
+    for col in range(n):
+        pivot = col
+        for r in range(col + 1, n):
+            if abs(u[r, col]) > abs(u[pivot, col]):
+                pivot = r
+        if pivot != col:
+            for c in range(n):
+                u[col, c], u[pivot, c] = u[pivot, c], u[col, c]
+            for c in range(m):
+                x[col, c], x[pivot, c] = x[pivot, c], x[col, c]
+        for r in range(col + 1, n):
+            factor = u[r, col] / u[col, col]
+            for c in range(col, n):
+                u[r, c] -= factor * u[col, c]
+            for c in range(m):
+                x[r, c] -= factor * x[col, c]
+    for col in range(n - 1, -1, -1):
+        for c in range(m):
+            total = x[col, c]
+            for k in range(col + 1, n):
+                total -= u[col, k] * x[k, c]
+            x[col, c] = total / u[col, col]
+    return x
+
+
+@numba.njit(cache=True)
 def inertia_shaped(
     jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
 ) -> np.ndarray:
@@ -50,12 +82,30 @@ def inertia_shaped(
         leg_mass_matrix: (n_leg, n_leg) the leg's block of M (fixed hip).
         acc: (6,) desired sole acceleration [m/s^2, rad/s^2].
     """
-    shaped = jacobian_leg @ np.linalg.solve(leg_mass_matrix, jacobian_leg.T.copy())
+    n = jacobian_leg.shape[1]
+    jt = np.empty((n, 6))
+    for r in range(6):
+        for c in range(n):
+            jt[c, r] = jacobian_leg[r, c]
+    inverse_mass_jt = solve(leg_mass_matrix, jt)  # M^-1 J^T
+    shaped = np.zeros((6, 6))
+    for r in range(6):
+        for c in range(6):
+            for k in range(n):
+                shaped[r, c] += jacobian_leg[r, k] * inverse_mass_jt[k, c]
     for i in range(3):
         shaped[i, i] += 1.0 / max_mass
         shaped[3 + i, 3 + i] += 1.0 / (max_mass * 0.01)
-    # Lambda a without forming Lambda: one LAPACK solve with a as its right side.
-    return jacobian_leg.T.copy() @ np.linalg.solve(shaped, acc)
+    rhs = np.empty((6, 1))
+    for r in range(6):
+        rhs[r, 0] = acc[r]
+    # Lambda a without forming Lambda: one solve with a as its right side.
+    shaped_acc = solve(shaped, rhs)
+    out = np.zeros(n)
+    for c in range(n):
+        for r in range(6):
+            out[c] += jacobian_leg[r, c] * shaped_acc[r, 0]
+    return out
 
 
 @numba.njit(cache=True)
@@ -86,12 +136,20 @@ def pelvis_yaw_torques(
     for j in range(3):
         omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
     moment_z = proportional - kd * omega_z
-    wrench = np.zeros(6)
+    wrench = np.zeros((6, 1))
     for i in range(3):
-        wrench[3 + i] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
-    base_columns = np.ascontiguousarray(sole_jacobian[:, :6].T)
-    return -(sole_jacobian[:, leg_v].T @ np.linalg.solve(base_columns, wrench))
+        wrench[3 + i, 0] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
+    base_columns_t = np.empty((6, 6))
+    for r in range(6):
+        for c in range(6):
+            base_columns_t[c, r] = sole_jacobian[r, c]
+    dual = solve(base_columns_t, wrench)  # J_fb^-T W_b
+    out = np.zeros(leg_v.shape[0])
+    for n in range(leg_v.shape[0]):
+        for r in range(6):
+            out[n] -= sole_jacobian[r, leg_v[n]] * dual[r, 0]
+    return out
 
 
-KERNELS = (saturation_scale, inertia_shaped, pelvis_yaw_torques)
+KERNELS = (saturation_scale, solve, inertia_shaped, pelvis_yaw_torques)
 """The compiled kernels of this module (they call none elsewhere)."""

@@ -9,12 +9,12 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    relative to it, the support polygon, and how far the LIPM capture point lies from the
    CoP region (the step gate). Called again with kinematics=False when the decisions
    change the support within the tick.
-2. `command(ctx, s, ...)` = `balance` then `posture`: eqs. (17)-(19) with the CoP limited
-   to its region; the torso attitude PD (III-A), the swing leg's PD with its gravity and
-   the pelvis and trunk holds (III-B) when layout s has a swing foot; eq. (16)'s map
-   -J_S^T (the swing leg's columns zeroed) and its bias with the damping of eq. (10).
-   In single support the swing target needs the desired CoP, so the tick calls
-   `balance`, computes the target, then `posture`.
+2. `command(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region (BALANCE);
+   the torso attitude PD (III-A), the swing leg's PD with its gravity and the pelvis and
+   trunk holds (III-B) when layout s has a swing foot, and eq. (16)'s map -J_S^T (the
+   swing leg's columns zeroed) with its bias and the damping of eq. (10) (POSTURE). In
+   single support the swing target needs the desired CoP: the tick asks for BALANCE,
+   computes the target, then asks for POSTURE.
 3. `torques(ctx, s, forces)`: eq. (16) for the distribution's forces, the trunk hold
    added, clipped to the effort limits.
 
@@ -37,7 +37,7 @@ import pinocchio as pin
 from numba.experimental import structref
 
 from tasks import cop_region
-from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
+from tasks.attitude import _attitude_torques, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.cop_region import project_cop
 from tasks.support import SupportLayout
@@ -81,8 +81,8 @@ class TickContext(KernelContext):
     - layouts (tasks/support.py): `layout_points`, `layout_feet` (per layout),
       `layout_centre_weights` (L, F), `layout_zero_v` (L, nv), `layout_swing`,
       `layout_stance`, `layout_m` (L,) (the polygon's vertex count, written);
-      per layout `points_local` (k, 3), `hull` (k,), `polygon` (k, 5) and
-      `force_to_torque` (n_a, 3 k), written.
+      per layout `points_local` (k, 3), their x, y `points_xy` (k, 2), `hull` (k,),
+      `polygon` (k, 5) and `force_to_torque` (n_a, 3 k), written.
     - the tick: `v`; `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
       (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
       `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
@@ -99,7 +99,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "sole_rotations torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v "
     "leg_rows damping effort_limit balance_kp balance_kd mass attitude closed_form_region "
     "cop_margin swing trunk pelvis layout_points layout_feet layout_centre_weights "
-    "layout_zero_v layout_swing layout_stance layout_m points_local hull polygon "
+    "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
     "superimposed tau_bias tau_commanded tau"
@@ -111,39 +111,6 @@ structref.define_proxy(TickContext, TickContextType, FIELDS)
 def bind_tick(*fields):
     """The `TickContext` of `fields`, in the order of `FIELDS` (a cached constructor)."""
     return TickContext(*fields)
-
-
-@numba.njit(cache=True)
-def _support(ctx, s: int) -> float:
-    """Layout s's support (module docstring, step 1); the capture point's distance from
-    its CoP region [m]."""
-    index, weights = ctx.layout_points[s], ctx.layout_centre_weights[s]
-    soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
-    local = ctx.points_local[s]
-    centre[:] = 0.0
-    for f in range(soles.shape[0]):
-        for i in range(3):
-            centre[i] += weights[f] * soles[f, i]
-    k = index.shape[0]
-    mean_height = 0.0
-    for n in range(k):
-        for i in range(3):
-            local[n, i] = points[index[n], i] - centre[i]
-        mean_height += local[n, 2] / k
-    for i in range(3):
-        com_local[i] = ctx.com[i] - centre[i]
-    xy = local[:, 0:2]
-    m = monotone_chain(xy, ctx.hull[s], ctx.polygon[s])
-    ctx.layout_m[s] = m
-    # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
-    # height above the points, against the region the balance law may put the CoP in.
-    omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
-    c_x = com_local[0] + ctx.com_vel[0] / omega
-    c_y = com_local[1] + ctx.com_vel[1] / omega
-    x, y = project_cop(
-        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, c_x, c_y
-    )
-    return math.hypot(c_x - x, c_y - y)
 
 
 @numba.njit(cache=True)
@@ -173,11 +140,38 @@ def support(ctx, s: int, kinematics: bool) -> float:
         )
         for i in range(3):
             ctx.com[i] = ctx.com_world[i]
-    return _support(ctx, s)
+    index, weights = ctx.layout_points[s], ctx.layout_centre_weights[s]
+    soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
+    local = ctx.points_local[s]
+    centre[:] = 0.0
+    for f in range(soles.shape[0]):
+        for i in range(3):
+            centre[i] += weights[f] * soles[f, i]
+    k = index.shape[0]
+    xy = ctx.points_xy[s]
+    mean_height = 0.0
+    for n in range(k):
+        for i in range(3):
+            local[n, i] = points[index[n], i] - centre[i]
+        xy[n, 0], xy[n, 1] = local[n, 0], local[n, 1]
+        mean_height += local[n, 2] / k
+    for i in range(3):
+        com_local[i] = ctx.com[i] - centre[i]
+    m = monotone_chain(xy, ctx.hull[s], ctx.polygon[s])
+    ctx.layout_m[s] = m
+    # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
+    # height above the points, against the region the balance law may put the CoP in.
+    omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
+    c_x = com_local[0] + ctx.com_vel[0] / omega
+    c_y = com_local[1] + ctx.com_vel[1] / omega
+    x, y = project_cop(
+        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, c_x, c_y
+    )
+    return math.hypot(c_x - x, c_y - y)
 
 
 @numba.njit(cache=True)
-def balance(ctx, s: int, com_des_height: float) -> bool:
+def _balance(ctx, s: int, com_des_height: float) -> bool:
     """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
     f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
     the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP.
@@ -191,7 +185,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     f_u, f_z, cop = gaf_and_cop(
         com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
     )
-    xy = ctx.points_local[s][:, 0:2]
+    xy = ctx.points_xy[s]
     p_x, p_y = project_cop(
         ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, cop[0], cop[1]
     )
@@ -241,15 +235,29 @@ def _rotation(placement: np.ndarray, in_joint: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
+    """log(R R_des^T) of two (3, 3) rotations, as a rotation vector (`rotation_vector`)."""
+    product = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for n in range(3):
+                product[i, j] += rotation[i, n] * desired[j, n]
+    return rotation_vector(product)
+
+
+@numba.njit(cache=True)
 def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, joint_velocity):
     """The swing leg's PD (tasks/swing_leg.py) towards the target, with the leg's gravity
     g(q) and the PD scaled as a whole to the effort limits (`saturation_scale`), into the
     leg's rows of `extra`."""
     leg_v, rows, v, extra = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v, ctx.extra
     jacobian = sole_jacobian(ctx, swing)
-    twist = jacobian @ v
+    twist = np.zeros(6)
+    for r in range(6):
+        for c in range(v.shape[0]):
+            twist[r] += jacobian[r, c] * v[c]
     sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
-    rot_error = rotation_vector(sole_rotation @ rotation.T)
+    rot_error = _rotation_error(sole_rotation, rotation)
     inertia, frequency, ratio, max_mass, kp, kd, kp_rot, kd_rot = ctx.swing
     n = leg_v.shape[0]
     jacobian_leg = np.empty((6, n))
@@ -270,7 +278,10 @@ def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, join
     if inertia:
         pd = inertia_shaped(jacobian_leg, symmetric_block(ctx.mass_matrix, leg_v), task, max_mass)
     else:
-        pd = jacobian_leg.T @ task
+        pd = np.zeros(n)
+        for c in range(n):
+            for r in range(6):
+                pd[c] += jacobian_leg[r, c] * task[r]
     base, limit = np.empty(n), np.empty(n)
     for j in range(n):
         a = rows[j]
@@ -283,7 +294,7 @@ def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, join
 
 
 @numba.njit(cache=True)
-def posture(
+def _posture(
     ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
 ):
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
@@ -303,7 +314,12 @@ def posture(
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
     feet = ctx.layout_feet[s]
-    heading = mean_angle(ctx.yaw[feet])
+    heading = ctx.yaw[feet[0]]
+    if feet.shape[0] > 1:  # `mean_angle` of the supporting soles' yaws
+        sin_sum, cos_sum = 0.0, 0.0
+        for f in feet:
+            sin_sum, cos_sum = sin_sum + math.sin(ctx.yaw[f]), cos_sum + math.cos(ctx.yaw[f])
+        heading = math.atan2(sin_sum, cos_sum)
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
@@ -326,9 +342,10 @@ def posture(
         if pelvis_on:
             stance = ctx.layout_stance[s]
             base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-            c, si = math.cos(heading), math.sin(heading)
-            upright = np.array(((c, -si, 0.0), (si, c, 0.0), (0.0, 0.0, 1.0)))  # yaw only
-            error = rotation_vector(base_rotation @ upright.T)
+            upright = np.zeros((3, 3))  # yaw only
+            upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(heading), math.cos(heading), 1.0
+            upright[1, 0], upright[0, 1] = math.sin(heading), -math.sin(heading)
+            error = _rotation_error(base_rotation, upright)
             hold = pelvis_yaw_torques(
                 sole_jacobian(ctx, stance), ctx.leg_v[stance], base_rotation, ctx.v[3:6],
                 -pelvis_kp * error[2], pelvis_kd,
@@ -347,15 +364,23 @@ def posture(
         ctx.tau_bias[a] = extra[a] - ctx.damping[a] * joint_velocity[a]
 
 
+BALANCE, POSTURE = 1, 2
+"""The parts of `command`: eqs. (17)-(19), then the posture and eq. (16)'s map."""
+
+
 @numba.njit(cache=True)
 def command(
-    ctx, s: int, com_des_height: float, position, velocity, acceleration, rotation,
+    ctx, s: int, com_des_height: float, parts: int, position, velocity, acceleration, rotation,
     joint_position, joint_velocity,
 ) -> bool:  # fmt: skip
-    """`balance` then `posture` in one call (a tick whose posture needs no swing target
-    computed between them); whether the CoP was limited."""
-    limited = balance(ctx, s, com_des_height)
-    posture(ctx, s, position, velocity, acceleration, rotation, joint_position, joint_velocity)
+    """Step 2 of the tick (module docstring) on layout s: the balance law (`_balance`) if
+    `parts` has BALANCE, then the posture and the map (`_posture`, towards the swing
+    target `position` .. `rotation`) if it has POSTURE; whether the CoP was limited."""
+    limited = False
+    if parts & BALANCE:
+        limited = _balance(ctx, s, com_des_height)
+    if parts & POSTURE:
+        _posture(ctx, s, position, velocity, acceleration, rotation, joint_position, joint_velocity)
     return limited
 
 
@@ -375,8 +400,9 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
         ctx.tau[a] = min(max(commanded, -limit), limit)
 
 
-KERNELS = (bind_tick, _support, support, balance, sole_jacobian, _rotation, _swing_leg)
-KERNELS += (posture, command, torques)
+KERNELS = (bind_tick, support, _balance, sole_jacobian, _rotation, _rotation_error)
+KERNELS += (_swing_leg, _posture)
+KERNELS += (command, torques)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(
@@ -484,6 +510,7 @@ class Tick:
         sizes = [len(layout.points) for layout in layouts]
         per_layout = {
             "points_local": tuple(np.zeros((size, 3)) for size in sizes),
+            "points_xy": tuple(np.zeros((size, 2)) for size in sizes),
             "hull": tuple(np.zeros(size, dtype=np.intp) for size in sizes),
             "polygon": tuple(np.zeros((size, 5)) for size in sizes),
             "force_to_torque": tuple(np.zeros((n_a, 3 * size)) for size in sizes),

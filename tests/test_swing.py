@@ -158,7 +158,7 @@ def test_min_jerk_path_runs_from_rest_to_rest_and_its_rates_are_its_derivatives(
     swing at the lift-off point, at its end at the target, at rest at both ends, with the
     velocity and acceleration it returns the time derivatives of its position; a crossing
     foot moves only along the stance foot's axis until `lateral_delay`."""
-    from tasks.swing import min_jerk_path, stance_frame
+    from tasks.swing import min_jerk_path
 
     start, target = np.array([0.1, -0.09]), np.array([-0.35, 0.25])
     duration, yaw, delay = 0.4, 0.3, 0.35
@@ -177,7 +177,7 @@ def test_min_jerk_path_runs_from_rest_to_rest_and_its_rates_are_its_derivatives(
         (pm, vm, _), (_, v, a), (pp, vp, _) = path(t - h), path(t), path(t + h)
         np.testing.assert_allclose((pp - pm) / (2 * h), v, rtol=1e-6, atol=1e-7)
         np.testing.assert_allclose((vp - vm) / (2 * h), a, rtol=1e-5, atol=1e-5)
-    _, left = stance_frame(yaw)
+    left = np.array([-np.sin(yaw), np.cos(yaw)])  # the stance foot's left axis
     early = [path(t)[0] for t in np.linspace(0.0, delay * duration, 8)]
     sideways = [abs(float((p - start) @ left)) for p in early]
     if crossing:
