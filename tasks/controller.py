@@ -5,7 +5,8 @@ and J_S, the support of the current phase and the step gate (tasks/tick.py: `sup
 -> the decisions in Python (step gate, trigger, touchdown: III-C; the phase machine of
 tasks/stepping.py), which pick the tick's support layout (tasks/support.py) -> balance
 law (17)-(19), torso attitude PD, swing leg PD and holds (III-A, III-B), eq. (16)'s map
-with the damping of (10) (`command`) -> distribution, eq. (15) or the QP -> torques (16).
+with the damping of (10) (`balance`, `posture`) -> distribution, eq. (15) or the QP ->
+torques (16).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from tasks.balance import GRAVITY, BalanceCommand, BalanceGains
 from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingState, SwingTarget
 from tasks.support import SupportLayout, support_layouts
-from tasks.tick import BALANCE, MIN_COM_HEIGHT, POSTURE, Tick, command, support, torques
+from tasks.tick import MIN_COM_HEIGHT, Tick, balance, posture, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.types import DistributionRequest, ForceDistribution
 from wbc.model.robot_model import RobotModel
@@ -107,7 +108,7 @@ STAGES = ("sense", "support", "decisions", "command", "distribution", "torques")
 """The parts of a tick `DisturbanceRejectionController.step` can time (its `clock`)."""
 
 _NO_VECTOR, _NO_ROTATION = np.zeros(3), np.eye(3)
-"""The swing target's arguments of `command` while no foot swings."""
+"""The swing target's arguments of `posture` while no foot swings."""
 
 
 class DisturbanceRejectionController:
@@ -224,21 +225,18 @@ class DisturbanceRejectionController:
         s = layout.index
         target = None
         if layout.swing < 0:
-            limited = command(
-                ctx, s, com_des_height, BALANCE | POSTURE, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR,
-                _NO_ROTATION, reading.joint_position, reading.joint_velocity,
+            limited = balance(ctx, s, com_des_height)
+            posture(
+                ctx, s, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR, _NO_ROTATION, reading.joint_position,
+                reading.joint_velocity,
             )  # fmt: skip
         else:
-            limited = command(
-                ctx, s, com_des_height, BALANCE, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR,
-                _NO_ROTATION, reading.joint_position, reading.joint_velocity,
-            )  # fmt: skip
+            limited = balance(ctx, s, com_des_height)
             target = self._swing_target(layout, now)
             tick.dynamics_pass(self._inertia_shaped)
-            command(
-                ctx, s, com_des_height, POSTURE, target.position, target.velocity,
-                target.acceleration, target.rotation, reading.joint_position,
-                reading.joint_velocity,
+            posture(
+                ctx, s, target.position, target.velocity, target.acceleration, target.rotation,
+                reading.joint_position, reading.joint_velocity,
             )  # fmt: skip
         if clock is not None:
             clock.append(time.perf_counter_ns())

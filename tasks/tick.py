@@ -9,12 +9,12 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    relative to it, the support polygon, and how far the LIPM capture point lies from the
    CoP region (the step gate). Called again with kinematics=False when the decisions
    change the support within the tick.
-2. `command(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region (BALANCE);
-   the torso attitude PD (III-A), the swing leg's PD with its gravity and the pelvis and
-   trunk holds (III-B) when layout s has a swing foot, and eq. (16)'s map -J_S^T (the
-   swing leg's columns zeroed) with its bias and the damping of eq. (10) (POSTURE). In
-   single support the swing target needs the desired CoP: the tick asks for BALANCE,
-   computes the target, then asks for POSTURE.
+2. `balance(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region; then
+   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the swing leg's PD with its
+   gravity and the pelvis and trunk holds (III-B) when layout s has a swing foot, and
+   eq. (16)'s map -J_S^T (the swing leg's columns zeroed) with its bias and the damping
+   of eq. (10). In single support the swing target, computed between the two, needs
+   the desired CoP of the first.
 3. `torques(ctx, s, forces)`: eq. (16) for the distribution's forces, the trunk hold
    added, clipped to the effort limits.
 
@@ -171,7 +171,7 @@ def support(ctx, s: int, kinematics: bool) -> float:
 
 
 @numba.njit(cache=True)
-def _balance(ctx, s: int, com_des_height: float) -> bool:
+def balance(ctx, s: int, com_des_height: float) -> bool:
     """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
     f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
     the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP.
@@ -294,7 +294,7 @@ def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, join
 
 
 @numba.njit(cache=True)
-def _posture(
+def posture(
     ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
 ):
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
@@ -364,26 +364,6 @@ def _posture(
         ctx.tau_bias[a] = extra[a] - ctx.damping[a] * joint_velocity[a]
 
 
-BALANCE, POSTURE = 1, 2
-"""The parts of `command`: eqs. (17)-(19), then the posture and eq. (16)'s map."""
-
-
-@numba.njit(cache=True)
-def command(
-    ctx, s: int, com_des_height: float, parts: int, position, velocity, acceleration, rotation,
-    joint_position, joint_velocity,
-) -> bool:  # fmt: skip
-    """Step 2 of the tick (module docstring) on layout s: the balance law (`_balance`) if
-    `parts` has BALANCE, then the posture and the map (`_posture`, towards the swing
-    target `position` .. `rotation`) if it has POSTURE; whether the CoP was limited."""
-    limited = False
-    if parts & BALANCE:
-        limited = _balance(ctx, s, com_des_height)
-    if parts & POSTURE:
-        _posture(ctx, s, position, velocity, acceleration, rotation, joint_position, joint_velocity)
-    return limited
-
-
 @numba.njit(cache=True)
 def torques(ctx, s: int, forces: np.ndarray) -> None:
     """Eq. (16) for the (k, 3) forces of layout s: tau_commanded = tau_bias +
@@ -400,9 +380,8 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
         ctx.tau[a] = min(max(commanded, -limit), limit)
 
 
-KERNELS = (bind_tick, support, _balance, sole_jacobian, _rotation, _rotation_error)
-KERNELS += (_swing_leg, _posture)
-KERNELS += (command, torques)
+KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error)
+KERNELS += (_swing_leg, posture, torques)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(

@@ -18,7 +18,7 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, DisturbanceRejectionController
 from tasks.stepping import Phase, SwingGains, SwingTarget
-from tasks.tick import BALANCE, POSTURE, command, support, torques
+from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.sensors import SensorReading
@@ -122,10 +122,7 @@ def test_balance_is_eqs_17_to_19(robot, stance_q, closed_form):
         for layout in controller.layouts:
             pass_of(controller, q, v)
             support(tick.ctx, layout.index, True)
-            none, rotation = np.zeros(3), np.eye(3)
-            limited = command(
-                tick.ctx, layout.index, 0.83, BALANCE, none, none, none, rotation, none, none
-            )
+            limited = balance(tick.ctx, layout.index, 0.83)
             b, view = tick.buffers, tick.views[layout.index]
             com_local = b["com"] - b["support_centre"]
             f_u, gaf, cop, cop_des = ref.balance_law(
@@ -178,9 +175,9 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             target = swing_target(robot, max(layout.swing, 0), rng)
             tick.dynamics_pass(mass_matrix=True)
             joint_q, joint_v = q[robot.actuated_q], v[robot.actuated_v]
-            command(
-                tick.ctx, s, 0.0, POSTURE, target.position, target.velocity,
-                target.acceleration, target.rotation, joint_q, joint_v,
+            posture(
+                tick.ctx, s, target.position, target.velocity, target.acceleration,
+                target.rotation, joint_q, joint_v,
             )  # fmt: skip
             b = tick.buffers
             extra = np.zeros(n_a)
