@@ -59,32 +59,6 @@ class StepChoice(NamedTuple):
 
 
 @numba.njit(cache=True)
-def _projection(
-    points_xy: np.ndarray, p: np.ndarray, closed_form: bool, margin: float
-) -> tuple[float, float]:
-    """p limited to the CoP region (`project_cop`) of the points (k, 2) [m]."""
-    n = points_xy.shape[0]
-    hull, table = np.empty(n, dtype=np.intp), np.empty((n, 5))
-    m = monotone_chain(points_xy, hull, table)
-    return project_cop(closed_form, points_xy, hull, table, m, margin, p[0], p[1])
-
-
-@numba.njit(cache=True)
-def landed_sole(
-    landing: np.ndarray, points_xy: np.ndarray, centre_xy: np.ndarray, turn: float
-) -> np.ndarray:
-    """A swing sole's points (k, 2) once landed at `landing`, turned by `turn` onto the
-    kept foot's heading about its centre [m]."""
-    c, s = math.cos(turn), math.sin(turn)
-    landed = np.empty((points_xy.shape[0], 2))
-    for j in range(points_xy.shape[0]):
-        x, y = points_xy[j, 0] - centre_xy[0], points_xy[j, 1] - centre_xy[1]
-        landed[j, 0] = landing[0] + (c * x - s * y)
-        landed[j, 1] = landing[1] + (s * x + c * y)
-    return landed
-
-
-@numba.njit(cache=True)
 def step_choice_gaps(
     points_a: np.ndarray,
     centre_a: np.ndarray,
@@ -101,6 +75,11 @@ def step_choice_gaps(
 ) -> np.ndarray:
     """The step options of feet a and b (in `SteppingController.feet` order).
 
+    For each kept foot, two projections onto CoP regions (`project_cop` on the points'
+    hull): the capture point onto the kept sole (the CoP held there during the swing),
+    then the capture point at touchdown onto the region of the kept sole and the swing
+    sole landed by the placement law, turned onto the kept foot's heading.
+
     Returns:
         (4, 2) point minus its projection [m]: rows 0, 1 the capture point against sole
         a, b; rows 2, 3 the capture point at touchdown against the CoP region of the
@@ -108,37 +87,44 @@ def step_choice_gaps(
     """
     gaps = np.zeros((4, 2))
     x, y, vx, vy = com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1]
-    capture = np.empty(2)
-    capture[0], capture[1] = x + vx / omega, y + vy / omega
     n = numbers
     for i in range(2):
-        if i == 0:
-            kept, centre, yaw = points_a, centre_a, yaw_a
-            swing, swing_centre, swing_yaw = points_b, centre_b, yaw_b
-        else:
-            kept, centre, yaw = points_b, centre_b, yaw_b
-            swing, swing_centre, swing_yaw = points_a, centre_a, yaw_a
-        # The CoP held on the kept sole at the point nearest the capture point.
-        p_x, p_y = _projection(kept, capture, False, 0.0)
-        gaps[i, 0], gaps[i, 1] = capture[0] - p_x, capture[1] - p_y
-        x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, p_x, p_y, omega, n.swing_time)
-        side = -1.0 if i == 0 else 1.0  # +1: the swing foot is the kept one's left (feet[0])
-        landing = np.empty(2)
-        landing[0], landing[1], _ = _landing(
-            x_td, y_td, vx_td, vy_td, omega, centre[0], centre[1], yaw, side,
-            n.landing_margin, n.max_step_from_com, n.min_lateral_gap, n.max_reach,
-            n.may_cross, n.clearance,
-        )  # fmt: skip
-        landed = landed_sole(landing, swing, swing_centre, yaw - swing_yaw)
+        kept, centre, yaw = (points_a, centre_a, yaw_a) if i == 0 else (points_b, centre_b, yaw_b)
+        swing, swing_centre, swing_yaw = (
+            (points_b, centre_b, yaw_b) if i == 0 else (points_a, centre_a, yaw_a)
+        )
         k = kept.shape[0]
-        points = np.empty((k + landed.shape[0], 2))
-        for j in range(points.shape[0]):
-            source, row = (kept, j) if j < k else (landed, j - k)
-            points[j, 0], points[j, 1] = source[row, 0], source[row, 1]
-        capture_td = np.empty(2)
-        capture_td[0], capture_td[1] = x_td + vx_td / omega, y_td + vy_td / omega
-        p_x, p_y = _projection(points, capture_td, closed_form, margin)
-        gaps[2 + i, 0], gaps[2 + i, 1] = capture_td[0] - p_x, capture_td[1] - p_y
+        p_x, p_y = x + vx / omega, y + vy / omega  # the capture point
+        c_x, c_y = p_x, p_y  # stage 0's CoP on the kept sole, held during the swing
+        for stage in range(2):
+            if stage == 0:  # the kept sole alone, its whole hull
+                points, region, shrink = kept, False, 0.0
+            else:  # the kept sole and the swing sole landed
+                x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, c_x, c_y, omega, n.swing_time)
+                side = -1.0 if i == 0 else 1.0  # +1: the swing foot is the kept one's left
+                l_x, l_y, _ = _landing(
+                    x_td, y_td, vx_td, vy_td, omega, centre[0], centre[1], yaw, side,
+                    n.landing_margin, n.max_step_from_com, n.min_lateral_gap, n.max_reach,
+                    n.may_cross, n.clearance,
+                )  # fmt: skip
+                c, s = math.cos(yaw - swing_yaw), math.sin(yaw - swing_yaw)
+                points = np.empty((k + swing.shape[0], 2))
+                for j in range(points.shape[0]):
+                    if j < k:
+                        points[j, 0], points[j, 1] = kept[j, 0], kept[j, 1]
+                    else:
+                        sx, sy = (
+                            swing[j - k, 0] - swing_centre[0],
+                            swing[j - k, 1] - swing_centre[1],
+                        )
+                        points[j, 0], points[j, 1] = l_x + c * sx - s * sy, l_y + s * sx + c * sy
+                p_x, p_y = x_td + vx_td / omega, y_td + vy_td / omega
+                region, shrink = closed_form, margin
+            hull, table = np.empty(points.shape[0], dtype=np.intp), np.empty((points.shape[0], 5))
+            m = monotone_chain(points, hull, table)
+            c_x, c_y = project_cop(region, points, hull, table, m, shrink, p_x, p_y)
+            row = i if stage == 0 else 2 + i
+            gaps[row, 0], gaps[row, 1] = p_x - c_x, p_y - c_y
     return gaps
 
 
@@ -171,7 +157,7 @@ def step_choice(
     return StepChoice((a, b), (keep_a, keep_b))
 
 
-KERNELS = (_projection, landed_sole, step_choice_gaps)
+KERNELS = (step_choice_gaps,)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(

@@ -246,54 +246,6 @@ def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _swing_leg(ctx, swing: int, position, velocity, acceleration, rotation, joint_velocity):
-    """The swing leg's PD (tasks/swing_leg.py) towards the target, with the leg's gravity
-    g(q) and the PD scaled as a whole to the effort limits (`saturation_scale`), into the
-    leg's rows of `extra`."""
-    leg_v, rows, v, extra = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v, ctx.extra
-    jacobian = sole_jacobian(ctx, swing)
-    twist = np.zeros(6)
-    for r in range(6):
-        for c in range(v.shape[0]):
-            twist[r] += jacobian[r, c] * v[c]
-    sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
-    rot_error = _rotation_error(sole_rotation, rotation)
-    inertia, frequency, ratio, max_mass, kp, kd, kp_rot, kd_rot = ctx.swing
-    n = leg_v.shape[0]
-    jacobian_leg = np.empty((6, n))
-    for r in range(6):
-        for c in range(n):
-            jacobian_leg[r, c] = jacobian[r, leg_v[c]]
-    task = np.empty(6)  # a desired acceleration (inertia-shaped) or [force; moment]
-    ww, zw = frequency * frequency, 2.0 * ratio * frequency
-    for i in range(3):
-        e_pos = position[i] - ctx.soles[swing, i]
-        e_vel = velocity[i] - twist[i]
-        if inertia:
-            task[i] = acceleration[i] + ww * e_pos + zw * e_vel
-            task[3 + i] = -ww * rot_error[i] - zw * twist[3 + i]
-        else:
-            task[i] = kp * e_pos + kd * e_vel
-            task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
-    if inertia:
-        pd = inertia_shaped(jacobian_leg, symmetric_block(ctx.mass_matrix, leg_v), task, max_mass)
-    else:
-        pd = np.zeros(n)
-        for c in range(n):
-            for r in range(6):
-                pd[c] += jacobian_leg[r, c] * task[r]
-    base, limit = np.empty(n), np.empty(n)
-    for j in range(n):
-        a = rows[j]
-        base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * joint_velocity[a]
-        limit[j] = ctx.effort_limit[a]
-    scale = saturation_scale(base, pd, limit)
-    for j in range(n):
-        a = rows[j]
-        extra[a] = ctx.gravity[leg_v[j]] + extra[a] + pd[j] * scale
-
-
-@numba.njit(cache=True)
 def posture(
     ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
 ):
@@ -302,7 +254,7 @@ def posture(
     - the torso attitude PD towards the support's heading (the circular mean of the
       supporting soles' yaws), into `extra`;
     - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
-      rotation (3, 3), world) and its gravity (`_swing_leg`); the trunk hold (torso
+      rotation (3, 3), world) and its gravity; the trunk hold (torso
       joints to zero) into `superimposed`, added after the distribution so the QP does
       not bend the forces to make room for it; the pelvis yaw hold through the stance leg;
     - eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
@@ -333,7 +285,51 @@ def posture(
         extra[ctx.torso_rows[n]] = attitude[n]
     swing = ctx.layout_swing[s]
     if swing >= 0:
-        _swing_leg(ctx, swing, position, velocity, acceleration, rotation, joint_velocity)
+        # The swing leg's PD (tasks/swing_leg.py) towards the target, with the leg's gravity
+        # g(q) and the PD scaled as a whole to the effort limits, into its rows of `extra`.
+        leg_v, rows, v = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v
+        swing_jacobian = sole_jacobian(ctx, swing)
+        twist = np.zeros(6)
+        for r in range(6):
+            for c in range(v.shape[0]):
+                twist[r] += swing_jacobian[r, c] * v[c]
+        sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
+        rot_error = _rotation_error(sole_rotation, rotation)
+        inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
+        n_leg = leg_v.shape[0]
+        leg_jacobian = np.empty((6, n_leg))
+        for r in range(6):
+            for c in range(n_leg):
+                leg_jacobian[r, c] = swing_jacobian[r, leg_v[c]]
+        task = np.empty(6)  # a desired acceleration (inertia-shaped) or [force; moment]
+        ww, zw = frequency * frequency, 2.0 * ratio * frequency
+        for i in range(3):
+            e_pos = position[i] - ctx.soles[swing, i]
+            e_vel = velocity[i] - twist[i]
+            if inertia:
+                task[i] = acceleration[i] + ww * e_pos + zw * e_vel
+                task[3 + i] = -ww * rot_error[i] - zw * twist[3 + i]
+            else:
+                task[i] = kp_pos * e_pos + kd_pos * e_vel
+                task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
+        if inertia:
+            pd = inertia_shaped(
+                leg_jacobian, symmetric_block(ctx.mass_matrix, leg_v), task, max_mass
+            )
+        else:
+            pd = np.zeros(n_leg)
+            for c in range(n_leg):
+                for r in range(6):
+                    pd[c] += leg_jacobian[r, c] * task[r]
+        base, limit = np.empty(n_leg), np.empty(n_leg)
+        for j in range(n_leg):
+            a = rows[j]
+            base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * joint_velocity[a]
+            limit[j] = ctx.effort_limit[a]
+        scale = saturation_scale(base, pd, limit)
+        for j in range(n_leg):
+            a = rows[j]
+            extra[a] = ctx.gravity[leg_v[j]] + extra[a] + pd[j] * scale
         trunk_on, trunk_kp, trunk_kd = ctx.trunk
         if trunk_on:
             for a in ctx.torso_rows:
@@ -381,7 +377,7 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
 
 
 KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error)
-KERNELS += (_swing_leg, posture, torques)
+KERNELS += (posture, torques)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(

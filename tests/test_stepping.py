@@ -13,11 +13,12 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 import pytest
+import references as ref
 from stepping_settings import stepping_settings
 
 from tasks.attitude import rotation_vector
 from tasks.balance import GRAVITY
-from tasks.step_choice import StepChoice, _projection, step_choice
+from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SwingState, SwingTarget
 from tasks.swing import (
     CrossoverRule,
@@ -332,8 +333,7 @@ def paper_choice(**changes) -> SteppingController:
 
 def distance_outside(points_xy: np.ndarray, point: np.ndarray, closed_form: bool = False) -> float:
     """How far `point` lies from the CoP region of the points [m] (the gate's excess)."""
-    x, y = _projection(np.ascontiguousarray(points_xy), point, closed_form, 0.0)
-    return float(np.hypot(point[0] - x, point[1] - y))
+    return float(np.linalg.norm(point - ref.project_cop(points_xy, point, closed_form, 0.0)))
 
 
 def choice_of(stepping, feet, com, vel, height, closed_form=False) -> StepChoice:
