@@ -63,3 +63,19 @@ def test_kernels_call_other_files_kernels_only_under_a_digest():
             f"{callee.py_func.__name__}: keep its file in {module.__name__}.CALLEE_FILES "
             "(and drop the cache when it changes), or call it from Python"
         )
+
+
+def test_callee_digests_cover_the_callees_own_callees():
+    """A kernel compiled into another file's kernel carries its own callees along: the
+    caller's digest must cover their files too, or an edit two files down goes unseen."""
+    import sys
+
+    for module, name, callee in cross_file_calls():
+        kept = set(getattr(module, "CALLEE_FILES", ()))
+        callee_module = sys.modules[callee.py_func.__module__]
+        missing = set(getattr(callee_module, "CALLEE_FILES", ())) - kept
+        assert not missing, (
+            f"{module.__name__}.{name} calls {callee_module.__name__}.{callee.py_func.__name__},"
+            f" which compiles in {sorted(str(p) for p in missing)}: add them to"
+            f" {module.__name__}.CALLEE_FILES"
+        )
