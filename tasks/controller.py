@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import AttitudeGains
-from tasks.balance import GRAVITY, BalanceCommand, BalanceGains
+from tasks.balance import GRAVITY, BalanceCommand
+from tasks.settings import ControllerSettings
 from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingState, SwingTarget
 from tasks.support import SupportLayout, support_layouts
@@ -37,31 +36,6 @@ class Distribution(Protocol):
     name: str
 
     def solve(self, request: DistributionRequest) -> ForceDistribution: ...
-
-
-@dataclass(frozen=True)
-class ControllerSettings:
-    """Numbers of the balance controller (paper defaults in the scenario schema).
-
-    Attributes:
-        gains: K_PC, K_DC of eq. (17) [N/m], [N s/m].
-        com_height: desired CoM height above the support [m].
-        attitude: superimposed torso attitude PD.
-        mu: floor friction the distribution may assume.
-        damping: (n_a,) diagonal of D in eq. (10) [N m s/rad].
-        cop_limit: the support polygon (the paper) or the part of it where eq. (14)
-            gives no pulling force; REALISABLE must be resolved before (runner).
-        cop_margin: the support polygon is shrunk by this before limiting the CoP, so
-            the desired CoP is one the distribution can realise (the QP's own margin) [m].
-    """
-
-    gains: BalanceGains
-    com_height: float
-    attitude: AttitudeGains
-    mu: float
-    damping: np.ndarray
-    cop_limit: CopLimit
-    cop_margin: float = 0.0
 
 
 class ControlOutput(NamedTuple):
@@ -138,34 +112,8 @@ class DisturbanceRejectionController:
         )
         self.layouts = support_layouts(robot, stepping is not None)
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
-        gains = stepping.gains if stepping is not None else None
-        holds = [stepping.trunk, stepping.pelvis] if stepping is not None else [None, None]
-        self._inertia_shaped = gains is not None and gains.frequency is not None
-        self._tick = Tick(
-            robot,
-            self.layouts,
-            settings.gains.kp,
-            settings.gains.kd,
-            (settings.attitude.kp, settings.attitude.kd),
-            settings.damping,
-            self._closed_form_region,
-            settings.cop_margin,
-            settings.mu,
-            (
-                self._inertia_shaped,
-                *(
-                    (0.0, 1.0, 1.0)
-                    if not self._inertia_shaped
-                    else (gains.frequency, gains.damping_ratio, gains.max_mass)
-                ),
-                *(
-                    (0.0,) * 4
-                    if gains is None
-                    else (gains.kp, gains.kd, gains.kp_rot, gains.kd_rot)
-                ),
-            ),
-            *((False, 0.0, 0.0) if h is None else (True, h.kp, h.kd) for h in holds),
-        )
+        self._inertia_shaped = stepping is not None and stepping.gains.frequency is not None
+        self._tick = Tick(robot, self.layouts, settings, stepping)
         buffers = self._tick.buffers
         self._soles, self._com, self._com_vel = buffers["soles"], buffers["com"], buffers["com_vel"]
         self._com_local, self._last_cop = buffers["com_local"], buffers["cop_des_world"]

@@ -40,9 +40,12 @@ from tasks import cop_region
 from tasks.attitude import _attitude_torques, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.cop_region import project_cop
+from tasks.settings import ControllerSettings
+from tasks.stepping import SteppingSettings
 from tasks.support import SupportLayout
 from tasks.swing_leg import inertia_shaped, pelvis_yaw_torques, saturation_scale
 from wbc import kernel_cache
+from wbc.config.scenario import CopLimit
 from wbc.distribution.hull import monotone_chain
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
@@ -409,6 +412,23 @@ THREE_VECTORS += ("com_des_world",)
 JOINT_VECTORS = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
 
 
+def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
+    """The context's `swing`, `trunk` and `pelvis` fields: (inertia-shaped, frequency
+    [rad/s], damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD
+    (`SwingGains`), and (on, kp, kd) of each hold (off: zeros)."""
+    off = (False, 0.0, 0.0)
+    if stepping is None:
+        return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off, "pelvis": off}
+    g = stepping.gains
+    shaped = g.frequency is not None
+    swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass)
+    holds = (("trunk", stepping.trunk), ("pelvis", stepping.pelvis))
+    return {
+        "swing": (*swing, g.kp, g.kd, g.kp_rot, g.kd_rot),
+        **{name: off if hold is None else (True, hold.kp, hold.kd) for name, hold in holds},
+    }
+
+
 class LayoutViews(NamedTuple):
     """One layout's outputs, views of the context's buffers made once.
 
@@ -429,30 +449,17 @@ class Tick:
     Args:
         robot: the controller's model (its Data is the one the tick's pass writes).
         layouts: every support layout the ticks use (`support_layouts`).
-        balance_kp, balance_kd: (3,) K_PC [N/m], K_DC [N s/m] of eq. (17).
-        attitude: the torso attitude PD's (kp [N m/rad], kd [N m s/rad]).
-        damping: (n_a,) D of eq. (10) [N m s/rad].
-        closed_form_region, cop_margin: the CoP region (tasks/cop_region.py).
-        mu: the friction the distribution may assume.
-        swing: (inertia-shaped, frequency [rad/s], damping ratio, max mass [kg], kp, kd,
-            kp_rot, kd_rot) of the swing leg's PD (`SwingGains`).
-        trunk, pelvis: (on, kp, kd) of the single-support holds.
+        settings: the balance law's gains, the attitude PD, D of eq. (10), the CoP region,
+            the friction the distribution may assume.
+        stepping: the swing leg's gains and the single-support holds, if stepping.
     """
 
     def __init__(
         self,
         robot: RobotModel,
         layouts: tuple[SupportLayout, ...],
-        balance_kp: np.ndarray,
-        balance_kd: np.ndarray,
-        attitude: tuple[float, float],
-        damping: np.ndarray,
-        closed_form_region: bool,
-        cop_margin: float,
-        mu: float,
-        swing: tuple,
-        trunk: tuple[bool, float, float],
-        pelvis: tuple[bool, float, float],
+        settings: ControllerSettings,
+        stepping: SteppingSettings | None,
     ) -> None:
         model, data = robot.model, robot.data
         n_feet, k, nv, n_a = (
@@ -515,17 +522,15 @@ class Tick:
             "base_in_joint": model.frames[robot.base_frame].placement.rotation.copy(),
             "leg_v": tuple(robot.actuated_v[rows].astype(np.int64) for rows in robot.leg_rows),
             "leg_rows": tuple(rows.astype(np.int64) for rows in robot.leg_rows),
-            "damping": np.asarray(damping, dtype=float),
+            "damping": np.asarray(settings.damping, dtype=float),
             "effort_limit": robot.effort_limit,
-            "balance_kp": np.asarray(balance_kp, dtype=float),
-            "balance_kd": np.asarray(balance_kd, dtype=float),
+            "balance_kp": np.asarray(settings.gains.kp, dtype=float),
+            "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
-            "attitude": (float(attitude[0]), float(attitude[1])),
-            "closed_form_region": closed_form_region,
-            "cop_margin": float(cop_margin),
-            "swing": swing,
-            "trunk": trunk,
-            "pelvis": pelvis,
+            "attitude": (float(settings.attitude.kp), float(settings.attitude.kd)),
+            "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
+            "cop_margin": float(settings.cop_margin),
+            **swing_fields(stepping),
             "layout_points": tuple(layout.points for layout in layouts),
             "layout_feet": tuple(layout.feet for layout in layouts),
             "layout_centre_weights": np.array([layout.centre_weights for layout in layouts]),
@@ -550,7 +555,7 @@ class Tick:
                     layout.foot_of_point,
                     b["gaf_des"],
                     b["cop_des"],
-                    mu,
+                    settings.mu,
                     TorqueMap(per_layout["force_to_torque"][s], b["tau_bias"], robot.effort_limit),
                 ),
                 tuple(
