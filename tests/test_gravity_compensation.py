@@ -4,30 +4,29 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+import references as ref
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, DisturbanceRejectionController
 from wbc.config.scenario import CopLimit
-from wbc.contact.contact_set import build_contact_set
 from wbc.distribution.closed_form import ClosedFormDistribution, closed_form_forces
 from wbc.distribution.types import DistributionRequest
 from wbc.model.robot_model import RobotModel
 from wbc.sensors import SensorReading
-from wbc.torque_map import build_torque_map, joint_torques
 
 
 def static_residual(
     robot: RobotModel, q: np.ndarray, tau: np.ndarray, forces, frames
 ) -> np.ndarray:
     """g(q) - S^T tau - sum_j J_j^T f_j: zero iff (q, tau, forces) is a static equilibrium."""
-    gravity = robot.gravity(q)
+    gravity = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)
     pin.computeJointJacobians(robot.model, robot.data, q)
     pin.updateFramePlacements(robot.model, robot.data)
     generalized = np.zeros(robot.nv)
     generalized[robot.actuated_v] = tau
     for frame, force in zip(frames, forces, strict=True):
-        generalized += robot.point_jacobian(frame).T @ force
+        generalized += ref.frame_jacobian(robot, frame)[:3].T @ force
     return gravity - generalized
 
 
@@ -37,21 +36,18 @@ def closed_form_at_rest(robot, q, support_force: float):
     Returns:
         (tau, forces, residual of the static equilibrium).
     """
-    kin = robot.update(q, np.zeros(robot.nv))
-    contacts = build_contact_set(robot, kin, ("left", "right"))
+    points, jacobian, soles, com, _ = ref.contact_kinematics(robot, q, np.zeros(robot.nv))
+    centre = soles.mean(axis=0)  # both feet support: the support frame's origin
     request = DistributionRequest(
-        contact_points=contacts.points_local,
-        foot_of_point=contacts.foot_of_point,
+        contact_points=points - centre,
+        foot_of_point=robot.point_foot,
         gaf_des=np.array([0.0, 0.0, support_force]),
-        cop_des=(kin.com - contacts.support_centre)[:2],  # CoM above the centre
+        cop_des=(com - centre)[:2],  # CoM above the centre
         mu=1.0,
     )
     forces = closed_form_forces(request)
-    n_a = len(robot.actuated_joints)
-    torque_map = build_torque_map(
-        contacts, robot.actuated_v, np.zeros(n_a), robot.damping, robot.effort_limit
-    )
-    tau = joint_torques(torque_map, forces)
+    # Eq. (16) at rest: tau = -J_S[:, actuated]^T f (reaction convention), no damping.
+    tau = -jacobian[:, robot.actuated_v].T @ forces.ravel()
     frames = [f for feet in robot.contact_frames for f in feet]
     return tau, forces, static_residual(robot, q, tau, forces, frames)
 

@@ -1,65 +1,66 @@
-"""The one-pass kinematics of RobotModel.update against pinocchio's per-frame calls."""
+"""The tick's one-pass kinematics and the sensors' conversion against pinocchio."""
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+import references as ref
 
 from wbc.model.robot_model import RobotModel
 from wbc.sensors import SensorReading, rotate_into_frame, to_configuration
 
 
 def test_points_and_contact_jacobian_match_per_frame_pinocchio(robot):
+    """The tick's kinematics (`place_feet_into` on the pass's data.J and the feet's joint
+    placements) at random configurations, far from any stance: pinocchio's frame calls."""
+    from test_tick import make_controller, pass_of
+
+    from tasks.tick import support
+
+    controller = make_controller(robot, closed_form=False)
+    b = controller._tick.buffers
     rng = np.random.default_rng(3)
-    frames = [f for feet in robot.contact_frames for f in feet]
     for _ in range(20):
         q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
         v = rng.normal(size=robot.nv)
-        kin = robot.update(q, v)
-        pin.computeJointJacobians(robot.model, robot.data, q)
-        pin.updateFramePlacements(robot.model, robot.data)
-        com_jac = pin.jacobianCenterOfMass(robot.model, robot.data, q, False)
-        points = np.array([robot.data.oMf[f].translation for f in frames])
-        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        jac = np.vstack(
-            [pin.getFrameJacobian(robot.model, robot.data, f, lwa)[:3] - com_jac for f in frames]
-        )
-        np.testing.assert_allclose(kin.points, points, atol=1e-12)
-        np.testing.assert_allclose(kin.contact_jacobian, jac, atol=1e-12)
-        np.testing.assert_allclose(kin.com_vel, com_jac @ v, atol=1e-12)
+        pass_of(controller, q, v)
+        support(controller._tick.ctx, 0, True)
+        points, jacobian, soles, com, com_vel = ref.contact_kinematics(robot, q, v)
+        np.testing.assert_allclose(b["com"], com, atol=1e-12)
+        np.testing.assert_allclose(b["points"], points, atol=1e-12)
+        np.testing.assert_allclose(b["contact_jacobian"], jacobian, atol=1e-12)
+        np.testing.assert_allclose(b["com_vel"], com_vel, atol=1e-12)
+        np.testing.assert_allclose(b["soles"], soles, atol=1e-12)
         for i, frame in enumerate(robot.sole_frames):
-            sole = robot.data.oMf[frame]
-            np.testing.assert_allclose(kin.soles[i], sole.translation, atol=1e-12)
-            yaw = np.arctan2(sole.rotation[1, 0], sole.rotation[0, 0])
-            assert abs(np.angle(np.exp(1j * (kin.sole_yaw[i] - yaw)))) < 1e-12
+            rotation = robot.data.oMf[frame].rotation
+            yaw = np.arctan2(rotation[1, 0], rotation[0, 0])
+            assert abs(np.angle(np.exp(1j * (b["yaw"][i] - yaw)))) < 1e-12
 
 
-def test_torso_orientation_is_pinocchios_frame_rotation_and_angular_jacobian(robot):
-    """`RobotModel.torso_orientation` (data.J and the torso joint's placement, compiled) is
-    what pinocchio's frame calls give, bit for bit, at random configurations: the staged
-    and the compiled tick take the torso's attitude this way and must match the calls they
-    replaced."""
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    for seed in range(20):
-        rng = np.random.default_rng(seed)
-        q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
-        robot.update(q, rng.normal(size=robot.nv))
-        rotation, angular = robot.torso_orientation()
-        expected_rotation = robot.frame_rotation(robot.torso_frame)
-        expected_angular = pin.getFrameJacobian(robot.model, robot.data, robot.torso_frame, lwa)
-        np.testing.assert_array_equal(rotation, expected_rotation)
-        np.testing.assert_array_equal(angular, expected_angular[3:])
+def test_frame_orientation_is_pinocchios_frame_rotation_and_angular_jacobian(robot):
+    """`frame_orientation` (the parent joint's placement after the pass and data.J) of
+    the torso is what pinocchio's frame calls give, bit for bit, at random configurations."""
+    from wbc.model.frame_kinematics import frame_orientation
+
+    model, data = robot.model, robot.data
+    joint = model.frames[robot.torso_frame].parentJoint
+    for _ in range(20):
+        q = pin.randomConfiguration(model, -np.ones(robot.nq), np.ones(robot.nq))
+        pin.jacobianCenterOfMass(model, data, q, False)
+        placement = data.oMi[joint].homogeneous
+        rotation, angular = frame_orientation(
+            placement, robot.torso_in_joint, data.J, robot.torso_chain
+        )
+        pin.updateFramePlacements(model, data)
+        expected = pin.getFrameJacobian(model, data, robot.torso_frame, ref.LWA)
+        np.testing.assert_array_equal(rotation, data.oMf[robot.torso_frame].rotation)
+        np.testing.assert_array_equal(angular, expected[3:])
 
 
-def test_support_rows_pick_the_supporting_feet(robot, stance_q):
-    kin = robot.update(stance_q, np.zeros(robot.nv))
+def test_support_rows_pick_the_supporting_feet(robot):
     right = robot.support_rows(("right",))
     assert right.points.tolist() == np.flatnonzero(robot.point_foot == 1).tolist()
-    per_point = kin.contact_jacobian.reshape(len(robot.point_foot), 3, robot.nv)
-    np.testing.assert_array_equal(
-        kin.contact_jacobian.take(right.jacobian, 0),
-        per_point[right.points].reshape(-1, robot.nv),
-    )
+    assert right.jacobian.tolist() == [3 * p + i for p in right.points for i in range(3)]
     swapped = robot.support_rows(("right", "left"))
     assert swapped.foot_of_point.tolist() == [0] * 4 + [1] * 4
     assert robot.support_rows(robot.foot_names).every_foot

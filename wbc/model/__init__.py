@@ -1,5 +1,5 @@
 """The controller's model of the robot (pinocchio)."""
 
-from wbc.model.robot_model import KinematicState, RobotModel
+from wbc.model.robot_model import RobotModel
 
-__all__ = ["KinematicState", "RobotModel"]
+__all__ = ["RobotModel"]

@@ -65,39 +65,6 @@ def gather_placements(
             placements[n, i, 3] = translation[i]
 
 
-def place_feet(
-    placements: np.ndarray,
-    joint_jacobian: np.ndarray,
-    com_jacobian: np.ndarray,
-    v: np.ndarray,
-    feet: tuple[np.ndarray, ...],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Contact points, J_S, sole centres and headings of every foot, and the CoM velocity.
-
-    Args:
-        placements: (F, 4, 4) homogeneous world placement of each foot's joint.
-        joint_jacobian: (6, nv) pinocchio's data.J: world twists at the origin, linear
-            rows first.
-        com_jacobian: (3, nv) J_C.
-        v: (nv,) generalized velocity.
-        feet: the rigid feet (`RobotModel.foot_geometry`): chain (F, nv), whether velocity
-            coordinate c moves foot f; offsets (K, 3), c_j, each point in its foot joint's
-            frame [m]; point_foot (K,), foot index of each point; sole_offsets (F, 3), sole
-            centres in the joint frames [m]; sole_axes (F, 3), the soles' x axes in the
-            joint frames.
-
-    Returns:
-        points (K, 3) [m]; J_S (3 K, nv), rows 3 j .. 3 j + 2 for point j; soles (F, 3)
-        [m]; yaw (F,) of each sole's x axis about world z [rad]; CoM velocity (3,) [m/s].
-    """
-    _, offsets, _, sole_offsets, _ = feet
-    k, n_feet, nv = offsets.shape[0], sole_offsets.shape[0], com_jacobian.shape[1]
-    out = (np.empty((k, 3)), np.empty((3 * k, nv)), np.empty((n_feet, 3)), np.empty(n_feet))
-    com_vel = np.empty(3)
-    place_feet_into(placements, joint_jacobian, com_jacobian, v, *feet, *out, com_vel)
-    return (*out, com_vel)
-
-
 @numba.njit(cache=True)
 def place_feet_into(
     placements: np.ndarray,
@@ -115,8 +82,24 @@ def place_feet_into(
     yaw: np.ndarray,
     com_vel: np.ndarray,
 ) -> None:
-    """`place_feet` with the feet's five arrays one by one, into the caller's arrays (the
-    last five, its results' shapes)."""
+    """Contact points, J_S, sole centres and headings of every foot, and the CoM velocity,
+    into the caller's arrays.
+
+    Args:
+        placements: (F, 4, 4) homogeneous world placement of each foot's joint.
+        joint_jacobian: (6, nv) pinocchio's data.J: world twists at the origin, linear
+            rows first.
+        com_jacobian: (3, nv) J_C.
+        v: (nv,) generalized velocity.
+        chain .. sole_axes: the rigid feet (`RobotModel.foot_geometry`): chain (F, nv),
+            whether velocity coordinate c moves foot f; offsets (K, 3), c_j, each point in
+            its foot joint's frame [m]; point_foot (K,), foot index of each point;
+            sole_offsets (F, 3), sole centres in the joint frames [m]; sole_axes (F, 3),
+            the soles' x axes in the joint frames.
+        points, contact_jacobian, soles, yaw, com_vel: out: (K, 3) [m]; J_S (3 K, nv),
+            rows 3 j .. 3 j + 2 for point j; (F, 3) [m]; (F,) each sole's x axis about
+            world z [rad]; (3,) [m/s].
+    """
     k = offsets.shape[0]
     n_feet = sole_offsets.shape[0]
     nv = com_jacobian.shape[1]

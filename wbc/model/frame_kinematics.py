@@ -5,8 +5,8 @@ Pinocchio gives them by `updateFramePlacement(...).rotation` and the angular row
 follow from what the pass has already put in pinocchio's Data: the frame's rotation is its
 parent joint's world rotation times its own fixed rotation in that joint, and its angular
 velocity under velocity coordinate c is data.J's w_c if c moves the joint, else 0. The
-compiled double-support tick and `RobotModel.torso_orientation` (the staged tick) both take
-the torso's this way; a test checks it against pinocchio's calls.
+tick's torso attitude PD (tasks/tick.py:posture) takes the torso's this way; a test checks
+it against pinocchio's calls.
 """
 
 from __future__ import annotations

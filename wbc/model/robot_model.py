@@ -14,42 +14,15 @@ import pinocchio as pin
 
 from wbc.config.robot import RobotConfig
 from wbc.errors import ModelError
-from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet
-from wbc.model.frame_kinematics import frame_orientation
-
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-class KinematicState(NamedTuple):
-    """What one kinematics pass yields, all world frame.
-
-    Attributes:
-        com: (3,) r_C [m].
-        com_vel: (3,) CoM velocity [m/s].
-        com_jacobian: (3, nv) d r_C / d v.
-        points: (K, 3) every foot's contact points r_Sj, feet in config order [m].
-        contact_jacobian: (3 K, nv) J_S of eq. (16): derivative of r_Sj - r_C, stacked
-            per point (world-aligned, linear).
-        soles: (F, 3) sole centres, one per foot [m].
-        sole_yaw: (F,) heading of each sole about world z [rad].
-    """
-
-    com: np.ndarray
-    com_vel: np.ndarray
-    com_jacobian: np.ndarray
-    points: np.ndarray
-    contact_jacobian: np.ndarray
-    soles: np.ndarray
-    sole_yaw: tuple[float, ...]
 
 
 class SupportRows(NamedTuple):
-    """Where the points of a set of supporting feet sit in a `KinematicState`.
+    """Where the points of a set of supporting feet sit among every foot's points.
 
     Attributes:
         feet: (F_s,) foot indices, in the order of the supporting names.
-        points: (k,) rows of `KinematicState.points`.
-        jacobian: (3 k,) rows of `KinematicState.contact_jacobian`.
+        points: (k,) rows of every contact point (config order).
+        jacobian: (3 k,) rows of the stacked J_S of every point.
         foot_of_point: (k,) index into the supporting names of each point's foot.
         every_foot: all feet, in config order (the rows are the identity).
         centre_weights: (F,) 1 / F_s on the supporting feet, 0 elsewhere: the support
@@ -67,7 +40,7 @@ class SupportRows(NamedTuple):
 
 
 class FootGeometry(NamedTuple):
-    """The rigid feet as `place_feet` (wbc/model/foot_kinematics.py) takes them.
+    """The rigid feet as `place_feet_into` (wbc/model/foot_kinematics.py) takes them.
 
     Attributes:
         chain: (F, nv) bool, the velocity coordinates that move each foot.
@@ -121,7 +94,8 @@ class RobotModel:
         self._init_foot_kinematics()
 
     def _init_foot_kinematics(self) -> None:
-        """Constant data of the rigid feet for `update` (see wbc/model/foot_kinematics.py)."""
+        """Constant data of the rigid feet for the tick's kinematics (see
+        wbc/model/foot_kinematics.py)."""
         frames = self.model.frames
         self.foot_joints = tuple(frames[f].parentJoint for f in self.sole_frames)
         for foot, joint, points in zip(
@@ -136,14 +110,6 @@ class RobotModel:
         self.point_foot = np.repeat(np.arange(len(counts)), counts)
         self._support_rows: dict[tuple[str, ...], SupportRows] = {}
         torso = frames[self.torso_frame]
-        # Live views of self.data (pinocchio returns them; they follow each pass): the
-        # feet's joints, then the torso's parent joint (`torso_orientation`; the compiled
-        # double-support tick reads the same views).
-        self.joint_frames = joint_frames(self.data, (*self.foot_joints, torso.parentJoint))
-        self.joint_jacobian = self.data.J
-        self._com = self.data.com[0]
-        self._placements = np.zeros((len(self.foot_joints) + 1, 4, 4))  # update writes them
-        self._placements[:, 3, 3] = 1.0
         chain = np.array([self._chain_of(joint) for joint in self.foot_joints])
         self.torso_chain = self._chain_of(torso.parentJoint)
         self.torso_in_joint = torso.placement.rotation.copy()
@@ -211,61 +177,3 @@ class RobotModel:
     def has_body(self, name: str) -> bool:
         """Whether `name` is a body (frame) of the model."""
         return self.model.existFrame(name)
-
-    def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
-        """One kinematics pass: joint placements and Jacobians, CoM, every contact point."""
-        model, data = self.model, self.data
-        # One pass: the forward kinematics, every joint's Jacobian (data.J, as
-        # computeJointJacobians gives it, bit for bit), the CoM and J_C.
-        com_jacobian = pin.jacobianCenterOfMass(model, data, q, False)
-        placements = self._placements
-        gather_placements(*self.joint_frames, placements)
-        points, contact_jacobian, soles, yaw, com_vel = place_feet(
-            placements[: len(self.foot_joints)],
-            self.joint_jacobian,
-            com_jacobian,
-            v,
-            self.foot_geometry,
-        )
-        return KinematicState(
-            com=self._com.copy(),
-            com_vel=com_vel,
-            com_jacobian=com_jacobian,
-            points=points,
-            contact_jacobian=contact_jacobian,
-            soles=soles,
-            sole_yaw=tuple(yaw.tolist()),
-        )
-
-    def point_position(self, frame: int) -> np.ndarray:
-        """World position of a frame (after update) [m]."""
-        return pin.updateFramePlacement(self.model, self.data, frame).translation.copy()
-
-    def point_jacobian(self, frame: int) -> np.ndarray:
-        """(3, nv) world-aligned linear Jacobian of a frame origin (after update)."""
-        return pin.getFrameJacobian(self.model, self.data, frame, LWA)[:3]
-
-    def torso_orientation(self) -> tuple[np.ndarray, np.ndarray]:
-        """(3, 3) world rotation and (3, nv) world angular-velocity Jacobian of the torso
-        frame (after update), from the pass's data.J and the torso joint's placement that
-        `update` gathered (`wbc/model/frame_kinematics.py`), as the compiled double-support
-        tick takes them."""
-        return frame_orientation(
-            self._placements[-1], self.torso_in_joint, self.joint_jacobian, self.torso_chain
-        )
-
-    def frame_rotation(self, frame: int) -> np.ndarray:
-        """(3, 3) world rotation of a frame (after update)."""
-        return pin.updateFramePlacement(self.model, self.data, frame).rotation.copy()
-
-    def frame_jacobian(self, frame: int) -> np.ndarray:
-        """(6, nv) world-aligned Jacobian of a frame, linear rows first (after update)."""
-        return pin.getFrameJacobian(self.model, self.data, frame, LWA)
-
-    def angular_jacobian(self, frame: int) -> np.ndarray:
-        """(3, nv) world-frame angular velocity Jacobian of a frame (after update)."""
-        return pin.getFrameJacobian(self.model, self.data, frame, LWA)[3:]
-
-    def gravity(self, q: np.ndarray) -> np.ndarray:
-        """Generalized gravity g(q) of pinocchio's M v' + h = tau (nv,)."""
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
