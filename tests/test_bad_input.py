@@ -9,6 +9,8 @@ from typer.testing import CliRunner
 
 from wbc.cli import EXIT_BAD_INPUT, app
 
+PUSH = "pushes:\n  - {{body: {body}, force: {force}, start: {start}, duration: 0.1}}\n"
+
 CASES = {
     "unknown_key": ("duration: 1.0\nfoo: 3\n", "foo: unknown key"),
     "wrong_type": ("duration: soon\n", "duration"),
@@ -50,8 +52,61 @@ CASES = {
     "not_a_mapping": ("- 1\n- 2\n", "top level must be a mapping"),
     "negative_gain": (
         "duration: 1.0\ncontroller:\n  balance: {kp_per_mass: [100, -1, 50]}\n",
-        "kp_per_mass must be positive",
+        "controller.balance.kp_per_mass.1: Input should be greater than 0",
     ),
+    # Issue 18: what escaped the one-line contract, or was accepted without a word.
+    "nan_push_force": (
+        "duration: 1.0\n" + PUSH.format(body="torso", force="[.nan, 0, 0]", start=0.5),
+        "pushes.0.force.0: Input should be a finite number",
+    ),
+    "huge_push_force": (
+        "duration: 1.0\n" + PUSH.format(body="torso", force="[1.0e9, 0, 0]", start=0.5),
+        "pushes.0.force.0: Input should be less than or equal to 100000",
+    ),
+    "infinite_damping": (
+        "duration: 1.0\ncontroller:\n  damping: {legs: .inf}\n",
+        "controller.damping.legs: Input should be a finite number",
+    ),
+    "nan_gain": (
+        "duration: 1.0\ncontroller:\n  balance: {kp_per_mass: [.nan, 100, 50]}\n",
+        "controller.balance.kp_per_mass.0: Input should be a finite number",
+    ),
+    "nan_stance": (
+        "duration: 1.0\nstance: {left_foot: [.nan, 0.09, 0], right_foot: [0, -0.09, 0], "
+        "com_height: 0.85}\n",
+        "stance.left_foot.0: Input should be a finite number",
+    ),
+    "huge_f_min": ("duration: 1.0\ncontroller:\n  qp: {f_min: 1e308}\n", "controller.qp.f_min"),
+    "nan_friction": ("duration: 1.0\nfloor: {friction: .nan}\n", "floor.friction"),
+    "nan_capture_tolerance": (
+        "duration: 1.0\ncontroller:\n  stepping: {capture_tolerance: .nan}\n",
+        "controller.stepping.capture_tolerance",
+    ),
+    "infinite_duration": ("duration: .inf\n", "duration: Input should be a finite number"),
+    "huge_duration": ("duration: 1.0e12\n", "duration: Input should be less than or equal to 120"),
+    "tiny_control_period": ("duration: 1.0\ncontrol_period: 1.0e-12\n", "control_period"),
+    "huge_substeps": ("duration: 1.0\nphysics_substeps: 100000000\n", "physics_substeps"),
+    "too_many_ticks": (
+        "duration: 100.0\ncontrol_period: 0.0001\n",
+        "duration: 100 s at control_period 0.0001 s is 1000000 control ticks, above the limit "
+        "of 120000",
+    ),
+    "duplicate_key": ("duration: 1.0\nduration: 2.0\n", "line 2: duplicate key 'duration'"),
+    "nested_duplicate_key": (
+        "duration: 1.0\ncontroller:\n  balance: {com_height: 0.8, com_height: 0.9}\n",
+        "duplicate key 'com_height'",
+    ),
+    "deep_nesting": ("duration: 1.0\ndescription: " + "[" * 3000 + "]" * 3000 + "\n", "nested"),
+    "push_after_the_run": (
+        "duration: 1.0\n" + PUSH.format(body="torso", force="[10, 0, 0]", start=1.5),
+        "pushes.0: ends at 1.6 s (start + duration), after the end of the run",
+    ),
+    "push_start_infinite": (
+        "duration: 1.0\n" + PUSH.format(body="torso", force="[10, 0, 0]", start=".inf"),
+        "pushes.0.start: Input should be a finite number",
+    ),
+    "name_leaves_the_root": ("name: ../../x\nduration: 1.0\n", "name: "),
+    "absolute_name": ("name: /tmp/x\nduration: 1.0\n", "name: "),
 }
 
 
@@ -71,6 +126,7 @@ def test_bad_scenario_gives_one_line_and_exit_2(case: str, tmp_path: Path):
     assert len(lines) == 1, result.output
     assert expected in lines[0]
     assert "Traceback" not in result.output
+    assert not (tmp_path / "out").exists()
 
 
 def test_missing_scenario_file(tmp_path: Path):
@@ -100,3 +156,36 @@ def test_robot_config_with_unknown_site(tmp_path: Path, robot_config):
     result = run_cli(["run", str(scenario), "--no-progress"])
     assert result.exit_code == EXIT_BAD_INPUT
     assert "frame 'left_big_toe' is not in" in result.output
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ("duration: 1.0\ndescription: caf\u00e9\n".encode("latin-1"), "not UTF-8 text (byte 30"),
+        ("duration: 1.0\n".encode("utf-16"), "not UTF-8 text (byte 0 is 0xff)"),
+        (bytes(range(256)) * 4, "not UTF-8 text"),
+        (b"duration: 1.0\n" + b"x" * (1 << 20), "larger than the limit of 1048576 bytes"),
+    ],
+    ids=["latin-1", "utf-16", "binary", "oversized"],
+)
+def test_undecodable_or_oversized_file(content: bytes, expected: str, tmp_path: Path):
+    path = tmp_path / "s.yaml"
+    path.write_bytes(content)
+    result = run_cli(["run", str(path), "--no-progress"])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert result.output.count("\n") == 1 and result.output.startswith(f"error: {path}: ")
+    assert expected in result.output
+
+
+@pytest.mark.parametrize(
+    ("path", "expected"),
+    [
+        ("/proc/self/mem", "/proc/self/mem: cannot read it"),
+        ("/dev/zero", "/dev/zero: not a regular file"),
+        ("/", "is a directory"),
+    ],
+)
+def test_unreadable_input(path: str, expected: str):
+    result = run_cli(["run", path, "--no-progress"])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert result.output.count("\n") == 1 and expected in result.output

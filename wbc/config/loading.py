@@ -5,35 +5,54 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TypeVar
 
-import yaml
 from pydantic import BaseModel, ValidationError
 
+from wbc.config.strict_yaml import read_yaml
 from wbc.errors import ConfigError
 
 M = TypeVar("M", bound=BaseModel)
 
+_VALUE_ERROR = "Value error, "
+
 
 def format_validation_error(err: ValidationError, source: str) -> str:
-    """One line naming the first offending field, as `source: field.path: message`."""
-    first = err.errors()[0]
-    location = ".".join(str(part) for part in first["loc"]) or "<top level>"
+    """One line naming the first offending field, as `source: field.path: message`.
+
+    A check of the whole file (a model validator) names its fields in its own message:
+    it is given without a location of its own. A field that may be one of several types
+    (`directions`: a count or a list) fails once per type: the failure that reached
+    deepest into the value is reported, without pydantic's names of the types.
+    """
+    errors = err.errors()
+    first = errors[0]
+    alternatives = [
+        e for e in errors if e["loc"][:1] == first["loc"][:1] and any(map(_is_tag, e["loc"]))
+    ]
+    if alternatives:
+        first = max(alternatives, key=lambda e: len(e["loc"]))
+    location = ".".join(str(part) for part in first["loc"] if not _is_tag(part))
     message = first["msg"]
     if first["type"] == "extra_forbidden":
         message = "unknown key"
-    extra = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
-    return f"{source}: {location}: {message}{extra}"
+    if not location and message.startswith(_VALUE_ERROR):
+        prefix = ""
+        message = message.removeprefix(_VALUE_ERROR)
+    else:
+        prefix = f"{location or '<top level>'}: "
+    more = err.error_count() - max(1, len(alternatives))
+    extra = f" (and {more} more)" if more > 0 else ""
+    return f"{source}: {prefix}{message}{extra}"
+
+
+def _is_tag(part: str | int) -> bool:
+    """Whether a location part is pydantic's name of a union member ('constrained-int',
+    'tuple[constrained-float, ...]'), not a key or an index."""
+    return isinstance(part, str) and not part.isidentifier()
 
 
 def read_yaml_mapping(path: Path) -> dict:
-    """Parse a YAML file whose top level must be a mapping."""
-    if not path.is_file():
-        raise ConfigError(f"{path}: file not found")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{where}") from None
+    """Parse a YAML file whose top level must be a mapping (wbc.config.strict_yaml)."""
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping of keys to values")
     return data

@@ -6,20 +6,22 @@ MJCF (or URDF converted to MJCF) plus one of these files.
 
 from __future__ import annotations
 
+import math
 from importlib import resources
 from pathlib import Path
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from wbc.config.loading import load_yaml_model
 from wbc.errors import ConfigError
 
 
 class Frozen(BaseModel):
-    """Base of every config object: immutable, unknown keys rejected."""
+    """Base of every config object: immutable, unknown keys rejected, every float finite
+    (NaN and infinities rejected at any depth)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class FootConfig(Frozen):
@@ -30,15 +32,31 @@ class FootConfig(Frozen):
     contact_sites: Annotated[tuple[str, ...], Field(min_length=3)]
 
 
+MAX_DAMPING = 1000.0
+"""Largest joint damping d of eq. (10) [N m s/rad] (CB: 2 for the legs, 8 for the torso)."""
+
+Damping = Annotated[float, Field(ge=0.0, le=MAX_DAMPING)]
+"""A joint damping d of eq. (10), [0, MAX_DAMPING] [N m s/rad]."""
+
+
 class JointGroup(Frozen):
     """Joints sharing one damping coefficient d of eq. (10) [N m s/rad]."""
 
     joints: Annotated[tuple[str, ...], Field(min_length=1)]
-    damping: Annotated[float, Field(ge=0.0)]
+    damping: Damping
 
 
-FootPlacement = tuple[float, float, float]
+FloorCoordinate = Annotated[float, Field(ge=-2.0, le=2.0)]
+"""A sole centre's x or y on the floor, world frame, [-2, 2] [m]."""
+
+Yaw = Annotated[float, Field(ge=-180.0, le=180.0)]
+"""A sole's heading about the vertical, [-180, 180] [deg]."""
+
+FootPlacement = tuple[FloorCoordinate, FloorCoordinate, Yaw]
 """Sole centre x, y [m] and yaw [deg], world frame."""
+
+CoMHeight = Annotated[float, Field(gt=0.0, le=2.0)]
+"""A CoM height above the soles, (0, 2] [m] (CB: 0.85 m)."""
 
 
 class StanceConfig(Frozen):
@@ -46,7 +64,7 @@ class StanceConfig(Frozen):
 
     left_foot: FootPlacement
     right_foot: FootPlacement
-    com_height: PositiveFloat
+    com_height: CoMHeight
 
 
 class RobotConfig(Frozen):
@@ -59,10 +77,14 @@ class RobotConfig(Frozen):
     torso_joints: tuple[str, ...]
     feet: dict[str, FootConfig]
     joint_groups: dict[str, JointGroup]
-    effort_limits: dict[str, PositiveFloat]
+    effort_limits: dict[str, Annotated[float, Field(gt=0.0, le=1e4)]]
+    """Largest torque of each joint, (0, 1e4] [N m]."""
     nominal_stance: StanceConfig
-    stance_seed: dict[str, float] = Field(default_factory=dict)
-    """Joint angles [rad] the stance inverse kinematics starts from (picks the branch)."""
+    stance_seed: dict[str, Annotated[float, Field(ge=-math.tau, le=math.tau)]] = Field(
+        default_factory=dict
+    )
+    """Joint angles [rad] the stance inverse kinematics starts from (picks the branch),
+    each within one turn, [-2 pi, 2 pi]."""
 
     @model_validator(mode="after")
     def _check_names(self) -> RobotConfig:
@@ -108,7 +130,7 @@ def resolve_robot_path(name_or_path: str, relative_to: Path | None = None) -> Pa
     path = Path(name_or_path)
     if not path.is_absolute() and relative_to is not None:
         path = relative_to / path
-    if not path.is_file():
+    if not _is_file(path):
         raise ConfigError(
             f"robot: {name_or_path!r} is neither a built-in robot "
             f"({', '.join(sorted(BUILTIN_ROBOTS))}) nor an existing file"
@@ -121,6 +143,15 @@ def load_robot(name_or_path: str, relative_to: Path | None = None) -> RobotConfi
     path = resolve_robot_path(name_or_path, relative_to)
     config = load_yaml_model(path, RobotConfig)
     model = config.model if config.model.is_absolute() else path.parent / config.model
-    if not model.is_file():
+    if not _is_file(model):
         raise ConfigError(f"{path}: model: file not found: {model}")
     return config.model_copy(update={"model": model.resolve()})
+
+
+def _is_file(path: Path) -> bool:
+    """Whether `path` is an existing file; False, not an exception, for a name the system
+    refuses (too long, a NUL inside)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False

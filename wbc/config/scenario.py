@@ -6,12 +6,37 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, NonNegativeFloat, PositiveFloat, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
+from wbc.config import limits
 from wbc.config.loading import load_yaml_model
-from wbc.config.robot import Frozen, StanceConfig
+from wbc.config.robot import CoMHeight, Damping, Frozen, StanceConfig
+from wbc.errors import ConfigError
 
-Vector3 = tuple[float, float, float]
+PushComponent = Annotated[float, Field(ge=-limits.MAX_PUSH_FORCE_N, le=limits.MAX_PUSH_FORCE_N)]
+"""A push force component, [-1e5, 1e5] [N]."""
+
+PointCoordinate = Annotated[float, Field(ge=-limits.MAX_PUSH_POINT_M, le=limits.MAX_PUSH_POINT_M)]
+"""A push point coordinate, body frame, [-1, 1] [m]."""
+
+Time = Annotated[float, Field(ge=0.0, le=limits.MAX_DURATION_S)]
+"""An instant of a run, [0, 120] [s]."""
+
+Span = Annotated[float, Field(gt=0.0, le=limits.MAX_DURATION_S)]
+"""A length of time within a run, (0, 120] [s]."""
+
+StiffnessPerMass = Annotated[float, Field(gt=0.0, le=1e4)]
+"""K_PC / M of one axis, (0, 1e4] [1/s^2]."""
+
+DampingPerMass = Annotated[float, Field(gt=0.0, le=1e3)]
+"""K_DC / M of one axis, (0, 1e3] [1/s]."""
+
+
+def _plain_name(name: str | None) -> str | None:
+    """A run name that cannot leave the output root (`limits.name_problem`)."""
+    if name is not None and (problem := limits.name_problem(name)):
+        raise ValueError(problem)
+    return name
 
 
 class DistributionKind(StrEnum):
@@ -37,42 +62,40 @@ class PushConfig(Frozen):
     """An external push: a force at a point of a body, for a while."""
 
     body: str
-    point: Vector3 = (0.0, 0.0, 0.0)
+    """A body of the robot (not the world)."""
+    point: tuple[PointCoordinate, PointCoordinate, PointCoordinate] = (0.0, 0.0, 0.0)
     """On the body, body frame [m]."""
-    force: Vector3
+    force: tuple[PushComponent, PushComponent, PushComponent]
     """World frame [N]."""
-    start: NonNegativeFloat
-    """[s]"""
-    duration: PositiveFloat
-    """[s]"""
+    start: Time
+    """[s]; the push must end by the end of the run (ScenarioConfig)."""
+    duration: Span
+    """[s]; at least one control period (ScenarioConfig), so that it acts on a tick."""
 
 
 class BalanceConfig(Frozen):
     """Eq. (17) gains, as multiples of the total mass (the paper's "x 93")."""
 
-    kp_per_mass: Vector3 = (100.0, 100.0, 50.0)
+    kp_per_mass: tuple[StiffnessPerMass, StiffnessPerMass, StiffnessPerMass] = (
+        100.0,
+        100.0,
+        50.0,
+    )
     """K_PC / M for x, y, z [1/s^2]."""
-    kd_per_mass: Vector3 = (50.0, 50.0, 5.0)
+    kd_per_mass: tuple[DampingPerMass, DampingPerMass, DampingPerMass] = (50.0, 50.0, 5.0)
     """K_DC / M for x, y, z [1/s]."""
-    com_height: PositiveFloat | None = None
+    com_height: CoMHeight | None = None
     """Desired CoM height [m]; default: the robot's nominal stance (0.85 m for CB)."""
     cop_limit: CopLimit = CopLimit.REALISABLE
     """Region the desired CoP is limited to (Section III-A)."""
-
-    @model_validator(mode="after")
-    def _positive(self) -> BalanceConfig:
-        for name in ("kp_per_mass", "kd_per_mass"):
-            if min(getattr(self, name)) <= 0.0:
-                raise ValueError(f"{name} must be positive on every axis (K_PC, K_DC > 0)")
-        return self
 
 
 class AttitudeConfig(Frozen):
     """Superimposed upper-body attitude PD; the paper's gains are all 10."""
 
-    kp: NonNegativeFloat = 10.0
+    kp: float = Field(10.0, ge=0.0, le=1e4)
     """[N m/rad]"""
-    kd: NonNegativeFloat = 10.0
+    kd: float = Field(10.0, ge=0.0, le=1e4)
     """[N m s/rad]"""
 
 
@@ -81,10 +104,10 @@ class SteppingConfig(Frozen):
 
     enabled: bool = True
     """Stepping (III-B, III-C) on; it steps only when the capture point leaves the support."""
-    design_stride: PositiveFloat = 0.4
+    design_stride: float = Field(0.4, gt=0.0, le=2.0)
     """SWC only: d-bar_xy, stride at which the swing foot touches down [m] (about half the
     0.82 m hip height, a normal walking stride)."""
-    apex: PositiveFloat = 0.06
+    apex: float = Field(0.06, gt=0.0, le=0.5)
     """Swing-foot height half-way [m]: clears the 0.005 m corner spheres and floor
     unevenness with margin, low enough to land on time."""
     lift_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.03
@@ -93,33 +116,33 @@ class SteppingConfig(Frozen):
     rearm_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.15
     """A foot re-arms once it carries more than this x M g (hysteresis: 5 x the trigger
     level, so a lightly touching foot cannot chatter into a step, the paper's Fig. 12)."""
-    debounce_time: NonNegativeFloat = 0.01
+    debounce_time: float = Field(0.01, ge=0.0, le=1.0)
     """The force must stay below the threshold this long [s] (10 control ticks; the CoM
     moves < 1.5 cm in it even at 1.4 m/s)."""
     touchdown_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.05
     """Touchdown when the swing foot's measured normal force exceeds this x M g (46 N: a
     real contact, not the swing leg's own weight brushing the floor)."""
-    min_lateral_gap: PositiveFloat = 0.2
+    min_lateral_gap: float = Field(0.2, gt=0.0, le=1.0)
     """Least lateral distance between the sole centres, stance-foot frame [m]: at 0.16 m the
     0.12 m thick thigh capsules (hips 0.18 m apart) touched in tandem stances; 0.2 m keeps
     the legs slightly abducted and apart."""
-    max_reach: PositiveFloat = 0.8
+    max_reach: float = Field(0.8, gt=0.0, le=2.0)
     """Largest distance between the sole centres [m]: two legs each reaching 0.4 m from the
     CoM (`max_step_from_com`)."""
-    kp: PositiveFloat = 3000.0
+    kp: float = Field(3000.0, gt=0.0, le=1e6)
     """Plain swing PD only (`swing_frequency: null`): position gain [N/m], ~27 rad/s on the
     ~4 kg effective mass of the foot."""
-    kd: NonNegativeFloat = 100.0
+    kd: float = Field(100.0, ge=0.0, le=1e5)
     """[N s/m] (damping ratio ~0.45 on that mass)."""
-    swing_frequency: PositiveFloat | None = 30.0
+    swing_frequency: Annotated[float, Field(gt=0.0, le=1e3)] | None = 30.0
     """Natural frequency of the inertia-shaped swing PD [rad/s]: period 0.21 s, fast enough to
     follow a 0.3 s swing; null: plain kp, kd gains."""
-    swing_damping_ratio: PositiveFloat = 1.0
+    swing_damping_ratio: float = Field(1.0, gt=0.0, le=10.0)
     """Damping ratio of the inertia-shaped swing PD (critical: no overshoot into the floor)."""
-    swing_max_mass: PositiveFloat = 30.0
+    swing_max_mass: float = Field(30.0, gt=0.0, le=1e3)
     """Cap on the swing foot's task-space inertia near a stretched leg [kg] (about twice the
     16 kg leg: the singular radial direction would otherwise ask for unbounded force)."""
-    crouch: NonNegativeFloat = 0.1
+    crouch: float = Field(0.1, ge=0.0, le=0.5)
     """CoM target lowered by this while recovering: the straight-leg reach from the hip,
     sqrt(0.72^2 - (z_C - 0.16)^2), grows from 0.21 m at z_C = 0.85 to 0.41 m at 0.75 [m]."""
     cross_kept_leg: bool = False
@@ -127,50 +150,50 @@ class SteppingConfig(Frozen):
     the `crossover` rule). Off: CB's thigh capsules collide in any crossing, so a step that
     would have to cross stays on its own side and, when that cannot capture, the other
     foot steps instead (a sideways push: the near foot steps out)."""
-    crouch_rate: PositiveFloat = 0.5
+    crouch_rate: float = Field(0.5, gt=0.0, le=10.0)
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
-    settle_speed: PositiveFloat = 0.1
+    settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""
-    trunk_kp: NonNegativeFloat = 2000.0
+    trunk_kp: float = Field(2000.0, ge=0.0, le=1e5)
     """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]
     (0.1 rad of bend takes the 200 N m of the swing hip's reaction)."""
-    trunk_kd: NonNegativeFloat = 150.0
+    trunk_kd: float = Field(150.0, ge=0.0, le=1e4)
     """[N m s/rad] (damping ratio ~0.75 on the torso's ~5 kg m^2 about its joint)."""
-    pelvis_kp: NonNegativeFloat = 150.0
+    pelvis_kp: float = Field(150.0, ge=0.0, le=1e5)
     """Single support: pelvis yaw PD through the stance leg [N m/rad]; 0 disables. 0.3 rad
     of yaw -> 45 N m, what the sole's friction holds (mu F_z x 0.05 m)."""
-    pelvis_kd: NonNegativeFloat = 20.0
+    pelvis_kd: float = Field(20.0, ge=0.0, le=1e4)
     """[N m s/rad] (damping ratio ~0.8 on the trunk's ~1 kg m^2 about the vertical)."""
-    kp_rot: PositiveFloat = 200.0
+    kp_rot: float = Field(200.0, gt=0.0, le=1e5)
     """Plain swing PD only: sole orientation gain [N m/rad] (0.05 rad -> 10 N m, a flat sole
     against the foot's ~0.01 kg m^2)."""
-    kd_rot: NonNegativeFloat = 10.0
+    kd_rot: float = Field(10.0, ge=0.0, le=1e4)
     """[N m s/rad]"""
-    min_swing_time: NonNegativeFloat = 0.1
+    min_swing_time: float = Field(0.1, ge=0.0, le=10.0)
     """No touchdown is accepted earlier [s]: the lift-off transient of the contact force."""
-    max_swing_time: PositiveFloat = 1.0
+    max_swing_time: float = Field(1.0, gt=0.0, le=10.0)
     """After this the foot is set down where it is [s] (3 x the planned swing)."""
-    descent_speed: PositiveFloat = 1.0
+    descent_speed: float = Field(1.0, gt=0.0, le=10.0)
     """Speed at which the foot is pressed down after the planned swing [m/s]: lands within
     20-60 ms from the usual tracking lag of 0.02-0.06 m."""
     placement: Literal["swc", "capture-point"] = "capture-point"
     """Foot placement: the paper's SWC (eq. 20) or the LIPM capture point (not in the paper)."""
-    swing_time: PositiveFloat = 0.3
+    swing_time: float = Field(0.3, gt=0.0, le=10.0)
     """Planned swing duration of the capture-point law [s]: 0.25 s needed more than the
     250 N m of hip pitch; every 0.1 s longer moves the capture point e^(0.34) = 1.4 x away."""
-    landing_margin: NonNegativeFloat = 0.08
+    landing_margin: float = Field(0.08, ge=0.0, le=0.5)
     """Capture-point law: sole centre this far beyond the predicted capture point, per axis
     along the motion [m] (about the sole's half length: the heel then lies behind it)."""
-    max_step_from_com: PositiveFloat = 0.4
+    max_step_from_com: float = Field(0.4, gt=0.0, le=2.0)
     """Largest touchdown distance from the predicted CoM [m]: straight-leg reach from the hip
     at the crouched CoM height, sqrt(0.72^2 - (0.75 - 0.16)^2) = 0.41 m."""
-    capture_tolerance: float = 0.03
+    capture_tolerance: float = Field(0.03, ge=0.0, le=0.5)
     """A step is needed once the capture point lies more than this outside the support
     polygon [m]: the CoP tracking error and the torso's share of the momentum."""
     crossover: bool = True
     """Let a foot cross in front of the stance foot (sideways pushes); else clamp it."""
-    crossover_clearance: PositiveFloat = 0.2
+    crossover_clearance: float = Field(0.2, gt=0.0, le=1.0)
     """Least distance ahead of the stance foot for a crossing foot's sole centre [m]: the
     0.15 m sole plus the shank capsules' 0.045 m radius."""
     crossover_lateral_delay: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.4
@@ -199,13 +222,13 @@ class QPConfig(Frozen):
     mode: Literal["cost", "min_norm"] = "cost"
     """'cost': GAF and CoP tracked in the cost (always feasible); 'min_norm': the paper's
     eq. (15) criterion with tracking as equalities (falls back when infeasible)."""
-    f_min: NonNegativeFloat = 10.0
+    f_min: float = Field(10.0, ge=0.0, le=500.0)
     """Least normal force per supporting point [N]. 10 N: a supporting foot (4 points) keeps
     at least 40 N, above the trigger's lift threshold (`stepping.lift_fraction` x M g, 27 N
     for CB), so a foot the controller keeps in support is never left unloaded, where the
     rolling pelvis lifts it without a step (docs/sweep.md); a foot released for a step is
     out of the supporting set and unloads."""
-    friction_faces: Annotated[int, Field(ge=4)] = 4
+    friction_faces: int = Field(4, ge=4, le=64)
     """Faces of the inner friction pyramid."""
     friction_share: Annotated[float, Field(gt=0.0, le=1.0)] = 0.7
     """The share of the floor's mu the QP plans with: its pyramid is inscribed in the cone
@@ -216,9 +239,9 @@ class QPConfig(Frozen):
     loaded foot planned at the pyramid's face slid (7 mm, 0.22 m). 0.7 keeps that 95th
     percentile inside mu; it costs the envelope nothing measurable (docs/qp.md, "Why the QP
     is the default")."""
-    cop_margin: NonNegativeFloat = 0.01
+    cop_margin: float = Field(0.01, ge=0.0, le=0.1)
     """The total CoP stays this far inside the support polygon [m]."""
-    sole_margin: NonNegativeFloat = 0.005
+    sole_margin: float = Field(0.005, ge=0.0, le=0.05)
     """Each foot's CoP stays this far inside its sole [m]."""
 
 
@@ -232,13 +255,13 @@ class ControllerConfig(Frozen):
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()
     stepping: SteppingConfig = SteppingConfig()
-    damping: dict[str, NonNegativeFloat] = Field(default_factory=dict)
+    damping: dict[str, Damping] = Field(default_factory=dict)
     """Override D of eq. (10) per joint group of the robot config [N m s/rad]."""
 
 
 class FloorConfig(Frozen):
-    friction: PositiveFloat = 1.0
-    """Coulomb coefficient mu, known to the controller too."""
+    friction: float = Field(1.0, gt=0.0, le=2.0)
+    """Coulomb coefficient mu, known to the controller too, (0, 2]."""
 
 
 class StepRange(Frozen):
@@ -247,8 +270,8 @@ class StepRange(Frozen):
     (several small steps, a LIPM "running stop"): the bits of another CPU's BLAS or compiled
     kernels, or a push 0.2 % harder, change it."""
 
-    at_least: Annotated[int, Field(ge=0)]
-    at_most: Annotated[int, Field(ge=0)]
+    at_least: Annotated[int, Field(ge=0, le=1000)]
+    at_most: Annotated[int, Field(ge=0, le=1000)]
 
     @model_validator(mode="before")
     @classmethod
@@ -278,16 +301,20 @@ class ExpectConfig(Frozen):
 class ScenarioConfig(Frozen):
     """One run."""
 
-    name: str | None = None
-    """Default: the file's stem."""
+    name: Annotated[str | None, AfterValidator(_plain_name)] = None
+    """Default: the file's stem. A plain name (`limits.name_problem`): it names the
+    output directory runs/<name>."""
     description: str = ""
     robot: str = "cb"
     """A built-in robot name or a path to a robot.yaml (relative to the scenario)."""
-    duration: PositiveFloat
-    """Simulated time [s]."""
-    control_period: PositiveFloat = 0.001
+    duration: Span
+    """Simulated time [s]; with control_period and physics_substeps within the run-size
+    limits (`limits.run_size_problem`)."""
+    control_period: float = Field(
+        0.001, ge=limits.MIN_CONTROL_PERIOD_S, le=limits.MAX_CONTROL_PERIOD_S
+    )
     """[s]"""
-    physics_substeps: Annotated[int, Field(ge=1)] = 1
+    physics_substeps: int = Field(1, ge=1, le=limits.MAX_PHYSICS_SUBSTEPS)
     """Physics steps per control period."""
     stance: StanceConfig | None = None
     """Initial double-support stance; default: the robot's nominal stance."""
@@ -296,10 +323,36 @@ class ScenarioConfig(Frozen):
     controller: ControllerConfig = ControllerConfig()
     expect: ExpectConfig | None = None
 
+    @model_validator(mode="after")
+    def _within_limits(self) -> ScenarioConfig:
+        problem = limits.run_size_problem(self.duration, self.control_period, self.physics_substeps)
+        if problem:
+            raise ValueError(problem)
+        for n, push in enumerate(self.pushes):
+            if push.duration < self.control_period * (1.0 - 1e-9):
+                raise ValueError(
+                    f"pushes.{n}.duration: {push.duration:g} s is shorter than "
+                    f"control_period ({self.control_period:g} s): the push is applied at "
+                    "control ticks and would act on none or for longer than written"
+                )
+            end = push.start + push.duration
+            if end > self.duration * (1.0 + 1e-9):
+                raise ValueError(
+                    f"pushes.{n}: ends at {end:g} s (start + duration), after the end of "
+                    f"the run (duration {self.duration:g} s)"
+                )
+        return self
+
 
 def load_scenario(path: Path) -> ScenarioConfig:
-    """Parse and validate a scenario file; the name defaults to the file's stem."""
+    """Parse and validate a scenario file; the name defaults to the file's stem.
+
+    Raises:
+        ConfigError: the file or a field is bad, or the stem cannot name a run.
+    """
     scenario = load_yaml_model(path, ScenarioConfig)
     if scenario.name is None:
+        if problem := limits.name_problem(path.stem):
+            raise ConfigError(f"{path}: name: the file's stem {problem}; set `name:`")
         scenario = scenario.model_copy(update={"name": path.stem})
     return scenario
