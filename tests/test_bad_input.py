@@ -105,6 +105,10 @@ CASES = {
         "duration: 1.0\n" + PUSH.format(body="torso", force="[10, 0, 0]", start=".inf"),
         "pushes.0.start: Input should be a finite number",
     ),
+    "push_on_the_world": (
+        "duration: 1.0\n" + PUSH.format(body="world", force="[10, 0, 0]", start=0.5),
+        "pushes[0].body: 'world' is not a body of cb_biped",
+    ),
     "name_leaves_the_root": ("name: ../../x\nduration: 1.0\n", "name: "),
     "absolute_name": ("name: /tmp/x\nduration: 1.0\n", "name: "),
 }

@@ -14,6 +14,7 @@ import pytest
 
 from tasks.balance import GRAVITY
 from wbc.config.robot import RobotConfig
+from wbc.errors import ConfigError, ModelError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import to_mujoco_qpos
 from wbc.plant.contact_kernels import read_contacts
@@ -528,3 +529,67 @@ def test_euler_takes_the_implicitfast_step(plant: MujocoPlant, stance_qpos: np.n
     assert euler.ncon > 0
     np.testing.assert_allclose(fast.qpos, euler.qpos, atol=1e-9)
     np.testing.assert_allclose(fast.qvel, euler.qvel, atol=1e-7)
+
+
+def test_the_world_is_not_a_body_a_push_can_act_on(plant: MujocoPlant):
+    assert plant.has_body("torso") and not plant.has_body("world")
+    assert "world" not in plant.body_names()
+    with pytest.raises(ModelError, match="body 'world' is not in the model"):
+        plant.set_pushes([Push("world", np.zeros(3), np.ones(3), start=0.1, duration=0.1)])
+
+
+@pytest.mark.parametrize(
+    "push",
+    [
+        Push("torso", np.zeros(3), np.array([np.nan, 0.0, 0.0]), start=0.1, duration=0.1),
+        Push("torso", np.array([0.0, np.inf, 0.0]), np.ones(3), start=0.1, duration=0.1),
+        Push("torso", np.zeros(3), np.ones(3), start=np.nan, duration=0.1),
+        Push("torso", np.zeros(3), np.ones(3), start=0.1, duration=0.0),
+    ],
+    ids=["nan-force", "infinite-point", "nan-start", "no-duration"],
+)
+def test_a_push_mujoco_would_drop_is_refused(plant: MujocoPlant, push: Push):
+    """MuJoCo does not check xfrc_applied: a NaN wrench leaves qacc at its warm start."""
+    with pytest.raises(ConfigError, match="push on torso"):
+        plant.set_pushes([push])
+
+
+def test_push_ticks_count_the_ticks_each_push_acted_on(plant: MujocoPlant, stance_qpos: np.ndarray):
+    plant.set_pushes(
+        [
+            Push("torso", np.zeros(3), np.ones(3), start=0.010, duration=0.005),
+            Push("pelvis", np.zeros(3), np.ones(3), start=0.0125, duration=0.0011),
+        ]
+    )
+    plant.reset(stance_qpos)
+    for tick in range(30):
+        plant.apply(np.zeros(len(plant.joint_qpos)), tick * 0.001)
+    assert plant.push_ticks() == [5, 1]  # ticks 10-14; tick 13 (in [12.5, 13.6) ms)
+    plant.reset(stance_qpos)
+    assert plant.push_ticks() == [0, 0]
+
+
+def test_warnings_report_mujoco_s_reset(
+    plant: MujocoPlant, stance_qpos: np.ndarray, tmp_path, monkeypatch
+):
+    """A huge force makes qacc bad: MuJoCo warns and resets the state to qpos0, time 0."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
+    plant.reset(stance_qpos)
+    assert plant.warnings() == []
+    plant.step(5)
+    plant.data.xfrc_applied[plant.body_id("left_foot"), 0] = 1e15
+    plant.step(1)
+    (warning,) = plant.warnings()
+    assert warning.kind == mujoco.mjtWarning.mjWARN_BADQACC and warning.number == 1
+    assert plant.data.time < 0.002  # the reset restarted the clock
+    plant.reset(stance_qpos)
+    assert plant.warnings() == [] and not plant.warning_counts.any()
+
+
+def test_a_model_mujoco_cannot_compile_is_a_model_error(tmp_path, robot_config: RobotConfig):
+    model = tmp_path / "cb.xml"
+    (tmp_path / "bad.stl").write_bytes(bytes(300))
+    text = robot_config.model.read_text()
+    model.write_text(text.replace("<option ", '<asset><mesh file="bad.stl"/></asset><option ', 1))
+    with pytest.raises(ModelError, match="MuJoCo could not compile it"):
+        MujocoPlant(model, robot_config.actuated_joints, ("left_foot", "right_foot"), 1.0, 0.001)

@@ -1,13 +1,18 @@
-"""A run keeps what it computed when it stops early, and is deterministic."""
+"""A run keeps what it computed when it stops early, stops at a physics fault, and is
+deterministic."""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from wbc.config.scenario import ScenarioConfig
+from wbc.config.scenario import PushConfig, ScenarioConfig
+from wbc.errors import ConfigError
+from wbc.plant.mujoco_plant import MujocoPlant
 from wbc.runner.run import run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -47,3 +52,78 @@ def test_same_scenario_same_log_bit_for_bit(tmp_path: Path):
     run_scenario(scenario, SCENARIOS, tmp_path / "a")
     run_scenario(scenario, SCENARIOS, tmp_path / "b")
     assert (tmp_path / "a" / "log.npz").read_bytes() == (tmp_path / "b" / "log.npz").read_bytes()
+
+
+def forced_push(body: str, force: float, start: float, duration: float) -> ScenarioConfig:
+    """A 1 s scenario with a push the loader refuses (> 1e5 N), forced past it."""
+    scenario = ScenarioConfig.model_validate({"name": "forced", "duration": 1.0})
+    push = PushConfig.model_construct(
+        body=body, point=(0.0, 0.0, 0.0), force=(force, 0.0, 0.0), start=start, duration=duration
+    )
+    return scenario.model_copy(update={"pushes": (push,)})
+
+
+@pytest.mark.parametrize(
+    ("body", "force", "duration"), [("pelvis", 1e8, 0.2), ("left_foot", 1e9, 0.001)]
+)
+def test_mujoco_s_automatic_reset_ends_the_run_with_the_log_kept(
+    body: str, force: float, duration: float, tmp_path: Path, monkeypatch
+):
+    """Without the check, these runs restart from MuJoCo's initial state, several times,
+    and report recovered: true."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
+    run_scenario(forced_push(body, force, 0.1, duration), SCENARIOS, tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["recovered"] is False and summary["fallen"] is False
+    assert "MuJoCo reset the simulation" in summary["error"]
+    assert "[mjWARN_BADQACC]" in summary["error"]
+    log = np.load(tmp_path / "log.npz")
+    assert log["t"].shape == (summary["ticks"],) and 100 < summary["ticks"] < 300
+    assert np.all(np.diff(log["t"]) > 0.0)  # the log ends at the fault, before the reset
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in multiply")
+def test_a_non_finite_torque_ends_the_run(tmp_path: Path, monkeypatch):
+    """Infinite damping makes every commanded torque non-finite (forced past the loader)."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
+    scenario = ScenarioConfig.model_validate({"name": "damped", "duration": 0.5})
+    controller = scenario.controller.model_copy(update={"damping": {"legs": math.inf}})
+    result = run_scenario(scenario.model_copy(update={"controller": controller}), SCENARIOS, None)
+    assert result.summary.recovered is False
+    assert "torque command" in result.summary.error and "[mjWARN_BADCTRL]" in result.summary.error
+    assert result.summary.ticks == 1
+
+
+def test_a_nan_push_is_refused_not_dropped():
+    with pytest.raises(ConfigError, match="push on torso"):
+        run_scenario(forced_push("torso", math.nan, 0.1, 0.2), SCENARIOS, None)
+
+
+def test_the_clock_going_backwards_ends_the_run(monkeypatch):
+    """Time that does not move forward (a reset without a warning) stops the run."""
+    step = MujocoPlant.step
+
+    def stalling(self, n_substeps):
+        step(self, n_substeps)
+        if self.data.time > 0.2005:
+            self.data.time -= 0.0015
+
+    monkeypatch.setattr(MujocoPlant, "step", stalling)
+    scenario = ScenarioConfig.model_validate({"name": "stall", "duration": 0.5})
+    summary = run_scenario(scenario, SCENARIOS, None).summary
+    assert summary.recovered is False and summary.ticks == 201
+    assert "the simulation clock went from 0.2 s to 0.1995 s" in summary.error
+
+
+def test_push_ticks_are_reported():
+    scenario = ScenarioConfig.model_validate(
+        {
+            "name": "ticks",
+            "duration": 0.4,
+            "pushes": [
+                {"body": "torso", "force": [30.0, 0.0, 0.0], "start": 0.1, "duration": 0.1},
+                {"body": "pelvis", "force": [0.0, 20.0, 0.0], "start": 0.15, "duration": 0.05},
+            ],
+        }
+    )
+    assert run_scenario(scenario, SCENARIOS, None).summary.extra["push_ticks"] == [100, 50]

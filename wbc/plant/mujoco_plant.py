@@ -15,7 +15,7 @@ import mujoco
 import numba
 import numpy as np
 
-from wbc.errors import ModelError
+from wbc.errors import ConfigError, ModelError
 from wbc.plant.contact_kernels import NO_FOOT, NO_LEG, read_contacts, read_sample
 from wbc.sensors import SensorReading
 
@@ -34,6 +34,21 @@ class Push:
 
     def active(self, time: float) -> bool:
         return self.start <= time < self.start + self.duration
+
+
+class MujocoWarning(NamedTuple):
+    """A MuJoCo warning raised since the plant's reset (MjData.warning).
+
+    Attributes:
+        kind: which (bad qpos, qvel, qacc: MuJoCo then resets the state; bad ctrl: it zeroes
+            the controls; a full contact or constraint buffer; a too small inertia).
+        number: how many times since the reset (or since MuJoCo's own reset).
+        index: MuJoCo's `lastinfo`: the dof, actuator or count it concerns.
+    """
+
+    kind: mujoco.mjtWarning
+    number: int
+    index: int
 
 
 class FootContact(NamedTuple):
@@ -97,7 +112,10 @@ class MujocoPlant:
         floor.rgba = [0.8, 0.8, 0.8, 1.0]
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
         spec.option.timestep = timestep
-        self.model = spec.compile()
+        try:
+            self.model = spec.compile()
+        except ValueError as err:  # MuJoCo's compiler: a missing or bad mesh, a bad value
+            raise ModelError(f"model {model_path}: MuJoCo could not compile it: {err}") from None
         self.data = mujoco.MjData(self.model)
         m, d = self.model, self.data
         self.floor_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR)
@@ -108,6 +126,9 @@ class MujocoPlant:
         # MjData's buffers never move (mj_resetData clears them in place): keep the views.
         self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
         self._xfrc_applied = d.xfrc_applied
+        # MuJoCo's warning counters, a view (mj_resetData clears them in place).
+        self.warning_counts: np.ndarray = d.warning.number
+        self._warning_index = d.warning.lastinfo
         self._opt = m.opt  # a view: a later change of the cone shows
         # read_sensors takes the joints and the base in one copy of each of qpos and qvel.
         self._n_joints = n = len(actuated_joints)
@@ -131,6 +152,7 @@ class MujocoPlant:
         self._init_contact_tables()
         self._contact_force = np.zeros(6)
         self._pushes: list[tuple[int, Push]] = []
+        self._push_ticks: list[int] = []  # ticks on which each push acted
         self._push_span = (np.inf, -np.inf)  # [first start, last end) of the pushes
         self._pushing = False  # xfrc_applied holds a push
 
@@ -185,19 +207,34 @@ class MujocoPlant:
         return [self.model.body(i).name for i in range(1, self.model.nbody)]
 
     def has_body(self, name: str) -> bool:
-        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name) >= 0
+        """Whether `name` is a body of the robot (the world, body 0, is not)."""
+        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name) > 0
 
     def body_id(self, name: str) -> int:
-        """MuJoCo id of a body, or ModelError naming the valid bodies."""
+        """MuJoCo id of a body of the robot, or ModelError naming the valid bodies."""
         index = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
-        if index < 0:
+        if index <= 0:
             bodies = ", ".join(self.body_names())
             raise ModelError(f"body {name!r} is not in the model; bodies: {bodies}")
         return index
 
     def set_pushes(self, pushes: list[Push]) -> None:
-        """Register the scenario's pushes (bodies resolved now, so typos fail early)."""
+        """Register the scenario's pushes (bodies resolved now, so typos fail early).
+
+        Raises:
+            ModelError: a push on a body that is not the robot's.
+            ConfigError: a push with a non-finite number, or a duration not positive
+                (MuJoCo does not check xfrc_applied: a NaN wrench leaves qacc at its warm
+                start, and the push is lost without a warning).
+        """
+        for p in pushes:
+            numbers = [*np.asarray(p.force).tolist(), *np.asarray(p.point).tolist()]
+            if not all(math.isfinite(x) for x in [*numbers, p.start, p.duration]):
+                raise ConfigError(f"push on {p.body}: force, point, start, duration not finite")
+            if p.duration <= 0.0:
+                raise ConfigError(f"push on {p.body}: duration {p.duration} s is not positive")
         self._pushes = [(self.body_id(p.body), p) for p in pushes]
+        self._push_ticks = [0] * len(pushes)
         if pushes:
             self._push_span = (
                 min(p.start for p in pushes),
@@ -207,9 +244,11 @@ class MujocoPlant:
             self._push_span = (np.inf, -np.inf)
 
     def reset(self, qpos: np.ndarray) -> None:
-        """Start at rest in configuration `qpos` (MuJoCo convention)."""
+        """Start at rest in configuration `qpos` (MuJoCo convention); the warning counters
+        and the pushes' tick counts start from zero."""
         mujoco.mj_resetData(self.model, self.data)
         self._pushing = False
+        self._push_ticks = [0] * len(self._pushes)
         self.data.qpos[:] = qpos
         mujoco.mj_forward(self.model, self.data)
 
@@ -245,12 +284,13 @@ class MujocoPlant:
         first, last = self._push_span
         if not (first <= time < last or self._pushing):
             return  # no push can be active, none left in xfrc_applied
-        active = [(body, push) for body, push in self._pushes if push.active(time)]
+        active = [(n, *pushed) for n, pushed in enumerate(self._pushes) if pushed[1].active(time)]
         if not (active or self._pushing):
             return
         d, xfrc = self.data, self._xfrc_applied
         xfrc[:] = 0.0
-        for body, push in active:
+        for n, body, push in active:
+            self._push_ticks[n] += 1
             point_world = d.xpos[body] + d.xmat[body].reshape(3, 3) @ push.point
             xfrc[body, :3] += push.force
             xfrc[body, 3:] += _cross(point_world - d.xipos[body], push.force)
@@ -258,6 +298,19 @@ class MujocoPlant:
 
     def step(self, n_substeps: int) -> None:
         mujoco.mj_step(self.model, self.data, n_substeps)
+
+    def push_ticks(self) -> list[int]:
+        """The number of control ticks (`apply` calls) on which each push acted, in the
+        order of `set_pushes`."""
+        return list(self._push_ticks)
+
+    def warnings(self) -> list[MujocoWarning]:
+        """The MuJoCo warnings raised since the reset, in MuJoCo's order; [] normally."""
+        return [
+            MujocoWarning(mujoco.mjtWarning(kind), int(number), int(self._warning_index[kind]))
+            for kind, number in enumerate(self.warning_counts.tolist())
+            if number
+        ]
 
     def base_height(self) -> float:
         """Height of the floating base, qpos[2] [m]; NaN if any coordinate of qpos is NaN

@@ -34,6 +34,7 @@ from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
+from wbc.runner.faults import PhysicsWatch
 from wbc.runner.log import RunLog, record_tick
 from wbc.runner.summary import (
     RECOVERED_SPEED_MPS,
@@ -293,6 +294,7 @@ def run_scenario(
         sampled_contact.cop,
         sampled.base_position,
     )
+    watch = PhysicsWatch(plant)  # MuJoCo's warnings and the clock, after every step
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
@@ -345,6 +347,7 @@ def run_scenario(
             log.n = i + 1
 
             plant.step(scenario.physics_substeps)
+            watch.check()
             base_height = plant.base_height()
             if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
@@ -371,6 +374,7 @@ def run_scenario(
     summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
     summary.extra["leg_collisions"] = leg_collision_ticks
     summary.extra["leg_collision_geoms"] = sorted(f"{a}/{b}" for a, b in leg_collision_pairs)
+    summary.extra["push_ticks"] = plant.push_ticks()
     foot_of_point = robot.point_foot
     signals = {name: log[name] for name in log.signals}
     summary.extra.update(
