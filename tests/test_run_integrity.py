@@ -1,5 +1,5 @@
-"""A run keeps what it computed when it stops early, stops at a physics fault, and is
-deterministic."""
+"""A run keeps what it computed when it stops early, stops at a physics fault, writes its
+outputs atomically, and is deterministic."""
 
 from __future__ import annotations
 
@@ -127,3 +127,41 @@ def test_push_ticks_are_reported():
         }
     )
     assert run_scenario(scenario, SCENARIOS, None).summary.extra["push_ticks"] == [100, 50]
+
+
+def test_an_interrupted_rewrite_leaves_no_summary_beside_new_files(tmp_path: Path, monkeypatch):
+    """A rerun into a complete directory, interrupted while writing plot.png: the old
+    summary is gone (the directory is marked incomplete), every file present is whole."""
+    import wbc.runner.plot
+
+    first = ScenarioConfig.model_validate({"name": "first", "duration": 0.3})
+    second = first.model_copy(update={"name": "second", "duration": 0.2})
+    run_scenario(first, SCENARIOS, tmp_path)
+    old = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert set(old) == {"summary.json", "log.npz", "timing.npz", "plot.png"}
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(wbc.runner.plot, "plot_run", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_scenario(second, SCENARIOS, tmp_path)
+    left = {p.name for p in tmp_path.iterdir()}
+    assert left == {"log.npz", "timing.npz", "plot.png"}  # no summary, no temporary file
+    assert np.load(tmp_path / "log.npz")["t"].shape == (200,)  # the new log, whole
+    assert (tmp_path / "plot.png").read_bytes() == old["plot.png"]
+
+
+def test_a_failed_write_leaves_the_file_as_it_was(tmp_path: Path):
+    from wbc.runner.outputs import write_atomic
+
+    target = tmp_path / "f.txt"
+    target.write_text("old\n")
+
+    def half_then_fail(path: Path) -> None:
+        path.write_text("new, but not all of it")
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError):
+        write_atomic(target, half_then_fail)
+    assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["f.txt"]

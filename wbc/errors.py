@@ -21,3 +21,7 @@ class ModelError(WbcError):
 
 class DivergenceError(WbcError):
     """The closed loop produced non-finite numbers or left the physically valid range."""
+
+
+class OutputError(WbcError):
+    """An output directory cannot be created or written; the message names it."""

@@ -8,7 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from wbc.config.scenario import DistributionKind, ScenarioConfig
+from wbc.runner.outputs import begin_set, write_atomic, write_text_atomic
 from wbc.runner.run import RunResult, run_scenario
+
+COMPARE_MARKER = "compare.md"
+"""The file that marks a comparison's directory complete, written last."""
 
 ROWS: tuple[tuple[str, str, str], ...] = (
     # (summary key, label, format)
@@ -68,14 +72,17 @@ def compare(scenario: ScenarioConfig, scenario_dir: Path, out_dir: Path) -> Comp
     """Run `scenario` with each distribution and write the report under `out_dir`.
 
     The scenario is deterministic, so both runs see the same push at the same instant.
+    compare.md marks the directory complete: the old one is removed before the runs, the
+    new one written last (wbc.runner.outputs); each run's own directory is a set of its own.
     """
+    begin_set(out_dir, COMPARE_MARKER)
     runs = {
         kind: run_scenario(scenario, scenario_dir, out_dir / kind.value, kind)
         for kind in (DistributionKind.CLOSED_FORM, DistributionKind.QP)
     }
     closed_form, qp = runs[DistributionKind.CLOSED_FORM], runs[DistributionKind.QP]
     cf_summary, qp_summary = closed_form.summary.to_json_dict(), qp.summary.to_json_dict()
-    report = out_dir / "compare.md"
+    report = out_dir / COMPARE_MARKER
     figure = out_dir / "compare.png"
     text = [
         f"# {scenario.name}: closed-form vs QP contact-force distribution",
@@ -92,8 +99,9 @@ def compare(scenario: ScenarioConfig, scenario_dir: Path, out_dir: Path) -> Comp
     for name, summary in (("closed form", cf_summary), ("QP", qp_summary)):
         if summary["error"]:
             text.append(f"- {name} run stopped: {summary['error']}")
-    report.write_text("\n".join(text).rstrip() + "\n")
-    plot_comparison(closed_form, qp, figure, scenario.floor.friction)
+    mu = scenario.floor.friction
+    write_atomic(figure, lambda path: plot_comparison(closed_form, qp, path, mu))
+    write_text_atomic(report, "\n".join(text).rstrip() + "\n")
     return Comparison(closed_form=closed_form, qp=qp, report=report, figure=figure)
 
 

@@ -388,10 +388,14 @@ class RunLog:
         return self.signals[name][: self.n]
 
     def save(self, directory: Path) -> None:
-        """Write log.npz and timing.npz, trimmed to the ticks recorded."""
+        """Write log.npz and timing.npz, trimmed to the ticks recorded, each to a temporary
+        name renamed over its own (`wbc.runner.outputs.write_atomic`)."""
+        from wbc.runner.outputs import write_atomic
+
         directory.mkdir(parents=True, exist_ok=True)
-        write_npz(directory / "log.npz", {k: v[: self.n] for k, v in self.signals.items()})
-        write_npz(directory / "timing.npz", {k: v[: self.n] for k, v in self.timing.items()})
+        for name, arrays in (("log.npz", self.signals), ("timing.npz", self.timing)):
+            trimmed = {k: v[: self.n] for k, v in arrays.items()}
+            write_atomic(directory / name, lambda temporary, a=trimmed: write_npz(temporary, a))
 
 
 def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:

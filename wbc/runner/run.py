@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import gc
 import itertools
-import json
 import math
 import sys
 import time
@@ -36,6 +35,7 @@ from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
 from wbc.runner.faults import PhysicsWatch
 from wbc.runner.log import RunLog, record_tick
+from wbc.runner.outputs import write_run_set
 from wbc.runner.summary import (
     RECOVERED_SPEED_MPS,
     RunSummary,
@@ -381,11 +381,14 @@ def run_scenario(
         audit_log(signals, foot_of_point, scenario.floor.friction, robot.effort_limit)
     )
     if out_dir is not None:
-        write_outputs(out_dir, summary, log)
+        render = None
         if video:
             from wbc.runner.video import render_run  # rendering only when asked
 
-            render_run(plant, log, summary, out_dir)
+            def render(directory: Path) -> None:
+                render_run(plant, log, summary, directory)
+
+        write_run_set(out_dir, summary, log, render)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
 
 
@@ -459,15 +462,3 @@ def summarise(
             "in_swing_at_end": bool(steps and steps[-1].touchdown_time is None),
         },
     )
-
-
-def write_outputs(out_dir: Path, summary: RunSummary, log: RunLog) -> None:
-    """Write summary.json, log.npz, timing.npz and plot.png."""
-    from wbc.runner.plot import plot_run  # matplotlib only when writing
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    log.save(out_dir)
-    (out_dir / "summary.json").write_text(
-        json.dumps(summary.to_json_dict(), indent=2, allow_nan=False) + "\n"
-    )
-    plot_run(log, summary, out_dir / "plot.png")

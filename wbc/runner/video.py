@@ -14,6 +14,7 @@ import numpy as np
 
 from wbc.plant.mujoco_plant import MujocoPlant
 from wbc.runner.log import RunLog
+from wbc.runner.outputs import write_atomic
 from wbc.runner.summary import RunSummary
 
 FPS = 30
@@ -92,15 +93,21 @@ def filmstrip_ticks(log: RunLog, summary: RunSummary, count: int) -> np.ndarray:
 
 
 def render_run(plant: MujocoPlant, log: RunLog, summary: RunSummary, out_dir: Path) -> None:
-    """Write video.mp4 (needs the `video` extra: imageio with ffmpeg) and filmstrip.png."""
+    """Write video.mp4 (needs the `video` extra: imageio with ffmpeg) and filmstrip.png,
+    each to a temporary name renamed over its own (`wbc.runner.outputs.write_atomic`)."""
     import imageio.v2 as imageio
 
     ticks = frame_ticks(log["t"], FPS)
     frames = render_frames(plant, log, ticks)
-    with imageio.get_writer(out_dir / "video.mp4", fps=FPS, codec="libx264", quality=7) as mp4:
-        for frame in frames:
-            mp4.append_data(frame)
+
+    def write_video(path: Path) -> None:
+        with imageio.get_writer(path, fps=FPS, codec="libx264", quality=7) as mp4:
+            for frame in frames:
+                mp4.append_data(frame)
+
+    write_atomic(out_dir / "video.mp4", write_video)
     strip = render_frames(plant, log, filmstrip_ticks(log, summary, FILMSTRIP_FRAMES))
     gap = np.full((HEIGHT, 6, 3), 255, dtype=np.uint8)
     pieces = [piece for frame in strip for piece in (frame, gap)][:-1]
-    imageio.imwrite(out_dir / "filmstrip.png", np.concatenate(pieces, axis=1))
+    image = np.concatenate(pieces, axis=1)
+    write_atomic(out_dir / "filmstrip.png", lambda path: imageio.imwrite(path, image))

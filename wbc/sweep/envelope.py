@@ -21,10 +21,14 @@ from wbc.config.robot import load_robot
 from wbc.config.scenario import ScenarioConfig
 from wbc.distribution.polygon import convex_hull
 from wbc.errors import ConfigError
+from wbc.runner.outputs import begin_set, write_atomic, write_text_atomic
 from wbc.sweep.config import Sweep
 from wbc.sweep.driver import SweepRun
 
 ROUND = 9
+
+ENVELOPE_MARKER = "envelope.json"
+"""The file that marks a sweep's outputs complete, written last (wbc.runner.outputs)."""
 
 
 @dataclass(frozen=True)
@@ -321,8 +325,12 @@ def plot(env: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def write_outputs(env: dict, out_dir: Path) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "envelope.json").write_text(json.dumps(env, indent=2) + "\n")
-    (out_dir / "envelope.md").write_text(markdown(env))
-    plot(env, out_dir / "envelope.png")
+def write_outputs(env: dict, timing: dict, out_dir: Path) -> None:
+    """envelope.md, envelope.png, timing.json, then envelope.json last, as one set
+    (`wbc.runner.outputs`: the old envelope.json is removed first, each file renamed into
+    place)."""
+    begin_set(out_dir, ENVELOPE_MARKER)
+    write_text_atomic(out_dir / "envelope.md", markdown(env))
+    write_atomic(out_dir / "envelope.png", lambda path: plot(env, path))
+    write_text_atomic(out_dir / "timing.json", json.dumps(timing, indent=2) + "\n")
+    write_text_atomic(out_dir / ENVELOPE_MARKER, json.dumps(env, indent=2) + "\n")

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
+from wbc.runner.outputs import check_writable
 from wbc.sweep.adapter import simulate
 from wbc.sweep.backends import make_backend
 from wbc.sweep.config import load_sweep
@@ -25,14 +25,15 @@ def sweep(
 
     Raises:
         ConfigError: bad sweep file, base scenario, body, backend or workers.
+        OutputError: the output directory cannot be written (checked before any run).
     """
     loaded = load_sweep(path)
     out = out_dir or Path("runs") / "sweeps" / loaded.name
     bounds = bounds_of(loaded)  # also checks the push bodies, before any run
+    check_writable(out, "--out" if out_dir is not None else "output directory")
     chosen = make_backend(backend, workers, address)
     result = run_sweep(loaded, chosen, out / "runs.jsonl", runner=runner, progress=progress)
     env = envelope(result, bounds)
-    write_outputs(env, out)
     timing = {
         "wall_s": round(result.wall_s, 3),
         "workers": result.workers,
@@ -41,5 +42,5 @@ def sweep(
         "runs_cached": result.runs_cached,
         "interrupted": result.interrupted,
     }
-    (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
+    write_outputs(env, timing, out)
     return env, result, out
