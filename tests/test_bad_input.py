@@ -193,3 +193,68 @@ def test_unreadable_input(path: str, expected: str):
     result = run_cli(["run", path, "--no-progress"])
     assert result.exit_code == EXIT_BAD_INPUT, result.output
     assert result.output.count("\n") == 1 and expected in result.output
+
+
+def test_mesh_the_model_cannot_compile(tmp_path: Path, robot_config):
+    """A robot whose MJCF loads a corrupt mesh: MuJoCo's compiler error, on one line."""
+    model = Path(robot_config.model)
+    (tmp_path / "broken.stl").write_bytes(bytes(range(256)))
+    asset = '<asset><mesh name="broken" file="broken.stl"/></asset>\n  <option '
+    (tmp_path / "cb.xml").write_text(model.read_text().replace("<option ", asset, 1))
+    (tmp_path / "robot.yaml").write_text((model.parent / "robot.yaml").read_text())
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("duration: 0.3\nrobot: robot.yaml\n")
+    result = run_cli(["run", str(scenario), "--out", str(tmp_path / "o"), "--no-progress"])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert result.output.count("\n") == 1
+    assert "MuJoCo could not compile it" in result.output and "broken.stl" in result.output
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    """run_scenario replaced by a recorder: a bad --out must be reported before it."""
+    import wbc.runner.run
+
+    calls = []
+    monkeypatch.setattr(wbc.runner.run, "run_scenario", lambda *args, **kw: calls.append(args))
+    return calls
+
+
+@pytest.mark.parametrize(
+    ("out", "expected"),
+    [
+        ("a_file", "is not a directory"),
+        ("/dev/null", "--out /dev/null: is not a directory"),
+        ("a_file/sub", "lies under"),
+        ("/proc/wbc-cannot-be-here", "cannot write there"),
+    ],
+)
+def test_bad_out_is_reported_before_any_simulation(
+    out: str, expected: str, tmp_path: Path, no_simulation, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    Path("a_file").write_text("not a directory\n")
+    Path("s.yaml").write_text("duration: 0.3\n")
+    result = run_cli(["run", "s.yaml", "--out", out, "--no-progress"])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert result.output.count("\n") == 1 and expected in result.output
+    assert no_simulation == []
+
+
+def test_internal_error_points_at_debug(tmp_path: Path, monkeypatch):
+    """An unexpected exception: one line, exit 1; with --debug, the exception itself."""
+    import wbc.runner.run
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("a bug\nspanning lines")
+
+    monkeypatch.setattr(wbc.runner.run, "run_scenario", broken)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("duration: 0.3\n")
+    result = run_cli(["run", str(scenario), "--out", str(tmp_path / "o"), "--no-progress"])
+    assert result.exit_code == 1, result.output
+    assert result.output.count("\n") == 1
+    assert "internal error: ZeroDivisionError: a bug" in result.output
+    assert "wbc --debug run" in result.output
+    debug = run_cli(["--debug", "run", str(scenario), "--out", str(tmp_path / "o")])
+    assert debug.exit_code == 1 and isinstance(debug.exception, ZeroDivisionError)

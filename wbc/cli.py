@@ -1,23 +1,129 @@
 """`wbc` command line: run a scenario, compare the two distributions, sweep pushes.
 
-Bad input ends with one line naming the field and exit status 2, never a traceback.
+Exit status: 0 when the run or sweep completed, whatever its outcome; 2 for an expected
+failure (a bad or unreadable input file or field, a model MuJoCo or pinocchio cannot load,
+a limit, an output directory that cannot be written), reported in one line naming the file
+or field; 1 for an internal error, one line pointing at `--debug`; 130 when interrupted.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-from typing import Annotated
+import sys
 
-import typer
+try:  # Ctrl-C while the command line loads: a message, not a traceback
+    import contextlib
+    import json
+    import os
+    import signal
+    import threading
+    from collections.abc import Iterator
+    from contextlib import contextmanager
+    from pathlib import Path
+    from typing import Annotated, Any
 
-from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
-from wbc.errors import WbcError
+    import typer
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
+    from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
+    from wbc.errors import WbcError
+    from wbc.runner.interrupts import caused_by_interrupt
+    from wbc.runner.outputs import check_writable
+except KeyboardInterrupt:
+    sys.stderr.write("interrupted\n")
+    raise SystemExit(130) from None
 
 EXIT_BAD_INPUT = 2
-"""Exit status for malformed input; a run that completes exits 0 whatever its outcome."""
+"""Exit status for an expected failure; a run that completes exits 0 whatever its outcome."""
+
+EXIT_INTERNAL_ERROR = 1
+"""Exit status for an unexpected internal error (`--debug` shows its traceback)."""
+
+EXIT_INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT)."""
+
+_state = {"interrupted": False, "command_line": False}
+"""Whether this process stops for an interrupt (its message printed), and whether it is
+the `wbc` command itself (`_WbcTyper.__call__`), not a test calling the app in process."""
+
+REDELIVERY_DELAY_S = 0.01
+"""How long after a Ctrl-C lost in a C callback it is sent again [s]."""
+
+
+def _redeliver_lost_interrupts(default: Any) -> Any:
+    """A `sys.unraisablehook` that sends a Ctrl-C again when Python dropped it.
+
+    A KeyboardInterrupt raised while C code calls back into Python (numba loading its
+    cached kernels through llvmlite's ctypes callback) cannot propagate: Python prints
+    "Exception ignored ... KeyboardInterrupt" and goes on, and the Ctrl-C is lost. The
+    hook sends SIGINT again from a timer thread, once the callback has returned.
+    """
+
+    def hook(unraisable: Any) -> None:
+        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+            timer = threading.Timer(REDELIVERY_DELAY_S, _interrupt_again)
+            timer.daemon = True
+            timer.start()
+            return
+        default(unraisable)
+
+    return hook
+
+
+def _interrupt_again() -> None:
+    """SIGINT to this process, unless it already stops for an interrupt."""
+    if not _state["interrupted"]:
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+class _WbcTyper(typer.Typer):
+    """typer's app whose Ctrl-C outside a command (while parsing the arguments) also ends
+    with a message and exit 130, whose Ctrl-C lost in a C callback is sent again
+    (`_redeliver_lost_interrupts`), and that ignores a Ctrl-C once the command is over:
+    the interpreter's shutdown would otherwise die of it, after a complete run."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        _state["command_line"] = True
+        sys.unraisablehook = _redeliver_lost_interrupts(sys.unraisablehook)
+        try:
+            return super().__call__(*args, **kwargs)
+        except KeyboardInterrupt:
+            _say_interrupted("interrupted")
+            _exit_interrupted()
+        except SystemExit as exit_:
+            if exit_.code == EXIT_INTERRUPTED:
+                _say_interrupted("interrupted")
+                _exit_interrupted()
+            raise
+        finally:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _exit_interrupted() -> None:
+    """Exit 130 now, without the interpreter's shutdown.
+
+    CPython 3.11 marks a KeyboardInterrupt raised in code that C runs through PyRun_*
+    (the import of a pybind11 module) as unhandled even when it was handled, and at exit
+    then kills itself with SIGINT instead of exiting 130. The outputs are closed by now
+    (atomic writes, the sweep's pool stopped); only the streams need flushing.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(EXIT_INTERRUPTED)
+
+
+app = _WbcTyper(add_completion=False, no_args_is_help=True, help=__doc__)
+
+
+def _say_interrupted(message: str | None) -> None:
+    """Print the interrupt message (None: it is printed already), once per process. The
+    command line now ends, and ignores a further Ctrl-C: one sent again by
+    `_interrupt_again` would kill it on its way out."""
+    if not _state["interrupted"]:
+        _state["interrupted"] = True
+        if message:
+            typer.echo(message, err=True)
+    if _state["command_line"] and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def with_solver(config: ScenarioConfig, solver: str | None) -> ScenarioConfig:
@@ -29,18 +135,76 @@ def with_solver(config: ScenarioConfig, solver: str | None) -> ScenarioConfig:
     return config.model_copy(update={"controller": controller})
 
 
+def one_line(text: str) -> str:
+    """`text` on one line (MuJoCo's and pinocchio's messages hold line breaks)."""
+    return " ".join(text.split())
+
+
 def fail(message: str) -> typer.Exit:
-    typer.echo(f"error: {message}", err=True)
+    """Print `error: <message>` on one line; the Exit to raise (status 2)."""
+    typer.echo(f"error: {one_line(message)}", err=True)
     return typer.Exit(EXIT_BAD_INPUT)
 
 
+def os_error_message(err: OSError) -> str:
+    """'<file>: <reason>' of an I/O error."""
+    reason = err.strerror or str(err)
+    return f"{err.filename}: {reason}" if err.filename else reason
+
+
+@contextmanager
+def reported(ctx: typer.Context) -> Iterator[None]:
+    """Turn what a command raises into one line and an exit status (module docstring)."""
+    debug = bool(ctx.obj and ctx.obj.get("debug"))
+    try:
+        yield
+    except typer.Exit:
+        raise
+    except WbcError as err:
+        raise fail(str(err)) from None
+    except OSError as err:
+        raise fail(os_error_message(err)) from None
+    except MemoryError:
+        raise fail("out of memory: shorten the run or the sweep") from None
+    except KeyboardInterrupt:
+        _say_interrupted("interrupted")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Exception as err:
+        if caused_by_interrupt(err):  # a Ctrl-C inside a compiled call (numba's SystemError)
+            _say_interrupted("interrupted")
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+        if debug:
+            raise
+        first = one_line(str(err).split("\n", 1)[0])
+        typer.echo(
+            f"internal error: {type(err).__name__}: {first} (run `wbc --debug "
+            f"{ctx.info_name} ...` to see the traceback)",
+            err=True,
+        )
+        raise typer.Exit(EXIT_INTERNAL_ERROR) from None
+
+
+def out_directory(out: Path | None, default: Path) -> Path:
+    """`--out` or the default, checked to be a writable directory before any simulation."""
+    path = out or default
+    check_writable(path, "--out" if out is not None else "output directory")
+    return path
+
+
 @app.callback()
-def _root() -> None:
+def _root(
+    ctx: typer.Context,
+    debug: Annotated[
+        bool, typer.Option("--debug", help="Show the traceback of an internal error.")
+    ] = False,
+) -> None:
     """Passivity-based disturbance rejection for biped humanoids."""
+    ctx.obj = {"debug": debug}
 
 
 @app.command()
 def run(
+    ctx: typer.Context,
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
     out: Annotated[
         Path | None, typer.Option(help="Output directory (default: runs/<scenario name>).")
@@ -59,26 +223,28 @@ def run(
     ] = False,
 ) -> None:
     """Simulate SCENARIO and write summary.json, log.npz, timing.npz and plot.png."""
-    from wbc.runner.run import run_scenario  # heavy imports after argument parsing
-
-    try:
+    with reported(ctx):
         config = with_solver(load_scenario(scenario), solver)
-        out_dir = out or Path("runs") / (config.name or scenario.stem)
+        out_dir = out_directory(out, Path("runs") / (config.name or scenario.stem))
+        from wbc.runner.run import run_scenario  # heavy imports after the input is checked
+
         result = run_scenario(
             config, scenario.parent, out_dir, distribution, progress=progress, video=video
         )
-    except WbcError as err:
-        raise fail(str(err)) from None
-    summary = result.summary
-    keys = ("recovered", "fallen", "steps", "max_com_error_m", "controller_tick_us_median")
-    typer.echo(json.dumps({k: summary.to_json_dict()[k] for k in keys}))
-    if summary.error:
-        typer.echo(f"run stopped: {summary.error} (log kept in {out_dir})", err=True)
-    typer.echo(f"results in {out_dir}")
+        summary = result.summary
+        keys = ("recovered", "fallen", "steps", "max_com_error_m", "controller_tick_us_median")
+        typer.echo(json.dumps({k: summary.to_json_dict()[k] for k in keys}))
+        if summary.error:
+            typer.echo(f"run stopped: {summary.error} (log kept in {out_dir})", err=True)
+        if summary.interrupted:
+            _say_interrupted(None)  # its message is the `run stopped` line
+            raise typer.Exit(EXIT_INTERRUPTED)
+        typer.echo(f"results in {out_dir}")
 
 
 @app.command()
 def compare(
+    ctx: typer.Context,
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
     out: Annotated[
         Path | None, typer.Option(help="Output directory (default: runs/<name>-compare).")
@@ -86,20 +252,19 @@ def compare(
     solver: Annotated[str | None, typer.Option(help="QP solver (see `wbc run --help`).")] = None,
 ) -> None:
     """Run SCENARIO with the closed form and with the QP; write compare.md and compare.png."""
-    from wbc.runner.compare import compare as run_compare
-
-    try:
+    with reported(ctx):
         config = with_solver(load_scenario(scenario), solver)
-        out_dir = out or Path("runs") / f"{config.name or scenario.stem}-compare"
+        out_dir = out_directory(out, Path("runs") / f"{config.name or scenario.stem}-compare")
+        from wbc.runner.compare import compare as run_compare
+
         result = run_compare(config, scenario.parent, out_dir)
-    except WbcError as err:
-        raise fail(str(err)) from None
-    typer.echo(result.report.read_text())
-    typer.echo(f"report in {result.report}, figure in {result.figure}")
+        typer.echo(result.report.read_text())
+        typer.echo(f"report in {result.report}, figure in {result.figure}")
 
 
 @app.command()
 def sweep(
+    ctx: typer.Context,
     sweep_file: Annotated[Path, typer.Argument(metavar="SWEEP", help="Sweep YAML file.")],
     out: Annotated[
         Path | None, typer.Option(help="Output directory (default: runs/sweeps/<name>).")
@@ -115,25 +280,22 @@ def sweep(
 ) -> None:
     """Push-recovery envelope: bisect the largest recoverable impulse per variant and
     direction; write envelope.json, envelope.md, envelope.png (resumes from runs.jsonl)."""
-    from wbc.sweep.main import sweep as run_sweep  # heavy imports after argument parsing
+    with reported(ctx):
+        from wbc.sweep.main import sweep as run_sweep  # heavy imports after argument parsing
 
-    try:
         env, result, out_dir = run_sweep(
             sweep_file, out, workers, backend, address, progress=progress
         )
-    except WbcError as err:
-        raise fail(str(err)) from None
-    typer.echo(
-        f"{env['runs']} runs ({result.runs_new} new, {result.runs_cached} cached) in "
-        f"{result.wall_s:.1f} s on {result.workers} worker(s), backend {result.backend}"
-    )
-    if result.interrupted:
         typer.echo(
-            f"interrupted: finished runs kept in {out_dir / 'runs.jsonl'}; rerun to resume",
-            err=True,
+            f"{env['runs']} runs ({result.runs_new} new, {result.runs_cached} cached) in "
+            f"{result.wall_s:.1f} s on {result.workers} worker(s), backend {result.backend}"
         )
-        raise typer.Exit(130)
-    typer.echo(f"results in {out_dir}")
+        if result.interrupted:
+            _say_interrupted(
+                f"interrupted: finished runs kept in {out_dir / 'runs.jsonl'}; rerun to resume"
+            )
+            raise typer.Exit(EXIT_INTERRUPTED)
+        typer.echo(f"results in {out_dir}")
 
 
 def main() -> None:

@@ -34,9 +34,11 @@ from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
 from wbc.runner.faults import PhysicsWatch
+from wbc.runner.interrupts import caused_by_interrupt
 from wbc.runner.log import RunLog, record_tick
 from wbc.runner.outputs import write_run_set
 from wbc.runner.summary import (
+    INTERRUPTED,
     RECOVERED_SPEED_MPS,
     RunSummary,
     com_inside_support,
@@ -364,8 +366,10 @@ def run_scenario(
                 )
     except DivergenceError as err:
         error = str(err)
-    except KeyboardInterrupt:
-        error = f"interrupted at t = {plant.time:.3f} s"
+    except (KeyboardInterrupt, SystemError) as err:  # SystemError: Ctrl-C in numba's call
+        if not caused_by_interrupt(err):
+            raise
+        error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
     finally:
         gc.unfreeze()
     wall = time.perf_counter() - wall_start

@@ -12,6 +12,9 @@ from wbc.distribution.polygon import support_polygon
 RECOVERED_SPEED_MPS = 0.05
 """A run has recovered when the CoM ground speed at the end is below this [m/s]."""
 
+INTERRUPTED = "interrupted"
+"""How the `error` of a run stopped by Ctrl-C begins."""
+
 
 @dataclass(frozen=True)
 class RunSummary:
@@ -41,6 +44,11 @@ class RunSummary:
     distribution_fallbacks: int
     error: str | None
     extra: dict = field(default_factory=dict)
+
+    @property
+    def interrupted(self) -> bool:
+        """Whether the run was stopped by Ctrl-C (its log holds the ticks until then)."""
+        return self.error is not None and self.error.startswith(INTERRUPTED)
 
     def to_json_dict(self) -> dict:
         """The summary as strict JSON data: NaN and infinities become null."""

@@ -85,7 +85,7 @@ def simulate(job: Job) -> dict:
     scenario = ScenarioConfig.model_validate_json(job.scenario_json)
     summary = run_scenario(scenario, Path(job.scenario_dir), None).summary
     error = summary.error
-    if error is not None and error.startswith("interrupted"):
+    if summary.interrupted:
         raise InterruptedRunError(error)
     return {
         "recovered": bool(summary.recovered),
