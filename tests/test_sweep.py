@@ -16,6 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 from wbc.cli import EXIT_BAD_INPUT, app
+from wbc.errors import WbcError
 from wbc.sweep.adapter import Job
 from wbc.sweep.backends import LocalBackend, SerialBackend
 from wbc.sweep.bisection import Bisection, expected_runs
@@ -407,6 +408,41 @@ BAD = {
         "push: ends at",
     ),
     "not_a_mapping": ("- 1\n", "top level must be a mapping"),
+    "nan_direction": (
+        BASE + "directions: [0.0, .nan]\n" + OK_IMPULSE + OK_VARIANTS,
+        "directions.1: Input should be a finite number",
+    ),
+    "nan_point": (
+        BASE + "push: {{point: [0.0, .nan, 0.1]}}\n" + OK_IMPULSE + OK_VARIANTS,
+        "push.point.1: Input should be a finite number",
+    ),
+    "infinite_upper": (
+        BASE + "impulse: {{upper: .inf}}\n" + OK_VARIANTS,
+        "impulse.upper: Input should be a finite number",
+    ),
+    "force_beyond_the_limit": (
+        BASE + "impulse: {{upper: 2.5e4}}\n" + OK_VARIANTS,
+        "impulse.upper: 25000 N s in push.duration 0.2 s is a force of 125000 N",
+    ),
+    "resolution_below_the_rounding": (
+        BASE + "impulse: {{upper: 50.0, resolution: 1.0e-9}}\n" + OK_VARIANTS,
+        "impulse.resolution: Value error, 1e-09 N s is below the floor of 1e-08 N s",
+    ),
+    "push_on_the_world": (
+        BASE + "push: {{body: world}}\n" + OK_IMPULSE + OK_VARIANTS,
+        "push.body: 'world' is not a body",
+    ),
+    "duplicate_key": (
+        BASE + OK_IMPULSE + OK_VARIANTS + "directions: 4\ndirections: 8\n",
+        "duplicate key",
+    ),
+    "name_leaves_the_root": ("name: ../x\n" + BASE + OK_IMPULSE + OK_VARIANTS, "name: "),
+    "probe_shorter_than_a_tick": (
+        BASE
+        + "push: {{vary: duration, force: 5000.0}}\nimpulse: {{upper: 50.0, resolution: 0.01}}\n"
+        + OK_VARIANTS,
+        "push.force: at 5000 N the smallest impulse the bisection can probe (0.005 N s) lasts",
+    ),
 }
 
 
@@ -435,3 +471,104 @@ def test_bad_options_exit_2(args: list[str], expected: str, tmp_path: Path):
     )
     assert result.exit_code == EXIT_BAD_INPUT, result.output
     assert expected in result.output
+
+
+@pytest.mark.parametrize("resolution", [1e-9, 1e-12, 1e-15, 1e-30])
+def test_bisection_ends_even_below_the_rounding_of_its_probes(resolution: float):
+    """A midpoint that rounds onto a bound ends the bisection (it used to repeat forever)."""
+    b = Bisection(0.0, 100.0, resolution)
+    for _ in range(200):
+        j = b.next_impulse()
+        if j is None:
+            break
+        b.record(j, j <= 33.3)
+    assert b.done
+    assert b.failing - b.largest_recovered <= 2e-9
+
+
+def test_bisection_probes_stay_above_the_smallest_probe():
+    from wbc.sweep.bisection import smallest_probe
+
+    for lower, resolution, checks in [(0.0, 2.0, 0), (0.0, 0.5, 3), (5.0, 20.0, 2)]:
+        least = smallest_probe(lower, 100.0, resolution, checks)
+        for threshold in (0.01, 0.3, 7.0, 55.5):
+            b = bisect(lambda j, t=threshold: j <= t, lower, 100.0, resolution, checks)
+            assert min(j for j, _ in b.runs) >= least
+
+
+def copy_robot(directory: Path) -> Path:
+    """The built-in robot copied to `directory`, its model loading a mesh file."""
+    from wbc.config.robot import resolve_robot_path
+
+    source = resolve_robot_path("cb").parent
+    directory.mkdir()
+    (directory / "robot.yaml").write_text((source / "robot.yaml").read_text())
+    (directory / "part.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n")
+    asset = '<asset><mesh name="part" file="part.obj"/></asset>\n  <option '
+    (directory / "cb.xml").write_text((source / "cb.xml").read_text().replace("<option ", asset, 1))
+    return directory / "robot.yaml"
+
+
+def test_cache_key_covers_every_file_the_run_reads(tmp_path: Path):
+    """Editing an external robot's config, its model or a mesh the model loads reruns."""
+    robot = copy_robot(tmp_path / "robot")
+    base = tmp_path / "base.yaml"
+    base.write_text((SWEEPS / "paper_stance_base.yaml").read_text() + f"robot: {robot}\n")
+    path = tmp_path / "sweep.yaml"
+    path.write_text(SYNTHETIC.format(base=base).replace("directions: 4", "directions: 2"))
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0})
+    _, first, out = sweep_main(path, tmp_path / "o", workers=1, runner=oracle, progress=False)
+    assert first.runs_new > 0 and first.runs_cached == 0
+    _, again, _ = sweep_main(path, out, workers=1, runner=oracle, progress=False)
+    assert again.runs_new == 0 and again.runs_cached == first.runs_new
+    edits = [
+        ("part.obj", lambda text: text.replace("v 0 0 1", "v 0 0 2")),
+        ("cb.xml", lambda text: text.replace("<!--", "<!-- edited", 1)),
+        ("robot.yaml", lambda text: text + "# edited\n"),
+    ]
+    for name, edit in edits:
+        file = robot.parent / name
+        file.write_text(edit(file.read_text()))
+        _, rerun, _ = sweep_main(path, out, workers=1, runner=oracle, progress=False)
+        assert rerun.runs_cached == 0 and rerun.runs_new == first.runs_new, name
+
+
+def test_model_files_follow_includes_and_asset_directories(tmp_path: Path):
+    from wbc.sweep.inputs import model_files
+
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "main.xml").write_text(
+        '<mujoco><compiler meshdir="meshes" texturedir="tex"/><include file="more.xml"/>'
+        '<asset><mesh file="a.stl"/><texture name="t" type="cube" fileup="up.png"/>'
+        "</asset></mujoco>"
+    )
+    (tmp_path / "more.xml").write_text('<mujoco><asset><hfield file="h.png"/></asset></mujoco>')
+    names = [p.relative_to(tmp_path).as_posix() for p in model_files(tmp_path / "main.xml")]
+    assert names == ["main.xml", "more.xml", "meshes/a.stl", "tex/up.png", "tex/h.png"]
+
+
+def test_code_version_covers_the_package_version(monkeypatch: pytest.MonkeyPatch):
+    import wbc
+    from wbc.sweep.adapter import code_version
+
+    before = code_version()
+    code_version.cache_clear()
+    monkeypatch.setattr(wbc, "__version__", "99.0")
+    try:
+        assert code_version() != before
+    finally:
+        code_version.cache_clear()
+
+
+def test_bad_out_is_reported_before_any_run(tmp_path: Path):
+    (tmp_path / "a_file").write_text("")
+    calls = []
+
+    def runner(job):
+        calls.append(job)
+        return {"recovered": True, "fallen": False, "steps": 0, "error": None}
+
+    runner.cache_tag = "counting"
+    with pytest.raises(WbcError, match=r"--out .*a_file: is not a directory"):
+        sweep_main(synthetic_sweep(tmp_path), tmp_path / "a_file", workers=1, runner=runner)
+    assert calls == []

@@ -10,6 +10,7 @@ import hashlib
 import json
 from dataclasses import dataclass
 from functools import cache
+from importlib import metadata
 from pathlib import Path
 
 import wbc
@@ -29,10 +30,16 @@ class Job:
     """Where the scenario's relative paths (robot) are resolved."""
 
 
+VERSIONED = ("numpy", "numba", "daqp", "proxsuite", "qpsolvers")
+"""Libraries whose version is in the code version besides mujoco and pinocchio: each
+computes a run's numbers."""
+
+
 @cache
 def code_version() -> str:
-    """Hash of the simulation code (wbc without the sweep, tasks, the robot files) and of
-    the versions of the physics and model libraries: a change invalidates cached runs."""
+    """Hash of the simulation code (wbc without the sweep, tasks, the built-in robot
+    files), of the package version and of the versions of the libraries that compute a run:
+    a change invalidates cached runs."""
     import mujoco
     import pinocchio
 
@@ -40,6 +47,11 @@ def code_version() -> str:
     digest = hashlib.sha256()
     digest.update(f"wbc {wbc.__version__} mujoco {mujoco.__version__}".encode())
     digest.update(f" pinocchio {pinocchio.__version__}".encode())
+    for package in VERSIONED:
+        try:
+            digest.update(f" {package} {metadata.version(package)}".encode())
+        except metadata.PackageNotFoundError:
+            digest.update(f" {package} absent".encode())
     files = sorted(
         p
         for base in (root, root.parent / "tasks")
@@ -59,14 +71,15 @@ NOT_SIMULATED = ("name", "description", "expect")
 """Scenario fields that do not change a run: left out of the cache key."""
 
 
-def run_key(scenario_json: str, scenario_dir: str, robot: str, tag: str) -> str:
+def run_key(scenario_json: str, scenario_dir: str, robot: str, tag: str, inputs: str) -> str:
     """Cache key of a run: the resolved scenario (but its name, description and expect),
-    where it resolves paths (only for a robot given as a path), the code version and the
-    evaluator's tag."""
+    where it resolves paths (only for a robot given as a path), the digest of the files it
+    reads (`wbc.sweep.inputs`: robot config, model, what the model includes), the code
+    version and the evaluator's tag."""
     where = scenario_dir if robot.endswith((".yaml", ".yml")) or "/" in robot else ""
     scenario = {k: v for k, v in json.loads(scenario_json).items() if k not in NOT_SIMULATED}
     payload = json.dumps(
-        {"scenario": scenario, "dir": where, "code": tag},
+        {"scenario": scenario, "dir": where, "inputs": inputs, "code": tag},
         sort_keys=True,
         separators=(",", ":"),
     )

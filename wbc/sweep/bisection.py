@@ -18,6 +18,11 @@ from dataclasses import dataclass, field
 DIGITS = 9
 """Probed impulses are rounded to this many decimals [N s] (stable cache keys)."""
 
+RESOLUTION_FLOOR = 10.0 ** (1 - DIGITS)
+"""Finest resolution a sweep may ask for [N s]: ten roundings of a probe. A gap between
+the largest recovered and the first failing impulse wider than it has a rounded midpoint
+strictly inside (a gap below two roundings would repeat a probe, for ever)."""
+
 
 @dataclass
 class Bisection:
@@ -50,7 +55,11 @@ class Bisection:
         if self.failing is None or self.recovered is None:
             return None  # censored at a bound
         if self.failing - self.recovered > self.resolution:
-            return round(0.5 * (self.recovered + self.failing), DIGITS)
+            midpoint = round(0.5 * (self.recovered + self.failing), DIGITS)
+            if self.recovered < midpoint < self.failing:
+                return midpoint
+            # Finer than the rounding (a resolution below RESOLUTION_FLOOR): the gap is
+            # as narrow as the probes can be; go on to the checks.
         if not self._checks_planned:
             self._checks_planned = True
             top = self.recovered
@@ -104,6 +113,17 @@ class Bisection:
         if self.largest_recovered is None:
             return "lower"
         return None
+
+
+def smallest_probe(lower: float, upper: float, resolution: float, checks: int) -> float:
+    """A lower bound on every positive impulse a bisection of these settings probes [N s].
+
+    The bounds are probed as given; a midpoint of [recovered, failing] with a gap above
+    `resolution` exceeds resolution / 2 (recovered >= 0); a monotonicity check is a
+    fraction k / (checks + 1) of a recovered impulse, itself a bound or a midpoint.
+    """
+    least = min(resolution / 2.0, upper, lower if lower > 0.0 else math.inf)
+    return round(least / (checks + 1), DIGITS)
 
 
 def expected_runs(lower: float, upper: float, resolution: float, checks: int) -> int:

@@ -5,33 +5,57 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, NonNegativeFloat, PositiveFloat, ValidationError, model_validator
+from pydantic import AfterValidator, Field, ValidationError, field_validator, model_validator
 
+from wbc.config import limits
 from wbc.config.loading import format_validation_error, load_yaml_model
 from wbc.config.robot import Frozen
-from wbc.config.scenario import DistributionKind, PushConfig, ScenarioConfig, load_scenario
+from wbc.config.scenario import (
+    DistributionKind,
+    PointCoordinate,
+    PushConfig,
+    ScenarioConfig,
+    Span,
+    Time,
+    load_scenario,
+)
 from wbc.errors import ConfigError
+from wbc.sweep.bisection import DIGITS, RESOLUTION_FLOOR, smallest_probe
 
-Vector3 = tuple[float, float, float]
+Vector3 = tuple[PointCoordinate, PointCoordinate, PointCoordinate]
+"""A push point, body frame, each coordinate in [-1, 1] [m]."""
+
+MAX_IMPULSE_NS = 1e5
+"""Largest impulse bound of a sweep [N s]."""
+
+Angle = Annotated[float, Field(ge=-360.0, le=360.0)]
+"""A push direction, [-360, 360] [deg]."""
+
+
+def _plain_name(name: str | None) -> str | None:
+    """A sweep name that cannot leave the output root (`limits.name_problem`)."""
+    if name is not None and (problem := limits.name_problem(name)):
+        raise ValueError(problem)
+    return name
 
 
 class PushSpec(Frozen):
     """The push applied in every run; its horizontal direction and impulse are swept."""
 
     body: str = "torso"
-    """A body of the robot model."""
+    """A body of the robot model (not the world)."""
     point: Vector3 = (0.0, 0.0, 0.0)
     """On that body, body frame [m]."""
-    start: NonNegativeFloat = 1.0
+    start: Time = 1.0
     """[s]"""
     vary: Literal["force", "duration"] = "force"
     """'force': the force magnitude varies at a fixed `duration`; 'duration': the duration
     varies at a fixed `force`. Either way the swept quantity is the impulse J [N s]."""
-    duration: PositiveFloat = 0.2
+    duration: Span = 0.2
     """Push duration when vary = force [s]."""
-    force: PositiveFloat | None = None
+    force: Annotated[float, Field(gt=0.0, le=limits.MAX_PUSH_FORCE_N)] | None = None
     """Force magnitude when vary = duration [N]."""
 
     @model_validator(mode="after")
@@ -44,13 +68,26 @@ class PushSpec(Frozen):
 class ImpulseSpec(Frozen):
     """Bisection bounds and resolution of the impulse [N s]."""
 
-    lower: NonNegativeFloat = 0.0
+    lower: float = Field(0.0, ge=0.0, le=MAX_IMPULSE_NS)
     """Lower bound; taken as recovered without a run when 0, else run first (after upper)."""
-    upper: PositiveFloat
+    upper: float = Field(gt=0.0, le=MAX_IMPULSE_NS)
     """Upper bound; run first. If it recovers, the envelope is censored at it."""
-    resolution: PositiveFloat = 2.0
-    """Bisection stops once first failing - largest recovered <= resolution."""
-    monotonicity_checks: int = Field(default=0, ge=0)
+    resolution: float = Field(2.0, gt=0.0, le=MAX_IMPULSE_NS)
+    """Bisection stops once first failing - largest recovered <= resolution; at least
+    RESOLUTION_FLOOR, ten times the rounding of the probes, so that every midpoint is a
+    new impulse."""
+    monotonicity_checks: int = Field(default=0, ge=0, le=100)
+
+    @field_validator("resolution")
+    @classmethod
+    def _above_the_rounding(cls, resolution: float) -> float:
+        if resolution < RESOLUTION_FLOOR:
+            raise ValueError(
+                f"{resolution:g} N s is below the floor of {RESOLUTION_FLOOR:g} N s: probes "
+                f"are rounded to {10.0**-DIGITS:g} N s, so a finer bisection would repeat them"
+            )
+        return resolution
+
     """After bisection, also run this many evenly spaced impulses below the largest
     recovered one; a failure there is reported as non-monotone evidence."""
 
@@ -64,7 +101,7 @@ class ImpulseSpec(Frozen):
 class VariantConfig(Frozen):
     """One curve of the envelope: changes to the base scenario."""
 
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, max_length=limits.MAX_NAME_LENGTH)
     stepping: bool | None = None
     """controller.stepping.enabled; null: as in the base scenario."""
     distribution: DistributionKind | None = None
@@ -81,14 +118,16 @@ class VariantConfig(Frozen):
 class SweepConfig(Frozen):
     """A push-recovery envelope sweep."""
 
-    name: str | None = None
-    """Default: the file's stem."""
+    name: Annotated[str | None, AfterValidator(_plain_name)] = None
+    """Default: the file's stem. A plain name: it names the output directory."""
     description: str = ""
     base: Path
     """Base scenario YAML, relative to the sweep file. Its own pushes are replaced."""
-    duration: PositiveFloat | None = None
+    duration: Span | None = None
     """Simulated time of each run [s]; null: the base scenario's."""
-    directions: int | tuple[float, ...] = 16
+    directions: (
+        Annotated[int, Field(ge=1, le=360)] | Annotated[tuple[Angle, ...], Field(max_length=360)]
+    ) = 16
     """Number of evenly spaced horizontal directions from 0 deg, or a list of angles [deg];
     0 deg pushes towards +x (forward), 90 deg towards +y (left)."""
     push: PushSpec = PushSpec()
@@ -97,12 +136,10 @@ class SweepConfig(Frozen):
     """What counts as recovered: 'recovered' is the run summary's `recovered` (complete,
     not fallen, CoM settled inside the support at the end); 'upright' only asks that the
     robot did not fall within the run (still moving at the end counts)."""
-    variants: tuple[VariantConfig, ...] = Field(min_length=1)
+    variants: tuple[VariantConfig, ...] = Field(min_length=1, max_length=64)
 
     @model_validator(mode="after")
     def _check(self) -> SweepConfig:
-        if isinstance(self.directions, int) and self.directions < 1:
-            raise ValueError("directions must be at least 1")
         if isinstance(self.directions, tuple):
             if not self.directions:
                 raise ValueError("directions must not be empty")
@@ -146,33 +183,76 @@ class Sweep:
             raise ConfigError(f"base: {err}") from None
         self.scenario_dir = base_path.parent
         if config.duration is not None:
-            self.base = self.base.model_copy(update={"duration": config.duration})
-        end = config.push.start + self.max_push_duration()
-        if end > self.base.duration:
-            raise ConfigError(
-                f"{path}: push: ends at {end:g} s, after the run ({self.base.duration:g} s)"
-            )
+            data = self.base.model_dump(mode="json")
+            self.base = self._validated({**data, "duration": config.duration, "pushes": []}, "")
         self.variants = {
             v.name: self._variant_scenario(n, v) for n, v in enumerate(config.variants)
         }
+        for scenario in self.variants.values():
+            self._check_pushes(scenario)
 
     def max_push_duration(self) -> float:
         push = self.config.push
         if push.vary == "force":
             return push.duration
         assert push.force is not None
-        return self.config.impulse.upper / push.force
+        return round(self.config.impulse.upper, DIGITS) / push.force
+
+    def _check_pushes(self, scenario: ScenarioConfig) -> None:
+        """ConfigError unless every push the bisection can make acts within the run, on at
+        least one control tick, with a force within the limit (the bounds' pushes are the
+        extremes: the upper bound's is the strongest or the longest, the smallest probe's
+        the shortest)."""
+        push, impulse = self.config.push, self.config.impulse
+        end = push.start + self.max_push_duration()
+        if end > scenario.duration * (1.0 + 1e-9):
+            raise ConfigError(
+                f"{self.path}: push: ends at {end:g} s, after the run ({scenario.duration:g} s)"
+            )
+        period = scenario.control_period
+        upper = round(impulse.upper, DIGITS)
+        if push.vary == "force":
+            if push.duration < period * (1.0 - 1e-9):
+                raise ConfigError(
+                    f"{self.path}: push.duration: {push.duration:g} s is shorter than "
+                    f"control_period ({period:g} s)"
+                )
+            if upper / push.duration > limits.MAX_PUSH_FORCE_N:
+                raise ConfigError(
+                    f"{self.path}: impulse.upper: {upper:g} N s in push.duration "
+                    f"{push.duration:g} s is a force of {upper / push.duration:g} N, above "
+                    f"the limit of {limits.MAX_PUSH_FORCE_N:g} N"
+                )
+            return
+        assert push.force is not None
+        shortest = smallest_probe(
+            impulse.lower, impulse.upper, impulse.resolution, impulse.monotonicity_checks
+        )
+        if shortest / push.force < period * (1.0 - 1e-9):
+            raise ConfigError(
+                f"{self.path}: push.force: at {push.force:g} N the smallest impulse the "
+                f"bisection can probe ({shortest:g} N s) lasts {shortest / push.force:g} s, "
+                f"shorter than control_period ({period:g} s); lower the force or raise "
+                "impulse.resolution"
+            )
+
+    def _validated(self, data: dict, where: str) -> ScenarioConfig:
+        """`data` validated as a scenario; ConfigError names the field under `where`."""
+        try:
+            return ScenarioConfig.model_validate(data)
+        except ValidationError as err:
+            message = format_validation_error(err, str(self.path))
+            src, _, rest = message.partition(": ")
+            raise ConfigError(f"{src}: {where}{rest}") from None
 
     def _variant_scenario(self, n: int, variant: VariantConfig) -> ScenarioConfig:
         scenario = self.base
         if variant.overrides:
-            data = deep_merge(scenario.model_dump(mode="json"), variant.overrides)
-            try:
-                scenario = ScenarioConfig.model_validate(data)
-            except ValidationError as err:
-                message = format_validation_error(err, str(self.path))
-                src, _, rest = message.partition(": ")
-                raise ConfigError(f"{src}: variants.{n}.overrides.{rest}") from None
+            # The base's own pushes are replaced: they are not checked against an overridden
+            # duration.
+            data = {**scenario.model_dump(mode="json"), "pushes": []}
+            data = deep_merge(data, variant.overrides)
+            scenario = self._validated(data, f"variants.{n}.overrides.")
         controller = scenario.controller
         if variant.stepping is not None:
             stepping = controller.stepping.model_copy(update={"enabled": variant.stepping})

@@ -20,6 +20,7 @@ from tqdm import tqdm
 from wbc.sweep.adapter import InterruptedRunError, Job, code_version, run_key, simulate
 from wbc.sweep.bisection import Bisection, expected_runs
 from wbc.sweep.config import Sweep
+from wbc.sweep.inputs import files_digest, robot_files
 
 Runner = Callable[[Job], dict]
 
@@ -147,11 +148,18 @@ def run_sweep(
     start = time.perf_counter()
     interrupted = False
 
+    where = str(sweep.scenario_dir.resolve())
+    # The files each robot's runs read, hashed once per sweep (wbc.sweep.inputs).
+    inputs = {
+        robot: files_digest(robot_files(robot, sweep.scenario_dir))
+        for robot in {scenario.robot for scenario in sweep.variants.values()}
+    }
+
     def job_of(cell: tuple[str, float], j: float) -> Job:
         scenario = sweep.scenario(cell[0], cell[1], j)
         text = scenario.model_dump_json()
-        key = run_key(text, str(sweep.scenario_dir.resolve()), scenario.robot, tag)
-        return Job(key, cell[0], cell[1], j, text, str(sweep.scenario_dir.resolve()))
+        key = run_key(text, where, scenario.robot, tag, inputs[scenario.robot])
+        return Job(key, cell[0], cell[1], j, text, where)
 
     def finish(cell: tuple[str, float], job: Job, outcome: dict) -> None:
         bisection = bisections[cell]

@@ -27,6 +27,9 @@ from wbc.sweep.driver import SweepRun
 
 ROUND = 9
 
+WORLD_BODY = "world"
+"""MuJoCo's name of body 0, which a push cannot act on."""
+
 ENVELOPE_MARKER = "envelope.json"
 """The file that marks a sweep's outputs complete, written last (wbc.runner.outputs)."""
 
@@ -84,7 +87,8 @@ def stance_bound(scenario: ScenarioConfig, scenario_dir: Path, bodies: set[str])
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
     robot = RobotModel(robot_config)
     for body in sorted(bodies):
-        if not robot.has_body(body):
+        # MuJoCo's world body is not the robot's (pinocchio names it "universe").
+        if body == WORLD_BODY or not robot.has_body(body):
             raise ConfigError(f"push.body: {body!r} is not a body of {robot_config.name}")
     stance = scenario.stance or robot_config.nominal_stance
     q = solve_stance(robot, stance)
