@@ -71,6 +71,14 @@ def run_size_problem(duration: float, control_period: float, substeps: int) -> s
     return None
 
 
+def check_name(name: str | None) -> str | None:
+    """`name` if it may name an output directory (or is None); else ValueError saying why
+    (a pydantic AfterValidator of the scenario's and the sweep's `name`)."""
+    if name is not None and (problem := name_problem(name)):
+        raise ValueError(problem)
+    return name
+
+
 def name_problem(name: str) -> str | None:
     """Why `name` cannot name an output directory (runs/<name>), or None.
 

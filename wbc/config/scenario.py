@@ -32,13 +32,6 @@ DampingPerMass = Annotated[float, Field(gt=0.0, le=1e3)]
 """K_DC / M of one axis, (0, 1e3] [1/s]."""
 
 
-def _plain_name(name: str | None) -> str | None:
-    """A run name that cannot leave the output root (`limits.name_problem`)."""
-    if name is not None and (problem := limits.name_problem(name)):
-        raise ValueError(problem)
-    return name
-
-
 class DistributionKind(StrEnum):
     """How the desired GAF is split over the contact points."""
 
@@ -301,7 +294,7 @@ class ExpectConfig(Frozen):
 class ScenarioConfig(Frozen):
     """One run."""
 
-    name: Annotated[str | None, AfterValidator(_plain_name)] = None
+    name: Annotated[str | None, AfterValidator(limits.check_name)] = None
     """Default: the file's stem. A plain name (`limits.name_problem`): it names the
     output directory runs/<name>."""
     description: str = ""

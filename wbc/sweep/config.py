@@ -34,13 +34,6 @@ Angle = Annotated[float, Field(ge=-360.0, le=360.0)]
 """A push direction, [-360, 360] [deg]."""
 
 
-def _plain_name(name: str | None) -> str | None:
-    """A sweep name that cannot leave the output root (`limits.name_problem`)."""
-    if name is not None and (problem := limits.name_problem(name)):
-        raise ValueError(problem)
-    return name
-
-
 class PushSpec(Frozen):
     """The push applied in every run; its horizontal direction and impulse are swept."""
 
@@ -118,7 +111,7 @@ class VariantConfig(Frozen):
 class SweepConfig(Frozen):
     """A push-recovery envelope sweep."""
 
-    name: Annotated[str | None, AfterValidator(_plain_name)] = None
+    name: Annotated[str | None, AfterValidator(limits.check_name)] = None
     """Default: the file's stem. A plain name: it names the output directory."""
     description: str = ""
     base: Path
