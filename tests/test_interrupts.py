@@ -296,3 +296,29 @@ def test_the_temporary_prefix_is_the_writers():
     from wbc.runner import outputs
 
     assert outputs.TEMPORARY_PREFIX == TEMPORARY_PREFIX
+
+
+def test_ctrl_c_in_a_comparison_stops_it(tmp_path: Path, monkeypatch):
+    """The first run keeps its log; the second does not start; no compare.md."""
+    from typer.testing import CliRunner
+
+    from wbc.cli import app
+    from wbc.plant.mujoco_plant import MujocoPlant
+
+    step = MujocoPlant.step
+
+    def interrupted(self, n_substeps):
+        if self.data.time > 0.0495:
+            raise KeyboardInterrupt
+        step(self, n_substeps)
+
+    monkeypatch.setattr(MujocoPlant, "step", interrupted)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("duration: 0.3\n")
+    out = tmp_path / "o"
+    result = CliRunner().invoke(app, ["compare", str(scenario), "--out", str(out)])
+    assert result.exit_code == 130, result.output
+    assert "interrupted" in result.output
+    first = json.loads((out / "closed-form" / "summary.json").read_text())
+    assert first["error"] == "interrupted at t = 0.050 s" and first["ticks"] == 51
+    assert sorted(p.name for p in out.iterdir()) == ["closed-form"]

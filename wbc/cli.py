@@ -200,6 +200,7 @@ def _root(
 ) -> None:
     """Passivity-based disturbance rejection for biped humanoids."""
     ctx.obj = {"debug": debug}
+    _state["interrupted"] = False  # an invocation of its own (tests call the app in turn)
 
 
 @app.command()

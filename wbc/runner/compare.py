@@ -74,12 +74,17 @@ def compare(scenario: ScenarioConfig, scenario_dir: Path, out_dir: Path) -> Comp
     The scenario is deterministic, so both runs see the same push at the same instant.
     compare.md marks the directory complete: the old one is removed before the runs, the
     new one written last (wbc.runner.outputs); each run's own directory is a set of its own.
+
+    Raises:
+        KeyboardInterrupt: a run was interrupted (its directory holds its log so far); the
+            comparison is not written.
     """
     begin_set(out_dir, COMPARE_MARKER)
-    runs = {
-        kind: run_scenario(scenario, scenario_dir, out_dir / kind.value, kind)
-        for kind in (DistributionKind.CLOSED_FORM, DistributionKind.QP)
-    }
+    runs = {}
+    for kind in (DistributionKind.CLOSED_FORM, DistributionKind.QP):
+        runs[kind] = run_scenario(scenario, scenario_dir, out_dir / kind.value, kind)
+        if runs[kind].summary.interrupted:  # Ctrl-C in its tick loop: the run kept its log
+            raise KeyboardInterrupt
     closed_form, qp = runs[DistributionKind.CLOSED_FORM], runs[DistributionKind.QP]
     cf_summary, qp_summary = closed_form.summary.to_json_dict(), qp.summary.to_json_dict()
     report = out_dir / COMPARE_MARKER
