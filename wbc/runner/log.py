@@ -387,15 +387,13 @@ class RunLog:
         """The recorded part of one signal."""
         return self.signals[name][: self.n]
 
-    def save(self, directory: Path) -> None:
-        """Write log.npz and timing.npz, trimmed to the ticks recorded, each to a temporary
-        name renamed over its own (`wbc.runner.outputs.write_atomic`)."""
-        from wbc.runner.outputs import write_atomic
-
-        directory.mkdir(parents=True, exist_ok=True)
-        for name, arrays in (("log.npz", self.signals), ("timing.npz", self.timing)):
-            trimmed = {k: v[: self.n] for k, v in arrays.items()}
-            write_atomic(directory / name, lambda temporary, a=trimmed: write_npz(temporary, a))
+    def files(self) -> dict[str, dict[str, np.ndarray]]:
+        """The arrays of log.npz and timing.npz, trimmed to the ticks recorded, by file name
+        (`wbc.runner.outputs.write_run_set` writes them)."""
+        return {
+            name: {k: v[: self.n] for k, v in arrays.items()}
+            for name, arrays in (("log.npz", self.signals), ("timing.npz", self.timing))
+        }
 
 
 def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:

@@ -142,10 +142,12 @@ def write_run_set(
         log: the run's log, written as log.npz and timing.npz.
         render: writes the video files into the directory given, atomically; None: none.
     """
+    from wbc.runner.log import write_npz
     from wbc.runner.plot import plot_run  # matplotlib only when writing
 
     begin_set(out_dir, RUN_MARKER, optional=VIDEO_FILES)
-    log.save(out_dir)
+    for name, arrays in log.files().items():
+        write_atomic(out_dir / name, lambda temporary, a=arrays: write_npz(temporary, a))
     write_atomic(out_dir / "plot.png", lambda temporary: plot_run(log, summary, temporary))
     if render is not None:
         render(out_dir)
