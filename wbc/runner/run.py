@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import gc
 import itertools
-import json
 import math
 import sys
 import time
@@ -34,8 +33,12 @@ from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
+from wbc.runner.faults import PhysicsWatch
+from wbc.runner.interrupts import caused_by_interrupt
 from wbc.runner.log import RunLog, record_tick
+from wbc.runner.outputs import write_run_set
 from wbc.runner.summary import (
+    INTERRUPTED,
     RECOVERED_SPEED_MPS,
     RunSummary,
     com_inside_support,
@@ -293,6 +296,7 @@ def run_scenario(
         sampled_contact.cop,
         sampled.base_position,
     )
+    watch = PhysicsWatch(plant)  # MuJoCo's warnings and the clock, after every step
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
@@ -345,6 +349,7 @@ def run_scenario(
             log.n = i + 1
 
             plant.step(scenario.physics_substeps)
+            watch.check()
             base_height = plant.base_height()
             if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
@@ -361,8 +366,10 @@ def run_scenario(
                 )
     except DivergenceError as err:
         error = str(err)
-    except KeyboardInterrupt:
-        error = f"interrupted at t = {plant.time:.3f} s"
+    except (KeyboardInterrupt, SystemError) as err:  # SystemError: Ctrl-C in numba's call
+        if not caused_by_interrupt(err):
+            raise
+        error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
     finally:
         gc.unfreeze()
     wall = time.perf_counter() - wall_start
@@ -371,17 +378,21 @@ def run_scenario(
     summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
     summary.extra["leg_collisions"] = leg_collision_ticks
     summary.extra["leg_collision_geoms"] = sorted(f"{a}/{b}" for a, b in leg_collision_pairs)
+    summary.extra["push_ticks"] = plant.push_ticks()
     foot_of_point = robot.point_foot
     signals = {name: log[name] for name in log.signals}
     summary.extra.update(
         audit_log(signals, foot_of_point, scenario.floor.friction, robot.effort_limit)
     )
     if out_dir is not None:
-        write_outputs(out_dir, summary, log)
+        render = None
         if video:
             from wbc.runner.video import render_run  # rendering only when asked
 
-            render_run(plant, log, summary, out_dir)
+            def render(directory: Path) -> None:
+                render_run(plant, log, summary, directory)
+
+        write_run_set(out_dir, summary, log, render)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
 
 
@@ -455,15 +466,3 @@ def summarise(
             "in_swing_at_end": bool(steps and steps[-1].touchdown_time is None),
         },
     )
-
-
-def write_outputs(out_dir: Path, summary: RunSummary, log: RunLog) -> None:
-    """Write summary.json, log.npz, timing.npz and plot.png."""
-    from wbc.runner.plot import plot_run  # matplotlib only when writing
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    log.save(out_dir)
-    (out_dir / "summary.json").write_text(
-        json.dumps(summary.to_json_dict(), indent=2, allow_nan=False) + "\n"
-    )
-    plot_run(log, summary, out_dir / "plot.png")

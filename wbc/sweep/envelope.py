@@ -21,10 +21,17 @@ from wbc.config.robot import load_robot
 from wbc.config.scenario import ScenarioConfig
 from wbc.distribution.polygon import convex_hull
 from wbc.errors import ConfigError
+from wbc.runner.outputs import begin_set, write_atomic, write_text_atomic
 from wbc.sweep.config import Sweep
 from wbc.sweep.driver import SweepRun
 
 ROUND = 9
+
+WORLD_BODY = "world"
+"""MuJoCo's name of body 0, which a push cannot act on."""
+
+ENVELOPE_MARKER = "envelope.json"
+"""The file that marks a sweep's outputs complete, written last (wbc.runner.outputs)."""
 
 
 @dataclass(frozen=True)
@@ -80,7 +87,8 @@ def stance_bound(scenario: ScenarioConfig, scenario_dir: Path, bodies: set[str])
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
     robot = RobotModel(robot_config)
     for body in sorted(bodies):
-        if not robot.has_body(body):
+        # MuJoCo's world body is not the robot's (pinocchio names it "universe").
+        if body == WORLD_BODY or not robot.has_body(body):
             raise ConfigError(f"push.body: {body!r} is not a body of {robot_config.name}")
     stance = scenario.stance or robot_config.nominal_stance
     q = solve_stance(robot, stance)
@@ -321,8 +329,12 @@ def plot(env: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def write_outputs(env: dict, out_dir: Path) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "envelope.json").write_text(json.dumps(env, indent=2) + "\n")
-    (out_dir / "envelope.md").write_text(markdown(env))
-    plot(env, out_dir / "envelope.png")
+def write_outputs(env: dict, timing: dict, out_dir: Path) -> None:
+    """envelope.md, envelope.png, timing.json, then envelope.json last, as one set
+    (`wbc.runner.outputs`: the old envelope.json is removed first, each file renamed into
+    place)."""
+    begin_set(out_dir, ENVELOPE_MARKER)
+    write_text_atomic(out_dir / "envelope.md", markdown(env))
+    write_atomic(out_dir / "envelope.png", lambda path: plot(env, path))
+    write_text_atomic(out_dir / "timing.json", json.dumps(timing, indent=2) + "\n")
+    write_text_atomic(out_dir / ENVELOPE_MARKER, json.dumps(env, indent=2) + "\n")
