@@ -1,11 +1,11 @@
 description: >
-  Issue #5 regression: the paper's stance (right foot 0.10 m ahead), 200 N backward on the
-  torso for 0.2 s (40 N s, 0.43 m/s), QP distribution; just beyond what balancing alone
-  stops (35 N s). The capture point leaves the support late and sideways, behind the rear
-  (left) heel towards the front foot's side. The nearest-sole rule kept the front foot, the
-  rear foot stepped back but had to stay 0.2 m on its own side, beside the capture point,
-  the kept foot then flipped tick by tick and the robot fell. Now the rear foot keeps the
-  weight because the front foot's step is the one that captures: one step.
+  The paper's stance (right foot 0.10 m ahead), 200 N backward on the torso for 0.2 s
+  (40 N s, 0.43 m/s), QP distribution; just beyond what balancing alone stops (35 N s).
+  The capture point leaves the support late and sideways, behind the rear (left) heel
+  towards the front foot's side. Keeping the front foot (the nearest sole) would not
+  capture: the rear foot, kept 0.2 m on its own side, would land beside the capture
+  point. The step gate keeps the rear foot because the front foot's step is the one that
+  captures: one step.
 duration: 3.0
 stance:
   left_foot: [0.0, 0.09, 0.0]

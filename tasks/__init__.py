@@ -1,5 +1,8 @@
 """The paper's disturbance-rejection layer (Section III) above the wbc contact-force core.
 
-balance (III-A), attitude (the superimposed upper-body PD), and the controller that
-combines them with a distribution and the torque map of eq. (16).
+The controller (controller.py) runs one tick for every phase (tick.py, support.py): the
+balance law (balance.py, cop_region.py, III-A), the superimposed attitude PD
+(attitude.py), the stepping controller (stepping.py, step_choice.py, swing.py,
+swing_leg.py, III-B) and the trigger (trigger.py, III-C), over a distribution and the
+torques of eq. (16).
 """

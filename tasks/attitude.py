@@ -29,14 +29,14 @@ def yaw_rotation(yaw: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def mean_angle(angles: np.ndarray) -> float:
-    """Circular mean of angles, e.g. the heading of the supporting soles [rad]."""
-    if angles.shape[0] == 1:
-        return angles[0]
+def mean_angle(angles: np.ndarray, which: np.ndarray) -> float:
+    """Circular mean of angles[which], e.g. the heading of the supporting soles [rad]."""
+    if which.shape[0] == 1:
+        return angles[which[0]]
     sin_sum = cos_sum = 0.0
-    for angle in angles:
-        sin_sum += math.sin(angle)
-        cos_sum += math.cos(angle)
+    for i in which:
+        sin_sum += math.sin(angles[i])
+        cos_sum += math.cos(angles[i])
     return math.atan2(sin_sum, cos_sum)
 
 

@@ -1,4 +1,6 @@
-"""Balancing controller, Section III-A: CoM PD (eq. 17), desired CoP (eq. 19), CoP limit."""
+"""Balancing controller, Section III-A: CoM PD (eq. 17), desired CoP (eq. 19), and the
+GAF through the limited CoP (eq. 18 inverted); the tick limits the CoP to its region
+(tasks/tick.py:balance, tasks/cop_region.py)."""
 
 from __future__ import annotations
 
@@ -36,7 +38,7 @@ class BalanceCommand(NamedTuple):
     Attributes:
         f_u: (3,) user force input of eq. (17) [N].
         gaf_des: (3,) desired f_P = f_u + M g after the CoP limit [N], reaction convention.
-        cop_des: (2,) desired CoP, limited to the support polygon [m].
+        cop_des: (2,) desired CoP, limited to the CoP region [m].
         cop_unlimited: (2,) desired CoP of eq. (19) before the limit [m].
         cop_limited: whether the limit moved the CoP.
         com_des: (3,) the target r_C-bar the command was computed for [m].

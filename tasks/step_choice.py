@@ -5,9 +5,9 @@ gate compares the two ways of stepping from double support: for each, the CoP he
 the kept sole at the point nearest the capture point, the LIPM to the planned touchdown,
 the landing by the placement law, and how far the capture point then lies from where
 the balance law may put the CoP on the kept sole and the landed one. One kernel of that
-arithmetic (about twenty Python calls otherwise, a quarter of a millisecond once a
-step), on the compiled CoP regions of the tick (tasks/cop_region.py: `project_cop`,
-degenerate soles included). The lengths of the gaps are taken by Python's math.hypot.
+arithmetic, on the tick's compiled CoP regions (tasks/cop_region.py: `project_cop`,
+degenerate soles included), so that the tick deciding a step stays short. The lengths
+of the gaps are taken by Python's math.hypot.
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """Stepping controller, Section III-B, and the phases of Fig. 1.
 
 Double support -> (trigger, III-C) single support on the loaded foot while the other foot
-swings by Symmetric Walking Control (eq. 20) -> touchdown (measured contact on the swing
-foot) -> double support on the new polygon. Balancing runs all the time; its target is
+swings to its placement (the capture-point law, or the paper's Symmetric Walking Control,
+eq. 20) -> touchdown (measured contact on the swing foot) -> double support on the new
+polygon. Balancing runs all the time; its target is
 always the centre of the current support.
 """
 
@@ -111,7 +112,7 @@ class SteppingSettings:
         max_step_from_com: largest horizontal distance of the touchdown target from the
             predicted CoM (leg reach) [m].
         capture_tolerance: a step is needed (the trigger may fire) only when the capture
-            point is outside the support polygon shrunk by this [m].
+            point lies farther than this from the CoP region the balance law may use [m].
         crossover: how a foot crosses the stance foot; None clamps it to its own side.
         pelvis: PD holding the pelvis upright through the stance leg in single
             support; None leaves it to the joint damping.
@@ -213,7 +214,8 @@ class SwingState(NamedTuple):
 
 
 class SteppingController:
-    """Phase machine plus SWC swing-foot targets; the balance controller does the rest."""
+    """The phase machine, the step gate and the swing foot's target; the balance law
+    does the rest."""
 
     def __init__(self, feet: tuple[str, ...], settings: SteppingSettings) -> None:
         if len(feet) != 2:
@@ -311,8 +313,8 @@ class SteppingController:
                     ground_z=float(soles[self.feet.index(foot), 2]),
                     stride_start=min(signed_stride(target, cop_xy, heading), 0.0),
                     heading=heading,
-                    # A step chosen by `foot_to_keep` follows its crossing rule; one
-                    # released by the caller's own rule keeps the older one.
+                    # A step chosen by `foot_to_keep` follows its crossing rule; one the
+                    # trigger starts without the gate's choice may cross by `crossover`.
                     crossover=s.crossover if self._kept is None else self.choice_crossover,
                 )
             )

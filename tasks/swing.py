@@ -228,8 +228,8 @@ def place_foot(
     """Guard a touchdown target; returns (target, crosses).
 
     A target on the swing foot's own side keeps at least the guard's lateral gap. A target
-    across the stance foot is clamped to the own side when `crossover` is None (the old
-    FootGuard rule) or when it lies more than `crossover.clearance` behind the stance foot
+    across the stance foot is clamped to the own side when `crossover` is None (as
+    `FootGuard.apply`) or when it lies more than `crossover.clearance` behind the stance foot
     (a crossing behind the stance leg needs more hip extension than the leg has);
     otherwise it is kept and moved `crossover.clearance` ahead of the stance foot if it is
     not that far ahead already. Then the reach limit applies (`guarded_touchdown`).

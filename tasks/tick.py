@@ -37,7 +37,7 @@ import pinocchio as pin
 from numba.experimental import structref
 
 from tasks import cop_region
-from tasks.attitude import _attitude_torques, rotation_vector
+from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.cop_region import project_cop
 from tasks.settings import ControllerSettings
@@ -268,13 +268,7 @@ def posture(
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
-    feet = ctx.layout_feet[s]
-    heading = ctx.yaw[feet[0]]
-    if feet.shape[0] > 1:  # `mean_angle` of the supporting soles' yaws
-        sin_sum, cos_sum = 0.0, 0.0
-        for f in feet:
-            sin_sum, cos_sum = sin_sum + math.sin(ctx.yaw[f]), cos_sum + math.cos(ctx.yaw[f])
-        heading = math.atan2(sin_sum, cos_sum)
+    heading = mean_angle(ctx.yaw, ctx.layout_feet[s])  # of the supporting soles
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )

@@ -179,8 +179,8 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
 
 
 def test_landing_margin_lies_along_the_motion_not_per_axis():
-    # A sideways push with a small drift backward (issue #5): per axis, the drift got half
-    # the margin too and the foot landed 0.04 m back, leaving the CoM on the edge of the
+    # A sideways push with a small drift backward: per axis, the drift would get half the
+    # margin too and the foot would land 0.04 m back, leaving the CoM on the edge of the
     # wide new hull. Along the motion it gets only its share of the velocity's direction.
     stepping = SteppingController(("left", "right"), settings())
     vel = np.array([-0.05, -0.4])
@@ -299,7 +299,7 @@ def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
     assert stepping.crouch_depth(trigger + 0.01) == pytest.approx(rate * (trigger + 0.01 - 0.199))
 
 
-# --- which foot steps: the capture test of both steps (issue #5) ---------------------
+# --- which foot steps: the capture test of both steps --------------------------------
 
 
 CORNERS = np.array([[0.075, 0.05], [0.075, -0.05], [-0.075, -0.05], [-0.075, 0.05]])
@@ -369,10 +369,10 @@ def test_backward_exit_the_front_foot_steps_as_in_the_paper():
 
 
 def test_the_other_foot_steps_when_the_far_feet_step_cannot_capture():
-    # Issue #5, 200 N backward with the QP: the capture point crept behind the rear heel
-    # and sideways, towards the front foot's side (the CoP sat on the rear heel's inner
-    # corner). The front (right) foot was then the nearest; the rear one stepped back but
-    # had to stay 0.2 m on its own side of the front one, far from the capture point.
+    # 200 N backward with the QP (scenarios/push_back_40Ns_qp.yaml): the capture point
+    # creeps behind the rear heel and sideways, towards the front foot's side (the CoP on
+    # the rear heel's inner corner). The front (right) foot is then the nearest; the rear
+    # one, stepping back, must stay 0.2 m on its own side of the front one, far from it.
     stepping = paper_choice()
     feet = support_feet()
     com, vel = np.array([-0.07, -0.035]), np.array([-0.14, -0.08])
@@ -447,10 +447,10 @@ def test_a_step_chosen_by_the_capture_test_never_crosses():
     assert gate(stepping, com, vel, 0.85, feet) == "left"
     lift_right(stepping, vel=tuple(vel))
     assert stepping.steps[-1].crossover is None
-    # A step released by the caller's own rule (no foot_to_keep) keeps the older one.
-    older = paper_choice()
-    lift_right(older, vel=tuple(vel))
-    assert older.steps[-1].crossover is CROSS
+    # A step the trigger starts without the gate's choice may cross by `crossover`.
+    ungated = paper_choice()
+    lift_right(ungated, vel=tuple(vel))
+    assert ungated.steps[-1].crossover is CROSS
 
 
 # --- swing-leg and stance-leg torques --------------------------------------------------

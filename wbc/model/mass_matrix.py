@@ -1,9 +1,8 @@
 """A block of the joint-space mass matrix from pinocchio's CRBA, compiled.
 
 `pin.crba` fills only the upper triangle of M (the lower one is left as it was). The
-swing leg's inertia-shaped PD (tasks/stepping.py:swing_torques) needs the symmetric block
-M[leg, leg]; taking it with numpy (`np.triu`, fancy indexing, the mirror) cost about
-45 us a single-support tick, this copy under 1 us.
+swing leg's inertia-shaped PD (tasks/tick.py:posture, tasks/swing_leg.py:inertia_shaped)
+needs the symmetric block M[leg, leg], read here from the upper triangle.
 """
 
 from __future__ import annotations

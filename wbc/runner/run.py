@@ -275,7 +275,7 @@ def run_scenario(
     leg_collision_ticks = 0
     leg_collision_pairs: set[tuple[str, str]] = set()
     # Every compiled kernel a tick can reach is loaded now, by a twin of the controller,
-    # not in the first tick of each path (50-110 ms each; tasks/warm_up.py).
+    # not in the tick that first needs it (tasks/warm_up.py).
     if progress:
         print(
             "warming up the controller (the first run after an install compiles its kernels)",
@@ -283,8 +283,8 @@ def run_scenario(
         )
     warm_up_setup(setup, scenario, kind)
     # What exists now lives through the run: out of the collector's sight (until the
-    # loop ends), so that a collection in the loop scans only what the ticks make; before,
-    # 26 QP ticks of 5000 took 1-6 ms, about one per collection of the middle generation.
+    # loop ends), so that a collection in the loop scans only what the ticks make (a
+    # collection of the middle generation over everything costs a millisecond or more).
     gc.freeze()
     # The log's row writer holds the plant's arrays it logs: MjData's qpos and qvel, which
     # never move, and the buffers sample() rewrites every tick.
