@@ -133,9 +133,9 @@ def test_row_writer_loads_from_the_cache_in_a_fresh_process():
         "print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    # hits, misses: one each of the two signatures
+    # hits, misses: one of its one signature (any layout: views and contiguous arrays)
     assert run.stdout.split() == [str(len(write_row.signatures)), "0"]
-    assert len(write_row.signatures) == 2
+    assert len(write_row.signatures) == 1
 
 
 PLANT_BOUND = ("qpos", "qvel", "grf", "cop", "base_position")

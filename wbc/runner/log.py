@@ -69,13 +69,10 @@ def _row_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
     )
 
 
-# Contiguous arrays, what the runner passes, first: the dispatcher takes a signature the
-# arguments match exactly microseconds faster than one they must be converted to (any
-# layout, the second, for views).
-_ROW_SIGNATURES = [
-    _row_signature(types.float64[::1], types.float64[:, ::1]),
-    _row_signature(types.float64[:], types.float64[:, :]),
-]
+# One signature, arrays of any layout (the runner's contiguous ones and views): a second
+# one for contiguous arrays, matched exactly, saved about half a microsecond a tick and
+# cost the cold first run as much compile time again.
+_ROW_SIGNATURES = [_row_signature(types.float64[:], types.float64[:, :])]
 
 
 @numba.njit(cache=True)
@@ -220,13 +217,7 @@ def _tick_signature(vector: types.Array, matrix: types.Array) -> types.Signature
     )
 
 
-@numba.njit(
-    [
-        _tick_signature(types.float64[::1], types.float64[:, ::1]),
-        _tick_signature(types.float64[:], types.float64[:, :]),
-    ],
-    cache=True,
-)
+@numba.njit([_tick_signature(types.float64[:], types.float64[:, :])], cache=True)
 def record_tick(
     bound,
     i,
