@@ -114,9 +114,12 @@ class DisturbanceRejectionController:
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
         self._inertia_shaped = stepping is not None and stepping.gains.frequency is not None
         self._tick = Tick(robot, self.layouts, settings, stepping)
-        buffers = self._tick.buffers
-        self._soles, self._com, self._com_vel = buffers["soles"], buffers["com"], buffers["com_vel"]
-        self._com_local, self._last_cop = buffers["com_local"], buffers["cop_des_world"]
+        b = self._tick.buffers
+        self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
+        self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
+        self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
+        self._torques = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
+        self._support_centre, self._points = b["support_centre"], b["points"]
         self._has_cop = False  # no desired CoP yet: the phase machine takes the CoM's
         by_phase = {layout.phase: layout for layout in self.layouts if layout.swing >= 0}
         self._phase_layout = {Phase.DOUBLE_SUPPORT: self.layouts[0], **by_phase}
@@ -196,21 +199,21 @@ class DisturbanceRejectionController:
             clock.append(time.perf_counter_ns())
         torques(ctx, s, distribution.forces)
         self._has_cop = True
-        b = tick.buffers
+        tau, tau_commanded, com, com_vel, com_des = self._torques
         output = ControlOutput(
-            b["tau"],
-            b["tau_commanded"],
-            self._com,
-            self._com_vel,
-            b["com_des_world"],
+            tau,
+            tau_commanded,
+            com,
+            com_vel,
+            com_des,
             layout.supporting,
-            b["support_centre"],
+            self._support_centre,
             view.balance[limited],
             distribution,
             view.request,
-            self.phase,
+            layout.phase,
             target,
-            b["points"],
+            self._points,
             self._soles,
             distribution_call_s,
         )
@@ -228,14 +231,14 @@ class DisturbanceRejectionController:
         stepping = self.stepping
         assert stepping is not None
         keep = stepping.foot_to_keep(excess, self._step_choice)
-        cop = self._last_cop if self._has_cop else self._com[:2]
+        cop = self._last_cop if self._has_cop else self._com_xy
         released = None if keep is None else next(f for f in stepping.supporting if f != keep)
         stepping.update_phase(
             now,
             normal,
             self._soles,
-            self._com[:2],
-            self._com_vel[:2],
+            self._com_xy,
+            self._com_vel_xy,
             cop,
             step_needed=keep is not None,
             released=released,
@@ -280,8 +283,8 @@ class DisturbanceRejectionController:
         return stepping.swing_target(
             SwingState(
                 now,
-                self._com[:2],
-                self._com_vel[:2],
+                self._com_xy,
+                self._com_vel_xy,
                 self._last_cop,
                 soles[layout.stance, :2],
                 float(self._tick.buffers["yaw"][layout.stance]),
