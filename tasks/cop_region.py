@@ -26,31 +26,33 @@ from wbc.distribution.polygon import project_one
 
 
 @numba.njit(cache=True)
-def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centroid, and the (k,) rate X S^-1 d of eq. (14)'s weights along d = cop - centroid.
+def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tuple[float, float]:
+    """The CoP moved towards the points' centroid until eq. (14) pulls nowhere [m].
 
     Eq. (14) gives, per unit total normal force, the weights A^T (A A^T)^-1 [c; 1],
     A = [x; y; 1]. That minimum-norm solution does not depend on where the origin is, so
     take it at the points' centroid: there A A^T = blockdiag(S, k) with S = X^T X the
     (2, 2) second moment of the centred points X, and the weights are
-    1/k + X S^-1 (c - centroid): uniform at the centroid, linear along any ray from it.
+    f_zj / F = 1/k + s rate_j along the segment from the centroid (s = 0) to the CoP
+    (s = 1), rate = X S^-1 (c - centroid): non-negative for every j while
+    s <= (1/k) / -min(rate). Collinear points (a foot on its edge) make S singular; its
+    pseudo-inverse keeps the part of c - centroid along their line.
     """
     k = points_xy.shape[0]
-    centroid = np.zeros(2)
+    c_x = c_y = 0.0
     for j in range(k):
-        centroid[0] += points_xy[j, 0] / k
-        centroid[1] += points_xy[j, 1] / k
+        c_x += points_xy[j, 0] / k
+        c_y += points_xy[j, 1] / k
     s_xx = s_xy = s_yy = 0.0  # S = X^T X
     for j in range(k):
-        x, y = points_xy[j, 0] - centroid[0], points_xy[j, 1] - centroid[1]
+        x, y = points_xy[j, 0] - c_x, points_xy[j, 1] - c_y
         s_xx += x * x
         s_xy += x * y
         s_yy += y * y
-    d_x, d_y = cop[0] - centroid[0], cop[1] - centroid[1]
+    d_x, d_y = cop_x - c_x, cop_y - c_y
     det = s_xx * s_yy - s_xy * s_xy
     if det <= 1e-12 * (s_xx + s_yy) ** 2:
-        # Collinear points (a foot on its edge): S is singular; its pseudo-inverse keeps
-        # the part of d along the line, z = S^+ d = u (u . d) / lambda, u the line.
+        # S^+ d = u (u . d) / lambda, u the points' line, lambda = trace(S).
         trace = s_xx + s_yy
         u_x, u_y = (s_xx / trace, s_xy / trace) if s_xx >= s_yy else (s_xy / trace, s_yy / trace)
         norm = math.hypot(u_x, u_y)
@@ -59,25 +61,15 @@ def _eq14_weights_along(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndar
         z_x, z_y = u_x * along, u_y * along
     else:
         z_x, z_y = (s_yy * d_x - s_xy * d_y) / det, (s_xx * d_y - s_xy * d_x) / det
-    rate = np.empty(k)
+    lowest = np.inf
     for j in range(k):
-        rate[j] = (points_xy[j, 0] - centroid[0]) * z_x + (points_xy[j, 1] - centroid[1]) * z_y
-    return centroid, rate
-
-
-@numba.njit(cache=True)
-def project_along_ray(points_xy: np.ndarray, cop: np.ndarray) -> tuple[np.ndarray, bool]:
-    """The CoP moved towards the centroid until eq. (14) pulls nowhere; whether it moved.
-
-    f_zj / F = 1/k + s rate_j along the segment (s = 1 at `cop`): non-negative for
-    every j while s <= (1/k) / -min(rate).
-    """
-    centroid, rate = _eq14_weights_along(points_xy, cop)
-    lowest = rate.min()
-    scale = 1.0 if lowest >= 0.0 else min(1.0, (1.0 / points_xy.shape[0]) / -lowest)
+        lowest = min(lowest, (points_xy[j, 0] - c_x) * z_x + (points_xy[j, 1] - c_y) * z_y)
+    if lowest >= 0.0:
+        return cop_x, cop_y
+    scale = min(1.0, (1.0 / k) / -lowest)
     if scale >= 1.0:
-        return cop, False
-    return centroid + scale * (cop - centroid), True
+        return cop_x, cop_y
+    return c_x + scale * d_x, c_y + scale * d_y
 
 
 @numba.njit(cache=True)
@@ -164,17 +156,16 @@ def project_cop(
     """
     if m == 0:
         return cop_x, cop_y
-    cop = np.empty(2)
-    cop[0], cop[1] = cop_x, cop_y
     if closed_form:
-        projected, _ = project_along_ray(points_xy, cop)
-        return projected[0], projected[1]
+        return project_along_ray(points_xy, cop_x, cop_y)
     if m < 3:
         ends = np.empty((m, 2))
         for i in range(m):
             ends[i, 0], ends[i, 1] = points_xy[hull[i], 0], points_xy[hull[i], 1]
         return _nearest_on_ring(ends, m, cop_x, cop_y)
     table = polygon[:m]
+    cop = np.empty(2)
+    cop[0], cop[1] = cop_x, cop_y
     done, x, y = project_one(table[:, 0:2], table[:, 2:4], table[:, 4], cop, margin)
     if done:
         return x, y
@@ -188,7 +179,7 @@ def project_cop(
     return cop_x, cop_y
 
 
-KERNELS = (_eq14_weights_along, project_along_ray, _nearest_on_ring, _clipped, project_cop)
+KERNELS = (project_along_ray, _nearest_on_ring, _clipped, project_cop)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)
