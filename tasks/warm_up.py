@@ -13,9 +13,7 @@ takes, on one sensor reading of the robot standing: the compiled double-support 
 released for that step, and single support on either foot, the swing just begun,
 half-way and past its planned time (the compiled single-support tick), then staged.
 The controller itself is left as it was: its stepping state, its distribution (warm
-starts, last good forces) and its last CoP are not touched; a QP distribution is handed
-the QP shapes the twin met (`hand_over_shapes`: arrays and DAQP workspaces, which change
-no answer, only what its first support changes cost). The robot model's pinocchio
+starts, last good forces) and its last CoP are not touched. The robot model's pinocchio
 Data is rewritten, as by any tick; each tick computes it again from its own reading.
 
 Use: `warm_up(controller, reading, normal_force)` once before the first tick, with the
@@ -89,7 +87,6 @@ def warm_up(
     tick(reading, normal_force, staged=True)  # the staged one
     stepping = twin.stepping
     if stepping is None:
-        hand_over_shapes(twin, controller)
         return ticks
     for speed in STEP_DECISION_SPEEDS:  # the step gate chooses a foot, then releases it
         pushed = reading._replace(base_linear_velocity=np.array([-speed, 0.0, 0.0]))
@@ -121,21 +118,4 @@ def warm_up(
         # The staged single-support tick too: the touchdown's and any the compiled one
         # refuses (tasks/single_support_tick.py).
         tick(reading._replace(time=reading.time + 1.2 * settings.swing_time), normal, staged=True)
-    hand_over_shapes(twin, controller)
     return ticks
-
-
-def hand_over_shapes(
-    twin: DisturbanceRejectionController, controller: DisturbanceRejectionController
-) -> None:
-    """The QP shapes the twin met (both feet, each foot alone) to the controller's QP,
-    which then sets none of them up at its first support changes (a trigger's tick
-    0.2-0.4 ms less, docs/performance.md); the same answers bit for bit
-    (`QPDistribution.take_shapes`). Nothing for another distribution or other settings."""
-    own, twins = controller.distribution, twin.distribution
-    if (
-        isinstance(own, QPDistribution)
-        and isinstance(twins, QPDistribution)
-        and own.settings == twins.settings
-    ):
-        own.take_shapes(twins)

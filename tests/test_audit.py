@@ -1,7 +1,7 @@
 """Audit of logged forces: the vectorised CoP-in-polygon excess against the per-tick one.
 
-The reference is :func:`wbc.runner.audit.polygon_excess`, tick by tick (the monotone-chain
-hull of the supporting points and its worst edge). Logs are random: two soles of 4
+The reference is :func:`wbc.distribution.blocks.cop.polygon_excess`, tick by tick (the
+monotone-chain hull of the supporting points and its worst edge). Logs are random: two soles of 4
 corners, feet lifted at random (NaN forces), degenerate supports (all points of a foot
 on one line, or at one place), unloaded ticks, CoPs inside and far outside.
 """
@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbc.runner.audit import MIN_LOAD, audit_forces, polygon_excess, polygon_excess_ticks
+from wbc.distribution.blocks.cop import MIN_LOAD, polygon_excess, polygon_excess_ticks
+from wbc.runner.audit import audit_forces
 
 SOLE = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
 

@@ -1,36 +1,25 @@
-"""The QP's arrays and DAQP's workspace of each shape are kept across support changes.
+"""The QP's arrays and DAQP's models of each shape are kept across support changes.
 
 A step changes the QP's shape twice (the release: one foot's points; the touchdown: both
-feet's), and the hull of two feet gains or loses an edge as they move. The builder keeps
-each shape's arrays and the DAQP backend each shape's workspace, so a shape met before is
-taken up again without allocating or setting up. What that must not change: the QP's
-bytes (against arrays made new) and DAQP's answers (against a workspace set up anew,
-which is what the backend did before it kept them).
+feet's). The builder keeps each shape's arrays, and makes those of each foot alone with
+the first shape of two feet; the DAQP backend keeps a model per shape, set up ahead for
+those. What that must not change: the QP's bytes (against arrays made new) and DAQP's
+answers (against a model set up anew at every change).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-from test_qp_distribution import CONSTRAINT_SETS, sample_request
+from qp_requests import CONSTRAINT_SETS, sample_request
 
-import wbc.distribution.qp as qp_module
-from wbc.config.scenario import DistributionKind, load_scenario
-from wbc.distribution.qp import DaqpBackend, QPDistribution
-from wbc.distribution.qp_problem import (
-    MAX_SHAPES,
-    ForceQPBuilder,
-    QPSettings,
-    build_force_qp,
-)
+from wbc.distribution.problem import MAX_SHAPES, ForceQP, ForceQPBuilder, build_force_qp
+from wbc.distribution.qp import QPDistribution
+from wbc.distribution.settings import QPSettings
+from wbc.distribution.solvers import DaqpBackend, SolverOutput
 from wbc.distribution.types import DistributionRequest, ForceDistribution
-from wbc.runner.run import make_setup, warm_up_setup
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
-
-ARRAYS = ("P", "q", "stacked", "h", "b", "lb", "ub")
+ARRAYS = ("P", "q", "rows", "limits_lower", "limits_upper", "sense")
 
 
 def alternating_supports(seed: int, rounds: int = 4, ticks: int = 6) -> list[DistributionRequest]:
@@ -58,12 +47,16 @@ def assert_same_answers(a: ForceDistribution, b: ForceDistribution) -> None:
     assert a.forces.tobytes() == b.forces.tobytes()
 
 
-class ForgetfulBackend(DaqpBackend):
-    """DaqpBackend that sets a workspace up anew at every change of shape."""
+class NewModelBackend(DaqpBackend):
+    """DaqpBackend that sets a new model up at every change of shape."""
 
-    def _switch(self, shape: tuple[int, int, int, int, int]) -> None:
-        self._shapes.clear()
-        super()._switch(shape)
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        if qp is not self._last:
+            self._models.clear()
+        return super().solve(qp)
+
+    def prepare(self, qp: ForceQP) -> None:
+        pass
 
 
 def test_a_shape_met_again_reuses_its_arrays_with_the_bytes_of_new_ones() -> None:
@@ -72,56 +65,79 @@ def test_a_shape_met_again_reuses_its_arrays_with_the_bytes_of_new_ones() -> Non
     first: dict[int, np.ndarray] = {}
     for request in alternating_supports(31):
         qp = builder.build(request)
-        k = request.contact_points.shape[0]
-        stacked = first.setdefault(k, qp.stacked)
-        assert qp.stacked is stacked  # the shape's own arrays, not new ones
+        rows = first.setdefault(request.n_points, qp.rows)
+        assert qp.rows is rows  # the shape's own arrays, not new ones
         fresh = build_force_qp(request, settings)
-        assert qp.layout == fresh.layout
         for name in ARRAYS:
             assert getattr(qp, name).tobytes() == getattr(fresh, name).tobytes(), name
     assert sorted(first) == [4, 8]
 
 
 @pytest.mark.parametrize("name", ["default", "fmin_hexagon", "half_friction"])
-def test_a_restarted_workspace_answers_as_a_new_one(name: str) -> None:
-    """Forces, iterations and the whole primal x, bit for bit, tick for tick."""
+def test_a_kept_model_taken_up_again_answers_as_a_new_one(name: str) -> None:
+    """Forces, iterations and the whole primal x, bit for bit, tick for tick; each shape's
+    model set up once."""
     settings = QPSettings(constraints=CONSTRAINT_SETS[name])
-    kept, forgetful = QPDistribution(settings), QPDistribution(settings, ForgetfulBackend(settings))
+    kept, new = QPDistribution(settings), QPDistribution(settings, NewModelBackend(settings))
     for request in alternating_supports(32):
-        assert_same_answers(kept.solve(request), forgetful.solve(request))
-        x_kept, x_new = kept.last_solver_output.x, forgetful.last_solver_output.x
-        assert x_kept.tobytes() == x_new.tobytes()
-    # Both shapes' workspaces were kept, and each was set up once: taken up again, the
-    # one of double support is the object made at the first tick.
+        assert_same_answers(kept.solve(request), new.solve(request))
+        assert kept.last_output is not None and new.last_output is not None
+        assert kept.last_output.x.tobytes() == new.last_output.x.tobytes()
     backend = kept._backend
-    assert len(backend._shapes) == 2
-    models = [state.model for state in backend._shapes.values()]
-    assert all(model is not None for model in models)
-    assert len({id(model) for model in models}) == 2
+    assert isinstance(backend, DaqpBackend)
+    assert len(backend._models) == 2
+    assert len({id(model) for _, model in backend._models.values()}) == 2
 
 
-def test_without_the_restart_a_kept_workspace_starts_warm(monkeypatch) -> None:
-    """The restart is what makes the test above hold: a kept workspace that is not
-    restarted starts from its old working set, and its iterations differ from a new
-    workspace's on some ticks."""
+class WarmBackend(DaqpBackend):
+    """DaqpBackend that takes a kept model up without the cold restart: only its rows
+    updated, as on the usual tick."""
 
-    def warm(self) -> None:
-        self._fresh = False
+    def solve(self, qp: ForceQP) -> SolverOutput:
+        kept = self._models.get(qp.shape)
+        if qp is not self._last and kept is not None and kept[0] is qp:
+            self._last, self._model = qp, kept[1]
+        return super().solve(qp)
 
-    monkeypatch.setattr(qp_module._CWorkspace, "restart", warm)
+
+def test_without_the_cold_restart_a_kept_model_starts_warm() -> None:
+    """The restart (`update(sense=...)`) is what makes the test above hold: a kept model
+    taken up without it starts from its old working set, and its iterations differ from
+    a new model's on some ticks."""
     settings = QPSettings()
-    kept, forgetful = QPDistribution(settings), QPDistribution(settings, ForgetfulBackend(settings))
+    warm, new = (
+        QPDistribution(settings, WarmBackend(settings)),
+        QPDistribution(settings, NewModelBackend(settings)),
+    )
     differ = 0
     for request in alternating_supports(32):
-        differ += kept.solve(request).iterations != forgetful.solve(request).iterations
+        differ += warm.solve(request).iterations != new.solve(request).iterations
     assert differ > 0
+
+
+def test_each_foot_alone_is_made_with_the_first_shape_of_two_feet() -> None:
+    """The first double-support request makes the single-support arrays and DAQP model
+    too; the first single-support request takes them up, with a new one's answers."""
+    rng = np.random.default_rng(33)
+    double = sample_request(rng, double=True, torque=True, cop_inside=True)
+    single = sample_request(rng, double=False, torque=True, cop_inside=True)
+    dist, fresh = QPDistribution(), QPDistribution()
+    dist.solve(double)
+    backend = dist._backend
+    assert isinstance(backend, DaqpBackend)
+    shapes = dict(dist._builder._shapes)
+    assert sorted(shape.n_points for shape in shapes) == [4, 8]
+    assert len(backend._models) == 2 and not dist._builder.prepared
+    prepared_qp, prepared_model = next(v for s, v in backend._models.items() if s.n_points == 4)
+    assert_same_answers(dist.solve(single), fresh.solve(single))
+    assert dist.last_qp is prepared_qp and backend._model is prepared_model
 
 
 def test_the_builder_keeps_the_last_max_shapes() -> None:
     """A shape beyond MAX_SHAPES pushes out the one used longest ago (shapes here: torque
     maps of 1, 2, ... joints)."""
     builder = ForceQPBuilder(QPSettings())
-    base = sample_request(np.random.default_rng(34), double=True, torque=True, cop_inside=True)
+    base = sample_request(np.random.default_rng(34), double=False, torque=True, cop_inside=True)
     tm = base.torque_map
     assert tm is not None
     shapes = [
@@ -134,42 +150,36 @@ def test_the_builder_keeps_the_last_max_shapes() -> None:
         )
         for na in range(1, MAX_SHAPES + 3)
     ]
-    stacked = [builder.build(request).stacked for request in shapes]
+    rows = [builder.build(request).rows for request in shapes]
     assert len(builder._shapes) == MAX_SHAPES
-    assert builder.build(shapes[-1]).stacked is stacked[-1]
-    assert builder.build(shapes[2]).stacked is stacked[2]
-    assert builder.build(shapes[0]).stacked is not stacked[0]  # pushed out: made again
+    assert builder.build(shapes[-1]).rows is rows[-1]
+    assert builder.build(shapes[2]).rows is rows[2]
+    assert builder.build(shapes[0]).rows is not rows[0]  # pushed out: made again
     # Made again, shapes[0] pushed out the one used longest ago: shapes[3], not shapes[2]
     # (used since).
-    assert builder.build(shapes[2]).stacked is stacked[2]
-    assert builder.build(shapes[3]).stacked is not stacked[3]
+    assert builder.build(shapes[2]).rows is rows[2]
+    assert builder.build(shapes[3]).rows is not rows[3]
 
 
-def test_shapes_taken_from_another_distribution_change_no_answer() -> None:
-    """A distribution handed a twin's shapes (as by tasks/warm_up.py) answers as a new one,
-    and its first support changes take up the handed arrays and workspaces."""
-    settings = QPSettings()
-    twin, taker, fresh = (QPDistribution(settings) for _ in range(3))
-    ticks = alternating_supports(35)
-    for request in alternating_supports(36, rounds=1):  # the twin's own stances
-        twin.solve(request)
-    handed = dict(twin._builder._shapes)
-    assert taker.take_shapes(twin)
-    assert not twin._builder._shapes and not twin._backend._shapes
-    for request in ticks:
-        assert_same_answers(taker.solve(request), fresh.solve(request))
-    assert all(taker._builder._shapes[key] is arrays for key, arrays in handed.items())
-    with pytest.raises(ValueError, match="settings differ"):
-        taker.take_shapes(QPDistribution(QPSettings(constraints=CONSTRAINT_SETS["fmin_hexagon"])))
-
-
-def test_the_warm_up_hands_its_twins_shapes_to_the_controller() -> None:
-    scenario = load_scenario(SCENARIOS / "side_push_step.yaml")
-    setup = make_setup(scenario, SCENARIOS, DistributionKind.QP)
-    distribution = setup.controller.distribution
-    assert isinstance(distribution, QPDistribution)
-    assert not distribution._builder._shapes
-    warm_up_setup(setup, scenario, DistributionKind.QP)
-    # Both feet, and each foot alone (4 points; with and without slacks).
-    assert {key[0] for key in distribution._builder._shapes} == {4, 8}
-    assert len(distribution._backend._shapes) == len(distribution._builder._shapes)
+def test_the_model_reads_the_limits_in_place() -> None:
+    """The backend updates a model with the rows only (the limits' arrays are the ones it
+    was set up on, read in place): a tick whose limits alone changed is solved on them."""
+    rng = np.random.default_rng(35)
+    request = sample_request(rng, double=True, torque=True, cop_inside=False)
+    dist = QPDistribution()
+    first = dist.solve(request)
+    qp = dist.last_qp
+    tm = request.torque_map
+    assert tm is not None and qp is not None
+    # Tighten the effort limits below the torques just planned, above the bias torques
+    # (no slack: the same shape): new upper and lower limits, the same rows.
+    tau = tm.tau_bias + tm.force_to_torque @ first.forces.ravel()
+    limit = np.maximum(np.abs(tm.tau_bias) + 1.0, 0.9 * np.abs(tau))
+    assert np.any(limit < np.abs(tau))
+    tight = request._replace(torque_map=tm._replace(effort_limit=limit))
+    second = dist.solve(tight)
+    assert dist.last_qp is qp  # the same shape's arrays, the model only updated
+    fresh = QPDistribution().solve(tight)
+    assert np.abs(tm.tau_bias + tm.force_to_torque @ second.forces.ravel()).max() > 0.0
+    assert np.all(np.abs(tm.tau_bias + tm.force_to_torque @ second.forces.ravel()) <= limit + 1e-6)
+    np.testing.assert_allclose(second.forces, fresh.forces, rtol=0, atol=1e-6)

@@ -1,0 +1,1 @@
+"""The constraint families of the force QP, one block each (see :mod:`.base`)."""

@@ -1,0 +1,151 @@
+"""A block: one constraint family of the force QP, defined once (docs/qp.md).
+
+A block adds variables and rows to the QP of a :class:`Shape` (:meth:`Block.size`),
+writes their constant entries (:meth:`Block.write`) and has what changes every tick
+written by its compiled fill (:func:`tick_fill`, for the data of :meth:`Block.tick_data`).
+A solution is checked against its rows (:meth:`Block.residual`), the fallback repairs
+forces into them (:meth:`Block.repair`), the run's audit measures logged forces against
+the family's physical limit (:meth:`Block.audit`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
+
+import numpy as np
+from numba.core import types
+from numba.extending import overload
+
+if TYPE_CHECKING:
+    from wbc.distribution.problem import ForceQP
+
+INF = 1e30
+"""A limit at or beyond this is absent (DAQP's infinity)."""
+
+
+class Shape(NamedTuple):
+    """What fixes a QP's sizes: supporting points, feet among them, rows of the torque
+    map (0 without one), and the slacks the tick needs (:mod:`.slacks`)."""
+
+    n_points: int
+    n_feet: int
+    n_joints: int
+    relax_fmin: bool
+    relax_torque: bool
+
+
+class BlockSize(NamedTuple):
+    """What a block adds to the QP: variables, equality rows, inequality rows."""
+
+    variables: int = 0
+    equalities: int = 0
+    rows: int = 0
+
+
+class Placement(NamedTuple):
+    """Where a block sits: its variables in x, its equality and inequality rows."""
+
+    variables: slice
+    equalities: slice
+    rows: slice
+
+
+class Tick(NamedTuple):
+    """What a compiled fill reads (the request; slot: each point's foot numbered 0, 1, ...
+    by first appearance) and writes (the rows, their limits, the bounds)."""
+
+    points: np.ndarray
+    slot: np.ndarray
+    feet_changed: bool
+    cop_des: np.ndarray
+    gaf_des: np.ndarray
+    force_to_torque: np.ndarray
+    tau_bias: np.ndarray
+    effort_limit: np.ndarray
+    mu: float
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+
+
+def fill_block(data, tick) -> None:
+    """A block's per-tick fill, compiled only (:func:`tick_fill`)."""
+    raise NotImplementedError("fill_block runs compiled, in the tick's fill kernel")
+
+
+def tick_fill(data_class: type):
+    """Register `impl(data, tick: Tick)`, compiled inline into the fill kernel, as the
+    fill of the blocks whose :meth:`Block.tick_data` is a `data_class` (a NamedTuple of
+    numbers and arrays). Take each array out of its NamedTuple once, before any loop (a
+    field read costs a reference count up and down). numba's cache must be able to import
+    `data_class`: a block with a fill lives in the wbc package."""
+
+    def register(impl):
+        @overload(fill_block, inline="always")
+        def _dispatch(data, tick):
+            if isinstance(data, types.BaseNamedTuple) and data.instance_class is data_class:
+                return impl
+            return None
+
+        return impl
+
+    return register
+
+
+class AuditLog(NamedTuple):
+    """A run's desired forces (n, k, 3) [N] (NaN: not supporting) for :meth:`Block.audit`."""
+
+    forces: np.ndarray
+    points: np.ndarray
+    foot_of_point: np.ndarray
+    tau_commanded: np.ndarray
+    mu: float
+    effort_limit: np.ndarray
+
+
+class Block(ABC):
+    """One constraint family of the force QP (a frozen dataclass): its `name`, unique in
+    a QP; the summary keys of its :meth:`audit` (ticks broken, worst excess) or None;
+    whether its variables are slacks relaxing its rows (logged as slack)."""
+
+    name: ClassVar[str]
+    audit_keys: ClassVar[tuple[str, str] | None] = None
+    variables_are_slacks: ClassVar[bool] = False
+
+    @abstractmethod
+    def size(self, shape: Shape) -> BlockSize:
+        """Variables, equality rows and inequality rows for `shape`."""
+
+    @abstractmethod
+    def write(self, qp: ForceQP, at: Placement, shape: Shape) -> None:
+        """The constant entries of the rows, limits, bounds and cost, into a new QP's
+        arrays (rows and cost zero, limits and bounds absent before)."""
+
+    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> tuple | None:
+        """The compiled fill's data (:func:`tick_fill`), of one type for every shape; None
+        for constant rows."""
+        return None
+
+    def residual(self, qp: ForceQP, x: np.ndarray, at: Placement) -> float:
+        """Worst violation of the block's rows and variable bounds by x (>= 0)."""
+        rows = np.r_[at.equalities, at.rows]
+        value, own = qp.rows[rows] @ x, at.variables
+        parts = (
+            value - qp.upper[rows],
+            qp.lower[rows] - value,
+            x[own] - qp.ub[own],
+            qp.lb[own] - x[own],
+        )
+        return float(np.max(np.concatenate([[0.0], *parts])))
+
+    def repair(self, forces: np.ndarray, qp: ForceQP, at: Placement) -> None:  # noqa: B027
+        """Move (k, 3) forces in place into the rows where a cheap repair exists (the
+        fallback's repair of the closed form)."""
+
+    @classmethod
+    def audit(cls, log: AuditLog) -> np.ndarray:
+        """(n,) excess of each tick over the family's physical limit (> 0: broken)."""
+        raise NotImplementedError(f"{cls.__name__} is not audited")

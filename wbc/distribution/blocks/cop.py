@@ -1,0 +1,285 @@
+"""The CoP in its polygon shrunk by a margin: the total force's in the support polygon,
+each foot's in its sole. A row per hull edge, sum_j (n . p_j - b + m) f_zj <= 0 (eq. 12
+times the load), padded to k rows per family (the padding reads 0 <= 1) so that a hull
+gaining an edge keeps the shape; the edges are kept while every point stays within
+EDGE_REUSE_TOLERANCE inside them. A hull of no area has no row. A margin is at most
+MARGIN_CAP_FRACTION of the point centroid's depth: the uniform distribution meets every
+row, the QP stays feasible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
+
+import numba
+import numpy as np
+
+from wbc.distribution.blocks.base import AuditLog, Block, BlockSize, tick_fill
+from wbc.distribution.hull import HULL_TOLERANCE
+from wbc.distribution.polygon import support_polygon
+from wbc.distribution.types import cop_of
+
+if TYPE_CHECKING:
+    from wbc.distribution.blocks.base import Placement, Shape
+    from wbc.distribution.problem import ForceQP
+
+MARGIN_CAP_FRACTION = 0.5
+"""A margin is at most this fraction of the depth of the polygon's point centroid."""
+
+EDGE_REUSE_TOLERANCE = 1e-9
+"""Edges are kept while every point stays within this of their inner side [m]."""
+
+MIN_LOAD = 1.0
+"""The audit places a CoP only for a normal load above this [N]."""
+
+
+class CopFill(NamedTuple):
+    """Its `capacity` rows from `row`; per edge its points (counter-clockwise), its foot
+    slot (-1: all points) and its centroid depth; state: edges in use, 1: find them."""
+
+    row: int
+    capacity: int
+    per_foot: bool
+    margin: float
+    tail: np.ndarray
+    head: np.ndarray
+    polygon: np.ndarray
+    depth: np.ndarray
+    state: np.ndarray
+
+
+@numba.njit(cache=True)
+def _polygon_edges(points, slot, polygon, tail, head, first):
+    """The counter-clockwise hull edges of the points of `polygon` (a foot slot; -1: all)
+    into tail, head from `first`: their number, 0 for no area. (a, b) is an edge when
+    every point is on its left or on it; points within HULL_TOLERANCE are one."""
+    k, count = points.shape[0], 0
+    for a in range(k):
+        if not _distinct(points, slot, polygon, a):
+            continue
+        for b in range(k):
+            if b == a or not _distinct(points, slot, polygon, b):
+                continue
+            ex, ey = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
+            length = math.sqrt(ex * ex + ey * ey)
+            edge, area = True, False
+            for c in range(k):
+                if polygon >= 0 and slot[c] != polygon:
+                    continue
+                rx, ry = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1]
+                side, along = (ex * ry - ey * rx) / length, (rx * ex + ry * ey) / length
+                if side < -HULL_TOLERANCE or (
+                    side <= HULL_TOLERANCE
+                    and not -HULL_TOLERANCE <= along <= length + HULL_TOLERANCE
+                ):
+                    edge = False
+                    break
+                area |= side > HULL_TOLERANCE
+            if edge and area:
+                tail[first + count], head[first + count] = a, b
+                count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _distinct(points, slot, polygon, a):
+    """Point a belongs to `polygon` and no earlier point of it is at its place."""
+    if polygon >= 0 and slot[a] != polygon:
+        return False
+    for i in range(a):
+        if (polygon < 0 or slot[i] == polygon) and (
+            abs(points[i, 0] - points[a, 0]) <= HULL_TOLERANCE
+            and abs(points[i, 1] - points[a, 1]) <= HULL_TOLERANCE
+        ):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _write_rows(points, slot, rows, upper, tail, head, of_edge, depth, count, row, margin, check):
+    """The rows of the `count` edges in use from `row`, margins capped; False (rows half
+    written) if `check` finds the edges no longer the hulls."""
+    k = points.shape[0]
+    for i in range(count):
+        t, h, polygon = tail[i], head[i], of_edge[i]
+        ex, ey = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
+        length = math.sqrt(ex * ex + ey * ey)
+        if check and length <= EDGE_REUSE_TOLERANCE:
+            return False
+        nx, ny = ey / length, -ex / length
+        b = nx * points[t, 0] + ny * points[t, 1]
+        total, members = 0.0, 0
+        for j in range(k):
+            distance = 0.0
+            if polygon < 0 or slot[j] == polygon:
+                distance = nx * points[j, 0] + ny * points[j, 1] - b
+                if check and distance > EDGE_REUSE_TOLERANCE:
+                    return False
+                total, members = total + distance, members + 1
+            rows[row + i, 3 * j + 2] = distance
+        depth[i] = -total / members
+    for i in range(count):
+        polygon, least = of_edge[i], np.inf
+        for e in range(count):
+            if of_edge[e] == polygon:
+                least = min(least, depth[e])
+        capped = min(margin, MARGIN_CAP_FRACTION * least)
+        for j in range(k):
+            if polygon < 0 or slot[j] == polygon:
+                rows[row + i, 3 * j + 2] += capped
+        upper[row + i] = 0.0
+    for i in range(count, tail.shape[0]):
+        for j in range(k):
+            rows[row + i, 3 * j + 2] = 0.0
+        upper[row + i] = 1.0
+    return True
+
+
+@tick_fill(CopFill)
+def _fill_cop(data, tick):
+    if data.capacity == 0:  # the soles of one foot: its sole is the support
+        return
+    pts, slot, rows, up, state = tick.points, tick.slot, tick.rows, tick.upper, data.state
+    t, h, e, d, row, margin = data.tail, data.head, data.polygon, data.depth, data.row, data.margin
+    kept = state[1] == 0 and not tick.feet_changed
+    if not (kept and _write_rows(pts, slot, rows, up, t, h, e, d, state[0], row, margin, True)):
+        count, stale = 0, False
+        for f in range(slot.max() + 1 if data.per_foot else 1):
+            polygon = f if data.per_foot else -1
+            found = _polygon_edges(pts, slot, polygon, t, h, count)
+            e[count : count + found] = polygon
+            count, stale = count + found, stale or found == 0
+        state[0], state[1] = count, stale
+        _write_rows(pts, slot, rows, up, t, h, e, d, count, row, margin, False)
+
+
+@dataclass(frozen=True)
+class _InPolygon(Block):
+    """What the two CoP families share."""
+
+    per_foot: ClassVar[bool]
+    margin: float
+
+    def __post_init__(self) -> None:
+        for name in ("margin", "sole_margin"):
+            value = getattr(self, name, 0.0)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite length >= 0 [m], got {value}")
+
+    def size(self, shape: Shape) -> BlockSize:  # the soles of one foot: none
+        return BlockSize(rows=shape.n_points if shape.n_feet > 1 or not self.per_foot else 0)
+
+    def write(self, qp: ForceQP, at: Placement, shape: Shape) -> None:
+        qp.upper[at.rows] = 1.0  # 0 <= 1 until the first fill
+
+    def _fill(self, at: Placement, margin: float) -> CopFill:
+        n = at.rows.stop - at.rows.start
+        ints = np.zeros(3 * n + 2, dtype=np.int64)  # tail, head, polygon, state
+        ints[-1] = 1  # no edge yet: to be found
+        fields = (at.rows.start, n, self.per_foot, margin, ints[:n], ints[n : 2 * n])
+        return CopFill(*fields, ints[2 * n : 3 * n], np.zeros(n), ints[-2:])
+
+    def repair(self, forces: np.ndarray, qp: ForceQP, at: Placement) -> None:
+        """Blend f_z towards its mean (uniform: it meets every row) by the least factor
+        meeting the rows; sum f_z and f_z >= f_min stay."""
+        k, fz = forces.shape[0], forces[:, 2]
+        coefficients, limit = qp.rows[at.rows, 2 : 3 * k : 3], qp.upper[at.rows]
+        broken = coefficients @ fz - limit
+        safe = coefficients @ np.full(k, fz.mean()) - limit  # < 0 on every row in use
+        over = broken > 0.0
+        if over.any():
+            alpha = np.max(broken[over] / (broken[over] - safe[over]))
+            forces[:, 2] = (1.0 - alpha) * fz + alpha * fz.mean()
+
+
+@dataclass(frozen=True)
+class SupportCop(_InPolygon):
+    """The total CoP in the support polygon shrunk by `margin` [m]; with one foot the
+    support is its sole, shrunk by the larger of `margin` and `sole_margin`."""
+
+    name = "support_cop"
+    audit_keys = ("ticks_cop_outside_polygon", "worst_cop_outside_m")
+    per_foot = False
+    margin: float = 0.01
+    sole_margin: float = 0.0
+
+    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> CopFill:
+        return self._fill(
+            at, self.margin if shape.n_feet > 1 else max(self.margin, self.sole_margin)
+        )
+
+    @classmethod
+    def audit(cls, log: AuditLog) -> np.ndarray:
+        """How far each tick's total CoP lies beyond the support polygon [m]."""
+        return polygon_excess_ticks(log.points, log.forces, ~np.isnan(log.forces[:, :, 2]))
+
+
+@dataclass(frozen=True)
+class SoleCop(_InPolygon):
+    """Each foot's CoP in its sole shrunk by `margin` [m] (no rows with one foot: its sole
+    is the support)."""
+
+    name = "sole_cop"
+    audit_keys = ("ticks_foot_cop_outside_sole", "worst_foot_cop_outside_m")
+    per_foot = True
+    margin: float = 0.005
+
+    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> CopFill:
+        return self._fill(at, self.margin)
+
+    @classmethod
+    def audit(cls, log: AuditLog) -> np.ndarray:
+        """How far each tick's worst foot CoP lies beyond its sole [m] (0 below 3 points)."""
+        supporting = ~np.isnan(log.forces[:, :, 2])
+        worst = np.full(len(log.forces), -np.inf)
+        for f in np.unique(log.foot_of_point):
+            sole = supporting & (log.foot_of_point == f)
+            excess = polygon_excess_ticks(log.points, log.forces, sole)
+            np.maximum(worst, np.where(sole.sum(axis=1) >= 3, excess, -np.inf), out=worst)
+        worst[(supporting.sum(axis=1) < 3) | np.isneginf(worst)] = 0.0
+        return worst
+
+
+def polygon_excess(points: np.ndarray, forces: np.ndarray) -> float:
+    """How far the CoP of `forces` lies outside the hull of `points` (<= 0 inside) [m]."""
+    if not forces[:, 2].sum() > MIN_LOAD:
+        return 0.0  # unloaded: no CoP to place (the normal-force audit covers pulling)
+    return float(support_polygon(points[:, :2]).edge_excess(cop_of(points, forces)))
+
+
+def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndarray) -> np.ndarray:
+    """:func:`polygon_excess` of every tick for the points of `member` (n, k), compiled
+    (points, forces (n, k, 3), NaN allowed outside `member`); by :func:`polygon_excess`
+    for a hull of no area. Fewer than 3 points or a load up to MIN_LOAD: 0."""
+    out, flat = np.zeros(member.shape[0]), np.zeros(member.shape[0], dtype=np.bool_)
+    _excess_ticks(np.ascontiguousarray(points, dtype=float), forces, member, out, flat)
+    for i in np.flatnonzero(flat):
+        out[i] = polygon_excess(points[i, member[i]], forces[i, member[i]])
+    return out
+
+
+@numba.njit(cache=True)
+def _excess_ticks(points, forces, member, out, flat):
+    n, k = member.shape
+    slot, tail, head = np.empty(k, np.int64), np.empty(k, np.int64), np.empty(k, np.int64)
+    for i in range(n):
+        count, load, cx, cy = 0, 0.0, 0.0, 0.0
+        for j in range(k):
+            slot[j] = 0 if member[i, j] else -1
+            if member[i, j]:
+                fz = forces[i, j, 2]
+                count, load = count + 1, load + fz
+                cx, cy = cx + fz * points[i, j, 0], cy + fz * points[i, j, 1]
+        if count < 3 or not load > MIN_LOAD:
+            continue
+        edges = _polygon_edges(points[i], slot, 0, tail, head, 0)
+        flat[i], worst = edges == 0, -np.inf
+        for e in range(edges):
+            t, h = tail[e], head[e]
+            ex, ey = points[i, h, 0] - points[i, t, 0], points[i, h, 1] - points[i, t, 1]
+            length = math.sqrt(ex * ex + ey * ey)
+            rx, ry = cx / load - points[i, t, 0], cy / load - points[i, t, 1]
+            worst = max(worst, (ey * rx - ex * ry) / length)
+        out[i] = worst if edges else 0.0

@@ -1,0 +1,366 @@
+"""The force QP of one tick, the blocks stacked, apart from any solver (docs/qp.md):
+
+    minimise 1/2 x^T P x + q^T x  s.t.  lower <= rows x <= upper,  lb <= x <= ub
+
+x = [f_S (3 k) | the blocks' variables], the first rows equalities; P and q are constant
+for a :class:`Shape`, so what changes every tick sits in the rows and their limits. The
+per-tick work is compiled: `fill_arrays` (or `fill_bound` for a request object bound
+once) writes a request into its shape's arrays, every block's fill inline; `post_check`
+measures a solution against the rows and bounds. A call costs about 0.1 us per array
+argument, 0.5 us per structref and as much again per new array returned.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numba import literal_unroll
+from numba.experimental import structref
+from qpsolvers import Problem
+
+from wbc import kernel_cache
+from wbc.distribution import blocks
+from wbc.distribution.blocks.base import INF, Block, Placement, Shape, Tick, fill_block
+from wbc.distribution.blocks.limits import Unilateral, relaxations
+from wbc.distribution.settings import QPSettings
+from wbc.distribution.types import DistributionRequest
+from wbc.kernel_context import ContextType, KernelContext
+
+MAX_SHAPES = 16
+"""Shapes whose arrays a builder keeps (a controller meets a few: both feet, each alone)."""
+
+EQUALITY = 5
+"""DAQP's constraint kind of an equality row (active and immutable)."""
+
+
+@structref.register
+class ShapeTickType(ContextType):
+    """numba type of `ShapeTick`."""
+
+
+class ShapeTick(KernelContext):
+    """A shape's arrays and its blocks' fill data, bound once (wbc.kernel_context); feet:
+    the last seen, slot: their numbers (Tick)."""
+
+    __slots__ = ()
+
+
+_SHAPE_FIELDS = "f_min n_feet n_joints relax feet slot rows lower upper lb ub blocks"
+structref.define_proxy(ShapeTick, ShapeTickType, _SHAPE_FIELDS.split())
+
+
+@structref.register
+class RequestTickType(ContextType):
+    """numba type of `RequestTick`."""
+
+
+class RequestTick(KernelContext):
+    """A request's arrays (`fill_arrays`' first seven) and its shape's `ShapeTick`."""
+
+    __slots__ = ()
+
+
+_REQUEST_FIELDS = "points feet cop_des gaf_des force_to_torque tau_bias effort_limit shape"
+structref.define_proxy(RequestTick, RequestTickType, _REQUEST_FIELDS.split())
+
+
+@numba.njit(cache=True)
+def bind_shape(*fields):
+    """The `ShapeTick` of `fields` (a cached constructor, see wbc.kernel_context)."""
+    return ShapeTick(*fields)
+
+
+@numba.njit(cache=True)
+def bind_request(*fields):
+    """The `RequestTick` of `fields` (a cached constructor)."""
+    return RequestTick(*fields)
+
+
+FILLED, NEW_SHAPE = 0, 1  # a fill's outcomes: written; the request is of another shape
+ACTIVE_TOL = 1e-6  # a bound or inequality this near its limit is active [N, N m]
+
+
+@numba.njit(cache=True)
+def fill_arrays(points, feet, cop_des, gaf_des, force_to_torque, tau_bias, effort_limit, mu, st):
+    """Write one request into the arrays of its shape `st`, or say it is of another shape
+    (points, feet, joints or slacks; then nothing is written)."""
+    k, na, known = st.slot.shape[0], st.n_joints, st.feet
+    if (
+        points.shape[0] != k
+        or feet.shape[0] != k
+        or force_to_torque.shape[0] != na
+        or force_to_torque.shape[1] != 3 * k
+        or tau_bias.shape[0] != na
+        or effort_limit.shape[0] != na
+    ):
+        return NEW_SHAPE
+    changed = False
+    for j in range(k):
+        changed |= feet[j] != known[j]
+    slot = st.slot
+    if changed:  # number the feet in order of first appearance
+        slot, n_feet = np.empty(k, dtype=np.int64), 0
+        for j in range(k):
+            slot[j] = n_feet
+            for i in range(j):
+                if feet[i] == feet[j]:
+                    slot[j] = slot[i]
+                    break
+            n_feet += slot[j] == n_feet
+        if n_feet != st.n_feet:
+            return NEW_SHAPE
+    relax = relaxations(force_to_torque, tau_bias, effort_limit, st.f_min)
+    if relax[0] != st.relax[0] or relax[1] != st.relax[1]:
+        return NEW_SHAPE
+    if changed:
+        known[:] = feet
+        st.slot[:] = slot
+    request = (points, st.slot, changed, cop_des, gaf_des, force_to_torque, tau_bias)
+    tick = Tick(*request, effort_limit, mu, st.rows, st.lower, st.upper, st.lb, st.ub)
+    for data in literal_unroll(st.blocks):
+        fill_block(data, tick)
+    return FILLED
+
+
+@numba.njit(cache=True)
+def fill_bound(r, mu):
+    """`fill_arrays` of the bound request `r`'s arrays."""
+    terms = (r.points, r.feet, r.cop_des, r.gaf_des, r.force_to_torque, r.tau_bias)
+    return fill_arrays(*terms, r.effort_limit, mu, r.shape)
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})  # vectorised row sums
+def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_columns, forces):
+    """Worst violation by x of the bounds and rows (equalities if `equalities`), active
+    bounds and inequalities (within ACTIVE_TOL), largest slack; x's forces into `forces`.
+    Infinite for an x of another size or whose squares do not sum to a finite number."""
+    n, m = rows.shape[1], rows.shape[0]
+    if x.shape[0] != n:
+        return np.inf, 0, 0.0
+    squares = 0.0
+    for c in range(n):
+        squares += x[c] * x[c]
+    if not np.isfinite(squares):
+        return np.inf, 0, 0.0
+    for c in range(3 * forces.shape[0]):
+        forces[c // 3, c % 3] = x[c]
+    worst, active = 0.0, 0
+    for i in range(n + m):  # limits_*: [bounds; rows]
+        if i < n:
+            value = x[i]
+        else:
+            value = 0.0
+            for c in range(n):
+                value += rows[i - n, c] * x[c]
+        above, below = limits_upper[i] - value, value - limits_lower[i]
+        inequality = i < n or i >= n + n_eq
+        if inequality or equalities:
+            worst = max(worst, -above, -below)
+        if inequality:
+            active += (above <= ACTIVE_TOL) + (below <= ACTIVE_TOL)
+    slack = 0.0
+    for c in slack_columns:
+        slack = max(slack, x[c])
+    return worst, active, slack
+
+
+KERNELS = (bind_shape, bind_request, fill_arrays, fill_bound, post_check)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = tuple(sorted(Path(blocks.__file__).parent.glob("*.py")))
+"""The block files whose fills and kernels `fill_arrays` compiles in."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
+
+
+class ForceQP(NamedTuple):
+    """One shape's QP arrays, rewritten in place every tick of that shape: P (n, n)
+    diagonal, q (n,), rows (m, n) (the first n_eq equalities), their limits and the
+    bounds, absent beyond +-INF. DAQP reads `limits_lower` = [lb; lower] and
+    `limits_upper` (lb, lower, ub, upper are views of them) and `sense`, its constraint
+    kinds; `shape`, `blocks`, `placements`: what the QP is of, where each block sits."""
+
+    P: np.ndarray
+    q: np.ndarray
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    limits_lower: np.ndarray
+    limits_upper: np.ndarray
+    sense: np.ndarray
+    n_eq: int
+    shape: Shape
+    blocks: tuple[Block, ...]
+    placements: tuple[Placement, ...]
+
+    def placement(self, name: str) -> Placement:
+        """Where the block `name` sits."""
+        for block, at in zip(self.blocks, self.placements, strict=True):
+            if block.name == name:
+                return at
+        raise KeyError(f"no block {name!r}; blocks: {[b.name for b in self.blocks]}")
+
+    def residuals(self, x: np.ndarray) -> dict[str, float]:
+        """Each block's worst violation by x (>= 0), by name."""
+        pairs = zip(self.blocks, self.placements, strict=True)
+        return {block.name: block.residual(self, x, at) for block, at in pairs}
+
+    def problem(self) -> Problem:
+        """The same QP as a qpsolvers Problem (copies; absent limits dropped or infinite)."""
+        n_eq, P, q, lb, ub = self.n_eq, self.P.copy(), self.q.copy(), self.lb, self.ub
+        rows, lower, upper = self.rows[n_eq:], self.lower[n_eq:], self.upper[n_eq:]
+        G = np.vstack([rows[upper < INF], -rows[lower > -INF]])
+        h = np.concatenate([upper[upper < INF], -lower[lower > -INF]])
+        A, b = (self.rows[:n_eq].copy(), self.upper[:n_eq].copy()) if n_eq else (None, None)
+        lb, ub = np.where(lb > -INF, lb, -np.inf), np.where(ub < INF, ub, np.inf)
+        return Problem(P, q, G, h, A, b, lb, ub)
+
+
+class ShapeQP(NamedTuple):
+    """A shape's QP, its compiled context, `post_check`'s arguments after x (and without
+    the equalities: for the fallback), its forces' shape and an empty torque map."""
+
+    qp: ForceQP
+    tick: ShapeTick
+    check: tuple
+    check_inequalities: tuple
+    forces_shape: tuple[int, int]
+    no_torque: tuple[np.ndarray, np.ndarray, np.ndarray]
+
+    def terms(self, r: DistributionRequest) -> tuple:
+        """The request's arrays, as `fill_arrays` takes them first."""
+        torque = self.no_torque if r.torque_map is None else r.torque_map
+        return (r.contact_points, r.foot_of_point, r.cop_des, r.gaf_des, *torque)
+
+
+class ForceQPBuilder:
+    """Builds each tick's QP (:meth:`build`) in its shape's arrays, made when the shape is
+    first met and kept (the MAX_SHAPES used last); a request object asked again is bound
+    with them once. A shape of several feet comes with those of each foot alone, listed
+    in `prepared` for the solver: a step's release costs what any support change does."""
+
+    def __init__(self, settings: QPSettings) -> None:
+        self.settings = settings
+        self.blocks = settings.blocks()
+        self._f_min = next((b.f_min for b in self.blocks if isinstance(b, Unilateral)), 0.0)
+        self._shapes: dict[Shape, ShapeQP] = {}
+        self.current: ShapeQP | None = None  # the last built QP's shape
+        self._request: DistributionRequest | None = None
+        self._bound: RequestTick | None = None
+        self.prepared: list[ForceQP] = []  # shapes made ahead, not yet shown the solver
+
+    def build(self, request: DistributionRequest) -> ForceQP:
+        """The tick's QP: the request written into its shape's arrays."""
+        current = self.current
+        if current is not None:
+            if request is self._request:
+                bound = self._bound
+                if bound is None:
+                    bound = self._bound = bind_request(*current.terms(request), current.tick)
+                if fill_bound(bound, request.mu) == FILLED:
+                    return current.qp
+            else:
+                self._request, self._bound = request, None
+                if fill_arrays(*current.terms(request), request.mu, current.tick) == FILLED:
+                    return current.qp
+        return self._switch(request)
+
+    def post_check(self, x: np.ndarray) -> tuple[float, int, float, np.ndarray]:
+        """The last built QP's `post_check` of x, and the (k, 3) forces [N] of x."""
+        current = self.current  # type: ignore[union-attr]
+        forces = np.empty(current.forces_shape)
+        return (*post_check(x, *current.check, forces), forces)
+
+    def violation(self, forces: np.ndarray) -> float:
+        """The last built QP's worst violation by (k, 3) forces, every block variable 0
+        (no slack) and the equalities aside: the fallback's test of forces."""
+        current = self.current  # type: ignore[union-attr]
+        x = np.zeros(current.qp.q.shape[0])
+        x[: forces.size] = forces.ravel()
+        return post_check(x, *current.check_inequalities, np.empty(current.forces_shape))[0]
+
+    def shape_of(self, request: DistributionRequest) -> Shape:
+        """The request's shape (checking its arrays)."""
+        points, feet, tm = request.contact_points, request.foot_of_point, request.torque_map
+        k = points.shape[0]
+        if k == 0 or points.shape != (k, 3) or not np.isfinite(points).all():
+            raise ValueError(f"contact_points must be finite, (k >= 1, 3), got {points.shape}")
+        if feet.shape != (k,) or not request.mu > 0.0:
+            raise ValueError(f"foot_of_point must be ({k},), mu > 0: {feet.shape}, {request.mu}")
+        n_feet = len(set(feet.tolist()))
+        if tm is None:
+            return Shape(k, n_feet, 0, False, False)
+        na = tm.tau_bias.shape[0]
+        if tm.force_to_torque.shape != (na, 3 * k) or tm.effort_limit.shape != (na,):
+            raise ValueError(f"torque_map.force_to_torque must be ({na}, {3 * k})")
+        relax = relaxations(tm.force_to_torque, tm.tau_bias, tm.effort_limit, self._f_min)
+        return Shape(k, n_feet, na, *relax)
+
+    def _switch(self, request: DistributionRequest) -> ForceQP:
+        shape = self.shape_of(request)
+        current = self._shapes.pop(shape, None)  # re-inserted last: the most recent
+        if current is None:
+            current = self._allocate(shape)
+            if shape.n_feet > 1:  # each foot alone, as a step's release will ask
+                _, counts = np.unique(request.foot_of_point, return_counts=True)
+                for alone in {shape._replace(n_points=k, n_feet=1) for k in counts.tolist()}:
+                    if alone not in self._shapes:
+                        self._keep(alone, self._allocate(alone))
+                        self.prepared.append(self._shapes[alone].qp)
+        self._keep(shape, current)
+        self.current, self._request, self._bound = current, request, None
+        if fill_arrays(*current.terms(request), request.mu, current.tick) != FILLED:
+            raise RuntimeError(f"the arrays of shape {shape} refused its own request")
+        return current.qp
+
+    def _keep(self, shape: Shape, arrays: ShapeQP) -> None:
+        """Keep a shape's arrays as the most recent (pushing out the oldest)."""
+        if len(self._shapes) >= MAX_SHAPES:
+            del self._shapes[next(iter(self._shapes))]
+        self._shapes[shape] = arrays
+
+    def _allocate(self, shape: Shape) -> ShapeQP:
+        """A new shape's arrays, each block's constant entries written."""
+        sizes = [b.size(shape) for b in self.blocks]
+        k, placements = shape.n_points, []
+        var, eq, row = 3 * k, 0, sum(s.equalities for s in sizes)
+        for s in sizes:
+            at = (var, var + s.variables), (eq, eq + s.equalities), (row, row + s.rows)
+            placements.append(Placement(*(slice(*bounds) for bounds in at)))
+            var, eq, row = var + s.variables, eq + s.equalities, row + s.rows
+        n, n_eq, m = var, eq, row
+        lower, upper = np.full(n + m, -INF), np.full(n + m, INF)
+        sense = np.zeros(n + m, dtype=np.intc)
+        sense[n : n + n_eq] = EQUALITY
+        arrays = (np.zeros((n, n)), np.zeros(n), np.zeros((m, n)), lower[n:], upper[n:])
+        bounds = (lower[:n], upper[:n], lower, upper, sense, n_eq, shape, self.blocks)
+        qp = ForceQP(*arrays, *bounds, tuple(placements))
+        data, slacks = [], [np.zeros(0, dtype=np.int64)]
+        for block, at in zip(self.blocks, placements, strict=True):
+            block.write(qp, at, shape)
+            own = block.tick_data(qp, at, shape)
+            if own is not None and not type(block).__module__.startswith("wbc."):
+                name = type(block).__name__
+                raise ValueError(f"{name}: a compiled fill outside the wbc package (no cache)")
+            data += [] if own is None else [own]
+            if block.variables_are_slacks:
+                slacks.append(np.arange(at.variables.start, at.variables.stop))
+        relax = np.array([shape.relax_fmin, shape.relax_torque])
+        feet = np.full(k, np.iinfo(np.int64).min)  # none seen yet
+        context = (self._f_min, shape.n_feet, shape.n_joints, relax, feet, np.zeros(k, np.int64))
+        tick = bind_shape(*context, qp.rows, qp.lower, qp.upper, qp.lb, qp.ub, tuple(data))
+        check = (qp.rows, qp.limits_lower, qp.limits_upper, n_eq)
+        slacks = np.concatenate(slacks).astype(np.int64)
+        no_torque = (np.zeros((0, 3 * k)), np.zeros(0), np.zeros(0))
+        both = (*check, True, slacks), (*check, False, slacks)
+        return ShapeQP(qp, tick, *both, (k, 3), no_torque)
+
+
+def build_force_qp(request: DistributionRequest, settings: QPSettings | None = None) -> ForceQP:
+    """The QP of one tick in arrays of its own (for tests and tools)."""
+    return ForceQPBuilder(settings or QPSettings()).build(request)
