@@ -23,7 +23,7 @@ from qpsolvers import Problem
 
 from wbc import kernel_cache
 from wbc.distribution import blocks
-from wbc.distribution.blocks.base import INF, Block, Placement, Shape, Tick, fill_block
+from wbc.distribution.blocks.base import INF, Block, Placement, Shape, fill_block
 from wbc.distribution.blocks.limits import Unilateral, relaxations
 from wbc.distribution.settings import QPSettings
 from wbc.distribution.types import DistributionRequest
@@ -84,17 +84,17 @@ ACTIVE_TOL = 1e-6  # a bound or inequality this near its limit is active [N, N m
 
 
 @numba.njit(cache=True)
-def fill_arrays(points, feet, cop_des, gaf_des, force_to_torque, tau_bias, effort_limit, mu, st):
+def fill_arrays(points, feet, cop_des, gaf_des, T, bias, limit, mu, st):
     """Write one request into the arrays of its shape `st`, or say it is of another shape
     (points, feet, joints or slacks; then nothing is written)."""
     k, na, known = st.slot.shape[0], st.n_joints, st.feet
     if (
         points.shape[0] != k
         or feet.shape[0] != k
-        or force_to_torque.shape[0] != na
-        or force_to_torque.shape[1] != 3 * k
-        or tau_bias.shape[0] != na
-        or effort_limit.shape[0] != na
+        or T.shape[0] != na
+        or T.shape[1] != 3 * k
+        or bias.shape[0] != na
+        or limit.shape[0] != na
     ):
         return NEW_SHAPE
     changed = False
@@ -112,16 +112,15 @@ def fill_arrays(points, feet, cop_des, gaf_des, force_to_torque, tau_bias, effor
             n_feet += slot[j] == n_feet
         if n_feet != st.n_feet:
             return NEW_SHAPE
-    relax = relaxations(force_to_torque, tau_bias, effort_limit, st.f_min)
+    relax = relaxations(T, bias, limit, st.f_min)
     if relax[0] != st.relax[0] or relax[1] != st.relax[1]:
         return NEW_SHAPE
     if changed:
         known[:] = feet
         st.slot[:] = slot
-    request = (points, st.slot, changed, cop_des, gaf_des, force_to_torque, tau_bias)
-    tick = Tick(*request, effort_limit, mu, st.rows, st.lower, st.upper, st.lb, st.ub)
+    slot, rows, lo, up = st.slot, st.rows, st.lower, st.upper
     for data in literal_unroll(st.blocks):
-        fill_block(data, tick)
+        fill_block(data, points, slot, changed, cop_des, gaf_des, T, bias, limit, mu, rows, lo, up)
     return FILLED
 
 

@@ -51,41 +51,28 @@ class Placement(NamedTuple):
     rows: slice
 
 
-class Tick(NamedTuple):
-    """What a compiled fill reads (the request; slot: each point's foot numbered 0, 1, ...
-    by first appearance) and writes (the rows, their limits, the bounds)."""
-
-    points: np.ndarray
-    slot: np.ndarray
-    feet_changed: bool
-    cop_des: np.ndarray
-    gaf_des: np.ndarray
-    force_to_torque: np.ndarray
-    tau_bias: np.ndarray
-    effort_limit: np.ndarray
-    mu: float
-    rows: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    lb: np.ndarray
-    ub: np.ndarray
+TICK = ("pts", "slot", "new_feet", "cop", "gaf", "T", "bias", "limit", "mu", "rows", "lo", "up")
+"""A compiled fill's arguments after its data: the contact points (k, 3), each point's foot
+numbered 0, 1, ... by first appearance, whether the feet changed since the shape's last
+tick, the desired CoP and GAF, the torque map's -J_S^T, tau_bias and effort limits, mu;
+the QP's rows and their lower and upper limits, which it writes. Arguments, not a
+NamedTuple: a field read costs a reference count up and down, an argument nothing."""
 
 
-def fill_block(data, tick) -> None:
+def fill_block(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up) -> None:
     """A block's per-tick fill, compiled only (:func:`tick_fill`)."""
     raise NotImplementedError("fill_block runs compiled, in the tick's fill kernel")
 
 
 def tick_fill(data_class: type):
-    """Register `impl(data, tick: Tick)`, compiled inline into the fill kernel, as the
-    fill of the blocks whose :meth:`Block.tick_data` is a `data_class` (a NamedTuple of
-    numbers and arrays). Take each array out of its NamedTuple once, before any loop (a
-    field read costs a reference count up and down). numba's cache must be able to import
-    `data_class`: a block with a fill lives in the wbc package."""
+    """Register `impl(data, *TICK)`, compiled inline into the fill kernel, as the fill of
+    the blocks whose :meth:`Block.tick_data` is a `data_class` (a NamedTuple of numbers and
+    arrays; take its arrays out once, before any loop). numba's cache must be able to
+    import `data_class`: a block with a fill lives in the wbc package."""
 
     def register(impl):
         @overload(fill_block, inline="always")
-        def _dispatch(data, tick):
+        def _dispatch(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
             if isinstance(data, types.BaseNamedTuple) and data.instance_class is data_class:
                 return impl
             return None

@@ -36,24 +36,22 @@ MIN_LOAD = 1.0
 
 
 class CopFill(NamedTuple):
-    """Its `capacity` rows from `row`; per edge its points (counter-clockwise), its foot
-    slot (-1: all points) and its centroid depth; state: edges in use, 1: find them."""
+    """Its `capacity` rows from `row`; edges (4, capacity): per edge its points
+    (counter-clockwise) and foot slot (-1: all points), then the count in use and 1 if
+    they must be found; depth: each edge's centroid depth."""
 
     row: int
     capacity: int
     per_foot: bool
     margin: float
-    tail: np.ndarray
-    head: np.ndarray
-    polygon: np.ndarray
+    edges: np.ndarray
     depth: np.ndarray
-    state: np.ndarray
 
 
 @numba.njit(cache=True)
-def _polygon_edges(points, slot, polygon, tail, head, first):
+def _polygon_edges(points, slot, polygon, edges, first):
     """The counter-clockwise hull edges of the points of `polygon` (a foot slot; -1: all)
-    into tail, head from `first`: their number, 0 for no area. (a, b) is an edge when
+    into edges[:2] from `first`: their number, 0 for no area. (a, b) is an edge when
     every point is on its left or on it; points within HULL_TOLERANCE are one."""
     k, count = points.shape[0], 0
     for a in range(k):
@@ -78,7 +76,7 @@ def _polygon_edges(points, slot, polygon, tail, head, first):
                     break
                 area |= side > HULL_TOLERANCE
             if edge and area:
-                tail[first + count], head[first + count] = a, b
+                edges[0, first + count], edges[1, first + count] = a, b
                 count += 1
     return count
 
@@ -98,10 +96,10 @@ def _distinct(points, slot, polygon, a):
 
 
 @numba.njit(cache=True)
-def _write_rows(points, slot, rows, upper, tail, head, of_edge, depth, count, row, margin, check):
-    """The rows of the `count` edges in use from `row`, margins capped; False (rows half
-    written) if `check` finds the edges no longer the hulls."""
-    k = points.shape[0]
+def _write_rows(points, slot, rows, upper, edges, depth, row, margin, check):
+    """The rows of the edges in use from `row`, margins capped; False (rows half written)
+    if `check` finds the edges no longer the hulls."""
+    k, count, tail, head, of_edge = points.shape[0], edges[3, 0], edges[0], edges[1], edges[2]
     for i in range(count):
         t, h, polygon = tail[i], head[i], of_edge[i]
         ex, ey = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
@@ -130,7 +128,7 @@ def _write_rows(points, slot, rows, upper, tail, head, of_edge, depth, count, ro
             if polygon < 0 or slot[j] == polygon:
                 rows[row + i, 3 * j + 2] += capped
         upper[row + i] = 0.0
-    for i in range(count, tail.shape[0]):
+    for i in range(count, depth.shape[0]):
         for j in range(k):
             rows[row + i, 3 * j + 2] = 0.0
         upper[row + i] = 1.0
@@ -138,21 +136,23 @@ def _write_rows(points, slot, rows, upper, tail, head, of_edge, depth, count, ro
 
 
 @tick_fill(CopFill)
-def _fill_cop(data, tick):
+def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
     if data.capacity == 0:  # the soles of one foot: its sole is the support
         return
-    pts, slot, rows, up, state = tick.points, tick.slot, tick.rows, tick.upper, data.state
-    t, h, e, d, row, margin = data.tail, data.head, data.polygon, data.depth, data.row, data.margin
-    kept = state[1] == 0 and not tick.feet_changed
-    if not (kept and _write_rows(pts, slot, rows, up, t, h, e, d, state[0], row, margin, True)):
+    edges, depth, row, margin = data.edges, data.depth, data.row, data.margin
+    if (
+        edges[3, 1] != 0
+        or new_feet
+        or not _write_rows(pts, slot, rows, up, edges, depth, row, margin, True)
+    ):
         count, stale = 0, False
         for f in range(slot.max() + 1 if data.per_foot else 1):
             polygon = f if data.per_foot else -1
-            found = _polygon_edges(pts, slot, polygon, t, h, count)
-            e[count : count + found] = polygon
+            found = _polygon_edges(pts, slot, polygon, edges, count)
+            edges[2, count : count + found] = polygon
             count, stale = count + found, stale or found == 0
-        state[0], state[1] = count, stale
-        _write_rows(pts, slot, rows, up, t, h, e, d, count, row, margin, False)
+        edges[3, 0], edges[3, 1] = count, stale
+        _write_rows(pts, slot, rows, up, edges, depth, row, margin, False)
 
 
 @dataclass(frozen=True)
@@ -176,10 +176,9 @@ class _InPolygon(Block):
 
     def _fill(self, at: Placement, margin: float) -> CopFill:
         n = at.rows.stop - at.rows.start
-        ints = np.zeros(3 * n + 2, dtype=np.int64)  # tail, head, polygon, state
-        ints[-1] = 1  # no edge yet: to be found
-        fields = (at.rows.start, n, self.per_foot, margin, ints[:n], ints[n : 2 * n])
-        return CopFill(*fields, ints[2 * n : 3 * n], np.zeros(n), ints[-2:])
+        edges = np.zeros((4, max(n, 2)), dtype=np.int64)
+        edges[3, 1] = 1  # no edge yet: to be found
+        return CopFill(at.rows.start, n, self.per_foot, margin, edges, np.zeros(n))
 
     def repair(self, forces: np.ndarray, qp: ForceQP, at: Placement) -> None:
         """Blend f_z towards its mean (uniform: it meets every row) by the least factor
@@ -263,7 +262,7 @@ def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndar
 @numba.njit(cache=True)
 def _excess_ticks(points, forces, member, out, flat):
     n, k = member.shape
-    slot, tail, head = np.empty(k, np.int64), np.empty(k, np.int64), np.empty(k, np.int64)
+    slot, edges = np.empty(k, np.int64), np.empty((2, k), np.int64)
     for i in range(n):
         count, load, cx, cy = 0, 0.0, 0.0, 0.0
         for j in range(k):
@@ -274,12 +273,12 @@ def _excess_ticks(points, forces, member, out, flat):
                 cx, cy = cx + fz * points[i, j, 0], cy + fz * points[i, j, 1]
         if count < 3 or not load > MIN_LOAD:
             continue
-        edges = _polygon_edges(points[i], slot, 0, tail, head, 0)
-        flat[i], worst = edges == 0, -np.inf
-        for e in range(edges):
-            t, h = tail[e], head[e]
+        found = _polygon_edges(points[i], slot, 0, edges, 0)
+        flat[i], worst = found == 0, -np.inf
+        for e in range(found):
+            t, h = edges[0, e], edges[1, e]
             ex, ey = points[i, h, 0] - points[i, t, 0], points[i, h, 1] - points[i, t, 1]
             length = math.sqrt(ex * ex + ey * ey)
             rx, ry = cx / load - points[i, t, 0], cy / load - points[i, t, 1]
             worst = max(worst, (ey * rx - ex * ry) / length)
-        out[i] = worst if edges else 0.0
+        out[i] = worst if found else 0.0

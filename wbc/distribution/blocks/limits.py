@@ -100,24 +100,19 @@ def friction_faces(mu: float, n_faces: int) -> np.ndarray:
 
 
 class FrictionFill(NamedTuple):
-    """The f_z coefficients -apothem mu of the rows from `row`, written when mu changes
-    (mu_seen: (1,) the mu written, NaN: none yet)."""
+    """The f_z coefficients -apothem mu of the rows from `row`, the request's mu."""
 
     row: int
     n_faces: int
     apothem: float
-    mu_seen: np.ndarray
 
 
 @tick_fill(FrictionFill)
-def _fill_friction(data, tick):
-    seen, mu = data.mu_seen, tick.mu
-    if mu != seen[0]:
-        rows, value, n, row = tick.rows, -data.apothem * mu, data.n_faces, data.row
-        for j in range(tick.points.shape[0]):
-            for i in range(n):
-                rows[row + j * n + i, 3 * j + 2] = value
-        seen[0] = mu
+def _fill_friction(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
+    value, n, row = -data.apothem * mu, data.n_faces, data.row
+    for j in range(pts.shape[0]):
+        for i in range(n):
+            rows[row + j * n + i, 3 * j + 2] = value
 
 
 @dataclass(frozen=True)
@@ -148,7 +143,7 @@ class FrictionPyramid(Block):
 
     def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> FrictionFill:
         apothem = self.share * math.cos(math.pi / self.n_faces)
-        return FrictionFill(at.rows.start, self.n_faces, apothem, np.full(1, np.nan))
+        return FrictionFill(at.rows.start, self.n_faces, apothem)
 
     def repair(self, forces: np.ndarray, qp: ForceQP, at: Placement) -> None:
         """Scale each point's tangential force into its pyramid."""
@@ -177,19 +172,18 @@ class EffortFill(NamedTuple):
 
 
 @tick_fill(EffortFill)
-def _fill_effort(data, tick):
-    T, bias, limit, rows = tick.force_to_torque, tick.tau_bias, tick.effort_limit, tick.rows
-    lower, upper, na, row, relaxed = tick.lower, tick.upper, T.shape[0], data.row, data.relaxed
+def _fill_effort(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
+    na, row, relaxed = T.shape[0], data.row, data.relaxed
     for a in range(na):
         for c in range(T.shape[1]):
             rows[row + a, c] = T[a, c]
-        upper[row + a] = limit[a] - bias[a]
+        up[row + a] = limit[a] - bias[a]
         if relaxed:
             for c in range(T.shape[1]):
                 rows[row + na + a, c] = -T[a, c]
-            upper[row + na + a] = limit[a] + bias[a]
+            up[row + na + a] = limit[a] + bias[a]
         else:
-            lower[row + a] = -limit[a] - bias[a]
+            lo[row + a] = -limit[a] - bias[a]
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,6 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
-import numpy as np
-
 from wbc.distribution.blocks.base import Block, BlockSize, tick_fill
 
 if TYPE_CHECKING:
@@ -39,22 +37,21 @@ class TrackingFill(NamedTuple):
     none)."""
 
     row: int
-    component: np.ndarray
+    component: tuple[int, ...]
     moment_row: int
 
 
 @tick_fill(TrackingFill)
-def _fill_tracking(data, tick):
-    points, cop_des, gaf_des, rows = tick.points, tick.cop_des, tick.gaf_des, tick.rows
-    lower, upper, component, row = tick.lower, tick.upper, data.component, data.row
-    for i in range(component.shape[0]):
-        lower[row + i] = upper[row + i] = gaf_des[component[i]]
+def _fill_tracking(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
+    row = data.row
+    for i, c in enumerate(data.component):
+        lo[row + i] = up[row + i] = gaf[c]
     row = data.moment_row
     if row >= 0:
-        x, y = cop_des[0], cop_des[1]
-        for j in range(points.shape[0]):
-            rows[row, 3 * j + 2] = points[j, 0] - x
-            rows[row + 1, 3 * j + 2] = points[j, 1] - y
+        x, y = cop[0], cop[1]
+        for j in range(pts.shape[0]):
+            rows[row, 3 * j + 2] = pts[j, 0] - x
+            rows[row + 1, 3 * j + 2] = pts[j, 1] - y
 
 
 @dataclass(frozen=True)
@@ -120,4 +117,4 @@ class WrenchTracking(Block):
     def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> TrackingFill:
         component, moment = self._tracked()
         moment_row = at.equalities.start + len(component) if moment else -1
-        return TrackingFill(at.equalities.start, np.array(component, dtype=np.int64), moment_row)
+        return TrackingFill(at.equalities.start, tuple(component), moment_row)

@@ -26,26 +26,20 @@ class YawFill(NamedTuple):
 
 
 @tick_fill(YawFill)
-def _fill_yaw(data, tick):
-    points, slot, rows, torsion = tick.points, tick.slot, tick.rows, data.torsion
+def _fill_yaw(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
+    torsion = data.torsion
     for f in range(slot.max() + 1):
         cx = cy = count = 0.0
-        for j in range(points.shape[0]):
+        for j in range(pts.shape[0]):
             if slot[j] == f:
-                cx, cy, count = cx + points[j, 0], cy + points[j, 1], count + 1.0
-        up = data.row + 2 * f
-        for j in range(points.shape[0]):
+                cx, cy, count = cx + pts[j, 0], cy + pts[j, 1], count + 1.0
+        r = data.row + 2 * f
+        for j in range(pts.shape[0]):
             on = slot[j] == f
-            arm_x, arm_y = (
-                (points[j, 0] - cx / count, points[j, 1] - cy / count) if on else (0.0, 0.0)
-            )
+            ax, ay = (pts[j, 0] - cx / count, pts[j, 1] - cy / count) if on else (0.0, 0.0)
             load = -torsion if on else 0.0
-            rows[up, 3 * j], rows[up, 3 * j + 1], rows[up, 3 * j + 2] = -arm_y, arm_x, load
-            rows[up + 1, 3 * j], rows[up + 1, 3 * j + 1], rows[up + 1, 3 * j + 2] = (
-                arm_y,
-                -arm_x,
-                load,
-            )
+            rows[r, 3 * j], rows[r, 3 * j + 1], rows[r, 3 * j + 2] = -ay, ax, load
+            rows[r + 1, 3 * j], rows[r + 1, 3 * j + 1], rows[r + 1, 3 * j + 2] = ay, -ax, load
 
 
 @dataclass(frozen=True)
