@@ -4,8 +4,8 @@
 
 x = [f_S (3 k) | the blocks' variables], the first rows equalities; P and q are constant
 for a :class:`Shape`, so what changes every tick sits in the rows and their limits. The
-per-tick work is compiled: `fill_arrays` (or `fill_bound` for a request object bound
-once) writes a request into its shape's arrays, every block's fill inline; `post_check`
+per-tick work is compiled: `fill` writes the request bound in a shape's context (once per
+request object, `bind_request`) into its arrays, calling every block's fill; `post_check`
 measures a solution against the rows and bounds. A call costs about 0.1 us per array
 argument, 0.5 us per structref and as much again per new array returned.
 """
@@ -42,29 +42,15 @@ class ShapeTickType(ContextType):
 
 
 class ShapeTick(KernelContext):
-    """A shape's arrays and its blocks' fill data, bound once (wbc.kernel_context); feet:
-    the last seen, slot: their numbers (Tick)."""
+    """A shape's arrays, its blocks' fill data and the arrays of the request bound last,
+    bound once (wbc.kernel_context); feet: the last seen, slot: their numbers."""
 
     __slots__ = ()
 
 
-_SHAPE_FIELDS = "f_min n_feet n_joints relax feet slot rows lower upper lb ub blocks"
-structref.define_proxy(ShapeTick, ShapeTickType, _SHAPE_FIELDS.split())
-
-
-@structref.register
-class RequestTickType(ContextType):
-    """numba type of `RequestTick`."""
-
-
-class RequestTick(KernelContext):
-    """A request's arrays (`fill_arrays`' first seven) and its shape's `ShapeTick`."""
-
-    __slots__ = ()
-
-
-_REQUEST_FIELDS = "points feet cop_des gaf_des force_to_torque tau_bias effort_limit shape"
-structref.define_proxy(RequestTick, RequestTickType, _REQUEST_FIELDS.split())
+REQUEST = "points feet_in cop_des gaf_des T bias limit".split()  # noqa: SIM905
+_FIELDS = "f_min n_feet n_joints relax feet slot rows lower upper lb ub blocks".split()  # noqa: SIM905
+structref.define_proxy(ShapeTick, ShapeTickType, _FIELDS + REQUEST)
 
 
 @numba.njit(cache=True)
@@ -74,9 +60,10 @@ def bind_shape(*fields):
 
 
 @numba.njit(cache=True)
-def bind_request(*fields):
-    """The `RequestTick` of `fields` (a cached constructor)."""
-    return RequestTick(*fields)
+def bind_request(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
+    """Bind a request's arrays in its shape's context, for `fill`."""
+    st.points, st.feet_in, st.cop_des, st.gaf_des = points, feet_in, cop_des, gaf_des
+    st.T, st.bias, st.limit = T, bias, limit
 
 
 FILLED, NEW_SHAPE = 0, 1  # a fill's outcomes: written; the request is of another shape
@@ -84,10 +71,11 @@ ACTIVE_TOL = 1e-6  # a bound or inequality this near its limit is active [N, N m
 
 
 @numba.njit(cache=True)
-def fill_arrays(points, feet, cop_des, gaf_des, T, bias, limit, mu, st):
-    """Write one request into the arrays of its shape `st`, or say it is of another shape
-    (points, feet, joints or slacks; then nothing is written)."""
-    k, na, known = st.slot.shape[0], st.n_joints, st.feet
+def fill(st, mu):
+    """Write the request bound in `st` into the arrays of its shape, or say it is of
+    another shape (points, feet, joints or slacks; then nothing is written)."""
+    points, feet, cop_des, gaf_des = st.points, st.feet_in, st.cop_des, st.gaf_des
+    T, bias, limit, k, na, known = st.T, st.bias, st.limit, st.slot.shape[0], st.n_joints, st.feet
     if (
         points.shape[0] != k
         or feet.shape[0] != k
@@ -116,19 +104,12 @@ def fill_arrays(points, feet, cop_des, gaf_des, T, bias, limit, mu, st):
     if relax[0] != st.relax[0] or relax[1] != st.relax[1]:
         return NEW_SHAPE
     if changed:
-        known[:] = feet
-        st.slot[:] = slot
+        for j in range(k):  # loops, not slices: no error paths to compile
+            known[j], st.slot[j] = feet[j], slot[j]
     slot, rows, lo, up = st.slot, st.rows, st.lower, st.upper
     for data in literal_unroll(st.blocks):
         fill_block(data, points, slot, changed, cop_des, gaf_des, T, bias, limit, mu, rows, lo, up)
     return FILLED
-
-
-@numba.njit(cache=True)
-def fill_bound(r, mu):
-    """`fill_arrays` of the bound request `r`'s arrays."""
-    terms = (r.points, r.feet, r.cop_des, r.gaf_des, r.force_to_torque, r.tau_bias)
-    return fill_arrays(*terms, r.effort_limit, mu, r.shape)
 
 
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})  # vectorised row sums
@@ -166,11 +147,11 @@ def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_colu
     return worst, active, slack
 
 
-KERNELS = (bind_shape, bind_request, fill_arrays, fill_bound, post_check)
+KERNELS = (bind_shape, bind_request, fill, post_check)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = tuple(sorted(Path(blocks.__file__).parent.glob("*.py")))
-"""The block files whose fills and kernels `fill_arrays` compiles in."""
+"""The block files whose fills and kernels `fill` compiles in."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
@@ -220,21 +201,35 @@ class ForceQP(NamedTuple):
         return Problem(P, q, G, h, A, b, lb, ub)
 
 
-class ShapeQP(NamedTuple):
-    """A shape's QP, its compiled context, `post_check`'s arguments after x (and without
-    the equalities: for the fallback), its forces' shape and an empty torque map."""
+class ShapeQP:
+    """A shape's QP, its compiled context and the request bound in it, `post_check`'s
+    arguments after x (and without the equalities: for the fallback), its forces' shape
+    and an empty torque map."""
 
-    qp: ForceQP
-    tick: ShapeTick
-    check: tuple
-    check_inequalities: tuple
-    forces_shape: tuple[int, int]
-    no_torque: tuple[np.ndarray, np.ndarray, np.ndarray]
+    __slots__ = ("bound", "check", "check_inequalities", "context", "forces_shape", "no_torque")
+    __slots__ += ("qp", "tick")
+
+    def __init__(self, qp: ForceQP, context: tuple, check: tuple, terms: tuple) -> None:
+        self.qp, self.context, self.bound = qp, context, None
+        self.check, self.check_inequalities = check, (*check[:-2], False, check[-1])
+        k = qp.shape.n_points
+        self.forces_shape, self.no_torque = (k, 3), (np.zeros((0, 3 * k)), np.zeros(0), np.zeros(0))
+        self.tick = bind_shape(*context, *terms)
 
     def terms(self, r: DistributionRequest) -> tuple:
-        """The request's arrays, as `fill_arrays` takes them first."""
+        """The request's arrays, as `bind_request` takes them."""
         torque = self.no_torque if r.torque_map is None else r.torque_map
         return (r.contact_points, r.foot_of_point, r.cop_des, r.gaf_des, *torque)
+
+    def bind(self, request: DistributionRequest) -> None:
+        """Bind `request`'s arrays in the context (a new context for arrays of other types:
+        the same arrays of the QP, `fill` compiled for it)."""
+        terms = self.terms(request)
+        try:
+            bind_request(self.tick, *terms)
+        except numba.TypingError:
+            self.tick = bind_shape(*self.context, *terms)
+        self.bound = request
 
 
 class ForceQPBuilder:
@@ -249,24 +244,17 @@ class ForceQPBuilder:
         self._f_min = next((b.f_min for b in self.blocks if isinstance(b, Unilateral)), 0.0)
         self._shapes: dict[Shape, ShapeQP] = {}
         self.current: ShapeQP | None = None  # the last built QP's shape
-        self._request: DistributionRequest | None = None
-        self._bound: RequestTick | None = None
         self.prepared: list[ForceQP] = []  # shapes made ahead, not yet shown the solver
 
     def build(self, request: DistributionRequest) -> ForceQP:
-        """The tick's QP: the request written into its shape's arrays."""
+        """The tick's QP: the request written into its shape's arrays (bound in the shape's
+        context once per request object: its arrays rewritten in place cost nothing)."""
         current = self.current
         if current is not None:
-            if request is self._request:
-                bound = self._bound
-                if bound is None:
-                    bound = self._bound = bind_request(*current.terms(request), current.tick)
-                if fill_bound(bound, request.mu) == FILLED:
-                    return current.qp
-            else:
-                self._request, self._bound = request, None
-                if fill_arrays(*current.terms(request), request.mu, current.tick) == FILLED:
-                    return current.qp
+            if request is not current.bound:
+                current.bind(request)
+            if fill(current.tick, request.mu) == FILLED:
+                return current.qp
         return self._switch(request)
 
     def post_check(self, x: np.ndarray) -> tuple[float, int, float, np.ndarray]:
@@ -312,8 +300,10 @@ class ForceQPBuilder:
                         self._keep(alone, self._allocate(alone))
                         self.prepared.append(self._shapes[alone].qp)
         self._keep(shape, current)
-        self.current, self._request, self._bound = current, request, None
-        if fill_arrays(*current.terms(request), request.mu, current.tick) != FILLED:
+        self.current = current
+        if request is not current.bound:
+            current.bind(request)
+        if fill(current.tick, request.mu) != FILLED:
             raise RuntimeError(f"the arrays of shape {shape} refused its own request")
         return current.qp
 
@@ -352,12 +342,13 @@ class ForceQPBuilder:
         relax = np.array([shape.relax_fmin, shape.relax_torque])
         feet = np.full(k, np.iinfo(np.int64).min)  # none seen yet
         context = (self._f_min, shape.n_feet, shape.n_joints, relax, feet, np.zeros(k, np.int64))
-        tick = bind_shape(*context, qp.rows, qp.lower, qp.upper, qp.lb, qp.ub, tuple(data))
+        context += (qp.rows, qp.lower, qp.upper, qp.lb, qp.ub, tuple(data))
+        na = shape.n_joints  # a request's arrays until one is bound, for their types
+        terms = (np.zeros((k, 3)), np.zeros(k, np.int64), np.zeros(2), np.zeros(3))
+        terms += (np.zeros((na, 3 * k)), np.zeros(na), np.zeros(na))
         check = (qp.rows, qp.limits_lower, qp.limits_upper, n_eq)
         slacks = np.concatenate(slacks).astype(np.int64)
-        no_torque = (np.zeros((0, 3 * k)), np.zeros(0), np.zeros(0))
-        both = (*check, True, slacks), (*check, False, slacks)
-        return ShapeQP(qp, tick, *both, (k, 3), no_torque)
+        return ShapeQP(qp, context, (*check, True, slacks), terms)
 
 
 def build_force_qp(request: DistributionRequest, settings: QPSettings | None = None) -> ForceQP:

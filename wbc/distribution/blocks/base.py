@@ -71,7 +71,7 @@ def tick_fill(data_class: type):
     import `data_class`: a block with a fill lives in the wbc package."""
 
     def register(impl):
-        @overload(fill_block, inline="always")
+        @overload(fill_block)
         def _dispatch(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
             if isinstance(data, types.BaseNamedTuple) and data.instance_class is data_class:
                 return impl

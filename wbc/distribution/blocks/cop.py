@@ -38,7 +38,7 @@ MIN_LOAD = 1.0
 class CopFill(NamedTuple):
     """Its `capacity` rows from `row`; edges (4, capacity): per edge its points
     (counter-clockwise) and foot slot (-1: all points), then the count in use and 1 if
-    they must be found; depth: each edge's centroid depth."""
+    they must be found every tick (a hull of no area); depth: per edge."""
 
     row: int
     capacity: int
@@ -48,111 +48,98 @@ class CopFill(NamedTuple):
     depth: np.ndarray
 
 
-@numba.njit(cache=True)
-def _polygon_edges(points, slot, polygon, edges, first):
-    """The counter-clockwise hull edges of the points of `polygon` (a foot slot; -1: all)
-    into edges[:2] from `first`: their number, 0 for no area. (a, b) is an edge when
-    every point is on its left or on it; points within HULL_TOLERANCE are one."""
-    k, count = points.shape[0], 0
-    for a in range(k):
-        if not _distinct(points, slot, polygon, a):
-            continue
-        for b in range(k):
-            if b == a or not _distinct(points, slot, polygon, b):
-                continue
-            ex, ey = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
-            length = math.sqrt(ex * ex + ey * ey)
-            edge, area = True, False
-            for c in range(k):
-                if polygon >= 0 and slot[c] != polygon:
-                    continue
-                rx, ry = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1]
-                side, along = (ex * ry - ey * rx) / length, (rx * ex + ry * ey) / length
-                if side < -HULL_TOLERANCE or (
-                    side <= HULL_TOLERANCE
-                    and not -HULL_TOLERANCE <= along <= length + HULL_TOLERANCE
-                ):
-                    edge = False
-                    break
-                area |= side > HULL_TOLERANCE
-            if edge and area:
-                edges[0, first + count], edges[1, first + count] = a, b
-                count += 1
-    return count
-
-
-@numba.njit(cache=True)
-def _distinct(points, slot, polygon, a):
-    """Point a belongs to `polygon` and no earlier point of it is at its place."""
-    if polygon >= 0 and slot[a] != polygon:
-        return False
-    for i in range(a):
-        if (polygon < 0 or slot[i] == polygon) and (
-            abs(points[i, 0] - points[a, 0]) <= HULL_TOLERANCE
-            and abs(points[i, 1] - points[a, 1]) <= HULL_TOLERANCE
-        ):
-            return False
-    return True
-
-
-@numba.njit(cache=True)
-def _write_rows(points, slot, rows, upper, edges, depth, row, margin, check):
-    """The rows of the edges in use from `row`, margins capped; False (rows half written)
-    if `check` finds the edges no longer the hulls."""
-    k, count, tail, head, of_edge = points.shape[0], edges[3, 0], edges[0], edges[1], edges[2]
-    for i in range(count):
-        t, h, polygon = tail[i], head[i], of_edge[i]
-        ex, ey = points[h, 0] - points[t, 0], points[h, 1] - points[t, 1]
+@tick_fill(CopFill)
+def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
+    edges, depth, row, margin, k = data.edges, data.depth, data.row, data.margin, pts.shape[0]
+    if data.capacity == 0:  # the soles of one foot: its sole is the support
+        return
+    # Edges kept from an earlier tick of these feet are checked as the rows are written,
+    # and found again if a point has crossed one (or the feet changed, or had no area).
+    check = edges[3, 1] == 0 and not new_feet
+    if not check:
+        _find_edges(pts, slot, edges, data.per_foot)
+    count, i = edges[3, 0], 0
+    while i < count:
+        t, h, polygon = edges[0, i], edges[1, i], edges[2, i]
+        ex, ey = pts[h, 0] - pts[t, 0], pts[h, 1] - pts[t, 1]
         length = math.sqrt(ex * ex + ey * ey)
-        if check and length <= EDGE_REUSE_TOLERANCE:
-            return False
-        nx, ny = ey / length, -ex / length
-        b = nx * points[t, 0] + ny * points[t, 1]
-        total, members = 0.0, 0
+        nx, ny = ey / max(length, 1e-300), -ex / max(length, 1e-300)
+        b = nx * pts[t, 0] + ny * pts[t, 1]
+        total, members, crossed = 0.0, 0, check and length <= EDGE_REUSE_TOLERANCE
         for j in range(k):
             distance = 0.0
             if polygon < 0 or slot[j] == polygon:
-                distance = nx * points[j, 0] + ny * points[j, 1] - b
-                if check and distance > EDGE_REUSE_TOLERANCE:
-                    return False
+                distance = nx * pts[j, 0] + ny * pts[j, 1] - b
+                crossed |= check and distance > EDGE_REUSE_TOLERANCE
                 total, members = total + distance, members + 1
             rows[row + i, 3 * j + 2] = distance
-        depth[i] = -total / members
+        if crossed:  # no longer the hulls: find them, and start again
+            _find_edges(pts, slot, edges, data.per_foot)
+            count, i, check = edges[3, 0], 0, False
+            continue
+        depth[i], i = -total / members, i + 1
     for i in range(count):
-        polygon, least = of_edge[i], np.inf
+        polygon, least = edges[2, i], np.inf
         for e in range(count):
-            if of_edge[e] == polygon:
+            if edges[2, e] == polygon:
                 least = min(least, depth[e])
         capped = min(margin, MARGIN_CAP_FRACTION * least)
         for j in range(k):
             if polygon < 0 or slot[j] == polygon:
                 rows[row + i, 3 * j + 2] += capped
-        upper[row + i] = 0.0
-    for i in range(count, depth.shape[0]):
+        up[row + i] = 0.0
+    for i in range(count, data.capacity):
         for j in range(k):
             rows[row + i, 3 * j + 2] = 0.0
-        upper[row + i] = 1.0
-    return True
+        up[row + i] = 1.0
 
 
-@tick_fill(CopFill)
-def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
-    if data.capacity == 0:  # the soles of one foot: its sole is the support
-        return
-    edges, depth, row, margin = data.edges, data.depth, data.row, data.margin
-    if (
-        edges[3, 1] != 0
-        or new_feet
-        or not _write_rows(pts, slot, rows, up, edges, depth, row, margin, True)
-    ):
-        count, stale = 0, False
-        for f in range(slot.max() + 1 if data.per_foot else 1):
-            polygon = f if data.per_foot else -1
-            found = _polygon_edges(pts, slot, polygon, edges, count)
-            edges[2, count : count + found] = polygon
-            count, stale = count + found, stale or found == 0
-        edges[3, 0], edges[3, 1] = count, stale
-        _write_rows(pts, slot, rows, up, edges, depth, row, margin, False)
+@numba.njit(cache=True)
+def _find_edges(points, slot, edges, per_foot):
+    """The counter-clockwise hull edges of every foot's points (per_foot; slot -1: none)
+    or of all points into edges: per edge its points and foot slot (-1: all points), then
+    the count and 1 if a hull has no area (found again every tick).
+
+    (a, b) is an edge when every point of its polygon is on its left or on it; points
+    within HULL_TOLERANCE of an earlier one are that one; a hull of no area has none.
+    """
+    k, count, stale, n_feet = points.shape[0], 0, False, 1
+    for j in range(k):
+        n_feet = max(n_feet, slot[j] + 1)
+    distinct = np.empty(k, dtype=np.bool_)  # of the polygon, no earlier point at its place
+    for f in range(n_feet if per_foot else 1):
+        polygon, found = f if per_foot else -1, 0
+        for a in range(k):
+            distinct[a] = polygon < 0 or slot[a] == polygon
+            for i in range(a):
+                if distinct[a] and (polygon < 0 or slot[i] == polygon):
+                    close = abs(points[i, 0] - points[a, 0]) <= HULL_TOLERANCE
+                    distinct[a] = not (close and abs(points[i, 1] - points[a, 1]) <= HULL_TOLERANCE)
+        for a in range(k):
+            for b in range(k):
+                if a == b or not (distinct[a] and distinct[b]):
+                    continue
+                ex, ey = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
+                length = math.sqrt(ex * ex + ey * ey)
+                edge, area = True, False
+                for c in range(k):
+                    if polygon >= 0 and slot[c] != polygon:
+                        continue
+                    rx, ry = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1]
+                    side, along = (ex * ry - ey * rx) / length, (rx * ex + ry * ey) / length
+                    on = (
+                        side <= HULL_TOLERANCE
+                        and -HULL_TOLERANCE <= along <= length + HULL_TOLERANCE
+                    )
+                    if side < -HULL_TOLERANCE or (side <= HULL_TOLERANCE and not on):
+                        edge = False
+                        break
+                    area |= side > HULL_TOLERANCE
+                if edge and area:
+                    edges[0, count], edges[1, count], edges[2, count] = a, b, polygon
+                    count, found = count + 1, found + 1
+        stale |= found == 0
+    edges[3, 0], edges[3, 1] = count, stale
 
 
 @dataclass(frozen=True)
@@ -262,7 +249,7 @@ def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndar
 @numba.njit(cache=True)
 def _excess_ticks(points, forces, member, out, flat):
     n, k = member.shape
-    slot, edges = np.empty(k, np.int64), np.empty((2, k), np.int64)
+    slot, edges = np.empty(k, np.int64), np.empty((4, max(k, 2)), np.int64)
     for i in range(n):
         count, load, cx, cy = 0, 0.0, 0.0, 0.0
         for j in range(k):
@@ -273,7 +260,8 @@ def _excess_ticks(points, forces, member, out, flat):
                 cx, cy = cx + fz * points[i, j, 0], cy + fz * points[i, j, 1]
         if count < 3 or not load > MIN_LOAD:
             continue
-        found = _polygon_edges(points[i], slot, 0, edges, 0)
+        _find_edges(points[i], slot, edges, True)
+        found = edges[3, 0]
         flat[i], worst = found == 0, -np.inf
         for e in range(found):
             t, h = edges[0, e], edges[1, e]

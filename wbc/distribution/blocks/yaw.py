@@ -27,8 +27,10 @@ class YawFill(NamedTuple):
 
 @tick_fill(YawFill)
 def _fill_yaw(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
-    torsion = data.torsion
-    for f in range(slot.max() + 1):
+    torsion, n_feet = data.torsion, 1
+    for j in range(slot.shape[0]):
+        n_feet = max(n_feet, slot[j] + 1)
+    for f in range(n_feet):
         cx = cy = count = 0.0
         for j in range(pts.shape[0]):
             if slot[j] == f:
