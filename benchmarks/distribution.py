@@ -1,321 +1,219 @@
-"""Time the contact-force distributions: closed form, QP build, QP solvers.
+"""Time the contact-force distributions on the requests of a closed-loop run.
 
 Usage:
-    .venv/bin/python benchmarks/distribution.py [--n 300] [--seed 0] [--json out.json]
+    .venv/bin/python benchmarks/distribution.py [--scenario scenarios/side_push_step.yaml]
+        [--repeat 3] [--json out.json]
 
-Two request sets of double support (two 0.15 m x 0.10 m soles, 4 corners each: 8
-points, 24 force variables) with a dense (15, 24) torque map:
-
-- "sequence": what a 1 kHz controller produces: a few stances, each held for 50 ticks
-  while the desired GAF and CoP drift smoothly (warm starts and cached hulls apply);
-- "independent": every request a new random stance and command (worst case for warm
-  starts; the hulls are recomputed every call).
-
-Per call it prints the median, 90th percentile and maximum [us] of: the closed form
-(eq. 15, the package's compiled ``closed_form_forces``), the support polygon of the
-request's points, the QP build alone, every solver on the same prebuilt QPs (copies;
-proxsuite reused with warm start, DAQP through one reused ``daqp.Model``, which then
-compares each copy's Hessian with its own, about a microsecond that the
-``QPDistribution`` path, reusing one array, skips; and every solver installed for
-qpsolvers), and the full ``QPDistribution.solve`` (build, solve, post-check), each also
-as a median ratio to the closed form measured in the same run (the machine is shared:
-compare ratios).
-
-Then "support changes": double and single support by turns, 6 ticks each, every stance
-new. ``QPDistribution.solve`` on the ticks that change the QP's shape, with each shape's
-arrays and DAQP workspace kept (the package, session 11) and made anew at each change
-(the code before, subclassed here), in the same run, and their ratio.
+The scenario is run once with the QP, its controller's distribution requests recorded
+(arrays copied). They are then replayed, per distribution: the closed form (eq. 15, the
+baseline every ratio is taken against, measured in the same run) and the QP with DAQP
+(the default) and with proxsuite, each two ways: one request object per point count with
+its arrays rewritten in place every tick (as the controller asks), and a new request
+object every tick. Printed per way, median [us] and ratio to the closed form: every tick,
+the double-support ticks, the single-support ticks, the ticks whose point count changed
+(support changes: the release of a step, a touchdown) and the first tick (a new
+distribution; numba's kernels loaded). Then every backend on copies of the QPs, each a
+new QP object (so DAQP sets a model up for each, as ``daqp.solve`` does; proxsuite
+updates its one object): median [us] and the largest force difference from the QP
+distribution's [N].
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import gc
 import json
-import math
 import platform
 import sys
 import time
-from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import qpsolvers
 
-from wbc.distribution.closed_form import closed_form_forces
-from wbc.distribution.constraints import CopRows
-from wbc.distribution.polygon import support_polygon
-from wbc.distribution.qp import (
-    DaqpBackend,
-    ProxsuiteBackend,
-    QPDistribution,
-    QpsolversBackend,
-    SolverBackend,
-)
-from wbc.distribution.qp_problem import (
-    DAQP_DIRECT,
-    ForceQP,
-    ForceQPBuilder,
-    QPSettings,
-    ShapeArrays,
-)
+from wbc.config.scenario import DistributionKind, load_scenario
+from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.distribution.qp import QPDistribution
+from wbc.distribution.settings import DAQP_DIRECT, PROXSUITE, QPSettings
+from wbc.distribution.solvers import make_backend
 from wbc.distribution.types import DistributionRequest, TorqueMap
+from wbc.runner import run
 
-SOLE = np.array([[0.075, 0.05], [-0.075, 0.05], [-0.075, -0.05], [0.075, -0.05]])
-N_JOINTS = 15
-#: qpsolvers solvers too slow for a few hundred calls to be worth waiting for.
-SKIP_SLOW = ("cvxopt", "ecos", "scs", "gurobi", "mosek", "cplex")
-
-
-def stance(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """8 corner points of two soles, relative to their centre; foot index per point."""
-    half = np.array([rng.uniform(-0.08, 0.08), rng.uniform(0.08, 0.16)])
-    points = []
-    for centre in (half, -half):
-        a = rng.uniform(-0.4, 0.4)
-        rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
-        points.append(np.column_stack([SOLE @ rot.T + centre, np.zeros(4)]))
-    return np.vstack(points), np.repeat([0, 1], 4)
+REPO = Path(__file__).resolve().parents[1]
+#: qpsolvers solvers too slow for a few thousand calls to be worth waiting for.
+SKIP_SLOW = ("cvxopt", "ecos", "scs", "gurobi", "mosek", "cplex", "osqp", "clarabel")
 
 
-def torque_map(rng: np.random.Generator) -> TorqueMap:
-    """Dense (15, 24) map, lever arms ~0.1 m: ~40 N m at body weight, limits 150 N m."""
-    return TorqueMap(
-        force_to_torque=rng.normal(0.0, 0.1, (N_JOINTS, 24)),
-        tau_bias=rng.normal(0.0, 5.0, N_JOINTS),
-        effort_limit=np.full(N_JOINTS, 150.0),
-    )
+def record(path: Path) -> tuple[list[tuple], QPSettings]:
+    """The distribution requests of a closed-loop QP run of the scenario (copies), and
+    its QP settings."""
+    scenario = load_scenario(path)
+    seen: list[tuple] = []
+    make_setup = run.make_setup
+
+    def recording_setup(*args, **kwargs):
+        setup = make_setup(*args, **kwargs)
+        solve = setup.controller.distribution.solve
+
+        def recorded(request: DistributionRequest):
+            tm = request.torque_map
+            assert tm is not None  # the controller always maps forces to torques
+            arrays = (request.contact_points, request.foot_of_point, request.gaf_des)
+            seen.append((*(np.array(a) for a in (*arrays, request.cop_des, *tm)), request.mu))
+            return solve(request)
+
+        setup.controller.distribution.solve = recorded
+        return setup
+
+    run.make_setup = recording_setup
+    try:
+        run.run_scenario(scenario, path.parent, None, DistributionKind.QP)
+    finally:
+        run.make_setup = make_setup
+    return seen, run.make_distribution(DistributionKind.QP, scenario.controller.qp).settings
 
 
-def command(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    gaf = np.array([rng.uniform(-150, 150), rng.uniform(-150, 150), rng.uniform(500, 1200)])
-    return gaf, rng.uniform(-0.06, 0.06, 2)
+def as_request(arrays: tuple) -> DistributionRequest:
+    points, feet, gaf, cop, T, bias, limit, mu = arrays
+    return DistributionRequest(points, feet, gaf, cop, mu, TorqueMap(T, bias, limit))
 
 
-def sequence_requests(rng: np.random.Generator, n: int, hold: int = 50) -> list:
-    out: list[DistributionRequest] = []
-    while len(out) < n:
-        points, feet = stance(rng)
-        tm = torque_map(rng)
-        gaf0, cop0 = command(rng)
-        mu = float(rng.uniform(0.4, 1.0))
-        phase = rng.uniform(0, 2 * np.pi, 4)
-        for i in range(hold):
-            t = i * 1e-3
-            wobble = np.sin(2 * np.pi * np.array([1.3, 0.7, 1.1, 0.9]) * t + phase)
-            gaf = gaf0 + np.array([40.0, 40.0, 80.0]) * wobble[:3]
-            cop = cop0 + 0.01 * wobble[2:]
-            jitter = 1e-5 * np.sin(2 * np.pi * 5 * t)  # kinematics noise on the points
-            out.append(DistributionRequest(points + jitter, feet, gaf, cop, mu, tm))
-    return out[:n]
-
-
-def independent_requests(rng: np.random.Generator, n: int) -> list:
-    out: list[DistributionRequest] = []
-    for _ in range(n):
-        points, feet = stance(rng)
-        gaf, cop = command(rng)
-        mu = float(rng.uniform(0.4, 1.0))
-        out.append(DistributionRequest(points, feet, gaf, cop, mu, torque_map(rng)))
+def in_place(recorded: list[tuple]) -> list[DistributionRequest]:
+    """One request object per point count, its arrays rewritten before each of its ticks
+    (the rewrite is done by `replay`, untimed): the objects, tick after tick."""
+    objects: dict[int, DistributionRequest] = {}
+    out = []
+    for arrays in recorded:
+        k = arrays[0].shape[0]
+        if k not in objects:
+            objects[k] = as_request((*(np.array(a) for a in arrays[:7]), arrays[7]))
+        out.append(objects[k])
     return out
 
 
-def stepping_requests(rng: np.random.Generator, n: int, hold: int = 6) -> list:
-    """A controller that steps: double support and single support (the first foot's 4
-    points, its torque map's columns) by turns, each held `hold` ticks; every stance
-    new, so the double support hulls differ, their shapes (edge counts) repeat."""
-    out: list[DistributionRequest] = []
-    while len(out) < n:
-        points, feet = stance(rng)
-        tm = torque_map(rng)
-        gaf, cop = command(rng)
-        single = DistributionRequest(
-            points[:4],
-            feet[:4],
-            gaf,
-            points[:4, :2].mean(axis=0),
-            0.7,
-            tm._replace(force_to_torque=tm.force_to_torque[:, :12].copy()),
-        )
-        for request in (DistributionRequest(points, feet, gaf, cop, 0.7, tm), single):
-            for i in range(hold):
-                drift = np.array([3.0 * i, -2.0 * i, 5.0 * math.sin(i)])
-                out.append(request._replace(gaf_des=request.gaf_des + drift))
-    return out[:n]
-
-
-class NewShapeBuilder(ForceQPBuilder):
-    """The builder allocating every new shape's arrays (as before session 11)."""
-
-    def _arrays_of(self, key: tuple, cop: CopRows) -> ShapeArrays:
-        self._shapes.clear()
-        return super()._arrays_of(key, cop)
-
-
-class NewShapeBackend(DaqpBackend):
-    """DaqpBackend setting a workspace up at every change of shape (as before)."""
-
-    def _switch(self, shape: tuple[int, int, int, int, int]) -> None:
-        self._shapes.clear()
-        super()._switch(shape)
-
-
-def run_support_changes(reqs: list, settings: QPSettings, hold: int = 6) -> dict:
-    """QPDistribution.solve on the ticks that change the shape, with each shape's arrays
-    and workspace kept (the package) and made anew (the baseline), in the same run."""
-    rows: dict[str, dict] = {}
-    for name in ("made anew at each change", "kept per shape"):
-        dist = QPDistribution(settings)
-        if name.startswith("made"):
-            dist = QPDistribution(settings, NewShapeBackend(settings))
-            dist._builder = NewShapeBuilder(settings)
-        times = time_calls(dist.solve, reqs)
-        change = times[::hold][2:]  # the first two changes meet new shapes in both
-        usual = np.delete(times, np.arange(0, len(times), hold))
-        rows[name] = {
-            "change_median_us": float(np.median(change)),
-            "change_p90_us": float(np.percentile(change, 90)),
-            "usual_median_us": float(np.median(usual)),
-        }
-    kept, anew = rows["kept per shape"], rows["made anew at each change"]
-    kept["change_ratio_to_anew"] = kept["change_median_us"] / anew["change_median_us"]
-    print(f"\nsupport changes: {len(reqs)} requests, double and single support by turns")
-    print(f"{'shape arrays and DAQP workspace':38s} {'change med':>10s} {'p90':>9s} {'usual':>9s}")
-    for name, row in rows.items():
-        print(
-            f"{name:38s} {row['change_median_us']:10.1f} {row['change_p90_us']:9.1f} "
-            f"{row['usual_median_us']:9.1f}"
-        )
-    print(f"{'kept / made anew, support changes':38s} {kept['change_ratio_to_anew']:10.2f}")
-    return rows
-
-
-def time_calls(fn: Callable, args: Sequence) -> np.ndarray:
-    """Wall time of fn(a) for each a [us], after one untimed warm-up pass."""
-    for a in args[: min(20, len(args))]:
-        fn(a)
-    times = np.empty(len(args))
-    gc_was = gc.isenabled()
+def replay(solve: Callable, requests: list, recorded: list[tuple], rewrite: bool) -> np.ndarray:
+    """Wall time of solve on each request [us] (the in-place rewrite untimed)."""
+    times = np.empty(len(requests))
+    clock = time.perf_counter
     gc.disable()
     try:
-        clock = time.perf_counter
-        for i, a in enumerate(args):
-            t0 = clock()
-            fn(a)
-            times[i] = clock() - t0
+        for i, request in enumerate(requests):
+            if rewrite:
+                tm = request.torque_map
+                held = (request.contact_points, request.foot_of_point, request.gaf_des)
+                for a, b in zip((*held, request.cop_des, *tm), recorded[i][:7], strict=True):
+                    a[...] = b
+            start = clock()
+            solve(request)
+            times[i] = clock() - start
     finally:
-        if gc_was:
-            gc.enable()
+        gc.enable()
     return times * 1e6
 
 
-def frozen_qps(reqs: Sequence[DistributionRequest], settings: QPSettings) -> list[ForceQP]:
-    """The requests' QPs in independent arrays (the builder reuses its own)."""
-    builder = ForceQPBuilder(settings)
-    out = []
-    for r in reqs:
-        qp = builder.build(r)
-        arrays = ("P", "q", "stacked", "h", "b", "lb", "ub")
-        out.append(qp._replace(**{f: getattr(qp, f).copy() for f in arrays}))
+def figures(times: np.ndarray, k: np.ndarray) -> dict[str, float]:
+    change = np.flatnonzero(np.diff(k) != 0) + 1
+    rows = {"all": times, "double support": times[k > 4], "single support": times[k <= 4]}
+    rows["support changes"] = times[change]
+    out = {name: float(np.median(t)) for name, t in rows.items() if t.size}
+    out["first tick"] = float(times[0])
     return out
 
 
-def backends(settings: QPSettings) -> dict[str, Callable[[], SolverBackend]]:
-    out: dict[str, Callable[[], SolverBackend]] = {
-        "proxsuite (reused, warm)": lambda: ProxsuiteBackend(settings),
-        "daqp direct (warm)": lambda: DaqpBackend(settings),
+def run_distributions(recorded: list[tuple], settings: QPSettings, repeat: int) -> dict:
+    """Median figures of each distribution and way, the smallest of `repeat` replays."""
+    k = np.array([a[0].shape[0] for a in recorded])
+    new_objects = [as_request(a) for a in recorded]
+    makers: dict[str, Callable] = {
+        "closed form (eq. 15)": ClosedFormDistribution,
+        f"QP [{DAQP_DIRECT}]": lambda: QPDistribution(settings),
+        f"QP [{PROXSUITE}]": lambda: QPDistribution(
+            dataclasses.replace(settings, solver=PROXSUITE)
+        ),
     }
-    for name in qpsolvers.available_solvers:
-        if name in SKIP_SLOW:
-            continue
-        s = QPSettings(solver=name, constraints=settings.constraints)
-        out[f"qpsolvers:{name}"] = lambda s=s: QpsolversBackend(s)
-    return out
-
-
-def run_set(label: str, reqs: list, settings: QPSettings) -> dict:
     rows: dict[str, dict] = {}
-
-    def record(name: str, times: np.ndarray, **extra) -> None:
-        rows[name] = {
-            "median_us": float(np.median(times)),
-            "p90_us": float(np.percentile(times, 90)),
-            "max_us": float(times.max()),
-            **extra,
-        }
-
-    record("closed form (eq. 15)", time_calls(closed_form_forces, reqs))
-    record("support polygon", time_calls(lambda r: support_polygon(r.contact_points), reqs))
-    builder = ForceQPBuilder(settings)
-    record("QP build", time_calls(builder.build, reqs))
-    qps = frozen_qps(reqs, settings)
-    reference = None
-    for name, make in backends(settings).items():
-        backend = make()
-        outputs = []
-        times = time_calls(lambda qp, b=backend, o=outputs: o.append(b.solve(qp)), qps)
-        outputs = outputs[-len(qps) :]
-        xs = [o.x if o.converged and o.x is not None else None for o in outputs]
-        if name.startswith("daqp direct"):
-            reference = xs
-        iterations = float(np.median([o.iterations for o in outputs]))
-        record(name, times, failures=sum(x is None for x in xs), iterations=iterations, _xs=xs)
-    for solver in ("proxsuite", DAQP_DIRECT):
-        dist = QPDistribution(QPSettings(solver=solver, constraints=settings.constraints))
-        outcomes: list = []
-        times = time_calls(lambda r, d=dist, o=outcomes: o.append(d.solve(r).status.name), reqs)
-        statuses = Counter(outcomes[-len(reqs) :])
-        record(f"QPDistribution.solve [{solver}]", times, statuses=dict(statuses))
-    # Agreement with DAQP (exact active set) on the same QPs [N].
-    for row in rows.values():
-        xs = row.pop("_xs", None)
-        if xs is None or reference is None:
-            continue
-        diffs = [np.abs(a - b).max() for a, b in zip(xs, reference, strict=True) if a is not None]
-        row["max_diff_vs_daqp_N"] = float(max(diffs)) if diffs else None
-    base = rows["closed form (eq. 15)"]["median_us"]
-    for row in rows.values():
-        row["ratio_to_closed_form"] = row["median_us"] / base
-    print(f"\n{label}: {len(reqs)} requests, 8 points, 24 forces, torque map (15, 24)")
-    print(f"{'':38s} {'median us':>10s} {'p90 us':>9s} {'max us':>9s} {'x closed':>9s}  notes")
+    for name, make in makers.items():
+        for way, requests, rewrite in (
+            ("in place", in_place(recorded), True),
+            ("new objects", new_objects, False),
+        ):
+            best: dict[str, float] = {}
+            for _ in range(repeat):  # a new distribution each time: its first tick too
+                row = figures(replay(make().solve, requests, recorded, rewrite), k)
+                best = {key: min(best.get(key, np.inf), value) for key, value in row.items()}
+            rows[f"{name}, {way}"] = best
     for name, row in rows.items():
-        notes = []
-        if row.get("failures"):
-            notes.append(f"{row['failures']} failed")
-        if row.get("iterations"):
-            notes.append(f"{row['iterations']:.0f} it")
-        if row.get("max_diff_vs_daqp_N") is not None and "daqp direct" not in name:
-            notes.append(f"max |f - f_daqp| {row['max_diff_vs_daqp_N']:.1e} N")
-        if "statuses" in row:
-            notes.append(", ".join(f"{k} {v}" for k, v in row["statuses"].items()))
-        print(
-            f"{name:38s} {row['median_us']:10.1f} {row['p90_us']:9.1f} {row['max_us']:9.0f} "
-            f"{row['ratio_to_closed_form']:9.1f}  {'; '.join(notes)}"
-        )
+        base = rows["closed form (eq. 15), " + name.rsplit(", ", 1)[1]]
+        row["ratio"] = {key: value / base[key] for key, value in row.items() if key in base}
     return rows
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def run_solvers(recorded: list[tuple], settings: QPSettings) -> dict:
+    """Every backend on copies of the QPs of the recorded requests."""
+    dist = QPDistribution(settings)
+    qps, reference = [], []
+    for arrays in recorded:
+        out = dist.solve(as_request(arrays))
+        qp = dist.last_qp
+        assert qp is not None
+        n, lower, upper = qp.q.shape[0], qp.limits_lower.copy(), qp.limits_upper.copy()
+        arrays = {f: getattr(qp, f).copy() for f in ("P", "q", "rows", "sense")}
+        views = {"lb": lower[:n], "lower": lower[n:], "ub": upper[:n], "upper": upper[n:]}
+        qps.append(qp._replace(**arrays, **views, limits_lower=lower, limits_upper=upper))
+        reference.append(out.forces.ravel())
+    names = [DAQP_DIRECT, PROXSUITE]
+    names += [s for s in qpsolvers.available_solvers if s not in SKIP_SLOW]
+    rows = {}
+    for name in names:
+        backend = make_backend(dataclasses.replace(settings, solver=name))
+        outputs: list = []
+        times = replay(lambda qp, b=backend, o=outputs: o.append(b.solve(qp)), qps, [], False)
+        diffs = [
+            float(np.abs(o.x[: f.size] - f).max())
+            for o, f in zip(outputs, reference, strict=True)
+            if o.converged and o.x is not None
+        ]
+        rows[name] = {
+            "median_us": float(np.median(times)),
+            "failed": len(outputs) - len(diffs),
+            "max_diff_vs_daqp_n": max(diffs) if diffs else None,
+        }
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=300, help="requests per set")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/side_push_step.yaml")
+    parser.add_argument("--repeat", type=int, default=3, help="replays; the smallest median")
     parser.add_argument("--json", type=Path, default=None, help="write the results here")
     args = parser.parse_args(argv)
-    settings = QPSettings()
-    rng = np.random.default_rng(args.seed)
-    results = {
-        "machine": {"python": sys.version.split()[0], "platform": platform.platform()},
-        "n": args.n,
-        "seed": args.seed,
-        "sets": {
-            "sequence": run_set("sequence", sequence_requests(rng, args.n), settings),
-            "independent": run_set("independent", independent_requests(rng, args.n), settings),
-        },
-        "support_changes": run_support_changes(stepping_requests(rng, args.n), settings),
-    }
+    recorded, settings = record(args.scenario)
+    k = np.array([a[0].shape[0] for a in recorded])
+    print(
+        f"{args.scenario.name}: {len(recorded)} requests, {np.sum(k > 4)} of double support, "
+        f"{np.sum(k <= 4)} single, {np.count_nonzero(np.diff(k))} support changes"
+    )
+    distributions = run_distributions(recorded, settings, args.repeat)
+    keys = ["all", "double support", "single support", "support changes", "first tick"]
+    print(f"\nmedian us (x closed form, same way)  {'  '.join(f'{key:>22s}' for key in keys)}")
+    for name, row in distributions.items():
+        cells = [
+            f"{row[key]:11.1f} ({row['ratio'][key]:6.1f}x)" if key in row else " " * 22
+            for key in keys
+        ]
+        print(f"{name:36s} {'  '.join(cells)}")
+    solvers = run_solvers(recorded, settings)
+    print("\nbackends on copies of the QPs   median us    failed   max |f - f_daqp| N")
+    for name, row in solvers.items():
+        diff = row["max_diff_vs_daqp_n"]
+        diff = "-" if diff is None else f"{diff:.1e}"
+        print(f"{name:32s} {row['median_us']:9.1f} {row['failed']:9d}   {diff}")
     if args.json is not None:
-        args.json.write_text(json.dumps(results, indent=2))
+        machine = {"python": sys.version.split()[0], "platform": platform.platform()}
+        payload = {"machine": machine, "distributions": distributions, "solvers": solvers}
+        args.json.write_text(json.dumps(payload, indent=2))
         print(f"\nwrote {args.json}")
     return 0
 
