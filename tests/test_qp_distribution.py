@@ -707,3 +707,40 @@ def test_a_request_object_reused_answers_as_new_objects_do() -> None:
             y.iterations,
             y.active_constraints,
         )
+
+
+def _strided(req: DistributionRequest) -> DistributionRequest:
+    """`req` with strided (k, 3) points and torque map views and int32 feet."""
+    tm = req.torque_map
+    assert tm is not None
+    wide = np.zeros((req.n_points, 6))
+    wide[:, ::2] = req.contact_points
+    big_T = np.zeros((tm.force_to_torque.shape[0], 2 * tm.force_to_torque.shape[1]))
+    big_T[:, ::2] = tm.force_to_torque
+    return req._replace(
+        contact_points=wide[:, ::2],
+        foot_of_point=req.foot_of_point.astype(np.int32),
+        torque_map=tm._replace(force_to_torque=big_T[:, ::2]),
+    )
+
+
+def _read_only(req: DistributionRequest) -> DistributionRequest:
+    frozen = req.cop_des.copy()
+    frozen.flags.writeable = False
+    return req._replace(cop_des=frozen)
+
+
+def test_requests_of_other_array_types_answer_as_contiguous_ones_do() -> None:
+    """A request whose arrays are strided views, read-only or of int32 feet is bound in a
+    context of its own types, with the same answers as its contiguous copy."""
+    rng = np.random.default_rng(176)
+    reqs = [sample_request(rng, double=True, torque=True, cop_inside=True) for _ in range(2)]
+    reqs = [r._replace(foot_of_point=reqs[0].foot_of_point) for r in reqs]  # one shape
+    assert not _strided(reqs[0]).contact_points.flags.c_contiguous
+    a, b = QPDistribution(), QPDistribution()
+    answers = [b.solve(r).forces for r in reqs]
+    assert np.abs(answers[0] - answers[1]).max() > 1.0
+    for kind, i in [(None, 0), (_strided, 1), (_strided, 0), (_read_only, 1), (None, 0)]:
+        x = a.solve(reqs[i] if kind is None else kind(reqs[i]))
+        assert x.status is DistributionStatus.SOLVED
+        np.testing.assert_allclose(x.forces, answers[i], rtol=0.0, atol=1e-8)  # [N]

@@ -19,6 +19,7 @@ import numba
 import numpy as np
 from numba import literal_unroll
 from numba.experimental import structref
+from numba.extending import overload
 from qpsolvers import Problem
 
 from wbc import kernel_cache
@@ -59,11 +60,29 @@ def bind_shape(*fields):
     return ShapeTick(*fields)
 
 
+def _bind(st, *arrays):
+    """Bind a request's arrays in `st` if they are of its fields' types (compiled only)."""
+
+
+@overload(_bind)
+def _bind_typed(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
+    arrays = (points, feet_in, cop_des, gaf_des, T, bias, limit)
+    if any(st.field_dict[name] != typ for name, typ in zip(REQUEST, arrays, strict=True)):
+        return lambda st, points, feet_in, cop_des, gaf_des, T, bias, limit: False
+
+    def bind(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
+        st.points, st.feet_in, st.cop_des, st.gaf_des = points, feet_in, cop_des, gaf_des
+        st.T, st.bias, st.limit = T, bias, limit
+        return True
+
+    return bind
+
+
 @numba.njit(cache=True)
 def bind_request(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
-    """Bind a request's arrays in its shape's context, for `fill`."""
-    st.points, st.feet_in, st.cop_des, st.gaf_des = points, feet_in, cop_des, gaf_des
-    st.T, st.bias, st.limit = T, bias, limit
+    """Bind a request's arrays in its shape's context, for `fill`; False, binding nothing,
+    for arrays of other numba types than the context's (dtype, layout, writeable)."""
+    return _bind(st, points, feet_in, cop_des, gaf_des, T, bias, limit)
 
 
 FILLED, NEW_SHAPE = 0, 1  # a fill's outcomes: written; the request is of another shape
@@ -137,13 +156,14 @@ def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_colu
                 value += rows[i - n, c] * x[c]
         above, below = limits_upper[i] - value, value - limits_lower[i]
         inequality = i < n or i >= n + n_eq
-        if inequality or equalities:
-            worst = max(worst, -above, -below)
+        if inequality or equalities:  # conditionals, not max(): less to compile
+            worst = -above if -above > worst else worst
+            worst = -below if -below > worst else worst
         if inequality:
             active += (above <= ACTIVE_TOL) + (below <= ACTIVE_TOL)
     slack = 0.0
     for c in slack_columns:
-        slack = max(slack, x[c])
+        slack = x[c] if x[c] > slack else slack
     return worst, active, slack
 
 
@@ -222,12 +242,10 @@ class ShapeQP:
         return (r.contact_points, r.foot_of_point, r.cop_des, r.gaf_des, *torque)
 
     def bind(self, request: DistributionRequest) -> None:
-        """Bind `request`'s arrays in the context (a new context for arrays of other types:
-        the same arrays of the QP, `fill` compiled for it)."""
+        """Bind `request`'s arrays in the context; arrays of other types than the last bound
+        (numba's: dtype, layout, writeable) get a new context, on the same QP arrays."""
         terms = self.terms(request)
-        try:
-            bind_request(self.tick, *terms)
-        except numba.TypingError:
+        if not bind_request(self.tick, *terms):
             self.tick = bind_shape(*self.context, *terms)
         self.bound = request
 

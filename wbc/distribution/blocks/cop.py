@@ -36,9 +36,9 @@ MIN_LOAD = 1.0
 
 
 class CopFill(NamedTuple):
-    """Its `capacity` rows from `row`; edges (4, capacity): per edge its points
+    """Its `capacity` rows from `row`; edges (5, capacity): per edge its points
     (counter-clockwise) and foot slot (-1: all points), then the count in use and 1 if
-    they must be found every tick (a hull of no area); depth: per edge."""
+    they must be found every tick (a hull of no area), then scratch; depth: per edge."""
 
     row: int
     capacity: int
@@ -63,7 +63,8 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
         t, h, polygon = edges[0, i], edges[1, i], edges[2, i]
         ex, ey = pts[h, 0] - pts[t, 0], pts[h, 1] - pts[t, 1]
         length = math.sqrt(ex * ex + ey * ey)
-        nx, ny = ey / max(length, 1e-300), -ex / max(length, 1e-300)
+        length = length if length > 1e-300 else 1e-300
+        nx, ny = ey / length, -ex / length
         b = nx * pts[t, 0] + ny * pts[t, 1]
         total, members, crossed = 0.0, 0, check and length <= EDGE_REUSE_TOLERANCE
         for j in range(k):
@@ -82,8 +83,8 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
         polygon, least = edges[2, i], np.inf
         for e in range(count):
             if edges[2, e] == polygon:
-                least = min(least, depth[e])
-        capped = min(margin, MARGIN_CAP_FRACTION * least)
+                least = depth[e] if depth[e] < least else least
+        capped = margin if margin < MARGIN_CAP_FRACTION * least else MARGIN_CAP_FRACTION * least
         for j in range(k):
             if polygon < 0 or slot[j] == polygon:
                 rows[row + i, 3 * j + 2] += capped
@@ -97,16 +98,17 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
 @numba.njit(cache=True)
 def _find_edges(points, slot, edges, per_foot):
     """The counter-clockwise hull edges of every foot's points (per_foot; slot -1: none)
-    or of all points into edges: per edge its points and foot slot (-1: all points), then
-    the count and 1 if a hull has no area (found again every tick).
+    or of all points into edges (5, >= k): per edge its points and foot slot (-1: all
+    points), then the count and 1 if a hull has no area (found again every tick), then
+    scratch.
 
     (a, b) is an edge when every point of its polygon is on its left or on it; points
     within HULL_TOLERANCE of an earlier one are that one; a hull of no area has none.
     """
     k, count, stale, n_feet = points.shape[0], 0, False, 1
     for j in range(k):
-        n_feet = max(n_feet, slot[j] + 1)
-    distinct = np.empty(k, dtype=np.bool_)  # of the polygon, no earlier point at its place
+        n_feet = slot[j] + 1 if slot[j] >= n_feet else n_feet
+    distinct = edges[4]  # of the polygon, no earlier point at its place
     for f in range(n_feet if per_foot else 1):
         polygon, found = f if per_foot else -1, 0
         for a in range(k):
@@ -163,7 +165,7 @@ class _InPolygon(Block):
 
     def _fill(self, at: Placement, margin: float) -> CopFill:
         n = at.rows.stop - at.rows.start
-        edges = np.zeros((4, max(n, 2)), dtype=np.int64)
+        edges = np.zeros((5, max(n, 2)), dtype=np.int64)
         edges[3, 1] = 1  # no edge yet: to be found
         return CopFill(at.rows.start, n, self.per_foot, margin, edges, np.zeros(n))
 
@@ -249,7 +251,7 @@ def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndar
 @numba.njit(cache=True)
 def _excess_ticks(points, forces, member, out, flat):
     n, k = member.shape
-    slot, edges = np.empty(k, np.int64), np.empty((4, max(k, 2)), np.int64)
+    slot, edges = np.empty(k, np.int64), np.empty((5, max(k, 2)), np.int64)
     for i in range(n):
         count, load, cx, cy = 0, 0.0, 0.0, 0.0
         for j in range(k):
@@ -268,5 +270,6 @@ def _excess_ticks(points, forces, member, out, flat):
             ex, ey = points[i, h, 0] - points[i, t, 0], points[i, h, 1] - points[i, t, 1]
             length = math.sqrt(ex * ex + ey * ey)
             rx, ry = cx / load - points[i, t, 0], cy / load - points[i, t, 1]
-            worst = max(worst, (ey * rx - ex * ry) / length)
+            excess = (ey * rx - ex * ry) / length
+            worst = excess if excess > worst else worst
         out[i] = worst if found else 0.0

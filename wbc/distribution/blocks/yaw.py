@@ -29,7 +29,7 @@ class YawFill(NamedTuple):
 def _fill_yaw(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
     torsion, n_feet = data.torsion, 1
     for j in range(slot.shape[0]):
-        n_feet = max(n_feet, slot[j] + 1)
+        n_feet = slot[j] + 1 if slot[j] >= n_feet else n_feet
     for f in range(n_feet):
         cx = cy = count = 0.0
         for j in range(pts.shape[0]):
