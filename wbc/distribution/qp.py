@@ -15,8 +15,10 @@ import numpy as np
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.problem import ForceQP, ForceQPBuilder, post_check
 from wbc.distribution.settings import QPSettings
-from wbc.distribution.solvers import SolverBackend, SolverOutput, make_backend
+from wbc.distribution.solvers import SolverBackend, SolverOutput, available_solvers, make_backend
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
+
+__all__ = ["QPDistribution", "available_solvers"]  # the solvers `QPSettings.solver` may name
 
 _clock = time.perf_counter
 _SOLVED = DistributionStatus.SOLVED

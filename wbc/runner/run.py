@@ -63,9 +63,8 @@ def make_distribution(kind: DistributionKind, config: QPConfig) -> Distribution:
     """The closed form (eq. 15) or the QP configured by `config`."""
     if kind is DistributionKind.CLOSED_FORM:
         return ClosedFormDistribution()
-    from wbc.distribution.qp import QPDistribution
+    from wbc.distribution.qp import QPDistribution, available_solvers
     from wbc.distribution.settings import ContactConstraints, QPSettings, TrackingMode
-    from wbc.distribution.solvers import available_solvers
 
     if config.solver not in available_solvers():
         raise ConfigError(
