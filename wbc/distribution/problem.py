@@ -13,18 +13,16 @@ argument, 0.5 us per structref and as much again per new array returned.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
 
 import numba
 import numpy as np
 from numba import literal_unroll
 from numba.experimental import structref
 from numba.extending import overload
-from qpsolvers import Problem
 
 from wbc import kernel_cache
 from wbc.distribution import blocks
-from wbc.distribution.blocks.base import INF, Block, Placement, Shape, fill_block
+from wbc.distribution.blocks.base import INF, ForceQP, Placement, Shape, fill_block
 from wbc.distribution.blocks.limits import Unilateral, relaxations
 from wbc.distribution.settings import QPSettings
 from wbc.distribution.types import DistributionRequest
@@ -174,51 +172,6 @@ CALLEE_FILES = tuple(sorted(Path(blocks.__file__).parent.glob("*.py")))
 """The block files whose fills and kernels `fill` compiles in."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
-
-
-class ForceQP(NamedTuple):
-    """One shape's QP arrays, rewritten in place every tick of that shape: P (n, n)
-    diagonal, q (n,), rows (m, n) (the first n_eq equalities), their limits and the
-    bounds, absent beyond +-INF. DAQP reads `limits_lower` = [lb; lower] and
-    `limits_upper` (lb, lower, ub, upper are views of them) and `sense`, its constraint
-    kinds; `shape`, `blocks`, `placements`: what the QP is of, where each block sits."""
-
-    P: np.ndarray
-    q: np.ndarray
-    rows: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    lb: np.ndarray
-    ub: np.ndarray
-    limits_lower: np.ndarray
-    limits_upper: np.ndarray
-    sense: np.ndarray
-    n_eq: int
-    shape: Shape
-    blocks: tuple[Block, ...]
-    placements: tuple[Placement, ...]
-
-    def placement(self, name: str) -> Placement:
-        """Where the block `name` sits."""
-        for block, at in zip(self.blocks, self.placements, strict=True):
-            if block.name == name:
-                return at
-        raise KeyError(f"no block {name!r}; blocks: {[b.name for b in self.blocks]}")
-
-    def residuals(self, x: np.ndarray) -> dict[str, float]:
-        """Each block's worst violation by x (>= 0), by name."""
-        pairs = zip(self.blocks, self.placements, strict=True)
-        return {block.name: block.residual(self, x, at) for block, at in pairs}
-
-    def problem(self) -> Problem:
-        """The same QP as a qpsolvers Problem (copies; absent limits dropped or infinite)."""
-        n_eq, P, q, lb, ub = self.n_eq, self.P.copy(), self.q.copy(), self.lb, self.ub
-        rows, lower, upper = self.rows[n_eq:], self.lower[n_eq:], self.upper[n_eq:]
-        G = np.vstack([rows[upper < INF], -rows[lower > -INF]])
-        h = np.concatenate([upper[upper < INF], -lower[lower > -INF]])
-        A, b = (self.rows[:n_eq].copy(), self.upper[:n_eq].copy()) if n_eq else (None, None)
-        lb, ub = np.where(lb > -INF, lb, -np.inf), np.where(ub < INF, ub, np.inf)
-        return Problem(P, q, G, h, A, b, lb, ub)
 
 
 class ShapeQP:

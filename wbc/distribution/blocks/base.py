@@ -5,20 +5,19 @@ writes their constant entries (:meth:`Block.write`) and has what changes every t
 written by its compiled fill (:func:`tick_fill`, for the data of :meth:`Block.tick_data`).
 A solution is checked against its rows (:meth:`Block.residual`), the fallback repairs
 forces into them (:meth:`Block.repair`), the run's audit measures logged forces against
-the family's physical limit (:meth:`Block.audit`).
+the family's physical limit (:meth:`Block.audit`). :class:`ForceQP` holds the arrays of
+one shape's QP, which the blocks write.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, ClassVar, NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 from numba.core import types
 from numba.extending import overload
-
-if TYPE_CHECKING:
-    from wbc.distribution.problem import ForceQP
+from qpsolvers import Problem
 
 INF = 1e30
 """A limit at or beyond this is absent (DAQP's infinity)."""
@@ -49,6 +48,51 @@ class Placement(NamedTuple):
     variables: slice
     equalities: slice
     rows: slice
+
+
+class ForceQP(NamedTuple):
+    """One shape's QP arrays, rewritten in place every tick of that shape: P (n, n)
+    diagonal, q (n,), rows (m, n) (the first n_eq equalities), their limits and the
+    bounds, absent beyond +-INF. DAQP reads `limits_lower` = [lb; lower] and
+    `limits_upper` (lb, lower, ub, upper are views of them) and `sense`, its constraint
+    kinds; `shape`, `blocks`, `placements`: what the QP is of, where each block sits."""
+
+    P: np.ndarray
+    q: np.ndarray
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    limits_lower: np.ndarray
+    limits_upper: np.ndarray
+    sense: np.ndarray
+    n_eq: int
+    shape: Shape
+    blocks: tuple[Block, ...]
+    placements: tuple[Placement, ...]
+
+    def placement(self, name: str) -> Placement:
+        """Where the block `name` sits."""
+        for block, at in zip(self.blocks, self.placements, strict=True):
+            if block.name == name:
+                return at
+        raise KeyError(f"no block {name!r}; blocks: {[b.name for b in self.blocks]}")
+
+    def residuals(self, x: np.ndarray) -> dict[str, float]:
+        """Each block's worst violation by x (>= 0), by name."""
+        pairs = zip(self.blocks, self.placements, strict=True)
+        return {block.name: block.residual(self, x, at) for block, at in pairs}
+
+    def problem(self) -> Problem:
+        """The same QP as a qpsolvers Problem (copies; absent limits dropped or infinite)."""
+        n_eq, P, q, lb, ub = self.n_eq, self.P.copy(), self.q.copy(), self.lb, self.ub
+        rows, lower, upper = self.rows[n_eq:], self.lower[n_eq:], self.upper[n_eq:]
+        G = np.vstack([rows[upper < INF], -rows[lower > -INF]])
+        h = np.concatenate([upper[upper < INF], -lower[lower > -INF]])
+        A, b = (self.rows[:n_eq].copy(), self.upper[:n_eq].copy()) if n_eq else (None, None)
+        lb, ub = np.where(lb > -INF, lb, -np.inf), np.where(ub < INF, ub, np.inf)
+        return Problem(P, q, G, h, A, b, lb, ub)
 
 
 TICK = ("pts", "slot", "new_feet", "cop", "gaf", "T", "bias", "limit", "mu", "rows", "lo", "up")

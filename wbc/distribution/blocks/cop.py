@@ -22,8 +22,7 @@ from wbc.distribution.polygon import support_polygon
 from wbc.distribution.types import cop_of
 
 if TYPE_CHECKING:
-    from wbc.distribution.blocks.base import Placement, Shape
-    from wbc.distribution.problem import ForceQP
+    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 MARGIN_CAP_FRACTION = 0.5
 """A margin is at most this fraction of the depth of the polygon's point centroid."""

@@ -22,8 +22,7 @@ import numpy as np
 from wbc.distribution.blocks.base import INF, AuditLog, Block, BlockSize, tick_fill
 
 if TYPE_CHECKING:
-    from wbc.distribution.blocks.base import Placement, Shape
-    from wbc.distribution.problem import ForceQP
+    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 
 @numba.njit(cache=True)

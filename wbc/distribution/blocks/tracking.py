@@ -17,8 +17,7 @@ from typing import TYPE_CHECKING, NamedTuple
 from wbc.distribution.blocks.base import Block, BlockSize, tick_fill
 
 if TYPE_CHECKING:
-    from wbc.distribution.blocks.base import Placement, Shape
-    from wbc.distribution.problem import ForceQP
+    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 
 class TrackingMode(enum.Enum):
