@@ -149,7 +149,7 @@ def project_cop(
     Args:
         closed_form: which region.
         points_xy: (k, 2) the supporting points [m].
-        hull: (k,) `monotone_chain`'s vertex indices (hull[:m]).
+        hull: (k,) `hull_vertices`'s vertex indices (hull[:m]).
         polygon: (k, 5) its table (rows [:m] valid for m >= 3).
         m: the hull's vertex count; 0 (non-finite points) leaves the CoP as it is.
         margin: the shrink of the polygon [m], >= 0.

@@ -24,7 +24,7 @@ from tasks import cop_region
 from tasks.cop_region import project_cop
 from tasks.swing import _landing, _lipm
 from wbc import kernel_cache
-from wbc.distribution.hull import monotone_chain
+from wbc.distribution.hull import hull_vertices
 
 
 class ChoiceNumbers(NamedTuple):
@@ -121,7 +121,7 @@ def step_choice_gaps(
                 p_x, p_y = x_td + vx_td / omega, y_td + vy_td / omega
                 region, shrink = closed_form, margin
             hull, table = np.empty(points.shape[0], dtype=np.intp), np.empty((points.shape[0], 5))
-            m = monotone_chain(points, hull, table)
+            m = hull_vertices(points, hull, table)
             c_x, c_y = project_cop(region, points, hull, table, m, shrink, p_x, p_y)
             row = i if stage == 0 else 2 + i
             gaps[row, 0], gaps[row, 1] = p_x - c_x, p_y - c_y
@@ -164,7 +164,7 @@ CALLEE_FILES = tuple(
     sorted(
         {
             Path(inspect.getfile(kernel.py_func)).resolve()
-            for kernel in (monotone_chain, project_cop, _landing)
+            for kernel in (hull_vertices, project_cop, _landing)
         }
         | set(cop_region.CALLEE_FILES)
     )

@@ -46,7 +46,7 @@ from tasks.support import SupportLayout
 from tasks.swing_leg import inertia_shaped, pelvis_yaw_torques, saturation_scale
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
-from wbc.distribution.hull import monotone_chain
+from wbc.distribution.hull import hull_vertices
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
@@ -160,7 +160,7 @@ def support(ctx, s: int, kinematics: bool) -> float:
         mean_height += local[n, 2] / k
     for i in range(3):
         com_local[i] = ctx.com[i] - centre[i]
-    m = monotone_chain(xy, ctx.hull[s], ctx.polygon[s])
+    m = hull_vertices(xy, ctx.hull[s], ctx.polygon[s])
     ctx.layout_m[s] = m
     # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
     # height above the points, against the region the balance law may put the CoP in.
@@ -386,7 +386,7 @@ CALLEE_FILES = tuple(
                 gaf_and_cop,
                 project_cop,
                 inertia_shaped,
-                monotone_chain,
+                hull_vertices,
                 place_feet_into,
                 frame_orientation,
                 symmetric_block,

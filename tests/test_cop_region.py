@@ -7,7 +7,7 @@ import pytest
 import references as ref
 
 from tasks.cop_region import project_cop
-from wbc.distribution.hull import monotone_chain
+from wbc.distribution.hull import hull_vertices
 
 
 def random_layout(rng: np.random.Generator) -> np.ndarray:
@@ -25,7 +25,7 @@ def projected(points: np.ndarray, cop: np.ndarray, closed_form: bool, margin: fl
     """`project_cop` as the tick calls it: the hull first, then the projection."""
     n = len(points)
     hull, table = np.empty(n, dtype=np.intp), np.empty((n, 5))
-    m = monotone_chain(points, hull, table)
+    m = hull_vertices(points, hull, table)
     return np.array(project_cop(closed_form, points, hull, table, m, margin, *cop))
 
 

@@ -1,8 +1,9 @@
 """Convex hull of a few contact points, compiled: the vertices of the support polygon.
 
-One numba kernel (compiled on first use, cached next to this file) does the whole hull
-of a biped's 4 to 16 contact points in about a microsecond, where the same steps in
-Python took about ten.
+The controller's support polygon and CoP regions (tasks/), the QP's CoP rows
+(blocks/cop.py), the polygons of polygon.py and the run's audit all take their hulls from
+`hull_vertices`: a biped's 4 to 16 contact points in about a microsecond. Loops only (no
+array slice assignment or np.roll, whose numba overloads cost seconds to compile).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
 
 
 @numba.njit(cache=True)
-def monotone_chain(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
+def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
     Andrew's monotone chain with exact turn tests, then the vertices whose turn is
@@ -72,7 +73,8 @@ def monotone_chain(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
             count += 1
     uniq = uniq[:count]
     if count <= 2:
-        hull[:count] = uniq
+        for i in range(count):
+            hull[i] = uniq[i]
         return count
     # Lower chain, then upper chain, each without its last point.
     chains = np.empty(2 * count, dtype=np.intp)
@@ -89,7 +91,8 @@ def monotone_chain(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     m = _drop_flat_vertices(xy, chains, m, uniq)
     if m < 3:
         return _segment(xy, uniq, hull)
-    hull[:m] = chains[:m]
+    for i in range(m):
+        hull[i] = chains[i]
     for i in range(m):
         a, b = hull[i], hull[(i + 1) % m]
         ex, ey = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
@@ -137,7 +140,11 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
         for i in range(1, m):
             if _before(xy, hull[i], hull[start]):
                 start = i
-        hull[:m] = np.roll(hull[:m], -start)
+        rolled = np.empty(m, dtype=np.intp)
+        for i in range(m):
+            rolled[i] = hull[(start + i) % m]
+        for i in range(m):
+            hull[i] = rolled[i]
     return m
 
 

@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from wbc.distribution.hull import HULL_TOLERANCE, monotone_chain
+from wbc.distribution.hull import HULL_TOLERANCE, hull_vertices
 
 
 class Polygon(NamedTuple):
@@ -235,7 +235,7 @@ def project_one(
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
-    """Indices of the hull vertices, counter-clockwise; see :func:`monotone_chain`.
+    """Indices of the hull vertices, counter-clockwise; see :func:`hull_vertices`.
 
     Args:
         points_xy: (n, 2) [m], n >= 1; extra columns are ignored.
@@ -248,7 +248,7 @@ def hull_indices(points_xy: np.ndarray) -> np.ndarray:
     """
     pts = np.asarray(points_xy, dtype=float)
     hull = np.empty(pts.shape[0], dtype=np.intp)
-    m = monotone_chain(pts[:, :2], hull, np.empty((pts.shape[0], 5)))
+    m = hull_vertices(np.ascontiguousarray(pts[:, :2]), hull, np.empty((pts.shape[0], 5)))
     if m == 0:
         raise ValueError("points_xy must be finite")
     return hull[:m]
@@ -272,11 +272,11 @@ def support_polygon(points_xy: np.ndarray) -> Polygon:
     pts = np.asarray(points_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[0] == 0 or pts.shape[1] < 2:
         raise ValueError(f"points_xy must have shape (n >= 1, 2), got {pts.shape}")
-    xy = pts[:, :2]
+    xy = np.ascontiguousarray(pts[:, :2])
     n = pts.shape[0]
     hull = np.empty(n, dtype=np.intp)
     table = np.empty((n, 5))
-    m = monotone_chain(xy, hull, table)
+    m = hull_vertices(xy, hull, table)
     if m == 0:
         raise ValueError("points_xy must be finite")
     if m < 3:

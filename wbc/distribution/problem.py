@@ -21,7 +21,7 @@ from numba.experimental import structref
 from numba.extending import overload
 
 from wbc import kernel_cache
-from wbc.distribution import blocks
+from wbc.distribution import blocks, hull
 from wbc.distribution.blocks.base import INF, ForceQP, Placement, Shape, fill_block
 from wbc.distribution.blocks.limits import Unilateral, relaxations
 from wbc.distribution.settings import QPSettings
@@ -168,8 +168,10 @@ def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_colu
 KERNELS = (bind_shape, bind_request, fill, post_check)
 """The compiled kernels of this module."""
 
-CALLEE_FILES = tuple(sorted(Path(blocks.__file__).parent.glob("*.py")))
-"""The block files whose fills and kernels `fill` compiles in."""
+CALLEE_FILES = tuple(
+    sorted({*Path(blocks.__file__).parent.glob("*.py"), Path(hull.__file__).resolve()})
+)
+"""The block files whose fills and kernels `fill` compiles in, and the hull they call."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 

@@ -9,20 +9,24 @@ row, the QP stays feasible.
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 import numba
 import numpy as np
 
+from wbc import kernel_cache
 from wbc.distribution.blocks.base import AuditLog, Block, BlockSize, tick_fill
-from wbc.distribution.hull import HULL_TOLERANCE
+from wbc.distribution.hull import hull_vertices
 from wbc.distribution.polygon import support_polygon
 from wbc.distribution.types import cop_of
 
 if TYPE_CHECKING:
-    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
+    from wbc import kernel_cache
+from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 MARGIN_CAP_FRACTION = 0.5
 """A margin is at most this fraction of the depth of the polygon's point centroid."""
@@ -96,50 +100,35 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
 
 @numba.njit(cache=True)
 def _find_edges(points, slot, edges, per_foot):
-    """The counter-clockwise hull edges of every foot's points (per_foot; slot -1: none)
-    or of all points into edges (5, >= k): per edge its points and foot slot (-1: all
-    points), then the count and 1 if a hull has no area (found again every tick), then
-    scratch.
-
-    (a, b) is an edge when every point of its polygon is on its left or on it; points
-    within HULL_TOLERANCE of an earlier one are that one; a hull of no area has none.
-    """
+    """The counter-clockwise hull edges (`hull_vertices`) of every foot's points
+    (per_foot; slot -1: none) or of all points into edges (5, >= k): per edge its points
+    and foot slot (-1: all points), then the count and 1 if a hull has no area (found
+    again every tick; it has no edge)."""
     k, count, stale, n_feet = points.shape[0], 0, False, 1
     for j in range(k):
         n_feet = slot[j] + 1 if slot[j] >= n_feet else n_feet
-    distinct = edges[4]  # of the polygon, no earlier point at its place
+    hull, table, members = np.empty(k, np.intp), np.empty((k, 5)), np.empty(k, np.int64)
     for f in range(n_feet if per_foot else 1):
-        polygon, found = f if per_foot else -1, 0
-        for a in range(k):
-            distinct[a] = polygon < 0 or slot[a] == polygon
-            for i in range(a):
-                if distinct[a] and (polygon < 0 or slot[i] == polygon):
-                    close = abs(points[i, 0] - points[a, 0]) <= HULL_TOLERANCE
-                    distinct[a] = not (close and abs(points[i, 1] - points[a, 1]) <= HULL_TOLERANCE)
-        for a in range(k):
-            for b in range(k):
-                if a == b or not (distinct[a] and distinct[b]):
-                    continue
-                ex, ey = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1]
-                length = math.sqrt(ex * ex + ey * ey)
-                edge, area = True, False
-                for c in range(k):
-                    if polygon >= 0 and slot[c] != polygon:
-                        continue
-                    rx, ry = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1]
-                    side, along = (ex * ry - ey * rx) / length, (rx * ex + ry * ey) / length
-                    on = (
-                        side <= HULL_TOLERANCE
-                        and -HULL_TOLERANCE <= along <= length + HULL_TOLERANCE
-                    )
-                    if side < -HULL_TOLERANCE or (side <= HULL_TOLERANCE and not on):
-                        edge = False
-                        break
-                    area |= side > HULL_TOLERANCE
-                if edge and area:
-                    edges[0, count], edges[1, count], edges[2, count] = a, b, polygon
-                    count, found = count + 1, found + 1
-        stale |= found == 0
+        polygon, n = f if per_foot else -1, 0
+        for j in range(k):
+            if polygon < 0 or slot[j] == polygon:
+                members[n], n = j, n + 1
+        xy = np.empty((n, 2))
+        for a in range(n):
+            xy[a, 0], xy[a, 1] = points[members[a], 0], points[members[a], 1]
+        m = hull_vertices(xy, hull, table)
+        stale |= m < 3
+        first = count
+        for i in range(m if m >= 3 else 0):
+            tail, head = members[hull[i]], members[hull[(i + 1) % m]]
+            # In order of their tails: the same hull gives the same rows whichever of
+            # its vertices the wrapping started from (the rows of a tick in place are
+            # those of a fresh build).
+            at = count
+            while at > first and edges[0, at - 1] > tail:
+                edges[0, at], edges[1, at] = edges[0, at - 1], edges[1, at - 1]
+                at -= 1
+            edges[0, at], edges[1, at], edges[2, count], count = tail, head, polygon, count + 1
     edges[3, 0], edges[3, 1] = count, stale
 
 
@@ -272,3 +261,12 @@ def _excess_ticks(points, forces, member, out, flat):
             excess = (ey * rx - ex * ry) / length
             worst = excess if excess > worst else worst
         out[i] = worst if found else 0.0
+
+
+KERNELS = (_find_edges, _excess_ticks)
+"""The compiled kernels of this module (its fill is compiled into problem.fill)."""
+
+CALLEE_FILES = (Path(inspect.getfile(hull_vertices.py_func)).resolve(),)
+"""Source files of the kernels elsewhere that `KERNELS` call (hull.py's)."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
