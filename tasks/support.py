@@ -72,7 +72,7 @@ def support_layouts(robot: RobotModel, stepping: bool) -> tuple[SupportLayout, .
                 phase=phase,
                 feet=np.array(feet, dtype=np.int64),
                 points=rows.points.astype(np.int64),
-                foot_of_point=rows.foot_of_point,
+                foot_of_point=rows.foot_of_point.copy(),  # writable, as the QP binds it
                 centre_weights=rows.centre_weights,
                 zero_v=zero_v,
                 swing=swing,

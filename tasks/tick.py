@@ -81,11 +81,13 @@ class TickContext(KernelContext):
       (kp, kd); `closed_form_region`, `cop_margin` [m]; `swing` (inertia-shaped flag,
       frequency, damping ratio, max mass, kp, kd, kp_rot, kd_rot); `trunk`, `pelvis`
       ((on, kp, kd) each, 0 for off).
-    - layouts (tasks/support.py): `layout_points`, `layout_feet` (per layout),
-      `layout_centre_weights` (L, F), `layout_zero_v` (L, nv), `layout_swing`,
-      `layout_stance`, `layout_m` (L,) (the polygon's vertex count, written);
-      per layout `points_local` (k, 3), their x, y `points_xy` (k, 2), `hull` (k,),
-      `polygon` (k, 5) and `force_to_torque` (n_a, 3 k), written.
+    - layouts (tasks/support.py), one row each, padded to K points: `layout_k` (L,) their
+      point counts, `layout_points` (L, K) the points' rows, `layout_feet` (L, F) the
+      supporting feet (-1 beyond them), `layout_centre_weights` (L, F), `layout_zero_v`
+      (L, nv), `layout_swing`, `layout_stance`, `layout_m` (L,) (the polygon's vertex
+      count, written); written per layout: `points_local` (L, K, 3), their x, y
+      `points_xy` (L, K, 2), `hull` (L, K), `polygon` (L, K, 5) and `force_to_torque`
+      (L, n_a 3 K), layout s's (n_a, 3 k) map in its first n_a 3 k entries.
     - the tick: `v`; `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
       (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
       `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
@@ -101,7 +103,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "mass_matrix gravity actuated_v chain offsets point_foot sole_offsets sole_axes "
     "sole_rotations torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v "
     "leg_rows damping effort_limit balance_kp balance_kd mass attitude closed_form_region "
-    "cop_margin swing trunk pelvis layout_points layout_feet layout_centre_weights "
+    "cop_margin swing trunk pelvis layout_k layout_points layout_feet layout_centre_weights "
     "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
@@ -143,15 +145,14 @@ def support(ctx, s: int, kinematics: bool) -> float:
         )
         for i in range(3):
             ctx.com[i] = ctx.com_world[i]
-    index, weights = ctx.layout_points[s], ctx.layout_centre_weights[s]
+    k, index, weights = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_centre_weights[s]
     soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
-    local = ctx.points_local[s]
+    local = ctx.points_local[s][:k]
     centre[:] = 0.0
     for f in range(soles.shape[0]):
         for i in range(3):
             centre[i] += weights[f] * soles[f, i]
-    k = index.shape[0]
-    xy = ctx.points_xy[s]
+    xy = ctx.points_xy[s][:k]
     mean_height = 0.0
     for n in range(k):
         for i in range(3):
@@ -160,16 +161,15 @@ def support(ctx, s: int, kinematics: bool) -> float:
         mean_height += local[n, 2] / k
     for i in range(3):
         com_local[i] = ctx.com[i] - centre[i]
-    m = hull_vertices(xy, ctx.hull[s], ctx.polygon[s])
+    hull, polygon = ctx.hull[s][:k], ctx.polygon[s][:k]
+    m = hull_vertices(xy, hull, polygon)
     ctx.layout_m[s] = m
     # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
     # height above the points, against the region the balance law may put the CoP in.
     omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
     c_x = com_local[0] + ctx.com_vel[0] / omega
     c_y = com_local[1] + ctx.com_vel[1] / omega
-    x, y = project_cop(
-        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, c_x, c_y
-    )
+    x, y = project_cop(ctx.closed_form_region, xy, hull, polygon, m, ctx.cop_margin, c_x, c_y)
     return math.hypot(c_x - x, c_y - y)
 
 
@@ -188,10 +188,11 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     f_u, f_z, cop = gaf_and_cop(
         com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
     )
-    xy = ctx.points_xy[s]
+    k = ctx.layout_k[s]
     p_x, p_y = project_cop(
-        ctx.closed_form_region, xy, ctx.hull[s], ctx.polygon[s], m, ctx.cop_margin, cop[0], cop[1]
-    )
+        ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k], m,
+        ctx.cop_margin, cop[0], cop[1],
+    )  # fmt: skip
     limited = p_x != cop[0] or p_y != cop[1]
     gaf = ctx.gaf_des
     if limited:
@@ -268,7 +269,10 @@ def posture(
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
-    heading = mean_angle(ctx.yaw, ctx.layout_feet[s])  # of the supporting soles
+    feet, n_feet_s = ctx.layout_feet[s], 0
+    while n_feet_s < feet.shape[0] and feet[n_feet_s] >= 0:
+        n_feet_s += 1
+    heading = mean_angle(ctx.yaw, feet[:n_feet_s])  # of the supporting soles
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
@@ -345,13 +349,13 @@ def posture(
             )  # fmt: skip
             for n in range(hold.shape[0]):
                 extra[ctx.leg_rows[stance][n]] += hold[n]
-    index, zero_v = ctx.layout_points[s], ctx.layout_zero_v[s]
-    force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian
+    k, index, zero_v = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_zero_v[s]
+    force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian  # row-major
     for a in range(ctx.actuated_v.shape[0]):
         col = ctx.actuated_v[a]
-        for n in range(index.shape[0]):
+        for n in range(k):
             for i in range(3):
-                force_to_torque[a, 3 * n + i] = (
+                force_to_torque[3 * k * a + 3 * n + i] = (
                     0.0 if zero_v[col] else -jacobian[3 * index[n] + i, col]
                 )
         ctx.tau_bias[a] = extra[a] - ctx.damping[a] * joint_velocity[a]
@@ -361,12 +365,11 @@ def posture(
 def torques(ctx, s: int, forces: np.ndarray) -> None:
     """Eq. (16) for the (k, 3) forces of layout s: tau_commanded = tau_bias +
     force_to_torque f + superimposed, and tau the same clipped to the effort limits."""
-    force_to_torque = ctx.force_to_torque[s]
-    n_a, n_rows = force_to_torque.shape
-    for a in range(n_a):
+    force_to_torque, n_rows = ctx.force_to_torque[s], 3 * ctx.layout_k[s]  # row-major
+    for a in range(ctx.tau.shape[0]):
         total = 0.0
         for r in range(n_rows):
-            total += force_to_torque[a, r] * forces[r // 3, r % 3]
+            total += force_to_torque[n_rows * a + r] * forces[r // 3, r % 3]
         commanded = ctx.tau_bias[a] + total + ctx.superimposed[a]
         limit = ctx.effort_limit[a]
         ctx.tau_commanded[a] = commanded
@@ -483,14 +486,19 @@ class Tick:
                 *((name, (n_a,)) for name in JOINT_VECTORS),
             )
         }
-        sizes = [len(layout.points) for layout in layouts]
+        n_layouts = len(layouts)
         per_layout = {
-            "points_local": tuple(np.zeros((size, 3)) for size in sizes),
-            "points_xy": tuple(np.zeros((size, 2)) for size in sizes),
-            "hull": tuple(np.zeros(size, dtype=np.intp) for size in sizes),
-            "polygon": tuple(np.zeros((size, 5)) for size in sizes),
-            "force_to_torque": tuple(np.zeros((n_a, 3 * size)) for size in sizes),
+            "points_local": np.zeros((n_layouts, k, 3)),
+            "points_xy": np.zeros((n_layouts, k, 2)),
+            "hull": np.zeros((n_layouts, k), dtype=np.intp),
+            "polygon": np.zeros((n_layouts, k, 5)),
+            "force_to_torque": np.zeros((n_layouts, n_a * 3 * k)),
         }
+        layout_points = np.zeros((n_layouts, k), dtype=np.int64)
+        layout_feet = np.full((n_layouts, n_feet), -1, dtype=np.int64)
+        for s, layout in enumerate(layouts):
+            layout_points[s, : len(layout.points)] = layout.points
+            layout_feet[s, : len(layout.feet)] = layout.feet
         values = {
             "joint_rotations": frames.rotations,
             "joint_translations": frames.translations,
@@ -525,8 +533,9 @@ class Tick:
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),
-            "layout_points": tuple(layout.points for layout in layouts),
-            "layout_feet": tuple(layout.feet for layout in layouts),
+            "layout_k": np.array([len(layout.points) for layout in layouts], dtype=np.int64),
+            "layout_points": layout_points,
+            "layout_feet": layout_feet,
             "layout_centre_weights": np.array([layout.centre_weights for layout in layouts]),
             "layout_zero_v": np.array([layout.zero_v for layout in layouts]),
             "layout_swing": np.array([layout.swing for layout in layouts], dtype=np.int64),
@@ -545,12 +554,18 @@ class Tick:
             LayoutViews(
                 layout,
                 DistributionRequest(
-                    per_layout["points_local"][s],
+                    per_layout["points_local"][s, : len(layout.points)],
                     layout.foot_of_point,
                     b["gaf_des"],
                     b["cop_des"],
                     settings.mu,
-                    TorqueMap(per_layout["force_to_torque"][s], b["tau_bias"], robot.effort_limit),
+                    TorqueMap(
+                        per_layout["force_to_torque"][s, : n_a * 3 * len(layout.points)].reshape(
+                            n_a, 3 * len(layout.points)
+                        ),
+                        b["tau_bias"],
+                        robot.effort_limit,
+                    ),
                 ),
                 tuple(
                     BalanceCommand(*commanded, limited, b["com_des"]) for limited in (False, True)
