@@ -12,4 +12,11 @@ import os
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
+# numba reads NUMBA_OPT at each compile. LLVM's level 1 instead of 3 compiles the kernels
+# of a first run about 2.5 s faster (of about 19 s), and gives the same log bytes and the
+# same tick times on every shipped scenario (docs/performance.md, "What is known to
+# cost"): the kernels are scalar loops that level 3's vectorisers do not speed up. Set
+# NUMBA_OPT to choose otherwise.
+os.environ.setdefault("NUMBA_OPT", "1")
+
 __version__ = "0.1.0"

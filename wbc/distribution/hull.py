@@ -78,7 +78,7 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
         return count
     # Lower chain, then upper chain, each without its last point.
     chains = np.empty(2 * count, dtype=np.intp)
-    m = 0
+    m = np.intp(0)  # typed, not Literal[int](0): one compile of _drop_flat_vertices
     for chain in range(2):
         first = m
         for k in range(count):

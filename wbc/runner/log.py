@@ -75,15 +75,6 @@ def _row_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
 _ROW_SIGNATURES = [_row_signature(types.float64[:], types.float64[:, :])]
 
 
-@numba.njit(cache=True)
-def _put(row, start, values):
-    """Copy `values` (any shape, C order) into row[start:]; the index after them."""
-    for value in values.flat:
-        row[start] = value
-        start += 1
-    return start
-
-
 @numba.njit(_ROW_SIGNATURES, cache=True)
 def write_row(
     row,
@@ -138,16 +129,19 @@ def write_row(
     row[0] = t
     k = 1
     for values in first:
-        k = _put(row, k, values)
+        for value in values.flat:
+            row[k], k = value, k + 1
     for local in (cop_des_local, cop_unlimited_local):
         for j in range(local.size):
-            row[k] = local[j] + support_centre[j]
-            k += 1
-    k = _put(row, k, gaf_des)
+            row[k], k = local[j] + support_centre[j], k + 1
+    for value in gaf_des.flat:
+        row[k], k = value, k + 1
     for values in matrices:
-        k = _put(row, k, values)
+        for value in values.flat:
+            row[k], k = value, k + 1
     for values in last:
-        k = _put(row, k, values)
+        for value in values.flat:
+            row[k], k = value, k + 1
     row[k] = qp_slack
     return size
 

@@ -240,6 +240,7 @@ def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndar
 def _excess_ticks(points, forces, member, out, flat):
     n, k = member.shape
     slot, edges = np.empty(k, np.int64), np.empty((5, max(k, 2)), np.int64)
+    per_foot = n >= 0  # the members' own hull; typed, not Literal[bool](True): one compile
     for i in range(n):
         count, load, cx, cy = 0, 0.0, 0.0, 0.0
         for j in range(k):
@@ -250,7 +251,7 @@ def _excess_ticks(points, forces, member, out, flat):
                 cx, cy = cx + fz * points[i, j, 0], cy + fz * points[i, j, 1]
         if count < 3 or not load > MIN_LOAD:
             continue
-        _find_edges(points[i], slot, edges, True)
+        _find_edges(points[i], slot, edges, per_foot)
         found = edges[3, 0]
         flat[i], worst = found == 0, -np.inf
         for e in range(found):
