@@ -227,6 +227,24 @@ def test_envelope_does_not_depend_on_workers(tmp_path: Path):
             )
 
 
+def test_criterion_clean_bisects_on_the_clean_verdict(tmp_path: Path):
+    """criterion: clean counts a run only when it is `clean`: here the runs above 60 % of
+    the recovered threshold are recovered but not clean."""
+    text = SYNTHETIC.replace("variants:", "criterion: clean\nvariants:")
+    sweep = load_sweep(synthetic_sweep(tmp_path, text))
+    oracle = SyntheticOracle(base={"a": 20.0, "b": 50.0}, clean_share=0.6)
+    env = envelope(
+        run_sweep(sweep, SerialBackend(), None, oracle, progress=False), bounds_of(sweep)
+    )
+    assert env["criterion"] == "clean"
+    for v in env["variants"]:
+        for row in v["directions"]:
+            clean_threshold = 0.6 * oracle.threshold(v["name"], row["direction_deg"])
+            assert row["largest_recovered_Ns"] <= clean_threshold < row["first_failing_Ns"]
+            failing = [run for run in row["runs"] if run["impulse_Ns"] == row["first_failing_Ns"]]
+            assert failing and not failing[0]["clean"]
+
+
 def test_ray_backend_agrees_with_local(tmp_path: Path):
     ray = pytest.importorskip("ray")
     small = SYNTHETIC.replace("directions: 4", "directions: 3").replace(

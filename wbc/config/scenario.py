@@ -291,6 +291,30 @@ class ExpectConfig(Frozen):
     """None: not asserted."""
 
 
+class CleanBounds(Frozen):
+    """What the `clean` verdict asks of a recovery besides `recovered`: what a real robot
+    would survive (wbc/runner/survival.py, docs/outputs.md)."""
+
+    max_joint_excess_deg: float = Field(1.0, ge=0.0, le=180.0)
+    """No joint past its range by more than this [deg]."""
+    max_torque_ticks: int = Field(0, ge=0, le=10**9)
+    """Ticks on which a commanded torque may exceed its effort limit."""
+    max_foot_force_over_weight: float = Field(2.0, gt=0.0, le=1e3)
+    """Peak measured normal force of one foot / the weight."""
+    loaded_share: float = Field(0.1, gt=0.0, lt=1.0)
+    """A foot is loaded while it carries more than this share of the weight."""
+    max_loaded_slide_m: float = Field(0.01, ge=0.0, le=10.0)
+    """Largest slide of a loaded foot [m]."""
+    max_base_tilt_deg: float = Field(20.0, ge=0.0, le=180.0)
+    """Largest tilt of the floating base from the vertical [deg]."""
+    upright_deg: float = Field(3.0, gt=0.0, le=90.0)
+    """The posture is back when base and torso are within this of the vertical [deg] ..."""
+    com_height_tolerance_m: float = Field(0.01, gt=0.0, le=1.0)
+    """... and the CoM within this of its height at the start [m] ..."""
+    posture_within_s: float = Field(2.0, ge=0.0, le=limits.MAX_DURATION_S)
+    """... at most this long after the last push's end or touchdown, to the end [s]."""
+
+
 class ScenarioConfig(Frozen):
     """One run."""
 
@@ -314,6 +338,8 @@ class ScenarioConfig(Frozen):
     floor: FloorConfig = FloorConfig()
     pushes: tuple[PushConfig, ...] = ()
     controller: ControllerConfig = ControllerConfig()
+    clean: CleanBounds = CleanBounds()
+    """The bounds of the `clean` verdict (the defaults: what a real robot survives)."""
     expect: ExpectConfig | None = None
 
     @model_validator(mode="after")

@@ -29,6 +29,7 @@ from wbc.errors import OutputError
 if TYPE_CHECKING:
     from wbc.runner.log import RunLog
     from wbc.runner.summary import RunSummary
+    from wbc.runner.survival import Motion
 
 TEMPORARY_PREFIX = ".wbc-partial-"
 """Name prefix of a file being written: `.wbc-partial-<pid>-<final name>`."""
@@ -132,6 +133,7 @@ def write_run_set(
     summary: RunSummary,
     log: RunLog,
     render: Callable[[Path], None] | None = None,
+    motion: Motion | None = None,
 ) -> None:
     """A run's outputs as one set: log.npz, timing.npz, plot.png, what `render(out_dir)`
     writes (video.mp4, filmstrip.png), and summary.json last.
@@ -141,6 +143,7 @@ def write_run_set(
         summary: the run's summary, written as summary.json (strict JSON).
         log: the run's log, written as log.npz and timing.npz.
         render: writes the video files into the directory given, atomically; None: none.
+        motion: the run's motion as the hardware saw it, for the plot's margins panel.
     """
     from wbc.runner.log import write_npz
     from wbc.runner.plot import plot_run  # matplotlib only when writing
@@ -148,7 +151,7 @@ def write_run_set(
     begin_set(out_dir, RUN_MARKER, optional=VIDEO_FILES)
     for name, arrays in log.files().items():
         write_atomic(out_dir / name, lambda temporary, a=arrays: write_npz(temporary, a))
-    write_atomic(out_dir / "plot.png", lambda temporary: plot_run(log, summary, temporary))
+    write_atomic(out_dir / "plot.png", lambda temporary: plot_run(log, summary, temporary, motion))
     if render is not None:
         render(out_dir)
     text = json.dumps(summary.to_json_dict(), indent=2, allow_nan=False) + "\n"

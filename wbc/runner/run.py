@@ -45,6 +45,7 @@ from wbc.runner.summary import (
     horizontal_speed,
     max_foot_slip,
 )
+from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, motion_of
 
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
@@ -374,15 +375,23 @@ def run_scenario(
     wall = time.perf_counter() - wall_start
 
     steps = controller.stepping.steps if controller.stepping is not None else []
-    summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps)
+    signals = {name: log[name] for name in log.signals}
+    audit = audit_log(signals, robot.point_foot, scenario.floor.friction, robot.effort_limit)
+    hardware = hardware_of(plant.model, robot.effort_limit, robot_config.torso_body)
+    tilts = body_tilts_deg(plant.model, signals["qpos"], (hardware.base_body, hardware.torso_body))
+    motion = motion_of(signals, hardware, tilts)
+    survival = assess(
+        motion,
+        hardware,
+        audit["ticks_torque_beyond_limit"],
+        posture_reference(scenario, steps),
+        scenario.clean,
+    )
+    summary = summarise(scenario, robot_config, kind, log, wall, fallen, error, steps, survival)
     summary.extra["leg_collisions"] = leg_collision_ticks
     summary.extra["leg_collision_geoms"] = sorted(f"{a}/{b}" for a, b in leg_collision_pairs)
     summary.extra["push_ticks"] = plant.push_ticks()
-    foot_of_point = robot.point_foot
-    signals = {name: log[name] for name in log.signals}
-    summary.extra.update(
-        audit_log(signals, foot_of_point, scenario.floor.friction, robot.effort_limit)
-    )
+    summary.extra.update(audit)
     if out_dir is not None:
         render = None
         if video:
@@ -391,8 +400,16 @@ def run_scenario(
             def render(directory: Path) -> None:
                 render_run(plant, log, summary, directory)
 
-        write_run_set(out_dir, summary, log, render)
+        write_run_set(out_dir, summary, log, render, motion)
     return RunResult(summary=summary, log=log, out_dir=out_dir)
+
+
+def posture_reference(scenario: ScenarioConfig, steps: list[Step]) -> float:
+    """The last disturbance's end or touchdown within the run [s], 0 without either: the
+    posture is judged from there (`Survival.posture_back_after_s`)."""
+    ends = [p.start + p.duration for p in scenario.pushes]
+    touchdowns = [step.touchdown_time for step in steps if step.touchdown_time is not None]
+    return float(max([0.0, *ends, *touchdowns]))
 
 
 def summarise(
@@ -404,6 +421,7 @@ def summarise(
     fallen: bool,
     error: str | None,
     steps: list[Step],
+    survival: Survival,
 ) -> RunSummary:
     n = log.n
     com, com_des, com_vel = log["com"], log["com_des"], log["com_vel"]
@@ -437,6 +455,7 @@ def summarise(
         simulated_s=simulated,
         fallen=fallen,
         recovered=recovered,
+        clean=recovered and not survival.failures,
         steps=sum(1 for step in steps if step.touchdown_time is not None),
         trigger_times_s=[round(step.trigger_time, 6) for step in steps],
         touchdown_times_s=[
@@ -455,6 +474,7 @@ def summarise(
         realtime_factor=simulated / wall_s if wall_s > 0 else float("nan"),
         distribution_fallbacks=int(np.isin(status, [int(s) for s in FALLBACK_STATUSES]).sum()),
         error=error,
+        survival=survival,
         extra={
             "stepping_feet": [step.foot for step in steps],
             "step_lengths_m": [step.length for step in steps if step.touchdown_time is not None],

@@ -8,6 +8,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from wbc.distribution.polygon import support_polygon
+from wbc.runner.survival import Survival
 
 RECOVERED_SPEED_MPS = 0.05
 """A run has recovered when the CoM ground speed at the end is below this [m/s]."""
@@ -27,6 +28,8 @@ class RunSummary:
     simulated_s: float
     fallen: bool
     recovered: bool
+    clean: bool
+    """`recovered`, and what a real robot would survive (`survival`, wbc.runner.survival)."""
     steps: int
     trigger_times_s: list[float]
     touchdown_times_s: list[float]
@@ -43,6 +46,7 @@ class RunSummary:
     realtime_factor: float
     distribution_fallbacks: int
     error: str | None
+    survival: Survival
     extra: dict = field(default_factory=dict)
 
     @property
@@ -54,6 +58,8 @@ class RunSummary:
         """The summary as strict JSON data: NaN and infinities become null."""
         data = asdict(self)
         extra = data.pop("extra")
+        data.pop("survival")
+        data.update(self.survival.to_dict())
         data.update(extra)
         return finite_or_none(data)
 

@@ -94,6 +94,7 @@ def simulate(job: Job) -> dict:
     """Run the scenario of `job` (no files written) and reduce it to the sweep's outcome."""
     from wbc.config.scenario import ScenarioConfig
     from wbc.runner.run import run_scenario
+    from wbc.runner.summary import finite_or_none
 
     scenario = ScenarioConfig.model_validate_json(job.scenario_json)
     summary = run_scenario(scenario, Path(job.scenario_dir), None).summary
@@ -102,9 +103,11 @@ def simulate(job: Job) -> dict:
         raise InterruptedRunError(error)
     return {
         "recovered": bool(summary.recovered),
+        "clean": bool(summary.clean),
         "fallen": bool(summary.fallen),
         "steps": int(summary.steps),
         "error": error,
+        **finite_or_none(summary.survival.to_dict()),
     }
 
 

@@ -125,10 +125,12 @@ class SweepConfig(Frozen):
     0 deg pushes towards +x (forward), 90 deg towards +y (left)."""
     push: PushSpec = PushSpec()
     impulse: ImpulseSpec
-    criterion: Literal["recovered", "upright"] = "recovered"
+    criterion: Literal["recovered", "clean", "upright"] = "recovered"
     """What counts as recovered: 'recovered' is the run summary's `recovered` (complete,
-    not fallen, CoM settled inside the support at the end); 'upright' only asks that the
-    robot did not fall within the run (still moving at the end counts)."""
+    not fallen, CoM settled inside the support at the end); 'clean' its `clean` (recovered,
+    and what a real robot survives: joints in range, torques within limits, feet that do
+    not slide, posture restored; the base scenario's `clean` bounds); 'upright' only asks
+    that the robot did not fall within the run (still moving at the end counts)."""
     variants: tuple[VariantConfig, ...] = Field(min_length=1, max_length=64)
 
     @model_validator(mode="after")

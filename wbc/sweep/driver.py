@@ -127,10 +127,12 @@ def run_sweep(
         for c in cells
     }
     records: dict[tuple[str, float], list[dict]] = {c: [] for c in cells}
-    upright = sweep.config.criterion == "upright"
+    criterion = sweep.config.criterion
 
     def success(outcome: dict) -> bool:
-        return not outcome["fallen"] if upright else bool(outcome["recovered"])
+        if criterion == "upright":
+            return not outcome["fallen"]
+        return bool(outcome["clean" if criterion == "clean" else "recovered"])
 
     cache = RunCache(cache_path)
     per_cell = expected_runs(

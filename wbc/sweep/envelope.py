@@ -166,6 +166,7 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
                             "impulse_Ns": j,
                             "success": ok,
                             "recovered": bool(rec.get("recovered")),
+                            "clean": bool(rec.get("clean")),
                             "fallen": bool(rec.get("fallen")),
                             "steps": int(rec.get("steps", 0)),
                             "error": rec.get("error"),

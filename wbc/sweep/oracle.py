@@ -10,7 +10,8 @@ from wbc.sweep.adapter import Job
 
 @dataclass(frozen=True)
 class SyntheticOracle:
-    """Recovered iff the impulse <= threshold(variant, direction).
+    """Recovered iff the impulse <= threshold(variant, direction); clean iff it is at
+    most clean_share of the threshold.
 
     threshold = base[variant] * (1 + 0.5 cos(direction)) [N s]; `holes` lists
     (variant, direction_deg, low, high) intervals that fail anyway (non-monotone).
@@ -19,10 +20,13 @@ class SyntheticOracle:
     base: dict[str, float] = field(default_factory=dict)
     default: float = 40.0
     holes: tuple[tuple[str, float, float, float], ...] = ()
+    clean_share: float = 1.0
 
     @property
     def cache_tag(self) -> str:
-        return f"synthetic {sorted(self.base.items())} {self.default} {self.holes}"
+        return (
+            f"synthetic {sorted(self.base.items())} {self.default} {self.holes} {self.clean_share}"
+        )
 
     def threshold(self, variant: str, direction_deg: float) -> float:
         scale = self.base.get(variant, self.default)
@@ -37,4 +41,7 @@ class SyntheticOracle:
                 and low <= job.impulse <= high
             ):
                 ok = False
-        return {"recovered": ok, "fallen": not ok, "steps": 0, "error": None}
+        clean = ok and job.impulse <= self.clean_share * self.threshold(
+            job.variant, job.direction_deg
+        )
+        return {"recovered": ok, "clean": clean, "fallen": not ok, "steps": 0, "error": None}
