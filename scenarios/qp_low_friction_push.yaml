@@ -1,8 +1,9 @@
 description: >
-  A floor with mu = 0.3 (wet tiles) and a side push at the pelvis, 100 N for 0.2 s. The
-  closed form splits the horizontal force equally over the points (eqs. 13-15 know no
-  friction), so the unloading foot is asked for more tangential force than friction allows;
-  the QP keeps every force inside its friction cone.
+  A floor with mu = 0.3 (wet tiles) and a side push at the pelvis, 100 N for 0.2 s. Both
+  distributions keep every force inside its friction cone: the QP by its friction rows,
+  the closed form because eq. (15) shares the horizontal GAF in proportion to the normal
+  forces, so that each point's force is parallel to the GAF (|f_t| / f_z at most 0.09
+  here, the GAF's own).
 duration: 4.0
 floor:
   friction: 0.3

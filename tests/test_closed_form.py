@@ -49,16 +49,44 @@ def eq14(req: DistributionRequest) -> np.ndarray:
     return a_z.T @ np.linalg.solve(a_z @ a_z.T, b)
 
 
-def test_closed_form_is_eq_14_and_realises_the_wrench() -> None:
+def test_closed_form_is_eq_15_and_realises_the_wrench() -> None:
+    """Eq. (15) as written: the normal forces of eq. (14), and every component of the GAF
+    shared by the same weights w = f_zS / f_zP."""
     rng = np.random.default_rng(1)
     for xy in layouts(rng, 300):
         req = request(rng, xy)
         forces = closed_form_forces(req)
-        k = xy.shape[0]
+        weights = eq14(req) / req.gaf_des[2]
         np.testing.assert_allclose(forces[:, 2], eq14(req), rtol=0, atol=1e-9)
-        np.testing.assert_allclose(forces[:, :2], np.tile(req.gaf_des[:2] / k, (k, 1)), atol=0)
+        np.testing.assert_allclose(forces, np.outer(weights, req.gaf_des), rtol=0, atol=1e-9)
         np.testing.assert_allclose(forces.sum(axis=0), req.gaf_des, rtol=0, atol=1e-9)
         np.testing.assert_allclose(cop_of(req.contact_points, forces), req.cop_des, atol=1e-12)
+
+
+def test_eq_15_shares_a_hand_computed_case() -> None:
+    """Four sole corners (+-0.1, +-0.05) m, CoP 0.05 m ahead of their centre, GAF (10, -4,
+    100) N: C = diag(0.04, 0.01) m^2, w_j = 1/4 + x_j 0.05 / 0.04 = 0.375 at the front
+    corners, 0.125 at the back; each point's force is w_j f_P."""
+    xy = np.array([[0.1, 0.05], [0.1, -0.05], [-0.1, 0.05], [-0.1, -0.05]])
+    points = np.column_stack([xy, np.zeros(4)])
+    gaf = np.array([10.0, -4.0, 100.0])
+    req = DistributionRequest(points, np.zeros(4, int), gaf, np.array([0.05, 0.0]), 0.7)
+    forces = closed_form_forces(req)
+    front, back = [3.75, -1.5, 37.5], [1.25, -0.5, 12.5]
+    np.testing.assert_allclose(forces, [front, front, back, back], rtol=0, atol=1e-12)
+
+
+def test_eq_15_keeps_every_point_in_the_gafs_friction_cone() -> None:
+    """With non-negative weights each point's force is parallel to the GAF: its tangential
+    to normal ratio is the GAF's, so no point slips before the whole robot would."""
+    rng = np.random.default_rng(4)
+    for xy in layouts(rng, 100):
+        req = request(rng, xy)
+        forces = closed_form_forces(req)
+        pushing = forces[:, 2] > 1e-6
+        ratio = np.linalg.norm(forces[pushing, :2], axis=1) / forces[pushing, 2]
+        gaf = req.gaf_des
+        np.testing.assert_allclose(ratio, np.linalg.norm(gaf[:2]) / gaf[2], rtol=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -81,6 +109,8 @@ def test_collinear_points_get_the_least_squares_minimum_norm_forces(points_xy) -
     reference = np.linalg.lstsq(a_z, b, rcond=None)[0]
     forces = closed_form_forces(req)
     np.testing.assert_allclose(forces[:, 2], reference, rtol=0, atol=1e-9)
+    shares = np.outer(reference / req.gaf_des[2], req.gaf_des[:2])
+    np.testing.assert_allclose(forces[:, :2], shares, rtol=0, atol=1e-9)
 
 
 def test_distribution_object_reports_the_closed_form() -> None:

@@ -164,12 +164,20 @@ def closed_form_feasible_requests(seed: int, n: int) -> list[DistributionRequest
 
 
 @pytest.mark.parametrize("solver", ["proxsuite", "daqp_direct", "quadprog"])
-def test_min_norm_qp_returns_the_closed_form_when_it_is_feasible(solver: str) -> None:
+def test_min_norm_qp_returns_the_minimum_norm_forces_when_feasible(solver: str) -> None:
+    """Eqs. (11)-(13) as equalities and ||f_S||^2 alone: where the closed form meets the
+    inequalities the QP returns its normal forces (eq. 14, the minimum-norm solution of
+    eq. 13) and the minimum-norm shear, an equal share of the horizontal GAF per point
+    (eq. 15 as written shares it in proportion to the normal forces instead)."""
     dist = QPDistribution(QPSettings(solver=solver, mode=TrackingMode.MIN_NORM))
     for req in closed_form_feasible_requests(31, 60):
         out = dist.solve(req)
         assert out.status is DistributionStatus.SOLVED
-        np.testing.assert_allclose(out.forces, closed_form_forces(req), rtol=0, atol=1e-6)
+        closed_form = closed_form_forces(req)
+        k = len(closed_form)
+        np.testing.assert_allclose(out.forces[:, 2], closed_form[:, 2], rtol=0, atol=1e-6)
+        shear = np.tile(req.gaf_des[:2] / k, (k, 1))
+        np.testing.assert_allclose(out.forces[:, :2], shear, rtol=0, atol=1e-6)
         assert out.slack <= 1e-9
 
 

@@ -214,7 +214,8 @@ class QPConfig(Frozen):
     worst tick was unbounded here (a 1.3 s solve in a 5 s push run; see docs/qp.md)."""
     mode: Literal["cost", "min_norm"] = "cost"
     """'cost': GAF and CoP tracked in the cost (always feasible); 'min_norm': the paper's
-    eq. (15) criterion with tracking as equalities (falls back when infeasible)."""
+    minimum-norm criterion (eq. 14) with tracking as equalities (falls back when
+    infeasible)."""
     f_min: float = Field(10.0, ge=0.0, le=500.0)
     """Least normal force per supporting point [N]. 10 N: a supporting foot (4 points) keeps
     at least 40 N, above the trigger's lift threshold (`stepping.lift_fraction` x M g, 27 N

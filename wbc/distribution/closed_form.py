@@ -15,18 +15,20 @@ COLLINEAR_TOLERANCE = 1e-12
 
 
 def closed_form_forces(request: DistributionRequest) -> np.ndarray:
-    """Minimum-norm contact forces realising the desired GAF and CoP.
+    """Minimum-norm contact forces realising the desired GAF and CoP, eq. (15).
 
-    Normal forces, eq. (14): f_zS = A_z^# f_zP [x_P, y_P, 1]^T with A_z the
-    distribution matrix of eq. (13), rows [x_Sj], [y_Sj], [1], and
-    A_z^# = A_z^T (A_z A_z^T)^-1. Horizontal forces (the paper's A_x, A_y, "omitted"):
-    the minimum-norm split whose sum is f_xP (f_yP), i.e. an equal share per point.
-    Collinear points (A_z A_z^T singular) fall back to the least-squares pseudo-inverse.
+    Eq. (15) as written: f_S = A^# f_P [x_P, y_P, 1]^T, A the permutation of A_x, A_y,
+    A_z, each the distribution matrix of eq. (13), rows [x_Sj], [y_Sj], [1]. Every
+    component c of every point's force is then f_cSj = w_j f_cP with the same weights
+    w = A_z^# [x_P, y_P, 1]^T, A_z^# = A_z^T (A_z A_z^T)^-1: the normal forces of eq.
+    (14), and the horizontal GAF shared in proportion to them, so that each point's force
+    is parallel to the GAF and inside the friction cone whenever the GAF is (for
+    w_j >= 0). Collinear points (A_z A_z^T singular) fall back to the least-squares
+    pseudo-inverse.
 
     Computed about the points' centroid c, where A_z A_z^T is block diagonal: with
-    d_j = (x_Sj, y_Sj) - c and C = sum_j d_j d_j^T, eq. (14) reads
-    f_zj = f_zP / k + d_j . C^-1 (r_P - c) f_zP (the same solution, better conditioned),
-    in one compiled pass (:func:`_eq14`).
+    d_j = (x_Sj, y_Sj) - c and C = sum_j d_j d_j^T, w_j = 1 / k + d_j . C^-1 (r_P - c)
+    (the same solution, better conditioned), in one compiled pass (:func:`_eq14`).
 
     Returns:
         (k, 3) forces [N], reaction convention; normal forces may be negative: the
@@ -54,28 +56,23 @@ def _eq14(points: np.ndarray, gaf_des: np.ndarray, cop_des: np.ndarray) -> np.nd
     det = cxx * cyy - cxy * cxy
     if not det > COLLINEAR_TOLERANCE * cxx * cyy:
         return np.empty((0, 3))
-    fz = gaf_des[2]
-    rx, ry = fz * (cop_des[0] - cx) / det, fz * (cop_des[1] - cy) / det
-    lx, ly = cyy * rx - cxy * ry, cxx * ry - cxy * rx  # C^-1 (r_P - c) f_zP
+    rx, ry = (cop_des[0] - cx) / det, (cop_des[1] - cy) / det
+    lx, ly = cyy * rx - cxy * ry, cxx * ry - cxy * rx  # C^-1 (r_P - c)
     forces = np.empty((k, 3))
     for j in range(k):
-        forces[j, 0] = gaf_des[0] / k
-        forces[j, 1] = gaf_des[1] / k
-        forces[j, 2] = fz / k + lx * (points[j, 0] - cx) + ly * (points[j, 1] - cy)
+        weight = 1.0 / k + lx * (points[j, 0] - cx) + ly * (points[j, 1] - cy)
+        for c in range(3):
+            forces[j, c] = weight * gaf_des[c]
     return forces
 
 
 def _least_squares_forces(request: DistributionRequest) -> np.ndarray:
-    """Eq. (14) with the pseudo-inverse of A_z, for collinear (or coincident) points."""
+    """Eq. (15) with the pseudo-inverse of A_z, for collinear (or coincident) points."""
     points = request.contact_points
     k = points.shape[0]
     a_z = np.vstack([points[:, 0], points[:, 1], np.ones(k)])
-    b = request.gaf_des[2] * np.array([request.cop_des[0], request.cop_des[1], 1.0])
-    forces = np.empty((k, 3))
-    forces[:, 0] = request.gaf_des[0] / k
-    forces[:, 1] = request.gaf_des[1] / k
-    forces[:, 2] = np.linalg.pinv(a_z) @ b
-    return forces
+    weights = np.linalg.pinv(a_z) @ np.array([request.cop_des[0], request.cop_des[1], 1.0])
+    return np.outer(weights, request.gaf_des)
 
 
 class ClosedFormDistribution:
