@@ -230,8 +230,19 @@ class DisturbanceRejectionController:
         """
         stepping = self.stepping
         assert stepping is not None
-        keep = stepping.foot_to_keep(excess, self._step_choice)
         cop = self._last_cop if self._has_cop else self._com_xy
+        if not stepping.settings.gated:  # the paper's trigger (III-C): any unloaded foot
+            stepping.update_phase(
+                now,
+                normal,
+                self._soles,
+                self._com_xy,
+                self._com_vel_xy,
+                cop,
+                captured=excess <= stepping.settings.capture_tolerance,
+            )
+            return self._phase_layout[stepping.phase]
+        keep = stepping.foot_to_keep(excess, self._step_choice)
         released = None if keep is None else next(f for f in stepping.supporting if f != keep)
         stepping.update_phase(
             now,

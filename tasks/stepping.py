@@ -126,6 +126,10 @@ class SteppingSettings:
         crouch_rate: speed at which the CoM target goes down and up [m/s].
         settle_speed: in double support, below this CoM speed with the capture point
             inside the support the recovery is over and the crouch ends [m/s].
+        gated: the step gate decides when a step is needed and releases the far foot,
+            whose measured force then falls below the trigger's threshold; False: the
+            paper's trigger as written (III-C), any foot whose measured normal force
+            falls below the threshold steps, wherever the capture point is.
         landing_depth: the timed swing aims this far below the floor at the planned
             touchdown, so the foot lands on time [m].
     """
@@ -152,6 +156,7 @@ class SteppingSettings:
     crouch_rate: float = 0.5
     cross_kept_leg: bool = True
     settle_speed: float = 0.1
+    gated: bool = True
 
 
 @dataclass
@@ -270,6 +275,7 @@ class SteppingController:
         cop_xy: np.ndarray,
         step_needed: bool = True,
         released: str | None = None,
+        captured: bool | None = None,
     ) -> None:
         """Advance the phase from the measured normal forces [N] (trigger and touchdown).
 
@@ -277,22 +283,22 @@ class SteppingController:
             soles: (F, 3) every sole centre, world, feet in `feet` order [m].
             com_xy, com_vel_xy, cop_xy: the CoM, its velocity and the last desired CoP
                 (world) [m], [m/s].
-            step_needed: whether balancing alone cannot stop the CoM (the capture point
-                is outside the support); an unloaded foot starts a step only then.
+            step_needed: whether an unloaded foot starts a step: the step gate's verdict
+                that balancing alone cannot stop the CoM (the capture point is outside the
+                support), or always with the paper's ungated trigger (`gated` False).
             released: a foot the controller has taken out of the distribution because a
                 step is needed; it is armed at once (a foot that has just landed would
                 otherwise wait to be loaded, which a released foot never is).
+            captured: whether the capture point is inside the support, for the end of
+                the recovery; None: not step_needed.
         """
         s = self.settings
+        captured = not step_needed if captured is None else captured
         if self.phase is Phase.DOUBLE_SUPPORT:
             if not step_needed and released is None:
                 self.hold_double_support(time, normal_force, com_vel_xy)
                 return
-            if (
-                self.recovering
-                and not step_needed
-                and float(np.linalg.norm(com_vel_xy)) < s.settle_speed
-            ):
+            if self.recovering and captured and float(np.linalg.norm(com_vel_xy)) < s.settle_speed:
                 self.recovering = False
             if released is not None:
                 self.trigger.arm(released)

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 
 from tasks.trigger import StepTrigger, TriggerSettings
+from wbc.config.scenario import load_scenario
+from wbc.runner.run import run_scenario
 
 SETTINGS = TriggerSettings(lift_force=30.0, rearm_force=150.0, debounce_time=0.01)
 DT = 0.001
@@ -89,3 +94,42 @@ def test_threshold_is_strict_and_rearm_needs_more_than_rearm_force():
     assert not trigger.armed("right")
     feed(trigger, [(760.0, 150.1)] * 1)
     assert trigger.armed("right")
+
+
+def _with_grf_trigger(name: str):
+    path = Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.yaml"
+    base = load_scenario(path)
+    stepping = base.controller.stepping.model_copy(update={"trigger": "grf", "enabled": True})
+    controller = base.controller.model_copy(update={"stepping": stepping})
+    return base.model_copy(update={"controller": controller, "expect": None}), path.parent
+
+
+def test_the_papers_ungated_trigger_steps_when_the_qp_unloads_a_foot():
+    """`trigger: grf` (III-C as written): no capture-point gate. Fig. 4's push lifts the
+    rear foot off the floor (the QP still asks f_min of it), and the step begins once its
+    measured normal force has stayed below lift_fraction x M g for the debounce time."""
+    scenario, where = _with_grf_trigger("paper_fig4_push_back_550N")
+    result = run_scenario(scenario, where, None)
+    summary, log = result.summary, result.log
+    assert summary.recovered and summary.steps >= 1, summary.error
+    stepping = scenario.controller.stepping
+    threshold = stepping.lift_fraction * 93.0 * 9.81
+    first, foot = summary.trigger_times_s[0], summary.extra["stepping_feet"][0]
+    t = log["t"]
+    window = (t >= first - stepping.debounce_time - 1e-9) & (t < first - 1e-9)
+    force = log[f"grf_{foot}"][:, 2]
+    assert window.sum() >= round(stepping.debounce_time / scenario.control_period)
+    assert np.all(force[window] < threshold)
+    # No gate waited for the capture point: the step begins one debounce time after the
+    # force fell below the threshold (with the gate, Fig. 4's rear foot lifts off the
+    # floor 37 ms before the gate opens).
+    below_since = t[np.flatnonzero((t < first - 1e-9) & (force >= threshold))[-1] + 1]
+    assert first - below_since == pytest.approx(stepping.debounce_time, abs=1.5e-3)
+    standing = (t > 0.1) & (t < first - 0.05)  # after the first contact settles
+    assert force[standing].min() > threshold  # loaded until the push unloaded it
+
+
+def test_the_papers_trigger_leaves_a_small_push_to_the_balancer():
+    scenario, where = _with_grf_trigger("push_backward_10Ns")
+    summary = run_scenario(scenario, where, None).summary
+    assert summary.recovered and summary.steps == 0 and summary.trigger_times_s == []

@@ -103,6 +103,13 @@ class SteppingConfig(Frozen):
     apex: float = Field(0.06, gt=0.0, le=0.5)
     """Swing-foot height half-way [m]: clears the 0.005 m corner spheres and floor
     unevenness with margin, low enough to land on time."""
+    trigger: Literal["gated", "grf"] = "gated"
+    """When a step begins. 'gated': when the LIPM capture point leaves the CoP region by
+    more than `capture_tolerance`, the step gate releases the far foot from the
+    distribution, and the step begins once its measured normal force has fallen below
+    `lift_fraction` x M g (not in the paper). 'grf': the paper's trigger as written (III-C),
+    a step begins whenever a foot's measured normal force falls below that threshold,
+    wherever the capture point is; the distribution itself must unload the foot."""
     lift_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.03
     """Trigger when a foot's measured normal force falls below this x M g (27 N: the paper's
     "close to zero", above the contact solver's noise)."""

@@ -174,6 +174,7 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         crouch_rate=config.crouch_rate,
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
+        gated=config.trigger == "gated",
         trunk=AttitudeGains(kp=config.trunk_kp, kd=config.trunk_kd)
         if config.trunk_kp > 0.0
         else None,
