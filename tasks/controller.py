@@ -231,19 +231,10 @@ class DisturbanceRejectionController:
         stepping = self.stepping
         assert stepping is not None
         cop = self._last_cop if self._has_cop else self._com_xy
-        if not stepping.settings.gated:  # the paper's trigger (III-C): any unloaded foot
-            stepping.update_phase(
-                now,
-                normal,
-                self._soles,
-                self._com_xy,
-                self._com_vel_xy,
-                cop,
-                captured=excess <= stepping.settings.capture_tolerance,
-            )
-            return self._phase_layout[stepping.phase]
-        keep = stepping.foot_to_keep(excess, self._step_choice)
-        released = None if keep is None else next(f for f in stepping.supporting if f != keep)
+        keep = released = None
+        if stepping.settings.gated:
+            keep = stepping.foot_to_keep(excess, self._step_choice)
+            released = None if keep is None else next(f for f in stepping.supporting if f != keep)
         stepping.update_phase(
             now,
             normal,
@@ -251,8 +242,12 @@ class DisturbanceRejectionController:
             self._com_xy,
             self._com_vel_xy,
             cop,
-            step_needed=keep is not None,
+            # Ungated, the paper's trigger (III-C): any unloaded foot steps.
+            step_needed=keep is not None or not stepping.settings.gated,
             released=released,
+            captured=None
+            if stepping.settings.gated
+            else excess <= stepping.settings.capture_tolerance,
         )
         if keep is not None and stepping.phase is Phase.DOUBLE_SUPPORT:
             # A step is needed: the far foot is released from the distribution (zero
