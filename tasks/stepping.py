@@ -310,14 +310,14 @@ class SteppingController:
             self.recovering = True
             self.phase = Phase.RIGHT_SUPPORT if foot == self.feet[0] else Phase.LEFT_SUPPORT
             heading = heading_of(com_vel_xy, com_xy - cop_xy)
-            target = swc_foot_target(com_xy, cop_xy)
+            lift_off_xy = soles[self.feet.index(foot), :2].copy()
             self.steps.append(
                 Step(
                     foot=foot,
                     trigger_time=time,
-                    lift_off_xy=soles[self.feet.index(foot), :2].copy(),
+                    lift_off_xy=lift_off_xy,
                     ground_z=float(soles[self.feet.index(foot), 2]),
-                    stride_start=min(signed_stride(target, cop_xy, heading), 0.0),
+                    stride_start=min(signed_stride(lift_off_xy, cop_xy, heading), 0.0),
                     heading=heading,
                     # A step chosen by `foot_to_keep` follows its crossing rule; one the
                     # trigger starts without the gate's choice may cross by `crossover`.
@@ -376,24 +376,22 @@ class SteppingController:
             step.frame_yaw = state.stance_yaw
         stance_yaw = step.frame_yaw
         if s.placement is Placement.SWC:
+            # Eq. (20) throughout the swing; the stride d_xy is the measured swing foot's
+            # distance to the CoP along the heading, so the height curve ends, and the foot
+            # is pressed down, only once the real foot has reached d-bar_xy.
             target_xy = swc_foot_target(com_xy, cop_xy)
             target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
-            stride = signed_stride(target_xy, cop_xy, step.heading)
-            reached = stride >= s.design_stride
-            progress = (stride, step.stride_start, s.design_stride)
             guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
             if np.any(guarded != target_xy):
                 target_vel = np.zeros(2)
-            reached = reached or elapsed >= s.max_swing_time
+            stride = signed_stride(swing_xy, cop_xy, step.heading)
+            reached = stride >= s.design_stride or elapsed >= s.max_swing_time
             if reached and step.descending_since is None:
                 step.descending_since = time
             if step.descending_since is None:
-                height = swing_height(*progress, s.apex)
+                height = swing_height(stride, step.stride_start, s.design_stride, s.apex)
                 z_vel = 0.0
-            else:
-                # Stride reached: hold the foot where it is and press it down to the floor.
-                guarded = swing_xy
-                target_vel = np.zeros(2)
+            else:  # d_xy >= d-bar_xy: height zero, pressed onto the floor
                 height = -s.descent_speed * (time - step.descending_since)
                 z_vel = -s.descent_speed
         else:

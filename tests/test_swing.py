@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from stepping_settings import stepping_settings
@@ -117,39 +119,43 @@ def test_phase_machine_goes_double_single_double():
     assert stepping.trigger.armed("left") and not stepping.trigger.armed("right")
 
 
-def test_swing_target_follows_swc_and_descends_after_the_stride():
-    stepping = SteppingController(("left", "right"), settings())
+def test_swc_stride_is_measured_on_the_real_foot_and_ends_the_swing_at_d_bar():
+    """Section III-B: the swing follows eq. (20) throughout, and its height is a curve of
+    d_xy, the distance of the swing foot (the real one, not its target) from the CoP: a
+    lagging foot keeps swinging though its target lies past d-bar_xy, and is pressed
+    down, still following eq. (20), only once it has reached d-bar_xy itself."""
+    long_reach = FootGuard(min_lateral_gap=0.16, max_reach=0.8)
+    stepping = SteppingController(
+        ("left", "right"), dataclasses.replace(settings(), guard=long_reach)
+    )
     soles = np.array([[0.0, 0.09, 0.0], [0.1, -0.09, 0.0]])  # left, right
-    cop = np.array([-0.075, 0.05])
+    cop, vel = np.array([-0.075, 0.05]), np.array([-0.5, 0.0])
     for n in range(10):
-        stepping.update_phase(
-            n * 1e-3,
-            {"left": 900.0, "right": 0.0},
-            soles,
-            np.zeros(2),
-            np.array([-0.5, 0.0]),
-            cop,
-        )
+        stepping.update_phase(n * 1e-3, {"left": 900.0, "right": 0.0}, soles, np.zeros(2), vel, cop)
     assert stepping.swing_foot == "right"
-    com = np.array([-0.05, 0.0])
-    target = stepping.swing_target(
-        SwingState(0.02, com, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85),
-        soles[1, :2],
-    )
-    assert target.position[0] == pytest.approx(2 * com[0] - cop[0])
-    assert target.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing
-    assert 0.0 < target.position[2] <= 0.06
-    # Once the stride is reached the foot is pressed down where it is.
-    far = np.array([-0.3, 0.0])
-    here = np.array([-0.5, -0.08])
-    target = stepping.swing_target(
-        SwingState(0.3, far, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85), here
-    )
-    later = stepping.swing_target(
-        SwingState(0.35, far, np.array([-0.6, 0.0]), cop, soles[0, :2], 0.0, 0.85), here
-    )
-    assert np.allclose(later.position[:2], here)
-    assert later.position[2] < target.position[2] <= 0.0
+    step = stepping.steps[-1]
+    assert step.stride_start == pytest.approx(-0.175)  # lift-off foot 0.175 m ahead of the CoP
+
+    def target(time: float, com_x: float, foot_x: float):
+        state = SwingState(time, np.array([com_x, 0.0]), vel, cop, soles[0, :2], 0.0, 0.85)
+        return stepping.swing_target(state, np.array([foot_x, -0.09]))
+
+    lift_off = target(0.02, -0.05, 0.1)
+    assert lift_off.position[0] == pytest.approx(2 * -0.05 - cop[0])  # eq. (20)
+    assert lift_off.position[1] == pytest.approx(0.09 - 0.16)  # guarded: no crossing
+    assert lift_off.position[2] == pytest.approx(0.0)  # the curve starts at zero
+    # The CoM far back puts the target 0.45 m past the CoP, beyond d-bar = 0.4 m; the foot
+    # itself is half-way (d_xy = 0.1125 m): at the apex, not descending.
+    lagging = target(0.2, -0.3, cop[0] - 0.1125)
+    assert lagging.position[0] == pytest.approx(2 * -0.3 - cop[0])
+    assert lagging.position[2] == pytest.approx(0.06)
+    assert step.descending_since is None
+    # The foot at d-bar: pressed down, following eq. (20) rather than held where it is.
+    reached = target(0.3, -0.32, cop[0] - 0.4)
+    later = target(0.35, -0.34, cop[0] - 0.4)
+    assert step.descending_since == pytest.approx(0.3)
+    assert later.position[0] == pytest.approx(2 * -0.34 - cop[0])
+    assert later.position[2] < reached.position[2] <= 0.0
 
 
 @pytest.mark.parametrize("crossing", [False, True])

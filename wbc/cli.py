@@ -23,6 +23,7 @@ try:  # Ctrl-C while the command line loads: a message, not a traceback
 
     import typer
 
+    from wbc.config.presets import Preset
     from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
     from wbc.errors import WbcError
     from wbc.runner.interrupts import caused_by_interrupt
@@ -218,6 +219,10 @@ def run(
         str | None,
         typer.Option(help="QP solver: proxsuite, daqp_direct, or any qpsolvers solver."),
     ] = None,
+    preset: Annotated[
+        Preset | None,
+        typer.Option(help="Run with a preset's values over the scenario's ('paper': Section III)."),
+    ] = None,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     video: Annotated[
         bool, typer.Option(help="Also write video.mp4 and filmstrip.png (offscreen).")
@@ -225,7 +230,7 @@ def run(
 ) -> None:
     """Simulate SCENARIO and write summary.json, log.npz, timing.npz and plot.png."""
     with reported(ctx):
-        config = with_solver(load_scenario(scenario), solver)
+        config = with_solver(load_scenario(scenario, preset), solver)
         out_dir = out_directory(out, Path("runs") / (config.name or scenario.stem))
         from wbc.runner.run import run_scenario  # heavy imports after the input is checked
 

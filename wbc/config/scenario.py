@@ -6,10 +6,11 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, Field, model_validator
+from pydantic import AfterValidator, Field, ValidationError, model_validator
 
 from wbc.config import limits
-from wbc.config.loading import load_yaml_model
+from wbc.config.loading import format_validation_error, read_yaml_mapping
+from wbc.config.presets import PRESETS, Preset, under
 from wbc.config.robot import CoMHeight, Damping, Frozen, StanceConfig
 from wbc.errors import ConfigError
 
@@ -330,6 +331,9 @@ class ScenarioConfig(Frozen):
     """Default: the file's stem. A plain name (`limits.name_problem`): it names the
     output directory runs/<name>."""
     description: str = ""
+    preset: Preset | None = None
+    """Values laid under the scenario's own (wbc/config/presets.py): 'paper', the paper's
+    controller as written (docs/equations.md); the scenario's own values win."""
     robot: str = "cb"
     """A built-in robot name or a path to a robot.yaml (relative to the scenario)."""
     duration: Span
@@ -349,6 +353,13 @@ class ScenarioConfig(Frozen):
     clean: CleanBounds = CleanBounds()
     """The bounds of the `clean` verdict (the defaults: what a real robot survives)."""
     expect: ExpectConfig | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset_under(cls, data: object) -> object:
+        if isinstance(data, dict) and data.get("preset") in PRESETS:
+            return under(PRESETS[data["preset"]], data)
+        return data
 
     @model_validator(mode="after")
     def _within_limits(self) -> ScenarioConfig:
@@ -371,13 +382,23 @@ class ScenarioConfig(Frozen):
         return self
 
 
-def load_scenario(path: Path) -> ScenarioConfig:
+def load_scenario(path: Path, preset: Preset | None = None) -> ScenarioConfig:
     """Parse and validate a scenario file; the name defaults to the file's stem.
+
+    Args:
+        preset: a preset laid over the file's values (`wbc run --preset`): its values win
+            over the file's, which fill in the rest; the file's own `preset:` is replaced.
 
     Raises:
         ConfigError: the file or a field is bad, or the stem cannot name a run.
     """
-    scenario = load_yaml_model(path, ScenarioConfig)
+    data = read_yaml_mapping(path)
+    if preset is not None:
+        data = {**under(data, PRESETS[preset]), "preset": str(preset)}
+    try:
+        scenario = ScenarioConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(format_validation_error(err, str(path))) from None
     if scenario.name is None:
         if problem := limits.name_problem(path.stem):
             raise ConfigError(f"{path}: name: the file's stem {problem}; set `name:`")
