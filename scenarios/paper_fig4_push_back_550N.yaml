@@ -4,9 +4,9 @@ description: >
   2.15 s, one step, and balancing again from 2.75 s. The QP (this file's distribution,
   the default) takes one step, as cleanly with the push 1-2 % softer or 2 % harder,
   three at 1 % harder (tests/test_scenarios.py). The closed form (--distribution
-  closed-form) needs several (one cannot capture: docs/equations.md), a count that moves
-  with the push's last percent and the CPU (4-6 over 0.98-1.02 x this force, 5 and 6 on
-  two CPUs).
+  closed-form) needs several (one cannot capture: docs/equations.md), a count that can
+  move with the push's last percent and the CPU (3 over 0.98-1.02 x this force on an
+  AMD EPYC).
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]

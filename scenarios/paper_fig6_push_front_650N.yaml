@@ -2,10 +2,9 @@ description: >
   The paper's Fig. 6/7: the same stance, pushed from the front by 650 N for 0.2 s (130 N
   s). The paper reports two steps to stop, and so does the QP here (this file's
   distribution and the default, the same count with the push 1 % softer or harder). The
-  closed form (--distribution closed-form) is at the edge of its envelope
-  (docs/sweep.md: 121 N s backward): over 0.98-1.02 x this force it recovered 10 times
-  in 11, with 3 to 7 steps, and fell once (0.985 x, after 10 steps), so it is no
-  expected outcome.
+  closed form (--distribution closed-form) recovers it in several steps, a count that
+  moves with the push's last percent and the CPU (4 or 5 over 11 forces of 0.98-1.02 x
+  this one on an AMD EPYC), so it is no expected outcome.
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]

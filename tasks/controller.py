@@ -43,7 +43,9 @@ class ControlOutput(NamedTuple):
 
     Attributes:
         tau: (n_a,) torques sent to the actuators, within the effort limits [N m].
-        tau_commanded: (n_a,) eq. (16) (with the trunk hold) before saturation [N m].
+        tau_commanded: (n_a,) what the controller asks: eq. (16) with the trunk hold, within
+            the effort limits by construction (`tasks.tick.torques`), so equal to `tau`;
+            the audit and the survival metrics check it [N m].
         com_world, com_vel: (3,) CoM and its velocity, world [m], [m/s].
         com_des_world: (3,) balance target, world [m].
         supporting: the feet the distribution used.

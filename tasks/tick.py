@@ -16,7 +16,7 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    of eq. (10). In single support the swing target, computed between the two, needs
    the desired CoP of the first.
 3. `torques(ctx, s, forces)`: eq. (16) for the distribution's forces, the trunk hold
-   added, clipped to the effort limits.
+   added, within the effort limits by construction (`torques`).
 
 What differs between the phases is the layout's data (tasks/support.py), not the code.
 The context holds views of pinocchio's Data (joint placements, data.J, data.Jcom, data.com
@@ -262,7 +262,8 @@ def posture(
       joints to zero) into `superimposed`, added after the distribution so the QP does
       not bend the forces to make room for it; the pelvis yaw hold through the stance leg;
     - eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
-      columns, tau_bias = extra - D q' (eq. 10).
+      columns, tau_bias = extra - D q' (eq. 10), each joint's saturated at its effort
+      limit (a joint-space term: what the motor can give of it).
 
     Args:
         joint_position, joint_velocity: (n_a,) the actuated joints' q, q' [rad], [rad/s].
@@ -358,22 +359,44 @@ def posture(
                 force_to_torque[3 * k * a + 3 * n + i] = (
                     0.0 if zero_v[col] else -jacobian[3 * index[n] + i, col]
                 )
-        ctx.tau_bias[a] = extra[a] - ctx.damping[a] * joint_velocity[a]
+        limit = ctx.effort_limit[a]
+        bias = extra[a] - ctx.damping[a] * joint_velocity[a]
+        ctx.tau_bias[a] = min(max(bias, -limit), limit)
 
 
 @numba.njit(cache=True)
 def torques(ctx, s: int, forces: np.ndarray) -> None:
-    """Eq. (16) for the (k, 3) forces of layout s: tau_commanded = tau_bias +
-    force_to_torque f + superimposed, and tau the same clipped to the effort limits."""
+    """Eq. (16) for the (k, 3) forces of layout s, within the effort limits e by
+    construction, each term in the headroom the one before leaves:
+
+    1. tau_bias, saturated per joint (`posture`);
+    2. the distribution's torques force_to_torque f, its forces scaled as a whole by the
+       largest sigma <= 1 that keeps |tau_bias + sigma force_to_torque f| <= e
+       (`saturation_scale`): the CoP and the direction of the GAF are kept, only its size
+       gives way; `forces` is scaled in place, so the forces logged are those sent (the
+       QP's effort rows make sigma 1 whenever it solved);
+    3. the trunk hold (`superimposed`), each joint's saturated to what is left.
+
+    tau_commanded = tau = their sum, never beyond e.
+    """
     force_to_torque, n_rows = ctx.force_to_torque[s], 3 * ctx.layout_k[s]  # row-major
-    for a in range(ctx.tau.shape[0]):
-        total = 0.0
+    n_a = ctx.tau.shape[0]
+    total = np.zeros(n_a)
+    for a in range(n_a):
         for r in range(n_rows):
-            total += force_to_torque[n_rows * a + r] * forces[r // 3, r % 3]
-        commanded = ctx.tau_bias[a] + total + ctx.superimposed[a]
+            total[a] += force_to_torque[n_rows * a + r] * forces[r // 3, r % 3]
+    sigma = saturation_scale(ctx.tau_bias, total, ctx.effort_limit)
+    if sigma < 1.0:
+        for n in range(ctx.layout_k[s]):
+            for i in range(3):
+                forces[n, i] *= sigma
+    for a in range(n_a):
         limit = ctx.effort_limit[a]
-        ctx.tau_commanded[a] = commanded
-        ctx.tau[a] = min(max(commanded, -limit), limit)
+        below = ctx.tau_bias[a] + sigma * total[a]
+        hold = min(max(ctx.superimposed[a], -limit - below), limit - below)
+        sent = min(max(below + hold, -limit), limit)  # the last rounding only
+        ctx.tau_commanded[a] = sent
+        ctx.tau[a] = sent
 
 
 KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error)

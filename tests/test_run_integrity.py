@@ -165,3 +165,32 @@ def test_a_failed_write_leaves_the_file_as_it_was(tmp_path: Path):
     with pytest.raises(OSError):
         write_atomic(target, half_then_fail)
     assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["f.txt"]
+
+
+@pytest.mark.skipif(not Path("/proc/self/fd").is_dir(), reason="names fds through /proc")
+def test_a_write_reaches_the_disk_before_its_rename_and_the_rename_after(
+    tmp_path: Path, monkeypatch
+):
+    """The file's bytes are fsynced under their temporary name, before the rename makes
+    them the file; then the directory, which holds the rename."""
+    import os
+
+    from wbc.runner import outputs
+
+    events: list[str] = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd: int) -> None:
+        events.append("fsync " + Path(os.readlink(f"/proc/self/fd/{fd}")).name)
+        real_fsync(fd)
+
+    def replace(source, target) -> None:
+        events.append("rename")
+        real_replace(source, target)
+
+    monkeypatch.setattr(outputs.os, "fsync", fsync)
+    monkeypatch.setattr(outputs.os, "replace", replace)
+    outputs.write_text_atomic(tmp_path / "summary.json", "{}\n")
+    temporary = outputs.temporary_name(tmp_path / "summary.json").name
+    assert events == [f"fsync {temporary}", "rename", f"fsync {tmp_path.name}"]
+    assert (tmp_path / "summary.json").read_text() == "{}\n"

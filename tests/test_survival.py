@@ -108,6 +108,18 @@ def test_the_worst_torque_ratio_and_the_audits_ticks(stance_q, hardware, model):
     assert survival.failures == ("torque_limit",)
 
 
+def test_ticks_at_a_limit_count_where_the_controller_gave_way(stance_q, hardware, model):
+    """A command at its limit is within it (no failure) but counted; just below is not."""
+    signals = standing_log(stance_q, hardware)
+    limit = hardware.effort_limit
+    signals["tau_commanded"][[20, 21, 40], [0, 5, 14]] = [limit[0], -limit[5], limit[14]]
+    signals["tau_commanded"][60, 2] = 0.999 * limit[2]
+    survival = judged(signals, hardware, model)
+    assert survival.ticks_torque_at_limit == 3
+    assert survival.max_torque_ratio == pytest.approx(1.0)
+    assert survival.failures == ()
+
+
 def test_an_impact_of_more_than_twice_the_weight_breaks_the_bound(stance_q, hardware, model):
     signals = standing_log(stance_q, hardware)
     signals["grf_right"][80, 2] = 2.5 * hardware.weight_n

@@ -211,14 +211,27 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             request = tick.views[s].request
             np.testing.assert_allclose(request.torque_map.force_to_torque, expected_map, atol=1e-12)
             np.testing.assert_allclose(
-                request.torque_map.tau_bias, extra - robot.damping * joint_v, rtol=1e-9, atol=1e-9
+                request.torque_map.tau_bias,
+                np.clip(extra - robot.damping * joint_v, -robot.effort_limit, robot.effort_limit),
+                rtol=1e-9,
+                atol=1e-9,
             )
             forces = rng.normal(scale=100.0, size=(len(layout.points), 3))
+            asked = forces.copy()
             torques(tick.ctx, s, forces)
-            commanded = request.torque_map.tau_bias + expected_map @ forces.ravel() + superimposed
-            np.testing.assert_allclose(b["tau_commanded"], commanded, rtol=1e-9, atol=1e-8)
-            limit = robot.effort_limit
-            np.testing.assert_array_equal(b["tau"], np.clip(b["tau_commanded"], -limit, limit))
+            limit, bias = robot.effort_limit, request.torque_map.tau_bias
+            np.testing.assert_array_less(np.abs(bias), limit + 1e-12)
+            # The forces scaled as a whole into the limits, the trunk hold into what is left.
+            total = expected_map @ asked.ravel()
+            with np.errstate(divide="ignore", invalid="ignore"):
+                bounds = np.where(total > 0, (limit - bias) / total, (-limit - bias) / total)
+            sigma = min(1.0, *np.maximum(bounds[total != 0.0], 0.0))
+            np.testing.assert_allclose(forces, sigma * asked, rtol=1e-12, atol=1e-12)
+            below = bias + sigma * total
+            hold = np.clip(superimposed, -limit - below, limit - below)
+            np.testing.assert_allclose(b["tau_commanded"], below + hold, rtol=1e-9, atol=1e-8)
+            np.testing.assert_array_equal(b["tau"], b["tau_commanded"])
+            assert np.all(np.abs(b["tau"]) <= limit)
     assert swings == 2 * STATES
 
 
@@ -249,3 +262,38 @@ def test_a_step_runs_through_every_layout_on_the_one_tick():
     kept = (Phase.DOUBLE_SUPPORT, ("right",))
     swing = (Phase.RIGHT_SUPPORT, ("right",))
     assert seen[:4] == [both, kept, swing, both], seen
+
+
+def test_a_request_beyond_the_limits_cannot_reach_the_plant(robot, stance_q):
+    """Forces of 10 kN a point and a trunk bent 0.6 rad at 5 rad/s ask many times the
+    effort limits: what the tick sends stays within them, the forces scaled as a whole
+    (the CoP and each force's direction kept), the trunk hold saturated at the limit in
+    its own direction rather than dropped."""
+    controller = make_controller(robot, False)
+    tick = controller._tick
+    torso = robot.torso_joint_rows
+    q, v = stance_q.copy(), np.zeros(robot.nv)
+    q[robot.actuated_q[torso]] = 0.6
+    v[robot.actuated_v[torso]] = 5.0
+    layout = next(lay for lay in controller.layouts if lay.swing >= 0)
+    pass_of(controller, q, v)
+    support(tick.ctx, layout.index, True)
+    tick.dynamics_pass(mass_matrix=True)
+    target = swing_target(robot, layout.swing, np.random.default_rng(0))
+    posture(
+        tick.ctx, layout.index, target.position, target.velocity, target.acceleration,
+        target.rotation, q[robot.actuated_q], v[robot.actuated_v],
+    )  # fmt: skip
+    k = len(layout.points)
+    asked = np.tile([1500.0, -800.0, 10000.0], (k, 1)) * np.linspace(0.5, 1.5, k)[:, None]
+    forces = asked.copy()
+    torques(tick.ctx, layout.index, forces)
+    b, limit = tick.buffers, robot.effort_limit
+    assert np.all(np.abs(b["tau"]) <= limit) and np.all(np.abs(b["tau_commanded"]) <= limit)
+    sigma = forces[0, 2] / asked[0, 2]
+    assert 0.0 < sigma < 0.2
+    np.testing.assert_allclose(forces, sigma * asked, rtol=1e-12)
+    points = tick.views[layout.index].request.contact_points[:, :2]
+    cop = lambda f: points.T @ f[:, 2] / f[:, 2].sum()  # noqa: E731
+    np.testing.assert_allclose(cop(forces), cop(asked), atol=1e-12)
+    np.testing.assert_allclose(b["tau"][torso], -limit[torso])  # the hold, at the limit

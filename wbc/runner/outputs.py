@@ -42,15 +42,34 @@ def temporary_name(path: Path) -> Path:
 
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """`write(temporary)` then rename the temporary file to `path`; on any failure or
+    """`write(temporary)`, its bytes flushed to the disk, then the temporary file renamed
+    to `path` and the rename flushed too (`_sync`): after a crash of the machine, `path`
+    holds the old file or the whole new one, never a renamed empty one. On any failure or
     interrupt the temporary file is removed and `path` is left as it was."""
     temporary = temporary_name(path)
     try:
         write(temporary)
+        _sync(temporary)
         os.replace(temporary, path)
     except BaseException:
         temporary.unlink(missing_ok=True)
         raise
+    _sync(path.parent)
+
+
+def _sync(path: Path) -> None:
+    """fsync a file or a directory (a rename lives in its directory); where the system
+    cannot fsync a directory (Windows), nothing."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 def write_text_atomic(path: Path, text: str) -> None:

@@ -126,6 +126,9 @@ class Survival:
     max_joint_excess_joint: str | None
     max_torque_ratio: float
     """Largest |commanded torque| / effort limit of any joint at any tick."""
+    ticks_torque_at_limit: int
+    """Ticks on which some commanded torque is at its effort limit (within 1e-9 of it):
+    where the controller gave way to the hardware (tasks/tick.py:torques)."""
     peak_foot_force_over_weight: float
     max_loaded_foot_slide_m: float
     """Largest horizontal slide of a sole while its foot carries more than the bounds'
@@ -224,6 +227,7 @@ def assess(
         max_joint_excess_deg=joint_excess,
         max_joint_excess_joint=joint,
         max_torque_ratio=float(motion.torque_ratio.max()) if n else 0.0,
+        ticks_torque_at_limit=int(np.count_nonzero(motion.torque_ratio >= 1.0 - 1e-9)),
         peak_foot_force_over_weight=force,
         max_loaded_foot_slide_m=slide,
         max_base_tilt_deg=base_tilt,
