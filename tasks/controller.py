@@ -120,6 +120,7 @@ class DisturbanceRejectionController:
         self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
+        self._angular_momentum = b["angular_momentum"]
         self._torques = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
         self._support_centre, self._points = b["support_centre"], b["points"]
         self._has_cop = False  # no desired CoP yet: the phase machine takes the CoM's
@@ -153,6 +154,9 @@ class DisturbanceRejectionController:
         ctx, views = tick.ctx, tick.views
         write_configuration(reading, robot.actuated_q, robot.actuated_v, tick.q, tick.v)
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
+        if self.settings.centroidal is not None:  # k about the CoM (tasks/centroidal.py)
+            momentum = pin.computeCentroidalMomentum(robot.model, robot.data, tick.q, tick.v)
+            self._angular_momentum[:] = momentum.angular
         if clock is not None:
             clock.append(time.perf_counter_ns())
         if stepping is None:

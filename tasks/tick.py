@@ -39,6 +39,7 @@ from numba.experimental import structref
 from tasks import cop_region
 from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
+from tasks.centroidal import CentroidalGains
 from tasks.cop_region import project_cop
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings
@@ -102,12 +103,13 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "joint_rotations joint_translations placements joint_jacobian com_jacobian com_world "
     "mass_matrix gravity actuated_v chain offsets point_foot sole_offsets sole_axes "
     "sole_rotations torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v "
-    "leg_rows damping effort_limit balance_kp balance_kd mass attitude closed_form_region "
+    "leg_rows damping effort_limit balance_kp balance_kd mass attitude centroidal "
+    "closed_form_region "
     "cop_margin swing trunk pelvis layout_k layout_points layout_feet layout_centre_weights "
     "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
-    "superimposed tau_bias tau_commanded tau"
+    "superimposed tau_bias tau_commanded tau angular_momentum moment_des"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -177,7 +179,9 @@ def support(ctx, s: int, kinematics: bool) -> float:
 def balance(ctx, s: int, com_des_height: float) -> bool:
     """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
     f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
-    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP.
+    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. With
+    the centroidal moment on (`ctx.centroidal`, tasks/centroidal.py), the CoP and the
+    horizontal GAF then move so that the ground's moment about the CoM is `moment_des`.
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
@@ -200,6 +204,27 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     else:
         gaf[0], gaf[1] = f_u[0], f_u[1]
     gaf[2] = f_z
+    moment = ctx.moment_des
+    moment[:] = 0.0
+    on, kp_x, kp_y, kd = ctx.centroidal
+    if on and ctx.layout_swing[s] < 0:
+        # The centroidal moment (tasks/centroidal.py), while no foot swings: m = -K theta
+        # - D k about x and y, theta the pelvis' tilt from upright at its own yaw, k the
+        # angular momentum.
+        base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
+        yaw = math.atan2(base[1, 0], base[0, 0])
+        upright = np.zeros((3, 3))
+        upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(yaw), math.cos(yaw), 1.0
+        upright[1, 0], upright[0, 1] = math.sin(yaw), -math.sin(yaw)
+        tilt = _rotation_error(base, upright)
+        k_am = ctx.angular_momentum
+        moment[0] = -kp_x * tilt[0] - kd * k_am[0]
+        moment[1] = -kp_y * tilt[1] - kd * k_am[1]
+        # By the horizontal GAF at the CoP, z below the CoM: (0, 0, -z) x df = m; the CoP
+        # stays where the balance law put it (the CMP moves off it).
+        z = max(com[2], MIN_COM_HEIGHT)
+        gaf[0] -= moment[1] / z
+        gaf[1] += moment[0] / z
     centre = ctx.support_centre
     for i in range(3):
         ctx.f_u[i] = f_u[i]
@@ -428,8 +453,16 @@ kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
 THREE_VECTORS = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")
-THREE_VECTORS += ("com_des_world",)
+THREE_VECTORS += ("com_des_world", "angular_momentum", "moment_des")
 JOINT_VECTORS = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
+
+
+def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float]:
+    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s]) of the centroidal
+    moment (tasks/centroidal.py); off: zeros."""
+    if gains is None:
+        return (False, 0.0, 0.0, 0.0)
+    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd))
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
@@ -553,6 +586,7 @@ class Tick:
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
             "attitude": (float(settings.attitude.kp), float(settings.attitude.kd)),
+            "centroidal": centroidal_field(settings.centroidal),
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),

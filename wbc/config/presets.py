@@ -27,6 +27,8 @@ PAPER: dict[str, Any] = {
         "balance": {
             # Section III-A: the desired CoP limited to the supporting convex hull.
             "cop_limit": "support-polygon",
+            # The GAF's line through the CoM, eq. (18): no centroidal moment.
+            "centroidal_moment": False,
         },
         "stepping": {
             "placement": "swc",  # Section III-B, eq. (20), the stride curve

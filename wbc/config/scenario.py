@@ -82,6 +82,14 @@ class BalanceConfig(Frozen):
     """Desired CoM height [m]; default: the robot's nominal stance (0.85 m for CB)."""
     cop_limit: CopLimit = CopLimit.REALISABLE
     """Region the desired CoP is limited to (Section III-A)."""
+    centroidal_moment: bool | None = None
+    """The ground's moment about the CoM that takes a push's angular momentum out and turns
+    the pelvis back upright (tasks/centroidal.py; not in the paper). null: on with the QP,
+    off with the closed form (the paper's balance law, the GAF's line through the CoM)."""
+    centroidal_time_constant: Annotated[float, Field(ge=0.02, le=10.0)] | None = None
+    """T of the centroidal moment [s]: both poles of the pelvis' tilt at -1/(2 T). null:
+    1 / (2 omega), omega = sqrt(g / z_C) at the desired CoM height (0.147 s at 0.85 m):
+    the tilt settles at the pendulum's own rate."""
 
 
 class AttitudeConfig(Frozen):

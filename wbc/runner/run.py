@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
+from tasks.centroidal import centroidal_gains, centroidal_inertia, pendulum_time_constant
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
@@ -120,6 +121,12 @@ def controller_settings(
     )
     stance = scenario.stance or robot_config.nominal_stance
     com_height = ctrl.balance.com_height or stance.com_height
+    centroidal = None
+    on = ctrl.balance.centroidal_moment
+    if on or (on is None and kind is DistributionKind.QP):
+        time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
+        inertia = centroidal_inertia(robot, solve_stance(robot, stance))
+        centroidal = centroidal_gains(inertia, time_constant)
     return ControllerSettings(
         gains=BalanceGains.per_unit_mass(
             np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
@@ -130,6 +137,7 @@ def controller_settings(
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
+        centroidal=centroidal,
     )
 
 

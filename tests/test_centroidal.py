@@ -1,0 +1,111 @@
+"""The centroidal moment (tasks/centroidal.py): its gains, the moment the balance law asks of
+the ground, and the pelvis it keeps upright."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tasks.attitude import AttitudeGains
+from tasks.balance import GRAVITY, BalanceGains
+from tasks.centroidal import (
+    centroidal_gains,
+    centroidal_inertia,
+    pendulum_time_constant,
+)
+from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.tick import balance, support
+from wbc.config.scenario import CopLimit, DistributionKind, load_scenario
+from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.runner.run import run_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def test_the_gains_put_both_poles_of_the_tilt_at_minus_one_over_two_t(robot, stance_q):
+    """I theta'' + D I theta' + K theta = 0 with D = 1/T, K = I / (4 T^2): a double pole
+    at -1/(2 T), per axis, with I the centroidal inertia's diagonal."""
+    inertia = centroidal_inertia(robot, stance_q)
+    np.testing.assert_allclose(inertia, inertia.T, atol=1e-12)
+    assert 5.0 < inertia[0, 0] < 30.0 and 5.0 < inertia[1, 1] < 30.0  # a 93 kg, 1.6 m body
+    T = 0.15
+    gains = centroidal_gains(inertia, T)
+    for axis in range(2):
+        poles = np.roots([inertia[axis, axis], gains.kd * inertia[axis, axis], gains.kp[axis]])
+        np.testing.assert_allclose(poles, -1.0 / (2.0 * T), rtol=1e-6)
+    assert pendulum_time_constant(0.85) == pytest.approx(0.5 / math.sqrt(GRAVITY / 0.85))
+    with pytest.raises(ValueError):
+        centroidal_gains(inertia, 0.0)
+
+
+def controller(robot, stance_q, T: float | None) -> DisturbanceRejectionController:
+    """The balance law alone (no stepping), with the centroidal moment of T, or without."""
+    settings = ControllerSettings(
+        gains=BalanceGains.per_unit_mass(
+            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
+        ),
+        com_height=0.85,
+        attitude=AttitudeGains(kp=10.0, kd=10.0),
+        mu=0.8,
+        damping=robot.damping,
+        cop_limit=CopLimit.SUPPORT_POLYGON,
+        cop_margin=0.01,
+        centroidal=None if T is None else centroidal_gains(centroidal_inertia(robot, stance_q), T),
+    )
+    return DisturbanceRejectionController(robot, ClosedFormDistribution(), settings, None)
+
+
+def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance_q):
+    """The pelvis pitched back 0.1 rad and rolled 0.05 rad, the body turning further back:
+    the GAF's moment about the CoM at the desired CoP is m = -K theta - D k, of the sign
+    that turns it forward, with the CoP and the vertical GAF as without the moment."""
+    T = 0.15
+    tilt = np.array([0.05, -0.1, 0.0])  # world rotation vector: roll, pitch back
+    q = stance_q.copy()
+    rotation = pin.exp3(tilt) @ pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+    q[3:7] = pin.Quaternion(rotation).coeffs()
+    k = np.array([1.0, -4.0, 0.5])  # angular momentum [N m s]
+    results = {}
+    for on in (False, True):
+        tick = controller(robot, stance_q, T if on else None)._tick
+        tick.q[:], tick.v[:] = q, 0.0
+        pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
+        tick.buffers["angular_momentum"][:] = k
+        support(tick.ctx, 0, True)
+        balance(tick.ctx, 0, 0.85)
+        b = tick.buffers
+        results[on] = (b["gaf_des"].copy(), b["cop_des"].copy(), b["moment_des"].copy())
+        com = b["com_local"].copy()
+    gains = centroidal_gains(centroidal_inertia(robot, stance_q), T)
+    gaf, cop, moment = results[True]
+    gaf_off, cop_off, moment_off = results[False]
+    np.testing.assert_array_equal(moment_off, 0.0)
+    # The pelvis' own tilt, as the kernel measures it (upright at the pelvis' yaw).
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    base = data.oMf[robot.base_frame].rotation
+    yaw = math.atan2(base[1, 0], base[0, 0])
+    theta = pin.log3(base @ pin.rpy.rpyToMatrix(0.0, 0.0, yaw).T)
+    expected = -gains.kp * theta[:2] - gains.kd * k[:2]
+    np.testing.assert_allclose(moment[:2], expected, rtol=1e-9)
+    assert moment[1] > 0.0  # back-pitched and turning back: the moment pitches it forward
+    np.testing.assert_array_equal(cop, cop_off)
+    assert gaf[2] == gaf_off[2]
+    lever = np.array([cop[0], cop[1], 0.0]) - com  # support frame: the CoP on the floor
+    realised = np.cross(lever, gaf) - np.cross(lever, gaf_off)
+    np.testing.assert_allclose(realised[:2], moment[:2], rtol=1e-9, atol=1e-9)
+
+
+def test_a_side_push_at_the_hip_leaves_the_pelvis_upright():
+    """side_push_hip_20Ns: 20 N s at the pelvis. With the QP (the moment on) the pelvis
+    stays within 3 deg of upright; with the paper's closed form (off) it rolls past 20."""
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    scenario = load_scenario(path)
+    qp = run_scenario(scenario, path.parent, None, DistributionKind.QP).summary
+    assert qp.recovered and qp.survival.max_base_tilt_deg < 3.0
+    paper = run_scenario(scenario, path.parent, None, DistributionKind.CLOSED_FORM).summary
+    assert paper.recovered and paper.survival.max_base_tilt_deg > 20.0
