@@ -97,7 +97,8 @@ def _attitude_torques(
     v: np.ndarray,
     torso_v: np.ndarray,
     heading: float,
-    kp: float,
+    kp_tilt: float,
+    kp_yaw: float,
     kd: float,
 ) -> np.ndarray:
     c, s = math.cos(heading), math.sin(heading)
@@ -113,6 +114,7 @@ def _attitude_torques(
         omega = 0.0
         for col in range(v.shape[0]):
             omega += angular_jacobian[i, col] * v[col]
+        kp = kp_yaw if i == 2 else kp_tilt
         moment[i] = -kp * error[i] - kd * omega
     torques = np.zeros(torso_v.shape[0])
     for n in range(torso_v.shape[0]):
@@ -144,4 +146,6 @@ def attitude_torques(
     Returns:
         (n_torso,) joint torques [N m].
     """
-    return _attitude_torques(rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd)
+    return _attitude_torques(
+        rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kp, gains.kd
+    )

@@ -8,6 +8,7 @@ import numpy as np
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import BalanceGains
+from tasks.posture import PostureSettings
 from wbc.config.scenario import CopLimit
 
 
@@ -25,6 +26,8 @@ class ControllerSettings:
             gives no pulling force; REALISABLE must be resolved before (runner).
         cop_margin: the support polygon is shrunk by this before limiting the CoP, so
             the desired CoP is one the distribution can realise (the QP's own margin) [m].
+        posture: the posture objective (the pelvis turned back upright in double support,
+            tasks/posture.py), or None for none.
     """
 
     gains: BalanceGains
@@ -34,3 +37,4 @@ class ControllerSettings:
     damping: np.ndarray
     cop_limit: CopLimit
     cop_margin: float = 0.0
+    posture: PostureSettings | None = None

@@ -1,4 +1,4 @@
-"""The swing leg's torques (Section III-B) and the holds of single support, compiled.
+"""The swing leg's torques (Section III-B), compiled.
 
 While a foot swings its leg leaves the supporting chain of eq. (16): its joints get their
 own gravity compensation and a task-space PD of the sole towards the swing target,
@@ -10,8 +10,8 @@ tau = J_leg^T [force; moment], in one of two forms (`SwingGains`):
   the leg, so every direction tracks with the same natural frequency and the hip-knee
   coupling no longer lifts the foot when it is pulled back.
 
-In single support nothing in eqs. (16)-(19) holds the pelvis' yaw: `pelvis_yaw_torques`
-puts a yaw PD moment on it through the stance leg.
+In single support nothing in eqs. (16)-(19) holds the pelvis' yaw: the tick puts a yaw PD
+moment on it through the stance leg (tasks/posture.py:pelvis_couple_torques).
 """
 
 from __future__ import annotations
@@ -108,48 +108,5 @@ def inertia_shaped(
     return out
 
 
-@numba.njit(cache=True)
-def pelvis_yaw_torques(
-    sole_jacobian: np.ndarray,
-    leg_v: np.ndarray,
-    base_rotation: np.ndarray,
-    base_angular_velocity_local: np.ndarray,
-    proportional: float,
-    kd: float,
-) -> np.ndarray:
-    """Stance-leg torques that put the yaw moment proportional - kd w_z on the pelvis.
-
-    With the sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole
-    Jacobian), so by virtual work the leg torques that apply the generalized base force
-    W_b are tau = -J_fl^T J_fb^-T W_b, with W_b = [0, R^T M] for the world moment
-    M = (0, 0, M_z). About the vertical only: a yaw moment is taken by the sole's
-    friction without moving the CoP, whereas pitch and roll moments would tip the foot.
-
-    Args:
-        sole_jacobian: (6, nv) world-aligned Jacobian of the stance sole (linear first).
-        leg_v: velocity indices of the stance leg's joints.
-        base_rotation: (3, 3) pelvis to world.
-        base_angular_velocity_local: (3,) pelvis angular velocity, pelvis frame (gyro).
-        proportional: -kp times the yaw error [N m]; kd [N m s/rad].
-    """
-    omega_z = 0.0
-    for j in range(3):
-        omega_z += base_rotation[2, j] * base_angular_velocity_local[j]
-    moment_z = proportional - kd * omega_z
-    wrench = np.zeros((6, 1))
-    for i in range(3):
-        wrench[3 + i, 0] = base_rotation[2, i] * moment_z  # R^T (0, 0, M_z)
-    base_columns_t = np.empty((6, 6))
-    for r in range(6):
-        for c in range(6):
-            base_columns_t[c, r] = sole_jacobian[r, c]
-    dual = solve(base_columns_t, wrench)  # J_fb^-T W_b
-    out = np.zeros(leg_v.shape[0])
-    for n in range(leg_v.shape[0]):
-        for r in range(6):
-            out[n] -= sole_jacobian[r, leg_v[n]] * dual[r, 0]
-    return out
-
-
-KERNELS = (saturation_scale, solve, inertia_shaped, pelvis_yaw_torques)
+KERNELS = (saturation_scale, solve, inertia_shaped)
 """The compiled kernels of this module (they call none elsewhere)."""

@@ -37,13 +37,15 @@ import pinocchio as pin
 from numba.experimental import structref
 
 from tasks import cop_region
-from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
+from tasks.attitude import AttitudeGains, _attitude_torques, mean_angle, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.cop_region import project_cop
+from tasks.posture import CALLEE_FILES as POSTURE_CALLEE_FILES
+from tasks.posture import PostureGains, pelvis_couple_torques, posture_gains
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings
 from tasks.support import SupportLayout
-from tasks.swing_leg import inertia_shaped, pelvis_yaw_torques, saturation_scale
+from tasks.swing_leg import inertia_shaped, saturation_scale
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.distribution.hull import hull_vertices
@@ -53,6 +55,7 @@ from wbc.model.foot_kinematics import gather_placements, joint_frames, place_fee
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.mass_matrix import symmetric_block
 from wbc.model.robot_model import RobotModel
+from wbc.model.stance import solve_stance
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m]."""
@@ -107,7 +110,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
-    "superimposed tau_bias tau_commanded tau"
+    "superimposed tau_bias tau_commanded tau foot_load"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -276,9 +279,9 @@ def posture(
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
-    kp, kd = ctx.attitude
+    kp_tilt, kp_yaw, kd = ctx.attitude[s]
     attitude = _attitude_torques(
-        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp_tilt, kp_yaw, kd
     )
     extra[:] = 0.0
     superimposed[:] = 0.0
@@ -335,20 +338,41 @@ def posture(
         if trunk_on:
             for a in ctx.torso_rows:
                 superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
-        pelvis_on, pelvis_kp, pelvis_kd = ctx.pelvis
-        if pelvis_on:
-            stance = ctx.layout_stance[s]
-            base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-            upright = np.zeros((3, 3))  # yaw only
-            upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(heading), math.cos(heading), 1.0
-            upright[1, 0], upright[0, 1] = math.sin(heading), -math.sin(heading)
-            error = _rotation_error(base_rotation, upright)
-            hold = pelvis_yaw_torques(
-                sole_jacobian(ctx, stance), ctx.leg_v[stance], base_rotation, ctx.v[3:6],
-                -pelvis_kp * error[2], pelvis_kd,
-            )  # fmt: skip
-            for n in range(hold.shape[0]):
-                extra[ctx.leg_rows[stance][n]] += hold[n]
+    # The pelvis turned upright by a couple through the supporting legs (tasks/posture.py),
+    # shared by their centre weights: about every axis in double support (the posture
+    # objective), about the vertical only while a foot swings (a tilting couple would tip
+    # the stance foot).
+    kp_tilt, kd_tilt, kp_yaw, kd_yaw = ctx.pelvis[s]
+    if kp_tilt != 0.0 or kp_yaw != 0.0:
+        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
+        upright = np.zeros((3, 3))  # R_des: upright at the support's heading
+        upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(heading), math.cos(heading), 1.0
+        upright[1, 0], upright[0, 1] = math.sin(heading), -math.sin(heading)
+        error = _rotation_error(base_rotation, upright)
+        moment = np.empty(3)  # -kp log(R R_des^T) - kd omega, world
+        for i in range(3):
+            omega = 0.0
+            for j in range(3):
+                omega += base_rotation[i, j] * ctx.v[3 + j]
+            kp, kd = (kp_yaw, kd_yaw) if i == 2 else (kp_tilt, kd_tilt)
+            moment[i] = -kp * error[i] - kd * omega
+        # Each foot's share in proportion to the normal force the distribution gave it on
+        # the last tick: every foot's CoP then moves by the same couple / f_zP, and a foot
+        # the distribution barely loads is not tipped over by it.
+        load = 0.0
+        for n in range(n_feet_s):
+            load += max(ctx.foot_load[feet[n]], 0.0)
+        for n in range(n_feet_s):
+            f = feet[n]
+            weight = (
+                max(ctx.foot_load[f], 0.0) / load if load > 0.0 else ctx.layout_centre_weights[s][f]
+            )
+            share = np.empty(3)
+            for i in range(3):
+                share[i] = weight * moment[i]
+            hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
+            for j in range(hold.shape[0]):
+                extra[ctx.leg_rows[f][j]] += hold[j]
     k, index, zero_v = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_zero_v[s]
     force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian  # row-major
     for a in range(ctx.actuated_v.shape[0]):
@@ -366,6 +390,9 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
     """Eq. (16) for the (k, 3) forces of layout s: tau_commanded = tau_bias +
     force_to_torque f + superimposed, and tau the same clipped to the effort limits."""
     force_to_torque, n_rows = ctx.force_to_torque[s], 3 * ctx.layout_k[s]  # row-major
+    ctx.foot_load[:] = 0.0
+    for n in range(ctx.layout_k[s]):
+        ctx.foot_load[ctx.point_foot[ctx.layout_points[s][n]]] += forces[n, 2]
     for a in range(ctx.tau.shape[0]):
         total = 0.0
         for r in range(n_rows):
@@ -389,6 +416,7 @@ CALLEE_FILES = tuple(
                 gaf_and_cop,
                 project_cop,
                 inertia_shaped,
+                pelvis_couple_torques,
                 hull_vertices,
                 place_feet_into,
                 frame_orientation,
@@ -396,6 +424,7 @@ CALLEE_FILES = tuple(
             )
         }
         | set(cop_region.CALLEE_FILES)
+        | set(POSTURE_CALLEE_FILES)
     )
 )
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
@@ -410,20 +439,59 @@ JOINT_VECTORS = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
-    """The context's `swing`, `trunk` and `pelvis` fields: (inertia-shaped, frequency
-    [rad/s], damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD
-    (`SwingGains`), and (on, kp, kd) of each hold (off: zeros)."""
+    """The context's `swing` and `trunk` fields: (inertia-shaped, frequency [rad/s],
+    damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD (`SwingGains`),
+    and (on, kp, kd) of the trunk hold (off: zeros)."""
     off = (False, 0.0, 0.0)
     if stepping is None:
-        return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off, "pelvis": off}
+        return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off}
     g = stepping.gains
     shaped = g.frequency is not None
     swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass)
-    holds = (("trunk", stepping.trunk), ("pelvis", stepping.pelvis))
+    trunk = stepping.trunk
     return {
         "swing": (*swing, g.kp, g.kd, g.kp_rot, g.kd_rot),
-        **{name: off if hold is None else (True, hold.kp, hold.kd) for name, hold in holds},
+        "trunk": off if trunk is None else (True, trunk.kp, trunk.kd),
     }
+
+
+def posture_acts(layout: SupportLayout) -> bool:
+    """Whether the posture objective acts in a layout: while every foot supports. With one
+    foot the balance law has put the CoP at that sole's edge (a step is needed, or the
+    other foot swings), and a tilting couple would tip it."""
+    return len(layout.feet) == len(layout.centre_weights)
+
+
+def attitude_gains(
+    layouts: tuple[SupportLayout, ...], paper: AttitudeGains, objective: PostureGains | None
+) -> np.ndarray:
+    """The context's `attitude` field, (L, 3): per layout (kp_tilt, kp_yaw, kd) of the torso
+    attitude PD [N m/rad], [N m s/rad]: the paper's, with the posture objective's tilt
+    gains where it acts."""
+    gains = np.zeros((len(layouts), 3))
+    for s, layout in enumerate(layouts):
+        gains[s] = (paper.kp, paper.kp, paper.kd)
+        if objective is not None and posture_acts(layout):
+            gains[s] = (objective.torso.kp, paper.kp, objective.torso.kd)
+    return gains
+
+
+def pelvis_gains(
+    layouts: tuple[SupportLayout, ...],
+    objective: PostureGains | None,
+    hold: AttitudeGains | None,
+) -> np.ndarray:
+    """The context's `pelvis` field, (L, 4): per layout (kp_tilt, kd_tilt, kp_yaw, kd_yaw) of
+    the couple on the pelvis [N m/rad], [N m s/rad]: the posture objective's about the
+    horizontal axes where it acts, the single-support hold's about the vertical where a
+    foot swings; zeros where the one or the other is off."""
+    gains = np.zeros((len(layouts), 4))
+    for s, layout in enumerate(layouts):
+        if objective is not None and posture_acts(layout):
+            gains[s] = (objective.pelvis.kp, objective.pelvis.kd, 0.0, 0.0)
+        elif layout.swing >= 0 and hold is not None:
+            gains[s] = (0.0, 0.0, hold.kp, hold.kd)
+    return gains
 
 
 class LayoutViews(NamedTuple):
@@ -466,6 +534,19 @@ class Tick:
             len(robot.actuated_v),
         )
         self.robot = robot
+        self.posture_gains = (
+            None
+            if settings.posture is None
+            else posture_gains(
+                robot,
+                solve_stance(robot, robot.config.nominal_stance),
+                settings.damping,
+                settings.attitude,
+                settings.posture,
+            )
+        )
+        """The posture objective's gains, derived from the pelvis modes at the robot's
+        nominal stance (tasks/posture.py), or None when it is off."""
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint
@@ -481,6 +562,7 @@ class Tick:
                 ("contact_jacobian", (3 * k, nv)),
                 ("soles", (n_feet, 3)),
                 ("yaw", (n_feet,)),
+                ("foot_load", (n_feet,)),
                 *((name, (3,)) for name in THREE_VECTORS),
                 *((name, (2,)) for name in ("cop_des", "cop_unlimited", "cop_des_world")),
                 *((name, (n_a,)) for name in JOINT_VECTORS),
@@ -529,10 +611,13 @@ class Tick:
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
-            "attitude": (float(settings.attitude.kp), float(settings.attitude.kd)),
+            "attitude": attitude_gains(layouts, settings.attitude, self.posture_gains),
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),
+            "pelvis": pelvis_gains(
+                layouts, self.posture_gains, None if stepping is None else stepping.pelvis
+            ),
             "layout_k": np.array([len(layout.points) for layout in layouts], dtype=np.int64),
             "layout_points": layout_points,
             "layout_feet": layout_feet,

@@ -150,14 +150,16 @@ def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, mar
     return f_u, gaf, cop, limited
 
 
-def attitude_torques(robot, v, heading, kp, kd) -> np.ndarray:
-    """Torso joint torques J_torso^T (-kp log(R R_des^T) - kd omega) (Section III-A)."""
+def attitude_torques(robot, v, heading, kp, kd, kp_yaw=None) -> np.ndarray:
+    """Torso joint torques J_torso^T (-kp log(R R_des^T) - kd omega) (Section III-A), with
+    kp_yaw about the vertical if given."""
     data = robot.data
     rotation = data.oMf[robot.torso_frame].rotation
     c, s = np.cos(heading), np.sin(heading)
     desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     angular = frame_jacobian(robot, robot.torso_frame)[3:]
-    moment = -kp * pin.log3(rotation @ desired.T) - kd * angular @ v
+    stiffness = np.array([kp, kp, kp if kp_yaw is None else kp_yaw])
+    moment = -stiffness * pin.log3(rotation @ desired.T) - kd * angular @ v
     torso_v = robot.actuated_v[robot.torso_joint_rows]
     return angular[:, torso_v].T @ moment
 
@@ -193,15 +195,25 @@ def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
     return j_leg.T @ inertia @ acc
 
 
-def pelvis_hold(robot, v, stance: int, heading: float, kp: float, kd: float) -> np.ndarray:
-    """Stance-leg torques -J_fl^T J_fb^-T [0, R^T M] of the pelvis yaw PD M = (0, 0, M_z)."""
+def pelvis_couple(robot, v, weights, heading: float, tilt, yaw) -> np.ndarray:
+    """(n_a,) the supporting legs' torques -J_fl^T J_fb^-T [0, R^T w_f m] of the couple
+    m = -kp log(R R_des^T) - kd omega on the pelvis, tilt (kp, kd) about the horizontal
+    axes and yaw (kp, kd) about the vertical, foot f's share w_f (weights, (F,))."""
     data = robot.data
-    jacobian = frame_jacobian(robot, robot.sole_frames[stance])
     rotation = data.oMf[robot.base_frame].rotation
     c, s = np.cos(heading), np.sin(heading)
     desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    yaw_error = pin.log3(rotation @ desired.T)[2]
-    moment = np.array([0.0, 0.0, -kp * yaw_error - kd * (rotation @ v[3:6])[2]])
-    wrench = np.concatenate([np.zeros(3), rotation.T @ moment])
-    leg_v = robot.actuated_v[robot.leg_rows[stance]]
-    return -jacobian[:, leg_v].T @ np.linalg.solve(jacobian[:, :6].T, wrench)
+    kp = np.array([tilt[0], tilt[0], yaw[0]])
+    kd = np.array([tilt[1], tilt[1], yaw[1]])
+    moment = -kp * pin.log3(rotation @ desired.T) - kd * (rotation @ v[3:6])
+    out = np.zeros(len(robot.actuated_v))
+    for foot, weight in enumerate(weights):
+        if weight == 0.0:
+            continue
+        jacobian = frame_jacobian(robot, robot.sole_frames[foot])
+        wrench = np.concatenate([np.zeros(3), rotation.T @ (weight * moment)])
+        leg_v = robot.actuated_v[robot.leg_rows[foot]]
+        out[robot.leg_rows[foot]] = -jacobian[:, leg_v].T @ np.linalg.solve(
+            jacobian[:, :6].T, wrench
+        )
+    return out

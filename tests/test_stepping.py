@@ -16,7 +16,6 @@ import pytest
 import references as ref
 from stepping_settings import stepping_settings
 
-from tasks.attitude import rotation_vector
 from tasks.balance import GRAVITY
 from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SwingState, SwingTarget
@@ -31,7 +30,7 @@ from tasks.swing import (
     swing_height_in_time,
     touchdown_point,
 )
-from tasks.swing_leg import pelvis_yaw_torques, saturation_scale
+from tasks.swing_leg import saturation_scale
 from wbc.config.robot import load_robot
 from wbc.plant.mujoco_plant import MujocoPlant
 
@@ -462,32 +461,6 @@ def test_saturation_scale_keeps_every_joint_within_its_limit():
     assert scale == pytest.approx(0.5)
     assert np.all(np.abs(base + scale * extra) <= limit + 1e-9)
     assert saturation_scale(base, 0.1 * extra, np.full(3, limit)) == 1.0
-
-
-def pelvis_hold(jacobian, leg_v, rotation, gyro, kp, kd):
-    """The pelvis hold towards upright at yaw 0, as the tick calls it."""
-    error = rotation_vector(np.ascontiguousarray(rotation))
-    return pelvis_yaw_torques(jacobian, leg_v, rotation, gyro, -kp * error[2], kd)
-
-
-def test_pelvis_hold_is_a_yaw_moment_by_virtual_work():
-    rng = np.random.default_rng(3)
-    jacobian = rng.normal(size=(6, 12))
-    leg_v = np.arange(6, 12)
-    yawed = np.array([[np.cos(0.2), -np.sin(0.2), 0], [np.sin(0.2), np.cos(0.2), 0], [0, 0, 1]])
-    tau = pelvis_hold(jacobian, leg_v, yawed, np.zeros(3), 150.0, 0.0)
-    qdot = rng.normal(size=6)
-    base_twist = -np.linalg.solve(jacobian[:, :6], jacobian[:, leg_v] @ qdot)
-    moment = np.array([0.0, 0.0, -150.0 * 0.2])
-    assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
-    # The damping acts on the world yaw rate of the pelvis (its gyro rate rotated).
-    gyro = rng.normal(size=3)
-    tau = pelvis_hold(jacobian, leg_v, yawed, gyro, 150.0, 12.0)
-    moment = np.array([0.0, 0.0, -150.0 * 0.2 - 12.0 * (yawed @ gyro)[2]])
-    assert tau @ qdot == pytest.approx((yawed.T @ moment) @ base_twist[3:], rel=1e-9)
-    # Pitch errors give no moment: they would tip the stance foot.
-    pitched = np.array([[np.cos(0.2), 0, np.sin(0.2)], [0, 1, 0], [-np.sin(0.2), 0, np.cos(0.2)]])
-    assert np.allclose(pelvis_hold(jacobian, leg_v, pitched, np.zeros(3), 150.0, 0.0), 0)
 
 
 # --- MuJoCo: legs touching -----------------------------------------------------------------

@@ -17,6 +17,7 @@ from stepping_settings import stepping_settings
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.posture import PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
 from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
@@ -27,7 +28,13 @@ PLAIN = SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0)
 SHAPED = SwingGains(kp=0.0, kd=0.0, kp_rot=0.0, kd_rot=0.0, frequency=25.0, max_mass=12.0)
 
 
-def make_controller(robot, closed_form: bool, gains: SwingGains = SHAPED, margin: float = 0.01):
+def make_controller(
+    robot,
+    closed_form: bool,
+    gains: SwingGains = SHAPED,
+    margin: float = 0.01,
+    posture: PostureSettings | None = None,
+):
     settings = ControllerSettings(
         gains=BalanceGains.per_unit_mass(
             np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
@@ -38,6 +45,7 @@ def make_controller(robot, closed_form: bool, gains: SwingGains = SHAPED, margin
         damping=robot.damping,
         cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE if closed_form else CopLimit.SUPPORT_POLYGON,
         cop_margin=0.0 if closed_form else margin,
+        posture=posture,
     )
     stepping = stepping_settings(
         gains=gains,
@@ -156,9 +164,12 @@ def swing_target(robot, foot: int, rng) -> SwingTarget:
 
 @pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
 def test_posture_and_map_are_the_reference(robot, stance_q, gains):
-    """Attitude PD, swing PD with its gravity and saturation, pelvis and trunk holds, and
-    eq. (16)'s map with the swing leg's columns zeroed, in every layout."""
-    controller = make_controller(robot, False, gains)
+    """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
+    objective in double support, the yaw hold in single support, shared by the last tick's
+    loads), the trunk hold, and eq. (16)'s map with the swing leg's columns zeroed, in
+    every layout."""
+    controller = make_controller(robot, False, gains, posture=PostureSettings(0.5))
+    objective = controller._tick.posture_gains
     tick, rng = controller._tick, np.random.default_rng(3)
     n_a = len(robot.actuated_v)
     torso = robot.torso_joint_rows
@@ -175,13 +186,29 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             target = swing_target(robot, max(layout.swing, 0), rng)
             tick.dynamics_pass(mass_matrix=True)
             joint_q, joint_v = q[robot.actuated_q], v[robot.actuated_v]
+            loads = np.maximum(tick.buffers["foot_load"], 0.0)[layout.feet]
+            weights = np.zeros(len(robot.foot_names))
+            weights[layout.feet] = loads / loads.sum() if loads.sum() > 0 else 1 / len(loads)
             posture(
                 tick.ctx, s, target.position, target.velocity, target.acceleration,
                 target.rotation, joint_q, joint_v,
             )  # fmt: skip
             b = tick.buffers
             extra = np.zeros(n_a)
-            extra[torso] = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
+            both = len(layout.feet) == len(robot.foot_names)
+            if both:
+                torso_gains = (objective.torso.kp, objective.torso.kd, 10.0)
+                extra += ref.pelvis_couple(
+                    robot,
+                    v,
+                    weights,
+                    heading,
+                    (objective.pelvis.kp, objective.pelvis.kd),
+                    (0.0, 0.0),
+                )
+            else:
+                torso_gains = (10.0, 10.0)
+            extra[torso] = ref.attitude_torques(robot, v, heading, *torso_gains)
             superimposed = np.zeros(n_a)
             if layout.swing >= 0:
                 swings += 1
@@ -199,8 +226,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 ]
                 scale = min([1.0, *(max(x, 0.0) for x in bounds)])
                 extra[rows] = gravity[leg_v] + extra[rows] + scale * pd
-                stance_rows = robot.leg_rows[layout.stance]
-                extra[stance_rows] += ref.pelvis_hold(robot, v, layout.stance, heading, 150.0, 12.0)
+                extra += ref.pelvis_couple(robot, v, weights, heading, (0.0, 0.0), (150.0, 12.0))
                 superimposed[torso] = -300.0 * joint_q[torso] - 20.0 * joint_v[torso]
             np.testing.assert_allclose(b["extra"], extra, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(b["superimposed"], superimposed, atol=1e-12)

@@ -92,6 +92,20 @@ class AttitudeConfig(Frozen):
     """[N m s/rad]"""
 
 
+class PostureConfig(Frozen):
+    """The posture objective: a couple on the pelvis through the supporting legs turns the
+    floating base back upright in double support, in the null space of the balance task
+    (docs/equations.md, "Posture")."""
+
+    enabled: bool = True
+    """Off: nothing but the joint damping acts on the pelvis' attitude in double support,
+    and a push leaves it tilted (24 deg after `side_push_hip_20Ns`)."""
+    time_constant: float = Field(0.5, gt=0.0, le=10.0)
+    """Every tilt mode of pelvis and torso decays at least as e^(-t / time_constant) [s]
+    (tasks/posture.py); 0.5 s is the slow pole of the horizontal CoM law at the paper's
+    gains (0.48 s), so the posture does not outrun the balance it rides on."""
+
+
 class SteppingConfig(Frozen):
     """Stepping controller (III-B) and trigger (III-C); forces as fractions of the weight."""
 
@@ -255,6 +269,7 @@ class ControllerConfig(Frozen):
     qp: QPConfig = QPConfig()
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()
+    posture: PostureConfig = PostureConfig()
     stepping: SteppingConfig = SteppingConfig()
     damping: dict[str, Damping] = Field(default_factory=dict)
     """Override D of eq. (10) per joint group of the robot config [N m s/rad]."""

@@ -20,6 +20,7 @@ from tqdm import tqdm
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
+from tasks.posture import PostureSettings
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
@@ -130,6 +131,9 @@ def controller_settings(
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
+        posture=PostureSettings(time_constant=ctrl.posture.time_constant)
+        if ctrl.posture.enabled
+        else None,
     )
 
 
