@@ -6,7 +6,7 @@ description: >
   capture: the rear foot, kept 0.2 m on its own side, would land beside the capture
   point. The step gate keeps the rear foot because the front foot's step is the one that
   captures: one step.
-duration: 3.0
+duration: 4.0
 stance:
   left_foot: [0.0, 0.09, 0.0]
   right_foot: [0.10, -0.09, 0.0]

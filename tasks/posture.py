@@ -1,25 +1,32 @@
-"""The posture objective: the floating base (pelvis) turned back upright, in the null
-space of the balance task (docs/equations.md, "Posture").
+"""The posture objective: the floating base (pelvis) and the torso turned back upright,
+in the null space of the balance task (docs/equations.md, "Posture").
 
 Eqs. (16)-(19) leave the pelvis' attitude free: with both soles fixed and the CoM on its
 target, the pelvis can still turn (the hips and the torso joints take it), and the
-gravity-compensated torques of eq. (16) do no work along that motion. The objective is a
-pure couple on the pelvis, m = -kp log(R R_des^T) - kd omega (world), put on it by the
-supporting legs through virtual work with their soles fixed, about the horizontal axes
-only (a yaw couple would turn the feet on the floor). A couple carried down the
-legs reaches the floor as a couple: the GAF is unchanged, and so is what the
-distribution is asked for; only the CoP moves, by the couple over the normal force.
+gravity-compensated torques of eq. (16) do no work along that motion. The paper's attitude
+PD acts on the torso through the torso joints, so on pelvis and torso tilting as one its
+moment and its reaction cancel: after a push that tilt stays.
 
-The torso tilts back through the paper's attitude PD on the torso joints, whose reaction on
-the pelvis the couple takes; while the objective acts, the PD's tilt stiffness is raised to
-what the same time constant needs. Both stiffnesses follow from the bodies' tilt modes at
-the nominal stance (`tilt_modes`): their inertia and the damping D of eq. (10) puts on them,
-from which `tilt_gains` sets kp for the chosen time constant.
+In double support the objective is a spring and damper on the tilts of pelvis and torso,
+theta = (theta_pelvis, theta_torso) per horizontal axis: the generalized force
+Q = -K theta - C theta'. The torso joints carry Q_torso (a moment on the torso, its
+reaction on the pelvis); the supporting legs carry Q_pelvis + Q_torso as a pure couple on
+the pelvis, by virtual work with their soles fixed (`pelvis_couple_torques`). A couple
+carried down the legs reaches the floor as a couple: the GAF and the distribution's
+request are unchanged; only the CoP moves, by the couple over the normal force.
+
+K and C follow from the tilts' inertia M and the damping D of eq. (10) on them at the
+nominal stance (`tilt_model`) and a time constant T (`posture_gains`): C the least
+damping, positive semi-definite, that makes D + C >= 2 M / T, and K = (D + C)/T - M/T^2.
+Then with s = z - 1/T the closed loop M z^2 + (D + C - 2 M/T) z + (K - (D + C)/T + M/T^2)
+has a positive semi-definite damping and zero stiffness: every tilt mode decays at least
+as e^(-t/T). K and C are symmetric and positive definite, so the objective is passive.
 """
 
 from __future__ import annotations
 
 import inspect
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -28,7 +35,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import AttitudeGains
+from tasks.attitude import rotation_vector
 from tasks.swing_leg import solve
 from wbc import kernel_cache
 from wbc.model.robot_model import RobotModel
@@ -39,21 +46,22 @@ class PostureSettings:
     """The posture objective's one number.
 
     Attributes:
-        time_constant: the slowest tilt of the pelvis and of the torso decays as
+        time_constant: every tilt mode of pelvis and torso decays at least as
             e^(-t / time_constant) [s].
     """
 
     time_constant: float
 
 
-class TiltModes(NamedTuple):
-    """A body's rotation about the world x and y axes (its tilt) with both soles fixed, the
-    CoM held and some other motion held, each the least-kinetic-energy motion of the rest
-    of the robot for a unit rate of the body.
+class TiltModel(NamedTuple):
+    """The tilts of pelvis and torso about the world x and y axes (index 0, 1) with both
+    soles fixed and the CoM held, the rest of the robot moving with the least kinetic
+    energy; per axis a 2 x 2 block over (pelvis, torso).
 
     Attributes:
-        inertia: (2,) the motion's kinetic energy x 2 per (rad/s)^2 [kg m^2].
-        damping: (2,) the power D of eq. (10) takes from it per (rad/s)^2 [N m s/rad].
+        inertia: (2, 2, 2) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
+        damping: (2, 2, 2) D of eq. (10) on the tilts: its power = theta'^T D theta'
+            [N m s/rad].
     """
 
     inertia: np.ndarray
@@ -61,29 +69,24 @@ class TiltModes(NamedTuple):
 
 
 class PostureGains(NamedTuple):
-    """The posture objective's tilt gains.
+    """The objective's generalized spring and damper, Q = -K theta - C theta', per axis of
+    the support's heading frame (index 0, 1) over (pelvis, torso).
 
     Attributes:
-        pelvis: the couple on the pelvis through the supporting legs.
-        torso: the torso attitude PD's tilt gains while the objective acts (never below
-            the paper's: kp is the larger of the two).
+        stiffness: (2, 2, 2) K [N m/rad].
+        damping: (2, 2, 2) C [N m s/rad].
     """
 
-    pelvis: AttitudeGains
-    torso: AttitudeGains
+    stiffness: np.ndarray
+    damping: np.ndarray
 
 
-def tilt_modes(
-    robot: RobotModel, q: np.ndarray, damping: np.ndarray, body: int, held: np.ndarray
-) -> TiltModes:
-    """The tilt modes of frame `body` at configuration q, with both soles on the floor, the
-    CoM fixed and the velocities `held` @ v zero.
+def tilt_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> TiltModel:
+    """The `TiltModel` at configuration q.
 
     Args:
         q: (nq,) pinocchio configuration, e.g. the nominal stance.
         damping: (n_a,) the diagonal of D in eq. (10) [N m s/rad].
-        body: pinocchio frame index (the pelvis or the torso).
-        held: (r, nv) rows of what else stays still (`torso_locked`, `frame_held`).
     """
     model = robot.model
     data = model.createData()
@@ -96,85 +99,86 @@ def tilt_modes(
         [
             *(pin.getFrameJacobian(model, data, sole, world) for sole in robot.sole_frames),
             pin.jacobianCenterOfMass(model, data, q),
-            held,
         ]
     )
     _, singular, rows = np.linalg.svd(constraints)
     basis = rows[np.count_nonzero(singular > 1e-9 * singular[0]) :].T  # motions keeping them
-    tilt_rate = pin.getFrameJacobian(model, data, body, world)[3:5] @ basis
+    bodies = (robot.base_frame, robot.torso_frame)
+    rates = [pin.getFrameJacobian(model, data, body, world)[3:] for body in bodies]
+    tilt_rate = np.vstack([rates[b][axis] for axis in range(2) for b in range(2)]) @ basis
     inverse_inertia = np.linalg.inv(basis.T @ mass @ basis)
     inertia = np.linalg.inv(tilt_rate @ inverse_inertia @ tilt_rate.T)
-    modes = basis @ inverse_inertia @ tilt_rate.T @ inertia  # (nv, 2): unit tilt rate each
+    modes = basis @ inverse_inertia @ tilt_rate.T @ inertia  # (nv, 4): unit tilt rate each
     joint_damping = np.zeros(robot.nv)
     joint_damping[robot.actuated_v] = damping
-    return TiltModes(
-        inertia=np.diag(inertia).copy(),
-        damping=np.einsum("ia,i,ia->a", modes, joint_damping, modes),
+    tilt_damping = modes.T @ (joint_damping[:, None] * modes)
+    blocks = [slice(0, 2), slice(2, 4)]
+    return TiltModel(
+        inertia=np.array([inertia[a, a] for a in blocks]),
+        damping=np.array([tilt_damping[a, a] for a in blocks]),
     )
 
 
-def torso_locked(robot: RobotModel) -> np.ndarray:
-    """(n_torso, nv) rows of the torso joints' velocities: pelvis and torso turn as one."""
-    rows = np.zeros((len(robot.torso_joint_rows), robot.nv))
-    rows[np.arange(len(rows)), robot.actuated_v[robot.torso_joint_rows]] = 1.0
-    return rows
+def posture_gains(model: TiltModel, time_constant: float) -> PostureGains:
+    """K and C that make every tilt mode decay at least as e^(-t / time_constant) (module
+    docstring): C = the positive part of 2 M / T - D, K = (D + C) / T - M / T^2."""
+    T = time_constant
+    stiffness, damping = np.empty((2, 2, 2)), np.empty((2, 2, 2))
+    for axis in range(2):
+        inertia, joint = model.inertia[axis], model.damping[axis]
+        values, vectors = np.linalg.eigh(2.0 * inertia / T - joint)
+        damping[axis] = vectors @ np.diag(np.maximum(values, 0.0)) @ vectors.T
+        stiffness[axis] = (joint + damping[axis]) / T - inertia / T**2
+    return PostureGains(stiffness=stiffness, damping=damping)
 
 
-def frame_held(robot: RobotModel, q: np.ndarray, frame: int) -> np.ndarray:
-    """(3, nv) rows of a frame's world angular velocity at configuration q."""
-    data = robot.model.createData()
-    pin.computeJointJacobians(robot.model, data, q)
-    pin.updateFramePlacements(robot.model, data)
-    world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    return pin.getFrameJacobian(robot.model, data, frame, world)[3:]
-
-
-def tilt_gains(modes: TiltModes, time_constant: float, kd: float = 0.0) -> AttitudeGains:
-    """The least stiffness and damping added to `kd` that make every tilt mode decay at
-    least as fast as e^(-t / time_constant).
-
-    A mode I th'' + c th' + kp th = 0, c = d + kd with d from eq. (10) and kd a PD's, has
-    both poles' real parts at or below -1/T when, with s = z - 1/T, both coefficients of
-    I z^2 + (c - 2 I/T) z + (kp - c/T + I/T^2) are non-negative (Routh): c >= 2 I/T and
-    kp >= c/T - I/T^2. The damping added is the least that meets the first on each axis,
-    kp the least that then meets the second; a mode with c = 2 I/T is critically damped
-    at -1/T, one with more damping has its slower pole there.
-    """
-    inertia, T = modes.inertia, time_constant
-    damping = modes.damping + kd
-    added = float(np.max(np.maximum(2.0 * inertia / T - damping, 0.0)))
-    kp = float(np.max((damping + added) / T - inertia / T**2))
-    return AttitudeGains(kp=kp, kd=kd + added)
-
-
-def posture_gains(
-    robot: RobotModel,
-    q: np.ndarray,
+@numba.njit(cache=True)
+def posture_moments(
+    base_rotation: np.ndarray,
+    base_omega: np.ndarray,
+    torso_rotation: np.ndarray,
+    torso_omega: np.ndarray,
+    heading: float,
+    stiffness: np.ndarray,
     damping: np.ndarray,
-    attitude: AttitudeGains,
-    settings: PostureSettings,
-) -> PostureGains:
-    """The posture objective's gains from the tilt modes at configuration q.
-
-    The torso attitude PD acts through the torso joints, so on pelvis and torso turning as
-    one its moment and its reaction cancel: that mode (the torso joints locked) has only
-    the couple, which sets the pelvis' gains. The torso turning on a held pelvis (the
-    couple holds it) has the attitude PD, whose kd adds to D.
+) -> tuple[np.ndarray, np.ndarray]:
+    """The objective's moments (world) on the pelvis through the legs and on the torso
+    through the torso joints: Q = -K theta - C theta' in the heading frame, the torso's
+    Q_torso, the pelvis' Q_pelvis + Q_torso (module docstring).
 
     Args:
-        q: (nq,) the robot's nominal stance.
-        damping: (n_a,) D of eq. (10) [N m s/rad].
-        attitude: the paper's torso attitude PD (its kd damps the torso's tilt).
+        base_rotation, torso_rotation: (3, 3) body to world.
+        base_omega, torso_omega: (3,) world angular velocities [rad/s].
+        heading: the support's yaw; upright is the rotation by it about z [rad].
+        stiffness, damping: (2, 2, 2) K, C (`PostureGains`).
     """
-    pelvis, torso = robot.base_frame, robot.torso_frame
-    T = settings.time_constant
-    together = tilt_modes(robot, q, damping, pelvis, torso_locked(robot))
-    on_pelvis = tilt_modes(robot, q, damping, torso, frame_held(robot, q, pelvis))
-    torso_gains = tilt_gains(on_pelvis, T, attitude.kd)
-    return PostureGains(
-        pelvis=tilt_gains(together, T),
-        torso=AttitudeGains(kp=max(torso_gains.kp, attitude.kp), kd=torso_gains.kd),
-    )
+    c, s = math.cos(heading), math.sin(heading)
+    theta, rate = np.empty((2, 2)), np.empty((2, 2))  # [axis, body], heading frame
+    for b in range(2):
+        rotation = base_rotation if b == 0 else torso_rotation
+        omega = base_omega if b == 0 else torso_omega
+        error_rotation = np.empty((3, 3))  # R R_des^T
+        for i in range(3):
+            error_rotation[i, 0] = rotation[i, 0] * c - rotation[i, 1] * s
+            error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
+            error_rotation[i, 2] = rotation[i, 2]
+        error = rotation_vector(error_rotation)
+        theta[0, b], theta[1, b] = c * error[0] + s * error[1], -s * error[0] + c * error[1]
+        rate[0, b], rate[1, b] = c * omega[0] + s * omega[1], -s * omega[0] + c * omega[1]
+    local = np.zeros((2, 2))  # [body, axis] the moments, heading frame
+    for axis in range(2):
+        force = np.empty(2)
+        for i in range(2):
+            force[i] = 0.0
+            for j in range(2):
+                force[i] -= stiffness[axis, i, j] * theta[axis, j]
+                force[i] += -damping[axis, i, j] * rate[axis, j]
+        local[0, axis] = force[0] + force[1]
+        local[1, axis] = force[1]
+    pelvis, torso = np.zeros(3), np.zeros(3)
+    pelvis[0], pelvis[1] = c * local[0, 0] - s * local[0, 1], s * local[0, 0] + c * local[0, 1]
+    torso[0], torso[1] = c * local[1, 0] - s * local[1, 1], s * local[1, 0] + c * local[1, 1]
+    return pelvis, torso
 
 
 @numba.njit(cache=True)
@@ -214,10 +218,12 @@ def pelvis_couple_torques(
     return out
 
 
-KERNELS = (pelvis_couple_torques,)
+KERNELS = (posture_moments, pelvis_couple_torques)
 """The compiled kernels of this module."""
 
-CALLEE_FILES = (Path(inspect.getfile(solve.py_func)).resolve(),)
+CALLEE_FILES = tuple(
+    sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
+)
 """Source files of the kernels elsewhere that `KERNELS` call."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

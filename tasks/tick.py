@@ -10,8 +10,9 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    CoP region (the step gate). Called again with kinematics=False when the decisions
    change the support within the tick.
 2. `balance(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region; then
-   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the swing leg's PD with its
-   gravity and the pelvis and trunk holds (III-B) when layout s has a swing foot, and
+   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the posture objective when
+   every foot supports (tasks/posture.py), the swing leg's PD with its gravity and the
+   pelvis and trunk holds (III-B) when layout s has a swing foot, and
    eq. (16)'s map -J_S^T (the swing leg's columns zeroed) with its bias and the damping
    of eq. (10). In single support the swing target, computed between the two, needs
    the desired CoP of the first.
@@ -41,7 +42,13 @@ from tasks.attitude import AttitudeGains, _attitude_torques, mean_angle, rotatio
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.cop_region import project_cop
 from tasks.posture import CALLEE_FILES as POSTURE_CALLEE_FILES
-from tasks.posture import PostureGains, pelvis_couple_torques, posture_gains
+from tasks.posture import (
+    PostureGains,
+    pelvis_couple_torques,
+    posture_gains,
+    posture_moments,
+    tilt_model,
+)
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings
 from tasks.support import SupportLayout
@@ -81,9 +88,11 @@ class TickContext(KernelContext):
       joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
       `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
     - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
-      (kp, kd); `closed_form_region`, `cop_margin` [m]; `swing` (inertia-shaped flag,
-      frequency, damping ratio, max mass, kp, kd, kp_rot, kd_rot); `trunk`, `pelvis`
-      ((on, kp, kd) each, 0 for off).
+      (L, 4) per layout (kp_tilt, kd_tilt, kp_yaw, kd_yaw); `closed_form_region`,
+      `cop_margin` [m]; `swing` (inertia-shaped flag, frequency, damping ratio, max mass,
+      kp, kd, kp_rot, kd_rot); `trunk` (on, kp, kd); `pelvis` (L, 2) the yaw hold's
+      (kp, kd) per layout; the posture objective's `posture_acts` (L,),
+      `posture_stiffness`, `posture_damping` (2, 2, 2) (`posture_fields`).
     - layouts (tasks/support.py), one row each, padded to K points: `layout_k` (L,) their
       point counts, `layout_points` (L, K) the points' rows, `layout_feet` (L, F) the
       supporting feet (-1 beyond them), `layout_centre_weights` (L, F), `layout_zero_v`
@@ -95,7 +104,8 @@ class TickContext(KernelContext):
       (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
       `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
       `cop_des_world` (2,); `extra` (inside eq. 16's bias), `superimposed` (after it),
-      `tau_bias`, `tau_commanded`, `tau` (n_a,).
+      `tau_bias`, `tau_commanded`, `tau` (n_a,); `foot_load` (F,) each foot's normal
+      force in the last `torques` (the shares of the couple on the pelvis).
     """
 
     __slots__ = ()
@@ -110,7 +120,8 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
-    "superimposed tau_bias tau_commanded tau foot_load"
+    "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
+    "posture_damping"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -253,13 +264,24 @@ def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    """(3, 3) rotation by yaw about world z."""
+    out = np.zeros((3, 3))
+    out[0, 0], out[1, 1], out[2, 2] = math.cos(yaw), math.cos(yaw), 1.0
+    out[1, 0], out[0, 1] = math.sin(yaw), -math.sin(yaw)
+    return out
+
+
+@numba.njit(cache=True)
 def posture(
     ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
 ):
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
 
     - the torso attitude PD towards the support's heading (the circular mean of the
-      supporting soles' yaws), into `extra`;
+      supporting soles' yaws), into `extra`; where every foot supports, the posture
+      objective's moments on the torso (in the PD's stead about the horizontal axes) and
+      on the pelvis, the latter through the legs, shared by the last tick's loads;
     - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
       rotation (3, 3), world) and its gravity; the trunk hold (torso
       joints to zero) into `superimposed`, added after the distribution so the QP does
@@ -279,10 +301,24 @@ def posture(
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
-    kp_tilt, kp_yaw, kd = ctx.attitude[s]
+    acts = ctx.posture_acts[s]
+    pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
+    if acts:  # the posture objective (tasks/posture.py): K, C on the tilts
+        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
+        base_omega, torso_omega = np.zeros(3), np.zeros(3)
+        for i in range(3):
+            for j in range(3):
+                base_omega[i] += base_rotation[i, j] * ctx.v[3 + j]
+            for col in range(ctx.v.shape[0]):
+                torso_omega[i] += torso_jacobian[i, col] * ctx.v[col]
+        pelvis_moment, torso_moment = posture_moments(
+            base_rotation, base_omega, torso_rotation, torso_omega, heading,
+            ctx.posture_stiffness, ctx.posture_damping,
+        )  # fmt: skip
     attitude = _attitude_torques(
-        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp_tilt, kp_yaw, kd
-    )
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, ctx.attitude[s],
+        torso_moment,
+    )  # fmt: skip
     extra[:] = 0.0
     superimposed[:] = 0.0
     for n in range(ctx.torso_rows.shape[0]):
@@ -338,24 +374,18 @@ def posture(
         if trunk_on:
             for a in ctx.torso_rows:
                 superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
-    # The pelvis turned upright by a couple through the supporting legs (tasks/posture.py),
-    # shared by their centre weights: about every axis in double support (the posture
-    # objective), about the vertical only while a foot swings (a tilting couple would tip
-    # the stance foot).
-    kp_tilt, kd_tilt, kp_yaw, kd_yaw = ctx.pelvis[s]
-    if kp_tilt != 0.0 or kp_yaw != 0.0:
+    # The couple on the pelvis through the supporting legs (tasks/posture.py): the
+    # objective's in double support, the yaw hold's while a foot swings (about the
+    # vertical only: a tilting couple would tip the stance foot).
+    kp_yaw, kd_yaw = ctx.pelvis[s]
+    if acts or kp_yaw != 0.0:
         base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-        upright = np.zeros((3, 3))  # R_des: upright at the support's heading
-        upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(heading), math.cos(heading), 1.0
-        upright[1, 0], upright[0, 1] = math.sin(heading), -math.sin(heading)
-        error = _rotation_error(base_rotation, upright)
-        moment = np.empty(3)  # -kp log(R R_des^T) - kd omega, world
-        for i in range(3):
-            omega = 0.0
+        if not acts:
+            yaw_error = _rotation_error(base_rotation, _yaw_rotation(heading))[2]
+            yaw_rate = 0.0
             for j in range(3):
-                omega += base_rotation[i, j] * ctx.v[3 + j]
-            kp, kd = (kp_yaw, kd_yaw) if i == 2 else (kp_tilt, kd_tilt)
-            moment[i] = -kp * error[i] - kd * omega
+                yaw_rate += base_rotation[2, j] * ctx.v[3 + j]
+            pelvis_moment[2] = -kp_yaw * yaw_error - kd_yaw * yaw_rate
         # Each foot's share in proportion to the normal force the distribution gave it on
         # the last tick: every foot's CoP then moves by the same couple / f_zP, and a foot
         # the distribution barely loads is not tipped over by it.
@@ -369,7 +399,7 @@ def posture(
             )
             share = np.empty(3)
             for i in range(3):
-                share[i] = weight * moment[i]
+                share[i] = weight * pelvis_moment[i]
             hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
             for j in range(hold.shape[0]):
                 extra[ctx.leg_rows[f][j]] += hold[j]
@@ -403,7 +433,7 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
         ctx.tau[a] = min(max(commanded, -limit), limit)
 
 
-KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error)
+KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error, _yaw_rotation)
 KERNELS += (posture, torques)
 """The compiled kernels of this module."""
 
@@ -417,6 +447,7 @@ CALLEE_FILES = tuple(
                 project_cop,
                 inertia_shaped,
                 pelvis_couple_torques,
+                posture_moments,
                 hull_vertices,
                 place_feet_into,
                 frame_orientation,
@@ -462,36 +493,38 @@ def posture_acts(layout: SupportLayout) -> bool:
     return len(layout.feet) == len(layout.centre_weights)
 
 
-def attitude_gains(
-    layouts: tuple[SupportLayout, ...], paper: AttitudeGains, objective: PostureGains | None
-) -> np.ndarray:
-    """The context's `attitude` field, (L, 3): per layout (kp_tilt, kp_yaw, kd) of the torso
-    attitude PD [N m/rad], [N m s/rad]: the paper's, with the posture objective's tilt
-    gains where it acts."""
-    gains = np.zeros((len(layouts), 3))
-    for s, layout in enumerate(layouts):
-        gains[s] = (paper.kp, paper.kp, paper.kd)
-        if objective is not None and posture_acts(layout):
-            gains[s] = (objective.torso.kp, paper.kp, objective.torso.kd)
-    return gains
-
-
-def pelvis_gains(
+def posture_fields(
     layouts: tuple[SupportLayout, ...],
+    paper: AttitudeGains,
     objective: PostureGains | None,
     hold: AttitudeGains | None,
-) -> np.ndarray:
-    """The context's `pelvis` field, (L, 4): per layout (kp_tilt, kd_tilt, kp_yaw, kd_yaw) of
-    the couple on the pelvis [N m/rad], [N m s/rad]: the posture objective's about the
-    horizontal axes where it acts, the single-support hold's about the vertical where a
-    foot swings; zeros where the one or the other is off."""
-    gains = np.zeros((len(layouts), 4))
+) -> dict[str, np.ndarray]:
+    """The context's `attitude` (L, 4), `pelvis` (L, 2), `posture_acts` (L,),
+    `posture_stiffness` and `posture_damping` (2, 2, 2) fields.
+
+    Per layout, the torso attitude PD's (kp_tilt, kd_tilt, kp_yaw, kd_yaw) [N m/rad],
+    [N m s/rad]: the paper's, with no tilt gains where the posture objective acts (its K and
+    C hold the torso's tilt there); the yaw hold's (kp, kd) on the pelvis where a foot swings
+    (zeros elsewhere or when `hold` is None); whether the objective acts; and its K, C
+    (zeros when `objective` is None).
+    """
+    attitude = np.tile([paper.kp, paper.kd, paper.kp, paper.kd], (len(layouts), 1))
+    pelvis = np.zeros((len(layouts), 2))
+    acts = np.zeros(len(layouts), dtype=np.bool_)
     for s, layout in enumerate(layouts):
         if objective is not None and posture_acts(layout):
-            gains[s] = (objective.pelvis.kp, objective.pelvis.kd, 0.0, 0.0)
+            acts[s] = True
+            attitude[s, :2] = 0.0
         elif layout.swing >= 0 and hold is not None:
-            gains[s] = (0.0, 0.0, hold.kp, hold.kd)
-    return gains
+            pelvis[s] = (hold.kp, hold.kd)
+    off = np.zeros((2, 2, 2))
+    return {
+        "attitude": attitude,
+        "pelvis": pelvis,
+        "posture_acts": acts,
+        "posture_stiffness": off if objective is None else objective.stiffness,
+        "posture_damping": off if objective is None else objective.damping,
+    }
 
 
 class LayoutViews(NamedTuple):
@@ -538,15 +571,14 @@ class Tick:
             None
             if settings.posture is None
             else posture_gains(
-                robot,
-                solve_stance(robot, robot.config.nominal_stance),
-                settings.damping,
-                settings.attitude,
-                settings.posture,
+                tilt_model(
+                    robot, solve_stance(robot, robot.config.nominal_stance), settings.damping
+                ),
+                settings.posture.time_constant,
             )
         )
-        """The posture objective's gains, derived from the pelvis modes at the robot's
-        nominal stance (tasks/posture.py), or None when it is off."""
+        """The posture objective's K and C, from the tilts at the robot's nominal stance
+        (tasks/posture.py), or None when it is off."""
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint
@@ -611,12 +643,14 @@ class Tick:
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
-            "attitude": attitude_gains(layouts, settings.attitude, self.posture_gains),
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),
-            "pelvis": pelvis_gains(
-                layouts, self.posture_gains, None if stepping is None else stepping.pelvis
+            **posture_fields(
+                layouts,
+                settings.attitude,
+                self.posture_gains,
+                None if stepping is None else stepping.pelvis,
             ),
             "layout_k": np.array([len(layout.points) for layout in layouts], dtype=np.int64),
             "layout_points": layout_points,

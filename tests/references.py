@@ -150,18 +150,38 @@ def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, mar
     return f_u, gaf, cop, limited
 
 
-def attitude_torques(robot, v, heading, kp, kd, kp_yaw=None) -> np.ndarray:
-    """Torso joint torques J_torso^T (-kp log(R R_des^T) - kd omega) (Section III-A), with
-    kp_yaw about the vertical if given."""
-    data = robot.data
-    rotation = data.oMf[robot.torso_frame].rotation
+def upright(heading: float) -> np.ndarray:
     c, s = np.cos(heading), np.sin(heading)
-    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def attitude_torques(robot, v, heading, kp, kd, tilt=True, added=None) -> np.ndarray:
+    """Torso joint torques J_torso^T (added - kp log(R R_des^T) - kd omega) (Section
+    III-A), the PD about the vertical only unless `tilt`."""
+    rotation = robot.data.oMf[robot.torso_frame].rotation
     angular = frame_jacobian(robot, robot.torso_frame)[3:]
-    stiffness = np.array([kp, kp, kp if kp_yaw is None else kp_yaw])
-    moment = -stiffness * pin.log3(rotation @ desired.T) - kd * angular @ v
+    moment = -kp * pin.log3(rotation @ upright(heading).T) - kd * angular @ v
+    if not tilt:
+        moment[:2] = 0.0
+    if added is not None:
+        moment += added
     torso_v = robot.actuated_v[robot.torso_joint_rows]
     return angular[:, torso_v].T @ moment
+
+
+def posture_moments(robot, v, heading, gains) -> tuple[np.ndarray, np.ndarray]:
+    """The posture objective's world moments on the pelvis (Q_p + Q_t) and on the torso
+    (Q_t), Q = -K theta - C theta' on the heading frame's tilts of (pelvis, torso)."""
+    frames = (robot.base_frame, robot.torso_frame)
+    desired = upright(heading)
+    theta = np.array([pin.log3(robot.data.oMf[f].rotation @ desired.T) for f in frames])
+    rates = np.array([frame_jacobian(robot, f)[3:] @ v for f in frames])
+    theta, rates = theta @ desired, rates @ desired  # heading frame, rows per body
+    local = np.zeros((2, 3))
+    for axis in range(2):
+        force = -gains.stiffness[axis] @ theta[:, axis] - gains.damping[axis] @ rates[:, axis]
+        local[:, axis] = force[0] + force[1], force[1]
+    return desired @ local[0], desired @ local[1]
 
 
 def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
@@ -195,17 +215,17 @@ def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
     return j_leg.T @ inertia @ acc
 
 
-def pelvis_couple(robot, v, weights, heading: float, tilt, yaw) -> np.ndarray:
-    """(n_a,) the supporting legs' torques -J_fl^T J_fb^-T [0, R^T w_f m] of the couple
-    m = -kp log(R R_des^T) - kd omega on the pelvis, tilt (kp, kd) about the horizontal
-    axes and yaw (kp, kd) about the vertical, foot f's share w_f (weights, (F,))."""
-    data = robot.data
-    rotation = data.oMf[robot.base_frame].rotation
-    c, s = np.cos(heading), np.sin(heading)
-    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    kp = np.array([tilt[0], tilt[0], yaw[0]])
-    kd = np.array([tilt[1], tilt[1], yaw[1]])
-    moment = -kp * pin.log3(rotation @ desired.T) - kd * (rotation @ v[3:6])
+def pelvis_yaw_hold(robot, v, heading: float, kp: float, kd: float) -> np.ndarray:
+    """The single-support hold's world moment (0, 0, -kp yaw error - kd yaw rate)."""
+    rotation = robot.data.oMf[robot.base_frame].rotation
+    yaw_error = pin.log3(rotation @ upright(heading).T)[2]
+    return np.array([0.0, 0.0, -kp * yaw_error - kd * (rotation @ v[3:6])[2]])
+
+
+def pelvis_couple(robot, weights, moment) -> np.ndarray:
+    """(n_a,) the supporting legs' torques -J_fl^T J_fb^-T [0, R^T w_f m] that put the
+    world couple m on the pelvis, foot f's share w_f (weights, (F,))."""
+    rotation = robot.data.oMf[robot.base_frame].rotation
     out = np.zeros(len(robot.actuated_v))
     for foot, weight in enumerate(weights):
         if weight == 0.0:

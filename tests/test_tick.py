@@ -195,20 +195,13 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             )  # fmt: skip
             b = tick.buffers
             extra = np.zeros(n_a)
-            both = len(layout.feet) == len(robot.foot_names)
-            if both:
-                torso_gains = (objective.torso.kp, objective.torso.kd, 10.0)
-                extra += ref.pelvis_couple(
-                    robot,
-                    v,
-                    weights,
-                    heading,
-                    (objective.pelvis.kp, objective.pelvis.kd),
-                    (0.0, 0.0),
-                )
+            if len(layout.feet) == len(robot.foot_names):  # the posture objective
+                pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
+                extra += ref.pelvis_couple(robot, weights, pelvis)
+                attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0, False, torso_moment)
             else:
-                torso_gains = (10.0, 10.0)
-            extra[torso] = ref.attitude_torques(robot, v, heading, *torso_gains)
+                attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
+            extra[torso] = attitude
             superimposed = np.zeros(n_a)
             if layout.swing >= 0:
                 swings += 1
@@ -226,7 +219,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 ]
                 scale = min([1.0, *(max(x, 0.0) for x in bounds)])
                 extra[rows] = gravity[leg_v] + extra[rows] + scale * pd
-                extra += ref.pelvis_couple(robot, v, weights, heading, (0.0, 0.0), (150.0, 12.0))
+                hold = ref.pelvis_yaw_hold(robot, v, heading, 150.0, 12.0)
+                extra += ref.pelvis_couple(robot, weights, hold)
                 superimposed[torso] = -300.0 * joint_q[torso] - 20.0 * joint_v[torso]
             np.testing.assert_allclose(b["extra"], extra, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(b["superimposed"], superimposed, atol=1e-12)

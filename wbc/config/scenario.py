@@ -93,13 +93,13 @@ class AttitudeConfig(Frozen):
 
 
 class PostureConfig(Frozen):
-    """The posture objective: a couple on the pelvis through the supporting legs turns the
-    floating base back upright in double support, in the null space of the balance task
-    (docs/equations.md, "Posture")."""
+    """The posture objective: where every foot supports, a spring and damper on the tilts
+    of pelvis and torso turns both back upright, the pelvis' through a couple on the
+    supporting legs, in the null space of the balance task (docs/equations.md, "Posture")."""
 
     enabled: bool = True
-    """Off: nothing but the joint damping acts on the pelvis' attitude in double support,
-    and a push leaves it tilted (24 deg after `side_push_hip_20Ns`)."""
+    """Off: only the joint damping and the torso attitude PD act on the tilts in double
+    support, and a push leaves the pelvis tilted (24 deg after `side_push_hip_20Ns`)."""
     time_constant: float = Field(0.5, gt=0.0, le=10.0)
     """Every tilt mode of pelvis and torso decays at least as e^(-t / time_constant) [s]
     (tasks/posture.py); 0.5 s is the slow pole of the horizontal CoM law at the paper's
