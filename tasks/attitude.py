@@ -97,11 +97,11 @@ def _attitude_torques(
     v: np.ndarray,
     torso_v: np.ndarray,
     heading: float,
-    gains: np.ndarray,
+    kp: float,
+    kd: float,
     added: np.ndarray,
 ) -> np.ndarray:
-    """`attitude_torques` with gains (kp_tilt, kd_tilt, kp_yaw, kd_yaw), kp_tilt and
-    kd_tilt about the horizontal axes, and the world moment `added` on the torso besides."""
+    """`attitude_torques`, with the world moment `added` on the torso besides."""
     c, s = math.cos(heading), math.sin(heading)
     # R R_des^T with R_des the rotation by `heading` about z: rotation desired -> actual
     error_rotation = np.empty((3, 3))
@@ -115,7 +115,6 @@ def _attitude_torques(
         omega = 0.0
         for col in range(v.shape[0]):
             omega += angular_jacobian[i, col] * v[col]
-        kp, kd = (gains[2], gains[3]) if i == 2 else (gains[0], gains[1])
         moment[i] = added[i] - kp * error[i] - kd * omega
     torques = np.zeros(torso_v.shape[0])
     for n in range(torso_v.shape[0]):
@@ -147,5 +146,6 @@ def attitude_torques(
     Returns:
         (n_torso,) joint torques [N m].
     """
-    pd = np.array([gains.kp, gains.kd, gains.kp, gains.kd])
-    return _attitude_torques(rotation, angular_jacobian, v, torso_v, heading, pd, np.zeros(3))
+    return _attitude_torques(
+        rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)
+    )

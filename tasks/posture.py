@@ -4,23 +4,26 @@ in the null space of the balance task (docs/equations.md, "Posture").
 Eqs. (16)-(19) leave the pelvis' attitude free: with both soles fixed and the CoM on its
 target, the pelvis can still turn (the hips and the torso joints take it), and the
 gravity-compensated torques of eq. (16) do no work along that motion. The paper's attitude
-PD acts on the torso through the torso joints, so on pelvis and torso tilting as one its
-moment and its reaction cancel: after a push that tilt stays.
+PD acts on the torso through the torso joints, so on pelvis and torso turning as one its
+moment and its reaction cancel: after a push that tilt stays, and the pelvis' yaw drifts.
 
-In double support the objective is a spring and damper on the tilts of pelvis and torso,
-theta = (theta_pelvis, theta_torso) per horizontal axis: the generalized force
-Q = -K theta - C theta'. The torso joints carry Q_torso (a moment on the torso, its
-reaction on the pelvis); the supporting legs carry Q_pelvis + Q_torso as a pure couple on
-the pelvis, by virtual work with their soles fixed (`pelvis_couple_torques`). A couple
-carried down the legs reaches the floor as a couple: the GAF and the distribution's
-request are unchanged; only the CoP moves, by the couple over the normal force.
+Where every foot supports, the objective is a spring and damper on the attitudes of
+pelvis and torso, theta: the components of log(R R_des^T) of each in the support's
+heading frame, R_des upright at the heading. These 6 coordinates span every motion the
+soles and the CoM leave. The generalized force is Q = -K theta - C theta'. The torso
+joints carry Q_torso (a moment on the torso, its reaction on the pelvis), in the attitude
+PD's stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis,
+by virtual work with their soles fixed (`pelvis_couple_torques`). A couple carried down
+the legs reaches the floor as a couple: the GAF and the distribution's request are
+unchanged; about the horizontal axes the CoP moves by the couple over the normal force,
+about the vertical the soles' friction takes it.
 
-K and C follow from the tilts' inertia M and the damping D of eq. (10) on them at the
-nominal stance (`tilt_model`) and a time constant T (`posture_gains`): C the least
+K and C follow from the attitudes' inertia M and the damping D of eq. (10) on them at the
+nominal stance (`attitude_model`) and a time constant T (`posture_gains`): C the least
 damping, positive semi-definite, that makes D + C >= 2 M / T, and K = (D + C)/T - M/T^2.
 Then with s = z - 1/T the closed loop M z^2 + (D + C - 2 M/T) z + (K - (D + C)/T + M/T^2)
-has a positive semi-definite damping and zero stiffness: every tilt mode decays at least
-as e^(-t/T). K and C are symmetric and positive definite, so the objective is passive.
+has a positive semi-definite damping and zero stiffness: every mode decays at least as
+e^(-t/T). K and C are symmetric and positive (semi-)definite: the objective is passive.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.attitude import rotation_vector
+from tasks.balance import BalanceGains
 from tasks.swing_leg import solve
 from wbc import kernel_cache
 from wbc.model.robot_model import RobotModel
@@ -46,21 +50,35 @@ class PostureSettings:
     """The posture objective's one number.
 
     Attributes:
-        time_constant: every tilt mode of pelvis and torso decays at least as
+        time_constant: every attitude mode of pelvis and torso decays at least as
             e^(-t / time_constant) [s].
     """
 
     time_constant: float
 
 
-class TiltModel(NamedTuple):
-    """The tilts of pelvis and torso about the world x and y axes (index 0, 1) with both
-    soles fixed and the CoM held, the rest of the robot moving with the least kinetic
-    energy; per axis a 2 x 2 block over (pelvis, torso).
+def com_time_constant(gains: BalanceGains, mass: float) -> float:
+    """The slow time constant of the horizontal CoM law of eq. (17) with the CoP free [s]:
+    M x'' = -K_PC x - K_DC x' has the roots of s^2 + (K_DC/M) s + K_PC/M = 0, the slower
+    one's 1/|Re s|, the longer of x and y (0.48 s at the paper's 100 and 50 x M)."""
+    longest = 0.0
+    for axis in range(2):
+        kp, kd = gains.kp[axis] / mass, gains.kd[axis] / mass
+        discriminant = kd * kd - 4.0 * kp
+        slow = 0.5 * (kd - math.sqrt(discriminant)) if discriminant > 0.0 else 0.5 * kd
+        longest = max(longest, 1.0 / slow)
+    return longest
+
+
+class AttitudeModel(NamedTuple):
+    """The rotations of pelvis and torso about the world axes with both soles fixed and
+    the CoM held: theta, 6 coordinates ordered (pelvis x, torso x, pelvis y, torso y,
+    pelvis z, torso z), which span every motion the soles and the CoM leave (the pelvis'
+    rotation and the torso joints).
 
     Attributes:
-        inertia: (2, 2, 2) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
-        damping: (2, 2, 2) D of eq. (10) on the tilts: its power = theta'^T D theta'
+        inertia: (6, 6) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
+        damping: (6, 6) D of eq. (10) on them: its power = theta'^T D theta'
             [N m s/rad].
     """
 
@@ -69,20 +87,20 @@ class TiltModel(NamedTuple):
 
 
 class PostureGains(NamedTuple):
-    """The objective's generalized spring and damper, Q = -K theta - C theta', per axis of
-    the support's heading frame (index 0, 1) over (pelvis, torso).
+    """The objective's generalized spring and damper, Q = -K theta - C theta', theta the
+    `AttitudeModel`'s coordinates in the support's heading frame.
 
     Attributes:
-        stiffness: (2, 2, 2) K [N m/rad].
-        damping: (2, 2, 2) C [N m s/rad].
+        stiffness: (6, 6) K [N m/rad].
+        damping: (6, 6) C [N m s/rad].
     """
 
     stiffness: np.ndarray
     damping: np.ndarray
 
 
-def tilt_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> TiltModel:
-    """The `TiltModel` at configuration q.
+def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> AttitudeModel:
+    """The `AttitudeModel` at configuration q.
 
     Args:
         q: (nq,) pinocchio configuration, e.g. the nominal stance.
@@ -105,30 +123,25 @@ def tilt_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> TiltMod
     basis = rows[np.count_nonzero(singular > 1e-9 * singular[0]) :].T  # motions keeping them
     bodies = (robot.base_frame, robot.torso_frame)
     rates = [pin.getFrameJacobian(model, data, body, world)[3:] for body in bodies]
-    tilt_rate = np.vstack([rates[b][axis] for axis in range(2) for b in range(2)]) @ basis
+    body_rate = np.vstack([rates[b][axis] for axis in range(3) for b in range(2)]) @ basis
     inverse_inertia = np.linalg.inv(basis.T @ mass @ basis)
-    inertia = np.linalg.inv(tilt_rate @ inverse_inertia @ tilt_rate.T)
-    modes = basis @ inverse_inertia @ tilt_rate.T @ inertia  # (nv, 4): unit tilt rate each
+    inertia = np.linalg.inv(body_rate @ inverse_inertia @ body_rate.T)
+    modes = basis @ inverse_inertia @ body_rate.T @ inertia  # (nv, 6): unit rate each
     joint_damping = np.zeros(robot.nv)
     joint_damping[robot.actuated_v] = damping
-    tilt_damping = modes.T @ (joint_damping[:, None] * modes)
-    blocks = [slice(0, 2), slice(2, 4)]
-    return TiltModel(
-        inertia=np.array([inertia[a, a] for a in blocks]),
-        damping=np.array([tilt_damping[a, a] for a in blocks]),
-    )
+    return AttitudeModel(inertia=inertia, damping=modes.T @ (joint_damping[:, None] * modes))
 
 
-def posture_gains(model: TiltModel, time_constant: float) -> PostureGains:
-    """K and C that make every tilt mode decay at least as e^(-t / time_constant) (module
+def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
+    """K and C that make every mode decay at least as e^(-t / time_constant) (module
     docstring): C = the positive part of 2 M / T - D, K = (D + C) / T - M / T^2."""
     T = time_constant
-    stiffness, damping = np.empty((2, 2, 2)), np.empty((2, 2, 2))
-    for axis in range(2):
-        inertia, joint = model.inertia[axis], model.damping[axis]
-        values, vectors = np.linalg.eigh(2.0 * inertia / T - joint)
-        damping[axis] = vectors @ np.diag(np.maximum(values, 0.0)) @ vectors.T
-        stiffness[axis] = (joint + damping[axis]) / T - inertia / T**2
+    lacking = 2.0 * model.inertia / T - model.damping
+    if not np.isfinite(lacking).all():  # a non-finite D (past the loader) stays non-finite
+        return PostureGains(stiffness=np.full((6, 6), np.nan), damping=np.full((6, 6), np.nan))
+    values, vectors = np.linalg.eigh(lacking)
+    damping = vectors @ np.diag(np.maximum(values, 0.0)) @ vectors.T
+    stiffness = (model.damping + damping) / T - model.inertia / T**2
     return PostureGains(stiffness=stiffness, damping=damping)
 
 
@@ -150,10 +163,10 @@ def posture_moments(
         base_rotation, torso_rotation: (3, 3) body to world.
         base_omega, torso_omega: (3,) world angular velocities [rad/s].
         heading: the support's yaw; upright is the rotation by it about z [rad].
-        stiffness, damping: (2, 2, 2) K, C (`PostureGains`).
+        stiffness, damping: (6, 6) K, C (`PostureGains`).
     """
     c, s = math.cos(heading), math.sin(heading)
-    theta, rate = np.empty((2, 2)), np.empty((2, 2))  # [axis, body], heading frame
+    theta, rate = np.empty(6), np.empty(6)  # (pelvis x, torso x, ...), heading frame
     for b in range(2):
         rotation = base_rotation if b == 0 else torso_rotation
         omega = base_omega if b == 0 else torso_omega
@@ -163,21 +176,21 @@ def posture_moments(
             error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
             error_rotation[i, 2] = rotation[i, 2]
         error = rotation_vector(error_rotation)
-        theta[0, b], theta[1, b] = c * error[0] + s * error[1], -s * error[0] + c * error[1]
-        rate[0, b], rate[1, b] = c * omega[0] + s * omega[1], -s * omega[0] + c * omega[1]
-    local = np.zeros((2, 2))  # [body, axis] the moments, heading frame
-    for axis in range(2):
-        force = np.empty(2)
-        for i in range(2):
-            force[i] = 0.0
-            for j in range(2):
-                force[i] -= stiffness[axis, i, j] * theta[axis, j]
-                force[i] += -damping[axis, i, j] * rate[axis, j]
-        local[0, axis] = force[0] + force[1]
-        local[1, axis] = force[1]
-    pelvis, torso = np.zeros(3), np.zeros(3)
-    pelvis[0], pelvis[1] = c * local[0, 0] - s * local[0, 1], s * local[0, 0] + c * local[0, 1]
-    torso[0], torso[1] = c * local[1, 0] - s * local[1, 1], s * local[1, 0] + c * local[1, 1]
+        theta[b], theta[2 + b] = c * error[0] + s * error[1], -s * error[0] + c * error[1]
+        rate[b], rate[2 + b] = c * omega[0] + s * omega[1], -s * omega[0] + c * omega[1]
+        theta[4 + b], rate[4 + b] = error[2], omega[2]
+    force = np.zeros(6)
+    for i in range(6):
+        for j in range(6):
+            force[i] -= stiffness[i, j] * theta[j] + damping[i, j] * rate[j]
+    pelvis, torso = np.empty(3), np.empty(3)
+    for b in range(2):
+        out = pelvis if b == 0 else torso
+        x, y = force[1], force[3]  # Q_torso
+        if b == 0:
+            x, y = x + force[0], y + force[2]  # Q_pelvis + Q_torso
+        out[0], out[1] = c * x - s * y, s * x + c * y
+        out[2] = force[5] + (force[4] if b == 0 else 0.0)
     return pelvis, torso
 
 

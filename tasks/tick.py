@@ -44,10 +44,10 @@ from tasks.cop_region import project_cop
 from tasks.posture import CALLEE_FILES as POSTURE_CALLEE_FILES
 from tasks.posture import (
     PostureGains,
+    attitude_model,
     pelvis_couple_torques,
     posture_gains,
     posture_moments,
-    tilt_model,
 )
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings
@@ -88,11 +88,11 @@ class TickContext(KernelContext):
       joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
       `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
     - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
-      (L, 4) per layout (kp_tilt, kd_tilt, kp_yaw, kd_yaw); `closed_form_region`,
+      (L, 2) per layout (kp, kd); `closed_form_region`,
       `cop_margin` [m]; `swing` (inertia-shaped flag, frequency, damping ratio, max mass,
       kp, kd, kp_rot, kd_rot); `trunk` (on, kp, kd); `pelvis` (L, 2) the yaw hold's
       (kp, kd) per layout; the posture objective's `posture_acts` (L,),
-      `posture_stiffness`, `posture_damping` (2, 2, 2) (`posture_fields`).
+      `posture_stiffness`, `posture_damping` (6, 6) (`posture_fields`).
     - layouts (tasks/support.py), one row each, padded to K points: `layout_k` (L,) their
       point counts, `layout_points` (L, K) the points' rows, `layout_feet` (L, F) the
       supporting feet (-1 beyond them), `layout_centre_weights` (L, F), `layout_zero_v`
@@ -279,9 +279,9 @@ def posture(
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
 
     - the torso attitude PD towards the support's heading (the circular mean of the
-      supporting soles' yaws), into `extra`; where every foot supports, the posture
-      objective's moments on the torso (in the PD's stead about the horizontal axes) and
-      on the pelvis, the latter through the legs, shared by the last tick's loads;
+      supporting soles' yaws), into `extra`; where every foot supports, in its stead, the
+      posture objective's moments on the torso and on the pelvis, the latter through the
+      legs, shared by the last tick's loads;
     - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
       rotation (3, 3), world) and its gravity; the trunk hold (torso
       joints to zero) into `superimposed`, added after the distribution so the QP does
@@ -304,7 +304,7 @@ def posture(
     )
     acts = ctx.posture_acts[s]
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
-    if acts:  # the posture objective (tasks/posture.py): K, C on the tilts
+    if acts:  # the posture objective (tasks/posture.py): K, C on the attitudes
         base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
         for i in range(3):
@@ -316,9 +316,20 @@ def posture(
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
+        # The couple on the pelvis moves the CoP by (-m_y, m_x) / f_zP; the balance task
+        # keeps its priority: the couple moves it only within the CoP region.
+        f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
+        x = ctx.cop_des[0] - pelvis_moment[1] / f_z
+        y = ctx.cop_des[1] + pelvis_moment[0] / f_z
+        x, y = project_cop(
+            ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
+            ctx.layout_m[s], ctx.cop_margin, x, y,
+        )  # fmt: skip
+        pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
+        pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
     attitude = _attitude_torques(
-        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, ctx.attitude[s],
-        torso_moment,
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, ctx.attitude[s, 0],
+        ctx.attitude[s, 1], torso_moment,
     )  # fmt: skip
     extra[:] = 0.0
     superimposed[:] = 0.0
@@ -376,7 +387,7 @@ def posture(
             for a in ctx.torso_rows:
                 superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
     # The couple on the pelvis through the supporting legs (tasks/posture.py): the
-    # objective's in double support, the yaw hold's while a foot swings (about the
+    # objective's where every foot supports, the yaw hold's while a foot swings (about the
     # vertical only: a tilting couple would tip the stance foot).
     kp_yaw, kd_yaw = ctx.pelvis[s]
     if acts or kp_yaw != 0.0:
@@ -522,25 +533,24 @@ def posture_fields(
     objective: PostureGains | None,
     hold: AttitudeGains | None,
 ) -> dict[str, np.ndarray]:
-    """The context's `attitude` (L, 4), `pelvis` (L, 2), `posture_acts` (L,),
-    `posture_stiffness` and `posture_damping` (2, 2, 2) fields.
+    """The context's `attitude` (L, 2), `pelvis` (L, 2), `posture_acts` (L,),
+    `posture_stiffness` and `posture_damping` (6, 6) fields.
 
-    Per layout, the torso attitude PD's (kp_tilt, kd_tilt, kp_yaw, kd_yaw) [N m/rad],
-    [N m s/rad]: the paper's, with no tilt gains where the posture objective acts (its K and
-    C hold the torso's tilt there); the yaw hold's (kp, kd) on the pelvis where a foot swings
-    (zeros elsewhere or when `hold` is None); whether the objective acts; and its K, C
-    (zeros when `objective` is None).
+    Per layout, the torso attitude PD's (kp, kd) [N m/rad], [N m s/rad]: the paper's,
+    zeros where the posture objective acts (its K and C hold the torso there); the yaw
+    hold's (kp, kd) on the pelvis where a foot swings (zeros elsewhere or when `hold` is
+    None); whether the objective acts; and its K, C (zeros when `objective` is None).
     """
-    attitude = np.tile([paper.kp, paper.kd, paper.kp, paper.kd], (len(layouts), 1))
+    attitude = np.tile([paper.kp, paper.kd], (len(layouts), 1))
     pelvis = np.zeros((len(layouts), 2))
     acts = np.zeros(len(layouts), dtype=np.bool_)
     for s, layout in enumerate(layouts):
         if objective is not None and posture_acts(layout):
             acts[s] = True
-            attitude[s, :2] = 0.0
+            attitude[s] = 0.0
         elif layout.swing >= 0 and hold is not None:
             pelvis[s] = (hold.kp, hold.kd)
-    off = np.zeros((2, 2, 2))
+    off = np.zeros((6, 6))
     return {
         "attitude": attitude,
         "pelvis": pelvis,
@@ -594,14 +604,14 @@ class Tick:
             None
             if settings.posture is None
             else posture_gains(
-                tilt_model(
+                attitude_model(
                     robot, solve_stance(robot, robot.config.nominal_stance), settings.damping
                 ),
                 settings.posture.time_constant,
             )
         )
-        """The posture objective's K and C, from the tilts at the robot's nominal stance
-        (tasks/posture.py), or None when it is off."""
+        """The posture objective's K and C, from the attitudes of pelvis and torso at the
+        robot's nominal stance (tasks/posture.py), or None when it is off."""
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint

@@ -155,14 +155,12 @@ def upright(heading: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def attitude_torques(robot, v, heading, kp, kd, tilt=True, added=None) -> np.ndarray:
+def attitude_torques(robot, v, heading, kp, kd, added=None) -> np.ndarray:
     """Torso joint torques J_torso^T (added - kp log(R R_des^T) - kd omega) (Section
-    III-A), the PD about the vertical only unless `tilt`."""
+    III-A)."""
     rotation = robot.data.oMf[robot.torso_frame].rotation
     angular = frame_jacobian(robot, robot.torso_frame)[3:]
     moment = -kp * pin.log3(rotation @ upright(heading).T) - kd * angular @ v
-    if not tilt:
-        moment[:2] = 0.0
     if added is not None:
         moment += added
     torso_v = robot.actuated_v[robot.torso_joint_rows]
@@ -171,17 +169,15 @@ def attitude_torques(robot, v, heading, kp, kd, tilt=True, added=None) -> np.nda
 
 def posture_moments(robot, v, heading, gains) -> tuple[np.ndarray, np.ndarray]:
     """The posture objective's world moments on the pelvis (Q_p + Q_t) and on the torso
-    (Q_t), Q = -K theta - C theta' on the heading frame's tilts of (pelvis, torso)."""
+    (Q_t), Q = -K theta - C theta' on the heading frame's attitudes of (pelvis, torso)."""
     frames = (robot.base_frame, robot.torso_frame)
     desired = upright(heading)
     theta = np.array([pin.log3(robot.data.oMf[f].rotation @ desired.T) for f in frames])
     rates = np.array([frame_jacobian(robot, f)[3:] @ v for f in frames])
     theta, rates = theta @ desired, rates @ desired  # heading frame, rows per body
-    local = np.zeros((2, 3))
-    for axis in range(2):
-        force = -gains.stiffness[axis] @ theta[:, axis] - gains.damping[axis] @ rates[:, axis]
-        local[:, axis] = force[0] + force[1], force[1]
-    return desired @ local[0], desired @ local[1]
+    force = -gains.stiffness @ theta.T.ravel() - gains.damping @ rates.T.ravel()
+    on_pelvis, on_torso = force[0::2], force[1::2]  # per axis
+    return desired @ (on_pelvis + on_torso), desired @ on_torso
 
 
 def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:

@@ -10,12 +10,14 @@ import pinocchio as pin
 import pytest
 
 from tasks.attitude import yaw_rotation
+from tasks.balance import BalanceGains
 from tasks.posture import (
     PostureGains,
+    attitude_model,
+    com_time_constant,
     pelvis_couple_torques,
     posture_gains,
     posture_moments,
-    tilt_model,
 )
 from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.runner.run import run_scenario
@@ -24,7 +26,7 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
-def tilted_state(robot, stance_q, rng):
+def turned_state(robot, stance_q, rng):
     q = stance_q.copy()
     q[robot.actuated_q] += rng.normal(scale=0.1, size=len(robot.actuated_q))
     rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
@@ -41,7 +43,7 @@ def test_couple_is_the_asked_moment_on_the_pelvis(robot, stance_q, foot):
     model, data = robot.model, robot.model.createData()
     leg_v = robot.actuated_v[robot.leg_rows[foot]]
     for _ in range(5):
-        q = tilted_state(robot, stance_q, rng)
+        q = turned_state(robot, stance_q, rng)
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         jacobian = pin.getFrameJacobian(model, data, robot.sole_frames[foot], LWA)
@@ -60,26 +62,23 @@ def test_couple_is_the_asked_moment_on_the_pelvis(robot, stance_q, foot):
         assert np.linalg.norm(tau) > 1.0
 
 
-def test_gains_put_every_tilt_mode_at_the_time_constant(robot, stance_q):
-    """Per axis, M s^2 + (D + C) s + K = 0 has every root's real part at or below -1/T and
-    the slowest at -1/T, with K and C symmetric and positive (semi-)definite: a passive
+def test_gains_put_every_mode_at_the_time_constant(robot, stance_q):
+    """M s^2 + (D + C) s + K = 0 has every root's real part at or below -1/T and the
+    slowest at -1/T, with K and C symmetric and positive (semi-)definite: a passive
     spring and damper. Any less stiffness, and some mode is slower."""
     T = 0.5
-    model = tilt_model(robot, stance_q, robot.damping)
+    model = attitude_model(robot, stance_q, robot.damping)
     gains = posture_gains(model, T)
-    for axis in range(2):
-        inertia, damping = model.inertia[axis], model.damping[axis]
-        stiffness, added = gains.stiffness[axis], gains.damping[axis]
-        for matrix in (stiffness, added):
-            np.testing.assert_allclose(matrix, matrix.T, atol=1e-12)
-        assert np.linalg.eigvalsh(stiffness).min() > 0.0
-        assert np.linalg.eigvalsh(added).min() > -1e-9
-        slowest = max(pole.real for pole in quadratic_poles(inertia, damping + added, stiffness))
-        assert slowest == pytest.approx(-1.0 / T, abs=1e-6)
-        weaker = quadratic_poles(inertia, damping + added, 0.9 * stiffness)
-        assert max(pole.real for pole in weaker) > -1.0 / T
-    # D alone damps the pelvis beyond 2 M / T: C adds no damping along some direction.
-    assert min(np.linalg.eigvalsh(gains.damping[axis]).min() for axis in range(2)) < 1e-9
+    for matrix in (gains.stiffness, gains.damping):
+        np.testing.assert_allclose(matrix, matrix.T, atol=1e-9)
+    assert np.linalg.eigvalsh(gains.stiffness).min() > 0.0
+    assert np.linalg.eigvalsh(gains.damping).min() > -1e-9
+    # D alone damps some direction beyond 2 M / T: C adds nothing along it.
+    assert np.linalg.eigvalsh(gains.damping).min() < 1e-9
+    poles = quadratic_poles(model.inertia, model.damping + gains.damping, gains.stiffness)
+    assert poles.real.max() == pytest.approx(-1.0 / T, abs=1e-6)
+    weaker = quadratic_poles(model.inertia, model.damping + gains.damping, 0.9 * gains.stiffness)
+    assert weaker.real.max() > -1.0 / T
 
 
 def quadratic_poles(inertia, damping, stiffness) -> np.ndarray:
@@ -98,30 +97,25 @@ def test_moments_do_the_work_of_the_generalized_force():
     """The couple m_p on the pelvis and the torso-joint moment m_t (reaction -m_t on the
     pelvis) do the power Q . theta' with Q = -K theta - C theta' in the heading frame."""
     rng = np.random.default_rng(5)
-    gains = PostureGains(rng.normal(size=(2, 2, 2)), rng.normal(size=(2, 2, 2)))
+    gains = PostureGains(rng.normal(size=(6, 6)), rng.normal(size=(6, 6)))
     for _ in range(5):
         heading = rng.uniform(-np.pi, np.pi)
         upright = yaw_rotation(heading)
-        tilts = rng.normal(scale=0.1, size=(2, 2))  # [body, axis] in the heading frame
+        errors = rng.normal(scale=0.2, size=(2, 3))  # [body, axis] in the heading frame
         rates = rng.normal(size=(2, 3))  # world angular velocities
-        rotations = [pin.exp3(upright @ np.r_[tilt, 0.0]) @ upright for tilt in tilts]
+        rotations = [pin.exp3(upright @ error) @ upright for error in errors]
         m_p, m_t = posture_moments(rotations[0], rates[0], rotations[1], rates[1], heading, *gains)
-        assert m_p[2] == 0.0 and m_t[2] == 0.0
-        local = rates @ upright  # heading-frame rates, rows per body
-        power = 0.0
-        for axis in range(2):
-            theta, theta_rate = tilts[:, axis], local[:, axis]
-            force = -gains.stiffness[axis] @ theta - gains.damping[axis] @ theta_rate
-            power += force @ theta_rate
+        theta, theta_rate = errors.T.ravel(), (rates @ upright).T.ravel()  # heading frame
+        power = (-gains.stiffness @ theta - gains.damping @ theta_rate) @ theta_rate
         assert (m_p - m_t) @ rates[0] + m_t @ rates[1] == pytest.approx(power, rel=1e-9)
 
 
-def test_closed_loop_tilts_decay_with_the_time_constant(robot, stance_q):
+def test_closed_loop_attitudes_decay_with_the_time_constant(robot, stance_q):
     """The whole robot linearized at the stance, both soles and the CoM held (the balance
-    task) and the yaws still: with the couple as a moment on the base and the torso moment
-    through the torso joints, every remaining mode decays at least as e^(-t/T)."""
+    task): with the couple as a moment on the base and the torso moment through the torso
+    joints, every remaining mode decays at least as e^(-t/T)."""
     T = 0.5
-    gains = posture_gains(tilt_model(robot, stance_q, robot.damping), T)
+    gains = posture_gains(attitude_model(robot, stance_q, robot.damping), T)
     model, data = robot.model, robot.model.createData()
     pin.computeJointJacobians(model, data, stance_q)
     pin.updateFramePlacements(model, data)
@@ -133,8 +127,6 @@ def test_closed_loop_tilts_decay_with_the_time_constant(robot, stance_q):
         [
             *(pin.getFrameJacobian(model, data, sole, LWA) for sole in robot.sole_frames),
             pin.jacobianCenterOfMass(model, data, stance_q),
-            pelvis[2],
-            torso[2],
         ]
     )
     _, singular, rows = np.linalg.svd(held)
@@ -142,23 +134,31 @@ def test_closed_loop_tilts_decay_with_the_time_constant(robot, stance_q):
     torso_joints = np.zeros_like(torso)
     torso_v = robot.actuated_v[robot.torso_joint_rows]
     torso_joints[:, torso_v] = torso[:, torso_v]
-    stiffness = np.zeros((robot.nv, robot.nv))
-    damping = np.zeros((robot.nv, robot.nv))
-    damping[robot.actuated_v, robot.actuated_v] = robot.damping
-    for axis in range(2):
-        tilt = np.vstack([pelvis[axis], torso[axis]])  # v -> (pelvis, torso) tilt rates
-        # Q -> generalized force: the couple Q_p + Q_t on the base, Q_t on the torso joints
-        unit = np.eye(3)[axis]
-        to_force = pelvis.T @ np.outer(unit, [1.0, 1.0]) + torso_joints.T @ np.outer(
-            unit, [0.0, 1.0]
-        )
-        stiffness += to_force @ gains.stiffness[axis] @ tilt
-        damping += to_force @ gains.damping[axis] @ tilt
+    # theta' = rates v, theta ordered (pelvis x, torso x, pelvis y, ...); Q -> generalized
+    # force: the couple Q_p + Q_t on the base, Q_t through the torso joints
+    rates = np.vstack([body[axis] for axis in range(3) for body in (pelvis, torso)])
+    to_force = np.zeros((robot.nv, 6))
+    for axis in range(3):
+        to_force[:, 2 * axis] = pelvis[axis]
+        to_force[:, 2 * axis + 1] = pelvis[axis] + torso_joints[axis]
+    stiffness = to_force @ gains.stiffness @ rates
+    damping = to_force @ gains.damping @ rates
+    damping[robot.actuated_v, robot.actuated_v] += robot.damping
     poles = quadratic_poles(
         basis.T @ mass @ basis, basis.T @ damping @ basis, basis.T @ stiffness @ basis
     )
-    assert len(poles) == 8  # two tilts of two bodies, position and rate
-    assert poles.real.max() <= -1.0 / T + 1e-6
+    assert len(poles) == 12  # pelvis' rotation and torso joints, position and rate
+    assert poles.real.max() == pytest.approx(-1.0 / T, abs=1e-6)
+
+
+@pytest.mark.parametrize(("kp", "kd"), [(100.0, 50.0), (100.0, 10.0)])
+def test_default_time_constant_is_the_com_laws(kp, kd):
+    """The CoM law's slower root, x'' + kd x' + kp x = 0 per unit mass, decays as
+    e^(-t / T): overdamped (the paper's gains) or not."""
+    mass = 93.0
+    gains = BalanceGains.per_unit_mass(np.array([kp, kp, 50.0]), np.array([kd, kd, 5.0]), mass)
+    T = com_time_constant(gains, mass)
+    assert np.roots([1.0, kd, kp]).real.max() == pytest.approx(-1.0 / T, rel=1e-12)
 
 
 def pelvis_tilt_after(posture: bool, after_s: float) -> float:

@@ -17,11 +17,13 @@ from stepping_settings import stepping_settings
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.cop_region import project_cop
 from tasks.posture import PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
 from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.distribution.hull import hull_vertices
 from wbc.sensors import SensorReading
 
 PLAIN = SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0)
@@ -162,6 +164,21 @@ def swing_target(robot, foot: int, rng) -> SwingTarget:
     )
 
 
+def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.ndarray:
+    """The couple on the pelvis cut to what moves the CoP, by (-m_y, m_x) / f_zP, no
+    further than the edge of the support polygon shrunk by `margin` (`project_cop`), the
+    balance task's priority."""
+    request = tick.views[s].request
+    f_z, cop = request.gaf_des[2], request.cop_des
+    xy = np.ascontiguousarray(request.contact_points[:, :2])
+    hull, polygon = np.zeros(len(xy), dtype=np.intp), np.zeros((len(xy), 5))
+    m = hull_vertices(xy, hull, polygon)
+    x, y = project_cop(
+        False, xy, hull, polygon, m, margin, cop[0] - moment[1] / f_z, cop[1] + moment[0] / f_z
+    )
+    return np.array([f_z * (y - cop[1]), -f_z * (x - cop[0]), moment[2]])
+
+
 @pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
 def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
@@ -180,6 +197,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             pass_of(controller, q, v)
             s = layout.index
             support(tick.ctx, s, True)
+            balance(tick.ctx, s, 0.85)
             _, jacobian, _, _, _ = ref.contact_kinematics(robot, q, v)
             yaw = [np.arctan2(*robot.data.oMf[f].rotation[[1, 0], 0]) for f in robot.sole_frames]
             heading = np.arctan2(np.sin(yaw)[layout.feet].sum(), np.cos(yaw)[layout.feet].sum())
@@ -197,8 +215,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             extra = np.zeros(n_a)
             if len(layout.feet) == len(robot.foot_names):  # the posture objective
                 pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
-                extra += ref.pelvis_couple(robot, weights, pelvis)
-                attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0, False, torso_moment)
+                extra += ref.pelvis_couple(robot, weights, within_cop_region(tick, s, pelvis, 0.01))
+                attitude = ref.attitude_torques(robot, v, heading, 0.0, 0.0, torso_moment)
             else:
                 attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
             extra[torso] = attitude

@@ -94,17 +94,20 @@ class AttitudeConfig(Frozen):
 
 
 class PostureConfig(Frozen):
-    """The posture objective: where every foot supports, a spring and damper on the tilts
-    of pelvis and torso turns both back upright, the pelvis' through a couple on the
-    supporting legs, in the null space of the balance task (docs/equations.md, "Posture")."""
+    """The posture objective: where every foot supports, a spring and damper on the
+    attitudes of pelvis and torso turns both back upright and to the support's heading,
+    the pelvis' through a couple on the supporting legs, in the null space of the balance
+    task (docs/equations.md, "Posture")."""
 
     enabled: bool = True
-    """Off: only the joint damping and the torso attitude PD act on the tilts in double
-    support, and a push leaves the pelvis tilted (24 deg after `side_push_hip_20Ns`)."""
-    time_constant: float = Field(0.5, gt=0.0, le=10.0)
-    """Every tilt mode of pelvis and torso decays at least as e^(-t / time_constant) [s]
-    (tasks/posture.py); 0.5 s is the slow pole of the horizontal CoM law at the paper's
-    gains (0.48 s), so the posture does not outrun the balance it rides on."""
+    """Off: only the joint damping and the torso attitude PD act on pelvis and torso in
+    double support, and a push leaves the pelvis tilted (24 deg after
+    `side_push_hip_20Ns`)."""
+    time_constant: float | None = Field(None, gt=0.0, le=10.0)
+    """Every attitude mode of pelvis and torso decays at least as e^(-t / time_constant)
+    [s] (tasks/posture.py); null: the slow time constant of the horizontal CoM law
+    (`tasks.posture.com_time_constant`, 0.48 s at the default gains), so the posture comes
+    back with the CoM and does not outrun the balance it rides on."""
 
 
 class SteppingConfig(Frozen):

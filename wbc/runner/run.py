@@ -20,13 +20,20 @@ from tqdm import tqdm
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
-from tasks.posture import PostureSettings
+from tasks.posture import PostureSettings, com_time_constant
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
 from tasks.warm_up import warm_up
 from wbc.config.robot import RobotConfig, load_robot
-from wbc.config.scenario import CopLimit, DistributionKind, QPConfig, ScenarioConfig, SteppingConfig
+from wbc.config.scenario import (
+    CopLimit,
+    DistributionKind,
+    PostureConfig,
+    QPConfig,
+    ScenarioConfig,
+    SteppingConfig,
+)
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
@@ -121,20 +128,31 @@ def controller_settings(
     )
     stance = scenario.stance or robot_config.nominal_stance
     com_height = ctrl.balance.com_height or stance.com_height
+    gains = BalanceGains.per_unit_mass(
+        np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
+    )
     return ControllerSettings(
-        gains=BalanceGains.per_unit_mass(
-            np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
-        ),
+        gains=gains,
         com_height=com_height,
         attitude=AttitudeGains(kp=ctrl.attitude.kp, kd=ctrl.attitude.kd),
         mu=scenario.floor.friction,
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
-        posture=PostureSettings(time_constant=ctrl.posture.time_constant)
-        if ctrl.posture.enabled
-        else None,
+        posture=posture_settings(ctrl.posture, gains, robot.total_mass),
     )
+
+
+def posture_settings(
+    config: PostureConfig, gains: BalanceGains, mass: float
+) -> PostureSettings | None:
+    """The posture objective's settings; its time constant by default the CoM law's."""
+    if not config.enabled:
+        return None
+    time_constant = config.time_constant
+    if time_constant is None:
+        time_constant = com_time_constant(gains, mass)
+    return PostureSettings(time_constant=time_constant)
 
 
 def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings | None:
