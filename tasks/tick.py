@@ -316,17 +316,21 @@ def posture(
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
-        # The couple on the pelvis moves the CoP by (-m_y, m_x) / f_zP; the balance task
-        # keeps its priority: the couple moves it only within the CoP region.
+        # The couple on the pelvis moves the CoP by (-m_y, m_x) / f_zP. The balance task
+        # keeps its priority: the couple moves the CoP only within the CoP region, and not
+        # at all while the balance law's own CoP is held at the region's edge.
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
-        x = ctx.cop_des[0] - pelvis_moment[1] / f_z
-        y = ctx.cop_des[1] + pelvis_moment[0] / f_z
-        x, y = project_cop(
-            ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
-            ctx.layout_m[s], ctx.cop_margin, x, y,
-        )  # fmt: skip
-        pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
-        pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
+        if ctx.cop_des[0] != ctx.cop_unlimited[0] or ctx.cop_des[1] != ctx.cop_unlimited[1]:
+            pelvis_moment[0], pelvis_moment[1] = 0.0, 0.0
+        else:
+            x = ctx.cop_des[0] - pelvis_moment[1] / f_z
+            y = ctx.cop_des[1] + pelvis_moment[0] / f_z
+            x, y = project_cop(
+                ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k],
+                ctx.polygon[s][:k], ctx.layout_m[s], ctx.cop_margin, x, y,
+            )  # fmt: skip
+            pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
+            pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, ctx.attitude[s, 0],
         ctx.attitude[s, 1], torso_moment,

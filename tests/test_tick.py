@@ -166,10 +166,12 @@ def swing_target(robot, foot: int, rng) -> SwingTarget:
 
 def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.ndarray:
     """The couple on the pelvis cut to what moves the CoP, by (-m_y, m_x) / f_zP, no
-    further than the edge of the support polygon shrunk by `margin` (`project_cop`), the
-    balance task's priority."""
+    further than the edge of the support polygon shrunk by `margin` (`project_cop`), and
+    not at all while the balance law's CoP is limited: the balance task's priority."""
     request = tick.views[s].request
     f_z, cop = request.gaf_des[2], request.cop_des
+    if np.any(cop != tick.buffers["cop_unlimited"]):  # the balance law's CoP at the edge
+        return np.array([0.0, 0.0, moment[2]])
     xy = np.ascontiguousarray(request.contact_points[:, :2])
     hull, polygon = np.zeros(len(xy), dtype=np.intp), np.zeros((len(xy), 5))
     m = hull_vertices(xy, hull, polygon)
