@@ -161,7 +161,9 @@ def test_default_time_constant_is_the_com_laws(kp, kd):
     assert np.roots([1.0, kd, kp]).real.max() == pytest.approx(-1.0 / T, rel=1e-12)
 
 
-def pelvis_tilt_after(posture: bool, after_s: float) -> float:
+def pelvis_tilt_after(posture: bool, after_s: float, kind: DistributionKind) -> float:
+    """The largest tilt of the pelvis from after_s past the side push's end to 0.2 s
+    later [deg]."""
     path = SCENARIOS / "side_push_hip_20Ns.yaml"
     scenario = load_scenario(path)
     controller = scenario.controller.model_copy(
@@ -171,7 +173,7 @@ def pelvis_tilt_after(posture: bool, after_s: float) -> float:
     scenario = scenario.model_copy(
         update={"duration": push_end + after_s + 0.2, "controller": controller}
     )
-    result = run_scenario(scenario, path.parent, None, DistributionKind.QP)
+    result = run_scenario(scenario, path.parent, None, kind)
     t = result.log["t"]
     quaternion = result.log["qpos"][:, 3:7]  # MuJoCo's w, x, y, z
     later = t >= push_end + after_s
@@ -180,8 +182,9 @@ def pelvis_tilt_after(posture: bool, after_s: float) -> float:
     return float(np.degrees(np.arccos(np.clip(z_axis_z, -1.0, 1.0))).max())
 
 
-def test_side_push_pelvis_upright_two_seconds_after():
+@pytest.mark.parametrize("kind", [DistributionKind.QP, DistributionKind.CLOSED_FORM])
+def test_side_push_pelvis_upright_two_seconds_after(kind):
     """Fig. 11's side push at the hip: with the posture objective the pelvis is within 3 deg
     of upright 2 s after the push; without it, the push's roll stays in it."""
-    assert pelvis_tilt_after(True, 2.0) < 3.0
-    assert pelvis_tilt_after(False, 2.0) > 10.0
+    assert pelvis_tilt_after(True, 2.0, kind) < 3.0
+    assert pelvis_tilt_after(False, 2.0, kind) > 10.0
