@@ -88,7 +88,7 @@ class TickContext(KernelContext):
       joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
       `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
     - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
-      (L, 2) per layout (kp, kd); `closed_form_region`,
+      (kp, kd); `closed_form_region`,
       `cop_margin` [m]; `swing` (inertia-shaped flag, frequency, damping ratio, max mass,
       kp, kd, kp_rot, kd_rot); `trunk` (on, kp, kd); `pelvis` (L, 2) the yaw hold's
       (kp, kd) per layout; the posture objective's `posture_acts` (L,),
@@ -279,9 +279,10 @@ def posture(
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
 
     - the torso attitude PD towards the support's heading (the circular mean of the
-      supporting soles' yaws), into `extra`; where every foot supports, in its stead, the
-      posture objective's moments on the torso and on the pelvis, the latter through the
-      legs, shared by the last tick's loads;
+      supporting soles' yaws), into `extra`; where every foot supports and the balance
+      law's CoP is not at its limit, in its stead, the posture objective's moments on the
+      torso and on the pelvis, the latter through the legs, shared by the last tick's
+      loads and cut to keep the CoP in its region;
     - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
       rotation (3, 3), world) and its gravity; the trunk hold (torso
       joints to zero) into `superimposed`, added after the distribution so the QP does
@@ -302,9 +303,16 @@ def posture(
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
-    acts = ctx.posture_acts[s]
+    # The posture objective (tasks/posture.py) where every foot supports, in the attitude
+    # PD's stead. The balance task keeps its priority: while the balance law holds its CoP
+    # at the region's edge the objective yields to the PD, and otherwise its couple on the
+    # pelvis, which moves the CoP by (-m_y, m_x) / f_zP, moves it only within the region.
+    acts = ctx.posture_acts[s] and (
+        ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
+    )
+    kp, kd = ctx.attitude
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
-    if acts:  # the posture objective (tasks/posture.py): K, C on the attitudes
+    if acts:
         base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
         for i in range(3):
@@ -316,25 +324,19 @@ def posture(
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
-        # The couple on the pelvis moves the CoP by (-m_y, m_x) / f_zP. The balance task
-        # keeps its priority: the couple moves the CoP only within the CoP region, and not
-        # at all while the balance law's own CoP is held at the region's edge.
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
-        if ctx.cop_des[0] != ctx.cop_unlimited[0] or ctx.cop_des[1] != ctx.cop_unlimited[1]:
-            pelvis_moment[0], pelvis_moment[1] = 0.0, 0.0
-        else:
-            x = ctx.cop_des[0] - pelvis_moment[1] / f_z
-            y = ctx.cop_des[1] + pelvis_moment[0] / f_z
-            x, y = project_cop(
-                ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k],
-                ctx.polygon[s][:k], ctx.layout_m[s], ctx.cop_margin, x, y,
-            )  # fmt: skip
-            pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
-            pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
+        x = ctx.cop_des[0] - pelvis_moment[1] / f_z
+        y = ctx.cop_des[1] + pelvis_moment[0] / f_z
+        x, y = project_cop(
+            ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
+            ctx.layout_m[s], ctx.cop_margin, x, y,
+        )  # fmt: skip
+        pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
+        pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
+        kp, kd = 0.0, 0.0
     attitude = _attitude_torques(
-        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, ctx.attitude[s, 0],
-        ctx.attitude[s, 1], torso_moment,
-    )  # fmt: skip
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
+    )
     extra[:] = 0.0
     superimposed[:] = 0.0
     for n in range(ctx.torso_rows.shape[0]):
@@ -537,26 +539,24 @@ def posture_fields(
     objective: PostureGains | None,
     hold: AttitudeGains | None,
 ) -> dict[str, np.ndarray]:
-    """The context's `attitude` (L, 2), `pelvis` (L, 2), `posture_acts` (L,),
-    `posture_stiffness` and `posture_damping` (6, 6) fields.
+    """The context's `attitude`, `pelvis` (L, 2), `posture_acts` (L,), `posture_stiffness`
+    and `posture_damping` (6, 6) fields.
 
-    Per layout, the torso attitude PD's (kp, kd) [N m/rad], [N m s/rad]: the paper's,
-    zeros where the posture objective acts (its K and C hold the torso there); the yaw
-    hold's (kp, kd) on the pelvis where a foot swings (zeros elsewhere or when `hold` is
-    None); whether the objective acts; and its K, C (zeros when `objective` is None).
+    The torso attitude PD's (kp, kd) [N m/rad], [N m s/rad] (the paper's); per layout the
+    yaw hold's (kp, kd) on the pelvis where a foot swings (zeros elsewhere or when `hold` is
+    None) and whether the posture objective may act (every foot supports); its K, C (zeros
+    when `objective` is None).
     """
-    attitude = np.tile([paper.kp, paper.kd], (len(layouts), 1))
     pelvis = np.zeros((len(layouts), 2))
     acts = np.zeros(len(layouts), dtype=np.bool_)
     for s, layout in enumerate(layouts):
         if objective is not None and posture_acts(layout):
             acts[s] = True
-            attitude[s] = 0.0
         elif layout.swing >= 0 and hold is not None:
             pelvis[s] = (hold.kp, hold.kd)
     off = np.zeros((6, 6))
     return {
-        "attitude": attitude,
+        "attitude": (float(paper.kp), float(paper.kd)),
         "pelvis": pelvis,
         "posture_acts": acts,
         "posture_stiffness": off if objective is None else objective.stiffness,

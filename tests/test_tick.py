@@ -166,12 +166,9 @@ def swing_target(robot, foot: int, rng) -> SwingTarget:
 
 def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.ndarray:
     """The couple on the pelvis cut to what moves the CoP, by (-m_y, m_x) / f_zP, no
-    further than the edge of the support polygon shrunk by `margin` (`project_cop`), and
-    not at all while the balance law's CoP is limited: the balance task's priority."""
+    further than the edge of the support polygon shrunk by `margin` (`project_cop`)."""
     request = tick.views[s].request
     f_z, cop = request.gaf_des[2], request.cop_des
-    if np.any(cop != tick.buffers["cop_unlimited"]):  # the balance law's CoP at the edge
-        return np.array([0.0, 0.0, moment[2]])
     xy = np.ascontiguousarray(request.contact_points[:, :2])
     hull, polygon = np.zeros(len(xy), dtype=np.intp), np.zeros((len(xy), 5))
     m = hull_vertices(xy, hull, polygon)
@@ -192,9 +189,13 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     tick, rng = controller._tick, np.random.default_rng(3)
     n_a = len(robot.actuated_v)
     torso = robot.torso_joint_rows
-    swings = 0
-    for _ in range(STATES):
+    swings, yielded = 0, {False: 0, True: 0}  # double-support layouts: limited or not
+    for n in range(STATES):
         q, v = random_state(robot, stance_q, rng)
+        if n % 2:  # every other state slow, so that the balance law's CoP is not limited
+            q = stance_q + 0.1 * (q - stance_q)
+            v *= 0.01
+            q[3:7] /= np.linalg.norm(q[3:7])
         for layout in controller.layouts:
             pass_of(controller, q, v)
             s = layout.index
@@ -215,7 +216,11 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             )  # fmt: skip
             b = tick.buffers
             extra = np.zeros(n_a)
-            if len(layout.feet) == len(robot.foot_names):  # the posture objective
+            limited = np.any(tick.buffers["cop_des"] != tick.buffers["cop_unlimited"])
+            both = len(layout.feet) == len(robot.foot_names)
+            if both:
+                yielded[bool(limited)] += 1
+            if both and not limited:  # the posture objective, in the attitude PD's stead
                 pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
                 extra += ref.pelvis_couple(robot, weights, within_cop_region(tick, s, pelvis, 0.01))
                 attitude = ref.attitude_torques(robot, v, heading, 0.0, 0.0, torso_moment)
@@ -273,6 +278,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             np.testing.assert_array_equal(b["tau"], b["tau_commanded"])
             assert np.all(np.abs(b["tau"]) <= limit)
     assert swings == 2 * STATES
+    assert yielded[False] > 0 and yielded[True] > 0  # the objective acted, and it yielded
 
 
 def test_a_step_runs_through_every_layout_on_the_one_tick():
