@@ -299,6 +299,26 @@ def sweep(
         typer.echo(f"results in {out_dir}")
 
 
+robot_app = typer.Typer(no_args_is_help=True, help="Check or import a robot model.")
+app.add_typer(robot_app, name="robot")
+
+
+@robot_app.command("check")
+def robot_check(
+    ctx: typer.Context,
+    robot: Annotated[str, typer.Argument(help="A robot.yaml, or a built-in robot's name (cb).")],
+) -> None:
+    """Report ROBOT's mass, DoF and stance, and check that pinocchio and MuJoCo read its
+    MJCF alike (mass matrix, gravity torques, CoM, sites and bodies at 10 configurations);
+    exit 2 with one line if they do not."""
+    with reported(ctx):
+        from wbc.model.robot_check import check_robot, report_lines
+
+        for line in report_lines(check_robot(robot)):
+            typer.echo(line)
+        typer.echo("ok: pinocchio and MuJoCo agree")
+
+
 def main() -> None:
     app()
 

@@ -7,6 +7,7 @@ joint rates]. The plant converts its own convention before calling in.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -14,6 +15,7 @@ import pinocchio as pin
 
 from wbc.config.robot import RobotConfig
 from wbc.errors import ModelError
+from wbc.model.agreement import framed_hint
 
 
 class SupportRows(NamedTuple):
@@ -57,14 +59,26 @@ class FootGeometry(NamedTuple):
     sole_axes: np.ndarray
 
 
+def load_pinocchio_model(path: Path) -> pin.Model:
+    """pinocchio's reading of the MJCF at `path` (the `<freejoint>` becomes a free flyer).
+
+    Raises:
+        ModelError: pinocchio cannot read it.
+    """
+    try:
+        return pin.buildModelFromMJCF(str(path))
+    except Exception as err:  # pinocchio raises bare RuntimeError / ValueError
+        hint = framed_hint(path)  # pinocchio may fail on what it dropped (a keyframe's size)
+        raise ModelError(f"model {path}: pinocchio could not load it: {err}{hint}") from None
+
+
 class RobotModel:
     """Pinocchio model and data of one robot, with the config's names resolved to indices."""
 
-    def __init__(self, config: RobotConfig) -> None:
-        try:
-            self.model = pin.buildModelFromMJCF(str(config.model))
-        except Exception as err:  # pinocchio raises bare RuntimeError / ValueError
-            raise ModelError(f"model {config.model}: pinocchio could not load it: {err}") from None
+    def __init__(self, config: RobotConfig, model: pin.Model | None = None) -> None:
+        """`model`: pinocchio's reading of `config.model` if already loaded (then checked
+        against MuJoCo's, wbc/model/agreement.py), else loaded here."""
+        self.model = load_pinocchio_model(config.model) if model is None else model
         self.data = self.model.createData()
         self.config = config
         if self.model.joints[1].shortname() != "JointModelFreeFlyer":

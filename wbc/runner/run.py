@@ -29,7 +29,8 @@ from wbc.config.scenario import CopLimit, DistributionKind, QPConfig, ScenarioCo
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
-from wbc.model.robot_model import RobotModel
+from wbc.model.agreement import controller_frames, require_agreement, require_same_structure
+from wbc.model.robot_model import RobotModel, load_pinocchio_model
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
@@ -214,7 +215,17 @@ def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind
 def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionKind) -> Setup:
     """Robot, controller and plant of a scenario, the plant reset to the initial stance."""
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
-    robot = RobotModel(robot_config)
+    pin_model = load_pinocchio_model(robot_config.model)
+    plant = MujocoPlant(
+        robot_config.model,
+        robot_config.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=scenario.floor.friction,
+        timestep=scenario.control_period / scenario.physics_substeps,
+    )
+    # Before any name is looked up: a part of the tree pinocchio dropped is named as such.
+    require_same_structure(robot_config.model, plant.model, pin_model)
+    robot = RobotModel(robot_config, pin_model)
     settings = controller_settings(scenario, robot_config, robot, kind)
     weight = robot.total_mass * GRAVITY
     controller = DisturbanceRejectionController(
@@ -225,12 +236,14 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
-    plant = MujocoPlant(
+    # The two readings agree where the run starts (about 1 ms; `wbc robot check` compares
+    # them at more configurations).
+    require_agreement(
         robot_config.model,
-        robot.actuated_joints,
-        tuple(f.body for f in robot_config.feet.values()),
-        friction=scenario.floor.friction,
-        timestep=scenario.control_period / scenario.physics_substeps,
+        plant.model,
+        pin_model,
+        [to_mujoco_qpos(q0)],
+        controller_frames(robot_config),
     )
     pushes = []
     for n, p in enumerate(scenario.pushes):
