@@ -51,8 +51,9 @@ from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, m
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
 
-FALL_BASE_HEIGHT_M = 0.5
-"""Below this base height the robot has fallen [m]."""
+FALL_BASE_HEIGHT_FRACTION = 0.65
+"""Below this share of its initial height the base has fallen (CB: 0.65 x 0.769 m =
+0.50 m, the pelvis origin at hip-joint height, knees deeply bent)."""
 
 FALLBACK_STATUSES = (DistributionStatus.FALLBACK_LAST_GOOD, DistributionStatus.FALLBACK_PROJECTED)
 
@@ -311,6 +312,7 @@ def run_scenario(
         sampled.base_position,
     )
     watch = PhysicsWatch(plant)  # MuJoCo's warnings and the clock, after every step
+    fall_height = FALL_BASE_HEIGHT_FRACTION * float(setup.q0[2])
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
@@ -367,11 +369,11 @@ def run_scenario(
             base_height = plant.base_height()
             if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
-            if base_height < FALL_BASE_HEIGHT_M:
+            if base_height < fall_height:
                 fallen = True
                 raise DivergenceError(
                     f"fell at t = {plant.time:.3f} s: base height {base_height:.4f} m "
-                    f"below {FALL_BASE_HEIGHT_M} m"
+                    f"below {fall_height:.3f} m ({FALL_BASE_HEIGHT_FRACTION} x the initial)"
                 )
             if contact.other_contact is not None:
                 fallen = True
