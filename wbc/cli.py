@@ -319,6 +319,65 @@ def robot_check(
         typer.echo("ok: pinocchio and MuJoCo agree")
 
 
+@robot_app.command("import")
+def robot_import(
+    ctx: typer.Context,
+    urdf: Annotated[Path, typer.Argument(help="The URDF file of a biped.")],
+    name: Annotated[str, typer.Option(help="The robot's name: writes OUT/NAME.xml.")],
+    out: Annotated[Path, typer.Option(help="Directory for NAME.xml and robot.yaml.")],
+    lock: Annotated[
+        list[str] | None,
+        typer.Option(help="Weld the joints this regular expression matches (repeatable)."),
+    ] = None,
+    hold: Annotated[
+        list[str] | None,
+        typer.Option(help="Hold joints by a position servo: not supported yet (refused)."),
+    ] = None,
+    left_foot: Annotated[
+        str | None, typer.Option(help="The left foot's link (default: guessed).")
+    ] = None,
+    right_foot: Annotated[
+        str | None, typer.Option(help="The right foot's link (default: guessed).")
+    ] = None,
+    sole: Annotated[
+        tuple[float, float] | None,
+        typer.Option(
+            metavar="LENGTH WIDTH",
+            help="A rectangular sole [m] (default: from the foot's collision geometry).",
+        ),
+    ] = None,
+) -> None:
+    """Import URDF as a torque-controlled biped: write OUT/NAME.xml (MJCF) and
+    OUT/robot.yaml, then check them as `wbc robot check` does."""
+    with reported(ctx):
+        from wbc.urdf_import.importer import import_report_lines, import_urdf
+        from wbc.urdf_import.options import parse_import_options
+
+        options = parse_import_options(
+            urdf=urdf,
+            name=name,
+            out=out,
+            lock=tuple(lock or ()),
+            hold=tuple(hold or ()),
+            left_foot=left_foot,
+            right_foot=right_foot,
+            sole=sole,
+        )
+        result = import_urdf(options)
+        for line in import_report_lines(result):
+            typer.echo(line)
+        if result.stance_error is not None:
+            raise fail(
+                f"{result.robot_yaml}: written, but {result.stance_error}: edit "
+                "nominal_stance or stance_seed, then `wbc robot check` it"
+            )
+        from wbc.model.robot_check import check_robot, report_lines
+
+        for line in report_lines(check_robot(str(result.robot_yaml))):
+            typer.echo(line)
+        typer.echo(f"ok: wrote {result.model} and {result.robot_yaml}")
+
+
 def main() -> None:
     app()
 

@@ -1,0 +1,96 @@
+"""What `wbc robot import` is asked to do, validated before any file is read."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import AfterValidator, Field, ValidationError, field_validator, model_validator
+
+from wbc.config import limits
+from wbc.config.robot import Frozen
+from wbc.errors import ConfigError
+
+SoleSide = Annotated[float, Field(gt=0.0, le=1.0)]
+"""A sole's length or width, (0, 1] [m]."""
+
+HOLD_UNSUPPORTED = (
+    "position-servo joints are not supported yet: the controller commands a torque to "
+    "every actuated joint and robot.yaml has no field for a held joint; lock the joints "
+    "(--lock) to weld them at zero instead"
+)
+"""Why `--hold` is refused."""
+
+_OPTION_OF_FIELD = {
+    "urdf": "URDF",
+    "name": "--name",
+    "out": "--out",
+    "lock": "--lock",
+    "hold": "--hold",
+    "left_foot": "--left-foot",
+    "right_foot": "--right-foot",
+    "sole": "--sole",
+}
+"""The command-line spelling of each field, for the error messages."""
+
+
+class ImportOptions(Frozen):
+    """The command line of `wbc robot import`."""
+
+    urdf: Path
+    """The URDF file."""
+    name: Annotated[str, AfterValidator(limits.check_name)]
+    """The robot's name: `name` in robot.yaml and the MJCF file `<out>/<name>.xml`."""
+    out: Path
+    """The directory to write the MJCF and robot.yaml into (created if missing)."""
+    lock: tuple[str, ...] = ()
+    """Regular expressions (`re.search`): the joints any of them matches are welded at
+    their zero angle (clipped into their range) and leave both models."""
+    hold: tuple[str, ...] = ()
+    """Regular expressions of joints to hold by a position servo: not supported yet
+    (rejected, HOLD_UNSUPPORTED)."""
+    left_foot: str | None = None
+    """The left foot's link; None: guessed from the kinematic structure."""
+    right_foot: str | None = None
+    sole: tuple[SoleSide, SoleSide] | None = None
+    """Length (x) and width (y) of a rectangular sole [m]; None: the contact points come
+    from the foot's own collision geometry."""
+
+    @field_validator("lock")
+    @classmethod
+    def _regular_expressions(cls, patterns: tuple[str, ...]) -> tuple[str, ...]:
+        for pattern in patterns:
+            try:
+                re.compile(pattern)
+            except re.error as err:
+                raise ValueError(f"{pattern!r} is not a regular expression: {err}") from None
+        return patterns
+
+    @field_validator("hold")
+    @classmethod
+    def _no_position_servos(cls, patterns: tuple[str, ...]) -> tuple[str, ...]:
+        if patterns:
+            raise ValueError(HOLD_UNSUPPORTED)
+        return patterns
+
+    @model_validator(mode="after")
+    def _both_feet_or_none(self) -> ImportOptions:
+        if (self.left_foot is None) != (self.right_foot is None):
+            raise ValueError("--left-foot and --right-foot go together: give both or neither")
+        return self
+
+
+def parse_import_options(**values: object) -> ImportOptions:
+    """`ImportOptions(**values)`, a failure as one line naming the option.
+
+    Raises:
+        ConfigError: an option is malformed.
+    """
+    try:
+        return ImportOptions(**values)
+    except ValidationError as err:
+        first = err.errors()[0]
+        option = _OPTION_OF_FIELD.get(str(first["loc"][0]), "") if first["loc"] else ""
+        message = first["msg"].removeprefix("Value error, ")
+        raise ConfigError(f"{option}: {message}" if option else message) from None
