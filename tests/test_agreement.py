@@ -6,6 +6,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -135,3 +136,32 @@ def test_missing_frame_is_a_model_error(cb_models) -> None:
     frames = every_frame(mj_model)._replace(sites=("no_such_site",))
     with pytest.raises(ModelError, match="site 'no_such_site' is not in MuJoCo's reading"):
         agreement_at(mj_model, pin_model, [mj_model.qpos0], frames)
+
+
+@pytest.mark.parametrize(
+    ("robot_yaml", "message"),
+    [
+        ("missing.yaml", "missing.yaml' is neither a built-in robot (cb) nor an existing file"),
+        ("far_stance.yaml", "stance: "),
+    ],
+)
+def test_check_of_a_bad_robot_is_one_line(tmp_path: Path, robot_yaml: str, message: str) -> None:
+    cb = load_robot("cb")
+    text = (Path(str(cb.model)).parent / "robot.yaml").read_text()
+    text = text.replace("model: cb.xml", f"model: {cb.model}")
+    (tmp_path / "far_stance.yaml").write_text(text.replace("com_height: 0.85", "com_height: 1.5"))
+    result = CliRunner().invoke(app, ["robot", "check", str(tmp_path / robot_yaml)])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], lines
+
+
+def test_an_equality_constraint_is_a_structure_problem(cb_models) -> None:
+    """MuJoCo would couple two joints that the controller's model leaves free."""
+    config, _, pin_model = cb_models
+    spec = mujoco.MjSpec.from_file(str(config.model))
+    spec.add_equality(
+        name="knees", type=mujoco.mjtEq.mjEQ_JOINT, name1="left_knee", name2="right_knee"
+    )
+    problems = structure_problems(spec.compile(), pin_model)
+    assert problems == ["equality constraints only MuJoCo has: knees"]

@@ -283,3 +283,35 @@ def test_meshes_become_primitives(tmp_path: Path) -> None:
         assert sole.size == pytest.approx((length, width), abs=1e-6)
         np.testing.assert_allclose(sole.centre, [FOOT_FORWARD_M, 0.0, -FOOT_DROP_M], atol=1e-6)
     assert check_robot(str(result.robot_yaml)).errors.frames <= 1e-8
+
+
+def test_mimic_joints_are_refused_unless_locked(tmp_path: Path) -> None:
+    joint = '<joint name="l_ankle_x" type="revolute">'
+    mimic = biped_urdf().replace(joint, joint + '<mimic joint="l_hip_x" multiplier="-1"/>')
+    assert mimic != biped_urdf()
+    urdf = tmp_path / "mimic.urdf"
+    urdf.write_text(mimic)
+    result = invoke(["robot", "import", urdf, "--name", "m", "--out", tmp_path / "m"])
+    assert result.exit_code == EXIT_BAD_INPUT, result.output
+    assert len(result.stderr.splitlines()) == 1
+    assert "mimic joints are not supported yet (l_ankle_x mimics l_hip_x)" in result.stderr
+    command = ["robot", "import", urdf, "--name", "m", "--out", tmp_path / "m"]
+    locked = invoke([*command, "--lock", "ankle_x"])
+    assert locked.exit_code == 0, locked.output
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "m/m.xml")).neq == 0
+
+
+def test_a_massless_root_link_is_the_base(tmp_path: Path) -> None:
+    """A URDF's dummy root link (no inertial), welded to the pelvis, becomes the floating
+    base with an explicit zero inertial, which pinocchio's parser needs."""
+    dummy = (
+        '  <link name="base"/>\n  <joint name="base_fixed" type="fixed"><parent link="base"/>'
+        '<child link="pelvis"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>\n</robot>'
+    )
+    urdf = tmp_path / "dummy.urdf"
+    urdf.write_text(biped_urdf().replace("</robot>", dummy))
+    result = import_urdf(parse_import_options(urdf=urdf, name="d", out=tmp_path / "d"))
+    assert result.structure.base_body == "base" and result.stance_error is None
+    check = check_robot(str(result.robot_yaml))
+    assert check.mass == pytest.approx(total_mass_kg(), abs=1e-9)
+    assert check.bodies == 15  # the dummy, the pelvis and the 13 jointed links

@@ -146,6 +146,9 @@ def structure_problems(mj_model: mujoco.MjModel, pin_model: pin.Model) -> list[s
         problems.append(f"joints only MuJoCo has: {', '.join(missing)}")
     if extra:
         problems.append(f"joints only pinocchio has: {', '.join(extra)}")
+    if mj_model.neq:  # joint couplings, welds, closed chains: pinocchio's model is open
+        names = [mj_model.equality(e).name or str(e) for e in range(mj_model.neq)]
+        problems.append(f"equality constraints only MuJoCo has: {', '.join(names)}")
     mj_mass = float(mj_model.body_mass.sum())
     pin_mass = float(pin.computeTotalMass(pin_model))
     if abs(mj_mass - pin_mass) > MASS_TOLERANCE_KG:

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from wbc.config.robot import load_robot
-from wbc.errors import ConfigError, ModelError, OutputError
+from wbc.errors import ConfigError, OutputError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.urdf_import import mjcf
@@ -62,6 +62,7 @@ def import_urdf(options: ImportOptions) -> ImportResult:
     spec = read_urdf(urdf)
     mjcf.name_geoms(spec)
     locked = lock_joints(spec, options.lock, urdf)
+    refuse_couplings(spec, urdf)
     mjcf.add_free_joint(spec, urdf)
     efforts = mjcf.take_effort_limits(spec, urdf)
     spec.compiler.fusestatic = False  # MuJoCo's URDF default; the fusing is done below
@@ -101,24 +102,39 @@ def import_urdf(options: ImportOptions) -> ImportResult:
     text = robot_yaml_text(
         options.name, model_path.name, urdf, structure, soles, sites, efforts, stance, locked
     )
-    _write(options.out, model_path, spec.to_xml())
+    _write(options.out, model_path, mjcf.xml_text(spec, urdf))
     _write(options.out, yaml_path, text)
 
     lifted = _zero_pose(spec, urdf)
     poses = [lifted]
     stance_error = None
+    robot = RobotModel(load_robot(str(yaml_path)))  # a ModelError: pinocchio cannot read it
     try:
-        robot = RobotModel(load_robot(str(yaml_path)))
         poses.append(to_mujoco_qpos(solve_stance(robot, robot.config.nominal_stance)))
-    except (ConfigError, ModelError) as err:
+    except ConfigError as err:
         stance_error = str(err)
     excluded = mjcf.exclude_touching(spec, poses, urdf)
     if stance_error is None:
         mjcf.add_key(spec, STAND_KEY, poses[-1])
-    _write(options.out, model_path, spec.to_xml())
+    _write(options.out, model_path, mjcf.xml_text(spec, urdf))
     return ImportResult(
         model_path, yaml_path, structure, soles, locked, fused, excluded, stance_error
     )
+
+
+def refuse_couplings(spec: mujoco.MjSpec, urdf: Path) -> None:
+    """Refuse the `mimic` joints left (MuJoCo reads each as an equality constraint, which
+    the controller's model would not know about).
+
+    Raises:
+        ConfigError: a joint mimics another (the message names both).
+    """
+    couplings = [f"{e.name1} mimics {e.name2}" for e in spec.equalities]
+    if couplings:
+        raise ConfigError(
+            f"{urdf}: mimic joints are not supported yet ({'; '.join(couplings)}): lock them "
+            "(--lock)"
+        )
 
 
 def nominal_stance(model: mujoco.MjModel, structure: Structure, soles: dict[str, Sole]) -> Stance:

@@ -3,6 +3,7 @@ controller load (docs/plant.md, "Adding a robot"), all on the `mujoco.MjSpec`.""
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -254,6 +255,27 @@ def add_key(spec: mujoco.MjSpec, name: str, qpos: Sequence[float]) -> None:
         if key.name == name:
             spec.delete(key)
     spec.add_key(name=name, qpos=list(qpos))
+
+
+def xml_text(spec: mujoco.MjSpec, urdf: Path) -> str:
+    """The MJCF of `spec`, every massless body given an explicit zero `<inertial>`.
+
+    pinocchio's MJCF parser refuses a body without `<inertial>` when inertias do not come
+    from geoms, and `MjSpec.to_xml` writes none for a massless body (a URDF's dummy root
+    link, welded to the pelvis, is one).
+    """
+    model = compile_spec(spec, urdf)
+    massless = {model.body(b).name for b in range(1, model.nbody) if model.body_mass[b] == 0.0}
+    text = spec.to_xml()
+    if not massless:
+        return text
+    root = ET.fromstring(text, parser=ET.XMLParser(target=ET.TreeBuilder(insert_comments=True)))
+    for body in root.iter("body"):
+        if body.get("name") in massless and body.find("inertial") is None:
+            inertial = ET.Element("inertial", pos="0 0 0", mass="0", diaginertia="0 0 0")
+            body.insert(0, inertial)
+    ET.indent(root, space="  ")
+    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 def _unique(name: str, taken: set[str]) -> str:

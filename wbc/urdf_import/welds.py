@@ -38,6 +38,10 @@ def lock_joints(spec: mujoco.MjSpec, patterns: tuple[str, ...], urdf: Path) -> t
             weld(joint, locked_position(joint))
             locked.append(joint.name)
             spec.delete(joint)
+    # A mimic joint's coupling (an equality) goes with either of its joints.
+    for equality in list(spec.equalities):
+        if equality.name1 in locked or equality.name2 in locked:
+            spec.delete(equality)
     return tuple(locked)
 
 
