@@ -129,6 +129,7 @@ def test_a_body_in_a_frame_is_refused_in_one_line(tmp_path: Path, keep_keyframe:
         if not keep_keyframe:  # pinocchio loads it, without the torso: the check says so
             assert "read it differently" in lines[0]
             assert "joints only MuJoCo has: torso_pitch" in lines[0]
+            assert "bodies only MuJoCo has: torso" in lines[0]
 
 
 def test_missing_frame_is_a_model_error(cb_models) -> None:
@@ -165,3 +166,17 @@ def test_an_equality_constraint_is_a_structure_problem(cb_models) -> None:
     )
     problems = structure_problems(spec.compile(), pin_model)
     assert problems == ["equality constraints only MuJoCo has: knees"]
+
+
+def test_a_dropped_massless_body_is_a_structure_problem(tmp_path: Path) -> None:
+    """No joint and no mass lost: only the body's name tells that pinocchio dropped it."""
+    cb = load_robot("cb")
+    tree = ET.parse(cb.model)
+    pelvis = next(b for b in tree.iter("body") if b.get("name") == "pelvis")
+    frame = ET.SubElement(pelvis, "frame", pos="0 0 0")
+    marker = ET.SubElement(frame, "body", name="marker", pos="0 0 0.1")
+    ET.SubElement(marker, "site", name="marker_site")
+    tree.write(tmp_path / "marked.xml")
+    mj_model = load_mujoco_model(tmp_path / "marked.xml")
+    pin_model = load_pinocchio_model(tmp_path / "marked.xml")
+    assert structure_problems(mj_model, pin_model) == ["bodies only MuJoCo has: marker"]

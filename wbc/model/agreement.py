@@ -2,12 +2,13 @@
 
 Two levels, both on models already loaded:
 
-* `structure_problems`: the joints (count, order, names, types), nq, nv and the mass each
-  joint carries. A parser that drops a part of the tree (pinocchio 4.1 drops every body
-  nested in an MJCF `<frame>`) fails here, and the message says what is missing.
-* `agreement_at`: mass matrix, gravity torques, CoM and the named frames (the feet's
-  sole and contact sites) at given configurations, after the free joint's conventions
-  are converted (docs/plant.md, "pinocchio and MuJoCo conventions").
+* `structure_problems`: the joints (count, order, names, types), nq, nv, the named bodies,
+  equality constraints and the mass each joint carries. A parser that drops a part of the
+  tree (pinocchio 4.1 drops every body nested in an MJCF `<frame>`) fails here, and the
+  message says what is missing.
+* `agreement_at`: mass matrix, gravity torques, CoM and the placements of given sites and
+  bodies (`Frames`) at given configurations, after the free joint's conventions are
+  converted (docs/plant.md, "pinocchio and MuJoCo conventions").
 
 `require_same_structure` and `require_agreement` raise one line: `wbc run` calls both at
 set-up (the numbers at the initial stance), `wbc robot check` (wbc/model/robot_check.py)
@@ -129,8 +130,9 @@ def _joint_mass_mujoco(model: mujoco.MjModel) -> np.ndarray:
 
 
 def structure_problems(mj_model: mujoco.MjModel, pin_model: pin.Model) -> list[str]:
-    """How pinocchio's reading differs from MuJoCo's in joints, nq, nv and masses; [] if
-    they agree. The free joint's name is not compared (pinocchio names an unnamed one)."""
+    """How pinocchio's reading differs from MuJoCo's in joints, nq, nv, named bodies,
+    equality constraints (pinocchio's model has none) and masses; [] if they agree. The
+    free joint's name is not compared (pinocchio names an unnamed one)."""
     problems = []
     if (pin_model.nq, pin_model.nv) != (mj_model.nq, mj_model.nv):
         problems.append(
@@ -146,6 +148,10 @@ def structure_problems(mj_model: mujoco.MjModel, pin_model: pin.Model) -> list[s
         problems.append(f"joints only MuJoCo has: {', '.join(missing)}")
     if extra:
         problems.append(f"joints only pinocchio has: {', '.join(extra)}")
+    bodies = [mj_model.body(b).name for b in range(1, mj_model.nbody)]
+    unread = [b for b in bodies if b and not pin_model.existFrame(b, pin.FrameType.BODY)]
+    if unread:
+        problems.append(f"bodies only MuJoCo has: {', '.join(unread)}")
     if mj_model.neq:  # joint couplings, welds, closed chains: pinocchio's model is open
         names = [mj_model.equality(e).name or str(e) for e in range(mj_model.neq)]
         problems.append(f"equality constraints only MuJoCo has: {', '.join(names)}")
