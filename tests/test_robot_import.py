@@ -315,3 +315,21 @@ def test_a_massless_root_link_is_the_base(tmp_path: Path) -> None:
     check = check_robot(str(result.robot_yaml))
     assert check.mass == pytest.approx(total_mass_kg(), abs=1e-9)
     assert check.bodies == 15  # the dummy, the pelvis and the 13 jointed links
+
+
+def test_meshes_can_stay_for_the_eye(tmp_path: Path) -> None:
+    """--meshes: each collision mesh stays as a visual geom beside the same primitives."""
+    urdf = write_meshed_biped(tmp_path)
+    plain = import_urdf(parse_import_options(urdf=urdf, name="p", out=tmp_path / "p"))
+    result = invoke(["robot", "import", urdf, "--name", "k", "--out", tmp_path / "k", "--meshes"])
+    assert result.exit_code == 0, result.output
+    without = mujoco.MjModel.from_xml_path(str(plain.model))
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "k/k.xml"))
+    assert model.nmesh == 2
+    meshes = np.flatnonzero(model.geom_type == mujoco.mjtGeom.mjGEOM_MESH)
+    assert len(meshes) == 3  # the chest's and the two feet's
+    assert not np.any(model.geom_contype[meshes] | model.geom_conaffinity[meshes])
+    others = np.setdiff1d(np.arange(model.ngeom), meshes)
+    np.testing.assert_array_equal(model.geom_size[others], without.geom_size)
+    np.testing.assert_array_equal(model.geom_type[others], without.geom_type)
+    np.testing.assert_array_equal(model.body_mass, without.body_mass)

@@ -346,6 +346,10 @@ def robot_import(
             help="A rectangular sole [m] (default: from the foot's collision geometry).",
         ),
     ] = None,
+    meshes: Annotated[
+        bool,
+        typer.Option(help="Keep the collision meshes as visual geoms (absolute file paths)."),
+    ] = False,
 ) -> None:
     """Import URDF as a torque-controlled biped: write OUT/NAME.xml (MJCF) and
     OUT/robot.yaml, then check them as `wbc robot check` does."""
@@ -362,6 +366,7 @@ def robot_import(
             left_foot=left_foot,
             right_foot=right_foot,
             sole=sole,
+            meshes=meshes,
         )
         result = import_urdf(options)
         for line in import_report_lines(result):

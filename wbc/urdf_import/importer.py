@@ -83,7 +83,7 @@ def import_urdf(options: ImportOptions) -> ImportResult:
         for g in range(model.ngeom)
         if model.body(model.body_weldid[model.geom_bodyid[g]]).name in structure.feet.values()
     }
-    mjcf.fit_primitives(spec, model, foot_geoms, urdf)
+    mjcf.fit_primitives(spec, model, foot_geoms, urdf, keep_meshes=options.meshes)
     fused = mjcf.fuse_fixed_links(spec)
     taken = {e.name for kind in (spec.bodies, spec.joints, spec.sites, spec.geoms) for e in kind}
     sites = {

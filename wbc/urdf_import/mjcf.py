@@ -22,6 +22,9 @@ GEOM_FRICTION = (1.0, 0.005, 0.0001)
 TIMESTEP_S = 0.001
 """The MJCF's own physics step [s] (the plant overrides it from the scenario)."""
 
+VISUAL_MESH_GROUP = 2
+"""The geom group of a mesh kept for the eye (`--meshes`): it collides with nothing."""
+
 TOUCH_MARGIN_M = 0.002
 """Two bodies closer than this at the zero pose or the stance have their contacts excluded."""
 
@@ -90,15 +93,32 @@ def take_effort_limits(spec: mujoco.MjSpec, urdf: Path) -> dict[str, float]:
 
 
 def fit_primitives(
-    spec: mujoco.MjSpec, meshed: mujoco.MjModel, boxes: set[str], urdf: Path
+    spec: mujoco.MjSpec,
+    meshed: mujoco.MjModel,
+    boxes: set[str],
+    urdf: Path,
+    keep_meshes: bool = False,
 ) -> None:
-    """Replace every mesh geom by a primitive; the meshes then leave the spec.
+    """Replace every mesh geom by a primitive; the meshes then leave the spec, unless
+    `keep_meshes`: then each stays beside its primitive as a visual geom (group 2).
 
     The geoms named in `boxes` (the feet's, made visual later) become the bounding box of
     their mesh in their body's frame, read from `meshed`, the spec compiled with its
     meshes; the others become the capsule MuJoCo's compiler fits to the mesh.
     """
     geoms = [g for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH]
+    taken = {g.name for g in spec.geoms}
+    for geom in geoms if keep_meshes else ():
+        geom.parent.add_geom(
+            name=_unique(f"{geom.name}_mesh", taken),
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=geom.meshname,
+            pos=np.array(geom.pos),
+            quat=np.array(geom.quat),
+            contype=0,
+            conaffinity=0,
+            group=VISUAL_MESH_GROUP,
+        )
     for geom in geoms:
         if geom.name in boxes:
             low, high = _mesh_bounds(meshed, meshed.geom(geom.name).id)
@@ -115,7 +135,7 @@ def fit_primitives(
             geom.pos = fitted.pos.copy()
             geom.quat = fitted.quat.copy()
             geom.meshname = ""
-    for mesh in list(spec.meshes):
+    for mesh in list(spec.meshes) if not keep_meshes else ():
         spec.delete(mesh)
 
 

@@ -31,6 +31,7 @@ _OPTION_OF_FIELD = {
     "left_foot": "--left-foot",
     "right_foot": "--right-foot",
     "sole": "--sole",
+    "meshes": "--meshes",
 }
 """The command-line spelling of each field, for the error messages."""
 
@@ -56,6 +57,9 @@ class ImportOptions(Frozen):
     sole: tuple[SoleSide, SoleSide] | None = None
     """Length (x) and width (y) of a rectangular sole [m]; None: the contact points come
     from the foot's own collision geometry."""
+    meshes: bool = False
+    """Keep each collision mesh as a visual geom beside the primitive fitted to it (the MJCF
+    then names the mesh files by their absolute paths); False: no mesh in the MJCF."""
 
     @field_validator("lock")
     @classmethod
