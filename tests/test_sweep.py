@@ -373,6 +373,18 @@ def test_shipped_sweeps_load():
     assert kinds == {(False, "closed-form"), (False, "qp"), (True, "closed-form"), (True, "qp")}
 
 
+def test_push_body_defaults_to_the_robots_torso(tmp_path: Path):
+    """No body named: the push acts on the robot.yaml's torso_body, not on a fixed name."""
+    text = SYNTHETIC.replace("body: torso, ", "").replace(
+        "  - {{name: b,", "  - {{name: c, body: pelvis}}\n  - {{name: b,"
+    )
+    sweep = load_sweep(synthetic_sweep(tmp_path, text))
+    assert sweep.config.push.body is None
+    assert sweep.push_body("a") == ("torso", (0.0, 0.0, 0.1))
+    assert sweep.push_body("c")[0] == "pelvis"
+    assert sweep.scenario("a", 90.0, 10.0).pushes[0].body == "torso"
+
+
 BASE = "base: {base}\n"
 OK_IMPULSE = "impulse: {{upper: 50.0}}\n"
 OK_VARIANTS = "variants:\n  - {{name: a}}\n"

@@ -11,7 +11,7 @@ from pydantic import AfterValidator, Field, ValidationError, field_validator, mo
 
 from wbc.config import limits
 from wbc.config.loading import format_validation_error, load_yaml_model
-from wbc.config.robot import Frozen
+from wbc.config.robot import Frozen, load_robot
 from wbc.config.scenario import (
     DistributionKind,
     PointCoordinate,
@@ -37,8 +37,8 @@ Angle = Annotated[float, Field(ge=-360.0, le=360.0)]
 class PushSpec(Frozen):
     """The push applied in every run; its horizontal direction and impulse are swept."""
 
-    body: str = "torso"
-    """A body of the robot model (not the world)."""
+    body: str | None = None
+    """A body of the robot model (not the world); null: the robot's `torso_body`."""
     point: Vector3 = (0.0, 0.0, 0.0)
     """On that body, body frame [m]."""
     start: Time = 1.0
@@ -177,6 +177,7 @@ class Sweep:
         except ConfigError as err:
             raise ConfigError(f"base: {err}") from None
         self.scenario_dir = base_path.parent
+        self._torso_of_robot: dict[str, str] = {}
         if config.duration is not None:
             data = self.base.model_dump(mode="json")
             self.base = self._validated({**data, "duration": config.duration, "pushes": []}, "")
@@ -259,8 +260,21 @@ class Sweep:
         )
 
     def push_body(self, variant: str) -> tuple[str, Vector3]:
+        """The body and point the variant's pushes act on (the robot's torso body unless
+        the variant or the sweep names one).
+
+        Raises:
+            ConfigError: the body falls back to the torso, and the robot cannot be loaded.
+        """
         v = next(v for v in self.config.variants if v.name == variant)
-        return (v.body or self.config.push.body, v.point or self.config.push.point)
+        body = v.body or self.config.push.body
+        if body is None:
+            robot = self.variants[variant].robot
+            if robot not in self._torso_of_robot:
+                config = load_robot(robot, relative_to=self.scenario_dir)
+                self._torso_of_robot[robot] = config.torso_body
+            body = self._torso_of_robot[robot]
+        return (body, v.point or self.config.push.point)
 
     def scenario(self, variant: str, direction_deg: float, impulse: float) -> ScenarioConfig:
         """The fully resolved scenario of one run (impulse J [N s] along direction_deg)."""
