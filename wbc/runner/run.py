@@ -37,7 +37,8 @@ from wbc.config.scenario import (
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
-from wbc.model.robot_model import RobotModel
+from wbc.model.agreement import controller_frames, require_agreement, require_same_structure
+from wbc.model.robot_model import RobotModel, load_pinocchio_model
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
@@ -58,8 +59,9 @@ from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, m
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
 
-FALL_BASE_HEIGHT_M = 0.5
-"""Below this base height the robot has fallen [m]."""
+FALL_BASE_HEIGHT_FRACTION = 0.65
+"""Below this share of its initial height the base has fallen (CB: 0.65 x 0.769 m =
+0.50 m, the pelvis origin at hip-joint height, knees deeply bent)."""
 
 FALLBACK_STATUSES = (DistributionStatus.FALLBACK_LAST_GOOD, DistributionStatus.FALLBACK_PROJECTED)
 
@@ -236,7 +238,17 @@ def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind
 def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionKind) -> Setup:
     """Robot, controller and plant of a scenario, the plant reset to the initial stance."""
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
-    robot = RobotModel(robot_config)
+    pin_model = load_pinocchio_model(robot_config.model)
+    plant = MujocoPlant(
+        robot_config.model,
+        robot_config.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=scenario.floor.friction,
+        timestep=scenario.control_period / scenario.physics_substeps,
+    )
+    # Before any name is looked up: a part of the tree pinocchio dropped is named as such.
+    require_same_structure(robot_config.model, plant.model, pin_model)
+    robot = RobotModel(robot_config, pin_model)
     settings = controller_settings(scenario, robot_config, robot, kind)
     weight = robot.total_mass * GRAVITY
     controller = DisturbanceRejectionController(
@@ -247,12 +259,14 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
-    plant = MujocoPlant(
+    # The two readings agree where the run starts (about 1 ms; `wbc robot check` compares
+    # them at more configurations).
+    require_agreement(
         robot_config.model,
-        robot.actuated_joints,
-        tuple(f.body for f in robot_config.feet.values()),
-        friction=scenario.floor.friction,
-        timestep=scenario.control_period / scenario.physics_substeps,
+        plant.model,
+        pin_model,
+        [to_mujoco_qpos(q0)],
+        controller_frames(robot_config),
     )
     pushes = []
     for n, p in enumerate(scenario.pushes):
@@ -320,6 +334,7 @@ def run_scenario(
         sampled.base_position,
     )
     watch = PhysicsWatch(plant)  # MuJoCo's warnings and the clock, after every step
+    fall_height = FALL_BASE_HEIGHT_FRACTION * float(setup.q0[2])
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
@@ -376,11 +391,11 @@ def run_scenario(
             base_height = plant.base_height()
             if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
-            if base_height < FALL_BASE_HEIGHT_M:
+            if base_height < fall_height:
                 fallen = True
                 raise DivergenceError(
                     f"fell at t = {plant.time:.3f} s: base height {base_height:.4f} m "
-                    f"below {FALL_BASE_HEIGHT_M} m"
+                    f"below {fall_height:.3f} m ({FALL_BASE_HEIGHT_FRACTION} x the initial)"
                 )
             if contact.other_contact is not None:
                 fallen = True
