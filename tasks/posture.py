@@ -74,7 +74,8 @@ class AttitudeModel(NamedTuple):
     """The rotations of pelvis and torso about the world axes with both soles fixed and
     the CoM held: theta, 6 coordinates ordered (pelvis x, torso x, pelvis y, torso y,
     pelvis z, torso z), which span every motion the soles and the CoM leave (the pelvis'
-    rotation and the torso joints).
+    rotation and, for CB, the 3 torso joints; with fewer torso joints they are dependent
+    and M singular).
 
     Attributes:
         inertia: (6, 6) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
@@ -125,7 +126,13 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
     rates = [pin.getFrameJacobian(model, data, body, world)[3:] for body in bodies]
     body_rate = np.vstack([rates[b][axis] for axis in range(3) for b in range(2)]) @ basis
     inverse_inertia = np.linalg.inv(basis.T @ mass @ basis)
-    inertia = np.linalg.inv(body_rate @ inverse_inertia @ body_rate.T)
+    mobility = body_rate @ inverse_inertia @ body_rate.T
+    if np.linalg.matrix_rank(mobility) < len(mobility):
+        # Dependent coordinates (a torso joined to the pelvis about fewer than 3 axes):
+        # the inertia of the motions they can take.
+        inertia = np.linalg.pinv(mobility, hermitian=True)
+    else:
+        inertia = np.linalg.inv(mobility)
     modes = basis @ inverse_inertia @ body_rate.T @ inertia  # (nv, 6): unit rate each
     joint_damping = np.zeros(robot.nv)
     joint_damping[robot.actuated_v] = damping
