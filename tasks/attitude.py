@@ -99,7 +99,9 @@ def _attitude_torques(
     heading: float,
     kp: float,
     kd: float,
+    added: np.ndarray,
 ) -> np.ndarray:
+    """`attitude_torques`, with the world moment `added` on the torso besides."""
     c, s = math.cos(heading), math.sin(heading)
     # R R_des^T with R_des the rotation by `heading` about z: rotation desired -> actual
     error_rotation = np.empty((3, 3))
@@ -113,7 +115,7 @@ def _attitude_torques(
         omega = 0.0
         for col in range(v.shape[0]):
             omega += angular_jacobian[i, col] * v[col]
-        moment[i] = -kp * error[i] - kd * omega
+        moment[i] = added[i] - kp * error[i] - kd * omega
     torques = np.zeros(torso_v.shape[0])
     for n in range(torso_v.shape[0]):
         for i in range(3):
@@ -144,4 +146,6 @@ def attitude_torques(
     Returns:
         (n_torso,) joint torques [N m].
     """
-    return _attitude_torques(rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd)
+    return _attitude_torques(
+        rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)
+    )

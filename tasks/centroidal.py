@@ -16,11 +16,14 @@ the pendulum's own rate, so the attitude settles as fast as the CoM's divergence
 
 `tasks/tick.py:balance` realises m by the horizontal GAF, f_xy += (-m_y, m_x) / z_C at the
 CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
-deceleration the balance law's feedback then makes up. Moving the CoP instead (the GAF
-unchanged) takes the CoP range the balance law needs: Fig. 4's push then fell after 4
-steps. The moment acts while every foot supports: in single support the CoP is at the
-stance sole's edge because a step is needed, and horizontal force given to the moment moves
-the capture point beyond the planned step (Fig. 6 then needed 3 steps, not 2).
+deceleration the balance law's feedback then makes up. The balance law comes first: the
+moment acts only while every foot supports and the balance law's CoP is inside its limit.
+Where the CoP is at its limit the robot is at the edge of what balancing can stop, and
+force given to the moment there lowered the balance-only envelope (by 1-2 resolution steps
+in 9 of 16 directions); in single support the CoP is at the stance sole's edge because a
+step is needed (Fig. 6 then needed 3 steps, not 2). Moving the CoP instead of the force
+(the GAF unchanged) took the CoP range the balance law needs: Fig. 4's push fell after 4
+steps.
 """
 
 from __future__ import annotations

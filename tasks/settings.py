@@ -9,6 +9,7 @@ import numpy as np
 from tasks.attitude import AttitudeGains
 from tasks.balance import BalanceGains
 from tasks.centroidal import CentroidalGains
+from tasks.posture import PostureSettings
 from wbc.config.scenario import CopLimit
 
 
@@ -26,6 +27,8 @@ class ControllerSettings:
             gives no pulling force; REALISABLE must be resolved before (runner).
         cop_margin: the support polygon is shrunk by this before limiting the CoP, so
             the desired CoP is one the distribution can realise (the QP's own margin) [m].
+        posture: the posture objective (the pelvis turned back upright in double support,
+            tasks/posture.py), or None for none.
         centroidal: the centroidal moment (tasks/centroidal.py), or None: the paper's
             balance law, the GAF's line through the CoM.
     """
@@ -37,4 +40,5 @@ class ControllerSettings:
     damping: np.ndarray
     cop_limit: CopLimit
     cop_margin: float = 0.0
+    posture: PostureSettings | None = None
     centroidal: CentroidalGains | None = None

@@ -10,8 +10,9 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    CoP region (the step gate). Called again with kinematics=False when the decisions
    change the support within the tick.
 2. `balance(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region; then
-   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the swing leg's PD with its
-   gravity and the pelvis and trunk holds (III-B) when layout s has a swing foot, and
+   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the posture objective when
+   every foot supports (tasks/posture.py), the swing leg's PD with its gravity and the
+   pelvis and trunk holds (III-B) when layout s has a swing foot, and
    eq. (16)'s map -J_S^T (the swing leg's columns zeroed) with its bias and the damping
    of eq. (10). In single support the swing target, computed between the two, needs
    the desired CoP of the first.
@@ -37,14 +38,22 @@ import pinocchio as pin
 from numba.experimental import structref
 
 from tasks import cop_region
-from tasks.attitude import _attitude_torques, mean_angle, rotation_vector
+from tasks.attitude import AttitudeGains, _attitude_torques, mean_angle, rotation_vector
 from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
 from tasks.centroidal import CentroidalGains
 from tasks.cop_region import project_cop
+from tasks.posture import CALLEE_FILES as POSTURE_CALLEE_FILES
+from tasks.posture import (
+    PostureGains,
+    attitude_model,
+    pelvis_couple_torques,
+    posture_gains,
+    posture_moments,
+)
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings
 from tasks.support import SupportLayout
-from tasks.swing_leg import inertia_shaped, pelvis_yaw_torques, saturation_scale
+from tasks.swing_leg import inertia_shaped, saturation_scale
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.distribution.hull import hull_vertices
@@ -54,6 +63,7 @@ from wbc.model.foot_kinematics import gather_placements, joint_frames, place_fee
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.mass_matrix import symmetric_block
 from wbc.model.robot_model import RobotModel
+from wbc.model.stance import solve_stance
 
 MIN_COM_HEIGHT = 1e-3
 """Floor on the CoM height of the step gate's LIPM [m]."""
@@ -79,9 +89,11 @@ class TickContext(KernelContext):
       joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
       `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
     - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
-      (kp, kd); `closed_form_region`, `cop_margin` [m]; `swing` (inertia-shaped flag,
-      frequency, damping ratio, max mass, kp, kd, kp_rot, kd_rot); `trunk`, `pelvis`
-      ((on, kp, kd) each, 0 for off).
+      (kp, kd); `closed_form_region`,
+      `cop_margin` [m]; `swing` (inertia-shaped flag, frequency, damping ratio, max mass,
+      kp, kd, kp_rot, kd_rot); `trunk` (on, kp, kd); `pelvis` (L, 2) the yaw hold's
+      (kp, kd) per layout; the posture objective's `posture_acts` (L,),
+      `posture_stiffness`, `posture_damping` (6, 6) (`posture_fields`).
     - layouts (tasks/support.py), one row each, padded to K points: `layout_k` (L,) their
       point counts, `layout_points` (L, K) the points' rows, `layout_feet` (L, F) the
       supporting feet (-1 beyond them), `layout_centre_weights` (L, F), `layout_zero_v`
@@ -93,7 +105,8 @@ class TickContext(KernelContext):
       (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
       `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
       `cop_des_world` (2,); `extra` (inside eq. 16's bias), `superimposed` (after it),
-      `tau_bias`, `tau_commanded`, `tau` (n_a,).
+      `tau_bias`, `tau_commanded`, `tau` (n_a,); `foot_load` (F,) each foot's normal
+      force in the last `torques` (the shares of the couple on the pelvis).
     """
 
     __slots__ = ()
@@ -109,7 +122,8 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
-    "superimposed tau_bias tau_commanded tau angular_momentum moment_des"
+    "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
+    "posture_damping angular_momentum moment_des"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -207,10 +221,10 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     moment = ctx.moment_des
     moment[:] = 0.0
     on, kp_x, kp_y, kd = ctx.centroidal
-    if on and ctx.layout_swing[s] < 0:
-        # The centroidal moment (tasks/centroidal.py), while no foot swings: m = -K theta
-        # - D k about x and y, theta the pelvis' tilt from upright at its own yaw, k the
-        # angular momentum.
+    if on and ctx.layout_swing[s] < 0 and not limited:
+        # The centroidal moment (tasks/centroidal.py), while no foot swings and the CoP is
+        # inside its limit: m = -K theta - D k about x and y, theta the pelvis' tilt from
+        # upright at its own yaw, k the angular momentum.
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
         yaw = math.atan2(base[1, 0], base[0, 0])
         upright = np.zeros((3, 3))
@@ -275,13 +289,25 @@ def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    """(3, 3) rotation by yaw about world z."""
+    out = np.zeros((3, 3))
+    out[0, 0], out[1, 1], out[2, 2] = math.cos(yaw), math.cos(yaw), 1.0
+    out[1, 0], out[0, 1] = math.sin(yaw), -math.sin(yaw)
+    return out
+
+
+@numba.njit(cache=True)
 def posture(
     ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
 ):
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
 
     - the torso attitude PD towards the support's heading (the circular mean of the
-      supporting soles' yaws), into `extra`;
+      supporting soles' yaws), into `extra`; where every foot supports and the balance
+      law's CoP is not at its limit, in its stead, the posture objective's moments on the
+      torso and on the pelvis, the latter through the legs, shared by the last tick's
+      loads and cut to keep the CoP in its region;
     - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
       rotation (3, 3), world) and its gravity; the trunk hold (torso
       joints to zero) into `superimposed`, added after the distribution so the QP does
@@ -302,9 +328,39 @@ def posture(
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
+    # The posture objective (tasks/posture.py) where every foot supports, in the attitude
+    # PD's stead. The balance task keeps its priority: while the balance law holds its CoP
+    # at the region's edge the objective yields to the PD, and otherwise its couple on the
+    # pelvis, which moves the CoP by (-m_y, m_x) / f_zP, moves it only within the region.
+    acts = ctx.posture_acts[s] and (
+        ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
+    )
     kp, kd = ctx.attitude
+    pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
+    if acts:
+        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
+        base_omega, torso_omega = np.zeros(3), np.zeros(3)
+        for i in range(3):
+            for j in range(3):
+                base_omega[i] += base_rotation[i, j] * ctx.v[3 + j]
+            for col in range(ctx.v.shape[0]):
+                torso_omega[i] += torso_jacobian[i, col] * ctx.v[col]
+        pelvis_moment, torso_moment = posture_moments(
+            base_rotation, base_omega, torso_rotation, torso_omega, heading,
+            ctx.posture_stiffness, ctx.posture_damping,
+        )  # fmt: skip
+        f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
+        x = ctx.cop_des[0] - pelvis_moment[1] / f_z
+        y = ctx.cop_des[1] + pelvis_moment[0] / f_z
+        x, y = project_cop(
+            ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
+            ctx.layout_m[s], ctx.cop_margin, x, y,
+        )  # fmt: skip
+        pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
+        pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
+        kp, kd = 0.0, 0.0
     attitude = _attitude_torques(
-        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd
+        torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
     )
     extra[:] = 0.0
     superimposed[:] = 0.0
@@ -361,20 +417,35 @@ def posture(
         if trunk_on:
             for a in ctx.torso_rows:
                 superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
-        pelvis_on, pelvis_kp, pelvis_kd = ctx.pelvis
-        if pelvis_on:
-            stance = ctx.layout_stance[s]
-            base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-            upright = np.zeros((3, 3))  # yaw only
-            upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(heading), math.cos(heading), 1.0
-            upright[1, 0], upright[0, 1] = math.sin(heading), -math.sin(heading)
-            error = _rotation_error(base_rotation, upright)
-            hold = pelvis_yaw_torques(
-                sole_jacobian(ctx, stance), ctx.leg_v[stance], base_rotation, ctx.v[3:6],
-                -pelvis_kp * error[2], pelvis_kd,
-            )  # fmt: skip
-            for n in range(hold.shape[0]):
-                extra[ctx.leg_rows[stance][n]] += hold[n]
+    # The couple on the pelvis through the supporting legs (tasks/posture.py): the
+    # objective's where every foot supports, the yaw hold's while a foot swings (about the
+    # vertical only: a tilting couple would tip the stance foot).
+    kp_yaw, kd_yaw = ctx.pelvis[s]
+    if acts or kp_yaw != 0.0:
+        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
+        if not acts:
+            yaw_error = _rotation_error(base_rotation, _yaw_rotation(heading))[2]
+            yaw_rate = 0.0
+            for j in range(3):
+                yaw_rate += base_rotation[2, j] * ctx.v[3 + j]
+            pelvis_moment[2] = -kp_yaw * yaw_error - kd_yaw * yaw_rate
+        # Each foot's share in proportion to the normal force the distribution gave it on
+        # the last tick: every foot's CoP then moves by the same couple / f_zP, and a foot
+        # the distribution barely loads is not tipped over by it.
+        load = 0.0
+        for n in range(n_feet_s):
+            load += max(ctx.foot_load[feet[n]], 0.0)
+        for n in range(n_feet_s):
+            f = feet[n]
+            weight = (
+                max(ctx.foot_load[f], 0.0) / load if load > 0.0 else ctx.layout_centre_weights[s][f]
+            )
+            share = np.empty(3)
+            for i in range(3):
+                share[i] = weight * pelvis_moment[i]
+            hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
+            for j in range(hold.shape[0]):
+                extra[ctx.leg_rows[f][j]] += hold[j]
     k, index, zero_v = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_zero_v[s]
     force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian  # row-major
     for a in range(ctx.actuated_v.shape[0]):
@@ -415,6 +486,9 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
         for n in range(ctx.layout_k[s]):
             for i in range(3):
                 forces[n, i] *= sigma
+    ctx.foot_load[:] = 0.0
+    for n in range(ctx.layout_k[s]):
+        ctx.foot_load[ctx.point_foot[ctx.layout_points[s][n]]] += forces[n, 2]
     for a in range(n_a):
         limit = ctx.effort_limit[a]
         below = ctx.tau_bias[a] + sigma * total[a]
@@ -424,7 +498,7 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
         ctx.tau[a] = sent
 
 
-KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error)
+KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error, _yaw_rotation)
 KERNELS += (posture, torques)
 """The compiled kernels of this module."""
 
@@ -437,6 +511,8 @@ CALLEE_FILES = tuple(
                 gaf_and_cop,
                 project_cop,
                 inertia_shaped,
+                pelvis_couple_torques,
+                posture_moments,
                 hull_vertices,
                 place_feet_into,
                 frame_orientation,
@@ -444,6 +520,7 @@ CALLEE_FILES = tuple(
             )
         }
         | set(cop_region.CALLEE_FILES)
+        | set(POSTURE_CALLEE_FILES)
     )
 )
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
@@ -466,19 +543,57 @@ def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float,
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
-    """The context's `swing`, `trunk` and `pelvis` fields: (inertia-shaped, frequency
-    [rad/s], damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD
-    (`SwingGains`), and (on, kp, kd) of each hold (off: zeros)."""
+    """The context's `swing` and `trunk` fields: (inertia-shaped, frequency [rad/s],
+    damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD (`SwingGains`),
+    and (on, kp, kd) of the trunk hold (off: zeros)."""
     off = (False, 0.0, 0.0)
     if stepping is None:
-        return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off, "pelvis": off}
+        return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off}
     g = stepping.gains
     shaped = g.frequency is not None
     swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass)
-    holds = (("trunk", stepping.trunk), ("pelvis", stepping.pelvis))
+    trunk = stepping.trunk
     return {
         "swing": (*swing, g.kp, g.kd, g.kp_rot, g.kd_rot),
-        **{name: off if hold is None else (True, hold.kp, hold.kd) for name, hold in holds},
+        "trunk": off if trunk is None else (True, trunk.kp, trunk.kd),
+    }
+
+
+def posture_acts(layout: SupportLayout) -> bool:
+    """Whether the posture objective acts in a layout: while every foot supports. With one
+    foot the balance law has put the CoP at that sole's edge (a step is needed, or the
+    other foot swings), and a tilting couple would tip it."""
+    return len(layout.feet) == len(layout.centre_weights)
+
+
+def posture_fields(
+    layouts: tuple[SupportLayout, ...],
+    paper: AttitudeGains,
+    objective: PostureGains | None,
+    hold: AttitudeGains | None,
+) -> dict[str, np.ndarray]:
+    """The context's `attitude`, `pelvis` (L, 2), `posture_acts` (L,), `posture_stiffness`
+    and `posture_damping` (6, 6) fields.
+
+    The torso attitude PD's (kp, kd) [N m/rad], [N m s/rad] (the paper's); per layout the
+    yaw hold's (kp, kd) on the pelvis where a foot swings (zeros elsewhere or when `hold` is
+    None) and whether the posture objective may act (every foot supports); its K, C (zeros
+    when `objective` is None).
+    """
+    pelvis = np.zeros((len(layouts), 2))
+    acts = np.zeros(len(layouts), dtype=np.bool_)
+    for s, layout in enumerate(layouts):
+        if objective is not None and posture_acts(layout):
+            acts[s] = True
+        elif layout.swing >= 0 and hold is not None:
+            pelvis[s] = (hold.kp, hold.kd)
+    off = np.zeros((6, 6))
+    return {
+        "attitude": (float(paper.kp), float(paper.kd)),
+        "pelvis": pelvis,
+        "posture_acts": acts,
+        "posture_stiffness": off if objective is None else objective.stiffness,
+        "posture_damping": off if objective is None else objective.damping,
     }
 
 
@@ -522,6 +637,18 @@ class Tick:
             len(robot.actuated_v),
         )
         self.robot = robot
+        self.posture_gains = (
+            None
+            if settings.posture is None
+            else posture_gains(
+                attitude_model(
+                    robot, solve_stance(robot, robot.config.nominal_stance), settings.damping
+                ),
+                settings.posture.time_constant,
+            )
+        )
+        """The posture objective's K and C, from the attitudes of pelvis and torso at the
+        robot's nominal stance (tasks/posture.py), or None when it is off."""
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint
@@ -537,6 +664,7 @@ class Tick:
                 ("contact_jacobian", (3 * k, nv)),
                 ("soles", (n_feet, 3)),
                 ("yaw", (n_feet,)),
+                ("foot_load", (n_feet,)),
                 *((name, (3,)) for name in THREE_VECTORS),
                 *((name, (2,)) for name in ("cop_des", "cop_unlimited", "cop_des_world")),
                 *((name, (n_a,)) for name in JOINT_VECTORS),
@@ -585,11 +713,16 @@ class Tick:
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
-            "attitude": (float(settings.attitude.kp), float(settings.attitude.kd)),
             "centroidal": centroidal_field(settings.centroidal),
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),
+            **posture_fields(
+                layouts,
+                settings.attitude,
+                self.posture_gains,
+                None if stepping is None else stepping.pelvis,
+            ),
             "layout_k": np.array([len(layout.points) for layout in layouts], dtype=np.int64),
             "layout_points": layout_points,
             "layout_feet": layout_feet,

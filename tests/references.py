@@ -150,16 +150,34 @@ def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, mar
     return f_u, gaf, cop, limited
 
 
-def attitude_torques(robot, v, heading, kp, kd) -> np.ndarray:
-    """Torso joint torques J_torso^T (-kp log(R R_des^T) - kd omega) (Section III-A)."""
-    data = robot.data
-    rotation = data.oMf[robot.torso_frame].rotation
+def upright(heading: float) -> np.ndarray:
     c, s = np.cos(heading), np.sin(heading)
-    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def attitude_torques(robot, v, heading, kp, kd, added=None) -> np.ndarray:
+    """Torso joint torques J_torso^T (added - kp log(R R_des^T) - kd omega) (Section
+    III-A)."""
+    rotation = robot.data.oMf[robot.torso_frame].rotation
     angular = frame_jacobian(robot, robot.torso_frame)[3:]
-    moment = -kp * pin.log3(rotation @ desired.T) - kd * angular @ v
+    moment = -kp * pin.log3(rotation @ upright(heading).T) - kd * angular @ v
+    if added is not None:
+        moment += added
     torso_v = robot.actuated_v[robot.torso_joint_rows]
     return angular[:, torso_v].T @ moment
+
+
+def posture_moments(robot, v, heading, gains) -> tuple[np.ndarray, np.ndarray]:
+    """The posture objective's world moments on the pelvis (Q_p + Q_t) and on the torso
+    (Q_t), Q = -K theta - C theta' on the heading frame's attitudes of (pelvis, torso)."""
+    frames = (robot.base_frame, robot.torso_frame)
+    desired = upright(heading)
+    theta = np.array([pin.log3(robot.data.oMf[f].rotation @ desired.T) for f in frames])
+    rates = np.array([frame_jacobian(robot, f)[3:] @ v for f in frames])
+    theta, rates = theta @ desired, rates @ desired  # heading frame, rows per body
+    force = -gains.stiffness @ theta.T.ravel() - gains.damping @ rates.T.ravel()
+    on_pelvis, on_torso = force[0::2], force[1::2]  # per axis
+    return desired @ (on_pelvis + on_torso), desired @ on_torso
 
 
 def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
@@ -193,15 +211,25 @@ def swing_pd(robot, q, v, foot: int, target, gains) -> np.ndarray:
     return j_leg.T @ inertia @ acc
 
 
-def pelvis_hold(robot, v, stance: int, heading: float, kp: float, kd: float) -> np.ndarray:
-    """Stance-leg torques -J_fl^T J_fb^-T [0, R^T M] of the pelvis yaw PD M = (0, 0, M_z)."""
-    data = robot.data
-    jacobian = frame_jacobian(robot, robot.sole_frames[stance])
-    rotation = data.oMf[robot.base_frame].rotation
-    c, s = np.cos(heading), np.sin(heading)
-    desired = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    yaw_error = pin.log3(rotation @ desired.T)[2]
-    moment = np.array([0.0, 0.0, -kp * yaw_error - kd * (rotation @ v[3:6])[2]])
-    wrench = np.concatenate([np.zeros(3), rotation.T @ moment])
-    leg_v = robot.actuated_v[robot.leg_rows[stance]]
-    return -jacobian[:, leg_v].T @ np.linalg.solve(jacobian[:, :6].T, wrench)
+def pelvis_yaw_hold(robot, v, heading: float, kp: float, kd: float) -> np.ndarray:
+    """The single-support hold's world moment (0, 0, -kp yaw error - kd yaw rate)."""
+    rotation = robot.data.oMf[robot.base_frame].rotation
+    yaw_error = pin.log3(rotation @ upright(heading).T)[2]
+    return np.array([0.0, 0.0, -kp * yaw_error - kd * (rotation @ v[3:6])[2]])
+
+
+def pelvis_couple(robot, weights, moment) -> np.ndarray:
+    """(n_a,) the supporting legs' torques -J_fl^T J_fb^-T [0, R^T w_f m] that put the
+    world couple m on the pelvis, foot f's share w_f (weights, (F,))."""
+    rotation = robot.data.oMf[robot.base_frame].rotation
+    out = np.zeros(len(robot.actuated_v))
+    for foot, weight in enumerate(weights):
+        if weight == 0.0:
+            continue
+        jacobian = frame_jacobian(robot, robot.sole_frames[foot])
+        wrench = np.concatenate([np.zeros(3), rotation.T @ (weight * moment)])
+        leg_v = robot.actuated_v[robot.leg_rows[foot]]
+        out[robot.leg_rows[foot]] = -jacobian[:, leg_v].T @ np.linalg.solve(
+            jacobian[:, :6].T, wrench
+        )
+    return out

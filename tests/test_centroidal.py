@@ -60,15 +60,16 @@ def controller(robot, stance_q, T: float | None) -> DisturbanceRejectionControll
 
 
 def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance_q):
-    """The pelvis pitched back 0.1 rad and rolled 0.05 rad, the body turning further back:
-    the GAF's moment about the CoM at the desired CoP is m = -K theta - D k, of the sign
-    that turns it forward, with the CoP and the vertical GAF as without the moment."""
+    """The pelvis pitched back 4 mrad and rolled 2 mrad (the CoP still inside its limit,
+    where the moment acts), the body turning further back: the GAF's moment about the CoM
+    at the desired CoP is m = -K theta - D k, of the sign that turns it forward, with the
+    CoP and the vertical GAF as without the moment."""
     T = 0.15
-    tilt = np.array([0.05, -0.1, 0.0])  # world rotation vector: roll, pitch back
+    tilt = np.array([0.002, -0.004, 0.0])  # world rotation vector: roll, pitch back
     q = stance_q.copy()
     rotation = pin.exp3(tilt) @ pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
     q[3:7] = pin.Quaternion(rotation).coeffs()
-    k = np.array([1.0, -4.0, 0.5])  # angular momentum [N m s]
+    k = np.array([0.2, -0.4, 0.1])  # angular momentum [N m s]
     results = {}
     for on in (False, True):
         tick = controller(robot, stance_q, T if on else None)._tick
@@ -76,7 +77,7 @@ def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
         tick.buffers["angular_momentum"][:] = k
         support(tick.ctx, 0, True)
-        balance(tick.ctx, 0, 0.85)
+        assert not balance(tick.ctx, 0, 0.85)  # the CoP inside its limit
         b = tick.buffers
         results[on] = (b["gaf_des"].copy(), b["cop_des"].copy(), b["moment_des"].copy())
         com = b["com_local"].copy()
@@ -101,11 +102,22 @@ def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance
 
 
 def test_a_side_push_at_the_hip_leaves_the_pelvis_upright():
-    """side_push_hip_20Ns: 20 N s at the pelvis. With the QP (the moment on) the pelvis
-    stays within 3 deg of upright; with the paper's closed form (off) it rolls past 20."""
+    """side_push_hip_20Ns: 20 N s at the pelvis, with the QP and the posture objective off
+    (so that the moment acts alone): with the moment the pelvis stays within 3 deg of
+    upright; without it, it rolls past 20."""
     path = SCENARIOS / "side_push_hip_20Ns.yaml"
-    scenario = load_scenario(path)
-    qp = run_scenario(scenario, path.parent, None, DistributionKind.QP).summary
-    assert qp.recovered and qp.survival.max_base_tilt_deg < 3.0
-    paper = run_scenario(scenario, path.parent, None, DistributionKind.CLOSED_FORM).summary
-    assert paper.recovered and paper.survival.max_base_tilt_deg > 20.0
+    base = load_scenario(path)
+    tilts = {}
+    for on in (True, False):
+        ctrl = base.controller
+        controller = ctrl.model_copy(
+            update={
+                "balance": ctrl.balance.model_copy(update={"centroidal_moment": on}),
+                "posture": ctrl.posture.model_copy(update={"enabled": False}),
+            }
+        )
+        scenario = base.model_copy(update={"controller": controller})
+        summary = run_scenario(scenario, path.parent, None, DistributionKind.QP).summary
+        assert summary.recovered, on
+        tilts[on] = summary.survival.max_base_tilt_deg
+    assert tilts[True] < 3.0 < 20.0 < tilts[False], tilts

@@ -37,6 +37,7 @@ def assert_paper(scenario) -> None:
     assert (ctrl.attitude.kp, ctrl.attitude.kd) == (10.0, 10.0)
     assert ctrl.stepping.placement == "swc" and ctrl.stepping.trigger == "grf"
     assert ctrl.stepping.crouch == 0.0
+    assert ctrl.balance.centroidal_moment is False and not ctrl.posture.enabled
     settings = stepping_settings(ctrl.stepping, weight=93.0 * 9.81)
     assert settings.trunk is None and settings.pelvis is None
     assert not settings.gated

@@ -64,7 +64,7 @@ def forced_push(body: str, force: float, start: float, duration: float) -> Scena
 
 
 @pytest.mark.parametrize(
-    ("body", "force", "duration"), [("pelvis", 1e8, 0.2), ("left_foot", 1e9, 0.001)]
+    ("body", "force", "duration"), [("pelvis", 1e9, 0.2), ("left_foot", 1e9, 0.001)]
 )
 def test_mujoco_s_automatic_reset_ends_the_run_with_the_log_kept(
     body: str, force: float, duration: float, tmp_path: Path, monkeypatch

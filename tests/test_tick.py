@@ -17,17 +17,26 @@ from stepping_settings import stepping_settings
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.cop_region import project_cop
+from tasks.posture import PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
 from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.closed_form import ClosedFormDistribution
+from wbc.distribution.hull import hull_vertices
 from wbc.sensors import SensorReading
 
 PLAIN = SwingGains(kp=3000.0, kd=100.0, kp_rot=200.0, kd_rot=10.0)
 SHAPED = SwingGains(kp=0.0, kd=0.0, kp_rot=0.0, kd_rot=0.0, frequency=25.0, max_mass=12.0)
 
 
-def make_controller(robot, closed_form: bool, gains: SwingGains = SHAPED, margin: float = 0.01):
+def make_controller(
+    robot,
+    closed_form: bool,
+    gains: SwingGains = SHAPED,
+    margin: float = 0.01,
+    posture: PostureSettings | None = None,
+):
     settings = ControllerSettings(
         gains=BalanceGains.per_unit_mass(
             np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
@@ -38,6 +47,7 @@ def make_controller(robot, closed_form: bool, gains: SwingGains = SHAPED, margin
         damping=robot.damping,
         cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE if closed_form else CopLimit.SUPPORT_POLYGON,
         cop_margin=0.0 if closed_form else margin,
+        posture=posture,
     )
     stepping = stepping_settings(
         gains=gains,
@@ -154,34 +164,69 @@ def swing_target(robot, foot: int, rng) -> SwingTarget:
     )
 
 
+def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.ndarray:
+    """The couple on the pelvis cut to what moves the CoP, by (-m_y, m_x) / f_zP, no
+    further than the edge of the support polygon shrunk by `margin` (`project_cop`)."""
+    request = tick.views[s].request
+    f_z, cop = request.gaf_des[2], request.cop_des
+    xy = np.ascontiguousarray(request.contact_points[:, :2])
+    hull, polygon = np.zeros(len(xy), dtype=np.intp), np.zeros((len(xy), 5))
+    m = hull_vertices(xy, hull, polygon)
+    x, y = project_cop(
+        False, xy, hull, polygon, m, margin, cop[0] - moment[1] / f_z, cop[1] + moment[0] / f_z
+    )
+    return np.array([f_z * (y - cop[1]), -f_z * (x - cop[0]), moment[2]])
+
+
 @pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
 def test_posture_and_map_are_the_reference(robot, stance_q, gains):
-    """Attitude PD, swing PD with its gravity and saturation, pelvis and trunk holds, and
-    eq. (16)'s map with the swing leg's columns zeroed, in every layout."""
-    controller = make_controller(robot, False, gains)
+    """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
+    objective in double support, the yaw hold in single support, shared by the last tick's
+    loads), the trunk hold, and eq. (16)'s map with the swing leg's columns zeroed, in
+    every layout."""
+    controller = make_controller(robot, False, gains, posture=PostureSettings(0.5))
+    objective = controller._tick.posture_gains
     tick, rng = controller._tick, np.random.default_rng(3)
     n_a = len(robot.actuated_v)
     torso = robot.torso_joint_rows
-    swings = 0
-    for _ in range(STATES):
+    swings, yielded = 0, {False: 0, True: 0}  # double-support layouts: limited or not
+    for n in range(STATES):
         q, v = random_state(robot, stance_q, rng)
+        if n % 2:  # every other state slow, so that the balance law's CoP is not limited
+            q = stance_q + 0.1 * (q - stance_q)
+            v *= 0.01
+            q[3:7] /= np.linalg.norm(q[3:7])
         for layout in controller.layouts:
             pass_of(controller, q, v)
             s = layout.index
             support(tick.ctx, s, True)
+            balance(tick.ctx, s, 0.85)
             _, jacobian, _, _, _ = ref.contact_kinematics(robot, q, v)
             yaw = [np.arctan2(*robot.data.oMf[f].rotation[[1, 0], 0]) for f in robot.sole_frames]
             heading = np.arctan2(np.sin(yaw)[layout.feet].sum(), np.cos(yaw)[layout.feet].sum())
             target = swing_target(robot, max(layout.swing, 0), rng)
             tick.dynamics_pass(mass_matrix=True)
             joint_q, joint_v = q[robot.actuated_q], v[robot.actuated_v]
+            loads = np.maximum(tick.buffers["foot_load"], 0.0)[layout.feet]
+            weights = np.zeros(len(robot.foot_names))
+            weights[layout.feet] = loads / loads.sum() if loads.sum() > 0 else 1 / len(loads)
             posture(
                 tick.ctx, s, target.position, target.velocity, target.acceleration,
                 target.rotation, joint_q, joint_v,
             )  # fmt: skip
             b = tick.buffers
             extra = np.zeros(n_a)
-            extra[torso] = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
+            limited = np.any(tick.buffers["cop_des"] != tick.buffers["cop_unlimited"])
+            both = len(layout.feet) == len(robot.foot_names)
+            if both:
+                yielded[bool(limited)] += 1
+            if both and not limited:  # the posture objective, in the attitude PD's stead
+                pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
+                extra += ref.pelvis_couple(robot, weights, within_cop_region(tick, s, pelvis, 0.01))
+                attitude = ref.attitude_torques(robot, v, heading, 0.0, 0.0, torso_moment)
+            else:
+                attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
+            extra[torso] = attitude
             superimposed = np.zeros(n_a)
             if layout.swing >= 0:
                 swings += 1
@@ -199,8 +244,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 ]
                 scale = min([1.0, *(max(x, 0.0) for x in bounds)])
                 extra[rows] = gravity[leg_v] + extra[rows] + scale * pd
-                stance_rows = robot.leg_rows[layout.stance]
-                extra[stance_rows] += ref.pelvis_hold(robot, v, layout.stance, heading, 150.0, 12.0)
+                hold = ref.pelvis_yaw_hold(robot, v, heading, 150.0, 12.0)
+                extra += ref.pelvis_couple(robot, weights, hold)
                 superimposed[torso] = -300.0 * joint_q[torso] - 20.0 * joint_v[torso]
             np.testing.assert_allclose(b["extra"], extra, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(b["superimposed"], superimposed, atol=1e-12)
@@ -233,6 +278,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             np.testing.assert_array_equal(b["tau"], b["tau_commanded"])
             assert np.all(np.abs(b["tau"]) <= limit)
     assert swings == 2 * STATES
+    assert yielded[False] > 0 and yielded[True] > 0  # the objective acted, and it yielded
 
 
 def test_a_step_runs_through_every_layout_on_the_one_tick():

@@ -30,6 +30,8 @@ PAPER: dict[str, Any] = {
             # The GAF's line through the CoM, eq. (18): no centroidal moment.
             "centroidal_moment": False,
         },
+        # Nothing turns pelvis and torso upright but the attitude PD (Section III-A).
+        "posture": {"enabled": False},
         "stepping": {
             "placement": "swc",  # Section III-B, eq. (20), the stride curve
             "trigger": "grf",  # Section III-C: a foot's measured normal force, ungated

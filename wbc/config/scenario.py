@@ -84,8 +84,9 @@ class BalanceConfig(Frozen):
     """Region the desired CoP is limited to (Section III-A)."""
     centroidal_moment: bool | None = None
     """The ground's moment about the CoM that takes a push's angular momentum out and turns
-    the pelvis back upright (tasks/centroidal.py; not in the paper). null: on with the QP,
-    off with the closed form (the paper's balance law, the GAF's line through the CoM)."""
+    the pelvis back upright, while every foot supports and the CoP is inside its limit
+    (tasks/centroidal.py; not in the paper). null: on with the QP, off with the closed form
+    (the paper's balance law, the GAF's line through the CoM)."""
     centroidal_time_constant: Annotated[float, Field(ge=0.02, le=10.0)] | None = None
     """T of the centroidal moment [s]: both poles of the pelvis' tilt at -1/(2 T). null:
     1 / (2 omega), omega = sqrt(g / z_C) at the desired CoM height (0.147 s at 0.85 m):
@@ -99,6 +100,23 @@ class AttitudeConfig(Frozen):
     """[N m/rad]"""
     kd: float = Field(10.0, ge=0.0, le=1e4)
     """[N m s/rad]"""
+
+
+class PostureConfig(Frozen):
+    """The posture objective: where every foot supports, a spring and damper on the
+    attitudes of pelvis and torso turns both back upright and to the support's heading,
+    the pelvis' through a couple on the supporting legs, in the null space of the balance
+    task (docs/equations.md, "Posture")."""
+
+    enabled: bool = True
+    """Off: only the joint damping and the torso attitude PD act on pelvis and torso in
+    double support, and a push leaves the pelvis tilted (24 deg after
+    `side_push_hip_20Ns`)."""
+    time_constant: float | None = Field(None, gt=0.0, le=10.0)
+    """Every attitude mode of pelvis and torso decays at least as e^(-t / time_constant)
+    [s] (tasks/posture.py); null: the slow time constant of the horizontal CoM law
+    (`tasks.posture.com_time_constant`, 0.48 s at the default gains), so the posture comes
+    back with the CoM and does not outrun the balance it rides on."""
 
 
 class SteppingConfig(Frozen):
@@ -264,6 +282,7 @@ class ControllerConfig(Frozen):
     qp: QPConfig = QPConfig()
     balance: BalanceConfig = BalanceConfig()
     attitude: AttitudeConfig = AttitudeConfig()
+    posture: PostureConfig = PostureConfig()
     stepping: SteppingConfig = SteppingConfig()
     damping: dict[str, Damping] = Field(default_factory=dict)
     """Override D of eq. (10) per joint group of the robot config [N m s/rad]."""

@@ -21,16 +21,25 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
 from tasks.centroidal import centroidal_gains, centroidal_inertia, pendulum_time_constant
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
+from tasks.posture import PostureSettings, com_time_constant
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.trigger import TriggerSettings
 from tasks.warm_up import warm_up
 from wbc.config.robot import RobotConfig, load_robot
-from wbc.config.scenario import CopLimit, DistributionKind, QPConfig, ScenarioConfig, SteppingConfig
+from wbc.config.scenario import (
+    CopLimit,
+    DistributionKind,
+    PostureConfig,
+    QPConfig,
+    ScenarioConfig,
+    SteppingConfig,
+)
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
-from wbc.model.robot_model import RobotModel
+from wbc.model.agreement import controller_frames, require_agreement, require_same_structure
+from wbc.model.robot_model import RobotModel, load_pinocchio_model
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
@@ -51,8 +60,9 @@ from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, m
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
 
-FALL_BASE_HEIGHT_M = 0.5
-"""Below this base height the robot has fallen [m]."""
+FALL_BASE_HEIGHT_FRACTION = 0.65
+"""Below this share of its initial height the base has fallen (CB: 0.65 x 0.769 m =
+0.50 m, the pelvis origin at hip-joint height, knees deeply bent)."""
 
 FALLBACK_STATUSES = (DistributionStatus.FALLBACK_LAST_GOOD, DistributionStatus.FALLBACK_PROJECTED)
 
@@ -121,6 +131,9 @@ def controller_settings(
     )
     stance = scenario.stance or robot_config.nominal_stance
     com_height = ctrl.balance.com_height or stance.com_height
+    gains = BalanceGains.per_unit_mass(
+        np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
+    )
     centroidal = None
     on = ctrl.balance.centroidal_moment
     if on or (on is None and kind is DistributionKind.QP):
@@ -128,17 +141,28 @@ def controller_settings(
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
         centroidal = centroidal_gains(inertia, time_constant)
     return ControllerSettings(
-        gains=BalanceGains.per_unit_mass(
-            np.array(ctrl.balance.kp_per_mass), np.array(ctrl.balance.kd_per_mass), robot.total_mass
-        ),
+        gains=gains,
         com_height=com_height,
         attitude=AttitudeGains(kp=ctrl.attitude.kp, kd=ctrl.attitude.kd),
         mu=scenario.floor.friction,
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
+        posture=posture_settings(ctrl.posture, gains, robot.total_mass),
         centroidal=centroidal,
     )
+
+
+def posture_settings(
+    config: PostureConfig, gains: BalanceGains, mass: float
+) -> PostureSettings | None:
+    """The posture objective's settings; its time constant by default the CoM law's."""
+    if not config.enabled:
+        return None
+    time_constant = config.time_constant
+    if time_constant is None:
+        time_constant = com_time_constant(gains, mass)
+    return PostureSettings(time_constant=time_constant)
 
 
 def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings | None:
@@ -222,7 +246,17 @@ def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind
 def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionKind) -> Setup:
     """Robot, controller and plant of a scenario, the plant reset to the initial stance."""
     robot_config = load_robot(scenario.robot, relative_to=scenario_dir)
-    robot = RobotModel(robot_config)
+    pin_model = load_pinocchio_model(robot_config.model)
+    plant = MujocoPlant(
+        robot_config.model,
+        robot_config.actuated_joints,
+        tuple(f.body for f in robot_config.feet.values()),
+        friction=scenario.floor.friction,
+        timestep=scenario.control_period / scenario.physics_substeps,
+    )
+    # Before any name is looked up: a part of the tree pinocchio dropped is named as such.
+    require_same_structure(robot_config.model, plant.model, pin_model)
+    robot = RobotModel(robot_config, pin_model)
     settings = controller_settings(scenario, robot_config, robot, kind)
     weight = robot.total_mass * GRAVITY
     controller = DisturbanceRejectionController(
@@ -233,12 +267,14 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
-    plant = MujocoPlant(
+    # The two readings agree where the run starts (about 1 ms; `wbc robot check` compares
+    # them at more configurations).
+    require_agreement(
         robot_config.model,
-        robot.actuated_joints,
-        tuple(f.body for f in robot_config.feet.values()),
-        friction=scenario.floor.friction,
-        timestep=scenario.control_period / scenario.physics_substeps,
+        plant.model,
+        pin_model,
+        [to_mujoco_qpos(q0)],
+        controller_frames(robot_config),
     )
     pushes = []
     for n, p in enumerate(scenario.pushes):
@@ -306,6 +342,7 @@ def run_scenario(
         sampled.base_position,
     )
     watch = PhysicsWatch(plant)  # MuJoCo's warnings and the clock, after every step
+    fall_height = FALL_BASE_HEIGHT_FRACTION * float(setup.q0[2])
     wall_start = time.perf_counter()
     ticks = tqdm(range(n_ticks), unit="tick", mininterval=0.5) if progress else range(n_ticks)
     try:
@@ -362,11 +399,11 @@ def run_scenario(
             base_height = plant.base_height()
             if math.isnan(base_height):  # a NaN or an infinity anywhere in qpos
                 raise DivergenceError(f"non-finite state at t = {plant.time:.3f} s")
-            if base_height < FALL_BASE_HEIGHT_M:
+            if base_height < fall_height:
                 fallen = True
                 raise DivergenceError(
                     f"fell at t = {plant.time:.3f} s: base height {base_height:.4f} m "
-                    f"below {FALL_BASE_HEIGHT_M} m"
+                    f"below {fall_height:.3f} m ({FALL_BASE_HEIGHT_FRACTION} x the initial)"
                 )
             if contact.other_contact is not None:
                 fallen = True

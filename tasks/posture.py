@@ -1,0 +1,249 @@
+"""The posture objective: the floating base (pelvis) and the torso turned back upright,
+in the null space of the balance task (docs/equations.md, "Posture").
+
+Eqs. (16)-(19) leave the pelvis' attitude free: with both soles fixed and the CoM on its
+target, the pelvis can still turn (the hips and the torso joints take it), and the
+gravity-compensated torques of eq. (16) do no work along that motion. The paper's attitude
+PD acts on the torso through the torso joints, so on pelvis and torso turning as one its
+moment and its reaction cancel: after a push that tilt stays, and the pelvis' yaw drifts.
+
+Where every foot supports, the objective is a spring and damper on the attitudes of
+pelvis and torso, theta: the components of log(R R_des^T) of each in the support's
+heading frame, R_des upright at the heading. These 6 coordinates span every motion the
+soles and the CoM leave. The generalized force is Q = -K theta - C theta'. The torso
+joints carry Q_torso (a moment on the torso, its reaction on the pelvis), in the attitude
+PD's stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis,
+by virtual work with their soles fixed (`pelvis_couple_torques`). A couple carried down
+the legs reaches the floor as a couple: the GAF and the distribution's request are
+unchanged; about the horizontal axes the CoP moves by the couple over the normal force,
+about the vertical the soles' friction takes it.
+
+K and C follow from the attitudes' inertia M and the damping D of eq. (10) on them at the
+nominal stance (`attitude_model`) and a time constant T (`posture_gains`): C the least
+damping, positive semi-definite, that makes D + C >= 2 M / T, and K = (D + C)/T - M/T^2.
+Then with s = z - 1/T the closed loop M z^2 + (D + C - 2 M/T) z + (K - (D + C)/T + M/T^2)
+has a positive semi-definite damping and zero stiffness: every mode decays at least as
+e^(-t/T). K and C are symmetric and positive (semi-)definite: the objective is passive.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from tasks.attitude import rotation_vector
+from tasks.balance import BalanceGains
+from tasks.swing_leg import solve
+from wbc import kernel_cache
+from wbc.model.robot_model import RobotModel
+
+
+@dataclass(frozen=True)
+class PostureSettings:
+    """The posture objective's one number.
+
+    Attributes:
+        time_constant: every attitude mode of pelvis and torso decays at least as
+            e^(-t / time_constant) [s].
+    """
+
+    time_constant: float
+
+
+def com_time_constant(gains: BalanceGains, mass: float) -> float:
+    """The slow time constant of the horizontal CoM law of eq. (17) with the CoP free [s]:
+    M x'' = -K_PC x - K_DC x' has the roots of s^2 + (K_DC/M) s + K_PC/M = 0, the slower
+    one's 1/|Re s|, the longer of x and y (0.48 s at the paper's 100 and 50 x M)."""
+    longest = 0.0
+    for axis in range(2):
+        kp, kd = gains.kp[axis] / mass, gains.kd[axis] / mass
+        discriminant = kd * kd - 4.0 * kp
+        slow = 0.5 * (kd - math.sqrt(discriminant)) if discriminant > 0.0 else 0.5 * kd
+        longest = max(longest, 1.0 / slow)
+    return longest
+
+
+class AttitudeModel(NamedTuple):
+    """The rotations of pelvis and torso about the world axes with both soles fixed and
+    the CoM held: theta, 6 coordinates ordered (pelvis x, torso x, pelvis y, torso y,
+    pelvis z, torso z), which span every motion the soles and the CoM leave (the pelvis'
+    rotation and, for CB, the 3 torso joints; with fewer torso joints they are dependent
+    and M singular).
+
+    Attributes:
+        inertia: (6, 6) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
+        damping: (6, 6) D of eq. (10) on them: its power = theta'^T D theta'
+            [N m s/rad].
+    """
+
+    inertia: np.ndarray
+    damping: np.ndarray
+
+
+class PostureGains(NamedTuple):
+    """The objective's generalized spring and damper, Q = -K theta - C theta', theta the
+    `AttitudeModel`'s coordinates in the support's heading frame.
+
+    Attributes:
+        stiffness: (6, 6) K [N m/rad].
+        damping: (6, 6) C [N m s/rad].
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+
+
+def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> AttitudeModel:
+    """The `AttitudeModel` at configuration q.
+
+    Args:
+        q: (nq,) pinocchio configuration, e.g. the nominal stance.
+        damping: (n_a,) the diagonal of D in eq. (10) [N m s/rad].
+    """
+    model = robot.model
+    data = model.createData()
+    world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    mass = pin.crba(model, data, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    constraints = np.vstack(
+        [
+            *(pin.getFrameJacobian(model, data, sole, world) for sole in robot.sole_frames),
+            pin.jacobianCenterOfMass(model, data, q),
+        ]
+    )
+    _, singular, rows = np.linalg.svd(constraints)
+    basis = rows[np.count_nonzero(singular > 1e-9 * singular[0]) :].T  # motions keeping them
+    bodies = (robot.base_frame, robot.torso_frame)
+    rates = [pin.getFrameJacobian(model, data, body, world)[3:] for body in bodies]
+    body_rate = np.vstack([rates[b][axis] for axis in range(3) for b in range(2)]) @ basis
+    inverse_inertia = np.linalg.inv(basis.T @ mass @ basis)
+    mobility = body_rate @ inverse_inertia @ body_rate.T
+    if np.linalg.matrix_rank(mobility) < len(mobility):
+        # Dependent coordinates (a torso joined to the pelvis about fewer than 3 axes):
+        # the inertia of the motions they can take.
+        inertia = np.linalg.pinv(mobility, hermitian=True)
+    else:
+        inertia = np.linalg.inv(mobility)
+    modes = basis @ inverse_inertia @ body_rate.T @ inertia  # (nv, 6): unit rate each
+    joint_damping = np.zeros(robot.nv)
+    joint_damping[robot.actuated_v] = damping
+    return AttitudeModel(inertia=inertia, damping=modes.T @ (joint_damping[:, None] * modes))
+
+
+def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
+    """K and C that make every mode decay at least as e^(-t / time_constant) (module
+    docstring): C = the positive part of 2 M / T - D, K = (D + C) / T - M / T^2."""
+    T = time_constant
+    lacking = 2.0 * model.inertia / T - model.damping
+    if not np.isfinite(lacking).all():  # a non-finite D (past the loader) stays non-finite
+        return PostureGains(stiffness=np.full((6, 6), np.nan), damping=np.full((6, 6), np.nan))
+    values, vectors = np.linalg.eigh(lacking)
+    damping = vectors @ np.diag(np.maximum(values, 0.0)) @ vectors.T
+    stiffness = (model.damping + damping) / T - model.inertia / T**2
+    return PostureGains(stiffness=stiffness, damping=damping)
+
+
+@numba.njit(cache=True)
+def posture_moments(
+    base_rotation: np.ndarray,
+    base_omega: np.ndarray,
+    torso_rotation: np.ndarray,
+    torso_omega: np.ndarray,
+    heading: float,
+    stiffness: np.ndarray,
+    damping: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The objective's moments (world) on the pelvis through the legs and on the torso
+    through the torso joints: Q = -K theta - C theta' in the heading frame, the torso's
+    Q_torso, the pelvis' Q_pelvis + Q_torso (module docstring).
+
+    Args:
+        base_rotation, torso_rotation: (3, 3) body to world.
+        base_omega, torso_omega: (3,) world angular velocities [rad/s].
+        heading: the support's yaw; upright is the rotation by it about z [rad].
+        stiffness, damping: (6, 6) K, C (`PostureGains`).
+    """
+    c, s = math.cos(heading), math.sin(heading)
+    theta, rate = np.empty(6), np.empty(6)  # (pelvis x, torso x, ...), heading frame
+    for b in range(2):
+        rotation = base_rotation if b == 0 else torso_rotation
+        omega = base_omega if b == 0 else torso_omega
+        error_rotation = np.empty((3, 3))  # R R_des^T
+        for i in range(3):
+            error_rotation[i, 0] = rotation[i, 0] * c - rotation[i, 1] * s
+            error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
+            error_rotation[i, 2] = rotation[i, 2]
+        error = rotation_vector(error_rotation)
+        theta[b], theta[2 + b] = c * error[0] + s * error[1], -s * error[0] + c * error[1]
+        rate[b], rate[2 + b] = c * omega[0] + s * omega[1], -s * omega[0] + c * omega[1]
+        theta[4 + b], rate[4 + b] = error[2], omega[2]
+    force = np.zeros(6)
+    for i in range(6):
+        for j in range(6):
+            force[i] -= stiffness[i, j] * theta[j] + damping[i, j] * rate[j]
+    pelvis, torso = np.empty(3), np.empty(3)
+    for b in range(2):
+        out = pelvis if b == 0 else torso
+        x, y = force[1], force[3]  # Q_torso
+        if b == 0:
+            x, y = x + force[0], y + force[2]  # Q_pelvis + Q_torso
+        out[0], out[1] = c * x - s * y, s * x + c * y
+        out[2] = force[5] + (force[4] if b == 0 else 0.0)
+    return pelvis, torso
+
+
+@numba.njit(cache=True)
+def pelvis_couple_torques(
+    sole_jacobian: np.ndarray, leg_v: np.ndarray, base_rotation: np.ndarray, moment: np.ndarray
+) -> np.ndarray:
+    """A leg's torques that put the world moment `moment` on the pelvis, its sole fixed.
+
+    With the sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole
+    Jacobian), so by virtual work the leg torques that apply the generalized base force
+    W_b are tau = -J_fl^T J_fb^-T W_b, here W_b = [0, R^T m]. J_fb, the sole's motion
+    under the base's, is invertible in any posture; J_fl is not inverted, so a stretched
+    leg is no singularity.
+
+    Args:
+        sole_jacobian: (6, nv) world-aligned Jacobian of the sole (linear rows first).
+        leg_v: velocity indices of the leg's joints.
+        base_rotation: (3, 3) pelvis to world.
+        moment: (3,) the couple on the pelvis, world [N m].
+    """
+    wrench = np.zeros((6, 1))
+    for i in range(3):  # R^T m, the couple in the pelvis frame
+        wrench[3 + i, 0] = (
+            base_rotation[0, i] * moment[0]
+            + base_rotation[1, i] * moment[1]
+            + base_rotation[2, i] * moment[2]
+        )
+    base_columns_t = np.empty((6, 6))
+    for r in range(6):
+        for c in range(6):
+            base_columns_t[c, r] = sole_jacobian[r, c]
+    dual = solve(base_columns_t, wrench)  # J_fb^-T W_b
+    out = np.zeros(leg_v.shape[0])
+    for n in range(leg_v.shape[0]):
+        for r in range(6):
+            out[n] -= sole_jacobian[r, leg_v[n]] * dual[r, 0]
+    return out
+
+
+KERNELS = (posture_moments, pelvis_couple_torques)
+"""The compiled kernels of this module."""
+
+CALLEE_FILES = tuple(
+    sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
+)
+"""Source files of the kernels elsewhere that `KERNELS` call."""
+
+kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
