@@ -57,6 +57,10 @@ class ControlOutput(NamedTuple):
         swing_target: the swing foot's target this tick, if one swings.
         points: (K, 3) every foot's contact points, world [m].
         soles: (F, 3) every sole centre, world [m].
+        angular_momentum: (3,) the centroidal angular momentum k about the CoM, world
+            [N m s], as the centroidal moment reads it; NaN when that is off.
+        moment_des: (3,) the centroidal moment asked of the ground (tasks/centroidal.py),
+            world [N m]; zero when it is off or gives way.
         distribution_call_s: wall time of the distribution call [s] (timing only).
 
     Its arrays are the controller's buffers, rewritten by the next `step`: copy what you
@@ -77,6 +81,8 @@ class ControlOutput(NamedTuple):
     swing_target: SwingTarget | None
     points: np.ndarray
     soles: np.ndarray
+    angular_momentum: np.ndarray
+    moment_des: np.ndarray
     distribution_call_s: float = 0.0
 
 
@@ -120,7 +126,9 @@ class DisturbanceRejectionController:
         self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
-        self._angular_momentum = b["angular_momentum"]
+        self._angular_momentum, self._moment_des = b["angular_momentum"], b["moment_des"]
+        if settings.centroidal is None:
+            self._angular_momentum[:] = np.nan  # not computed: the log says so
         self._torques = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
         self._support_centre, self._points = b["support_centre"], b["points"]
         self._has_cop = False  # no desired CoP yet: the phase machine takes the CoM's
@@ -221,6 +229,8 @@ class DisturbanceRejectionController:
             target,
             self._points,
             self._soles,
+            self._angular_momentum,
+            self._moment_des,
             distribution_call_s,
         )
         if clock is not None:

@@ -36,6 +36,8 @@ def tick_values(rng: np.random.Generator) -> dict[str, np.ndarray | float]:
         "swing_target": np.full(3, np.nan),
         "tau": rng.normal(size=N_ACTUATED),
         "tau_commanded": rng.normal(size=N_ACTUATED),
+        "angular_momentum": rng.normal(size=3),
+        "moment_des": rng.normal(size=3),
         "qp_slack": float(rng.uniform()),
     }
 

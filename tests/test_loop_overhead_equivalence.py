@@ -76,6 +76,8 @@ def reference_signals(scenario: ScenarioConfig, kind: DistributionKind) -> list[
             "swing_target": swing,
             "tau": out.tau,
             "tau_commanded": out.tau_commanded,
+            "angular_momentum": out.angular_momentum,
+            "moment_des": out.moment_des,
             "qp_slack": out.distribution.slack,
             "phase": out.phase,
             "distribution_status": out.distribution.status,

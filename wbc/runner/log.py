@@ -51,6 +51,8 @@ def float_signals(n_actuated: int, n_points: int, nq: int, nv: int) -> dict[str,
         "swing_target": (3,),
         "tau": (n_actuated,),
         "tau_commanded": (n_actuated,),
+        "angular_momentum": (3,),
+        "moment_des": (3,),
         "qp_slack": (),
     }
 
@@ -63,8 +65,9 @@ def _row_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
         # com, com_vel, com_des, cop, cop_des_local, cop_unlimited_local, gaf_des
         *(vector,) * 7,
         *(matrix,) * 4,  # grf, contact_forces_des, contact_points, soles
-        # support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded
-        *(vector,) * 7,
+        # support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded,
+        # angular_momentum, moment_des
+        *(vector,) * 9,
         types.float64,  # qp_slack
     )
 
@@ -97,6 +100,8 @@ def write_row(
     swing_target,
     tau,
     tau_commanded,
+    angular_momentum,
+    moment_des,
     qp_slack,
 ):
     """One tick's float signals into `row`, in `float_signals` order.
@@ -116,7 +121,10 @@ def write_row(
     # Row order: t, `first`, the two desired CoPs, gaf_des, `matrices`, `last`, qp_slack.
     first = (com, com_vel, com_des, cop)
     matrices = (grf, contact_forces_des, contact_points, soles)
-    last = (support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded)
+    last = (
+        support_centre, base_position, qpos, qvel, swing_target, tau, tau_commanded,
+        angular_momentum, moment_des,
+    )  # fmt: skip
     size = 2 + cop_des_local.size + cop_unlimited_local.size + gaf_des.size
     for values in first:
         size += values.size
@@ -204,7 +212,8 @@ def _tick_signature(vector: types.Array, matrix: types.Array) -> types.Signature
         # com, com_vel, com_des, cop_des_local, cop_unlimited_local, gaf_des
         *(vector,) * 6,
         *(matrix,) * 3,  # contact_forces_des, contact_points, soles
-        *(vector,) * 4,  # support_centre, swing_target, tau, tau_commanded
+        # support_centre, swing_target, tau, tau_commanded, angular_momentum, moment_des
+        *(vector,) * 6,
         types.float64,  # qp_slack
         *(types.int64,) * 4,  # phase, status, iterations, active
         *(types.float64,) * 3,  # the three timings [us]
@@ -229,6 +238,8 @@ def record_tick(
     swing_target,
     tau,
     tau_commanded,
+    angular_momentum,
+    moment_des,
     qp_slack,
     phase,
     status,
@@ -265,6 +276,8 @@ def record_tick(
         swing_target,
         tau,
         tau_commanded,
+        angular_momentum,
+        moment_des,
         qp_slack,
     )
     if size != bound.table.shape[1]:

@@ -382,6 +382,8 @@ def run_scenario(
                     NO_TARGET if out.swing_target is None else out.swing_target.position,
                     out.tau,
                     out.tau_commanded,
+                    out.angular_momentum,
+                    out.moment_des,
                     distribution.slack,
                     int(out.phase),
                     int(distribution.status),
