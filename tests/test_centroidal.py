@@ -9,15 +9,15 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from controller_settings import controller_settings
 
-from tasks.attitude import AttitudeGains
-from tasks.balance import GRAVITY, BalanceGains
+from tasks.balance import GRAVITY
 from tasks.centroidal import (
     centroidal_gains,
     centroidal_inertia,
     pendulum_time_constant,
 )
-from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.controller import DisturbanceRejectionController
 from tasks.tick import balance, support
 from wbc.config.scenario import CopLimit, DistributionKind, load_scenario
 from wbc.distribution.closed_form import ClosedFormDistribution
@@ -44,14 +44,9 @@ def test_the_gains_put_both_poles_of_the_tilt_at_minus_one_over_two_t(robot, sta
 
 def controller(robot, stance_q, T: float | None) -> DisturbanceRejectionController:
     """The balance law alone (no stepping), with the centroidal moment of T, or without."""
-    settings = ControllerSettings(
-        gains=BalanceGains.per_unit_mass(
-            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
-        ),
-        com_height=0.85,
-        attitude=AttitudeGains(kp=10.0, kd=10.0),
+    settings = controller_settings(
+        robot,
         mu=0.8,
-        damping=robot.damping,
         cop_limit=CopLimit.SUPPORT_POLYGON,
         cop_margin=0.01,
         centroidal=None if T is None else centroidal_gains(centroidal_inertia(robot, stance_q), T),

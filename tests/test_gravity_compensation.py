@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import references as ref
+from controller_settings import controller_settings
 
-from tasks.attitude import AttitudeGains
-from tasks.balance import GRAVITY, BalanceGains
-from tasks.controller import ControllerSettings, DisturbanceRejectionController
-from wbc.config.scenario import CopLimit
+from tasks.balance import GRAVITY
+from tasks.controller import DisturbanceRejectionController
 from wbc.distribution.closed_form import ClosedFormDistribution, closed_form_forces
 from wbc.distribution.types import DistributionRequest
 from wbc.model.robot_model import RobotModel
@@ -72,16 +71,7 @@ def test_wrong_support_force_breaks_equilibrium(robot, stance_q):
 def test_balance_controller_at_rest_commands_gravity_compensation(robot, stance_q):
     """The whole tick (balance law, distribution, torque map, attitude) at the stance."""
     n_a = len(robot.actuated_joints)
-    settings = ControllerSettings(
-        gains=BalanceGains.per_unit_mass(
-            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
-        ),
-        com_height=0.85,
-        attitude=AttitudeGains(kp=10.0, kd=10.0),
-        mu=1.0,
-        damping=robot.damping,
-        cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE,
-    )
+    settings = controller_settings(robot)
     controller = DisturbanceRejectionController(robot, ClosedFormDistribution(), settings)
     q = stance_q
     reading = SensorReading(

@@ -12,11 +12,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import references as ref
+from controller_settings import controller_settings
 from stepping_settings import stepping_settings
 
 from tasks.attitude import AttitudeGains
-from tasks.balance import GRAVITY, BalanceGains
-from tasks.controller import ControllerSettings, DisturbanceRejectionController
+from tasks.balance import GRAVITY
+from tasks.controller import DisturbanceRejectionController
 from tasks.cop_region import project_cop
 from tasks.posture import PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
@@ -37,14 +38,9 @@ def make_controller(
     margin: float = 0.01,
     posture: PostureSettings | None = None,
 ):
-    settings = ControllerSettings(
-        gains=BalanceGains.per_unit_mass(
-            np.array([100.0, 100.0, 50.0]), np.array([50.0, 50.0, 5.0]), robot.total_mass
-        ),
-        com_height=0.85,
-        attitude=AttitudeGains(kp=10.0, kd=10.0),
+    settings = controller_settings(
+        robot,
         mu=0.8,
-        damping=robot.damping,
         cop_limit=CopLimit.CLOSED_FORM_NONNEGATIVE if closed_form else CopLimit.SUPPORT_POLYGON,
         cop_margin=0.0 if closed_form else margin,
         posture=posture,
