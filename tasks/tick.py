@@ -226,11 +226,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
         # inside its limit: m = -K theta - D k about x and y, theta the pelvis' tilt from
         # upright at its own yaw, k the angular momentum.
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
-        yaw = math.atan2(base[1, 0], base[0, 0])
-        upright = np.zeros((3, 3))
-        upright[0, 0], upright[1, 1], upright[2, 2] = math.cos(yaw), math.cos(yaw), 1.0
-        upright[1, 0], upright[0, 1] = math.sin(yaw), -math.sin(yaw)
-        tilt = _rotation_error(base, upright)
+        tilt = _rotation_error(base, _yaw_rotation(math.atan2(base[1, 0], base[0, 0])))
         k_am = ctx.angular_momentum
         moment[0] = -kp_x * tilt[0] - kd * k_am[0]
         moment[1] = -kp_y * tilt[1] - kd * k_am[1]

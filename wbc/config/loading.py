@@ -50,6 +50,18 @@ def _is_tag(part: str | int) -> bool:
     return isinstance(part, str) and not part.isidentifier()
 
 
+def deep_merge(base: dict, update: dict) -> dict:
+    """`base` with `update` merged in, mappings recursively (a scenario's data under a
+    preset's or a sweep variant's overrides). Neither argument changes."""
+    out = dict(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
 def read_yaml_mapping(path: Path) -> dict:
     """Parse a YAML file whose top level must be a mapping (wbc.config.strict_yaml)."""
     data = read_yaml(path)

@@ -51,16 +51,3 @@ eq. (17) (100, 100, 50) x M and (50, 50, 5) x M, D of eq. (10) from robot.yaml (
 torso 8 N m s/rad), the attitude PD 10 and 10."""
 
 PRESETS: dict[str, dict[str, Any]] = {Preset.PAPER: PAPER}
-
-
-def under(preset: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
-    """`values` laid over `preset`: mappings merged key by key, anything else from
-    `values` where it has the key. Neither argument changes."""
-    merged = dict(preset)
-    for key, value in values.items():
-        below = merged.get(key)
-        if isinstance(below, dict) and isinstance(value, dict):
-            merged[key] = under(below, value)
-        else:
-            merged[key] = value
-    return merged

@@ -9,8 +9,8 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, Field, ValidationError, model_validator
 
 from wbc.config import limits
-from wbc.config.loading import format_validation_error, read_yaml_mapping
-from wbc.config.presets import PRESETS, Preset, under
+from wbc.config.loading import deep_merge, format_validation_error, read_yaml_mapping
+from wbc.config.presets import PRESETS, Preset
 from wbc.config.robot import CoMHeight, Damping, Frozen, StanceConfig
 from wbc.errors import ConfigError
 
@@ -385,7 +385,7 @@ class ScenarioConfig(Frozen):
     @classmethod
     def _preset_under(cls, data: object) -> object:
         if isinstance(data, dict) and data.get("preset") in PRESETS:
-            return under(PRESETS[data["preset"]], data)
+            return deep_merge(PRESETS[data["preset"]], data)
         return data
 
     @model_validator(mode="after")
@@ -421,7 +421,7 @@ def load_scenario(path: Path, preset: Preset | None = None) -> ScenarioConfig:
     """
     data = read_yaml_mapping(path)
     if preset is not None:
-        data = {**under(data, PRESETS[preset]), "preset": str(preset)}
+        data = {**deep_merge(data, PRESETS[preset]), "preset": str(preset)}
     try:
         scenario = ScenarioConfig.model_validate(data)
     except ValidationError as err:

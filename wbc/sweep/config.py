@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, Field, ValidationError, field_validator, model_validator
 
 from wbc.config import limits
-from wbc.config.loading import format_validation_error, load_yaml_model
+from wbc.config.loading import deep_merge, format_validation_error, load_yaml_model
 from wbc.config.robot import Frozen, load_robot
 from wbc.config.scenario import (
     DistributionKind,
@@ -151,17 +151,6 @@ class SweepConfig(Frozen):
         if isinstance(self.directions, int):
             return tuple(round(360.0 * k / self.directions, 9) for k in range(self.directions))
         return tuple(float(a) for a in self.directions)
-
-
-def deep_merge(base: dict, update: dict) -> dict:
-    """`base` with `update` merged in, mappings recursively."""
-    out = dict(base)
-    for key, value in update.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = value
-    return out
 
 
 class Sweep:
