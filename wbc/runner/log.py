@@ -22,6 +22,12 @@ from numba.experimental import structref
 
 from tasks.stepping import Phase
 from wbc.kernel_context import ContextType, KernelContext
+from wbc.runner.pivot import log_pivots
+
+DERIVED_SIGNALS = ("cmp", "cmp_des")
+"""Signals of log.npz computed from the recorded ones when the log is written
+(wbc/runner/pivot.py): the measured and the desired centroidal moment pivot."""
+PIVOT_INPUTS = ("com", "support_centre", "grf_left", "grf_right", "gaf_des")
 
 PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 """Phase codes of the `phase` signal (tasks.stepping.Phase), e.g. 0: double_support."""
@@ -382,15 +388,19 @@ class RunLog:
         return bound
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """The recorded part of one signal."""
+        """The recorded part of one signal, or of a derived one (`DERIVED_SIGNALS`)."""
+        if name in DERIVED_SIGNALS:
+            return log_pivots({k: self[k] for k in PIVOT_INPUTS})[name]
         return self.signals[name][: self.n]
 
     def files(self) -> dict[str, dict[str, np.ndarray]]:
-        """The arrays of log.npz and timing.npz, trimmed to the ticks recorded, by file name
+        """The arrays of log.npz (the recorded signals, then the derived ones) and
+        timing.npz, trimmed to the ticks recorded, by file name
         (`wbc.runner.outputs.write_run_set` writes them)."""
+        recorded = {k: v[: self.n] for k, v in self.signals.items()}
         return {
-            name: {k: v[: self.n] for k, v in arrays.items()}
-            for name, arrays in (("log.npz", self.signals), ("timing.npz", self.timing))
+            "log.npz": {**recorded, **log_pivots(recorded)},
+            "timing.npz": {k: v[: self.n] for k, v in self.timing.items()},
         }
 
 

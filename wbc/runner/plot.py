@@ -1,4 +1,4 @@
-"""plot.png in the layout of the paper's Fig. 4/6: CoP, CoM and feet against time, then
+"""plot.png in the layout of the paper's Fig. 4/6: CoP, CMP, CoM and feet against time, then
 what the hardware went through: joint margins, torque over limit, foot force over weight."""
 
 from __future__ import annotations
@@ -17,22 +17,25 @@ from wbc.runner.survival import Motion
 
 
 def plot_run(log: RunLog, summary: RunSummary, path: Path, motion: Motion | None = None) -> None:
-    """x and y of CoP (actual, desired), CoM and both soles; normal GRF per foot; with
-    `motion`, a fourth panel: the smallest joint margin, the largest torque over its
-    limit and each foot's force over the weight, against the `clean` bounds."""
+    """x and y of CoP and CMP (actual, desired; wbc/runner/pivot.py), CoM and both soles;
+    normal GRF per foot; with `motion`, a fourth panel: the smallest joint margin, the
+    largest torque over its limit and each foot's force over the weight, against the
+    `clean` bounds."""
     t = log["t"]
     rows = 3 if motion is None else 4
     fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), sharex=True)
     for axis, (ax, label) in enumerate(zip(axes[:2], ("x", "y"), strict=True)):
         ax.plot(t, log["cop"][:, axis], color="tab:green", lw=1, label=f"{label}_P")
         ax.plot(t, log["cop_des"][:, axis], color="tab:orange", lw=1, ls="--", label=f"{label}_P.d")
+        ax.plot(t, log["cmp"][:, axis], color="tab:cyan", lw=1, label=f"{label} CMP")
+        ax.plot(t, log["cmp_des"][:, axis], color="tab:cyan", lw=1, ls="--", label=f"{label} CMP.d")
         ax.plot(t, log["com"][:, axis], color="tab:red", lw=1.5, label=f"{label}_C")
         ax.plot(t, log["foot_left"][:, axis], color="tab:blue", lw=1, label=f"{label} left sole")
         ax.plot(
             t, log["foot_right"][:, axis], color="tab:purple", lw=1, label=f"{label} right sole"
         )
         ax.set_ylabel(f"{label} [m]")
-        ax.legend(loc="upper right", fontsize=7, ncol=5)
+        ax.legend(loc="upper right", fontsize=7, ncol=4)
         ax.grid(alpha=0.3)
     ax = axes[2]
     forces = log["contact_forces_des"]
