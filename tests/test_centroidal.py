@@ -116,3 +116,29 @@ def test_a_side_push_at_the_hip_leaves_the_pelvis_upright():
         assert summary.recovered, on
         tilts[on] = summary.survival.max_base_tilt_deg
     assert tilts[True] < 3.0 < 20.0 < tilts[False], tilts
+
+
+def test_the_angular_momentum_read_follows_the_plants_moments_about_the_com():
+    """Newton-Euler about the CoM on side_push_hip_20Ns (QP, the moment on): the k the
+    controller reads from pinocchio changes at the rate of the plant's moments about the
+    CoM, (r_P - r_C) x f of MuJoCo's measured GRF at its CoP plus the push's
+    (r_push - r_C) x F (horizontal components: the ground's free moment is about z)."""
+    path = SCENARIOS / "side_push_hip_20Ns.yaml"
+    scenario = load_scenario(path)
+    log = run_scenario(scenario, path.parent, None, DistributionKind.QP).log
+    t, k, com = log["t"], log["angular_momentum"], log["com"]
+    force = log["grf_left"] + log["grf_right"]
+    cop = np.concatenate([log["cop"], np.zeros((len(t), 1))], axis=1)
+    moment = np.cross(cop - com, force)
+    (push,) = scenario.pushes
+    on = (t >= push.start - 1e-9) & (t < push.start + push.duration - 1e-9)
+    push_force = np.where(on[:, None], np.asarray(push.force), 0.0)
+    moment += np.cross(log["base_position"] - com, push_force)  # at the pelvis origin
+    rate = np.diff(k, axis=0) / np.diff(t)[:, None]
+    error = np.abs(rate - moment[:-1])[:, :2]
+    during = on[:-1]
+    after = t[:-1] > push.start + push.duration + 0.1
+    peak = np.abs(moment[:-1][during, :2]).max()
+    assert peak > 10.0  # the push does turn the robot
+    assert np.median(error[during]) < 0.01 * peak
+    assert error[after].max() < 0.01 * np.abs(moment[:-1][after, :2]).max()
