@@ -276,12 +276,7 @@ def _rotation(placement: np.ndarray, in_joint: np.ndarray) -> np.ndarray:
 @numba.njit(cache=True)
 def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """log(R R_des^T) of two (3, 3) rotations, as a rotation vector (`rotation_vector`)."""
-    product = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            for n in range(3):
-                product[i, j] += rotation[i, n] * desired[j, n]
-    return rotation_vector(product)
+    return rotation_vector(_rotation(rotation, np.ascontiguousarray(desired.T)))
 
 
 @numba.njit(cache=True)
@@ -324,6 +319,7 @@ def posture(
     torso_rotation, torso_jacobian = frame_orientation(
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
+    base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
     # The posture objective (tasks/posture.py) where every foot supports, in the attitude
     # PD's stead. The balance task keeps its priority: while the balance law holds its CoP
     # at the region's edge the objective yields to the PD, and otherwise its couple on the
@@ -334,7 +330,6 @@ def posture(
     kp, kd = ctx.attitude
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
     if acts:
-        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
         for i in range(3):
             for j in range(3):
@@ -418,7 +413,6 @@ def posture(
     # vertical only: a tilting couple would tip the stance foot).
     kp_yaw, kd_yaw = ctx.pelvis[s]
     if acts or kp_yaw != 0.0:
-        base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
         if not acts:
             yaw_error = _rotation_error(base_rotation, _yaw_rotation(heading))[2]
             yaw_rate = 0.0
