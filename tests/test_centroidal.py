@@ -118,14 +118,12 @@ def test_a_side_push_at_the_hip_leaves_the_pelvis_upright():
     assert tilts[True] < 3.0 < 20.0 < tilts[False], tilts
 
 
-def test_the_angular_momentum_read_follows_the_plants_moments_about_the_com():
+def test_the_angular_momentum_read_follows_the_plants_moments_about_the_com(side_push_hip_qp):
     """Newton-Euler about the CoM on side_push_hip_20Ns (QP, the moment on): the k the
     controller reads from pinocchio changes at the rate of the plant's moments about the
     CoM, (r_P - r_C) x f of MuJoCo's measured GRF at its CoP plus the push's
     (r_push - r_C) x F (horizontal components: the ground's free moment is about z)."""
-    path = SCENARIOS / "side_push_hip_20Ns.yaml"
-    scenario = load_scenario(path)
-    log = run_scenario(scenario, path.parent, None, DistributionKind.QP).log
+    scenario, log = side_push_hip_qp
     t, k, com = log["t"], log["angular_momentum"], log["com"]
     force = log["grf_left"] + log["grf_right"]
     cop = np.concatenate([log["cop"], np.zeros((len(t), 1))], axis=1)

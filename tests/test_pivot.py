@@ -3,16 +3,10 @@ encodes, on constructed forces and on a run's desired GAF."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from wbc.config.scenario import DistributionKind, load_scenario
 from wbc.runner.pivot import MIN_NORMAL_FORCE_N, centroidal_moment_pivot
-from wbc.runner.run import run_scenario
-
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def _moment_about_com(com, cop, force):
@@ -54,12 +48,11 @@ def test_the_floor_height_and_an_unloaded_tick():
     assert np.isnan(pivot[1]).all()
 
 
-def test_a_run_logs_the_cmp_of_the_moment_it_asked():
+def test_a_run_logs_the_cmp_of_the_moment_it_asked(side_push_hip_qp):
     """side_push_hip_20Ns with the QP (the centroidal moment on): the desired CMP is the
     desired CoP moved by the logged moment, (m_y, -m_x) / f_z, and it does leave the CoP;
     the measured CMP follows it in the quiet double support after the push."""
-    path = SCENARIOS / "side_push_hip_20Ns.yaml"
-    log = run_scenario(load_scenario(path), path.parent, None, DistributionKind.QP).log
+    _, log = side_push_hip_qp
     m, gaf = log["moment_des"], log["gaf_des"]
     expected = log["cop_des"] + np.stack([m[:, 1], -m[:, 0]], axis=1) / gaf[:, 2:]
     np.testing.assert_allclose(log["cmp_des"], expected, atol=1e-12)

@@ -22,12 +22,11 @@ from numba.experimental import structref
 
 from tasks.stepping import Phase
 from wbc.kernel_context import ContextType, KernelContext
-from wbc.runner.pivot import log_pivots
+from wbc.runner.pivot import PIVOT_FORCES, log_pivot
 
-DERIVED_SIGNALS = ("cmp", "cmp_des")
+DERIVED_SIGNALS = tuple(PIVOT_FORCES)
 """Signals of log.npz computed from the recorded ones when the log is written
 (wbc/runner/pivot.py): the measured and the desired centroidal moment pivot."""
-PIVOT_INPUTS = ("com", "support_centre", "grf_left", "grf_right", "gaf_des")
 
 PHASE_NAMES = {int(phase): phase.name.lower() for phase in Phase}
 """Phase codes of the `phase` signal (tasks.stepping.Phase), e.g. 0: double_support."""
@@ -390,7 +389,7 @@ class RunLog:
     def __getitem__(self, name: str) -> np.ndarray:
         """The recorded part of one signal, or of a derived one (`DERIVED_SIGNALS`)."""
         if name in DERIVED_SIGNALS:
-            return log_pivots({k: self[k] for k in PIVOT_INPUTS})[name]
+            return log_pivot(self.__getitem__, name)
         return self.signals[name][: self.n]
 
     def files(self) -> dict[str, dict[str, np.ndarray]]:
@@ -398,8 +397,9 @@ class RunLog:
         timing.npz, trimmed to the ticks recorded, by file name
         (`wbc.runner.outputs.write_run_set` writes them)."""
         recorded = {k: v[: self.n] for k, v in self.signals.items()}
+        derived = {name: log_pivot(recorded.__getitem__, name) for name in DERIVED_SIGNALS}
         return {
-            "log.npz": {**recorded, **log_pivots(recorded)},
+            "log.npz": {**recorded, **derived},
             "timing.npz": {k: v[: self.n] for k, v in self.timing.items()},
         }
 

@@ -14,6 +14,8 @@ the support is the signature of a balance that uses angular momentum, not the Co
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 MIN_NORMAL_FORCE_N = 10.0
@@ -33,12 +35,13 @@ def centroidal_moment_pivot(com: np.ndarray, floor_z: np.ndarray, force: np.ndar
     return pivot
 
 
-def log_pivots(signals: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The log's `cmp` (of the measured GRF, both feet) and `cmp_des` (of the desired GAF),
-    over the support plane (`support_centre`'s height)."""
-    floor = signals["support_centre"][:, 2]
-    measured = signals["grf_left"] + signals["grf_right"]
-    return {
-        "cmp": centroidal_moment_pivot(signals["com"], floor, measured),
-        "cmp_des": centroidal_moment_pivot(signals["com"], floor, signals["gaf_des"]),
-    }
+PIVOT_FORCES = {"cmp": ("grf_left", "grf_right"), "cmp_des": ("gaf_des",)}
+"""The log's pivots and the signals whose sum is their force: `cmp` of the measured GRF
+(both feet), `cmp_des` of the desired GAF."""
+
+
+def log_pivot(signal: Callable[[str], np.ndarray], name: str) -> np.ndarray:
+    """The log's pivot `name` (`PIVOT_FORCES`) over the support plane (`support_centre`'s
+    height), from `signal`, which gives a recorded signal by name."""
+    force = sum(signal(part) for part in PIVOT_FORCES[name])
+    return centroidal_moment_pivot(signal("com"), signal("support_centre")[:, 2], force)

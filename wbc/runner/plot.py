@@ -24,11 +24,12 @@ def plot_run(log: RunLog, summary: RunSummary, path: Path, motion: Motion | None
     t = log["t"]
     rows = 3 if motion is None else 4
     fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), sharex=True)
+    pivot, pivot_des = log["cmp"], log["cmp_des"]
     for axis, (ax, label) in enumerate(zip(axes[:2], ("x", "y"), strict=True)):
         ax.plot(t, log["cop"][:, axis], color="tab:green", lw=1, label=f"{label}_P")
         ax.plot(t, log["cop_des"][:, axis], color="tab:orange", lw=1, ls="--", label=f"{label}_P.d")
-        ax.plot(t, log["cmp"][:, axis], color="tab:cyan", lw=1, label=f"{label} CMP")
-        ax.plot(t, log["cmp_des"][:, axis], color="tab:cyan", lw=1, ls="--", label=f"{label} CMP.d")
+        ax.plot(t, pivot[:, axis], color="tab:cyan", lw=1, label=f"{label} CMP")
+        ax.plot(t, pivot_des[:, axis], color="tab:cyan", lw=1, ls="--", label=f"{label} CMP.d")
         ax.plot(t, log["com"][:, axis], color="tab:red", lw=1.5, label=f"{label}_C")
         ax.plot(t, log["foot_left"][:, axis], color="tab:blue", lw=1, label=f"{label} left sole")
         ax.plot(
