@@ -138,6 +138,17 @@ def contact_kinematics(robot, q: np.ndarray, v: np.ndarray):
     return points, jacobian, soles, data.com[0].copy(), jcom @ v
 
 
+def assert_contact_kinematics(buffers, robot, q: np.ndarray, v: np.ndarray):
+    """The tick's buffers (points, J_S, soles, CoM, its velocity) equal `contact_kinematics`
+    at (q, v) to 1e-12; returns that reference."""
+    reference = contact_kinematics(robot, q, v)
+    for name, expected in zip(
+        ("points", "contact_jacobian", "soles", "com", "com_vel"), reference, strict=True
+    ):
+        np.testing.assert_allclose(buffers[name], expected, atol=1e-12, err_msg=name)
+    return reference
+
+
 def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, margin):
     """Eqs. (17)-(19), the CoP limited to its region and the force line through the CoM."""
     f_u = -kp * (com - com_des) - kd * com_vel  # (17), no feed-forward

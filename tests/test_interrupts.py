@@ -267,20 +267,26 @@ def test_a_ctrl_c_python_drops_in_a_c_callback_is_sent_again():
         time.sleep(5.0)
 
 
-def test_ctrl_c_in_the_tick_loop_keeps_the_log_and_exits_130(tmp_path: Path, monkeypatch):
-    from typer.testing import CliRunner
-
-    from wbc.cli import app
+def _interrupt_the_plant_after(monkeypatch, after_s: float) -> None:
+    """MuJoCo's step raises KeyboardInterrupt (a Ctrl-C) once the plant is past `after_s`."""
     from wbc.plant.mujoco_plant import MujocoPlant
 
     step = MujocoPlant.step
 
-    def interrupted_at_tick_100(self, n_substeps):  # after the tick at t = 0.1 s
-        if self.data.time > 0.0995:
+    def interrupted(self, n_substeps):
+        if self.data.time > after_s:
             raise KeyboardInterrupt
         step(self, n_substeps)
 
-    monkeypatch.setattr(MujocoPlant, "step", interrupted_at_tick_100)
+    monkeypatch.setattr(MujocoPlant, "step", interrupted)
+
+
+def test_ctrl_c_in_the_tick_loop_keeps_the_log_and_exits_130(tmp_path: Path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from wbc.cli import app
+
+    _interrupt_the_plant_after(monkeypatch, 0.0995)  # after the tick at t = 0.1 s
     scenario = tmp_path / "s.yaml"
     scenario.write_text("duration: 0.3\n")
     out = tmp_path / "o"
@@ -303,16 +309,8 @@ def test_ctrl_c_in_a_comparison_stops_it(tmp_path: Path, monkeypatch):
     from typer.testing import CliRunner
 
     from wbc.cli import app
-    from wbc.plant.mujoco_plant import MujocoPlant
 
-    step = MujocoPlant.step
-
-    def interrupted(self, n_substeps):
-        if self.data.time > 0.0495:
-            raise KeyboardInterrupt
-        step(self, n_substeps)
-
-    monkeypatch.setattr(MujocoPlant, "step", interrupted)
+    _interrupt_the_plant_after(monkeypatch, 0.0495)  # after the tick at t = 0.05 s
     scenario = tmp_path / "s.yaml"
     scenario.write_text("duration: 0.3\n")
     out = tmp_path / "o"

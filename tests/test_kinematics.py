@@ -25,12 +25,7 @@ def test_points_and_contact_jacobian_match_per_frame_pinocchio(robot):
         v = rng.normal(size=robot.nv)
         pass_of(controller, q, v)
         support(controller._tick.ctx, 0, True)
-        points, jacobian, soles, com, com_vel = ref.contact_kinematics(robot, q, v)
-        np.testing.assert_allclose(b["com"], com, atol=1e-12)
-        np.testing.assert_allclose(b["points"], points, atol=1e-12)
-        np.testing.assert_allclose(b["contact_jacobian"], jacobian, atol=1e-12)
-        np.testing.assert_allclose(b["com_vel"], com_vel, atol=1e-12)
-        np.testing.assert_allclose(b["soles"], soles, atol=1e-12)
+        ref.assert_contact_kinematics(b, robot, q, v)
         for i, frame in enumerate(robot.sole_frames):
             rotation = robot.data.oMf[frame].rotation
             yaw = np.arctan2(rotation[1, 0], rotation[0, 0])

@@ -98,12 +98,7 @@ def test_support_is_the_reference(robot, stance_q, closed_form):
         for layout in controller.layouts:
             pass_of(controller, q, v)
             excess = support(controller._tick.ctx, layout.index, True)
-            points, jacobian, soles, com, com_vel = ref.contact_kinematics(robot, q, v)
-            np.testing.assert_allclose(b["points"], points, atol=1e-12)
-            np.testing.assert_allclose(b["contact_jacobian"], jacobian, atol=1e-12)
-            np.testing.assert_allclose(b["soles"], soles, atol=1e-12)
-            np.testing.assert_allclose(b["com"], com, atol=1e-12)
-            np.testing.assert_allclose(b["com_vel"], com_vel, atol=1e-12)
+            points, _, soles, com, com_vel = ref.assert_contact_kinematics(b, robot, q, v)
             centre = soles[layout.feet].mean(axis=0)
             np.testing.assert_allclose(b["support_centre"], centre, atol=1e-12)
             local = points[layout.points] - centre
