@@ -162,9 +162,6 @@ class DisturbanceRejectionController:
         ctx, views = tick.ctx, tick.views
         write_configuration(reading, robot.actuated_q, robot.actuated_v, tick.q, tick.v)
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
-        if self.settings.centroidal is not None:  # k about the CoM (tasks/centroidal.py)
-            momentum = pin.computeCentroidalMomentum(robot.model, robot.data, tick.q, tick.v)
-            self._angular_momentum[:] = momentum.angular
         if clock is not None:
             clock.append(time.perf_counter_ns())
         if stepping is None:

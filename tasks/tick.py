@@ -62,6 +62,7 @@ from wbc.kernel_context import ContextType, KernelContext
 from wbc.model.foot_kinematics import gather_placements, joint_frames, place_feet_into
 from wbc.model.frame_kinematics import frame_orientation
 from wbc.model.mass_matrix import symmetric_block
+from wbc.model.momentum import angular_momentum_into, model_bodies
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance
 
@@ -123,7 +124,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
     "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
-    "posture_damping angular_momentum moment_des"
+    "posture_damping angular_momentum moment_des bodies twists"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -161,6 +162,10 @@ def support(ctx, s: int, kinematics: bool) -> float:
         )
         for i in range(3):
             ctx.com[i] = ctx.com_world[i]
+        if ctx.centroidal[0]:  # k about the CoM, for the centroidal moment
+            angular_momentum_into(
+                ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
+            )
     k, index, weights = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_centre_weights[s]
     soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
     local = ctx.points_local[s][:k]
@@ -507,6 +512,7 @@ CALLEE_FILES = tuple(
                 place_feet_into,
                 frame_orientation,
                 symmetric_block,
+                angular_momentum_into,
             )
         }
         | set(cop_region.CALLEE_FILES)
@@ -722,6 +728,8 @@ class Tick:
             "layout_stance": np.array([layout.stance for layout in layouts], dtype=np.int64),
             "layout_m": np.zeros(len(layouts), dtype=np.int64),
             "v": self.v,
+            "bodies": model_bodies(model, data),
+            "twists": np.zeros((model.njoints, 6)),
             **per_layout,
             **buffers,
         }

@@ -70,8 +70,8 @@ def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance
         tick = controller(robot, stance_q, T if on else None)._tick
         tick.q[:], tick.v[:] = q, 0.0
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
+        support(tick.ctx, 0, True)  # k = 0 at v = 0: the one asked for instead
         tick.buffers["angular_momentum"][:] = k
-        support(tick.ctx, 0, True)
         assert not balance(tick.ctx, 0, 0.85)  # the CoP inside its limit
         b = tick.buffers
         results[on] = (b["gaf_des"].copy(), b["cop_des"].copy(), b["moment_des"].copy())
