@@ -89,9 +89,6 @@ class ControlOutput(NamedTuple):
 STAGES = ("sense", "support", "decisions", "command", "distribution", "torques")
 """The parts of a tick `DisturbanceRejectionController.step` can time (its `clock`)."""
 
-_NO_VECTOR, _NO_ROTATION = np.zeros(3), np.eye(3)
-"""The swing target's arguments of `posture` while no foot swings."""
-
 
 class DisturbanceRejectionController:
     """Balancing always on (III-A); stepping (III-B) when the trigger (III-C) fires.
@@ -186,20 +183,12 @@ class DisturbanceRejectionController:
                 clock.append(time.perf_counter_ns())
         s = layout.index
         target = None
-        if layout.swing < 0:
-            limited = balance(ctx, s, com_des_height)
-            posture(
-                ctx, s, _NO_VECTOR, _NO_VECTOR, _NO_VECTOR, _NO_ROTATION, reading.joint_position,
-                reading.joint_velocity,
-            )  # fmt: skip
-        else:
-            limited = balance(ctx, s, com_des_height)
+        limited = balance(ctx, s, com_des_height)
+        if layout.swing >= 0:
             target = self._swing_target(layout, now)
+            tick.set_swing_target(target)
             tick.dynamics_pass(self._inertia_shaped)
-            posture(
-                ctx, s, target.position, target.velocity, target.acceleration, target.rotation,
-                reading.joint_position, reading.joint_velocity,
-            )  # fmt: skip
+        posture(ctx, s)
         if clock is not None:
             clock.append(time.perf_counter_ns())
         view = views[s]

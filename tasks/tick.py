@@ -10,7 +10,7 @@ around what stays Python (pinocchio's pass, the decisions, the distribution):
    CoP region (the step gate). Called again with kinematics=False when the decisions
    change the support within the tick.
 2. `balance(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region; then
-   `posture(ctx, s, ...)`: the torso attitude PD (III-A), the posture objective when
+   `posture(ctx, s)`: the torso attitude PD (III-A), the posture objective when
    every foot supports (tasks/posture.py), the swing leg's PD with its gravity and the
    pelvis and trunk holds (III-B) when layout s has a swing foot, and
    eq. (16)'s map -J_S^T (the swing leg's columns zeroed) with its bias and the damping
@@ -51,7 +51,7 @@ from tasks.posture import (
     posture_moments,
 )
 from tasks.settings import ControllerSettings
-from tasks.stepping import SteppingSettings
+from tasks.stepping import SteppingSettings, SwingTarget
 from tasks.support import SupportLayout
 from tasks.swing_leg import inertia_shaped, saturation_scale
 from wbc import kernel_cache
@@ -124,7 +124,8 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
     "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
-    "posture_damping angular_momentum moment_des bodies twists"
+    "posture_damping angular_momentum moment_des bodies twists q actuated_q swing_motion "
+    "swing_rotation"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -294,9 +295,7 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def posture(
-    ctx, s: int, position, velocity, acceleration, rotation, joint_position, joint_velocity
-):
+def posture(ctx, s: int):
     """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
 
     - the torso attitude PD towards the support's heading (the circular mean of the
@@ -304,16 +303,14 @@ def posture(
       law's CoP is not at its limit, in its stead, the posture objective's moments on the
       torso and on the pelvis, the latter through the legs, shared by the last tick's
       loads and cut to keep the CoP in its region;
-    - if a foot swings: its PD towards the target (position, velocity, acceleration (3,),
-      rotation (3, 3), world) and its gravity; the trunk hold (torso
-      joints to zero) into `superimposed`, added after the distribution so the QP does
-      not bend the forces to make room for it; the pelvis yaw hold through the stance leg;
+    - if a foot swings: its PD towards the target (`swing_motion`: position, velocity,
+      acceleration; `swing_rotation`; world, `Tick.set_swing_target`) and its gravity;
+      the trunk hold (torso joints to zero) into `superimposed`, added after the
+      distribution so the QP does not bend the forces to make room for it; the pelvis
+      yaw hold through the stance leg;
     - eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
       columns, tau_bias = extra - D q' (eq. 10), each joint's saturated at its effort
       limit (a joint-space term: what the motor can give of it).
-
-    Args:
-        joint_position, joint_velocity: (n_a,) the actuated joints' q, q' [rad], [rad/s].
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
@@ -373,7 +370,8 @@ def posture(
             for c in range(v.shape[0]):
                 twist[r] += swing_jacobian[r, c] * v[c]
         sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
-        rot_error = _rotation_error(sole_rotation, rotation)
+        rot_error = _rotation_error(sole_rotation, ctx.swing_rotation)
+        position, velocity, acceleration = ctx.swing_motion
         inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
         n_leg = leg_v.shape[0]
         leg_jacobian = np.empty((6, n_leg))
@@ -403,7 +401,7 @@ def posture(
         base, limit = np.empty(n_leg), np.empty(n_leg)
         for j in range(n_leg):
             a = rows[j]
-            base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * joint_velocity[a]
+            base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * v[ctx.actuated_v[a]]
             limit[j] = ctx.effort_limit[a]
         scale = saturation_scale(base, pd, limit)
         for j in range(n_leg):
@@ -412,7 +410,8 @@ def posture(
         trunk_on, trunk_kp, trunk_kd = ctx.trunk
         if trunk_on:
             for a in ctx.torso_rows:
-                superimposed[a] = -trunk_kp * joint_position[a] - trunk_kd * joint_velocity[a]
+                q_a, v_a = ctx.q[ctx.actuated_q[a]], v[ctx.actuated_v[a]]
+                superimposed[a] = -trunk_kp * q_a - trunk_kd * v_a
     # The couple on the pelvis through the supporting legs (tasks/posture.py): the
     # objective's where every foot supports, the yaw hold's while a foot swings (about the
     # vertical only: a tilting couple would tip the stance foot).
@@ -451,7 +450,7 @@ def posture(
                     0.0 if zero_v[col] else -jacobian[3 * index[n] + i, col]
                 )
         limit = ctx.effort_limit[a]
-        bias = extra[a] - ctx.damping[a] * joint_velocity[a]
+        bias = extra[a] - ctx.damping[a] * ctx.v[col]
         ctx.tau_bias[a] = min(max(bias, -limit), limit)
 
 
@@ -728,12 +727,17 @@ class Tick:
             "layout_stance": np.array([layout.stance for layout in layouts], dtype=np.int64),
             "layout_m": np.zeros(len(layouts), dtype=np.int64),
             "v": self.v,
+            "q": self.q,
+            "actuated_q": robot.actuated_q.astype(np.int64),
+            "swing_motion": np.zeros((3, 3)),
+            "swing_rotation": np.eye(3),
             "bodies": model_bodies(model, data),
             "twists": np.zeros((model.njoints, 6)),
             **per_layout,
             **buffers,
         }
         self.ctx = bind_tick(*(values[name] for name in FIELDS))
+        self.values = values
         self.buffers = buffers
         self.layout_m = values["layout_m"]
         b = buffers
@@ -761,6 +765,12 @@ class Tick:
             )
             for s, layout in enumerate(layouts)
         )
+
+    def set_swing_target(self, target: SwingTarget) -> None:
+        """The swing foot's target of this tick, for `posture`."""
+        motion = self.values["swing_motion"]
+        motion[0], motion[1], motion[2] = target.position, target.velocity, target.acceleration
+        self.values["swing_rotation"][:] = target.rotation
 
     def dynamics_pass(self, mass_matrix: bool) -> None:
         """g(q) (and, with `mass_matrix`, M's upper triangle by CRBA) of the tick's q into

@@ -201,10 +201,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             loads = np.maximum(tick.buffers["foot_load"], 0.0)[layout.feet]
             weights = np.zeros(len(robot.foot_names))
             weights[layout.feet] = loads / loads.sum() if loads.sum() > 0 else 1 / len(loads)
-            posture(
-                tick.ctx, s, target.position, target.velocity, target.acceleration,
-                target.rotation, joint_q, joint_v,
-            )  # fmt: skip
+            tick.set_swing_target(target)
+            posture(tick.ctx, s)
             b = tick.buffers
             extra = np.zeros(n_a)
             limited = np.any(tick.buffers["cop_des"] != tick.buffers["cop_unlimited"])
@@ -317,10 +315,8 @@ def test_a_request_beyond_the_limits_cannot_reach_the_plant(robot, stance_q):
     support(tick.ctx, layout.index, True)
     tick.dynamics_pass(mass_matrix=True)
     target = swing_target(robot, layout.swing, np.random.default_rng(0))
-    posture(
-        tick.ctx, layout.index, target.position, target.velocity, target.acceleration,
-        target.rotation, q[robot.actuated_q], v[robot.actuated_v],
-    )  # fmt: skip
+    tick.set_swing_target(target)
+    posture(tick.ctx, layout.index)
     k = len(layout.points)
     asked = np.tile([1500.0, -800.0, 10000.0], (k, 1)) * np.linspace(0.5, 1.5, k)[:, None]
     forces = asked.copy()
