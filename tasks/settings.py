@@ -10,6 +10,7 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import BalanceGains
 from tasks.centroidal import CentroidalGains
 from tasks.posture import PostureSettings
+from tasks.torso_strategy import TorsoStrategy
 from wbc.config.scenario import CopLimit
 
 
@@ -31,6 +32,8 @@ class ControllerSettings:
             tasks/posture.py), or None for none.
         centroidal: the centroidal moment (tasks/centroidal.py), or None: the paper's
             balance law, the GAF's line through the CoM.
+        torso_strategy: the torso strategy (tasks/torso_strategy.py), or None; needs
+            `centroidal`.
     """
 
     gains: BalanceGains
@@ -42,3 +45,4 @@ class ControllerSettings:
     cop_margin: float = 0.0
     posture: PostureSettings | None = None
     centroidal: CentroidalGains | None = None
+    torso_strategy: TorsoStrategy | None = None

@@ -54,6 +54,7 @@ from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings, SwingTarget
 from tasks.support import SupportLayout
 from tasks.swing_leg import inertia_shaped, saturation_scale
+from tasks.torso_strategy import strategy_field, strategy_moment
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
 from wbc.distribution.hull import hull_vertices
@@ -125,7 +126,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
     "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
     "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
     "posture_damping angular_momentum moment_des bodies twists q actuated_q swing_motion "
-    "swing_rotation"
+    "swing_rotation strategy"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -227,6 +228,19 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     moment = ctx.moment_des
     moment[:] = 0.0
     on, kp_x, kp_y, kd = ctx.centroidal
+    strategy, row, inertia, lower, upper, effort = ctx.strategy
+    every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
+    if strategy and limited and every_foot:
+        # The torso strategy (tasks/torso_strategy.py): eq. (17)'s horizontal GAF whole at
+        # the limited CoP, its moment about the CoM within the torso joint's budget.
+        z = max(com[2], MIN_COM_HEIGHT)
+        col, q_row = ctx.actuated_v[row], ctx.actuated_q[row]
+        moment[0], moment[1] = strategy_moment(
+            z * (f_u[1] - gaf[1]), -z * (f_u[0] - gaf[0]), ctx.joint_jacobian[3:6, col],
+            ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort, 1.0 / kd,
+        )  # fmt: skip
+        gaf[0] -= moment[1] / z
+        gaf[1] += moment[0] / z
     if on and ctx.layout_swing[s] < 0 and not limited:
         # The centroidal moment (tasks/centroidal.py), while no foot swings and the CoP is
         # inside its limit: m = -K theta - D k about x and y, theta the pelvis' tilt from
@@ -326,9 +340,10 @@ def posture(ctx, s: int):
     # PD's stead. The balance task keeps its priority: while the balance law holds its CoP
     # at the region's edge the objective yields to the PD, and otherwise its couple on the
     # pelvis, which moves the CoP by (-m_y, m_x) / f_zP, moves it only within the region.
-    acts = ctx.posture_acts[s] and (
-        ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
-    )
+    free = ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
+    # With the CoP limited, the torso strategy's moment (`balance`) on the torso instead.
+    flywheel = not free and (ctx.moment_des[0] != 0.0 or ctx.moment_des[1] != 0.0)
+    acts = ctx.posture_acts[s] and (free or flywheel)
     kp, kd = ctx.attitude
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
     if acts:
@@ -343,6 +358,8 @@ def posture(ctx, s: int):
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
+        if flywheel:
+            torso_moment[:] = ctx.moment_des
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z
         x, y = project_cop(
@@ -351,6 +368,9 @@ def posture(ctx, s: int):
         )  # fmt: skip
         pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
         pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
+        kp, kd = 0.0, 0.0
+    elif flywheel:
+        torso_moment[:] = ctx.moment_des
         kp, kd = 0.0, 0.0
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
@@ -512,6 +532,7 @@ CALLEE_FILES = tuple(
                 frame_orientation,
                 symmetric_block,
                 angular_momentum_into,
+                strategy_moment,
             )
         }
         | set(cop_region.CALLEE_FILES)
@@ -709,6 +730,7 @@ class Tick:
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
             "centroidal": centroidal_field(settings.centroidal),
+            "strategy": strategy_field(settings.torso_strategy),
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),

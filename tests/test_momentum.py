@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from controller_settings import controller_settings
 
 from tasks.centroidal import centroidal_gains, centroidal_inertia
 from tasks.controller import DisturbanceRejectionController
 from tasks.tick import support
-from tests.controller_settings import controller_settings
 from wbc.config.scenario import CopLimit
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.model.momentum import angular_momentum_into, model_bodies

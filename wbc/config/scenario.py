@@ -87,6 +87,13 @@ class BalanceConfig(Frozen):
     the pelvis back upright, while every foot supports and the CoP is inside its limit
     (tasks/centroidal.py; not in the paper). null: on with the QP, off with the closed form
     (the paper's balance law, the GAF's line through the CoM)."""
+    torso_strategy: bool = False
+    """The torso strategy (tasks/torso_strategy.py; not in the paper): where every foot
+    supports and the CoP is at its limit, the horizontal GAF it cannot carry is asked of the
+    ground as a moment about the CoM, taken up by the torso's pitch joint within its range
+    and effort limit. Needs the centroidal moment. Off by default: with stepping it stores
+    momentum a step cannot give back (Fig. 4 falls), and it wants a faster posture
+    objective to give the torso back upright in time (docs/sweep.md)."""
     centroidal_time_constant: Annotated[float, Field(ge=0.02, le=10.0)] | None = None
     """T of the centroidal moment [s]: both poles of the pelvis' tilt at -1/(2 T). null:
     1 / (2 omega), omega = sqrt(g / z_C) at the desired CoM height (0.147 s at 0.85 m):

@@ -24,6 +24,7 @@ from tasks.controller import ControllerSettings, Distribution, DisturbanceReject
 from tasks.posture import PostureSettings, com_time_constant
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
+from tasks.torso_strategy import torso_strategy
 from tasks.trigger import TriggerSettings
 from tasks.warm_up import warm_up
 from wbc.config.robot import RobotConfig, load_robot
@@ -140,6 +141,14 @@ def controller_settings(
         time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
         centroidal = centroidal_gains(inertia, time_constant)
+    strategy = None
+    if ctrl.balance.torso_strategy:
+        if centroidal is None:
+            raise ConfigError(
+                "controller.balance.torso_strategy needs the centroidal moment "
+                "(controller.balance.centroidal_moment, on by default with the QP)"
+            )
+        strategy = torso_strategy(robot, solve_stance(robot, stance))
     return ControllerSettings(
         gains=gains,
         com_height=com_height,
@@ -150,6 +159,7 @@ def controller_settings(
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
         posture=posture_settings(ctrl.posture, gains, robot.total_mass),
         centroidal=centroidal,
+        torso_strategy=strategy,
     )
 
 
