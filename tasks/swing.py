@@ -1,14 +1,9 @@
 """Swing-foot geometry: the paper's SWC (Section III-B, eq. 20) and the capture-point law.
 
-With r_P and r_Q the vectors from the CoM to the CoP and to the swing-foot centre, SWC
-requires x_P + x_Q = 0 and y_P + y_Q = 0: the swing foot mirrors the CoP through the CoM,
-so its world target is 2 r_C - r_P (horizontally). Its height is a smooth curve of the
-stride, zero where the step starts and zero again when the stride reaches the design
-value d-bar_xy.
-
-The capture-point law (not in the paper) sends the foot to where the linear inverted
-pendulum's capture point x_C + v / omega will be at the planned touchdown, a little
-beyond it, along a minimum-jerk path in time; see docs/equations.md, "Stepping".
+SWC mirrors the CoP through the CoM, its height a curve of the stride. The capture-point
+law (not in the paper) sends the foot a little beyond where the LIPM's capture point
+x_C + v / omega will be at the planned touchdown, along a minimum-jerk path in time; see
+docs/equations.md, "Stepping".
 """
 
 from __future__ import annotations
@@ -23,7 +18,8 @@ from tasks.balance import GRAVITY
 
 
 def swc_foot_target(com_xy: np.ndarray, cop_xy: np.ndarray) -> np.ndarray:
-    """Horizontal swing-foot target of eq. (20): r_Q = -r_P, i.e. 2 r_C - r_P (world) [m]."""
+    """Horizontal swing-foot target of eq. (20), world [m]: with r_P, r_Q the vectors from the
+    CoM to the CoP and to the swing-foot centre, x_P + x_Q = y_P + y_Q = 0: 2 r_C - r_P."""
     return 2.0 * com_xy - cop_xy
 
 
@@ -74,17 +70,15 @@ class FootGuard:
 
         In the stance foot's frame the lateral coordinate of the target is kept at least
         `min_lateral_gap` on the swing side, so the feet never cross or overlap; then the
-        distance to the stance foot is limited to `max_reach` (`guard_target`).
+        distance to the stance foot is limited to `max_reach`.
         """
-        return guard_target(
-            target_xy, stance_xy, stance_yaw, swing_side, self.min_lateral_gap, self.max_reach
-        )
+        gap, reach = self.min_lateral_gap, self.max_reach
+        return np.array(_guard(*target_xy, *stance_xy, stance_yaw, swing_side, gap, reach))
 
 
 @numba.njit(cache=True)
 def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float, float]:
-    """`guard_target` on scalars: the target (tx, ty) kept at least `min_lateral_gap` on
-    the swing side of the stance foot (sx, sy), heading `yaw`, and within `max_reach`."""
+    """`FootGuard.apply` on scalars, the stance foot at (sx, sy) heading `yaw`."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
     along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
     across = side * min(max(side * across, min_lateral_gap), max_reach)
@@ -93,24 +87,6 @@ def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float
         shortened = math.sqrt(max(max_reach**2 - across**2, 0.0))
         along = 0.0 if along == 0.0 else math.copysign(shortened, along)
     return sx + along * c - across * s, sy + along * s + across * c
-
-
-@numba.njit(cache=True)
-def guard_target(
-    target_xy: np.ndarray,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    min_lateral_gap: float,
-    max_reach: float,
-) -> np.ndarray:
-    """`FootGuard.apply` with the guard's two numbers [m]."""
-    out = np.empty(2)
-    out[0], out[1] = _guard(
-        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
-        min_lateral_gap, max_reach,
-    )  # fmt: skip
-    return out
 
 
 def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> np.ndarray:
@@ -131,7 +107,6 @@ def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, fl
     )
 
 
-@numba.njit(cache=True)
 def predict_lipm(
     com_xy: np.ndarray, com_vel_xy: np.ndarray, cop_xy: np.ndarray, omega: float, horizon: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -139,11 +114,8 @@ def predict_lipm(
 
     x'' = omega^2 (x - p): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t).
     """
-    position, velocity = np.empty(2), np.empty(2)
-    position[0], position[1], velocity[0], velocity[1] = _lipm(
-        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], omega, horizon
-    )
-    return position, velocity
+    x, y, vx, vy = _lipm(*com_xy, *com_vel_xy, *cop_xy, omega, horizon)
+    return np.array([x, y]), np.array([vx, vy])
 
 
 @numba.njit(cache=True)
@@ -232,17 +204,17 @@ def place_foot(
     `FootGuard.apply`) or when it lies more than `crossover.clearance` behind the stance foot
     (a crossing behind the stance leg needs more hip extension than the leg has);
     otherwise it is kept and moved `crossover.clearance` ahead of the stance foot if it is
-    not that far ahead already. Then the reach limit applies (`guarded_touchdown`).
+    not that far ahead already. Then the reach limit applies.
     """
-    return guarded_touchdown(
-        target_xy, stance_xy, stance_yaw, swing_side, *guard_numbers(guard, crossover)
-    )
+    numbers = guard_numbers(guard, crossover)
+    x, y, crosses = _guarded(*target_xy, *stance_xy, stance_yaw, swing_side, *numbers)
+    return np.array([x, y]), crosses
 
 
 def guard_numbers(
     guard: FootGuard, crossover: CrossoverRule | None
 ) -> tuple[float, float, bool, float]:
-    """The guard and the crossover rule as `guarded_touchdown` takes them: min_lateral_gap,
+    """The guard and the crossover rule as the kernels take them: min_lateral_gap,
     max_reach [m], may_cross, clearance [m] (0 when it may not cross)."""
     return (
         guard.min_lateral_gap,
@@ -254,7 +226,7 @@ def guard_numbers(
 
 @numba.njit(cache=True)
 def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
-    """`guarded_touchdown` on scalars: (x, y, crosses)."""
+    """`place_foot` on scalars: (x, y, crosses)."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
     along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
     crosses = side * across < min_lateral_gap
@@ -273,32 +245,14 @@ def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, c
 
 
 @numba.njit(cache=True)
-def guarded_touchdown(
-    target_xy: np.ndarray,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    min_lateral_gap: float,
-    max_reach: float,
-    may_cross: bool,
-    clearance: float,
-) -> tuple[np.ndarray, bool]:
-    """`place_foot` with the guard's numbers and the crossover rule's clearance (used
-    only if `may_cross`) [m]."""
-    out = np.empty(2)
-    out[0], out[1], crosses = _guarded(
-        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
-        min_lateral_gap, max_reach, may_cross, clearance,
-    )  # fmt: skip
-    return out, crosses
-
-
-@numba.njit(cache=True)
 def _landing(
     x, y, vx, vy, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
     min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
-    """`landing_point` on scalars: (x, y, crosses)."""
+    """Capture-point landing (x, y, crosses) for the CoM state (x, y, vx, vy) at touchdown:
+    the capture point plus `landing_margin` along the CoM velocity (in full from 0.1 m/s;
+    along it, not per axis: docs/equations.md), at most `max_step_from_com` from the CoM,
+    then `_guarded`."""
     speed = max(math.hypot(vx, vy), 0.1)
     tx = x + vx / omega + landing_margin * vx / speed
     ty = y + vy / omega + landing_margin * vy / speed
@@ -307,38 +261,6 @@ def _landing(
         tx = x + (tx - x) * (max_step_from_com / distance)
         ty = y + (ty - y) * (max_step_from_com / distance)
     return _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
-
-
-@numba.njit(cache=True)
-def landing_point(
-    com_xy: np.ndarray,
-    com_vel_xy: np.ndarray,
-    omega: float,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    landing_margin: float,
-    max_step_from_com: float,
-    min_lateral_gap: float,
-    max_reach: float,
-    may_cross: bool,
-    clearance: float,
-) -> tuple[np.ndarray, bool]:
-    """Capture-point landing for a CoM state at touchdown (world); whether it crosses.
-
-    The capture point, plus `landing_margin` along the CoM velocity (the full margin from
-    0.1 m/s on), so that the new foot's CoP range extends past it; along the velocity, not
-    per axis: per axis, a 0.05 m/s drift across a sideways push moved the foot half the
-    margin front or back, and the CoM then rested on the wide new hull's edge. Then at
-    most `max_step_from_com` from the CoM, and guarded (`guarded_touchdown`).
-    """
-    out = np.empty(2)
-    out[0], out[1], crosses = _landing(
-        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], omega, stance_xy[0], stance_xy[1],
-        stance_yaw, swing_side, landing_margin, max_step_from_com, min_lateral_gap, max_reach,
-        may_cross, clearance,
-    )  # fmt: skip
-    return out, crosses
 
 
 @numba.njit(cache=True)
@@ -418,7 +340,7 @@ def touchdown_point(
     """The capture-point law's touchdown target (world) and whether it crosses: the LIPM
     (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
     CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
-    `landing_point` for that CoM state (`capture_point_swing`)."""
+    `_landing` for that CoM state."""
     out = np.empty(2)
     out[0], out[1], crosses = _touchdown(
         com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], com_height,
