@@ -3,8 +3,7 @@
 Double support -> (trigger, III-C) single support on the loaded foot while the other foot
 swings to its placement (the capture-point law, or the paper's Symmetric Walking Control,
 eq. 20) -> touchdown (measured contact on the swing foot) -> double support on the new
-polygon. Balancing runs all the time; its target is
-always the centre of the current support.
+polygon. Balancing runs all the time; its target is the centre of the current support.
 """
 
 from __future__ import annotations
@@ -62,16 +61,9 @@ class Phase(enum.IntEnum):
 
 @dataclass(frozen=True)
 class SwingGains:
-    """Task-space PD of the swing foot through the swing leg's Jacobian transpose.
-
-    Two forms of the same law tau = J_leg^T [force; moment] (+ the leg's gravity torques):
-
-    * plain (`frequency` None): constant gains kp, kd, kp_rot, kd_rot;
-    * inertia-shaped (`frequency` set): the PD acts through the sole's task-space inertia
-      Lambda = (J M_leg^-1 J^T)^-1 of the leg, [force; moment] = Lambda (a_ref +
-      omega^2 e + 2 zeta omega e'), so every direction tracks with the same natural
-      frequency and the hip-knee coupling no longer lifts the foot when it is pulled
-      back. The leg's mass matrix M_leg is its block of the full one (fixed hip).
+    """Task-space PD of the swing foot through the swing leg's Jacobian transpose, plain
+    (`frequency` None) or inertia-shaped (`frequency` set): the two forms of
+    tasks/swing_leg.py.
 
     Attributes:
         kp, kd: position gains of the plain form [N/m], [N s/m].
@@ -120,16 +112,14 @@ class SteppingSettings:
             torso and pelvis turn as one body; None leaves them to the attitude PD.
         crouch: the CoM height target is lowered by this from the first trigger until
             the robot has settled (leg reach grows as the hip comes down) [m].
-        cross_kept_leg: whether a step chosen by `foot_to_keep` may cross in front of
-            or behind the kept leg (by `crossover`); off, a step that would have to cross
-            is clamped to its own side, and the other foot steps when that captures.
+        cross_kept_leg: whether a step chosen by `foot_to_keep` may cross the kept leg
+            (by `crossover`); off, it is clamped to its own side (`choice_crossover`).
         crouch_rate: speed at which the CoM target goes down and up [m/s].
         settle_speed: in double support, below this CoM speed with the capture point
             inside the support the recovery is over and the crouch ends [m/s].
-        gated: the step gate decides when a step is needed and releases the far foot,
-            whose measured force then falls below the trigger's threshold; False: the
-            paper's trigger as written (III-C), any foot whose measured normal force
-            falls below the threshold steps, wherever the capture point is.
+        gated: the step gate decides when a step is needed and releases a foot for the
+            trigger; False: the paper's trigger as written (III-C), any unloaded foot
+            steps, wherever the capture point is.
         landing_depth: the timed swing aims this far below the floor at the planned
             touchdown, so the foot lands on time [m].
     """
@@ -295,10 +285,11 @@ class SteppingController:
         s = self.settings
         captured = not step_needed if captured is None else captured
         if self.phase is Phase.DOUBLE_SUPPORT:
-            if not step_needed and released is None:
-                self.hold_double_support(time, normal_force, com_vel_xy)
-                return
-            if self.recovering and captured and float(np.linalg.norm(com_vel_xy)) < s.settle_speed:
+            # No step needed and no foot released: the trigger only follows the forces
+            # (its debounce and arming), and the recovery ends once the CoM has settled.
+            hold = not step_needed and released is None
+            speed = float(np.linalg.norm(com_vel_xy))
+            if self.recovering and (captured or hold) and speed < s.settle_speed:
                 self.recovering = False
             if released is not None:
                 self.trigger.arm(released)
@@ -348,16 +339,6 @@ class SteppingController:
         elapsed = time - step.trigger_time
         return elapsed >= s.min_swing_time and normal_force[step.foot] > s.touchdown_force
 
-    def hold_double_support(
-        self, time: float, normal_force: dict[str, float], com_vel_xy: np.ndarray
-    ) -> None:
-        """`update_phase` in double support when no step is needed and no foot is released:
-        no step begins, the trigger follows the measured forces (its debounce and arming),
-        and the recovery ends once the CoM has settled."""
-        if self.recovering and float(np.linalg.norm(com_vel_xy)) < self.settings.settle_speed:
-            self.recovering = False
-        self.trigger.update(time, normal_force)
-
     def swing_target(self, state: SwingState, swing_xy: np.ndarray) -> SwingTarget:
         """Target of the swing foot by the placement law, guarded, with its height curve.
 
@@ -375,41 +356,35 @@ class SteppingController:
             # twists on the floor during the swing must not swing the target around.
             step.frame_yaw = state.stance_yaw
         stance_yaw = step.frame_yaw
-        if s.placement is Placement.SWC:
-            # Eq. (20) throughout the swing; the stride d_xy is the measured swing foot's
-            # distance to the CoP along the heading, so the height curve ends, and the foot
-            # is pressed down, only once the real foot has reached d-bar_xy.
-            target_xy = swc_foot_target(com_xy, cop_xy)
-            target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
-            guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
-            if np.any(guarded != target_xy):
-                target_vel = np.zeros(2)
-            stride = signed_stride(swing_xy, cop_xy, step.heading)
-            reached = stride >= s.design_stride or elapsed >= s.max_swing_time
-            if reached and step.descending_since is None:
-                step.descending_since = time
-            if step.descending_since is None:
-                height = swing_height(stride, step.stride_start, s.design_stride, s.apex)
-                z_vel = 0.0
-            else:  # d_xy >= d-bar_xy: height zero, pressed onto the floor
-                height = -s.descent_speed * (time - step.descending_since)
-                z_vel = -s.descent_speed
-        else:
+        if s.placement is not Placement.SWC:
             return self._capture_point_reference(state, stance_yaw)
+        # Eq. (20) throughout the swing; the stride d_xy is the measured swing foot's
+        # distance to the CoP along the heading, so the height curve ends, and the foot
+        # is pressed down, only once the real foot has reached d-bar_xy.
+        target_xy = swc_foot_target(com_xy, cop_xy)
+        target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
+        guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
+        if np.any(guarded != target_xy):
+            target_vel = np.zeros(2)
+        stride = signed_stride(swing_xy, cop_xy, step.heading)
+        reached = stride >= s.design_stride or elapsed >= s.max_swing_time
+        if reached and step.descending_since is None:
+            step.descending_since = time
+        if step.descending_since is None:
+            height = swing_height(stride, step.stride_start, s.design_stride, s.apex)
+            z_vel = 0.0
+        else:  # d_xy >= d-bar_xy: height zero, pressed onto the floor
+            height = -s.descent_speed * (time - step.descending_since)
+            z_vel = -s.descent_speed
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
         return SwingTarget(position=position, velocity=velocity, rotation=yaw_rotation(stance_yaw))
 
     def _capture_point_reference(self, state: SwingState, stance_yaw: float) -> SwingTarget:
-        """Swing-foot reference of the capture-point law (world), framed by `stance_yaw`.
-
-        The touchdown target is re-planned every tick from the current state; the
-        reference blends from the lift-off point to it by a minimum-jerk phase in time,
-        so it starts and ends at rest. After the planned swing time the target is frozen
-        and the foot is pressed down until touchdown. The arithmetic is one compiled call
-        (`tasks.swing.capture_point_swing`); the step's state is kept here.
-        """
+        """Swing-foot reference of the capture-point law (world), framed by `stance_yaw`:
+        `tasks.swing.capture_point_swing`, the step's state (crossing, frozen target,
+        descent) kept here."""
         s = self.settings
         step = self.steps[-1]
         time = state.time
@@ -454,24 +429,14 @@ class SteppingController:
         the weight when a step is needed; None when none is, or a foot swings already.
 
         A step is needed when the LIPM capture point x_C + v / omega lies farther than
-        `capture_tolerance` from every CoP the balance law may command (its CoP region;
-        `excess` is that distance, tasks/tick.py): a CoP at the capture point stops the
-        CoM there, one out of the region's reach can only run away.
-
-        Which foot steps: the paper's, the far one (the foot nearest the capture point
-        keeps the weight: the balance law's CoP is on it already and the capture point
-        runs away from it the least), unless that step cannot capture and the other one
-        can (`choose`, tasks/step_choice.py: the capture point predicted to the planned
-        touchdown with the CoP held on the kept sole, the landing by the placement law,
-        and whether the capture point then lies in the CoP region of the new support).
-        If neither captures, the one leaving the capture point nearer that region, the
-        paper's unless the other is nearer by more than `capture_tolerance` (closer than
-        that the LIPM cannot tell them apart, and the paper's step is the shorter one).
-
-        The choice holds while the capture point stays outside the region, also within
-        `capture_tolerance`, until the step begins: decided afresh every tick, a capture
-        point about as far from both soles made it flip between the feet, and neither
-        released foot stayed unloaded for the trigger's debounce time.
+        `capture_tolerance` from the balance law's CoP region: no CoP in it can stop the
+        CoM. The paper's far foot steps (the one nearest the capture point keeps the
+        weight), unless its step cannot capture and the other one can (`choose`,
+        tasks/step_choice.py); if neither can, the one leaving the capture point nearer
+        the new region, the paper's unless the other is nearer by more than
+        `capture_tolerance`. The choice holds until the step begins while the capture
+        point stays outside the region (chosen afresh every tick, it flipped between the
+        feet); docs/equations.md, "Which foot steps".
 
         Args:
             excess: the capture point's distance from the CoP region of both feet [m].
@@ -508,8 +473,7 @@ class SteppingController:
     @property
     def choice_crossover(self) -> CrossoverRule | None:
         """How a step chosen by `foot_to_keep` may cross the kept foot: by `crossover`
-        if `cross_kept_leg`, else not at all (CB's thighs collide in any crossing; the
-        near foot then steps out whenever the far foot's own-side step cannot capture)."""
+        if `cross_kept_leg`, else not at all (CB's thighs collide in any crossing)."""
         s = self.settings
         return s.crossover if s.cross_kept_leg else None
 
