@@ -2,9 +2,8 @@
 taken out through the ground, and the pelvis turned back upright (docs/equations.md,
 "Centroidal moment").
 
-Eq. (18) puts the line of the GAF through the CoM, so the ground exerts no moment about it
-and a push's angular momentum k (about the CoM) stays in the robot: the body turns. The
-balance law here asks the ground for the moment
+Eq. (18) puts the line of the GAF through the CoM, so a push's angular momentum k (about
+the CoM) stays in the robot: the body turns. The balance law here asks the ground for
 
     m = -K theta - D k        (horizontal components; theta the pelvis' tilt)
 
@@ -17,13 +16,9 @@ the pendulum's own rate, so the attitude settles as fast as the CoM's divergence
 `tasks/tick.py:balance` realises m by the horizontal GAF, f_xy += (-m_y, m_x) / z_C at the
 CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
 deceleration the balance law's feedback then makes up. The balance law comes first: the
-moment acts only while every foot supports and the balance law's CoP is inside its limit.
-Where the CoP is at its limit the robot is at the edge of what balancing can stop, and
-force given to the moment there lowered the balance-only envelope (by 1-2 resolution steps
-in 9 of 16 directions); in single support the CoP is at the stance sole's edge because a
-step is needed (Fig. 6 then needed 3 steps, not 2). Moving the CoP instead of the force
-(the GAF unchanged) took the CoP range the balance law needs: Fig. 4's push fell after 4
-steps.
+moment acts only while every foot supports and its CoP is inside its limit (at the limit
+the robot is at the edge of what balancing can stop; in single support the CoP is at the
+sole's edge because a step is needed).
 """
 
 from __future__ import annotations

@@ -1,29 +1,22 @@
 """The posture objective: the floating base (pelvis) and the torso turned back upright,
 in the null space of the balance task (docs/equations.md, "Posture").
 
-Eqs. (16)-(19) leave the pelvis' attitude free: with both soles fixed and the CoM on its
-target, the pelvis can still turn (the hips and the torso joints take it), and the
-gravity-compensated torques of eq. (16) do no work along that motion. The paper's attitude
-PD acts on the torso through the torso joints, so on pelvis and torso turning as one its
-moment and its reaction cancel: after a push that tilt stays, and the pelvis' yaw drifts.
+Eqs. (16)-(19) leave the pelvis' attitude free (with both soles fixed and the CoM on its
+target the pelvis can still turn, and the torques of eq. (16) do no work along that
+motion), and on pelvis and torso turning as one the paper's attitude PD cancels its own
+reaction. Where every foot supports, the objective is a spring and damper
+Q = -K theta - C theta' on theta, the components of log(R R_des^T) of pelvis and torso in
+the support's heading frame (R_des upright at the heading): 6 coordinates that span every
+motion the soles and the CoM leave. The torso joints carry Q_torso, in the attitude PD's
+stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis
+(`pelvis_couple_torques`), which reaches the floor as a couple: the GAF is unchanged,
+the CoP moves by the couple over the normal force.
 
-Where every foot supports, the objective is a spring and damper on the attitudes of
-pelvis and torso, theta: the components of log(R R_des^T) of each in the support's
-heading frame, R_des upright at the heading. These 6 coordinates span every motion the
-soles and the CoM leave. The generalized force is Q = -K theta - C theta'. The torso
-joints carry Q_torso (a moment on the torso, its reaction on the pelvis), in the attitude
-PD's stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis,
-by virtual work with their soles fixed (`pelvis_couple_torques`). A couple carried down
-the legs reaches the floor as a couple: the GAF and the distribution's request are
-unchanged; about the horizontal axes the CoP moves by the couple over the normal force,
-about the vertical the soles' friction takes it.
-
-K and C follow from the attitudes' inertia M and the damping D of eq. (10) on them at the
-nominal stance (`attitude_model`) and a time constant T (`posture_gains`): C the least
-damping, positive semi-definite, that makes D + C >= 2 M / T, and K = (D + C)/T - M/T^2.
-Then with s = z - 1/T the closed loop M z^2 + (D + C - 2 M/T) z + (K - (D + C)/T + M/T^2)
-has a positive semi-definite damping and zero stiffness: every mode decays at least as
-e^(-t/T). K and C are symmetric and positive (semi-)definite: the objective is passive.
+K and C (`posture_gains`, from the attitudes' inertia M and the damping D of eq. (10) on
+them at the nominal stance, `attitude_model`) make every mode decay at least as
+e^(-t/T): C the least positive semi-definite damping with D + C >= 2 M / T, and
+K = (D + C)/T - M/T^2. Both are symmetric and positive (semi-)definite: the objective is
+passive.
 """
 
 from __future__ import annotations
