@@ -6,8 +6,7 @@ x = [f_S (3 k) | the blocks' variables], the first rows equalities; P and q are 
 for a :class:`Shape`, so what changes every tick sits in the rows and their limits. The
 per-tick work is compiled: `fill` writes the request bound in a shape's context (once per
 request object, `bind_request`) into its arrays, calling every block's fill; `post_check`
-measures a solution against the rows and bounds. A call costs about 0.1 us per array
-argument, 0.5 us per structref and as much again per new array returned.
+measures a solution against the rows and bounds.
 """
 
 from __future__ import annotations

@@ -44,8 +44,7 @@ class DaqpBackend:
     C-contiguous float64 arrays), P at setup only. The usual tick is ``update(A=rows)``,
     warm from the last working set, and ``solve``; a shape taken up again restarts cold
     (``update(sense=...)``: a new model's working set), as does the tick after a failure.
-    An unsolved tick is solved again by ``daqp.solve`` from scratch (a degenerate QP once
-    stopped a model in exitflag 4 where ``daqp.solve`` did not).
+    An unsolved tick is solved again by ``daqp.solve`` from scratch (docs/qp.md).
     """
 
     def __init__(self, settings: QPSettings) -> None:
@@ -92,10 +91,8 @@ class DaqpBackend:
         return model, flag
 
 
-#: proxsuite's proximal parameters at the start of every solve (defaults 1e-6, 1e-1).
-#: Measured on the test sequences: mu_in 1e-1 took 9 iterations a tick, 1e-2 five, 1e-3
-#: two to three with no max_iter failure; 1e-4 failed on a few ticks. rho 1e-5 gave rare
-#: ticks of thousands of inner iterations.
+#: proxsuite's proximal parameters at the start of every solve (defaults 1e-6, 1e-1): the
+#: fewest iterations without a max_iter failure (docs/qp.md, "Solvers").
 PROXSUITE_RHO = 1e-6
 PROXSUITE_MU_IN = 1e-3
 PROXSUITE_MU_EQ = 1e-3
@@ -109,9 +106,7 @@ def _infinite(limits: np.ndarray) -> np.ndarray:
 class ProxsuiteBackend:
     """One proxsuite dense QP, reused with warm start: re-initialised only for a new shape
     or after a failure, else ``update()`` (no new preconditioner). Infeasibility
-    tolerances tightened (proxsuite 0.8's defaults called many of these QPs infeasible),
-    the warm start set before ``init()`` (after it, solve segfaults), the proximal
-    parameters reset at every update (they carry over), the inner loop bounded."""
+    tolerances tightened (proxsuite 0.8's defaults called many of these QPs infeasible)."""
 
     def __init__(self, settings: QPSettings) -> None:
         self._settings = settings
@@ -125,8 +120,7 @@ class ProxsuiteBackend:
         qp, s = proxqp.dense.QP(n, n_eq, n_in, True), self._settings
         st = qp.settings
         st.eps_abs, st.eps_rel, st.eps_primal_inf, st.eps_dual_inf = s.eps_abs, 0.0, 1e-12, 1e-12
-        # max_iter bounds the outer loop only; without a bound on the inner one a single
-        # tick once took 51761 iterations (1.3 s). A capped, unconverged solve falls back.
+        # max_iter bounds the outer loop only (docs/qp.md); an unconverged solve falls back.
         st.max_iter, st.max_iter_in, st.verbose = s.max_iter, s.max_iter_in, False
         st.default_rho, st.default_mu_in = PROXSUITE_RHO, PROXSUITE_MU_IN
         st.default_mu_eq = PROXSUITE_MU_EQ
@@ -146,9 +140,7 @@ class ProxsuiteBackend:
             self.init_count += 1
             self._qp.init(*arrays)
         else:
-            # Warm starting "with previous result" also inherits the previous proximal
-            # parameters: after one hard tick mu_in stayed near 1 and every later tick hit
-            # max_iter (150 of 400 ticks of one test sequence). Reset them each tick.
+            # The warm start inherits the proximal parameters too: reset them each tick.
             self._qp.update(
                 *arrays, rho=PROXSUITE_RHO, mu_eq=PROXSUITE_MU_EQ, mu_in=PROXSUITE_MU_IN
             )
