@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from wbc import kernel_cache
-from wbc.distribution.polygon import project_one
+from wbc.distribution.polygon import nearest_on_ring, project_one
 
 
 @numba.njit(cache=True)
@@ -70,27 +70,6 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
     if scale >= 1.0:
         return cop_x, cop_y
     return c_x + scale * d_x, c_y + scale * d_y
-
-
-@numba.njit(cache=True)
-def _nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
-    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
-    nearest (x, y) [m]."""
-    if m == 1:
-        return ring[0, 0], ring[0, 1]
-    best, bx, by = np.inf, x, y
-    for i in range(m if m > 2 else 1):
-        j = (i + 1) % m
-        ax, ay = ring[i, 0], ring[i, 1]
-        ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
-        length2 = ex * ex + ey * ey
-        t = 0.0 if length2 == 0.0 else ((x - ax) * ex + (y - ay) * ey) / length2
-        t = min(max(t, 0.0), 1.0)
-        qx, qy = ax + t * ex, ay + t * ey
-        gap = (x - qx) ** 2 + (y - qy) ** 2
-        if gap < best:
-            best, bx, by = gap, qx, qy
-    return bx, by
 
 
 @numba.njit(cache=True)
@@ -162,7 +141,7 @@ def project_cop(
         ends = np.empty((m, 2))
         for i in range(m):
             ends[i, 0], ends[i, 1] = points_xy[hull[i], 0], points_xy[hull[i], 1]
-        return _nearest_on_ring(ends, m, cop_x, cop_y)
+        return nearest_on_ring(ends, m, cop_x, cop_y)
     table = polygon[:m]
     cop = np.empty(2)
     cop[0], cop[1] = cop_x, cop_y
@@ -175,11 +154,11 @@ def project_cop(
         return x, y
     for e in range(m):  # inside the clipped polygon: the CoP itself
         if table[e, 2] * cop_x + table[e, 3] * cop_y > table[e, 4] - margin:
-            return _nearest_on_ring(ring, ring.shape[0], cop_x, cop_y)
+            return nearest_on_ring(ring, ring.shape[0], cop_x, cop_y)
     return cop_x, cop_y
 
 
-KERNELS = (project_along_ray, _nearest_on_ring, _clipped, project_cop)
+KERNELS = (project_along_ray, _clipped, project_cop)
 """The compiled kernels of this module."""
 
 CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)

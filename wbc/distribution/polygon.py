@@ -220,18 +220,29 @@ def project_one(
     m = ring.shape[0]
     if m == 0:
         return False, x, y
-    # p is outside: its nearest point is on the boundary.
+    bx, by = nearest_on_ring(ring, m, x, y)  # p is outside: the nearest point of the boundary
+    return True, bx, by
+
+
+@numba.njit(cache=True)
+def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
+    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
+    nearest (x, y) [m]."""
+    if m == 1:
+        return ring[0, 0], ring[0, 1]
     best, bx, by = np.inf, x, y
-    for i in range(m):
+    for i in range(m if m > 2 else 1):
         j = (i + 1) % m
         ax, ay = ring[i, 0], ring[i, 1]
         ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
-        t = min(max(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        length2 = ex * ex + ey * ey
+        t = 0.0 if length2 == 0.0 else ((x - ax) * ex + (y - ay) * ey) / length2
+        t = min(max(t, 0.0), 1.0)
         qx, qy = ax + t * ex, ay + t * ey
         gap = (x - qx) ** 2 + (y - qy) ** 2
         if gap < best:
             best, bx, by = gap, qx, qy
-    return True, bx, by
+    return bx, by
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
