@@ -25,8 +25,7 @@ from wbc.distribution.polygon import support_polygon
 from wbc.distribution.types import cop_of
 
 if TYPE_CHECKING:
-    from wbc import kernel_cache
-from wbc.distribution.blocks.base import ForceQP, Placement, Shape
+    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 MARGIN_CAP_FRACTION = 0.5
 """A margin is at most this fraction of the depth of the polygon's point centroid."""
