@@ -1,21 +1,13 @@
 """Load every compiled kernel a controller's ticks can reach, before the first real tick.
 
-numba compiles a kernel at its first call, or loads it from its cache: tens of
-milliseconds at the first tick of a run, at the step gate's first decision and at the
-first swing tick. In simulation that is wall time; on a robot ticking at 1 kHz a 100 ms
-tick in the middle of a step is a fall.
-
-`warm_up` ticks a twin of the controller (the same robot model and settings, a fresh
-distribution, a stepping state of its own) through every phase on one sensor reading of
-the robot standing: double support, a step decision (the reading's CoM velocity raised
-until the capture point leaves the support) and the released foot, then a swing of
-either foot, just begun, half-way and past its planned time. The controller itself is
-left as it was; the robot model's pinocchio Data is rewritten, as by any tick, and each
-tick computes it again from its own reading.
-
-Use: `warm_up(controller, reading, normal_force, distribution)` once before the first
-tick, with the robot standing, then `gc.freeze()`, so that the garbage collector's passes
-during the ticks scan only the objects the ticks make (the runner does both).
+numba compiles or loads a kernel at its first call: tens of milliseconds at the first
+tick, the step gate's first decision and the first swing tick; at 1 kHz a 100 ms tick in
+the middle of a step is a fall. `warm_up` ticks a twin of the controller (the same robot
+model and settings, a fresh distribution, a stepping state of its own) through every
+phase on one reading of the robot standing; the controller is left as it was (the robot
+model's pinocchio Data is rewritten, as by any tick, and each tick computes it again).
+Call it once before the first tick, then `gc.freeze()`, so that the collector's passes
+scan only what the ticks make (the runner does both; docs/performance.md).
 """
 
 from __future__ import annotations
@@ -37,7 +29,9 @@ def warm_up(
     normal_force: dict[str, float],
     distribution: Distribution,
 ) -> int:
-    """Tick a twin of `controller` through every phase; the number of twin ticks.
+    """Tick a twin of `controller` through every phase (double support, a step decision
+    and the released foot, a swing of either foot just begun, half-way and past its
+    planned time); the number of twin ticks.
 
     Args:
         controller: the controller to warm up (left unchanged).
