@@ -9,9 +9,6 @@ tau = J_leg^T [force; moment], in one of two forms (`SwingGains`):
   rotational part alike), Lambda = (J M_leg^-1 J^T)^-1 the sole's task-space inertia of
   the leg, so every direction tracks with the same natural frequency and the hip-knee
   coupling no longer lifts the foot when it is pulled back.
-
-In single support nothing in eqs. (16)-(19) holds the pelvis' yaw: the tick puts a yaw PD
-moment on it through the stance leg (tasks/posture.py:pelvis_couple_torques).
 """
 
 from __future__ import annotations
@@ -106,7 +103,3 @@ def inertia_shaped(
         for r in range(6):
             out[c] += jacobian_leg[r, c] * shaped_acc[r, 0]
     return out
-
-
-KERNELS = (saturation_scale, solve, inertia_shaped)
-"""The compiled kernels of this module (they call none elsewhere)."""
