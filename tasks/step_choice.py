@@ -1,13 +1,10 @@
 """Which foot steps (`SteppingController.foot_to_keep`), in one compiled call.
 
-When the capture point leaves the region the balance law may put the CoP in, the step
-gate compares the two ways of stepping from double support: for each, the CoP held on
-the kept sole at the point nearest the capture point, the LIPM to the planned touchdown,
-the landing by the placement law, and how far the capture point then lies from where
-the balance law may put the CoP on the kept sole and the landed one. One kernel of that
-arithmetic, on the tick's compiled CoP regions (tasks/cop_region.py: `project_cop`,
-degenerate soles included), so that the tick deciding a step stays short. The lengths
-of the gaps are taken by Python's math.hypot.
+For each way of stepping from double support: the CoP held on the kept sole at the point
+nearest the capture point, the LIPM to the planned touchdown, the landing by the placement
+law, and how far the capture point then lies from the balance law's CoP region of the kept
+sole and the landed one (tasks/cop_region.py: `project_cop`, degenerate soles included).
+The lengths of the gaps are taken by Python's math.hypot.
 """
 
 from __future__ import annotations
@@ -113,10 +110,8 @@ def step_choice_gaps(
                     if j < k:
                         points[j, 0], points[j, 1] = kept[j, 0], kept[j, 1]
                     else:
-                        sx, sy = (
-                            swing[j - k, 0] - swing_centre[0],
-                            swing[j - k, 1] - swing_centre[1],
-                        )
+                        sx = swing[j - k, 0] - swing_centre[0]
+                        sy = swing[j - k, 1] - swing_centre[1]
                         points[j, 0], points[j, 1] = l_x + c * sx - s * sy, l_y + s * sx + c * sy
                 p_x, p_y = x_td + vx_td / omega, y_td + vy_td / omega
                 region, shrink = closed_form, margin
@@ -158,8 +153,6 @@ def step_choice(
 
 
 KERNELS = (step_choice_gaps,)
-"""The compiled kernels of this module."""
-
 CALLEE_FILES = tuple(
     sorted(
         {
