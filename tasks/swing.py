@@ -29,13 +29,9 @@ def signed_stride(foot_xy: np.ndarray, cop_xy: np.ndarray, heading: np.ndarray) 
 
 
 def swing_height(stride: float, start: float, design_stride: float, apex: float) -> float:
-    """Swing-foot height as a smooth curve of the stride [m].
-
-    h = apex sin^2(pi u), u = (stride - start) / (design_stride - start) clipped to [0, 1]:
-    zero at `start` (the stride when the step began), `apex` half-way, zero again at
-    `design_stride` and beyond, with zero slope at both ends (no jerk at lift-off or
-    touchdown).
-    """
+    """Swing-foot height h = apex sin^2(pi u) [m], u = (stride - start) / (design_stride -
+    start) clipped to [0, 1], `start` the stride when the step began: zero slope at both
+    ends (no jerk at lift-off or touchdown)."""
     span = design_stride - start
     if span <= 0.0:
         return 0.0
@@ -66,12 +62,9 @@ class FootGuard:
     def apply(
         self, target_xy: np.ndarray, stance_xy: np.ndarray, stance_yaw: float, swing_side: float
     ) -> np.ndarray:
-        """Clamp a target: `swing_side` is +1 if the swing foot is the stance foot's left.
-
-        In the stance foot's frame the lateral coordinate of the target is kept at least
-        `min_lateral_gap` on the swing side, so the feet never cross or overlap; then the
-        distance to the stance foot is limited to `max_reach`.
-        """
+        """Clamp a target (`swing_side` +1 if the swing foot is the stance foot's left): in
+        the stance foot's frame at least `min_lateral_gap` on the swing side, so the feet
+        never cross or overlap, then within `max_reach` of the stance foot."""
         gap, reach = self.min_lateral_gap, self.max_reach
         return np.array(_guard(*target_xy, *stance_xy, stance_yaw, swing_side, gap, reach))
 
@@ -120,11 +113,8 @@ def predict_lipm(
 
 @numba.njit(cache=True)
 def min_jerk(s: float) -> tuple[float, float, float]:
-    """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5 and its first two derivatives.
-
-    s is clipped to [0, 1]. Zero velocity and acceleration at both ends: the foot leaves
-    and lands without a horizontal velocity step (no slip at touchdown).
-    """
+    """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5, s clipped to [0, 1], and its
+    first two derivatives: at rest at both ends (no slip at touchdown)."""
     u = min(max(s, 0.0), 1.0)
     inside = 0.0 < s < 1.0
     return (
@@ -138,13 +128,9 @@ def min_jerk(s: float) -> tuple[float, float, float]:
 def swing_height_in_time(
     elapsed: float, duration: float, apex: float, depth: float = 0.0
 ) -> tuple[float, float, float]:
-    """Height of a timed swing, with its rate and acceleration.
-
-    Rises as apex sin^2(pi t / T) to `apex` at half time (zero slope at lift-off), then
-    comes down along a minimum-jerk blend to `depth` below the floor at t = T. Aiming
-    below the floor makes the foot meet it before T with a downward velocity, so the
-    touchdown happens on time despite the tracking lag, instead of creeping in.
-    """
+    """Height of a timed swing [m], with its rate and acceleration: apex sin^2(pi t / T) up
+    to half time, then a minimum-jerk blend down to `depth` below the floor at t = T, so
+    that the foot meets the floor on time despite the tracking lag."""
     if elapsed <= 0.0:
         return 0.0, 0.0, 0.0
     half = 0.5 * duration
@@ -199,12 +185,10 @@ def place_foot(
 ) -> tuple[np.ndarray, bool]:
     """Guard a touchdown target; returns (target, crosses).
 
-    A target on the swing foot's own side keeps at least the guard's lateral gap. A target
-    across the stance foot is clamped to the own side when `crossover` is None (as
-    `FootGuard.apply`) or when it lies more than `crossover.clearance` behind the stance foot
-    (a crossing behind the stance leg needs more hip extension than the leg has);
-    otherwise it is kept and moved `crossover.clearance` ahead of the stance foot if it is
-    not that far ahead already. Then the reach limit applies.
+    A target on the own side keeps the guard's lateral gap; one across the stance foot is
+    clamped to the own side (as `FootGuard.apply`) without a `crossover` rule or when it
+    lies more than `crossover.clearance` behind the stance foot, else kept, at least
+    `crossover.clearance` ahead of it. Then the reach limit applies.
     """
     numbers = guard_numbers(guard, crossover)
     x, y, crosses = _guarded(*target_xy, *stance_xy, stance_yaw, swing_side, *numbers)
@@ -374,26 +358,23 @@ def capture_point_swing(
     may_cross: bool,
     clearance: float,
 ) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One tick of the capture-point law's swing reference (world), its state apart
-    (`SteppingController._capture_point_reference` keeps that).
+    """One tick of the capture-point law's swing reference (world), the step's state kept
+    by `SteppingController._capture_point_reference`.
 
     While the target is planned (`planned` empty) it is `touchdown_point` for the rest of
-    the swing; the reference blends from the lift-off point to it by a minimum-jerk
-    phase (`min_jerk_path`, a crossing foot forward first) at the height of
-    `swing_height_in_time`; after `swing_time` the foot is held over the target and
-    pressed down at `descent_speed`, `sinking` [s] after its descent began.
+    the swing, reached along `min_jerk_path` at the height of `swing_height_in_time`; after
+    `swing_time` the foot is held over the target and pressed down at `descent_speed`.
 
     Args:
         com_xy .. stance_yaw: the tick's `SwingState` (the stance frame's yaw).
-        elapsed: time since the trigger [s].
+        elapsed, sinking: time since the trigger, and since the descent began (or 0) [s].
         planned: the target frozen at the end of the planned swing, or (0,) before.
         lift_off_xy, ground_z: where the foot left the floor [m].
-        swing_side: +1 when the swing foot is the stance foot's left, else -1.
-        crosses: whether the step crossed the stance foot so far.
-        lateral_delay: the crossover rule's (0 without one).
-        sinking: time since the descent began [s] (0 before).
+        swing_side, crosses: +1 for a swing foot on the stance foot's left, else -1;
+            whether the step crossed the stance foot so far.
         swing_law: (swing_time [s], apex, landing_depth [m], descent_speed [m/s]).
-        landing_margin .. clearance: `touchdown_point`'s, the last four `guard_numbers`.
+        lateral_delay, landing_margin .. clearance: the crossover rule's (0 without one),
+            `touchdown_point`'s.
 
     Returns:
         The target (2,), whether the step crosses, the reference's position, velocity,
