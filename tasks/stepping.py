@@ -48,11 +48,8 @@ class Placement(enum.StrEnum):
 
 
 class Phase(enum.IntEnum):
-    """The stepping phase, logged per tick as `phase`.
-
-    In double support a foot may already be released from the distribution for the few
-    ticks between the capture-point gate and the measured-force trigger (docs/equations.md).
-    """
+    """The stepping phase, logged per tick as `phase` (in double support a foot may be
+    released already, between the capture-point gate and the trigger: docs/equations.md)."""
 
     DOUBLE_SUPPORT = 0
     LEFT_SUPPORT = 1  # right foot swinging
@@ -88,16 +85,14 @@ class SteppingSettings:
     """Numbers of the stepping controller.
 
     Attributes:
-        trigger: the III-C trigger.
+        trigger, guard, gains, placement: the III-C trigger, the feet's guard, the swing
+            foot's PD, the foot-placement law.
         design_stride: d-bar_xy: the stride at which the swing foot touches down [m].
         apex: swing-foot height half-way through the step [m].
-        guard: keeps the feet apart and within reach.
-        gains: swing-foot PD.
         touchdown_force: measured normal force on the swing foot that ends the swing [N].
         min_swing_time: no touchdown is accepted earlier (lift-off transients) [s].
         max_swing_time: after this the foot is set down where it is [s].
         descent_speed: speed the target sinks at once the stride is reached [m/s].
-        placement: the foot-placement law.
         swing_time: planned swing duration for the capture-point law [s].
         landing_margin: the capture-point law puts the sole centre this far beyond the
             predicted capture point, along the motion [m].
@@ -106,10 +101,9 @@ class SteppingSettings:
         capture_tolerance: a step is needed (the trigger may fire) only when the capture
             point lies farther than this from the CoP region the balance law may use [m].
         crossover: how a foot crosses the stance foot; None clamps it to its own side.
-        pelvis: PD holding the pelvis upright through the stance leg in single
-            support; None leaves it to the joint damping.
-        trunk: joint PD holding the torso joints at zero in single support, so that
-            torso and pelvis turn as one body; None leaves them to the attitude PD.
+        pelvis, trunk: in single support, PD holding the pelvis upright through the stance
+            leg, and the torso joints at zero so that torso and pelvis turn as one body;
+            None leaves them to the joint damping and to the attitude PD.
         crouch: the CoM height target is lowered by this from the first trigger until
             the robot has settled (leg reach grows as the hip comes down) [m].
         cross_kept_leg: whether a step chosen by `foot_to_keep` may cross the kept leg
@@ -151,10 +145,8 @@ class SteppingSettings:
 
 @dataclass
 class Step:
-    """One step, from trigger to touchdown (world positions of the sole centre).
-
-    `crossover` is how this step may cross the stance foot (None: never).
-    """
+    """One step, from trigger to touchdown (world positions of the sole centre);
+    `crossover`: how it may cross the stance foot (None: never)."""
 
     foot: str
     trigger_time: float
@@ -241,19 +233,13 @@ class SteppingController:
 
     @property
     def swing_foot(self) -> str | None:
-        if self.phase is Phase.LEFT_SUPPORT:
-            return self.feet[1]
-        if self.phase is Phase.RIGHT_SUPPORT:
-            return self.feet[0]
-        return None
+        swinging = {Phase.LEFT_SUPPORT: self.feet[1], Phase.RIGHT_SUPPORT: self.feet[0]}
+        return swinging.get(self.phase)
 
     @property
     def supporting(self) -> tuple[str, ...]:
-        if self.phase is Phase.LEFT_SUPPORT:
-            return (self.feet[0],)
-        if self.phase is Phase.RIGHT_SUPPORT:
-            return (self.feet[1],)
-        return self.feet
+        standing = {Phase.LEFT_SUPPORT: self.feet[:1], Phase.RIGHT_SUPPORT: self.feet[1:]}
+        return standing.get(self.phase, self.feet)
 
     def update_phase(
         self,
@@ -274,11 +260,9 @@ class SteppingController:
             com_xy, com_vel_xy, cop_xy: the CoM, its velocity and the last desired CoP
                 (world) [m], [m/s].
             step_needed: whether an unloaded foot starts a step: the step gate's verdict
-                that balancing alone cannot stop the CoM (the capture point is outside the
-                support), or always with the paper's ungated trigger (`gated` False).
-            released: a foot the controller has taken out of the distribution because a
-                step is needed; it is armed at once (a foot that has just landed would
-                otherwise wait to be loaded, which a released foot never is).
+                that balancing alone cannot stop the CoM, or always ungated (`gated` False).
+            released: a foot the controller has taken out of the distribution for a step;
+                armed at once (a released foot is never loaded to re-arm).
             captured: whether the capture point is inside the support, for the end of
                 the recovery; None: not step_needed.
         """
