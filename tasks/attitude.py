@@ -115,9 +115,9 @@ def attitude_torques(
     heading: float,
     gains: AttitudeGains,
 ) -> np.ndarray:
-    """Torso joint torques that pull the torso's world attitude towards upright at `heading`.
-
-    moment = -kp log(R R_des^T) - kd omega (world), tau = J_torso^T moment.
+    """Torso joint torques (n_torso,) [N m] that pull the torso's world attitude towards
+    upright at `heading`: moment = -kp log(R R_des^T) - kd omega (world),
+    tau = J_torso^T moment.
 
     Args:
         rotation: (3, 3) torso rotation, world.
@@ -125,10 +125,6 @@ def attitude_torques(
         v: (nv,) generalized velocity (omega = angular_jacobian @ v).
         torso_v: (n_torso,) velocity indices of the torso joints.
         heading: desired yaw, that of the support [rad].
-        gains: PD gains.
-
-    Returns:
-        (n_torso,) joint torques [N m].
     """
     return _attitude_torques(
         rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)

@@ -16,12 +16,8 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class BalanceGains:
-    """Task-space PD gains of eq. (17), per axis (x, y, z).
-
-    Attributes:
-        kp: (3,) K_PC [N/m].
-        kd: (3,) K_DC [N s/m].
-    """
+    """Task-space PD gains of eq. (17), per axis (x, y, z): kp (3,) K_PC [N/m], kd (3,)
+    K_DC [N s/m]."""
 
     kp: np.ndarray
     kd: np.ndarray

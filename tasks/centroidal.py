@@ -35,13 +35,8 @@ from wbc.model.robot_model import RobotModel
 
 @dataclass(frozen=True)
 class CentroidalGains:
-    """The centroidal moment's gains.
-
-    Attributes:
-        kp: (2,) K about the world x and y axes [N m/rad].
-        kd: D, on the angular momentum [1/s].
-        time_constant: T [s] (both poles at -1/(2 T)).
-    """
+    """The centroidal moment's gains: kp (2,) K about the world x and y axes [N m/rad], kd
+    D on the angular momentum [1/s], time_constant T [s] (both poles at -1/(2 T))."""
 
     kp: np.ndarray
     kd: float

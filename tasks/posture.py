@@ -40,12 +40,8 @@ from wbc.model.robot_model import RobotModel
 
 @dataclass(frozen=True)
 class PostureSettings:
-    """The posture objective's one number.
-
-    Attributes:
-        time_constant: every attitude mode of pelvis and torso decays at least as
-            e^(-t / time_constant) [s].
-    """
+    """The posture objective's one number: every attitude mode of pelvis and torso decays
+    at least as e^(-t / time_constant), time_constant [s]."""
 
     time_constant: float
 
@@ -81,13 +77,9 @@ class AttitudeModel(NamedTuple):
 
 
 class PostureGains(NamedTuple):
-    """The objective's generalized spring and damper, Q = -K theta - C theta', theta the
-    `AttitudeModel`'s coordinates in the support's heading frame.
-
-    Attributes:
-        stiffness: (6, 6) K [N m/rad].
-        damping: (6, 6) C [N m s/rad].
-    """
+    """The objective's generalized spring and damper, Q = -K theta - C theta' on the
+    `AttitudeModel`'s coordinates in the support's heading frame: stiffness K (6, 6)
+    [N m/rad], damping C (6, 6) [N m s/rad]."""
 
     stiffness: np.ndarray
     damping: np.ndarray
@@ -232,11 +224,9 @@ def pelvis_couple_torques(
 
 
 KERNELS = (posture_moments, pelvis_couple_torques)
-"""The compiled kernels of this module."""
-
 CALLEE_FILES = tuple(
     sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
 )
-"""Source files of the kernels elsewhere that `KERNELS` call."""
+"""Source files of the kernels elsewhere that this module's `KERNELS` call."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
