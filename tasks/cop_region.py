@@ -159,8 +159,6 @@ def project_cop(
 
 
 KERNELS = (project_along_ray, _clipped, project_cop)
-"""The compiled kernels of this module."""
-
 CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)
 """Source files of the kernels elsewhere that `KERNELS` call (polygon.py's)."""
 

@@ -165,8 +165,6 @@ def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_colu
 
 
 KERNELS = (bind_shape, bind_request, fill, post_check)
-"""The compiled kernels of this module."""
-
 CALLEE_FILES = tuple(
     sorted({*Path(blocks.__file__).parent.glob("*.py"), Path(hull.__file__).resolve()})
 )

@@ -263,9 +263,7 @@ def _excess_ticks(points, forces, member, out, flat):
         out[i] = worst if found else 0.0
 
 
-KERNELS = (_find_edges, _excess_ticks)
-"""The compiled kernels of this module (its fill is compiled into problem.fill)."""
-
+KERNELS = (_find_edges, _excess_ticks)  # its fill is compiled into problem.fill
 CALLEE_FILES = (Path(inspect.getfile(hull_vertices.py_func)).resolve(),)
 """Source files of the kernels elsewhere that `KERNELS` call (hull.py's)."""
 
