@@ -26,23 +26,20 @@ def _before(xy: np.ndarray, i: int, j: int) -> bool:
 @numba.njit(cache=True)
 def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
     """Twice the signed area of the triangle (o, a, b) [m^2], > 0 for a left turn at a."""
-    return (xy[a, 0] - xy[o, 0]) * (xy[b, 1] - xy[o, 1]) - (xy[a, 1] - xy[o, 1]) * (
-        xy[b, 0] - xy[o, 0]
-    )
+    ax, ay = xy[a, 0] - xy[o, 0], xy[a, 1] - xy[o, 1]
+    return ax * (xy[b, 1] - xy[o, 1]) - ay * (xy[b, 0] - xy[o, 0])
 
 
 @numba.njit(cache=True)
 def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
-    Andrew's monotone chain with exact turn tests, then the vertices whose turn is
-    within the tolerance (collinear points, near-duplicates) are dropped, flattest
-    first, and the vertices start from the lowest (x, y). Testing the turns with a
-    tolerance inside the chain instead can drop a true corner: with x coordinates within
-    the tolerance of each other, sorting by x no longer orders the points along a nearly
-    vertical edge. Points within the tolerance of an earlier one in (x, y) order are
-    dropped first. A hull of fewer than 3 vertices is the segment between the two points
-    farthest apart, lowest (x, y) first, or a single point.
+    Points within the tolerance of an earlier one in (x, y) order are dropped; Andrew's
+    monotone chain with exact turn tests, then the vertices that turn within the
+    tolerance dropped, flattest first (a tolerance inside the chain can drop a true
+    corner: sorting by x does not order points along a nearly vertical edge); the vertices
+    start from the lowest (x, y). A hull of fewer than 3 vertices is the segment between
+    the two points farthest apart, lowest (x, y) first, or a single point.
 
     Args:
         xy: (n, 2) points [m], any layout.

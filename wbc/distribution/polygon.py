@@ -47,17 +47,12 @@ class Polygon(NamedTuple):
         return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
     def edge_excess(self, p: np.ndarray) -> np.ndarray | float:
-        """max_i (n_i . p - b_i): how far p lies beyond the worst half-plane [m].
+        """max_i (n_i . p - b_i): how far p, (2,) or (n, 2) [m], lies beyond the worst
+        half-plane [m], a float for one point, else (n,).
 
         Negative inside, where its magnitude is the exact distance to the boundary;
         positive outside, where it is at most the Euclidean distance to the polygon
         (equal unless the nearest boundary point is a vertex).
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            float for one point, (n,) otherwise.
         """
         p = np.asarray(p, dtype=float)
         if p.shape == (2,):  # the control loop's case, compiled
@@ -66,14 +61,8 @@ class Polygon(NamedTuple):
         return float(excess) if p.ndim == 1 else excess
 
     def contains(self, p: np.ndarray, margin: float = 0.0, tol: float = 1e-12) -> bool | np.ndarray:
-        """Whether p lies inside the polygon shrunk by `margin` [m], within `tol` [m].
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            bool for one point, (n,) bool array otherwise.
-        """
+        """Whether p, (2,) or (n, 2) [m], lies inside the polygon shrunk by `margin` [m],
+        within `tol` [m]: a bool for one point, else (n,) bools."""
         excess = self.edge_excess(p)
         if isinstance(excess, float):
             return excess <= tol - margin
@@ -123,16 +112,9 @@ class Polygon(NamedTuple):
         return support_polygon(poly)
 
     def project(self, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        """Nearest point to p inside the polygon shrunk by `margin` [m].
-
-        Used to clip a desired CoP to the support region (Section III-A). One point
-        already inside is returned as it is (the same float array, not a copy).
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            Same shape as p [m].
+        """Nearest point to p, (2,) or (n, 2) [m], inside the polygon shrunk by `margin`
+        [m], of p's shape (Section III-A's clip of the desired CoP). One point already
+        inside is returned as it is (the same float array, not a copy).
 
         Raises:
             ValueError: if the shrunk polygon is empty (see :meth:`shrink`).
@@ -246,17 +228,9 @@ def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
-    """Indices of the hull vertices, counter-clockwise; see :func:`hull_vertices`.
-
-    Args:
-        points_xy: (n, 2) [m], n >= 1; extra columns are ignored.
-
-    Returns:
-        (m,) int indices into points_xy, m <= n, starting from the lowest (x, y) vertex.
-
-    Raises:
-        ValueError: on a non-finite input.
-    """
+    """Indices (m,) into points_xy (n, 2) [m] (n >= 1, extra columns ignored) of the hull
+    vertices, counter-clockwise from the lowest (x, y) (:func:`hull_vertices`);
+    ValueError on a non-finite input."""
     pts = np.asarray(points_xy, dtype=float)
     hull = np.empty(pts.shape[0], dtype=np.intp)
     m = hull_vertices(np.ascontiguousarray(pts[:, :2]), hull, np.empty((pts.shape[0], 5)))
@@ -272,14 +246,8 @@ def convex_hull(points_xy: np.ndarray) -> np.ndarray:
 
 
 def support_polygon(points_xy: np.ndarray) -> Polygon:
-    """Convex hull of contact points as a :class:`Polygon` (vertices, normals, offsets).
-
-    Args:
-        points_xy: (n, 2) contact point positions [m]; extra columns (z) are ignored.
-
-    Raises:
-        ValueError: on an empty or non-finite input.
-    """
+    """Convex hull of contact points (n, 2) [m] (extra columns, z, ignored) as a
+    :class:`Polygon`; ValueError on an empty or non-finite input."""
     pts = np.asarray(points_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[0] == 0 or pts.shape[1] < 2:
         raise ValueError(f"points_xy must have shape (n >= 1, 2), got {pts.shape}")

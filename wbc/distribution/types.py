@@ -15,15 +15,12 @@ import numpy as np
 
 
 class TorqueMap(NamedTuple):
-    """Affine map from contact forces to actuated joint torques, eq. (16).
-
-    tau = tau_bias + force_to_torque @ forces.ravel(), with
-    force_to_torque = -J_S[:, actuated]^T (reaction convention) and tau_bias the damping
-    (eq. 10) and superimposed attitude terms.
+    """Affine map from contact forces to actuated joint torques, eq. (16):
+    tau = tau_bias + force_to_torque @ forces.ravel().
 
     Attributes:
-        force_to_torque: (n_actuated, 3 k) [m].
-        tau_bias: (n_actuated,) [N m].
+        force_to_torque: (n_actuated, 3 k) -J_S[:, actuated]^T (reaction convention) [m].
+        tau_bias: (n_actuated,) the damping (eq. 10) and superimposed attitude terms [N m].
         effort_limit: (n_actuated,) symmetric actuator limits [N m], > 0.
     """
 
@@ -93,15 +90,8 @@ class ForceDistribution(NamedTuple):
 
 
 def cop_of(contact_points: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """Centre of pressure (x_P, y_P) of contact forces, eq. (12).
-
-    Args:
-        contact_points: (k, 3) [m].
-        forces: (k, 3) [N].
-
-    Returns:
-        (2,) CoP [m]; NaN where the total normal force is not positive.
-    """
+    """Centre of pressure (x_P, y_P) [m] of forces (k, 3) [N] at contact_points (k, 3) [m],
+    eq. (12); NaN where the total normal force is not positive."""
     fz = forces[:, 2]
     total = fz.sum()
     if not total > 0.0:
