@@ -3,13 +3,12 @@ solver. Frozen and checked at construction (each block checks its own arguments)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from wbc.distribution.blocks.base import Block
 from wbc.distribution.blocks.cop import SoleCop, SupportCop
 from wbc.distribution.blocks.limits import EffortLimits, FrictionPyramid, Unilateral
-from wbc.distribution.blocks.tracking import TrackingMode, WrenchTracking
+from wbc.distribution.blocks.tracking import TrackingMode, WrenchTracking, check_weight
 
 #: The solvers reached without qpsolvers: DAQP through daqp.Model, one per shape...
 DAQP_DIRECT = "daqp_direct"
@@ -33,10 +32,7 @@ class QPWeights:
     def __post_init__(self) -> None:
         self.tracking(TrackingMode.COST)  # checks the tracking's weights
         for name in ("fmin_slack", "torque_slack", "slack_quadratic"):
-            value, positive = getattr(self, name), name == "slack_quadratic"
-            if not (math.isfinite(value) and (value > 0.0 if positive else value >= 0.0)):
-                relation = "> 0" if positive else ">= 0"
-                raise ValueError(f"weight {name} must be finite and {relation}, got {value}")
+            check_weight(name, getattr(self, name), name == "slack_quadratic")
 
     def tracking(self, mode: TrackingMode) -> WrenchTracking:
         return WrenchTracking(mode, self.force, self.moment, self.regularisation)

@@ -21,13 +21,19 @@ if TYPE_CHECKING:
 
 
 class TrackingMode(enum.Enum):
-    """How the desired GAF and CoP enter the QP: weighted least squares in the cost
-    (always feasible: the default, for control), or equalities with the cost ||f||^2 only,
-    the paper's eq. (15) criterion (infeasible when the hard constraints cannot produce
-    the wrench; the distribution then reports a fallback)."""
+    """How the desired GAF and CoP enter the QP (module docstring): COST is always
+    feasible, for control; MIN_NORM, eq. (15)'s criterion, is infeasible (a fallback)
+    where the hard constraints cannot produce the wrench."""
 
     COST = "cost"
     MIN_NORM = "min_norm"
+
+
+def check_weight(name: str, value: float, positive: bool) -> None:
+    """ValueError unless the cost weight `value` is finite and > 0 (`positive`) or >= 0."""
+    if not (math.isfinite(value) and (value > 0.0 if positive else value >= 0.0)):
+        relation = "> 0" if positive else ">= 0"
+        raise ValueError(f"weight {name} must be finite and {relation}, got {value}")
 
 
 class TrackingFill(NamedTuple):
@@ -72,14 +78,8 @@ class WrenchTracking(Block):
             raise ValueError(f"mode must be one of {valid}, got {self.mode!r}")
         if len(self.force) != 3 or not all(w >= 0.0 and math.isfinite(w) for w in self.force):
             raise ValueError(f"force weights must be 3 finite values >= 0, got {self.force}")
-        for name, value, least in (
-            ("moment", self.moment, 0),
-            ("regularisation", self.regularisation, 1),
-        ):
-            if not (math.isfinite(value) and value >= 0.0 and (value > 0.0 or not least)):
-                raise ValueError(
-                    f"weight {name} must be finite and {'>' if least else '>='} 0, got {value}"
-                )
+        check_weight("moment", self.moment, False)
+        check_weight("regularisation", self.regularisation, True)
 
     @property
     def _cost(self) -> bool:
