@@ -63,10 +63,7 @@ class Polygon(NamedTuple):
     def contains(self, p: np.ndarray, margin: float = 0.0, tol: float = 1e-12) -> bool | np.ndarray:
         """Whether p, (2,) or (n, 2) [m], lies inside the polygon shrunk by `margin` [m],
         within `tol` [m]: a bool for one point, else (n,) bools."""
-        excess = self.edge_excess(p)
-        if isinstance(excess, float):
-            return excess <= tol - margin
-        return np.asarray(excess) <= tol - margin
+        return self.edge_excess(p) <= tol - margin
 
     def inradius_at(self, p: np.ndarray) -> float:
         """Distance from an inside point p (2,) to the boundary [m]; negative outside."""
@@ -231,12 +228,17 @@ def hull_indices(points_xy: np.ndarray) -> np.ndarray:
     """Indices (m,) into points_xy (n, 2) [m] (n >= 1, extra columns ignored) of the hull
     vertices, counter-clockwise from the lowest (x, y) (:func:`hull_vertices`);
     ValueError on a non-finite input."""
-    pts = np.asarray(points_xy, dtype=float)
-    hull = np.empty(pts.shape[0], dtype=np.intp)
-    m = hull_vertices(np.ascontiguousarray(pts[:, :2]), hull, np.empty((pts.shape[0], 5)))
+    return _hull(np.asarray(points_xy, dtype=float))[1]
+
+
+def _hull(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`hull_vertices` of pts[:, :2]: those points, the vertex indices and their table."""
+    xy, n = np.ascontiguousarray(pts[:, :2]), pts.shape[0]
+    hull, table = np.empty(n, dtype=np.intp), np.empty((n, 5))
+    m = hull_vertices(xy, hull, table)
     if m == 0:
         raise ValueError("points_xy must be finite")
-    return hull[:m]
+    return xy, hull[:m], table[:m]
 
 
 def convex_hull(points_xy: np.ndarray) -> np.ndarray:
@@ -251,17 +253,10 @@ def support_polygon(points_xy: np.ndarray) -> Polygon:
     pts = np.asarray(points_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[0] == 0 or pts.shape[1] < 2:
         raise ValueError(f"points_xy must have shape (n >= 1, 2), got {pts.shape}")
-    xy = np.ascontiguousarray(pts[:, :2])
-    n = pts.shape[0]
-    hull = np.empty(n, dtype=np.intp)
-    table = np.empty((n, 5))
-    m = hull_vertices(xy, hull, table)
-    if m == 0:
-        raise ValueError("points_xy must be finite")
-    if m < 3:
-        return _degenerate_polygon(xy[hull[:m]])
-    rows = table[:m]  # one array, three views
-    return Polygon(rows[:, :2], rows[:, 2:4], rows[:, 4])
+    xy, hull, rows = _hull(pts)
+    if hull.shape[0] < 3:
+        return _degenerate_polygon(xy[hull])
+    return Polygon(rows[:, :2], rows[:, 2:4], rows[:, 4])  # one array, three views
 
 
 def _degenerate_polygon(vertices: np.ndarray) -> Polygon:
