@@ -1,9 +1,9 @@
 """Convex hull of a few contact points, compiled: the vertices of the support polygon.
 
-The controller's support polygon and CoP regions (tasks/), the QP's CoP rows
-(blocks/cop.py), the polygons of polygon.py and the run's audit all take their hulls from
-`hull_vertices`: a biped's 4 to 16 contact points in about a microsecond. Loops only (no
-array slice assignment or np.roll, whose numba overloads cost seconds to compile).
+The controller (tasks/), the QP's CoP rows (blocks/cop.py), polygon.py and the run's audit
+all take their hulls from `hull_vertices`: a biped's 4 to 16 contact points in about a
+microsecond. Loops only (numba's overloads of slice assignment and np.roll cost seconds
+to compile).
 """
 
 from __future__ import annotations
@@ -63,9 +63,8 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     count = 1
     for i in order[1:]:
         last = uniq[count - 1]
-        if abs(xy[i, 0] - xy[last, 0]) > HULL_TOLERANCE or (
-            abs(xy[i, 1] - xy[last, 1]) > HULL_TOLERANCE
-        ):
+        dx, dy = abs(xy[i, 0] - xy[last, 0]), abs(xy[i, 1] - xy[last, 1])
+        if dx > HULL_TOLERANCE or dy > HULL_TOLERANCE:
             uniq[count] = i
             count += 1
     uniq = uniq[:count]
@@ -103,11 +102,8 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
 
 @numba.njit(cache=True)
 def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarray) -> int:
-    """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance.
-
-    Returns the number of vertices left; when some were dropped, hull[:m] starts again
-    from the lowest (x, y).
-    """
+    """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance; the
+    number left, hull[:m] starting again from the lowest (x, y) if some were dropped."""
     turns = np.empty(m)
     low_y, high_y = np.inf, -np.inf
     for i in range(m):
@@ -161,10 +157,8 @@ def _segment(xy: np.ndarray, uniq: np.ndarray, hull: np.ndarray) -> int:
     """Into hull: the two points of `uniq` farthest apart, lowest (x, y) first, or one."""
     end = _farthest(xy, uniq, uniq[0])
     start = _farthest(xy, uniq, end)
-    if (
-        abs(xy[start, 0] - xy[end, 0]) <= HULL_TOLERANCE
-        and abs(xy[start, 1] - xy[end, 1]) <= HULL_TOLERANCE
-    ):
+    dx, dy = abs(xy[start, 0] - xy[end, 0]), abs(xy[start, 1] - xy[end, 1])
+    if dx <= HULL_TOLERANCE and dy <= HULL_TOLERANCE:
         hull[0] = uniq[0]
         return 1
     if _before(xy, end, start):
