@@ -1,8 +1,7 @@
 """Trigger to stepping, Section III-C, with the debouncing the paper's experiment lacked.
 
 The paper starts a step with the foot whose *measured* vertical contact force crosses a
-small threshold. Its Fig. 12 shows the to-be-lifted foot chattering just after the
-trigger. The rule here, per foot:
+small threshold (its Fig. 12: the to-be-lifted foot chatters after the trigger). Per foot:
 
 * armed: a foot that has just touched down may trigger only after its measured normal
   force has exceeded `rearm_force` (so it cannot trigger while still lightly loaded); the
@@ -20,13 +19,9 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class TriggerSettings:
-    """Thresholds of the trigger.
-
-    Attributes:
-        lift_force: normal force below which a foot is unloaded [N].
-        rearm_force: normal force a foot must carry to become armed again [N].
-        debounce_time: how long the force must stay below `lift_force` [s].
-    """
+    """Thresholds of the trigger: lift_force, the normal force below which a foot is
+    unloaded [N]; rearm_force, what a foot must carry to be armed again [N];
+    debounce_time, how long the force must stay below `lift_force` [s]."""
 
     lift_force: float
     rearm_force: float
@@ -64,10 +59,8 @@ class StepTrigger:
         return self._armed[foot]
 
     def update(self, time: float, normal_force: dict[str, float]) -> str | None:
-        """Feed one sample of the measured normal force per foot [N]; the foot to lift, or None.
-
-        When both feet qualify at once, the less loaded one steps.
-        """
+        """Feed one sample of the measured normal force per foot [N]; the foot to lift, or
+        None (of two at once, the less loaded)."""
         s = self.settings
         ready: list[tuple[float, str]] = []
         for foot in self.feet:
@@ -77,11 +70,9 @@ class StepTrigger:
             if force >= s.lift_force:
                 self._below_since[foot] = None
                 continue
-            if self._below_since[foot] is None:
-                self._below_since[foot] = time
             since = self._below_since[foot]
-            if self._armed[foot] and since is not None and time - since >= s.debounce_time - 1e-12:
+            if since is None:
+                since = self._below_since[foot] = time
+            if self._armed[foot] and time - since >= s.debounce_time - 1e-12:
                 ready.append((force, foot))
-        if not ready:
-            return None
-        return min(ready)[1]
+        return min(ready)[1] if ready else None
