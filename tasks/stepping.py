@@ -184,8 +184,7 @@ class SwingState(NamedTuple):
     """What the swing foot's target follows, one tick of a step (world, horizontal).
 
     Attributes:
-        time: [s].
-        com_xy, com_vel_xy: the CoM and its velocity [m], [m/s].
+        time, com_xy, com_vel_xy: [s]; the CoM and its velocity [m], [m/s].
         cop_xy: the balance law's desired CoP [m].
         stance_xy, stance_yaw: the stance sole's centre [m] and heading [rad].
         com_height: the CoM height above the stance sole [m] (capture-point law only).
@@ -447,12 +446,8 @@ class SteppingController:
     def choice_numbers(self) -> ChoiceNumbers:
         """The settings the step choice takes (`tasks.step_choice.step_choice`)."""
         s = self.settings
-        return ChoiceNumbers(
-            s.swing_time,
-            s.landing_margin,
-            s.max_step_from_com,
-            *guard_numbers(s.guard, self.choice_crossover),
-        )
+        law = (s.swing_time, s.landing_margin, s.max_step_from_com)
+        return ChoiceNumbers(*law, *guard_numbers(s.guard, self.choice_crossover))
 
     @property
     def choice_crossover(self) -> CrossoverRule | None:

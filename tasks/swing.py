@@ -92,12 +92,8 @@ def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, fl
     """`predict_lipm` on scalars: (x, y, vx, vy) after `horizon` with the CoP at (px, py)."""
     c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
     rx, ry = x - px, y - py
-    return (
-        px + rx * c + vx / omega * s,
-        py + ry * c + vy / omega * s,
-        rx * omega * s + vx * c,
-        ry * omega * s + vy * c,
-    )
+    x_t, y_t = px + rx * c + vx / omega * s, py + ry * c + vy / omega * s
+    return x_t, y_t, rx * omega * s + vx * c, ry * omega * s + vy * c
 
 
 def predict_lipm(
@@ -149,13 +145,9 @@ def swing_height_in_time(
 
 @dataclass(frozen=True)
 class CrossoverRule:
-    """Where a swing foot may go when its target lies across the stance foot.
-
-    For a sideways push the trigger (III-C) lifts the foot on the far side from the push,
-    so the capture point lies beyond the stance foot: the swing foot must cross. It does so
-    in front of the stance foot (hip flexion has a large range, extension only 45 deg): the
-    target is moved at least `clearance` ahead of the stance foot, along its axis, and the
-    path first moves forward and only then sideways (`lateral_delay`).
+    """Where a swing foot may go when its target lies across the stance foot (after a
+    sideways push the far foot steps, beyond the stance foot): in front of it (hip flexion
+    has a large range, extension only 45 deg), forward first, then sideways.
 
     Attributes:
         clearance: least distance along the stance foot's axis between the sole centres
@@ -282,9 +274,8 @@ def min_jerk_path(
         sigma = min_jerk(phase)
         for n in range(3):
             out[n, 0], out[n, 1] = sigma[n] * dx, sigma[n] * dy
-    out[0, 0] += start[0]
-    out[0, 1] += start[1]
     for i in range(2):
+        out[0, i] += start[i]
         out[1, i] /= duration
         out[2, i] /= duration**2
     return out
@@ -321,10 +312,9 @@ def touchdown_point(
     may_cross: bool,
     clearance: float,
 ) -> tuple[np.ndarray, bool]:
-    """The capture-point law's touchdown target (world) and whether it crosses: the LIPM
-    (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
-    CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
-    `_landing` for that CoM state."""
+    """The capture-point law's touchdown target (world) and whether it crosses: `_landing`
+    for the LIPM state (omega = sqrt(g / z), z the CoM height above the stance sole, at
+    least 1 mm) after the `remaining` swing time [s] with the CoP held at `cop_xy`."""
     out = np.empty(2)
     out[0], out[1], crosses = _touchdown(
         com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], com_height,
