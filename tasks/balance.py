@@ -16,8 +16,7 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class BalanceGains:
-    """Task-space PD gains of eq. (17), per axis (x, y, z): kp (3,) K_PC [N/m], kd (3,)
-    K_DC [N s/m]."""
+    """Task-space PD gains of eq. (17), per axis (x, y, z): kp K_PC [N/m], kd K_DC [N s/m]."""
 
     kp: np.ndarray
     kd: np.ndarray
@@ -62,14 +61,10 @@ def gaf_and_cop(
     mass: float,
     min_normal_force: float,
 ) -> tuple[np.ndarray, float, np.ndarray]:
-    """f_u of eq. (17), f_zP = M g + f_uz (floored) and the CoP of eq. (19), support frame.
-
-    f_u = -K_PC (r_C - r_C-bar) - K_DC r_C' (the target at rest: no feed-forward); the
-    CoP lies on the ground below the CoM (z-bar_P = -z_C): x_P = x_C - z_C f_ux / f_zP.
-
-    Returns:
-        f_u (3,) [N], f_zP [N], cop (2,) [m].
-    """
+    """f_u (3,) of eq. (17) [N], f_zP = M g + f_uz (floored) [N] and the CoP (2,) of eq. (19)
+    [m], support frame: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C' (the target at rest: no
+    feed-forward); the CoP lies on the ground below the CoM (z-bar_P = -z_C):
+    x_P = x_C - z_C f_ux / f_zP."""
     f_u = np.empty(3)
     for i in range(3):
         f_u[i] = -kp[i] * (com[i] - com_des[i]) - kd[i] * com_vel[i]  # (17)

@@ -9,9 +9,8 @@ the CoM) stays in the robot: the body turns. The balance law here asks the groun
 
 which, with k ~= I_C theta' (I_C the centroidal inertia of the nominal stance, pinocchio's
 ccrba), makes I_C theta'' + D I_C theta' + K theta = 0 critically damped with both poles at
--1/(2 T): D = 1/T, K = I_C / (4 T^2). The default T = 1 / (2 omega), omega = sqrt(g / z_C)
-the pendulum's own rate, so the attitude settles as fast as the CoM's divergence (poles at
--omega) and no faster.
+-1/(2 T): D = 1/T, K = I_C / (4 T^2); by default at the pendulum's own rate
+(`pendulum_time_constant`), as fast as the CoM's divergence and no faster.
 
 `tasks/tick.py:balance` realises m by the horizontal GAF, f_xy += (-m_y, m_x) / z_C at the
 CoP the balance law chose: the CMP leaves the CoP, and the price is the linear

@@ -1,15 +1,10 @@
 """Where the desired CoP may go: the support polygon, or the part of it the closed form can realise.
 
 The paper limits the desired CoP to the convex hull of the supporting points (Section
-III-A). Two regions, one compiled projection (`project_cop`):
-
-- the support polygon shrunk by a margin (the QP's CoP rows keep the same margin, so a CoP
-  inside is one the QP can realise);
-- `closed_form` region: eq. (14) is affine in the contact positions,
-  f_zj = lambda . [x_j, y_j, 1], so near the hull's edges it commands negative (pulling)
-  normal forces. The region is the set of CoPs for which eq. (14) gives f_zj >= 0 at
-  every point; it lies inside the hull, since a CoP with non-negative weights is a convex
-  combination of the points.
+III-A). Two regions, one compiled projection (`project_cop`): the support polygon shrunk
+by the QP's own CoP margin, or, for the closed form, the CoPs for which eq. (14) gives
+f_zj >= 0 at every point (f_zj = lambda . [x_j, y_j, 1] is affine in the contact
+positions, so near the hull's edges it pulls); that region lies inside the hull.
 """
 
 from __future__ import annotations
@@ -74,10 +69,9 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
 
 @numba.njit(cache=True)
 def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
-    """The convex polygon of `polygon`'s table shrunk by `margin`, by clipping with each
-    inward-shifted edge in turn (Sutherland-Hodgman): its vertices (n, 2), n = 0 when
-    the margin empties it. For the rare hull whose edge vanishes once shrunk, where
-    `offset_ring`'s vertex offsets no longer give the erosion."""
+    """The vertices (n, 2) of `polygon`'s table shrunk by `margin` (n = 0: emptied),
+    clipped by each inward-shifted edge in turn (Sutherland-Hodgman): for the rare hull
+    whose edge vanishes once shrunk, where `offset_ring` no longer gives the erosion."""
     m = polygon.shape[0]
     ring = np.empty((m, 2))
     for i in range(m):
@@ -126,7 +120,6 @@ def project_cop(
       sliver), and the segment or point a degenerate hull (m < 3) is.
 
     Args:
-        closed_form: which region.
         points_xy: (k, 2) the supporting points [m].
         hull: (k,) `hull_vertices`'s vertex indices (hull[:m]).
         polygon: (k, 5) its table (rows [:m] valid for m >= 3).

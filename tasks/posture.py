@@ -13,10 +13,8 @@ stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelv
 the CoP moves by the couple over the normal force.
 
 K and C (`posture_gains`, from the attitudes' inertia M and the damping D of eq. (10) on
-them at the nominal stance, `attitude_model`) make every mode decay at least as
-e^(-t/T): C the least positive semi-definite damping with D + C >= 2 M / T, and
-K = (D + C)/T - M/T^2. Both are symmetric and positive (semi-)definite: the objective is
-passive.
+them, `attitude_model`) make every mode decay at least as e^(-t/T) and are symmetric and
+positive (semi-)definite: the objective is passive.
 """
 
 from __future__ import annotations
@@ -125,8 +123,8 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
 
 
 def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
-    """K and C that make every mode decay at least as e^(-t / time_constant) (module
-    docstring): C = the positive part of 2 M / T - D, K = (D + C) / T - M / T^2."""
+    """K and C that make every mode decay at least as e^(-t / time_constant): C the
+    positive part of 2 M / T - D, K = (D + C) / T - M / T^2 (docs/equations.md, "Posture")."""
     T = time_constant
     lacking = 2.0 * model.inertia / T - model.damping
     if not np.isfinite(lacking).all():  # a non-finite D (past the loader) stays non-finite
@@ -147,16 +145,11 @@ def posture_moments(
     stiffness: np.ndarray,
     damping: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The objective's moments (world) on the pelvis through the legs and on the torso
-    through the torso joints: Q = -K theta - C theta' in the heading frame, the torso's
-    Q_torso, the pelvis' Q_pelvis + Q_torso (module docstring).
-
-    Args:
-        base_rotation, torso_rotation: (3, 3) body to world.
-        base_omega, torso_omega: (3,) world angular velocities [rad/s].
-        heading: the support's yaw; upright is the rotation by it about z [rad].
-        stiffness, damping: (6, 6) K, C (`PostureGains`).
-    """
+    """The objective's moments (world) [N m] on the pelvis through the legs and on the
+    torso through the torso joints: Q = -K theta - C theta' in the frame of `heading`
+    (the support's yaw, upright the rotation by it about z [rad]), the torso's Q_torso,
+    the pelvis' Q_pelvis + Q_torso; rotations (3, 3) body to world, world angular
+    velocities (3,) [rad/s], K and C of `PostureGains`."""
     c, s = math.cos(heading), math.sin(heading)
     theta, rate = np.empty(6), np.empty(6)  # (pelvis x, torso x, ...), heading frame
     for b in range(2):
@@ -190,13 +183,10 @@ def posture_moments(
 def pelvis_couple_torques(
     sole_jacobian: np.ndarray, leg_v: np.ndarray, base_rotation: np.ndarray, moment: np.ndarray
 ) -> np.ndarray:
-    """A leg's torques that put the world moment `moment` on the pelvis, its sole fixed.
-
-    With the sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole
-    Jacobian), so by virtual work the leg torques that apply the generalized base force
-    W_b are tau = -J_fl^T J_fb^-T W_b, here W_b = [0, R^T m]. J_fb, the sole's motion
-    under the base's, is invertible in any posture; J_fl is not inverted, so a stretched
-    leg is no singularity.
+    """A leg's torques that put the world moment `moment` on the pelvis, its sole fixed:
+    with 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole Jacobian), by
+    virtual work tau = -J_fl^T J_fb^-T W_b, W_b = [0, R^T m]. J_fb is invertible in any
+    posture; J_fl is not inverted, so a stretched leg is no singularity.
 
     Args:
         sole_jacobian: (6, nv) world-aligned Jacobian of the sole (linear rows first).

@@ -15,7 +15,7 @@ from wbc.config.scenario import CopLimit
 
 @dataclass(frozen=True)
 class ControllerSettings:
-    """Numbers of the balance controller (paper defaults in the scenario schema).
+    """Numbers of the balance controller.
 
     Attributes:
         gains: K_PC, K_DC of eq. (17) [N/m], [N s/m].
@@ -27,8 +27,7 @@ class ControllerSettings:
             gives no pulling force; REALISABLE must be resolved before (runner).
         cop_margin: the support polygon is shrunk by this before limiting the CoP, so
             the desired CoP is one the distribution can realise (the QP's own margin) [m].
-        posture: the posture objective (the pelvis turned back upright in double support,
-            tasks/posture.py), or None for none.
+        posture: the posture objective (tasks/posture.py), or None.
         centroidal: the centroidal moment (tasks/centroidal.py), or None: the paper's
             balance law, the GAF's line through the CoM.
     """

@@ -25,13 +25,9 @@ from wbc.distribution.hull import hull_vertices
 
 
 class ChoiceNumbers(NamedTuple):
-    """What the step choice takes from `SteppingSettings` (and its crossover rule).
-
-    Attributes:
-        swing_time: planned swing duration [s].
-        landing_margin, max_step_from_com: the placement law's [m].
-        min_lateral_gap, max_reach, may_cross, clearance: `guard_numbers`.
-    """
+    """What the step choice takes from `SteppingSettings` (and its crossover rule): the
+    planned swing_time [s], the placement law's landing_margin and max_step_from_com [m],
+    then `guard_numbers`."""
 
     swing_time: float
     landing_margin: float
@@ -43,13 +39,10 @@ class ChoiceNumbers(NamedTuple):
 
 
 class StepChoice(NamedTuple):
-    """What the step gate chooses from (`SteppingController.foot_to_keep`), feet in order.
-
-    Attributes:
-        sole_distance: the capture point's distance from each foot's sole [m].
-        residual: keeping each foot, how far the capture point predicted to the
-            touchdown lies from the CoP region of the new support (0 inside) [m].
-    """
+    """What the step gate chooses from (`SteppingController.foot_to_keep`), feet in order:
+    the capture point's distance from each foot's sole [m] and, keeping each foot, how far
+    the capture point predicted to the touchdown lies from the CoP region of the new
+    support (0 inside) [m]."""
 
     sole_distance: tuple[float, float]
     residual: tuple[float, float]
@@ -70,18 +63,11 @@ def step_choice_gaps(
     closed_form: bool,
     margin: float,
 ) -> np.ndarray:
-    """The step options of feet a and b (in `SteppingController.feet` order).
-
-    For each kept foot, two projections onto CoP regions (`project_cop` on the points'
-    hull): the capture point onto the kept sole (the CoP held there during the swing),
-    then the capture point at touchdown onto the region of the kept sole and the swing
-    sole landed by the placement law, turned onto the kept foot's heading.
-
-    Returns:
-        (4, 2) point minus its projection [m]: rows 0, 1 the capture point against sole
-        a, b; rows 2, 3 the capture point at touchdown against the CoP region of the
-        kept sole and the landed one, keeping a, then b. Their lengths are the distances.
-    """
+    """The step options of feet a and b (in `SteppingController.feet` order): (4, 2) points
+    minus their projections (`project_cop` on the points' hull) [m]. Rows 0, 1: the
+    capture point against sole a, b (where the CoP is held during the swing); rows 2, 3,
+    keeping a, then b: the capture point at touchdown against the region of the kept sole
+    and the swing sole landed by the placement law, turned onto the kept foot's heading."""
     gaps = np.zeros((4, 2))
     x, y, vx, vy = com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1]
     n = numbers

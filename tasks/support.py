@@ -1,10 +1,7 @@
-"""Support layouts: what differs between the phases of a tick, as data.
-
-Double support, a foot released for a step, single support while the other foot swings,
-the lift-off and the touchdown are one tick (tasks/tick.py) on different data: which feet
-support (their contact points, the support centre that is the origin of Sigma_W,
-Section III-A), which columns of J_S the distribution may not use (the swing leg is not
-part of the supporting chain, eq. 16), and which foot swings (its PD, Section III-B).
+"""Support layouts: what differs between the phases of a tick (tasks/tick.py), as data:
+which feet support (their contact points, the support centre that is the origin of
+Sigma_W, Section III-A), which columns of J_S the distribution may not use (the swing leg
+is not part of the supporting chain, eq. 16), and which foot swings (its PD, III-B).
 """
 
 from __future__ import annotations
@@ -29,8 +26,7 @@ class SupportLayout(NamedTuple):
         foot_of_point: (k,) index into `supporting` of each point's foot.
         centre_weights: (F,) 1 / F_s on the supporting feet: the support centre is
             centre_weights @ soles.
-        zero_v: (nv,) bool, the velocity coordinates whose J_S columns are zeroed (the
-            swing leg's).
+        zero_v: (nv,) bool, the coordinates whose J_S columns are zeroed (the swing leg's).
         swing: index of the swinging foot, -1 if none swings.
         stance: index of the one supporting foot while another swings, else -1.
     """

@@ -28,11 +28,9 @@ def closed_form_forces(request: DistributionRequest) -> np.ndarray:
 
     Computed about the points' centroid c, where A_z A_z^T is block diagonal: with
     d_j = (x_Sj, y_Sj) - c and C = sum_j d_j d_j^T, w_j = 1 / k + d_j . C^-1 (r_P - c)
-    (the same solution, better conditioned), in one compiled pass (:func:`_eq14`).
-
-    Returns:
-        (k, 3) forces [N], reaction convention; normal forces may be negative: the
-        closed form knows nothing of unilaterality or friction.
+    (the same solution, better conditioned), in one compiled pass (:func:`_eq14`). The
+    forces (k, 3) [N], reaction convention, may pull: the closed form knows nothing of
+    unilaterality or friction.
     """
     forces = _eq14(request.contact_points, request.gaf_des, request.cop_des)
     return forces if forces.shape[0] else _least_squares_forces(request)
@@ -84,7 +82,5 @@ class ClosedFormDistribution:
         start = time.perf_counter()
         forces = closed_form_forces(request)
         return ForceDistribution(
-            forces=forces,
-            status=DistributionStatus.CLOSED_FORM,
-            solve_time_s=time.perf_counter() - start,
+            forces, DistributionStatus.CLOSED_FORM, time.perf_counter() - start
         )

@@ -1,12 +1,6 @@
-"""A block: one constraint family of the force QP, defined once (docs/qp.md).
-
-A block adds variables and rows to the QP of a :class:`Shape` (:meth:`Block.size`),
-writes their constant entries (:meth:`Block.write`) and has what changes every tick
-written by its compiled fill (:func:`tick_fill`, for the data of :meth:`Block.tick_data`).
-A solution is checked against its rows (:meth:`Block.residual`), the fallback repairs
-forces into them (:meth:`Block.repair`), the run's audit measures logged forces against
-the family's physical limit (:meth:`Block.audit`). :class:`ForceQP` holds the arrays of
-one shape's QP, which the blocks write.
+"""A block: one constraint family of the force QP, defined once (docs/qp.md, "Blocks"),
+which sizes, writes, fills every tick (:func:`tick_fill`), checks, repairs and audits its
+rows in the arrays of one shape's QP (:class:`ForceQP`).
 """
 
 from __future__ import annotations
@@ -25,7 +19,7 @@ INF = 1e30
 
 class Shape(NamedTuple):
     """What fixes a QP's sizes: supporting points, feet among them, rows of the torque
-    map (0 without one), and the slacks the tick needs (:mod:`.slacks`)."""
+    map (0 without one), and the slacks the tick needs (:func:`.limits.relaxations`)."""
 
     n_points: int
     n_feet: int

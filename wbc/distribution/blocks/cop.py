@@ -27,8 +27,7 @@ from wbc.distribution.types import cop_of
 if TYPE_CHECKING:
     from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
-MARGIN_CAP_FRACTION = 0.5
-"""A margin is at most this fraction of the depth of the polygon's point centroid."""
+MARGIN_CAP_FRACTION = 0.5  # of the depth of the polygon's point centroid
 
 EDGE_REUSE_TOLERANCE = 1e-9
 """Edges are kept while every point stays within this of their inner side [m]."""
