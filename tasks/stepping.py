@@ -184,7 +184,8 @@ class SwingState(NamedTuple):
     """What the swing foot's target follows, one tick of a step (world, horizontal).
 
     Attributes:
-        time, com_xy, com_vel_xy: [s]; the CoM and its velocity [m], [m/s].
+        time: [s].
+        com_xy, com_vel_xy: the CoM and its velocity [m], [m/s].
         cop_xy: the balance law's desired CoP [m].
         stance_xy, stance_yaw: the stance sole's centre [m] and heading [rad].
         com_height: the CoM height above the stance sole [m] (capture-point law only).
@@ -314,9 +315,8 @@ class SteppingController:
         self.trigger.reset(armed=stance)
 
     def touches_down(self, time: float, normal_force: dict[str, float]) -> bool:
-        """In single support, whether the swing foot touches down now (and `update_phase`
-        ends the step): it has swung `min_swing_time` and its measured normal force [N]
-        exceeds `touchdown_force`. Nothing changes."""
+        """In single support, whether the swing foot touches down now (nothing changes): it
+        has swung `min_swing_time` and its measured normal force exceeds `touchdown_force`."""
         s = self.settings
         step = self.steps[-1]
         elapsed = time - step.trigger_time

@@ -146,8 +146,8 @@ def swing_height_in_time(
 @dataclass(frozen=True)
 class CrossoverRule:
     """Where a swing foot may go when its target lies across the stance foot (after a
-    sideways push the far foot steps, beyond the stance foot): in front of it (hip flexion
-    has a large range, extension only 45 deg), forward first, then sideways.
+    sideways push the far foot must step beyond the stance foot): in front of it (hip
+    flexion has a large range, extension only 45 deg), forward first, then sideways.
 
     Attributes:
         clearance: least distance along the stance foot's axis between the sole centres
@@ -249,13 +249,10 @@ def min_jerk_path(
     crossing: bool,
     lateral_delay: float,
 ) -> np.ndarray:
-    """Horizontal reference from `start` to `target` by a minimum-jerk phase in time:
-    (3, 2) rows position, velocity, acceleration (world) [m], [m/s], [m/s^2].
-
-    Starts and ends at rest. A `crossing` foot moves forward first and sideways later
-    (its lateral blend starts at `lateral_delay` of the swing), so it passes ahead of
-    the stance foot; the axes are the stance foot's.
-    """
+    """Horizontal reference from `start` to `target` by a minimum-jerk phase in time, at
+    rest at both ends: (3, 2) rows position, velocity, acceleration (world) [m], [m/s],
+    [m/s^2]. A `crossing` foot moves along the stance foot's axis first, its lateral blend
+    starting at `lateral_delay` of the swing, so that it passes ahead of the stance foot."""
     phase = elapsed / duration
     dx, dy = target[0] - start[0], target[1] - start[1]
     out = np.empty((3, 2))
