@@ -1,6 +1,6 @@
-"""A block: one constraint family of the force QP, defined once (docs/qp.md, "Blocks"),
-which sizes, writes, fills every tick (:func:`tick_fill`), checks, repairs and audits its
-rows in the arrays of one shape's QP (:class:`ForceQP`).
+"""A block: one constraint family of the force QP, defined once (docs/qp.md, "Blocks"): it
+sizes and writes its rows in one shape's QP arrays (:class:`ForceQP`), fills them every
+tick (:func:`tick_fill`), checks a solution, repairs the fallback's forces, audits a run.
 """
 
 from __future__ import annotations

@@ -41,8 +41,7 @@ def relaxations(force_to_torque, tau_bias, effort_limit, f_min) -> tuple[bool, b
 
 
 def write_slacks(qp: ForceQP, columns: slice, cost: tuple[float, float], upper: float) -> None:
-    """Cost rho s + w s^2, cost = (rho, w), and bounds 0 <= s <= upper of the slacks in
-    `columns` of x."""
+    """Cost rho s + w s^2, cost = (rho, w), and bounds 0 <= s <= upper of the slacks x[columns]."""
     idx = np.r_[columns]
     qp.P[idx, idx] = 2.0 * cost[1]
     qp.q[columns], qp.lb[columns], qp.ub[columns] = cost[0], 0.0, upper
