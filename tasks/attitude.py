@@ -50,36 +50,20 @@ def rotation_vector(r: np.ndarray) -> np.ndarray:
     trace = r[0, 0] + r[1, 1] + r[2, 2]
     if trace > 0.0:
         s = 2.0 * math.sqrt(trace + 1.0)
-        w, x, y, z = (
-            0.25 * s,
-            (r[2, 1] - r[1, 2]) / s,
-            (r[0, 2] - r[2, 0]) / s,
-            (r[1, 0] - r[0, 1]) / s,
-        )
+        w, x = 0.25 * s, (r[2, 1] - r[1, 2]) / s
+        y, z = (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
     elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
         s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        w, x, y, z = (
-            (r[2, 1] - r[1, 2]) / s,
-            0.25 * s,
-            (r[0, 1] + r[1, 0]) / s,
-            (r[0, 2] + r[2, 0]) / s,
-        )
+        w, x = (r[2, 1] - r[1, 2]) / s, 0.25 * s
+        y, z = (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
     elif r[1, 1] > r[2, 2]:
         s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        w, x, y, z = (
-            (r[0, 2] - r[2, 0]) / s,
-            (r[0, 1] + r[1, 0]) / s,
-            0.25 * s,
-            (r[1, 2] + r[2, 1]) / s,
-        )
+        w, x = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s
+        y, z = 0.25 * s, (r[1, 2] + r[2, 1]) / s
     else:
         s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        w, x, y, z = (
-            (r[1, 0] - r[0, 1]) / s,
-            (r[0, 2] + r[2, 0]) / s,
-            (r[1, 2] + r[2, 1]) / s,
-            0.25 * s,
-        )
+        w, x = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s
+        y, z = (r[1, 2] + r[2, 1]) / s, 0.25 * s
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
     norm = math.sqrt(x * x + y * y + z * z)
@@ -131,9 +115,9 @@ def attitude_torques(
     heading: float,
     gains: AttitudeGains,
 ) -> np.ndarray:
-    """Torso joint torques that pull the torso's world attitude towards upright at `heading`.
-
-    moment = -kp log(R R_des^T) - kd omega (world), tau = J_torso^T moment.
+    """Torso joint torques (n_torso,) [N m] that pull the torso's world attitude towards
+    upright at `heading`: moment = -kp log(R R_des^T) - kd omega (world),
+    tau = J_torso^T moment.
 
     Args:
         rotation: (3, 3) torso rotation, world.
@@ -141,10 +125,6 @@ def attitude_torques(
         v: (nv,) generalized velocity (omega = angular_jacobian @ v).
         torso_v: (n_torso,) velocity indices of the torso joints.
         heading: desired yaw, that of the support [rad].
-        gains: PD gains.
-
-    Returns:
-        (n_torso,) joint torques [N m].
     """
     return _attitude_torques(
         rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)

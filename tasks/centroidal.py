@@ -2,28 +2,22 @@
 taken out through the ground, and the pelvis turned back upright (docs/equations.md,
 "Centroidal moment").
 
-Eq. (18) puts the line of the GAF through the CoM, so the ground exerts no moment about it
-and a push's angular momentum k (about the CoM) stays in the robot: the body turns. The
-balance law here asks the ground for the moment
+Eq. (18) puts the line of the GAF through the CoM, so a push's angular momentum k (about
+the CoM) stays in the robot: the body turns. The balance law here asks the ground for
 
     m = -K theta - D k        (horizontal components; theta the pelvis' tilt)
 
 which, with k ~= I_C theta' (I_C the centroidal inertia of the nominal stance, pinocchio's
 ccrba), makes I_C theta'' + D I_C theta' + K theta = 0 critically damped with both poles at
--1/(2 T): D = 1/T, K = I_C / (4 T^2). The default T = 1 / (2 omega), omega = sqrt(g / z_C)
-the pendulum's own rate, so the attitude settles as fast as the CoM's divergence (poles at
--omega) and no faster.
+-1/(2 T): D = 1/T, K = I_C / (4 T^2); by default at the pendulum's own rate
+(`pendulum_time_constant`), as fast as the CoM's divergence and no faster.
 
 `tasks/tick.py:balance` realises m by the horizontal GAF, f_xy += (-m_y, m_x) / z_C at the
 CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
 deceleration the balance law's feedback then makes up. The balance law comes first: the
-moment acts only while every foot supports and the balance law's CoP is inside its limit.
-Where the CoP is at its limit the robot is at the edge of what balancing can stop, and
-force given to the moment there lowered the balance-only envelope (by 1-2 resolution steps
-in 9 of 16 directions); in single support the CoP is at the stance sole's edge because a
-step is needed (Fig. 6 then needed 3 steps, not 2). Moving the CoP instead of the force
-(the GAF unchanged) took the CoP range the balance law needs: Fig. 4's push fell after 4
-steps.
+moment acts only while every foot supports and its CoP is inside its limit (at the limit
+the robot is at the edge of what balancing can stop; in single support the CoP is at the
+sole's edge because a step is needed).
 """
 
 from __future__ import annotations
@@ -40,13 +34,8 @@ from wbc.model.robot_model import RobotModel
 
 @dataclass(frozen=True)
 class CentroidalGains:
-    """The centroidal moment's gains.
-
-    Attributes:
-        kp: (2,) K about the world x and y axes [N m/rad].
-        kd: D, on the angular momentum [1/s].
-        time_constant: T [s] (both poles at -1/(2 T)).
-    """
+    """The centroidal moment's gains: kp (2,) K about the world x and y axes [N m/rad], kd
+    D on the angular momentum [1/s], time_constant T [s] (both poles at -1/(2 T))."""
 
     kp: np.ndarray
     kd: float

@@ -1,15 +1,10 @@
 """Where the desired CoP may go: the support polygon, or the part of it the closed form can realise.
 
 The paper limits the desired CoP to the convex hull of the supporting points (Section
-III-A). Two regions, one compiled projection (`project_cop`):
-
-- the support polygon shrunk by a margin (the QP's CoP rows keep the same margin, so a CoP
-  inside is one the QP can realise);
-- `closed_form` region: eq. (14) is affine in the contact positions,
-  f_zj = lambda . [x_j, y_j, 1], so near the hull's edges it commands negative (pulling)
-  normal forces. The region is the set of CoPs for which eq. (14) gives f_zj >= 0 at
-  every point; it lies inside the hull, since a CoP with non-negative weights is a convex
-  combination of the points.
+III-A). Two regions, one compiled projection (`project_cop`): the support polygon shrunk
+by the QP's own CoP margin, or, for the closed form, the CoPs for which eq. (14) gives
+f_zj >= 0 at every point (f_zj = lambda . [x_j, y_j, 1] is affine in the contact
+positions, so near the hull's edges it pulls); that region lies inside the hull.
 """
 
 from __future__ import annotations
@@ -22,7 +17,7 @@ import numba
 import numpy as np
 
 from wbc import kernel_cache
-from wbc.distribution.polygon import project_one
+from wbc.distribution.polygon import nearest_on_ring, project_one
 
 
 @numba.njit(cache=True)
@@ -73,32 +68,10 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
 
 
 @numba.njit(cache=True)
-def _nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
-    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
-    nearest (x, y) [m]."""
-    if m == 1:
-        return ring[0, 0], ring[0, 1]
-    best, bx, by = np.inf, x, y
-    for i in range(m if m > 2 else 1):
-        j = (i + 1) % m
-        ax, ay = ring[i, 0], ring[i, 1]
-        ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
-        length2 = ex * ex + ey * ey
-        t = 0.0 if length2 == 0.0 else ((x - ax) * ex + (y - ay) * ey) / length2
-        t = min(max(t, 0.0), 1.0)
-        qx, qy = ax + t * ex, ay + t * ey
-        gap = (x - qx) ** 2 + (y - qy) ** 2
-        if gap < best:
-            best, bx, by = gap, qx, qy
-    return bx, by
-
-
-@numba.njit(cache=True)
 def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
-    """The convex polygon of `polygon`'s table shrunk by `margin`, by clipping with each
-    inward-shifted edge in turn (Sutherland-Hodgman): its vertices (n, 2), n = 0 when
-    the margin empties it. For the rare hull whose edge vanishes once shrunk, where
-    `offset_ring`'s vertex offsets no longer give the erosion."""
+    """The vertices (n, 2) of `polygon`'s table shrunk by `margin` (n = 0: emptied),
+    clipped by each inward-shifted edge in turn (Sutherland-Hodgman): for the rare hull
+    whose edge vanishes once shrunk, where `offset_ring` no longer gives the erosion."""
     m = polygon.shape[0]
     ring = np.empty((m, 2))
     for i in range(m):
@@ -147,7 +120,6 @@ def project_cop(
       sliver), and the segment or point a degenerate hull (m < 3) is.
 
     Args:
-        closed_form: which region.
         points_xy: (k, 2) the supporting points [m].
         hull: (k,) `hull_vertices`'s vertex indices (hull[:m]).
         polygon: (k, 5) its table (rows [:m] valid for m >= 3).
@@ -162,7 +134,7 @@ def project_cop(
         ends = np.empty((m, 2))
         for i in range(m):
             ends[i, 0], ends[i, 1] = points_xy[hull[i], 0], points_xy[hull[i], 1]
-        return _nearest_on_ring(ends, m, cop_x, cop_y)
+        return nearest_on_ring(ends, m, cop_x, cop_y)
     table = polygon[:m]
     cop = np.empty(2)
     cop[0], cop[1] = cop_x, cop_y
@@ -175,13 +147,11 @@ def project_cop(
         return x, y
     for e in range(m):  # inside the clipped polygon: the CoP itself
         if table[e, 2] * cop_x + table[e, 3] * cop_y > table[e, 4] - margin:
-            return _nearest_on_ring(ring, ring.shape[0], cop_x, cop_y)
+            return nearest_on_ring(ring, ring.shape[0], cop_x, cop_y)
     return cop_x, cop_y
 
 
-KERNELS = (project_along_ray, _nearest_on_ring, _clipped, project_cop)
-"""The compiled kernels of this module."""
-
+KERNELS = (project_along_ray, _clipped, project_cop)
 CALLEE_FILES = (Path(inspect.getfile(project_one.py_func)).resolve(),)
 """Source files of the kernels elsewhere that `KERNELS` call (polygon.py's)."""
 

@@ -1,29 +1,20 @@
 """The posture objective: the floating base (pelvis) and the torso turned back upright,
 in the null space of the balance task (docs/equations.md, "Posture").
 
-Eqs. (16)-(19) leave the pelvis' attitude free: with both soles fixed and the CoM on its
-target, the pelvis can still turn (the hips and the torso joints take it), and the
-gravity-compensated torques of eq. (16) do no work along that motion. The paper's attitude
-PD acts on the torso through the torso joints, so on pelvis and torso turning as one its
-moment and its reaction cancel: after a push that tilt stays, and the pelvis' yaw drifts.
+Eqs. (16)-(19) leave the pelvis' attitude free (with both soles fixed and the CoM on its
+target the pelvis can still turn, and the torques of eq. (16) do no work along that
+motion), and on pelvis and torso turning as one the paper's attitude PD cancels its own
+reaction. Where every foot supports, the objective is a spring and damper
+Q = -K theta - C theta' on theta, the components of log(R R_des^T) of pelvis and torso in
+the support's heading frame (R_des upright at the heading): 6 coordinates that span every
+motion the soles and the CoM leave. The torso joints carry Q_torso, in the attitude PD's
+stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis
+(`pelvis_couple_torques`), which reaches the floor as a couple: the GAF is unchanged,
+the CoP moves by the couple over the normal force.
 
-Where every foot supports, the objective is a spring and damper on the attitudes of
-pelvis and torso, theta: the components of log(R R_des^T) of each in the support's
-heading frame, R_des upright at the heading. These 6 coordinates span every motion the
-soles and the CoM leave. The generalized force is Q = -K theta - C theta'. The torso
-joints carry Q_torso (a moment on the torso, its reaction on the pelvis), in the attitude
-PD's stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis,
-by virtual work with their soles fixed (`pelvis_couple_torques`). A couple carried down
-the legs reaches the floor as a couple: the GAF and the distribution's request are
-unchanged; about the horizontal axes the CoP moves by the couple over the normal force,
-about the vertical the soles' friction takes it.
-
-K and C follow from the attitudes' inertia M and the damping D of eq. (10) on them at the
-nominal stance (`attitude_model`) and a time constant T (`posture_gains`): C the least
-damping, positive semi-definite, that makes D + C >= 2 M / T, and K = (D + C)/T - M/T^2.
-Then with s = z - 1/T the closed loop M z^2 + (D + C - 2 M/T) z + (K - (D + C)/T + M/T^2)
-has a positive semi-definite damping and zero stiffness: every mode decays at least as
-e^(-t/T). K and C are symmetric and positive (semi-)definite: the objective is passive.
+K and C (`posture_gains`, from the attitudes' inertia M and the damping D of eq. (10) on
+them, `attitude_model`) make every mode decay at least as e^(-t/T) and are symmetric and
+positive (semi-)definite: the objective is passive.
 """
 
 from __future__ import annotations
@@ -47,12 +38,8 @@ from wbc.model.robot_model import RobotModel
 
 @dataclass(frozen=True)
 class PostureSettings:
-    """The posture objective's one number.
-
-    Attributes:
-        time_constant: every attitude mode of pelvis and torso decays at least as
-            e^(-t / time_constant) [s].
-    """
+    """The posture objective's one number: every attitude mode of pelvis and torso decays
+    at least as e^(-t / time_constant), time_constant [s]."""
 
     time_constant: float
 
@@ -88,13 +75,9 @@ class AttitudeModel(NamedTuple):
 
 
 class PostureGains(NamedTuple):
-    """The objective's generalized spring and damper, Q = -K theta - C theta', theta the
-    `AttitudeModel`'s coordinates in the support's heading frame.
-
-    Attributes:
-        stiffness: (6, 6) K [N m/rad].
-        damping: (6, 6) C [N m s/rad].
-    """
+    """The objective's generalized spring and damper, Q = -K theta - C theta' on the
+    `AttitudeModel`'s coordinates in the support's heading frame: stiffness K (6, 6)
+    [N m/rad], damping C (6, 6) [N m s/rad]."""
 
     stiffness: np.ndarray
     damping: np.ndarray
@@ -140,8 +123,8 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
 
 
 def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
-    """K and C that make every mode decay at least as e^(-t / time_constant) (module
-    docstring): C = the positive part of 2 M / T - D, K = (D + C) / T - M / T^2."""
+    """K and C that make every mode decay at least as e^(-t / time_constant): C the
+    positive part of 2 M / T - D, K = (D + C) / T - M / T^2 (docs/equations.md, "Posture")."""
     T = time_constant
     lacking = 2.0 * model.inertia / T - model.damping
     if not np.isfinite(lacking).all():  # a non-finite D (past the loader) stays non-finite
@@ -162,16 +145,11 @@ def posture_moments(
     stiffness: np.ndarray,
     damping: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The objective's moments (world) on the pelvis through the legs and on the torso
-    through the torso joints: Q = -K theta - C theta' in the heading frame, the torso's
-    Q_torso, the pelvis' Q_pelvis + Q_torso (module docstring).
-
-    Args:
-        base_rotation, torso_rotation: (3, 3) body to world.
-        base_omega, torso_omega: (3,) world angular velocities [rad/s].
-        heading: the support's yaw; upright is the rotation by it about z [rad].
-        stiffness, damping: (6, 6) K, C (`PostureGains`).
-    """
+    """The objective's moments (world) [N m] on the pelvis through the legs and on the
+    torso through the torso joints: Q = -K theta - C theta' in the frame of `heading`
+    (the support's yaw, upright the rotation by it about z [rad]), the torso's Q_torso,
+    the pelvis' Q_pelvis + Q_torso; rotations (3, 3) body to world, world angular
+    velocities (3,) [rad/s], K and C of `PostureGains`."""
     c, s = math.cos(heading), math.sin(heading)
     theta, rate = np.empty(6), np.empty(6)  # (pelvis x, torso x, ...), heading frame
     for b in range(2):
@@ -205,13 +183,10 @@ def posture_moments(
 def pelvis_couple_torques(
     sole_jacobian: np.ndarray, leg_v: np.ndarray, base_rotation: np.ndarray, moment: np.ndarray
 ) -> np.ndarray:
-    """A leg's torques that put the world moment `moment` on the pelvis, its sole fixed.
-
-    With the sole fixed, 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole
-    Jacobian), so by virtual work the leg torques that apply the generalized base force
-    W_b are tau = -J_fl^T J_fb^-T W_b, here W_b = [0, R^T m]. J_fb, the sole's motion
-    under the base's, is invertible in any posture; J_fl is not inverted, so a stretched
-    leg is no singularity.
+    """A leg's torques that put the world moment `moment` on the pelvis, its sole fixed:
+    with 0 = J_fb V_b + J_fl q'_leg (base and leg columns of the sole Jacobian), by
+    virtual work tau = -J_fl^T J_fb^-T W_b, W_b = [0, R^T m]. J_fb is invertible in any
+    posture; J_fl is not inverted, so a stretched leg is no singularity.
 
     Args:
         sole_jacobian: (6, nv) world-aligned Jacobian of the sole (linear rows first).
@@ -239,11 +214,9 @@ def pelvis_couple_torques(
 
 
 KERNELS = (posture_moments, pelvis_couple_torques)
-"""The compiled kernels of this module."""
-
 CALLEE_FILES = tuple(
     sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
 )
-"""Source files of the kernels elsewhere that `KERNELS` call."""
+"""Source files of the kernels elsewhere that this module's `KERNELS` call."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

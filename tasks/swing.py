@@ -1,14 +1,9 @@
 """Swing-foot geometry: the paper's SWC (Section III-B, eq. 20) and the capture-point law.
 
-With r_P and r_Q the vectors from the CoM to the CoP and to the swing-foot centre, SWC
-requires x_P + x_Q = 0 and y_P + y_Q = 0: the swing foot mirrors the CoP through the CoM,
-so its world target is 2 r_C - r_P (horizontally). Its height is a smooth curve of the
-stride, zero where the step starts and zero again when the stride reaches the design
-value d-bar_xy.
-
-The capture-point law (not in the paper) sends the foot to where the linear inverted
-pendulum's capture point x_C + v / omega will be at the planned touchdown, a little
-beyond it, along a minimum-jerk path in time; see docs/equations.md, "Stepping".
+SWC mirrors the CoP through the CoM, its height a curve of the stride. The capture-point
+law (not in the paper) sends the foot a little beyond where the LIPM's capture point
+x_C + v / omega will be at the planned touchdown, along a minimum-jerk path in time; see
+docs/equations.md, "Stepping".
 """
 
 from __future__ import annotations
@@ -23,7 +18,8 @@ from tasks.balance import GRAVITY
 
 
 def swc_foot_target(com_xy: np.ndarray, cop_xy: np.ndarray) -> np.ndarray:
-    """Horizontal swing-foot target of eq. (20): r_Q = -r_P, i.e. 2 r_C - r_P (world) [m]."""
+    """Horizontal swing-foot target of eq. (20), world [m]: with r_P, r_Q the vectors from the
+    CoM to the CoP and to the swing-foot centre, x_P + x_Q = y_P + y_Q = 0: 2 r_C - r_P."""
     return 2.0 * com_xy - cop_xy
 
 
@@ -33,13 +29,9 @@ def signed_stride(foot_xy: np.ndarray, cop_xy: np.ndarray, heading: np.ndarray) 
 
 
 def swing_height(stride: float, start: float, design_stride: float, apex: float) -> float:
-    """Swing-foot height as a smooth curve of the stride [m].
-
-    h = apex sin^2(pi u), u = (stride - start) / (design_stride - start) clipped to [0, 1]:
-    zero at `start` (the stride when the step began), `apex` half-way, zero again at
-    `design_stride` and beyond, with zero slope at both ends (no jerk at lift-off or
-    touchdown).
-    """
+    """Swing-foot height h = apex sin^2(pi u) [m], u = (stride - start) / (design_stride -
+    start) clipped to [0, 1], `start` the stride when the step began: zero slope at both
+    ends (no jerk at lift-off or touchdown)."""
     span = design_stride - start
     if span <= 0.0:
         return 0.0
@@ -70,21 +62,16 @@ class FootGuard:
     def apply(
         self, target_xy: np.ndarray, stance_xy: np.ndarray, stance_yaw: float, swing_side: float
     ) -> np.ndarray:
-        """Clamp a target: `swing_side` is +1 if the swing foot is the stance foot's left.
-
-        In the stance foot's frame the lateral coordinate of the target is kept at least
-        `min_lateral_gap` on the swing side, so the feet never cross or overlap; then the
-        distance to the stance foot is limited to `max_reach` (`guard_target`).
-        """
-        return guard_target(
-            target_xy, stance_xy, stance_yaw, swing_side, self.min_lateral_gap, self.max_reach
-        )
+        """Clamp a target (`swing_side` +1 if the swing foot is the stance foot's left): in
+        the stance foot's frame at least `min_lateral_gap` on the swing side, so the feet
+        never cross or overlap, then within `max_reach` of the stance foot."""
+        gap, reach = self.min_lateral_gap, self.max_reach
+        return np.array(_guard(*target_xy, *stance_xy, stance_yaw, swing_side, gap, reach))
 
 
 @numba.njit(cache=True)
 def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float, float]:
-    """`guard_target` on scalars: the target (tx, ty) kept at least `min_lateral_gap` on
-    the swing side of the stance foot (sx, sy), heading `yaw`, and within `max_reach`."""
+    """`FootGuard.apply` on scalars, the stance foot at (sx, sy) heading `yaw`."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
     along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
     across = side * min(max(side * across, min_lateral_gap), max_reach)
@@ -93,24 +80,6 @@ def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float
         shortened = math.sqrt(max(max_reach**2 - across**2, 0.0))
         along = 0.0 if along == 0.0 else math.copysign(shortened, along)
     return sx + along * c - across * s, sy + along * s + across * c
-
-
-@numba.njit(cache=True)
-def guard_target(
-    target_xy: np.ndarray,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    min_lateral_gap: float,
-    max_reach: float,
-) -> np.ndarray:
-    """`FootGuard.apply` with the guard's two numbers [m]."""
-    out = np.empty(2)
-    out[0], out[1] = _guard(
-        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
-        min_lateral_gap, max_reach,
-    )  # fmt: skip
-    return out
 
 
 def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> np.ndarray:
@@ -123,15 +92,10 @@ def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, fl
     """`predict_lipm` on scalars: (x, y, vx, vy) after `horizon` with the CoP at (px, py)."""
     c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
     rx, ry = x - px, y - py
-    return (
-        px + rx * c + vx / omega * s,
-        py + ry * c + vy / omega * s,
-        rx * omega * s + vx * c,
-        ry * omega * s + vy * c,
-    )
+    x_t, y_t = px + rx * c + vx / omega * s, py + ry * c + vy / omega * s
+    return x_t, y_t, rx * omega * s + vx * c, ry * omega * s + vy * c
 
 
-@numba.njit(cache=True)
 def predict_lipm(
     com_xy: np.ndarray, com_vel_xy: np.ndarray, cop_xy: np.ndarray, omega: float, horizon: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -139,20 +103,14 @@ def predict_lipm(
 
     x'' = omega^2 (x - p): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t).
     """
-    position, velocity = np.empty(2), np.empty(2)
-    position[0], position[1], velocity[0], velocity[1] = _lipm(
-        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], omega, horizon
-    )
-    return position, velocity
+    x, y, vx, vy = _lipm(*com_xy, *com_vel_xy, *cop_xy, omega, horizon)
+    return np.array([x, y]), np.array([vx, vy])
 
 
 @numba.njit(cache=True)
 def min_jerk(s: float) -> tuple[float, float, float]:
-    """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5 and its first two derivatives.
-
-    s is clipped to [0, 1]. Zero velocity and acceleration at both ends: the foot leaves
-    and lands without a horizontal velocity step (no slip at touchdown).
-    """
+    """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5, s clipped to [0, 1], and its
+    first two derivatives: at rest at both ends (no slip at touchdown)."""
     u = min(max(s, 0.0), 1.0)
     inside = 0.0 < s < 1.0
     return (
@@ -166,13 +124,9 @@ def min_jerk(s: float) -> tuple[float, float, float]:
 def swing_height_in_time(
     elapsed: float, duration: float, apex: float, depth: float = 0.0
 ) -> tuple[float, float, float]:
-    """Height of a timed swing, with its rate and acceleration.
-
-    Rises as apex sin^2(pi t / T) to `apex` at half time (zero slope at lift-off), then
-    comes down along a minimum-jerk blend to `depth` below the floor at t = T. Aiming
-    below the floor makes the foot meet it before T with a downward velocity, so the
-    touchdown happens on time despite the tracking lag, instead of creeping in.
-    """
+    """Height of a timed swing [m], with its rate and acceleration: apex sin^2(pi t / T) up
+    to half time, then a minimum-jerk blend down to `depth` below the floor at t = T, so
+    that the foot meets the floor on time despite the tracking lag."""
     if elapsed <= 0.0:
         return 0.0, 0.0, 0.0
     half = 0.5 * duration
@@ -191,13 +145,9 @@ def swing_height_in_time(
 
 @dataclass(frozen=True)
 class CrossoverRule:
-    """Where a swing foot may go when its target lies across the stance foot.
-
-    For a sideways push the trigger (III-C) lifts the foot on the far side from the push,
-    so the capture point lies beyond the stance foot: the swing foot must cross. It does so
-    in front of the stance foot (hip flexion has a large range, extension only 45 deg): the
-    target is moved at least `clearance` ahead of the stance foot, along its axis, and the
-    path first moves forward and only then sideways (`lateral_delay`).
+    """Where a swing foot may go when its target lies across the stance foot (after a
+    sideways push the far foot must step beyond the stance foot): in front of it (hip
+    flexion has a large range, extension only 45 deg), forward first, then sideways.
 
     Attributes:
         clearance: least distance along the stance foot's axis between the sole centres
@@ -227,22 +177,20 @@ def place_foot(
 ) -> tuple[np.ndarray, bool]:
     """Guard a touchdown target; returns (target, crosses).
 
-    A target on the swing foot's own side keeps at least the guard's lateral gap. A target
-    across the stance foot is clamped to the own side when `crossover` is None (as
-    `FootGuard.apply`) or when it lies more than `crossover.clearance` behind the stance foot
-    (a crossing behind the stance leg needs more hip extension than the leg has);
-    otherwise it is kept and moved `crossover.clearance` ahead of the stance foot if it is
-    not that far ahead already. Then the reach limit applies (`guarded_touchdown`).
+    A target on the own side keeps the guard's lateral gap; one across the stance foot is
+    clamped to the own side (as `FootGuard.apply`) without a `crossover` rule or when it
+    lies more than `crossover.clearance` behind the stance foot, else kept, at least
+    `crossover.clearance` ahead of it. Then the reach limit applies.
     """
-    return guarded_touchdown(
-        target_xy, stance_xy, stance_yaw, swing_side, *guard_numbers(guard, crossover)
-    )
+    numbers = guard_numbers(guard, crossover)
+    x, y, crosses = _guarded(*target_xy, *stance_xy, stance_yaw, swing_side, *numbers)
+    return np.array([x, y]), crosses
 
 
 def guard_numbers(
     guard: FootGuard, crossover: CrossoverRule | None
 ) -> tuple[float, float, bool, float]:
-    """The guard and the crossover rule as `guarded_touchdown` takes them: min_lateral_gap,
+    """The guard and the crossover rule as the kernels take them: min_lateral_gap,
     max_reach [m], may_cross, clearance [m] (0 when it may not cross)."""
     return (
         guard.min_lateral_gap,
@@ -254,7 +202,7 @@ def guard_numbers(
 
 @numba.njit(cache=True)
 def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
-    """`guarded_touchdown` on scalars: (x, y, crosses)."""
+    """`place_foot` on scalars: (x, y, crosses)."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
     along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
     crosses = side * across < min_lateral_gap
@@ -273,32 +221,14 @@ def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, c
 
 
 @numba.njit(cache=True)
-def guarded_touchdown(
-    target_xy: np.ndarray,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    min_lateral_gap: float,
-    max_reach: float,
-    may_cross: bool,
-    clearance: float,
-) -> tuple[np.ndarray, bool]:
-    """`place_foot` with the guard's numbers and the crossover rule's clearance (used
-    only if `may_cross`) [m]."""
-    out = np.empty(2)
-    out[0], out[1], crosses = _guarded(
-        target_xy[0], target_xy[1], stance_xy[0], stance_xy[1], stance_yaw, swing_side,
-        min_lateral_gap, max_reach, may_cross, clearance,
-    )  # fmt: skip
-    return out, crosses
-
-
-@numba.njit(cache=True)
 def _landing(
     x, y, vx, vy, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
     min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
-    """`landing_point` on scalars: (x, y, crosses)."""
+    """Capture-point landing (x, y, crosses) for the CoM state (x, y, vx, vy) at touchdown:
+    the capture point plus `landing_margin` along the CoM velocity (in full from 0.1 m/s;
+    along it, not per axis: docs/equations.md), at most `max_step_from_com` from the CoM,
+    then `_guarded`."""
     speed = max(math.hypot(vx, vy), 0.1)
     tx = x + vx / omega + landing_margin * vx / speed
     ty = y + vy / omega + landing_margin * vy / speed
@@ -307,38 +237,6 @@ def _landing(
         tx = x + (tx - x) * (max_step_from_com / distance)
         ty = y + (ty - y) * (max_step_from_com / distance)
     return _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
-
-
-@numba.njit(cache=True)
-def landing_point(
-    com_xy: np.ndarray,
-    com_vel_xy: np.ndarray,
-    omega: float,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    landing_margin: float,
-    max_step_from_com: float,
-    min_lateral_gap: float,
-    max_reach: float,
-    may_cross: bool,
-    clearance: float,
-) -> tuple[np.ndarray, bool]:
-    """Capture-point landing for a CoM state at touchdown (world); whether it crosses.
-
-    The capture point, plus `landing_margin` along the CoM velocity (the full margin from
-    0.1 m/s on), so that the new foot's CoP range extends past it; along the velocity, not
-    per axis: per axis, a 0.05 m/s drift across a sideways push moved the foot half the
-    margin front or back, and the CoM then rested on the wide new hull's edge. Then at
-    most `max_step_from_com` from the CoM, and guarded (`guarded_touchdown`).
-    """
-    out = np.empty(2)
-    out[0], out[1], crosses = _landing(
-        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], omega, stance_xy[0], stance_xy[1],
-        stance_yaw, swing_side, landing_margin, max_step_from_com, min_lateral_gap, max_reach,
-        may_cross, clearance,
-    )  # fmt: skip
-    return out, crosses
 
 
 @numba.njit(cache=True)
@@ -351,13 +249,10 @@ def min_jerk_path(
     crossing: bool,
     lateral_delay: float,
 ) -> np.ndarray:
-    """Horizontal reference from `start` to `target` by a minimum-jerk phase in time:
-    (3, 2) rows position, velocity, acceleration (world) [m], [m/s], [m/s^2].
-
-    Starts and ends at rest. A `crossing` foot moves forward first and sideways later
-    (its lateral blend starts at `lateral_delay` of the swing), so it passes ahead of
-    the stance foot; the axes are the stance foot's.
-    """
+    """Horizontal reference from `start` to `target` by a minimum-jerk phase in time, at
+    rest at both ends: (3, 2) rows position, velocity, acceleration (world) [m], [m/s],
+    [m/s^2]. A `crossing` foot moves along the stance foot's axis first, its lateral blend
+    starting at `lateral_delay` of the swing, so that it passes ahead of the stance foot."""
     phase = elapsed / duration
     dx, dy = target[0] - start[0], target[1] - start[1]
     out = np.empty((3, 2))
@@ -376,9 +271,8 @@ def min_jerk_path(
         sigma = min_jerk(phase)
         for n in range(3):
             out[n, 0], out[n, 1] = sigma[n] * dx, sigma[n] * dy
-    out[0, 0] += start[0]
-    out[0, 1] += start[1]
     for i in range(2):
+        out[0, i] += start[i]
         out[1, i] /= duration
         out[2, i] /= duration**2
     return out
@@ -415,10 +309,9 @@ def touchdown_point(
     may_cross: bool,
     clearance: float,
 ) -> tuple[np.ndarray, bool]:
-    """The capture-point law's touchdown target (world) and whether it crosses: the LIPM
-    (omega = sqrt(g / z), z the CoM height above the stance sole, at least 1 mm) with the
-    CoP held at `cop_xy` for the `remaining` swing time [s] (`predict_lipm`), then
-    `landing_point` for that CoM state (`capture_point_swing`)."""
+    """The capture-point law's touchdown target (world) and whether it crosses: `_landing`
+    for the LIPM state (omega = sqrt(g / z), z the CoM height above the stance sole, at
+    least 1 mm) after the `remaining` swing time [s] with the CoP held at `cop_xy`."""
     out = np.empty(2)
     out[0], out[1], crosses = _touchdown(
         com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], com_height,
@@ -452,26 +345,23 @@ def capture_point_swing(
     may_cross: bool,
     clearance: float,
 ) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """One tick of the capture-point law's swing reference (world), its state apart
-    (`SteppingController._capture_point_reference` keeps that).
+    """One tick of the capture-point law's swing reference (world), the step's state kept
+    by `SteppingController._capture_point_reference`.
 
     While the target is planned (`planned` empty) it is `touchdown_point` for the rest of
-    the swing; the reference blends from the lift-off point to it by a minimum-jerk
-    phase (`min_jerk_path`, a crossing foot forward first) at the height of
-    `swing_height_in_time`; after `swing_time` the foot is held over the target and
-    pressed down at `descent_speed`, `sinking` [s] after its descent began.
+    the swing, reached along `min_jerk_path` at the height of `swing_height_in_time`; after
+    `swing_time` the foot is held over the target and pressed down at `descent_speed`.
 
     Args:
         com_xy .. stance_yaw: the tick's `SwingState` (the stance frame's yaw).
-        elapsed: time since the trigger [s].
+        elapsed, sinking: time since the trigger, and since the descent began (or 0) [s].
         planned: the target frozen at the end of the planned swing, or (0,) before.
         lift_off_xy, ground_z: where the foot left the floor [m].
-        swing_side: +1 when the swing foot is the stance foot's left, else -1.
-        crosses: whether the step crossed the stance foot so far.
-        lateral_delay: the crossover rule's (0 without one).
-        sinking: time since the descent began [s] (0 before).
+        swing_side, crosses: +1 for a swing foot on the stance foot's left, else -1;
+            whether the step crossed the stance foot so far.
         swing_law: (swing_time [s], apex, landing_depth [m], descent_speed [m/s]).
-        landing_margin .. clearance: `touchdown_point`'s, the last four `guard_numbers`.
+        lateral_delay, landing_margin .. clearance: the crossover rule's (0 without one),
+            `touchdown_point`'s.
 
     Returns:
         The target (2,), whether the step crosses, the reference's position, velocity,

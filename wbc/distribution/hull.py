@@ -1,9 +1,9 @@
 """Convex hull of a few contact points, compiled: the vertices of the support polygon.
 
-The controller's support polygon and CoP regions (tasks/), the QP's CoP rows
-(blocks/cop.py), the polygons of polygon.py and the run's audit all take their hulls from
-`hull_vertices`: a biped's 4 to 16 contact points in about a microsecond. Loops only (no
-array slice assignment or np.roll, whose numba overloads cost seconds to compile).
+The controller (tasks/), the QP's CoP rows (blocks/cop.py), polygon.py and the run's audit
+all take their hulls from `hull_vertices`: a biped's 4 to 16 contact points in about a
+microsecond. Loops only (numba's overloads of slice assignment and np.roll cost seconds
+to compile).
 """
 
 from __future__ import annotations
@@ -26,23 +26,20 @@ def _before(xy: np.ndarray, i: int, j: int) -> bool:
 @numba.njit(cache=True)
 def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
     """Twice the signed area of the triangle (o, a, b) [m^2], > 0 for a left turn at a."""
-    return (xy[a, 0] - xy[o, 0]) * (xy[b, 1] - xy[o, 1]) - (xy[a, 1] - xy[o, 1]) * (
-        xy[b, 0] - xy[o, 0]
-    )
+    ax, ay = xy[a, 0] - xy[o, 0], xy[a, 1] - xy[o, 1]
+    return ax * (xy[b, 1] - xy[o, 1]) - ay * (xy[b, 0] - xy[o, 0])
 
 
 @numba.njit(cache=True)
 def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
-    Andrew's monotone chain with exact turn tests, then the vertices whose turn is
-    within the tolerance (collinear points, near-duplicates) are dropped, flattest
-    first, and the vertices start from the lowest (x, y). Testing the turns with a
-    tolerance inside the chain instead can drop a true corner: with x coordinates within
-    the tolerance of each other, sorting by x no longer orders the points along a nearly
-    vertical edge. Points within the tolerance of an earlier one in (x, y) order are
-    dropped first. A hull of fewer than 3 vertices is the segment between the two points
-    farthest apart, lowest (x, y) first, or a single point.
+    Points within the tolerance of an earlier one in (x, y) order are dropped; Andrew's
+    monotone chain with exact turn tests, then the vertices that turn within the
+    tolerance dropped, flattest first (a tolerance inside the chain can drop a true
+    corner: sorting by x does not order points along a nearly vertical edge); the vertices
+    start from the lowest (x, y). A hull of fewer than 3 vertices is the segment between
+    the two points farthest apart, lowest (x, y) first, or a single point.
 
     Args:
         xy: (n, 2) points [m], any layout.
@@ -66,9 +63,8 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     count = 1
     for i in order[1:]:
         last = uniq[count - 1]
-        if abs(xy[i, 0] - xy[last, 0]) > HULL_TOLERANCE or (
-            abs(xy[i, 1] - xy[last, 1]) > HULL_TOLERANCE
-        ):
+        dx, dy = abs(xy[i, 0] - xy[last, 0]), abs(xy[i, 1] - xy[last, 1])
+        if dx > HULL_TOLERANCE or dy > HULL_TOLERANCE:
             uniq[count] = i
             count += 1
     uniq = uniq[:count]
@@ -106,11 +102,8 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
 
 @numba.njit(cache=True)
 def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarray) -> int:
-    """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance.
-
-    Returns the number of vertices left; when some were dropped, hull[:m] starts again
-    from the lowest (x, y).
-    """
+    """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance; the
+    number left, hull[:m] starting again from the lowest (x, y) if some were dropped."""
     turns = np.empty(m)
     low_y, high_y = np.inf, -np.inf
     for i in range(m):
@@ -164,10 +157,8 @@ def _segment(xy: np.ndarray, uniq: np.ndarray, hull: np.ndarray) -> int:
     """Into hull: the two points of `uniq` farthest apart, lowest (x, y) first, or one."""
     end = _farthest(xy, uniq, uniq[0])
     start = _farthest(xy, uniq, end)
-    if (
-        abs(xy[start, 0] - xy[end, 0]) <= HULL_TOLERANCE
-        and abs(xy[start, 1] - xy[end, 1]) <= HULL_TOLERANCE
-    ):
+    dx, dy = abs(xy[start, 0] - xy[end, 0]), abs(xy[start, 1] - xy[end, 1])
+    if dx <= HULL_TOLERANCE and dy <= HULL_TOLERANCE:
         hull[0] = uniq[0]
         return 1
     if _before(xy, end, start):

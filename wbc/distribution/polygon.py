@@ -47,17 +47,12 @@ class Polygon(NamedTuple):
         return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
     def edge_excess(self, p: np.ndarray) -> np.ndarray | float:
-        """max_i (n_i . p - b_i): how far p lies beyond the worst half-plane [m].
+        """max_i (n_i . p - b_i): how far p, (2,) or (n, 2) [m], lies beyond the worst
+        half-plane [m], a float for one point, else (n,).
 
         Negative inside, where its magnitude is the exact distance to the boundary;
         positive outside, where it is at most the Euclidean distance to the polygon
         (equal unless the nearest boundary point is a vertex).
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            float for one point, (n,) otherwise.
         """
         p = np.asarray(p, dtype=float)
         if p.shape == (2,):  # the control loop's case, compiled
@@ -66,18 +61,9 @@ class Polygon(NamedTuple):
         return float(excess) if p.ndim == 1 else excess
 
     def contains(self, p: np.ndarray, margin: float = 0.0, tol: float = 1e-12) -> bool | np.ndarray:
-        """Whether p lies inside the polygon shrunk by `margin` [m], within `tol` [m].
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            bool for one point, (n,) bool array otherwise.
-        """
-        excess = self.edge_excess(p)
-        if isinstance(excess, float):
-            return excess <= tol - margin
-        return np.asarray(excess) <= tol - margin
+        """Whether p, (2,) or (n, 2) [m], lies inside the polygon shrunk by `margin` [m],
+        within `tol` [m]: a bool for one point, else (n,) bools."""
+        return self.edge_excess(p) <= tol - margin
 
     def inradius_at(self, p: np.ndarray) -> float:
         """Distance from an inside point p (2,) to the boundary [m]; negative outside."""
@@ -123,16 +109,9 @@ class Polygon(NamedTuple):
         return support_polygon(poly)
 
     def project(self, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        """Nearest point to p inside the polygon shrunk by `margin` [m].
-
-        Used to clip a desired CoP to the support region (Section III-A). One point
-        already inside is returned as it is (the same float array, not a copy).
-
-        Args:
-            p: (2,) or (n, 2) points [m].
-
-        Returns:
-            Same shape as p [m].
+        """Nearest point to p, (2,) or (n, 2) [m], inside the polygon shrunk by `margin`
+        [m], of p's shape (Section III-A's clip of the desired CoP). One point already
+        inside is returned as it is (the same float array, not a copy).
 
         Raises:
             ValueError: if the shrunk polygon is empty (see :meth:`shrink`).
@@ -220,38 +199,46 @@ def project_one(
     m = ring.shape[0]
     if m == 0:
         return False, x, y
-    # p is outside: its nearest point is on the boundary.
+    bx, by = nearest_on_ring(ring, m, x, y)  # p is outside: the nearest point of the boundary
+    return True, bx, by
+
+
+@numba.njit(cache=True)
+def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
+    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
+    nearest (x, y) [m]."""
+    if m == 1:
+        return ring[0, 0], ring[0, 1]
     best, bx, by = np.inf, x, y
-    for i in range(m):
+    for i in range(m if m > 2 else 1):
         j = (i + 1) % m
         ax, ay = ring[i, 0], ring[i, 1]
         ex, ey = ring[j, 0] - ax, ring[j, 1] - ay
-        t = min(max(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        length2 = ex * ex + ey * ey
+        t = 0.0 if length2 == 0.0 else ((x - ax) * ex + (y - ay) * ey) / length2
+        t = min(max(t, 0.0), 1.0)
         qx, qy = ax + t * ex, ay + t * ey
         gap = (x - qx) ** 2 + (y - qy) ** 2
         if gap < best:
             best, bx, by = gap, qx, qy
-    return True, bx, by
+    return bx, by
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
-    """Indices of the hull vertices, counter-clockwise; see :func:`hull_vertices`.
+    """Indices (m,) into points_xy (n, 2) [m] (n >= 1, extra columns ignored) of the hull
+    vertices, counter-clockwise from the lowest (x, y) (:func:`hull_vertices`);
+    ValueError on a non-finite input."""
+    return _hull(np.asarray(points_xy, dtype=float))[1]
 
-    Args:
-        points_xy: (n, 2) [m], n >= 1; extra columns are ignored.
 
-    Returns:
-        (m,) int indices into points_xy, m <= n, starting from the lowest (x, y) vertex.
-
-    Raises:
-        ValueError: on a non-finite input.
-    """
-    pts = np.asarray(points_xy, dtype=float)
-    hull = np.empty(pts.shape[0], dtype=np.intp)
-    m = hull_vertices(np.ascontiguousarray(pts[:, :2]), hull, np.empty((pts.shape[0], 5)))
+def _hull(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`hull_vertices` of pts[:, :2]: those points, the vertex indices and their table."""
+    xy, n = np.ascontiguousarray(pts[:, :2]), pts.shape[0]
+    hull, table = np.empty(n, dtype=np.intp), np.empty((n, 5))
+    m = hull_vertices(xy, hull, table)
     if m == 0:
         raise ValueError("points_xy must be finite")
-    return hull[:m]
+    return xy, hull[:m], table[:m]
 
 
 def convex_hull(points_xy: np.ndarray) -> np.ndarray:
@@ -261,28 +248,15 @@ def convex_hull(points_xy: np.ndarray) -> np.ndarray:
 
 
 def support_polygon(points_xy: np.ndarray) -> Polygon:
-    """Convex hull of contact points as a :class:`Polygon` (vertices, normals, offsets).
-
-    Args:
-        points_xy: (n, 2) contact point positions [m]; extra columns (z) are ignored.
-
-    Raises:
-        ValueError: on an empty or non-finite input.
-    """
+    """Convex hull of contact points (n, 2) [m] (extra columns, z, ignored) as a
+    :class:`Polygon`; ValueError on an empty or non-finite input."""
     pts = np.asarray(points_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[0] == 0 or pts.shape[1] < 2:
         raise ValueError(f"points_xy must have shape (n >= 1, 2), got {pts.shape}")
-    xy = np.ascontiguousarray(pts[:, :2])
-    n = pts.shape[0]
-    hull = np.empty(n, dtype=np.intp)
-    table = np.empty((n, 5))
-    m = hull_vertices(xy, hull, table)
-    if m == 0:
-        raise ValueError("points_xy must be finite")
-    if m < 3:
-        return _degenerate_polygon(xy[hull[:m]])
-    rows = table[:m]  # one array, three views
-    return Polygon(rows[:, :2], rows[:, 2:4], rows[:, 4])
+    xy, hull, rows = _hull(pts)
+    if hull.shape[0] < 3:
+        return _degenerate_polygon(xy[hull])
+    return Polygon(rows[:, :2], rows[:, 2:4], rows[:, 4])  # one array, three views
 
 
 def _degenerate_polygon(vertices: np.ndarray) -> Polygon:

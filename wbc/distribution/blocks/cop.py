@@ -25,11 +25,9 @@ from wbc.distribution.polygon import support_polygon
 from wbc.distribution.types import cop_of
 
 if TYPE_CHECKING:
-    from wbc import kernel_cache
-from wbc.distribution.blocks.base import ForceQP, Placement, Shape
+    from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
-MARGIN_CAP_FRACTION = 0.5
-"""A margin is at most this fraction of the depth of the polygon's point centroid."""
+MARGIN_CAP_FRACTION = 0.5  # of the depth of the polygon's point centroid
 
 EDGE_REUSE_TOLERANCE = 1e-9
 """Edges are kept while every point stays within this of their inner side [m]."""
@@ -264,9 +262,7 @@ def _excess_ticks(points, forces, member, out, flat):
         out[i] = worst if found else 0.0
 
 
-KERNELS = (_find_edges, _excess_ticks)
-"""The compiled kernels of this module (its fill is compiled into problem.fill)."""
-
+KERNELS = (_find_edges, _excess_ticks)  # its fill is compiled into problem.fill
 CALLEE_FILES = (Path(inspect.getfile(hull_vertices.py_func)).resolve(),)
 """Source files of the kernels elsewhere that `KERNELS` call (hull.py's)."""
 
