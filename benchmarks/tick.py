@@ -46,6 +46,7 @@ from tasks.stepping import Phase
 from wbc.config.scenario import DistributionKind, ScenarioConfig, load_scenario
 from wbc.distribution.qp import available_solvers
 from wbc.distribution.types import DistributionRequest, TorqueMap
+from wbc.model.robot_numbers import RobotSizes
 from wbc.runner.run import RunResult, make_distribution, make_setup, normal_forces, run_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -158,7 +159,9 @@ def replay(scenario: ScenarioConfig, directory: Path, kind: DistributionKind, st
     return parts, alone, requests
 
 
-def distribution_alone(scenario: ScenarioConfig, requests: list[DistributionRequest]) -> dict:
+def distribution_alone(
+    scenario: ScenarioConfig, requests: list[DistributionRequest], sizes: RobotSizes
+) -> dict:
     """Every distribution on the same sequence of requests: whole call, and solver alone."""
     variants = {"closed form": (DistributionKind.CLOSED_FORM, scenario.controller.qp)}
     for solver in available_solvers():
@@ -166,7 +169,7 @@ def distribution_alone(scenario: ScenarioConfig, requests: list[DistributionRequ
         variants[f"QP {solver}"] = (DistributionKind.QP, config)
     results = {}
     for name, (kind, config) in variants.items():
-        distribution = make_distribution(kind, config)
+        distribution = make_distribution(kind, config, sizes)
         call_ns, solve_s, fallbacks = [], [], 0
         for request in requests:
             start = time.perf_counter_ns()
@@ -256,7 +259,8 @@ def main() -> None:
         parts[name] = {part: stats(ns) for part, ns in part_ns.items()}
         alone[name] = {call: stats(ns) for call, ns in alone_ns.items()}
         requests = reqs if kind is DistributionKind.QP else requests
-    distributions = distribution_alone(scenario, requests)
+    sizes = make_setup(scenario, directory, DistributionKind.QP).sizes
+    distributions = distribution_alone(scenario, requests, sizes)
     default = f"QP {scenario.controller.qp.solver}"
     library = {
         "pinocchio": alone["qp"]["pinocchio"]["median"],

@@ -11,7 +11,11 @@ from wbc.cli import EXIT_BAD_INPUT, app
 from wbc.config.presets import Preset
 from wbc.config.scenario import CopLimit, DistributionKind, load_scenario
 from wbc.errors import ConfigError
+from wbc.model.robot_numbers import RobotSizes
 from wbc.runner.run import stepping_settings
+
+CB_SIZES = RobotSizes(2000.0, 150.0, 150.0, 20.0, 0.2, 0.4, 0.8, 10.0)
+"""CB's robot.yaml `sizes`."""
 
 PUSH = """
 duration: 1.0
@@ -38,7 +42,7 @@ def assert_paper(scenario) -> None:
     assert ctrl.stepping.placement == "swc" and ctrl.stepping.trigger == "grf"
     assert ctrl.stepping.crouch == 0.0
     assert ctrl.balance.centroidal_moment is False and not ctrl.posture.enabled
-    settings = stepping_settings(ctrl.stepping, weight=93.0 * 9.81)
+    settings = stepping_settings(ctrl.stepping, 93.0 * 9.81, CB_SIZES)
     assert settings.trunk is None and settings.pelvis is None
     assert not settings.gated
 

@@ -494,16 +494,22 @@ def stance_controller(robot):
     from tasks.controller import DisturbanceRejectionController
     from wbc.config.scenario import ScenarioConfig
     from wbc.distribution.closed_form import ClosedFormDistribution
-    from wbc.runner.run import DistributionKind, controller_settings, stepping_settings
+    from wbc.runner.run import (
+        DistributionKind,
+        controller_settings,
+        robot_sizes,
+        stepping_settings,
+    )
 
     scenario = ScenarioConfig(duration=1.0)
     config = load_robot("cb")
     weight = robot.total_mass * GRAVITY
+    sizes = robot_sizes(config, robot, scenario)
     return DisturbanceRejectionController(
         robot,
         ClosedFormDistribution(),
         controller_settings(scenario, config, robot, DistributionKind.CLOSED_FORM),
-        stepping_settings(scenario.controller.stepping, weight),
+        stepping_settings(scenario.controller.stepping, weight, sizes),
     )
 
 
@@ -541,13 +547,15 @@ def test_gate_and_kept_foot_from_the_capture_point(robot, stance_q, velocity, ke
     assert out.supporting == (robot.foot_names if kept is None else (kept,))
 
 
-def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot):
-    """The QP's default least normal force, summed over a foot's contact points, exceeds the
-    force below which the trigger reads that foot as lifting: a foot kept in support is
-    never left where the trigger (or the rolling pelvis) takes it off the floor."""
+def test_default_f_min_keeps_a_supporting_foot_above_the_lift_threshold(robot, robot_config):
+    """The QP's least normal force for CB (robot.yaml's, the scenario leaving it null),
+    summed over a foot's contact points, exceeds the force below which the trigger reads
+    that foot as lifting: a foot kept in support is never left where the trigger (or the
+    rolling pelvis) takes it off the floor."""
     from wbc.config.scenario import QPConfig, SteppingConfig
 
-    least_per_foot = QPConfig().f_min * np.bincount(robot.point_foot).min()
+    assert QPConfig().f_min is None
+    least_per_foot = robot_config.sizes.f_min * np.bincount(robot.point_foot).min()
     lift_force = SteppingConfig().lift_fraction * robot.total_mass * GRAVITY
     assert least_per_foot > lift_force
 

@@ -67,6 +67,28 @@ class StanceConfig(Frozen):
     com_height: CoMHeight
 
 
+class RobotSizesConfig(Frozen):
+    """Robot-sized numbers of stepping and of the distribution; null derives one from the
+    model (wbc/model/robot_numbers.py, docs/robots.md). A scenario may override each."""
+
+    trunk_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
+    """Single support: the trunk hold's stiffness [N m/rad]."""
+    trunk_kd: Annotated[float, Field(ge=0.0, le=1e4)] | None = None
+    """[N m s/rad]"""
+    pelvis_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
+    """Single support: the pelvis yaw hold's stiffness [N m/rad]."""
+    pelvis_kd: Annotated[float, Field(ge=0.0, le=1e4)] | None = None
+    """[N m s/rad]"""
+    min_lateral_gap: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
+    """Least lateral distance between the sole centres [m]."""
+    max_step_from_com: Annotated[float, Field(gt=0.0, le=2.0)] | None = None
+    """Largest touchdown distance from the predicted CoM [m]."""
+    max_reach: Annotated[float, Field(gt=0.0, le=2.0)] | None = None
+    """Largest distance between the sole centres [m]."""
+    f_min: Annotated[float, Field(ge=0.0, le=500.0)] | None = None
+    """The QP's least normal force per supporting point [N]."""
+
+
 class RobotConfig(Frozen):
     """A robot as the controller sees it (see wbc/robots/cb/robot.yaml)."""
 
@@ -80,6 +102,8 @@ class RobotConfig(Frozen):
     effort_limits: dict[str, Annotated[float, Field(gt=0.0, le=1e4)]]
     """Largest torque of each joint, (0, 1e4] [N m]."""
     nominal_stance: StanceConfig
+    sizes: RobotSizesConfig = RobotSizesConfig()
+    """Robot-sized numbers; what is left out is derived from the model."""
     stance_seed: dict[str, Annotated[float, Field(ge=-math.tau, le=math.tau)]] = Field(
         default_factory=dict
     )

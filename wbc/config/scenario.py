@@ -156,13 +156,13 @@ class SteppingConfig(Frozen):
     touchdown_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.05
     """Touchdown when the swing foot's measured normal force exceeds this x M g (46 N: a
     real contact, not the swing leg's own weight brushing the floor)."""
-    min_lateral_gap: float = Field(0.2, gt=0.0, le=1.0)
-    """Least lateral distance between the sole centres, stance-foot frame [m]: at 0.16 m the
-    0.12 m thick thigh capsules (hips 0.18 m apart) touched in tandem stances; 0.2 m keeps
-    the legs slightly abducted and apart."""
-    max_reach: float = Field(0.8, gt=0.0, le=2.0)
-    """Largest distance between the sole centres [m]: two legs each reaching 0.4 m from the
-    CoM (`max_step_from_com`)."""
+    min_lateral_gap: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
+    """Least lateral distance between the sole centres, stance-foot frame [m]; null: the
+    robot's (robot.yaml `sizes`, else derived: wbc/model/robot_numbers.py). CB: 0.2 m; at
+    0.16 m its 0.12 m thick thigh capsules (hips 0.18 m apart) touched in tandem stances."""
+    max_reach: Annotated[float, Field(gt=0.0, le=2.0)] | None = None
+    """Largest distance between the sole centres [m]; null: the robot's (CB: 0.8 m, two
+    legs each reaching `max_step_from_com`)."""
     kp: float = Field(3000.0, gt=0.0, le=1e6)
     """Plain swing PD only (`swing_frequency: null`): position gain [N/m], ~27 rad/s on the
     ~4 kg effective mass of the foot."""
@@ -189,16 +189,20 @@ class SteppingConfig(Frozen):
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""
-    trunk_kp: float = Field(2000.0, ge=0.0, le=1e5)
-    """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]
-    (0.1 rad of bend takes the 200 N m of the swing hip's reaction)."""
-    trunk_kd: float = Field(150.0, ge=0.0, le=1e4)
-    """[N m s/rad] (damping ratio ~0.75 on the torso's ~5 kg m^2 about its joint)."""
-    pelvis_kp: float = Field(150.0, ge=0.0, le=1e5)
-    """Single support: pelvis yaw PD through the stance leg [N m/rad]; 0 disables. 0.3 rad
-    of yaw -> 45 N m, what the sole's friction holds (mu F_z x 0.05 m)."""
-    pelvis_kd: float = Field(20.0, ge=0.0, le=1e4)
-    """[N m s/rad] (damping ratio ~0.8 on the trunk's ~1 kg m^2 about the vertical)."""
+    trunk_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
+    """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]; 0
+    disables; null: the robot's (CB: 2000, 0.1 rad of bend under the torso pitch joint's
+    200 N m)."""
+    trunk_kd: Annotated[float, Field(ge=0.0, le=1e4)] | None = None
+    """[N m s/rad]; null: the robot's (CB: 150, damping ratio ~0.75 on the torso's ~5 kg m^2
+    about its joint)."""
+    pelvis_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
+    """Single support: pelvis yaw PD through the stance leg [N m/rad]; 0 disables; null: the
+    robot's (CB: 150, 0.3 rad of yaw -> 45 N m, what the sole's friction holds, mu F_z x
+    0.05 m)."""
+    pelvis_kd: Annotated[float, Field(ge=0.0, le=1e4)] | None = None
+    """[N m s/rad]; null: the robot's (CB: 20, damping ratio ~0.8 on the trunk's yaw
+    inertia)."""
     kp_rot: float = Field(200.0, gt=0.0, le=1e5)
     """Plain swing PD only: sole orientation gain [N m/rad] (0.05 rad -> 10 N m, a flat sole
     against the foot's ~0.01 kg m^2)."""
@@ -219,9 +223,9 @@ class SteppingConfig(Frozen):
     landing_margin: float = Field(0.08, ge=0.0, le=0.5)
     """Capture-point law: sole centre this far beyond the predicted capture point, per axis
     along the motion [m] (about the sole's half length: the heel then lies behind it)."""
-    max_step_from_com: float = Field(0.4, gt=0.0, le=2.0)
-    """Largest touchdown distance from the predicted CoM [m]: straight-leg reach from the hip
-    at the crouched CoM height, sqrt(0.72^2 - (0.75 - 0.16)^2) = 0.41 m."""
+    max_step_from_com: Annotated[float, Field(gt=0.0, le=2.0)] | None = None
+    """Largest touchdown distance from the predicted CoM [m]; null: the robot's (CB: 0.4 m,
+    about the straight leg's reach from the hip at the crouched CoM height)."""
     capture_tolerance: float = Field(0.03, ge=0.0, le=0.5)
     """A step is needed once the capture point lies more than this outside the support
     polygon [m]: the CoP tracking error and the torso's share of the momentum."""
@@ -238,7 +242,8 @@ class SteppingConfig(Frozen):
     def _ordered(self) -> SteppingConfig:
         if not self.lift_fraction < self.rearm_fraction:
             raise ValueError("lift_fraction must be below rearm_fraction (hysteresis)")
-        if not self.min_lateral_gap < self.max_reach:
+        gap, reach = self.min_lateral_gap, self.max_reach
+        if gap is not None and reach is not None and not gap < reach:
             raise ValueError("min_lateral_gap must be below max_reach")
         if not self.min_swing_time < self.max_swing_time:
             raise ValueError("min_swing_time must be below max_swing_time")
@@ -257,8 +262,9 @@ class QPConfig(Frozen):
     """'cost': GAF and CoP tracked in the cost (always feasible); 'min_norm': the paper's
     minimum-norm criterion (eq. 14) with tracking as equalities (falls back when
     infeasible)."""
-    f_min: float = Field(10.0, ge=0.0, le=500.0)
-    """Least normal force per supporting point [N]. 10 N: a supporting foot (4 points) keeps
+    f_min: Annotated[float, Field(ge=0.0, le=500.0)] | None = None
+    """Least normal force per supporting point [N]; null: the robot's (robot.yaml `sizes`,
+    else derived, wbc/model/robot_numbers.py). CB: 10 N: a supporting foot (4 points) keeps
     at least 40 N, above the trigger's lift threshold (`stepping.lift_fraction` x M g, 27 N
     for CB), so a foot the controller keeps in support is never left unloaded, where the
     rolling pelvis lifts it without a step (docs/sweep.md); a foot released for a step is

@@ -41,6 +41,7 @@ from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
 from wbc.model.agreement import controller_frames, require_agreement, require_same_structure
 from wbc.model.robot_model import RobotModel, load_pinocchio_model
+from wbc.model.robot_numbers import RobotSizes, derived_sizes
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.plant.mujoco_plant import FootContact, MujocoPlant, Push
 from wbc.runner.audit import audit_log
@@ -75,8 +76,9 @@ class RunResult:
     out_dir: Path | None
 
 
-def make_distribution(kind: DistributionKind, config: QPConfig) -> Distribution:
-    """The closed form (eq. 15) or the QP configured by `config`."""
+def make_distribution(kind: DistributionKind, config: QPConfig, sizes: RobotSizes) -> Distribution:
+    """The closed form (eq. 15) or the QP configured by `config` (its f_min, if null, the
+    robot's `sizes`)."""
     if kind is DistributionKind.CLOSED_FORM:
         return ClosedFormDistribution()
     from wbc.distribution.qp import QPDistribution, available_solvers
@@ -88,7 +90,7 @@ def make_distribution(kind: DistributionKind, config: QPConfig) -> Distribution:
             f"choose one of {', '.join(available_solvers())}"
         )
     constraints = ContactConstraints(
-        f_min=config.f_min,
+        f_min=sizes.f_min if config.f_min is None else config.f_min,
         n_faces=config.friction_faces,
         friction_share=config.friction_share,
         cop_margin=config.cop_margin,
@@ -175,10 +177,37 @@ def posture_settings(
     return PostureSettings(time_constant=time_constant)
 
 
-def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings | None:
-    """Stepping numbers from the scenario; None when stepping is disabled."""
+def robot_sizes(
+    robot_config: RobotConfig, robot: RobotModel, scenario: ScenarioConfig
+) -> RobotSizes:
+    """The robot-sized numbers: robot.yaml's `sizes`, the rest derived from the model at
+    the nominal stance (wbc/model/robot_numbers.py)."""
+    stepping = scenario.controller.stepping
+    q = solve_stance(robot, robot_config.nominal_stance)
+    derived = derived_sizes(robot, q, stepping.crouch, stepping.lift_fraction)
+    stated = robot_config.sizes.model_dump()
+    return RobotSizes(
+        *(v if stated[k] is None else stated[k] for k, v in derived._asdict().items())
+    )
+
+
+def stepping_settings(
+    config: SteppingConfig, weight: float, sizes: RobotSizes
+) -> SteppingSettings | None:
+    """Stepping numbers from the scenario, the robot-sized ones it leaves null from `sizes`;
+    None when stepping is disabled."""
     if not config.enabled:
         return None
+    size = {
+        k: v if getattr(config, k) is None else getattr(config, k)
+        for k, v in sizes._asdict().items()
+        if hasattr(config, k)
+    }
+    if not size["min_lateral_gap"] < size["max_reach"]:
+        raise ConfigError(
+            f"controller.stepping.min_lateral_gap ({size['min_lateral_gap']}) must be below "
+            f"max_reach ({size['max_reach']})"
+        )
     return SteppingSettings(
         trigger=TriggerSettings(
             lift_force=config.lift_fraction * weight,
@@ -187,7 +216,7 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         ),
         design_stride=config.design_stride,
         apex=config.apex,
-        guard=FootGuard(min_lateral_gap=config.min_lateral_gap, max_reach=config.max_reach),
+        guard=FootGuard(min_lateral_gap=size["min_lateral_gap"], max_reach=size["max_reach"]),
         gains=SwingGains(
             kp=config.kp,
             kd=config.kd,
@@ -204,7 +233,7 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         placement=Placement(config.placement),
         swing_time=config.swing_time,
         landing_margin=config.landing_margin,
-        max_step_from_com=config.max_step_from_com,
+        max_step_from_com=size["max_step_from_com"],
         capture_tolerance=config.capture_tolerance,
         crossover=CrossoverRule(
             clearance=config.crossover_clearance,
@@ -217,11 +246,11 @@ def stepping_settings(config: SteppingConfig, weight: float) -> SteppingSettings
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
         gated=config.trigger == "gated",
-        trunk=AttitudeGains(kp=config.trunk_kp, kd=config.trunk_kd)
-        if config.trunk_kp > 0.0
+        trunk=AttitudeGains(kp=size["trunk_kp"], kd=size["trunk_kd"])
+        if size["trunk_kp"] > 0.0
         else None,
-        pelvis=AttitudeGains(kp=config.pelvis_kp, kd=config.pelvis_kd)
-        if config.pelvis_kp > 0.0
+        pelvis=AttitudeGains(kp=size["pelvis_kp"], kd=size["pelvis_kd"])
+        if size["pelvis_kp"] > 0.0
         else None,
     )
 
@@ -239,6 +268,7 @@ class Setup(NamedTuple):
     controller: DisturbanceRejectionController
     plant: MujocoPlant
     q0: np.ndarray
+    sizes: RobotSizes
 
 
 def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind) -> int:
@@ -249,7 +279,7 @@ def warm_up_setup(setup: Setup, scenario: ScenarioConfig, kind: DistributionKind
         setup.controller,
         setup.plant.read_sensors(),
         normal_forces(contact, setup.robot),
-        make_distribution(kind, scenario.controller.qp),
+        make_distribution(kind, scenario.controller.qp, setup.sizes),
     )
 
 
@@ -269,11 +299,12 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
     robot = RobotModel(robot_config, pin_model)
     settings = controller_settings(scenario, robot_config, robot, kind)
     weight = robot.total_mass * GRAVITY
+    sizes = robot_sizes(robot_config, robot, scenario)
     controller = DisturbanceRejectionController(
         robot,
-        make_distribution(kind, scenario.controller.qp),
+        make_distribution(kind, scenario.controller.qp, sizes),
         settings,
-        stepping_settings(scenario.controller.stepping, weight),
+        stepping_settings(scenario.controller.stepping, weight, sizes),
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
@@ -296,7 +327,7 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
         pushes.append(Push(p.body, np.array(p.point), np.array(p.force), p.start, p.duration))
     plant.set_pushes(pushes)
     plant.reset(to_mujoco_qpos(q0))
-    return Setup(robot_config, robot, controller, plant, q0)
+    return Setup(robot_config, robot, controller, plant, q0, sizes)
 
 
 def run_scenario(

@@ -37,6 +37,15 @@ effort_limits:                # [N m], equal to the actuators' ctrlrange
   right_knee: 300.0
   right_ankle_pitch: 200.0
   right_ankle_roll: 150.0
+sizes:                        # robot-sized numbers (derived when left out: docs/robots.md)
+  trunk_kp: 2000.0            # [N m/rad] single support: torso joints held (derived 2000)
+  trunk_kd: 150.0             # [N m s/rad] (derived 151.6)
+  pelvis_kp: 150.0            # [N m/rad] single support: pelvis yaw hold (derived 152.1)
+  pelvis_kd: 20.0             # [N m s/rad] (derived 22.8)
+  min_lateral_gap: 0.2        # [m] least lateral distance of the soles (derived 0.198)
+  max_step_from_com: 0.4      # [m] touchdown from the predicted CoM (derived 0.448)
+  max_reach: 0.8              # [m] largest distance of the soles (derived 0.896)
+  f_min: 10.0                 # [N] QP's least normal force per point (derived 10.26)
 nominal_stance:
   left_foot: [0.0, 0.09, 0.0]   # sole centre x, y [m], yaw [deg], world
   right_foot: [0.0, -0.09, 0.0]
