@@ -1,12 +1,10 @@
 """The disturbance-rejection controller of Fig. 1: balancing, stepping and the trigger.
 
-One tick, the same for every phase: sensors -> pinocchio's pass -> every contact point
-and J_S, the support of the current phase and the step gate (tasks/tick.py: `support`)
--> the decisions in Python (step gate, trigger, touchdown: III-C; the phase machine of
-tasks/stepping.py), which pick the tick's support layout (tasks/support.py) -> balance
-law (17)-(19), torso attitude PD, swing leg PD and holds (III-A, III-B), eq. (16)'s map
-with the damping of (10) (`balance`, `posture`) -> distribution, eq. (15) or the QP ->
-torques (16).
+One tick, the same for every phase (docs/equations.md, "One tick"): pinocchio's pass, the
+support and the step gate (tasks/tick.py), the decisions in Python (III-C; the phase
+machine of tasks/stepping.py) that pick the tick's support layout (tasks/support.py), the
+balance law (17)-(19) and the superimposed torques (III-A, III-B), the distribution
+(eq. 15 or the QP), the torques (16).
 """
 
 from __future__ import annotations
@@ -39,32 +37,26 @@ class Distribution(Protocol):
 
 
 class ControlOutput(NamedTuple):
-    """Everything one tick decided, for the plant and the log.
+    """Everything one tick decided, for the plant and the log (world frame unless said).
+    Its arrays are the controller's buffers, rewritten by the next `step`: copy what you keep.
 
     Attributes:
-        tau: (n_a,) torques sent to the actuators, within the effort limits [N m].
-        tau_commanded: (n_a,) what the controller asks: eq. (16) with the trunk hold, within
-            the effort limits by construction (`tasks.tick.torques`), so equal to `tau`;
+        tau, tau_commanded: (n_a,) the torques sent and those asked, eq. (16) with the trunk
+            hold: equal, within the effort limits by construction (`tasks.tick.torques`);
             the audit and the survival metrics check it [N m].
-        com_world, com_vel: (3,) CoM and its velocity, world [m], [m/s].
-        com_des_world: (3,) balance target, world [m].
-        supporting: the feet the distribution used.
-        support_centre: (3,) their centre, the origin of the support frame, world [m].
-        balance: the balance command (support frame).
-        distribution: the forces of eq. (15) or the QP.
-        request: what the distribution was asked (support frame), eq. (16)'s map inside.
-        phase: the stepping phase.
-        swing_target: the swing foot's target this tick, if one swings.
-        points: (K, 3) every foot's contact points, world [m].
-        soles: (F, 3) every sole centre, world [m].
-        angular_momentum: (3,) the centroidal angular momentum k about the CoM, world
-            [N m s], as the centroidal moment reads it; NaN when that is off.
-        moment_des: (3,) the centroidal moment asked of the ground (tasks/centroidal.py),
-            world [N m]; zero when it is off or gives way.
+        com_world, com_vel, com_des_world: (3,) the CoM, its velocity and the balance
+            target [m], [m/s].
+        supporting, support_centre: the feet the distribution used and (3,) their centre,
+            the origin of the support frame [m].
+        balance, distribution, request: the balance command (support frame), the forces of
+            eq. (15) or the QP, what the distribution was asked (eq. (16)'s map inside).
+        phase, swing_target: the stepping phase; the swing foot's target, if one swings.
+        points, soles: (K, 3) every foot's contact points, (F, 3) every sole centre [m].
+        angular_momentum: (3,) the centroidal angular momentum k about the CoM [N m s], as
+            the centroidal moment reads it; NaN when that is off.
+        moment_des: (3,) the centroidal moment asked of the ground (tasks/centroidal.py)
+            [N m]; zero when it is off or gives way.
         distribution_call_s: wall time of the distribution call [s] (timing only).
-
-    Its arrays are the controller's buffers, rewritten by the next `step`: copy what you
-    keep.
     """
 
     tau: np.ndarray
@@ -91,14 +83,9 @@ STAGES = ("sense", "support", "decisions", "command", "distribution", "torques")
 
 
 class DisturbanceRejectionController:
-    """Balancing always on (III-A); stepping (III-B) when the trigger (III-C) fires.
-
-    Args:
-        robot: the controller's model.
-        distribution: closed form (eq. 15) or the QP.
-        settings: balance numbers.
-        stepping: stepping numbers, or None for balancing alone.
-    """
+    """Balancing always on (III-A); stepping (III-B) when the trigger (III-C) fires. Takes
+    the `robot`'s model, the `distribution` (eq. 15 or the QP), the balance `settings` and
+    the `stepping` ones (None: balancing alone)."""
 
     def __init__(
         self,
@@ -112,9 +99,7 @@ class DisturbanceRejectionController:
         self.robot = robot
         self.distribution = distribution
         self.settings = settings
-        self.stepping = (
-            SteppingController(robot.foot_names, stepping) if stepping is not None else None
-        )
+        self.stepping = None if stepping is None else SteppingController(robot.foot_names, stepping)
         self.layouts = support_layouts(robot, stepping is not None)
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
         self._inertia_shaped = stepping is not None and stepping.gains.frequency is not None
@@ -123,11 +108,12 @@ class DisturbanceRejectionController:
         self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
-        self._angular_momentum, self._moment_des = b["angular_momentum"], b["moment_des"]
+        self._centre, self._yaw = b["support_centre"], b["yaw"]
         if settings.centroidal is None:
-            self._angular_momentum[:] = np.nan  # not computed: the log says so
-        self._torques = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
-        self._support_centre, self._points = b["support_centre"], b["points"]
+            b["angular_momentum"][:] = np.nan  # not computed: the log says so
+        # ControlOutput's first five and last four fields, the tick's buffers
+        self._head = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
+        self._tail = (b["points"], b["soles"], b["angular_momentum"], b["moment_des"])
         self._has_cop = False  # no desired CoP yet: the phase machine takes the CoM's
         by_phase = {layout.phase: layout for layout in self.layouts if layout.swing >= 0}
         self._phase_layout = {Phase.DOUBLE_SUPPORT: self.layouts[0], **by_phase}
@@ -194,49 +180,30 @@ class DisturbanceRejectionController:
         view = views[s]
         call_start = time.perf_counter()
         distribution = self.distribution.solve(view.request)
-        distribution_call_s = time.perf_counter() - call_start
+        call_s = time.perf_counter() - call_start
         if clock is not None:
             clock.append(time.perf_counter_ns())
         torques(ctx, s, distribution.forces)
         self._has_cop = True
-        tau, tau_commanded, com, com_vel, com_des = self._torques
-        output = ControlOutput(
-            tau,
-            tau_commanded,
-            com,
-            com_vel,
-            com_des,
-            layout.supporting,
-            self._support_centre,
-            view.balance[limited],
-            distribution,
-            view.request,
-            layout.phase,
-            target,
-            self._points,
-            self._soles,
-            self._angular_momentum,
-            self._moment_des,
-            distribution_call_s,
-        )
+        head = (*self._head, layout.supporting, self._centre, view.balance[limited], distribution)
+        output = ControlOutput(*head, view.request, layout.phase, target, *self._tail, call_s)
         if clock is not None:
             clock.append(time.perf_counter_ns())
         return output
 
     def _decide(self, now: float, normal: dict[str, float], excess: float) -> SupportLayout:
-        """The step gate and the phase machine (III-C) on this tick's support; the layout
-        the rest of the tick uses.
-
-        Args:
-            excess: the capture point's distance from the current support's CoP region [m].
-        """
+        """The step gate and the phase machine (III-C) on this tick's support, `excess` the
+        capture point's distance from its CoP region [m]; the layout the rest of the tick
+        uses."""
         stepping = self.stepping
         assert stepping is not None
         cop = self._last_cop if self._has_cop else self._com_xy
-        keep = released = None
-        if stepping.settings.gated:
+        gated, keep, released = stepping.settings.gated, None, None
+        if gated:
             keep = stepping.foot_to_keep(excess, self._step_choice)
             released = None if keep is None else next(f for f in stepping.supporting if f != keep)
+        needed = keep is not None or not gated  # ungated: the paper's trigger (III-C)
+        captured = None if gated else excess <= stepping.settings.capture_tolerance
         stepping.update_phase(
             now,
             normal,
@@ -244,12 +211,9 @@ class DisturbanceRejectionController:
             self._com_xy,
             self._com_vel_xy,
             cop,
-            # Ungated, the paper's trigger (III-C): any unloaded foot steps.
-            step_needed=keep is not None or not stepping.settings.gated,
+            step_needed=needed,
             released=released,
-            captured=None
-            if stepping.settings.gated
-            else excess <= stepping.settings.capture_tolerance,
+            captured=captured,
         )
         if keep is not None and stepping.phase is Phase.DOUBLE_SUPPORT:
             # A step is needed: the far foot is released from the distribution (zero
@@ -264,9 +228,7 @@ class DisturbanceRejectionController:
         (support frame), as `SteppingController.foot_to_keep` asks for them."""
         stepping, layout = self.stepping, self.layouts[0]
         assert stepping is not None
-        local = self._tick.views[0].request.contact_points
-        centre = self._tick.buffers["support_centre"]
-        yaw = self._tick.buffers["yaw"]
+        local, centre, yaw = self._tick.views[0].request.contact_points, self._centre, self._yaw
         height = float(self._com_local[2]) - float(local[:, 2].mean())
         omega = math.sqrt(GRAVITY / max(height, MIN_COM_HEIGHT))
         points = tuple(np.ascontiguousarray(local[layout.foot_of_point == n, :2]) for n in range(2))
@@ -285,18 +247,10 @@ class DisturbanceRejectionController:
     def _swing_target(self, layout: SupportLayout, now: float) -> SwingTarget:
         """The swing foot's target by the placement law (tasks/stepping.py), from this
         tick's CoM, desired CoP and stance sole."""
-        stepping = self.stepping
+        stepping, soles, stance = self.stepping, self._soles, layout.stance
         assert stepping is not None
-        soles, centre = self._soles, self._tick.buffers["support_centre"]
-        return stepping.swing_target(
-            SwingState(
-                now,
-                self._com_xy,
-                self._com_vel_xy,
-                self._last_cop,
-                soles[layout.stance, :2],
-                float(self._tick.buffers["yaw"][layout.stance]),
-                float(self._com[2] - centre[2]),
-            ),
-            soles[layout.swing, :2],
+        yaw, height = float(self._yaw[stance]), float(self._com[2] - self._centre[2])
+        state = SwingState(
+            now, self._com_xy, self._com_vel_xy, self._last_cop, soles[stance, :2], yaw, height
         )
+        return stepping.swing_target(state, soles[layout.swing, :2])
