@@ -1,28 +1,11 @@
 """The controller tick's numbers, compiled: one implementation for every phase.
 
-A tick (tasks/controller.py) is a few compiled calls on one context, `TickContext`,
-around what stays Python (pinocchio's pass, the decisions, the distribution):
-
-1. `support(ctx, s, kinematics=True)`: from pinocchio's pass every contact point r_Sj and
-   its rows of J_S = d(r_Sj - r_C)/dv (eq. 16), the soles, the CoM velocity; then the
-   support of layout s: its centre (the origin of Sigma_W, III-A), the points and the CoM
-   relative to it, the support polygon, and how far the LIPM capture point lies from the
-   CoP region (the step gate). Called again with kinematics=False when the decisions
-   change the support within the tick.
-2. `balance(ctx, s, ...)`: eqs. (17)-(19) with the CoP limited to its region; then
-   `posture(ctx, s)`: the torso attitude PD (III-A), the posture objective when
-   every foot supports (tasks/posture.py), the swing leg's PD with its gravity and the
-   pelvis and trunk holds (III-B) when layout s has a swing foot, and
-   eq. (16)'s map -J_S^T (the swing leg's columns zeroed) with its bias and the damping
-   of eq. (10). In single support the swing target, computed between the two, needs
-   the desired CoP of the first.
-3. `torques(ctx, s, forces)`: eq. (16) for the distribution's forces, the trunk hold
-   added, within the effort limits by construction (`torques`).
-
-What differs between the phases is the layout's data (tasks/support.py), not the code.
-The context holds views of pinocchio's Data (joint placements, data.J, data.Jcom, data.com
-and the dynamics Data's M and g) and buffers the kernels write in place: `Tick`'s arrays
-hold the last tick until the next one rewrites them.
+A tick (tasks/controller.py; docs/equations.md, "One tick") is a few compiled calls on one
+context, `TickContext`, around what stays Python (pinocchio's pass, the decisions, the
+distribution): `support`, `balance`, `posture` (in single support the swing target, computed
+between the two, needs the desired CoP of the first), `torques`. What differs between the
+phases is the layout's data (tasks/support.py), not the code. `Tick`'s arrays hold the last
+tick until the next one rewrites them.
 """
 
 from __future__ import annotations
@@ -77,56 +60,37 @@ class TickContextType(ContextType):
 
 
 class TickContext(KernelContext):
-    """Everything the tick kernels read and write, bound once (wbc/kernel_context.py).
+    """Everything the tick kernels read and write, bound once (wbc/kernel_context.py): the
+    `FIELDS`, from the sources `Tick.__init__` names (K contact points, F feet, L layouts,
+    n_a actuated joints):
 
-    Fields, by group (K contact points, F feet, L layouts, n_a actuated joints):
-
-    - pinocchio: `joint_rotations`, `joint_translations` (live views of data.oMi of the
-      feet's joints, the torso's and the base's parent joints), `placements` (their 4 x 4
-      scratch), `joint_jacobian` (data.J), `com_jacobian` (data.Jcom), `com_world`
-      (data.com[0]), `mass_matrix`, `gravity` (the dynamics Data's M, upper triangle,
-      and g, written by the controller in single support).
-    - robot: `actuated_v`; the feet as `place_feet_into` takes them (`chain`, `offsets`,
-      `point_foot`, `sole_offsets`, `sole_axes`) and `sole_rotations` (F, 3, 3) in their
-      joints; `torso_in_joint`, `torso_chain`, `torso_v`, `torso_rows`; `base_in_joint`;
-      `leg_v`, `leg_rows` (per foot); `damping`, `effort_limit` (n_a,).
-    - gains: `balance_kp`, `balance_kd` (3,) [N/m], [N s/m], `mass` [kg]; `attitude`
-      (kp, kd); `closed_form_region`,
-      `cop_margin` [m]; `swing` (inertia-shaped flag, frequency, damping ratio, max mass,
-      kp, kd, kp_rot, kd_rot); `trunk` (on, kp, kd); `pelvis` (L, 2) the yaw hold's
-      (kp, kd) per layout; the posture objective's `posture_acts` (L,),
-      `posture_stiffness`, `posture_damping` (6, 6) (`posture_fields`).
-    - layouts (tasks/support.py), one row each, padded to K points: `layout_k` (L,) their
-      point counts, `layout_points` (L, K) the points' rows, `layout_feet` (L, F) the
-      supporting feet (-1 beyond them), `layout_centre_weights` (L, F), `layout_zero_v`
-      (L, nv), `layout_swing`, `layout_stance`, `layout_m` (L,) (the polygon's vertex
-      count, written); written per layout: `points_local` (L, K, 3), their x, y
-      `points_xy` (L, K, 2), `hull` (L, K), `polygon` (L, K, 5) and `force_to_torque`
-      (L, n_a 3 K), layout s's (n_a, 3 k) map in its first n_a 3 k entries.
-    - the tick: `v`; `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
-      (F,), `com`, `com_vel`, `support_centre`, `com_local` (3,); the balance command
-      `f_u`, `gaf_des`, `com_des`, `com_des_world` (3,), `cop_des`, `cop_unlimited`,
-      `cop_des_world` (2,); `extra` (inside eq. 16's bias), `superimposed` (after it),
-      `tau_bias`, `tau_commanded`, `tau` (n_a,); `foot_load` (F,) each foot's normal
-      force in the last `torques` (the shares of the couple on the pelvis).
+    - `placements` (F + 2, 4, 4): the world placements of the feet's joints, the torso's and
+      the base's parent joints (from data.oMi); `mass_matrix` (upper triangle) and
+      `gravity`: the dynamics Data's, written in single support (`Tick.dynamics_pass`).
+    - per layout (tasks/support.py), one row each padded to K points: `layout_points`
+      (L, K), `layout_feet` (L, F) (-1 beyond the supporting feet); written per layout:
+      `points_local` (L, K, 3), `points_xy` (L, K, 2), `hull` (L, K), `polygon` (L, K, 5),
+      its vertex count `layout_m` (L,), and `force_to_torque` (L, n_a 3 K), layout s's
+      (n_a, 3 k) map, row-major, in its first n_a 3 k entries.
+    - the tick's: `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
+      (F,), `foot_load` (F,) each foot's normal force in the last `torques` (the shares of
+      the couple on the pelvis); `extra` (inside eq. 16's bias), `superimposed` (after it).
     """
 
     __slots__ = ()
 
 
-FIELDS = (  # noqa: SIM905 (one name per line would be 65 lines)
+FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "joint_rotations joint_translations placements joint_jacobian com_jacobian com_world "
-    "mass_matrix gravity actuated_v chain offsets point_foot sole_offsets sole_axes "
-    "sole_rotations torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v "
-    "leg_rows damping effort_limit balance_kp balance_kd mass attitude centroidal "
-    "closed_form_region "
-    "cop_margin swing trunk pelvis layout_k layout_points layout_feet layout_centre_weights "
-    "layout_zero_v layout_swing layout_stance layout_m points_local points_xy hull polygon "
-    "force_to_torque v points contact_jacobian soles yaw com com_vel support_centre "
-    "com_local f_u gaf_des com_des com_des_world cop_des cop_unlimited cop_des_world extra "
-    "superimposed tau_bias tau_commanded tau foot_load posture_acts posture_stiffness "
-    "posture_damping angular_momentum moment_des bodies twists q actuated_q swing_motion "
-    "swing_rotation strategy"
+    "mass_matrix gravity actuated_v chain offsets point_foot sole_offsets sole_axes sole_rotations "
+    "torso_in_joint torso_chain torso_v torso_rows base_in_joint leg_v leg_rows damping "
+    "effort_limit balance_kp balance_kd mass attitude centroidal closed_form_region cop_margin "
+    "swing trunk pelvis layout_k layout_points layout_feet layout_centre_weights layout_zero_v "
+    "layout_swing layout_stance layout_m points_local points_xy hull polygon force_to_torque v "
+    "points contact_jacobian soles yaw com com_vel support_centre com_local f_u gaf_des com_des "
+    "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
+    "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
+    "bodies twists q actuated_q swing_motion swing_rotation strategy"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -139,15 +103,16 @@ def bind_tick(*fields):
 
 @numba.njit(cache=True)
 def support(ctx, s: int, kinematics: bool) -> float:
-    """Step 1 of the tick (module docstring): with `kinematics`, every contact point, J_S,
-    the soles, their yaws and the CoM velocity from pinocchio's pass
-    (`place_feet_into`), then layout s's support; the capture point's distance from its
-    CoP region [m] (the step gate)."""
+    """With `kinematics` (again without it when the decisions change the layout): every
+    contact point r_Sj and its rows of J_S = d(r_Sj - r_C)/dv (eq. 16), the soles, their
+    yaws, the CoM velocity (and k, for the centroidal moment) from pinocchio's pass. Then
+    layout s's support: its centre (the origin of Sigma_W, III-A), the points and the CoM
+    relative to it, its polygon; returns the LIPM capture point's distance from its CoP
+    region [m] (the step gate)."""
     if kinematics:
         gather_placements(ctx.joint_rotations, ctx.joint_translations, ctx.placements)
-        n_feet = ctx.sole_offsets.shape[0]
         place_feet_into(
-            ctx.placements[:n_feet],
+            ctx.placements[: ctx.sole_offsets.shape[0]],
             ctx.joint_jacobian,
             ctx.com_jacobian,
             ctx.v,
@@ -162,20 +127,18 @@ def support(ctx, s: int, kinematics: bool) -> float:
             ctx.yaw,
             ctx.com_vel,
         )
-        for i in range(3):
-            ctx.com[i] = ctx.com_world[i]
-        if ctx.centroidal[0]:  # k about the CoM, for the centroidal moment
+        ctx.com[:] = ctx.com_world
+        if ctx.centroidal[0]:
             angular_momentum_into(
                 ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
             )
     k, index, weights = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_centre_weights[s]
     soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
-    local = ctx.points_local[s][:k]
+    local, xy = ctx.points_local[s][:k], ctx.points_xy[s][:k]
     centre[:] = 0.0
     for f in range(soles.shape[0]):
         for i in range(3):
             centre[i] += weights[f] * soles[f, i]
-    xy = ctx.points_xy[s][:k]
     mean_height = 0.0
     for n in range(k):
         for i in range(3):
@@ -200,20 +163,21 @@ def support(ctx, s: int, kinematics: bool) -> float:
 def balance(ctx, s: int, com_des_height: float) -> bool:
     """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
     f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
-    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. With
-    the centroidal moment on (`ctx.centroidal`, tasks/centroidal.py), the CoP and the
-    horizontal GAF then move so that the ground's moment about the CoM is `moment_des`.
+    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. Then
+    the horizontal GAF moves, the CoP kept (the CMP leaves it), so that the ground's moment
+    about the CoM, z above the CoP, is `moment_des` = (0, 0, -z) x df: the torso strategy's
+    where every foot supports and the CoP is limited (tasks/torso_strategy.py), the
+    centroidal moment's where no foot swings and it is not (tasks/centroidal.py).
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
     """
-    m = ctx.layout_m[s]
+    m, k = ctx.layout_m[s], ctx.layout_k[s]
     com, com_des = ctx.com_local, ctx.com_des
     com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
     f_u, f_z, cop = gaf_and_cop(
         com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
     )
-    k = ctx.layout_k[s]
     p_x, p_y = project_cop(
         ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k], m,
         ctx.cop_margin, cop[0], cop[1],
@@ -231,8 +195,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     strategy, row, inertia, lower, upper, effort = ctx.strategy
     every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
     if strategy and limited and every_foot:
-        # The torso strategy (tasks/torso_strategy.py): eq. (17)'s horizontal GAF whole at
-        # the limited CoP, its moment about the CoM within the torso joint's budget.
+        # eq. (17)'s horizontal GAF whole at the limited CoP, within the torso's budget
         z = max(com[2], MIN_COM_HEIGHT)
         col, q_row = ctx.actuated_v[row], ctx.actuated_q[row]
         moment[0], moment[1] = strategy_moment(
@@ -242,16 +205,12 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
         gaf[0] -= moment[1] / z
         gaf[1] += moment[0] / z
     if on and ctx.layout_swing[s] < 0 and not limited:
-        # The centroidal moment (tasks/centroidal.py), while no foot swings and the CoP is
-        # inside its limit: m = -K theta - D k about x and y, theta the pelvis' tilt from
-        # upright at its own yaw, k the angular momentum.
+        # m = -K theta - D k about x and y, theta the pelvis' tilt from upright at its yaw
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
         tilt = _rotation_error(base, _yaw_rotation(math.atan2(base[1, 0], base[0, 0])))
         k_am = ctx.angular_momentum
         moment[0] = -kp_x * tilt[0] - kd * k_am[0]
         moment[1] = -kp_y * tilt[1] - kd * k_am[1]
-        # By the horizontal GAF at the CoP, z below the CoM: (0, 0, -z) x df = m; the CoP
-        # stays where the balance law put it (the CMP moves off it).
         z = max(com[2], MIN_COM_HEIGHT)
         gaf[0] -= moment[1] / z
         gaf[1] += moment[0] / z
@@ -310,21 +269,16 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
 
 @numba.njit(cache=True)
 def posture(ctx, s: int):
-    """The torques superimposed on eq. (16) for layout s, and its map (module docstring).
+    """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map.
 
-    - the torso attitude PD towards the support's heading (the circular mean of the
-      supporting soles' yaws), into `extra`; where every foot supports and the balance
-      law's CoP is not at its limit, in its stead, the posture objective's moments on the
-      torso and on the pelvis, the latter through the legs, shared by the last tick's
-      loads and cut to keep the CoP in its region;
-    - if a foot swings: its PD towards the target (`swing_motion`: position, velocity,
-      acceleration; `swing_rotation`; world, `Tick.set_swing_target`) and its gravity;
-      the trunk hold (torso joints to zero) into `superimposed`, added after the
-      distribution so the QP does not bend the forces to make room for it; the pelvis
-      yaw hold through the stance leg;
-    - eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
-      columns, tau_bias = extra - D q' (eq. 10), each joint's saturated at its effort
-      limit (a joint-space term: what the motor can give of it).
+    Into `extra`: the torso attitude PD towards the support's heading (the circular mean of
+    the supporting soles' yaws) or, in its stead, the posture objective's or the torso
+    strategy's moment on the torso; a swinging foot's PD and gravity; the couple on the
+    pelvis through the supporting legs. Into `superimposed`: the trunk hold (torso joints to
+    zero), added after the distribution so the QP does not bend the forces to make room for
+    it. Eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
+    columns, tau_bias = extra - D q' (eq. 10), each joint's saturated at its effort limit
+    (a joint-space term: what the motor can give of it).
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
@@ -336,15 +290,13 @@ def posture(ctx, s: int):
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
     base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-    # The posture objective (tasks/posture.py) where every foot supports, in the attitude
-    # PD's stead. The balance task keeps its priority: while the balance law holds its CoP
-    # at the region's edge the objective yields to the PD, and otherwise its couple on the
-    # pelvis, which moves the CoP by (-m_y, m_x) / f_zP, moves it only within the region.
+    # The balance task keeps its priority: while the balance law holds its CoP at the
+    # region's edge the posture objective yields to the PD (or to the torso strategy's
+    # moment, `balance`), and otherwise its couple on the pelvis, which moves the CoP by
+    # (-m_y, m_x) / f_zP, moves it only within the region.
     free = ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
-    # With the CoP limited, the torso strategy's moment (`balance`) on the torso instead.
     flywheel = not free and (ctx.moment_des[0] != 0.0 or ctx.moment_des[1] != 0.0)
     acts = ctx.posture_acts[s] and (free or flywheel)
-    kp, kd = ctx.attitude
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
     if acts:
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
@@ -358,8 +310,6 @@ def posture(ctx, s: int):
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
-        if flywheel:
-            torso_moment[:] = ctx.moment_des
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z
         x, y = project_cop(
@@ -368,10 +318,9 @@ def posture(ctx, s: int):
         )  # fmt: skip
         pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
         pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
-        kp, kd = 0.0, 0.0
-    elif flywheel:
+    if flywheel:
         torso_moment[:] = ctx.moment_des
-        kp, kd = 0.0, 0.0
+    kp, kd = (0.0, 0.0) if acts or flywheel else ctx.attitude
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
     )
@@ -381,8 +330,7 @@ def posture(ctx, s: int):
         extra[ctx.torso_rows[n]] = attitude[n]
     swing = ctx.layout_swing[s]
     if swing >= 0:
-        # The swing leg's PD (tasks/swing_leg.py) towards the target, with the leg's gravity
-        # g(q) and the PD scaled as a whole to the effort limits, into its rows of `extra`.
+        # The swing leg's PD (tasks/swing_leg.py), scaled as a whole to the effort limits.
         leg_v, rows, v = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v
         swing_jacobian = sole_jacobian(ctx, swing)
         twist = np.zeros(6)
@@ -393,11 +341,7 @@ def posture(ctx, s: int):
         rot_error = _rotation_error(sole_rotation, ctx.swing_rotation)
         position, velocity, acceleration = ctx.swing_motion
         inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
-        n_leg = leg_v.shape[0]
-        leg_jacobian = np.empty((6, n_leg))
-        for r in range(6):
-            for c in range(n_leg):
-                leg_jacobian[r, c] = swing_jacobian[r, leg_v[c]]
+        n_leg, leg_jacobian = leg_v.shape[0], swing_jacobian[:, leg_v]
         task = np.empty(6)  # a desired acceleration (inertia-shaped) or [force; moment]
         ww, zw = frequency * frequency, 2.0 * ratio * frequency
         for i in range(3):
@@ -410,19 +354,17 @@ def posture(ctx, s: int):
                 task[i] = kp_pos * e_pos + kd_pos * e_vel
                 task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
         if inertia:
-            pd = inertia_shaped(
-                leg_jacobian, symmetric_block(ctx.mass_matrix, leg_v), task, max_mass
-            )
+            mass = symmetric_block(ctx.mass_matrix, leg_v)
+            pd = inertia_shaped(leg_jacobian, mass, task, max_mass)
         else:
             pd = np.zeros(n_leg)
             for c in range(n_leg):
                 for r in range(6):
                     pd[c] += leg_jacobian[r, c] * task[r]
-        base, limit = np.empty(n_leg), np.empty(n_leg)
+        base, limit = np.empty(n_leg), ctx.effort_limit[rows]
         for j in range(n_leg):
             a = rows[j]
             base[j] = extra[a] + ctx.gravity[leg_v[j]] - ctx.damping[a] * v[ctx.actuated_v[a]]
-            limit[j] = ctx.effort_limit[a]
         scale = saturation_scale(base, pd, limit)
         for j in range(n_leg):
             a = rows[j]
@@ -449,14 +391,11 @@ def posture(ctx, s: int):
         load = 0.0
         for n in range(n_feet_s):
             load += max(ctx.foot_load[feet[n]], 0.0)
-        for n in range(n_feet_s):
-            f = feet[n]
+        for f in feet[:n_feet_s]:
             weight = (
                 max(ctx.foot_load[f], 0.0) / load if load > 0.0 else ctx.layout_centre_weights[s][f]
             )
-            share = np.empty(3)
-            for i in range(3):
-                share[i] = weight * pelvis_moment[i]
+            share = weight * pelvis_moment
             hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
             for j in range(hold.shape[0]):
                 extra[ctx.leg_rows[f][j]] += hold[j]
@@ -477,17 +416,13 @@ def posture(ctx, s: int):
 @numba.njit(cache=True)
 def torques(ctx, s: int, forces: np.ndarray) -> None:
     """Eq. (16) for the (k, 3) forces of layout s, within the effort limits e by
-    construction, each term in the headroom the one before leaves:
-
-    1. tau_bias, saturated per joint (`posture`);
-    2. the distribution's torques force_to_torque f, its forces scaled as a whole by the
-       largest sigma <= 1 that keeps |tau_bias + sigma force_to_torque f| <= e
-       (`saturation_scale`): the CoP and the direction of the GAF are kept, only its size
-       gives way; `forces` is scaled in place, so the forces logged are those sent (the
-       QP's effort rows make sigma 1 whenever it solved);
-    3. the trunk hold (`superimposed`), each joint's saturated to what is left.
-
-    tau_commanded = tau = their sum, never beyond e.
+    construction, each term in the headroom the one before leaves: (1) tau_bias, saturated
+    per joint (`posture`); (2) the distribution's torques force_to_torque f, its forces
+    scaled as a whole by the largest sigma <= 1 that keeps |tau_bias + sigma force_to_torque
+    f| <= e (`saturation_scale`): the CoP and the direction of the GAF are kept, only its
+    size gives way; `forces` is scaled in place, so the forces logged are those sent (the
+    QP's effort rows make sigma 1 whenever it solved); (3) the trunk hold (`superimposed`),
+    each joint's saturated to what is left. tau_commanded = tau = their sum, never beyond e.
     """
     force_to_torque, n_rows = ctx.force_to_torque[s], 3 * ctx.layout_k[s]  # row-major
     n_a = ctx.tau.shape[0]
@@ -497,9 +432,7 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
             total[a] += force_to_torque[n_rows * a + r] * forces[r // 3, r % 3]
     sigma = saturation_scale(ctx.tau_bias, total, ctx.effort_limit)
     if sigma < 1.0:
-        for n in range(ctx.layout_k[s]):
-            for i in range(3):
-                forces[n, i] *= sigma
+        forces[: ctx.layout_k[s]] *= sigma
     ctx.foot_load[:] = 0.0
     for n in range(ctx.layout_k[s]):
         ctx.foot_load[ctx.point_foot[ctx.layout_points[s][n]]] += forces[n, 2]
@@ -516,38 +449,15 @@ KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_erro
 KERNELS += (posture, torques)
 """The compiled kernels of this module."""
 
-CALLEE_FILES = tuple(
-    sorted(
-        {
-            Path(inspect.getfile(kernel.py_func)).resolve()
-            for kernel in (
-                _attitude_torques,
-                gaf_and_cop,
-                project_cop,
-                inertia_shaped,
-                pelvis_couple_torques,
-                posture_moments,
-                hull_vertices,
-                place_feet_into,
-                frame_orientation,
-                symmetric_block,
-                angular_momentum_into,
-                strategy_moment,
-            )
-        }
-        | set(cop_region.CALLEE_FILES)
-        | set(POSTURE_CALLEE_FILES)
-    )
-)
+_CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
+_CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
+_CALLEES += (angular_momentum_into, strategy_moment)
+_FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
+CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
-cop_region.py's (a test keeps it complete)."""
+cop_region.py's and posture.py's (a test keeps it complete)."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
-
-
-THREE_VECTORS = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")
-THREE_VECTORS += ("com_des_world", "angular_momentum", "moment_des")
-JOINT_VECTORS = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
 
 
 def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float]:
@@ -565,41 +475,30 @@ def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
     off = (False, 0.0, 0.0)
     if stepping is None:
         return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off}
-    g = stepping.gains
+    g, t = stepping.gains, stepping.trunk
     shaped = g.frequency is not None
-    swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass)
-    trunk = stepping.trunk
-    return {
-        "swing": (*swing, g.kp, g.kd, g.kp_rot, g.kd_rot),
-        "trunk": off if trunk is None else (True, trunk.kp, trunk.kd),
-    }
-
-
-def posture_acts(layout: SupportLayout) -> bool:
-    """Whether the posture objective acts in a layout: while every foot supports. With one
-    foot the balance law has put the CoP at that sole's edge (a step is needed, or the
-    other foot swings), and a tilting couple would tip it."""
-    return len(layout.feet) == len(layout.centre_weights)
+    swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass, g.kp, g.kd)
+    trunk = off if t is None else (True, t.kp, t.kd)
+    return {"swing": (*swing, g.kp_rot, g.kd_rot), "trunk": trunk}
 
 
 def posture_fields(
     layouts: tuple[SupportLayout, ...],
     paper: AttitudeGains,
     objective: PostureGains | None,
-    hold: AttitudeGains | None,
+    stepping: SteppingSettings | None,
 ) -> dict[str, np.ndarray]:
-    """The context's `attitude`, `pelvis` (L, 2), `posture_acts` (L,), `posture_stiffness`
-    and `posture_damping` (6, 6) fields.
-
-    The torso attitude PD's (kp, kd) [N m/rad], [N m s/rad] (the paper's); per layout the
-    yaw hold's (kp, kd) on the pelvis where a foot swings (zeros elsewhere or when `hold` is
-    None) and whether the posture objective may act (every foot supports); its K, C (zeros
-    when `objective` is None).
-    """
+    """The context's `attitude` (kp, kd) [N m/rad], [N m s/rad] of the torso attitude PD (the
+    paper's); per layout `pelvis` (L, 2), the yaw hold's (kp, kd) where a foot swings (zeros
+    elsewhere or without the hold), and `posture_acts` (L,), whether the posture objective
+    may act: while every foot supports (with one, the balance law has put the CoP at that
+    sole's edge and a tilting couple would tip it); its K, C `posture_stiffness`,
+    `posture_damping` (6, 6) (zeros when `objective` is None)."""
+    hold = None if stepping is None else stepping.pelvis
     pelvis = np.zeros((len(layouts), 2))
     acts = np.zeros(len(layouts), dtype=np.bool_)
     for s, layout in enumerate(layouts):
-        if objective is not None and posture_acts(layout):
+        if objective is not None and len(layout.feet) == len(layout.centre_weights):
             acts[s] = True
         elif layout.swing >= 0 and hold is not None:
             pelvis[s] = (hold.kp, hold.kd)
@@ -614,13 +513,9 @@ def posture_fields(
 
 
 class LayoutViews(NamedTuple):
-    """One layout's outputs, views of the context's buffers made once.
-
-    Attributes:
-        layout: the layout.
-        request: what the distribution is asked (support frame), rewritten every tick.
-        balance: the balance command, with cop_limited False and True.
-    """
+    """One layout's outputs, views of the context's buffers made once: the layout, what the
+    distribution is asked (support frame, rewritten every tick), and the balance command
+    with cop_limited False and True."""
 
     layout: SupportLayout
     request: DistributionRequest
@@ -628,15 +523,9 @@ class LayoutViews(NamedTuple):
 
 
 class Tick:
-    """The context of a controller's ticks and the views its outputs are made of.
-
-    Args:
-        robot: the controller's model (its Data is the one the tick's pass writes).
-        layouts: every support layout the ticks use (`support_layouts`).
-        settings: the balance law's gains, the attitude PD, D of eq. (10), the CoP region,
-            the friction the distribution may assume.
-        stepping: the swing leg's gains and the single-support holds, if stepping.
-    """
+    """The context of a controller's ticks and the views its outputs are made of, for
+    `robot` (its Data the one the tick's pass writes), every support layout the ticks use
+    (`support_layouts`), the balance law's `settings` and the `stepping` ones, if stepping."""
 
     def __init__(
         self,
@@ -646,25 +535,16 @@ class Tick:
         stepping: SteppingSettings | None,
     ) -> None:
         model, data = robot.model, robot.data
-        n_feet, k, nv, n_a = (
-            len(robot.foot_names),
-            len(robot.point_foot),
-            robot.nv,
-            len(robot.actuated_v),
-        )
+        n_feet, k = len(robot.foot_names), len(robot.point_foot)
+        nv, n_a, n_layouts = robot.nv, len(robot.actuated_v), len(layouts)
         self.robot = robot
-        self.posture_gains = (
-            None
-            if settings.posture is None
-            else posture_gains(
-                attitude_model(
-                    robot, solve_stance(robot, robot.config.nominal_stance), settings.damping
-                ),
-                settings.posture.time_constant,
-            )
-        )
+        self.posture_gains: PostureGains | None = None
         """The posture objective's K and C, from the attitudes of pelvis and torso at the
         robot's nominal stance (tasks/posture.py), or None when it is off."""
+        if settings.posture is not None:
+            stance = solve_stance(robot, robot.config.nominal_stance)
+            attitudes = attitude_model(robot, stance, settings.damping)
+            self.posture_gains = posture_gains(attitudes, settings.posture.time_constant)
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint
@@ -673,20 +553,14 @@ class Tick:
         placements = np.zeros((n_feet + 2, 4, 4))
         placements[:, 3, 3] = 1.0
         geometry = robot.foot_geometry
-        buffers = {
-            name: np.zeros(shape)
-            for name, shape in (
-                ("points", (k, 3)),
-                ("contact_jacobian", (3 * k, nv)),
-                ("soles", (n_feet, 3)),
-                ("yaw", (n_feet,)),
-                ("foot_load", (n_feet,)),
-                *((name, (3,)) for name in THREE_VECTORS),
-                *((name, (2,)) for name in ("cop_des", "cop_unlimited", "cop_des_world")),
-                *((name, (n_a,)) for name in JOINT_VECTORS),
-            )
-        }
-        n_layouts = len(layouts)
+        shapes = {"points": (k, 3), "contact_jacobian": (3 * k, nv), "soles": (n_feet, 3)}
+        shapes |= dict.fromkeys(("yaw", "foot_load"), (n_feet,))
+        shapes |= dict.fromkeys(("cop_des", "cop_unlimited", "cop_des_world"), (2,))
+        joint = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
+        shapes |= dict.fromkeys(joint, (n_a,))
+        vectors = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")
+        shapes |= dict.fromkeys((*vectors, "com_des_world", "angular_momentum", "moment_des"), (3,))
+        buffers = {name: np.zeros(shape) for name, shape in shapes.items()}
         per_layout = {
             "points_local": np.zeros((n_layouts, k, 3)),
             "points_xy": np.zeros((n_layouts, k, 2)),
@@ -734,12 +608,7 @@ class Tick:
             "closed_form_region": settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE,
             "cop_margin": float(settings.cop_margin),
             **swing_fields(stepping),
-            **posture_fields(
-                layouts,
-                settings.attitude,
-                self.posture_gains,
-                None if stepping is None else stepping.pelvis,
-            ),
+            **posture_fields(layouts, settings.attitude, self.posture_gains, stepping),
             "layout_k": np.array([len(layout.points) for layout in layouts], dtype=np.int64),
             "layout_points": layout_points,
             "layout_feet": layout_feet,
@@ -760,33 +629,23 @@ class Tick:
         }
         self.ctx = bind_tick(*(values[name] for name in FIELDS))
         self.values = values
-        self.buffers = buffers
-        self.layout_m = values["layout_m"]
-        b = buffers
+        self.buffers = b = buffers
         commanded = (b["f_u"], b["gaf_des"], b["cop_des"], b["cop_unlimited"])
-        self.views = tuple(
-            LayoutViews(
-                layout,
-                DistributionRequest(
-                    per_layout["points_local"][s, : len(layout.points)],
-                    layout.foot_of_point,
-                    b["gaf_des"],
-                    b["cop_des"],
-                    settings.mu,
-                    TorqueMap(
-                        per_layout["force_to_torque"][s, : n_a * 3 * len(layout.points)].reshape(
-                            n_a, 3 * len(layout.points)
-                        ),
-                        b["tau_bias"],
-                        robot.effort_limit,
-                    ),
-                ),
-                tuple(
-                    BalanceCommand(*commanded, limited, b["com_des"]) for limited in (False, True)
-                ),
+        commands = tuple(BalanceCommand(*commanded, lim, b["com_des"]) for lim in (False, True))
+        views = []
+        for s, layout in enumerate(layouts):
+            n_rows = 3 * len(layout.points)
+            to_torque = per_layout["force_to_torque"][s, : n_a * n_rows].reshape(n_a, n_rows)
+            request = DistributionRequest(
+                per_layout["points_local"][s, : len(layout.points)],
+                layout.foot_of_point,
+                b["gaf_des"],
+                b["cop_des"],
+                settings.mu,
+                TorqueMap(to_torque, b["tau_bias"], robot.effort_limit),
             )
-            for s, layout in enumerate(layouts)
-        )
+            views.append(LayoutViews(layout, request, commands))
+        self.views = tuple(views)
 
     def set_swing_target(self, target: SwingTarget) -> None:
         """The swing foot's target of this tick, for `posture`."""
