@@ -186,10 +186,10 @@ class DisturbanceRejectionController:
         torques(ctx, s, distribution.forces)
         self._has_cop = True
         head = (*self._head, layout.supporting, self._centre, view.balance[limited], distribution)
-        output = ControlOutput(*head, view.request, layout.phase, target, *self._tail, call_s)
+        out = ControlOutput._make((*head, view.request, layout.phase, target, *self._tail, call_s))
         if clock is not None:
             clock.append(time.perf_counter_ns())
-        return output
+        return out
 
     def _decide(self, now: float, normal: dict[str, float], excess: float) -> SupportLayout:
         """The step gate and the phase machine (III-C) on this tick's support, `excess` the
