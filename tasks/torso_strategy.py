@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.model.robot_model import RobotModel
+from wbc.model.robot_numbers import lateral_torso_joint
 
 RANGE_MARGIN = 0.05
 """The torso joint's range is shrunk by this at each end [rad] (3 deg): the rate bound is met
@@ -47,14 +48,10 @@ class TorsoStrategy:
 def torso_strategy(robot: RobotModel, q: np.ndarray) -> TorsoStrategy:
     """The `TorsoStrategy` of the torso joint whose axis at configuration q (the nominal
     stance) lies nearest the world's lateral axis y."""
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, q)
-    pin.crba(model, data, q)
-    rows = robot.torso_joint_rows
-    columns = robot.actuated_v[rows]
-    lateral = [abs(data.J[4, c]) / max(np.linalg.norm(data.J[3:6, c]), 1e-12) for c in columns]
-    n = int(np.argmax(lateral))
-    row, col = int(rows[n]), int(columns[n])
+    data = robot.model.createData()
+    pin.crba(robot.model, data, q)
+    row = lateral_torso_joint(robot, q)
+    col = robot.actuated_v[row]
     limits = (robot.lower_limit, robot.upper_limit, robot.effort_limit)
     return TorsoStrategy(row, float(data.M[col, col]), *(float(limit[row]) for limit in limits))
 
