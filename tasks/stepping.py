@@ -272,8 +272,8 @@ class SteppingController:
             # No step needed and no foot released: the trigger only follows the forces
             # (its debounce and arming), and the recovery ends once the CoM has settled.
             hold = not step_needed and released is None
-            speed = float(np.linalg.norm(com_vel_xy))
-            if self.recovering and (captured or hold) and speed < s.settle_speed:
+            settled = captured or hold  # the CoM's speed only then (a norm costs 0.8 us)
+            if self.recovering and settled and np.linalg.norm(com_vel_xy) < s.settle_speed:
                 self.recovering = False
             if released is not None:
                 self.trigger.arm(released)
