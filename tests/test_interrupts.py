@@ -320,3 +320,38 @@ def test_ctrl_c_in_a_comparison_stops_it(tmp_path: Path, monkeypatch):
     first = json.loads((out / "closed-form" / "summary.json").read_text())
     assert first["error"] == "interrupted at t = 0.050 s" and first["ticks"] == 51
     assert sorted(p.name for p in out.iterdir()) == ["closed-form"]
+
+
+LOAD_INTERRUPTED = """\
+import importlib, os, signal, sys
+import wbc.cli as cli
+real = importlib.import_module
+def signalled(name, *args):  # Ctrl-C just as the QP solvers' C extensions load
+    if name == "wbc.distribution.qp":
+        os.kill(os.getpid(), signal.SIGINT)
+    return real(name, *args)
+importlib.import_module = signalled
+try:
+    cli.load_libraries()
+except KeyboardInterrupt:
+    importlib.import_module = real
+    from proxsuite import proxqp
+    solver = proxqp.dense.QP(2, 0, 0)
+    print("raised after", "wbc.distribution.qp" in sys.modules, solver is not None)
+"""
+
+
+def test_a_ctrl_c_while_the_libraries_load_waits_for_them():
+    """SIGINT while the QP solvers' C extensions are imported: the import completes, the
+    KeyboardInterrupt comes after it, and the solvers can be used: the process does not
+    abort (a nanobind extension whose initialisation was cut short cannot be imported
+    again; a `wbc run` signalled there died of SIGABRT, not exit 130)."""
+    done = subprocess.run(
+        [sys.executable, "-c", LOAD_INTERRUPTED],
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["raised", "after", "True", "True"], done.stdout

@@ -127,6 +127,31 @@ def _say_interrupted(message: str | None) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+HEAVY_MODULES = ("wbc.runner.run", "wbc.distribution.qp")
+"""What a command loads before its work: numba, pinocchio, MuJoCo and the QP solvers."""
+
+
+def load_libraries() -> None:
+    """Import `HEAVY_MODULES` with Ctrl-C held back until they are in, then raise it.
+
+    A C extension whose initialisation a KeyboardInterrupt cuts short cannot be imported
+    again: nanobind aborts the process ("type 'QPSolverOutput' was already registered",
+    proxsuite's, when qpsolvers and then wbc imported it). A Ctrl-C during the start-up
+    takes effect once the libraries are loaded (about a second).
+    """
+    import importlib
+
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        for name in HEAVY_MODULES:
+            importlib.import_module(name)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def with_solver(config: ScenarioConfig, solver: str | None) -> ScenarioConfig:
     """The scenario with its QP solver replaced by the command line's, if given."""
     if solver is None:
@@ -232,7 +257,8 @@ def run(
     with reported(ctx):
         config = with_solver(load_scenario(scenario, preset), solver)
         out_dir = out_directory(out, Path("runs") / (config.name or scenario.stem))
-        from wbc.runner.run import run_scenario  # heavy imports after the input is checked
+        load_libraries()  # heavy imports after the input is checked
+        from wbc.runner.run import run_scenario
 
         result = run_scenario(
             config, scenario.parent, out_dir, distribution, progress=progress, video=video
@@ -261,6 +287,7 @@ def compare(
     with reported(ctx):
         config = with_solver(load_scenario(scenario), solver)
         out_dir = out_directory(out, Path("runs") / f"{config.name or scenario.stem}-compare")
+        load_libraries()
         from wbc.runner.compare import compare as run_compare
 
         result = run_compare(config, scenario.parent, out_dir)
@@ -287,7 +314,8 @@ def sweep(
     """Push-recovery envelope: bisect the largest recoverable impulse per variant and
     direction; write envelope.json, envelope.md, envelope.png (resumes from runs.jsonl)."""
     with reported(ctx):
-        from wbc.sweep.main import sweep as run_sweep  # heavy imports after argument parsing
+        load_libraries()  # heavy imports after argument parsing
+        from wbc.sweep.main import sweep as run_sweep
 
         env, result, out_dir = run_sweep(
             sweep_file, out, workers, backend, address, progress=progress
