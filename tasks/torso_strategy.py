@@ -20,6 +20,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
+from wbc.errors import ConfigError
 from wbc.model.robot_model import RobotModel
 from wbc.model.robot_numbers import lateral_torso_joint
 
@@ -47,10 +48,19 @@ class TorsoStrategy:
 
 def torso_strategy(robot: RobotModel, q: np.ndarray) -> TorsoStrategy:
     """The `TorsoStrategy` of the torso joint whose axis at configuration q (the nominal
-    stance) lies nearest the world's lateral axis y."""
+    stance) lies nearest the world's lateral axis y.
+
+    Raises:
+        ConfigError: the robot has no torso joint.
+    """
+    row = lateral_torso_joint(robot, q)
+    if row is None:
+        raise ConfigError(
+            f"controller.balance.torso_strategy needs a torso joint; {robot.config.name} "
+            "names none (robot.yaml torso_joints)"
+        )
     data = robot.model.createData()
     pin.crba(robot.model, data, q)
-    row = lateral_torso_joint(robot, q)
     col = robot.actuated_v[row]
     limits = (robot.lower_limit, robot.upper_limit, robot.effort_limit)
     return TorsoStrategy(row, float(data.M[col, col]), *(float(limit[row]) for limit in limits))

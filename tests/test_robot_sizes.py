@@ -87,3 +87,21 @@ def test_the_scenario_overrides_the_robot(robot_config, robot):
     assert settings.guard.max_reach == robot_config.sizes.max_reach
     with pytest.raises(ConfigError, match=r"controller\.stepping\.min_lateral_gap"):
         stepping_settings(SteppingConfig(min_lateral_gap=0.9), weight, sizes)
+
+
+def test_a_robot_without_torso_joints_has_no_trunk_hold_and_no_strategy(robot_config):
+    """CB's model with no torso joint named: the derived trunk hold is off (kp 0, the
+    runner then builds none), the rest is derived as before, and the torso strategy is bad
+    input naming the field."""
+    from tasks.torso_strategy import torso_strategy
+
+    config = robot_config.model_copy(update={"torso_joints": ()})
+    robot = RobotModel(config)
+    q = solve_stance(robot, config.nominal_stance)
+    sizes = derived_sizes(robot, q, crouch=0.1, lift_fraction=0.03)
+    assert sizes.trunk_kp == 0.0 and sizes.trunk_kd == 0.0
+    assert sizes.pelvis_kp > 0.0 and sizes.max_step_from_com > 0.0
+    settings = stepping_settings(SteppingConfig(), robot.total_mass * GRAVITY, sizes)
+    assert settings.trunk is None
+    with pytest.raises(ConfigError, match=r"controller\.balance\.torso_strategy"):
+        torso_strategy(robot, q)

@@ -59,9 +59,11 @@ class RobotSizes(NamedTuple):
     f_min: float
 
 
-def lateral_torso_joint(robot: RobotModel, q: np.ndarray) -> int:
+def lateral_torso_joint(robot: RobotModel, q: np.ndarray) -> int | None:
     """The actuated row of the torso joint whose axis at q lies nearest the world's lateral
-    axis y (CB: torso_pitch)."""
+    axis y (CB: torso_pitch); None for a robot without torso joints."""
+    if robot.torso_joint_rows.size == 0:
+        return None
     data = robot.model.createData()
     pin.computeJointJacobians(robot.model, data, q)
     rows = robot.torso_joint_rows
@@ -79,9 +81,9 @@ def derived_sizes(
     pin.crba(model, data, q)
     pin.framesForwardKinematics(model, data, q)
     weight = robot.total_mass * GRAVITY
-    pitch = lateral_torso_joint(robot, q)
-    trunk_kp = robot.effort_limit[pitch] / TRUNK_BEND
-    i_pitch = data.M[robot.actuated_v[pitch], robot.actuated_v[pitch]]
+    pitch = lateral_torso_joint(robot, q)  # None: no torso joint, no trunk hold (kp 0)
+    trunk_kp = 0.0 if pitch is None else robot.effort_limit[pitch] / TRUNK_BEND
+    i_pitch = 0.0 if pitch is None else data.M[robot.actuated_v[pitch], robot.actuated_v[pitch]]
     sole = data.oMf[robot.sole_frames[0]]
     own = np.array([data.oMf[f].translation for f in robot.contact_frames[0]])
     half_width = 0.5 * np.ptp((own - sole.translation) @ sole.rotation[:, 1])
@@ -126,7 +128,8 @@ def _straight_leg(robot: RobotModel) -> tuple[float, float]:
     rows = [int(row) for row in robot.leg_rows[0]]
     joints = [data.oMi[_joint_of_row(robot, row)].translation for row in rows]
     axes = [data.J[3:6, robot.actuated_v[row]] for row in rows]
-    pitch = next(n for n, a in enumerate(axes) if abs(a[1]) > 0.9 * np.linalg.norm(a))
+    lateral = [n for n, a in enumerate(axes) if abs(a[1]) > 0.9 * np.linalg.norm(a)]
+    pitch = lateral[0] if lateral else 0  # no lateral axis: the leg's first joint
     sole = data.oMf[robot.sole_frames[0]].translation
     ankle = min(joints, key=lambda p: float(np.linalg.norm(p - sole)))
     return float(np.linalg.norm(ankle - joints[pitch])), float(ankle[2] - sole[2])
