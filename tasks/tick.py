@@ -194,24 +194,25 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     on, kp_x, kp_y, kd = ctx.centroidal
     strategy, row, inertia, lower, upper, effort = ctx.strategy
     every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
+    z = max(com[2], MIN_COM_HEIGHT)
+    asked = True
     if strategy and limited and every_foot:
         # eq. (17)'s horizontal GAF whole at the limited CoP, within the torso's budget
-        z = max(com[2], MIN_COM_HEIGHT)
         col, q_row = ctx.actuated_v[row], ctx.actuated_q[row]
         moment[0], moment[1] = strategy_moment(
             z * (f_u[1] - gaf[1]), -z * (f_u[0] - gaf[0]), ctx.joint_jacobian[3:6, col],
             ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort, 1.0 / kd,
         )  # fmt: skip
-        gaf[0] -= moment[1] / z
-        gaf[1] += moment[0] / z
-    if on and ctx.layout_swing[s] < 0 and not limited:
+    elif on and ctx.layout_swing[s] < 0 and not limited:
         # m = -K theta - D k about x and y, theta the pelvis' tilt from upright at its yaw
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
         tilt = _rotation_error(base, _yaw_rotation(math.atan2(base[1, 0], base[0, 0])))
         k_am = ctx.angular_momentum
         moment[0] = -kp_x * tilt[0] - kd * k_am[0]
         moment[1] = -kp_y * tilt[1] - kd * k_am[1]
-        z = max(com[2], MIN_COM_HEIGHT)
+    else:
+        asked = False
+    if asked:
         gaf[0] -= moment[1] / z
         gaf[1] += moment[0] / z
     centre = ctx.support_centre

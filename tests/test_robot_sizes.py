@@ -105,3 +105,11 @@ def test_a_robot_without_torso_joints_has_no_trunk_hold_and_no_strategy(robot_co
     assert settings.trunk is None
     with pytest.raises(ConfigError, match=r"controller\.balance\.torso_strategy"):
         torso_strategy(robot, q)
+
+
+def test_the_derivations_gravity_is_the_balance_laws():
+    """wbc/model/robot_numbers.py keeps its own g (wbc does not import tasks): the same."""
+    from tasks.balance import GRAVITY as BALANCE_GRAVITY
+    from wbc.model import robot_numbers
+
+    assert robot_numbers.GRAVITY == BALANCE_GRAVITY

@@ -36,6 +36,8 @@ import pinocchio as pin
 from wbc.model.robot_model import RobotModel
 
 GRAVITY = 9.81
+"""[m/s^2], tasks.balance.GRAVITY's value: wbc does not import tasks, and that one is a
+compile-time constant of the balance kernels, kept in their file for numba's cache."""
 TRUNK_BEND = 0.1
 """[rad] the trunk hold's bend under the torso pitch joint's effort limit."""
 TRUNK_DAMPING_RATIO = 0.75

@@ -182,10 +182,12 @@ def robot_sizes(
 ) -> RobotSizes:
     """The robot-sized numbers: robot.yaml's `sizes`, the rest derived from the model at
     the nominal stance (wbc/model/robot_numbers.py)."""
+    stated = robot_config.sizes.model_dump()
+    if None not in stated.values():  # CB's: nothing to derive
+        return RobotSizes(**stated)
     stepping = scenario.controller.stepping
     q = solve_stance(robot, robot_config.nominal_stance)
     derived = derived_sizes(robot, q, stepping.crouch, stepping.lift_fraction)
-    stated = robot_config.sizes.model_dump()
     return RobotSizes(
         *(v if stated[k] is None else stated[k] for k, v in derived._asdict().items())
     )
