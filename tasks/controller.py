@@ -143,7 +143,7 @@ class DisturbanceRejectionController:
         """
         tick, robot, stepping, now = self._tick, self.robot, self.stepping, reading.time
         ctx, views = tick.ctx, tick.views
-        write_configuration(reading, robot.actuated_q, robot.actuated_v, tick.q, tick.v)
+        write_configuration(reading, robot.sensed_q, robot.sensed_v, tick.q, tick.v)
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
         if clock is not None:
             clock.append(time.perf_counter_ns())

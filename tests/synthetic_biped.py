@@ -141,12 +141,38 @@ def _leg(side: str, sign: float, contact_spheres: bool) -> tuple[list[Link], lis
     return links, joints
 
 
+ARM_LINKS = (("upper_arm", 1.5, 0.25), ("forearm", 1.0, 0.22))
+"""Each arm's links (`arms=True`): name, mass [kg], length [m], hanging from the chest."""
+ARM_JOINTS = {"shoulder_y": (-2.0, 2.0, 40.0), "elbow_y": (0.0, 2.0, 20.0)}
+"""Each arm's joints: range [rad] and effort limit [N m]."""
+
+
+def _arm(side: str, sign: float) -> tuple[list[Link], list[Joint]]:
+    s = side[0]
+    (upper, m_upper, l_upper), (fore, m_fore, l_fore) = ARM_LINKS
+    links = [
+        Link(f"{s}_{upper}", m_upper, (0.05, 0.05, l_upper - 0.02), (0.0, 0.0, -l_upper / 2)),
+        Link(f"{s}_{fore}", m_fore, (0.04, 0.04, l_fore - 0.02), (0.0, 0.0, -l_fore / 2)),
+    ]
+    origins = [(0.0, sign * 0.19, 0.32), (0.0, 0.0, -l_upper)]
+    parents = ["chest", links[0].name]
+    joints = [
+        Joint(f"{s}_{name}", parent, link.name, origin, (0.0, 1.0, 0.0), *ARM_JOINTS[name])
+        for name, parent, link, origin in zip(ARM_JOINTS, parents, links, origins, strict=True)
+    ]
+    return links, joints
+
+
 def biped_urdf(
-    name: str = "little_biped", with_fixed_link: bool = True, contact_spheres: bool = False
+    name: str = "little_biped",
+    with_fixed_link: bool = True,
+    contact_spheres: bool = False,
+    arms: bool = False,
 ) -> str:
     """The URDF text: 12 leg joints, a waist joint, 6 + 6 + 2 links; with a fixed,
     geometry-free `imu` link on the pelvis when `with_fixed_link` (fused by the import);
-    the feet collide through CONTACT_SPHERES_M instead of their box if `contact_spheres`."""
+    the feet collide through CONTACT_SPHERES_M instead of their box if `contact_spheres`;
+    with two 2-joint arms on the chest if `arms` (ARM_LINKS, ARM_JOINTS)."""
     links = [
         Link("pelvis", 6.0, (0.16, 0.26, 0.1), (0.0, 0.0, 0.0)),
         Link("chest", 10.0, (0.16, 0.28, 0.3), (0.0, 0.0, 0.2)),
@@ -158,6 +184,10 @@ def biped_urdf(
         leg_links, leg_joints = _leg(side, sign, contact_spheres)
         links += leg_links
         joints += leg_joints
+        if arms:
+            arm_links, arm_joints = _arm(side, sign)
+            links += arm_links
+            joints += arm_joints
     text = [f'<?xml version="1.0"?>\n<robot name="{name}">\n']
     text += [_link_xml(link) for link in links]
     if with_fixed_link:
@@ -175,9 +205,10 @@ def write_biped_urdf(directory: Path, **options: object) -> Path:
     return path
 
 
-def total_mass_kg() -> float:
+def total_mass_kg(arms: bool = False) -> float:
     """The URDF's total mass [kg]."""
-    return 6.0 + 10.0 + 2 * (0.6 + 0.6 + 3.0 + 2.0 + 0.3 + 1.0)
+    arm = sum(mass for _, mass, _ in ARM_LINKS) if arms else 0.0
+    return 6.0 + 10.0 + 2 * (0.6 + 0.6 + 3.0 + 2.0 + 0.3 + 1.0 + arm)
 
 
 def box_stl(size: tuple[float, float, float], centre: tuple[float, float, float]) -> bytes:

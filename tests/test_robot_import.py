@@ -235,7 +235,9 @@ def test_contact_spheres_give_the_contact_points(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--hold", "waist"], "--hold: position-servo joints are not supported yet"),
+        (["--hold", "knee"], "--hold 'knee': matches leg joints ['l_knee_y', 'r_knee_y']"),
+        (["--hold", "elbow"], "--hold 'elbow': matches no joint of"),
+        (["--hold", "[a"], "--hold: '[a' is not a regular expression"),
         (["--lock", "elbow"], "--lock 'elbow': matches no joint of"),
         (["--lock", "("], "--lock: '(' is not a regular expression"),
         (["--left-foot", "l_sole_plate"], "--left-foot and --right-foot go together"),

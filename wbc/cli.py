@@ -364,7 +364,10 @@ def robot_import(
     ] = None,
     hold: Annotated[
         list[str] | None,
-        typer.Option(help="Hold joints by a position servo: not supported yet (refused)."),
+        typer.Option(
+            help="Hold the joints this regular expression matches by position servos, "
+            "sensed but not driven (repeatable; never a leg joint)."
+        ),
     ] = None,
     left_foot: Annotated[
         str | None, typer.Option(help="The left foot's link (default: guessed).")

@@ -18,8 +18,9 @@ class SensorReading(NamedTuple):
 
     Attributes:
         time: [s].
-        joint_position: (n_a,) actuated joints, robot-config order [rad].
-        joint_velocity: (n_a,) [rad/s].
+        joint_position: (n_s,) the sensed joints (`RobotConfig.sensed_joints`: the
+            actuated ones in robot-config order, then the held ones) [rad].
+        joint_velocity: (n_s,) [rad/s].
         base_quaternion_wxyz: (4,) IMU attitude, base to world.
         base_angular_velocity: (3,) IMU gyro, base frame [rad/s].
         base_position: (3,) world [m] (simulator).
@@ -36,18 +37,19 @@ class SensorReading(NamedTuple):
 
 
 def to_configuration(
-    reading: SensorReading, nq: int, nv: int, actuated_q: np.ndarray, actuated_v: np.ndarray
+    reading: SensorReading, nq: int, nv: int, sensed_q: np.ndarray, sensed_v: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Pinocchio (q, v) from a reading: quaternion as (x, y, z, w), base velocity in base frame."""
+    """Pinocchio (q, v) from a reading: quaternion as (x, y, z, w), base velocity in base
+    frame; `sensed_q`, `sensed_v` the coordinates of the reading's joints."""
     q, v = np.empty(nq), np.empty(nv)
-    write_configuration(reading, actuated_q, actuated_v, q, v)
+    write_configuration(reading, sensed_q, sensed_v, q, v)
     return q, v
 
 
 def write_configuration(
     reading: SensorReading,
-    actuated_q: np.ndarray,
-    actuated_v: np.ndarray,
+    sensed_q: np.ndarray,
+    sensed_v: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
 ) -> None:
@@ -59,8 +61,8 @@ def write_configuration(
         reading.base_linear_velocity,
         reading.base_angular_velocity,
         reading.joint_velocity,
-        actuated_q,
-        actuated_v,
+        sensed_q,
+        sensed_v,
         q,
         v,
     )
@@ -74,8 +76,8 @@ def _configuration(
     linear_velocity: np.ndarray,
     angular_velocity: np.ndarray,
     joint_velocity: np.ndarray,
-    actuated_q: np.ndarray,
-    actuated_v: np.ndarray,
+    sensed_q: np.ndarray,
+    sensed_v: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
 ) -> None:
@@ -87,9 +89,9 @@ def _configuration(
         (w, x, y, z), (linear_velocity[0], linear_velocity[1], linear_velocity[2])
     )
     v[3], v[4], v[5] = angular_velocity[0], angular_velocity[1], angular_velocity[2]
-    for i in range(actuated_q.shape[0]):
-        q[actuated_q[i]] = joint_position[i]
-        v[actuated_v[i]] = joint_velocity[i]
+    for i in range(sensed_q.shape[0]):
+        q[sensed_q[i]] = joint_position[i]
+        v[sensed_v[i]] = joint_velocity[i]
 
 
 @numba.njit(cache=True)

@@ -109,6 +109,12 @@ class RobotConfig(Frozen):
     )
     """Joint angles [rad] the stance inverse kinematics starts from (picks the branch),
     each within one turn, [-2 pi, 2 pi]."""
+    held_joints: dict[str, Annotated[float, Field(ge=-math.tau, le=math.tau)]] = Field(
+        default_factory=dict
+    )
+    """Joints a position servo of the plant holds (the MJCF's position actuator named as
+    the joint), each at its angle [rad]: sensed, modelled at their measured angles, never
+    commanded by the controller and fixed in the stance inverse kinematics."""
 
     @model_validator(mode="after")
     def _check_names(self) -> RobotConfig:
@@ -129,12 +135,20 @@ class RobotConfig(Frozen):
         unknown = sorted(set(self.stance_seed) - set(grouped))
         if unknown:
             raise ValueError(f"stance_seed names joints in no joint group: {unknown}")
+        both = sorted(set(self.held_joints) & set(grouped))
+        if both:
+            raise ValueError(f"held_joints also in a joint group (held or driven): {both}")
         return self
 
     @property
     def actuated_joints(self) -> tuple[str, ...]:
         """Every actuated joint, in joint-group order."""
         return tuple(j for g in self.joint_groups.values() for j in g.joints)
+
+    @property
+    def sensed_joints(self) -> tuple[str, ...]:
+        """Every joint the encoders read: the actuated ones, then the held ones."""
+        return (*self.actuated_joints, *self.held_joints)
 
     def damping_of(self, joint: str) -> float:
         """Damping d of eq. (10) for one joint [N m s/rad]."""

@@ -94,6 +94,22 @@ class RobotModel:
         self.effort_limit = np.array([config.effort_limits[j] for j in self.actuated_joints])
         self.lower_limit = self.model.lowerPositionLimit[self.actuated_q].copy()
         self.upper_limit = self.model.upperPositionLimit[self.actuated_q].copy()
+        # The encoders read the held joints too: the model takes them at their measured
+        # angles, and the torques of eq. (16) go to the actuated ones only.
+        self.held_joints = tuple(config.held_joints)
+        self.held_q = np.array([self._joint(j).idx_q for j in self.held_joints], dtype=int)
+        self.held_v = np.array([self._joint(j).idx_v for j in self.held_joints], dtype=int)
+        self.held_angles = np.array([config.held_joints[j] for j in self.held_joints])
+        self._check_held()
+        sensed = set(config.sensed_joints)
+        unsensed = [n for n in self.model.names[2:] if n not in sensed]
+        if unsensed:
+            raise ModelError(
+                f"model {config.model.name}: joints {unsensed} are in no joint group and not in "
+                "held_joints: the controller would not know their angles"
+            )
+        self.sensed_q = np.concatenate([self.actuated_q, self.held_q]).astype(int)
+        self.sensed_v = np.concatenate([self.actuated_v, self.held_v]).astype(int)
         self.foot_names = tuple(config.feet)
         self.sole_frames = tuple(self._frame(f.sole_site) for f in config.feet.values())
         self.contact_frames = tuple(
@@ -106,6 +122,19 @@ class RobotModel:
         self.nv = self.model.nv
         self.nq = self.model.nq
         self._init_foot_kinematics()
+
+    def _check_held(self) -> None:
+        """ModelError unless every held joint is a 1-DoF joint held inside its range."""
+        for name, q, angle in zip(self.held_joints, self.held_q, self.held_angles, strict=True):
+            joint = self.model.joints[self.model.getJointId(name)]
+            if joint.nq != 1 or joint.nv != 1:
+                raise ModelError(f"held_joints.{name}: a held joint must have one DoF")
+            lower, upper = self.model.lowerPositionLimit[q], self.model.upperPositionLimit[q]
+            if not lower <= angle <= upper:
+                raise ModelError(
+                    f"held_joints.{name}: {angle} rad is outside the joint's range "
+                    f"[{lower:.4g}, {upper:.4g}]"
+                )
 
     def _init_foot_kinematics(self) -> None:
         """Constant data of the rigid feet for the tick's kinematics (see

@@ -24,7 +24,8 @@ def solve_stance(
 
     Residuals: both sole frames at their placements (6 each), CoM horizontally at the
     centre of the soles and at `stance.com_height` (3), base upright with the mean
-    heading of the feet (3). Unknowns: base (6) and leg joints; the torso joints stay 0.
+    heading of the feet (3). Unknowns: base (6) and leg joints; every other joint stays
+    where the seed puts it (torso and arms at 0, held joints at their angles).
 
     Raises:
         ConfigError: the stance is unreachable (no convergence, or a joint limit crossed).
@@ -36,8 +37,8 @@ def solve_stance(
     base_rotation = pin.utils.rpyToMatrix(0.0, 0.0, heading)
     centre = 0.5 * (left.translation + right.translation)
     com_target = centre + np.array([0.0, 0.0, stance.com_height])
-    torso_v = set(robot.actuated_v[robot.torso_joint_rows].tolist())
-    free = np.array([i for i in range(robot.nv) if i not in torso_v])
+    legs = np.concatenate([robot.actuated_v[rows] for rows in robot.leg_rows])
+    free = np.concatenate([np.arange(6), np.unique(legs)])
 
     q = pin.neutral(model)
     q[:3] = com_target - np.array([0.0, 0.0, 0.05])
@@ -45,6 +46,7 @@ def solve_stance(
     # The robot config's seed picks the branch (knees bent forward, not backward).
     for name, angle in robot.config.stance_seed.items():
         q[robot.actuated_q[robot.actuated_joints.index(name)]] = angle
+    q[robot.held_q] = robot.held_angles
     targets = (left, right)
     sole_frames = robot.sole_frames
     residual = np.inf

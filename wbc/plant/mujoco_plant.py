@@ -97,7 +97,10 @@ class MujocoPlant:
         foot_bodies: tuple[str, ...],
         friction: float,
         timestep: float,
+        held: dict[str, float] | None = None,
     ) -> None:
+        """`held`: joints the MJCF's position actuators (named as the joints) hold, at these
+        angles [rad]; sensed after the actuated ones, never given a torque."""
         try:
             spec = mujoco.MjSpec.from_file(str(model_path))
         except Exception as err:
@@ -119,9 +122,13 @@ class MujocoPlant:
         self.data = mujoco.MjData(self.model)
         m, d = self.model, self.data
         self.floor_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, FLOOR)
-        self.joint_qpos = np.array([m.jnt_qposadr[self._id("joint", j)] for j in actuated_joints])
-        self.joint_dof = np.array([m.jnt_dofadr[self._id("joint", j)] for j in actuated_joints])
+        held = held or {}
+        sensed = (*actuated_joints, *held)
+        self.joint_qpos = np.array([m.jnt_qposadr[self._id("joint", j)] for j in sensed], int)
+        self.joint_dof = np.array([m.jnt_dofadr[self._id("joint", j)] for j in sensed], int)
         self.actuator_of_joint = np.array([self._id("actuator", j) for j in actuated_joints])
+        self.servo_of_joint = np.array([self._servo(j) for j in held], dtype=int)
+        self.held_angles = np.array(list(held.values()), dtype=float)
         self.foot_bodies = np.array([self._id("body", b) for b in foot_bodies])
         # MjData's buffers never move (mj_resetData clears them in place): keep the views.
         self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
@@ -131,7 +138,7 @@ class MujocoPlant:
         self._warning_index = d.warning.lastinfo
         self._opt = m.opt  # a view: a later change of the cone shows
         # read_sensors takes the joints and the base in one copy of each of qpos and qvel.
-        self._n_joints = n = len(actuated_joints)
+        self._n_joints = n = len(sensed)
         self._sensed_qpos = np.concatenate([self.joint_qpos, _BASE_QPOS])
         self._sensed_qvel = np.concatenate([self.joint_dof, _BASE_QVEL])
         self._base_position, self._base_quaternion = slice(n, n + 3), slice(n + 3, n + 7)
@@ -202,6 +209,23 @@ class MujocoPlant:
             raise ModelError(f"{kind} {name!r} is not in the MuJoCo model")
         return index
 
+    def _servo(self, joint: str) -> int:
+        """The position actuator named `joint` that holds it, or ModelError."""
+        m, index = self.model, mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, joint)
+        servo = (
+            index >= 0
+            and m.actuator_trntype[index] == mujoco.mjtTrn.mjTRN_JOINT
+            and m.actuator_trnid[index, 0] == self._id("joint", joint)
+            and m.actuator_biastype[index] == mujoco.mjtBias.mjBIAS_AFFINE
+            and m.actuator_biasprm[index, 1] < 0.0
+        )
+        if not servo:
+            raise ModelError(
+                f"held_joints.{joint}: the MJCF has no position actuator named {joint!r} on "
+                "that joint (wbc robot import --hold writes one)"
+            )
+        return index
+
     def body_names(self) -> list[str]:
         """Every body of the robot (the world excluded)."""
         return [self.model.body(i).name for i in range(1, self.model.nbody)]
@@ -247,6 +271,7 @@ class MujocoPlant:
         """Start at rest in configuration `qpos` (MuJoCo convention); the warning counters
         and the pushes' tick counts start from zero."""
         mujoco.mj_resetData(self.model, self.data)
+        self._ctrl[self.servo_of_joint] = self.held_angles
         self._pushing = False
         self._push_ticks = [0] * len(self._pushes)
         self.data.qpos[:] = qpos

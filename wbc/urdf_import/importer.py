@@ -14,7 +14,7 @@ from wbc.config.robot import load_robot
 from wbc.errors import ConfigError, OutputError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
-from wbc.urdf_import import mjcf
+from wbc.urdf_import import mjcf, servos
 from wbc.urdf_import.options import ImportOptions
 from wbc.urdf_import.robot_yaml import FootSites, Stance, robot_yaml_text
 from wbc.urdf_import.soles import Sole, sole_of
@@ -35,6 +35,7 @@ class ImportResult(NamedTuple):
         structure: the roles of links and joints (guessed or given).
         soles: per side, the sole in the foot's frame.
         locked: the joints welded.
+        held: the joints held by position servos.
         fused: how many fixed links were fused into their parents.
         excluded: the body pairs whose contacts are excluded.
         stance_error: why the nominal stance could not be solved (None: it was, and it is
@@ -46,6 +47,7 @@ class ImportResult(NamedTuple):
     structure: Structure
     soles: dict[str, Sole]
     locked: tuple[str, ...]
+    held: tuple[str, ...]
     fused: int
     excluded: list[tuple[str, str]]
     stance_error: str | None
@@ -77,6 +79,9 @@ def import_urdf(options: ImportOptions) -> ImportResult:
         foot = model.body(structure.feet[side]).id
         link = model.body(given[side]).id if given else foot
         soles[side] = sole_of(model, data, foot, side, options.sole, data.xpos[link])
+    held = servos.held_angles(spec, structure, options.hold, urdf)
+    gains = servos.servo_gains(model, held)
+    structure = without_held(structure, held)
     stance = nominal_stance(model, structure, soles)
     foot_geoms = {
         model.geom(g).name
@@ -93,6 +98,7 @@ def import_urdf(options: ImportOptions) -> ImportResult:
     ordered = [*(j for s in SIDES for j in structure.legs[s]), *structure.torso_joints]
     ordered += structure.other_joints
     mjcf.add_motors(spec, {j: efforts[j] for j in ordered})
+    servos.add_servos(spec, gains, efforts)
     mjcf.set_simulation_options(spec)
     spec.modelname = options.name
     spec.comment = f" Written by wbc robot import from {urdf.name}: see robot.yaml "
@@ -100,8 +106,9 @@ def import_urdf(options: ImportOptions) -> ImportResult:
     model_path = options.out / f"{options.name}.xml"
     yaml_path = options.out / "robot.yaml"
     text = robot_yaml_text(
-        options.name, model_path.name, urdf, structure, soles, sites, efforts, stance, locked
-    )
+        options.name, model_path.name, urdf, structure, soles, sites, efforts, stance, locked,
+        held,
+    )  # fmt: skip
     _write(options.out, model_path, mjcf.xml_text(spec, urdf))
     _write(options.out, yaml_path, text)
 
@@ -115,10 +122,23 @@ def import_urdf(options: ImportOptions) -> ImportResult:
         stance_error = str(err)
     excluded = mjcf.exclude_touching(spec, poses, urdf)
     if stance_error is None:
-        mjcf.add_key(spec, STAND_KEY, poses[-1])
+        # The motors at zero torque, the servos at their hold angles.
+        mjcf.add_key(spec, STAND_KEY, poses[-1], [0.0] * len(ordered) + list(held.values()))
     _write(options.out, model_path, mjcf.xml_text(spec, urdf))
     return ImportResult(
-        model_path, yaml_path, structure, soles, locked, fused, excluded, stance_error
+        model_path, yaml_path, structure, soles, locked, tuple(held), fused, excluded, stance_error
+    )
+
+
+def without_held(structure: Structure, held: dict[str, float]) -> Structure:
+    """`structure` with the held joints out of the torso's and the other joints; a torso
+    left without a joint is the base, as for locked joints (the attitude PD then acts on
+    nothing, and the torso's turning is the held joints' business)."""
+    torso = tuple(j for j in structure.torso_joints if j not in held)
+    return structure._replace(
+        torso_joints=torso,
+        torso_body=structure.torso_body if torso else structure.base_body,
+        other_joints=tuple(j for j in structure.other_joints if j not in held),
     )
 
 
@@ -191,7 +211,8 @@ def import_report_lines(result: ImportResult) -> list[str]:
         f"{structure.feet['left']} / {structure.feet['right']} ({how})",
         f"legs: {legs}",
         f"soles: {soles}",
-        f"locked: {', '.join(result.locked) or 'none'}; fixed links fused: {result.fused}; "
+        f"locked: {', '.join(result.locked) or 'none'}; held by servos: "
+        f"{', '.join(result.held) or 'none'}; fixed links fused: {result.fused}; "
         f"contacts excluded between {len(result.excluded)} body pairs",
     ]
     if structure.other_joints:

@@ -269,12 +269,18 @@ def exclude_touching(
     return sorted(pairs)
 
 
-def add_key(spec: mujoco.MjSpec, name: str, qpos: Sequence[float]) -> None:
-    """A keyframe `name` at `qpos` (MuJoCo convention), replacing one of that name."""
+def add_key(
+    spec: mujoco.MjSpec, name: str, qpos: Sequence[float], ctrl: Sequence[float] = ()
+) -> None:
+    """A keyframe `name` at `qpos` (MuJoCo convention) with the actuators' `ctrl` (every
+    actuator's, or none), replacing one of that name."""
     for key in list(spec.keys):
         if key.name == name:
             spec.delete(key)
-    spec.add_key(name=name, qpos=list(qpos))
+    if ctrl:
+        spec.add_key(name=name, qpos=list(qpos), ctrl=list(ctrl))
+    else:
+        spec.add_key(name=name, qpos=list(qpos))
 
 
 def xml_text(spec: mujoco.MjSpec, urdf: Path) -> str:

@@ -15,13 +15,6 @@ from wbc.errors import ConfigError
 SoleSide = Annotated[float, Field(gt=0.0, le=1.0)]
 """A sole's length or width, (0, 1] [m]."""
 
-HOLD_UNSUPPORTED = (
-    "position-servo joints are not supported yet: the controller commands a torque to "
-    "every actuated joint and robot.yaml has no field for a held joint; lock the joints "
-    "(--lock) to weld them at zero instead"
-)
-"""Why `--hold` is refused."""
-
 _OPTION_OF_FIELD = {
     "urdf": "URDF",
     "name": "--name",
@@ -49,8 +42,9 @@ class ImportOptions(Frozen):
     """Regular expressions (`re.search`): the joints any of them matches are welded at
     their zero angle (clipped into their range) and leave both models."""
     hold: tuple[str, ...] = ()
-    """Regular expressions of joints to hold by a position servo: not supported yet
-    (rejected, HOLD_UNSUPPORTED)."""
+    """Regular expressions (`re.search`): the joints any of them matches (never a leg's)
+    get a position servo holding them at their zero angle (clipped into their range), stay
+    in both models and are sensed, not driven (wbc/urdf_import/servos.py)."""
     left_foot: str | None = None
     """The left foot's link; None: guessed from the kinematic structure."""
     right_foot: str | None = None
@@ -61,7 +55,7 @@ class ImportOptions(Frozen):
     """Keep each collision mesh as a visual geom beside the primitive fitted to it (the MJCF
     then names the mesh files by their absolute paths); False: no mesh in the MJCF."""
 
-    @field_validator("lock")
+    @field_validator("lock", "hold")
     @classmethod
     def _regular_expressions(cls, patterns: tuple[str, ...]) -> tuple[str, ...]:
         for pattern in patterns:
@@ -69,13 +63,6 @@ class ImportOptions(Frozen):
                 re.compile(pattern)
             except re.error as err:
                 raise ValueError(f"{pattern!r} is not a regular expression: {err}") from None
-        return patterns
-
-    @field_validator("hold")
-    @classmethod
-    def _no_position_servos(cls, patterns: tuple[str, ...]) -> tuple[str, ...]:
-        if patterns:
-            raise ValueError(HOLD_UNSUPPORTED)
         return patterns
 
     @model_validator(mode="after")

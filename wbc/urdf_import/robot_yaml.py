@@ -48,6 +48,7 @@ def robot_yaml_text(
     effort_limits: dict[str, float],
     stance: Stance,
     locked: tuple[str, ...],
+    held: dict[str, float],
 ) -> str:
     """The robot.yaml of an imported robot."""
     feet_how = (
@@ -99,6 +100,12 @@ def robot_yaml_text(
             f"stance_seed:  # guessed: knees bent {KNEE_SEED_RAD} rad forward, soles flat [rad]"
         )
         lines += [f"  {_text(j)}: {a!r}" for j, a in structure.seed.items()]
+    if held:
+        lines.append(
+            "held_joints:  # [rad] held by the MJCF's position servos (--hold), zero clipped "
+            "into range"
+        )
+        lines += [f"  {_text(j)}: {a!r}" for j, a in held.items()]
     if locked:
         lines.append("# Locked at zero (welded, in neither model): " + ", ".join(locked))
     return "\n".join(lines) + "\n"
