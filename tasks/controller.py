@@ -108,7 +108,7 @@ class DisturbanceRejectionController:
         self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
-        self._centre, self._yaw = b["support_centre"], b["yaw"]
+        self._centre, self._yaw, self._landing = b["support_centre"], b["yaw"], b["landing"]
         if settings.centroidal is None:
             b["angular_momentum"][:] = np.nan  # not computed: the log says so
         # ControlOutput's first five and last four fields, the tick's buffers
@@ -157,12 +157,15 @@ class DisturbanceRejectionController:
             if measured_normal_force is None:
                 raise ValueError("stepping needs the measured normal force of each foot")
             layout = self._phase_layout[stepping.phase]
+            landing = self._landing
+            landing[0], landing[1] = stepping.landing(now)
             excess = support(ctx, layout.index, True)
             if clock is not None:
                 clock.append(time.perf_counter_ns())
             decided = self._decide(now, measured_normal_force, excess)
             if decided is not layout:
                 layout = decided
+                landing[0], landing[1] = stepping.landing(now)
                 support(ctx, layout.index, False)
             com_des_height = self.settings.com_height - stepping.crouch_depth(now)
             if clock is not None:

@@ -116,6 +116,8 @@ class SteppingSettings:
             steps, wherever the capture point is.
         landing_depth: the timed swing aims this far below the floor at the planned
             touchdown, so the foot lands on time [m].
+        landing_time: after a touchdown the foot's share of the load may grow from 0 to
+            1 over this time (the CoP region moves over to it, `landing`) [s]; 0: at once.
     """
 
     trigger: TriggerSettings
@@ -141,6 +143,7 @@ class SteppingSettings:
     cross_kept_leg: bool = True
     settle_speed: float = 0.1
     gated: bool = True
+    landing_time: float = 0.0
 
 
 @dataclass
@@ -230,6 +233,18 @@ class SteppingController:
         step = s.crouch_rate * dt
         self._crouch += min(max(goal - self._crouch, -step), step)
         return self._crouch
+
+    def landing(self, time: float) -> tuple[int, float]:
+        """The foot that landed last (its index, -1 if none is landing) and the share of the
+        load it may carry at `time`: (time - touchdown) / landing_time, up to 1."""
+        s = self.settings
+        if self.phase is not Phase.DOUBLE_SUPPORT or not self.steps or s.landing_time <= 0.0:
+            return -1, 1.0
+        step = self.steps[-1]
+        if step.touchdown_time is None:
+            return -1, 1.0
+        share = (time - step.touchdown_time) / s.landing_time
+        return (self.feet.index(step.foot), share) if share < 1.0 else (-1, 1.0)
 
     @property
     def swing_foot(self) -> str | None:

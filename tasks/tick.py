@@ -69,9 +69,12 @@ class TickContext(KernelContext):
       `gravity`: the dynamics Data's, written in single support (`Tick.dynamics_pass`).
     - per layout (tasks/support.py), one row each padded to K points: `layout_points`
       (L, K), `layout_feet` (L, F) (-1 beyond the supporting feet); written per layout:
-      `points_local` (L, K, 3), `points_xy` (L, K, 2), `hull` (L, K), `polygon` (L, K, 5),
-      its vertex count `layout_m` (L,), and `force_to_torque` (L, n_a 3 K), layout s's
-      (n_a, 3 k) map, row-major, in its first n_a 3 k entries.
+      `points_local` (L, K, 3), `points_xy` (L, K, 2), `region_xy` (L, K, 2) the points
+      whose hull is the CoP region (`points_xy`, but for a foot landing), `hull` (L, K),
+      `polygon` (L, K, 5), its vertex count `layout_m` (L,), and `force_to_torque`
+      (L, n_a 3 K), layout s's (n_a, 3 k) map, row-major, in its first n_a 3 k entries.
+    - `landing` (2,): the foot that landed last (-1: none) and the share a of the load it
+      may carry (1: any), which shrinks the CoP region (`support`).
     - the tick's: `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
       (F,), `foot_load` (F,) each foot's normal force in the last `torques` (the shares of
       the couple on the pelvis); `extra` (inside eq. 16's bias), `superimposed` (after it).
@@ -90,7 +93,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "points contact_jacobian soles yaw com com_vel support_centre com_local f_u gaf_des com_des "
     "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
     "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
-    "bodies twists q actuated_q swing_motion swing_rotation strategy"
+    "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -147,15 +150,31 @@ def support(ctx, s: int, kinematics: bool) -> float:
         mean_height += local[n, 2] / k
     for i in range(3):
         com_local[i] = ctx.com[i] - centre[i]
-    hull, polygon = ctx.hull[s][:k], ctx.polygon[s][:k]
+    hull, polygon, region = ctx.hull[s][:k], ctx.polygon[s][:k], ctx.region_xy[s][:k]
     m = hull_vertices(xy, hull, polygon)
-    ctx.layout_m[s] = m
     # The step gate: the LIPM capture point x_C + v / omega, omega = sqrt(g / z), z the CoM
     # height above the points, against the region the balance law may put the CoP in.
     omega = math.sqrt(GRAVITY / max(com_local[2] - mean_height, MIN_COM_HEIGHT))
     c_x = com_local[0] + ctx.com_vel[0] / omega
     c_y = com_local[1] + ctx.com_vel[1] / omega
     x, y = project_cop(ctx.closed_form_region, xy, hull, polygon, m, ctx.cop_margin, c_x, c_y)
+    region[:] = xy
+    # A foot just landed carries a share a < 1 of the load at most: the CoP region is the
+    # other feet's and the landing foot's points pulled towards their centre by 1 - a
+    # (the points of sum_j w_j r_j with the landing foot's weights summing to a or less).
+    landing, share = int(ctx.landing[0]), ctx.landing[1]
+    if landing >= 0 and share < 1.0 and ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0:
+        o_x, o_y, n_other = 0.0, 0.0, 0
+        for n in range(k):
+            if ctx.point_foot[index[n]] != landing:
+                o_x, o_y, n_other = o_x + xy[n, 0], o_y + xy[n, 1], n_other + 1
+        o_x, o_y = o_x / n_other, o_y / n_other
+        for n in range(k):
+            if ctx.point_foot[index[n]] == landing:
+                region[n, 0] = o_x + share * (xy[n, 0] - o_x)
+                region[n, 1] = o_y + share * (xy[n, 1] - o_y)
+        m = hull_vertices(region, hull, polygon)
+    ctx.layout_m[s] = m
     return math.hypot(c_x - x, c_y - y)
 
 
@@ -179,7 +198,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
         com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
     )
     p_x, p_y = project_cop(
-        ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k], m,
+        ctx.closed_form_region, ctx.region_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k], m,
         ctx.cop_margin, cop[0], cop[1],
     )  # fmt: skip
     limited = p_x != cop[0] or p_y != cop[1]
@@ -314,7 +333,7 @@ def posture(ctx, s: int):
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z
         x, y = project_cop(
-            ctx.closed_form_region, ctx.points_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
+            ctx.closed_form_region, ctx.region_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k],
             ctx.layout_m[s], ctx.cop_margin, x, y,
         )  # fmt: skip
         pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
@@ -556,15 +575,17 @@ class Tick:
         geometry = robot.foot_geometry
         shapes = {"points": (k, 3), "contact_jacobian": (3 * k, nv), "soles": (n_feet, 3)}
         shapes |= dict.fromkeys(("yaw", "foot_load"), (n_feet,))
-        shapes |= dict.fromkeys(("cop_des", "cop_unlimited", "cop_des_world"), (2,))
+        shapes |= dict.fromkeys(("cop_des", "cop_unlimited", "cop_des_world", "landing"), (2,))
         joint = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
         shapes |= dict.fromkeys(joint, (n_a,))
         vectors = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")
         shapes |= dict.fromkeys((*vectors, "com_des_world", "angular_momentum", "moment_des"), (3,))
         buffers = {name: np.zeros(shape) for name, shape in shapes.items()}
+        buffers["landing"][:] = (-1.0, 1.0)  # (foot, share): no foot landing
         per_layout = {
             "points_local": np.zeros((n_layouts, k, 3)),
             "points_xy": np.zeros((n_layouts, k, 2)),
+            "region_xy": np.zeros((n_layouts, k, 2)),
             "hull": np.zeros((n_layouts, k), dtype=np.intp),
             "polygon": np.zeros((n_layouts, k, 5)),
             "force_to_torque": np.zeros((n_layouts, n_a * 3 * k)),

@@ -186,6 +186,10 @@ class SteppingConfig(Frozen):
     foot steps instead (a sideways push: the near foot steps out)."""
     crouch_rate: float = Field(0.5, gt=0.0, le=10.0)
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
+    landing_time: float = Field(0.0, ge=0.0, le=1.0)
+    """After a touchdown the landed foot's share of the load grows from 0 to 1 over this
+    time [s]: the CoP region moves over to it, so the distribution does not press a foot
+    that has touched with one corner flat onto the floor in one tick; 0: at once."""
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""

@@ -247,6 +247,7 @@ def stepping_settings(
         crouch_rate=config.crouch_rate,
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
+        landing_time=config.landing_time,
         gated=config.trigger == "gated",
         trunk=AttitudeGains(kp=size["trunk_kp"], kd=size["trunk_kd"])
         if size["trunk_kp"] > 0.0
