@@ -17,7 +17,9 @@ CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
 deceleration the balance law's feedback then makes up. The balance law comes first: the
 moment acts only while every foot supports and its CoP is inside its limit (at the limit
 the robot is at the edge of what balancing can stop; in single support the CoP is at the
-sole's edge because a step is needed).
+sole's edge because a step is needed), unless `always` (`controller.balance.
+centroidal_always`): then it acts in every phase, the CoP limited or not, and at the limit
+it trades linear deceleration for angular momentum (docs/equations.md, "Centroidal moment").
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ class CentroidalGains:
     kp: np.ndarray
     kd: float
     time_constant: float
+    always: bool = False
+    """Also in single support and at the CoP limit (`tasks/tick.py:balance`)."""
 
 
 def pendulum_time_constant(com_height: float) -> float:
@@ -55,8 +59,11 @@ def centroidal_inertia(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     return np.array(data.Ig.inertia)
 
 
-def centroidal_gains(inertia: np.ndarray, time_constant: float) -> CentroidalGains:
-    """K = I_C / (4 T^2) about x and y (the diagonal of I_C), D = 1/T.
+def centroidal_gains(
+    inertia: np.ndarray, time_constant: float, always: bool = False
+) -> CentroidalGains:
+    """K = I_C / (4 T^2) about x and y (the diagonal of I_C), D = 1/T; `always`: the
+    moment acts in every phase and at the CoP limit too.
 
     Raises:
         ValueError: T is not a positive time.
@@ -65,5 +72,8 @@ def centroidal_gains(inertia: np.ndarray, time_constant: float) -> CentroidalGai
         raise ValueError(f"centroidal time constant must be > 0 s, got {time_constant}")
     diagonal = np.diag(inertia)[:2].astype(float)
     return CentroidalGains(
-        kp=diagonal / (4.0 * time_constant**2), kd=1.0 / time_constant, time_constant=time_constant
+        kp=diagonal / (4.0 * time_constant**2),
+        kd=1.0 / time_constant,
+        time_constant=time_constant,
+        always=always,
     )

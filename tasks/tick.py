@@ -186,7 +186,8 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     the horizontal GAF moves, the CoP kept (the CMP leaves it), so that the ground's moment
     about the CoM, z above the CoP, is `moment_des` = (0, 0, -z) x df: the torso strategy's
     where every foot supports and the CoP is limited (tasks/torso_strategy.py), the
-    centroidal moment's where no foot swings and it is not (tasks/centroidal.py).
+    centroidal moment's where no foot swings and it is not, or everywhere with its
+    `always` (tasks/centroidal.py).
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
@@ -210,7 +211,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     gaf[2] = f_z
     moment = ctx.moment_des
     moment[:] = 0.0
-    on, kp_x, kp_y, kd = ctx.centroidal
+    on, kp_x, kp_y, kd, always = ctx.centroidal
     strategy, row, inertia, lower, upper, effort = ctx.strategy
     every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
     z = max(com[2], MIN_COM_HEIGHT)
@@ -222,7 +223,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
             z * (f_u[1] - gaf[1]), -z * (f_u[0] - gaf[0]), ctx.joint_jacobian[3:6, col],
             ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort, 1.0 / kd,
         )  # fmt: skip
-    elif on and ctx.layout_swing[s] < 0 and not limited:
+    elif on and (always or (ctx.layout_swing[s] < 0 and not limited)):
         # m = -K theta - D k about x and y, theta the pelvis' tilt from upright at its yaw
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
         tilt = _rotation_error(base, _yaw_rotation(math.atan2(base[1, 0], base[0, 0])))
@@ -480,12 +481,12 @@ cop_region.py's and posture.py's (a test keeps it complete)."""
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
-def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float]:
-    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s]) of the centroidal
-    moment (tasks/centroidal.py); off: zeros."""
+def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float, bool]:
+    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s], always) of the
+    centroidal moment (tasks/centroidal.py); off: zeros."""
     if gains is None:
-        return (False, 0.0, 0.0, 0.0)
-    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd))
+        return (False, 0.0, 0.0, 0.0, False)
+    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd), gains.always)
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:

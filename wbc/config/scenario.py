@@ -87,6 +87,10 @@ class BalanceConfig(Frozen):
     the pelvis back upright, while every foot supports and the CoP is inside its limit
     (tasks/centroidal.py; not in the paper). null: on with the QP, off with the closed form
     (the paper's balance law, the GAF's line through the CoM)."""
+    centroidal_always: bool = False
+    """The centroidal moment in every phase, in single support and at the CoP limit too:
+    there its horizontal GAF trades the CoM's deceleration for the angular momentum (the
+    body tilts less, the capture-point step lands farther). Needs the centroidal moment."""
     torso_strategy: bool = False
     """The torso strategy (tasks/torso_strategy.py; not in the paper): where every foot
     supports and the CoP is at its limit, the horizontal GAF it cannot carry is asked of the

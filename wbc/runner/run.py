@@ -142,7 +142,12 @@ def controller_settings(
     if on or (on is None and kind is DistributionKind.QP):
         time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
-        centroidal = centroidal_gains(inertia, time_constant)
+        centroidal = centroidal_gains(inertia, time_constant, ctrl.balance.centroidal_always)
+    elif ctrl.balance.centroidal_always:
+        raise ConfigError(
+            "controller.balance.centroidal_always needs the centroidal moment "
+            "(controller.balance.centroidal_moment, on by default with the QP)"
+        )
     strategy = None
     if ctrl.balance.torso_strategy:
         if centroidal is None:
