@@ -118,6 +118,8 @@ class SteppingSettings:
             touchdown, so the foot lands on time [m].
         landing_time: after a touchdown the foot's share of the load may grow from 0 to
             1 over this time (the CoP region moves over to it, `landing`) [s]; 0: at once.
+        swing_ranges: the inertia-shaped swing keeps its leg's joints inside their ranges
+            (`tasks.swing_leg.within_ranges`), the sole's rotation before its position.
     """
 
     trigger: TriggerSettings
@@ -144,6 +146,7 @@ class SteppingSettings:
     settle_speed: float = 0.1
     gated: bool = True
     landing_time: float = 0.0
+    swing_ranges: bool = False
 
 
 @dataclass

@@ -13,6 +13,8 @@ tau = J_leg^T [force; moment], in one of two forms (`SwingGains`):
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -103,3 +105,104 @@ def inertia_shaped(
         for r in range(6):
             out[c] += jacobian_leg[r, c] * shaped_acc[r, 0]
     return out
+
+
+RANGE_MARGIN = math.radians(2.0)
+"""How far inside its range a swing-leg joint is stopped [rad]: the `clean` verdict allows
+1 deg past the range; 2 deg inside leaves MuJoCo's soft limit untouched."""
+BRAKE_FRACTION = 0.5
+"""The share of a joint's effort limit its braking may count on (the rest carries gravity
+and the task), as the torso strategy's budget."""
+
+
+@numba.njit(cache=True)
+def limit_bounds(
+    q: float, v: float, lower: float, upper: float, brake: float, horizon: float
+) -> tuple[float, float]:
+    """The joint acceleration bounds [rad/s^2] that keep a joint inside [lower, upper] (each
+    RANGE_MARGIN in): towards an end it may move no faster than the speed it can still
+    brake to rest at `brake` [rad/s^2] within what is left, sqrt(2 brake d), reached in
+    `horizon` [s]; past an end it is brought back at d / horizon."""
+    up, down = upper - RANGE_MARGIN - q, q - (lower + RANGE_MARGIN)
+    v_up = math.sqrt(2.0 * brake * up) if up > 0.0 else up / horizon
+    v_down = -math.sqrt(2.0 * brake * down) if down > 0.0 else -down / horizon
+    return (v_down - v) / horizon, (v_up - v) / horizon
+
+
+@numba.njit(cache=True)
+def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a b, a (r, k), b (k, c) (loops: numba's matmul needs BLAS)."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for j in range(b.shape[1]):
+                out[i, j] += a[i, k] * b[k, j]
+    return out
+
+
+@numba.njit(cache=True)
+def _damped_pinv(a: np.ndarray, damping: float) -> np.ndarray:
+    """a^T (a a^T + damping I)^-1, a (r, n)."""
+    gram = _mul(a, np.ascontiguousarray(a.T))
+    for i in range(a.shape[0]):
+        gram[i, i] += damping
+    return np.ascontiguousarray(solve(gram, a).T)
+
+
+@numba.njit(cache=True)
+def within_ranges(
+    jacobian_leg: np.ndarray,
+    leg_mass_matrix: np.ndarray,
+    acc: np.ndarray,
+    pd: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    effort: np.ndarray,
+    horizon: float,
+) -> np.ndarray:
+    """The swing PD's torques `pd`, or, where its joint accelerations M^-1 pd would drive a
+    joint towards an end of its range faster than `limit_bounds` allows, the torques
+    M qdd of the accelerations that hold such joints at their bound and give the others the
+    sole's task `acc` by priority: its rotation first (the sole lands flat), its position
+    in what is left (Siciliano and Slotine's two-level inverse kinematics, damped
+    pseudo-inverses); the leg's M with the hip fixed, as the swing PD's."""
+    n = pd.shape[0]
+    qdd = solve(leg_mass_matrix, pd.copy().reshape(n, 1))[:, 0].copy()
+    held = np.zeros(n, dtype=np.bool_)
+    for j in range(n):
+        brake = BRAKE_FRACTION * effort[j] / leg_mass_matrix[j, j]
+        low, high = limit_bounds(q[j], v[j], lower[j], upper[j], brake, horizon)
+        if qdd[j] > high or qdd[j] < low:
+            held[j] = True
+            qdd[j] = high if qdd[j] > high else low
+    n_held = 0
+    for j in range(n):
+        n_held += held[j]
+    if n_held == 0:
+        return pd
+    free = np.empty(n - n_held, dtype=np.int64)
+    i = 0
+    for j in range(n):
+        if not held[j]:
+            free[i] = j
+            i += 1
+    rest = acc.copy()  # the task left to the free joints
+    for r in range(6):
+        for j in range(n):
+            if held[j]:
+                rest[r] -= jacobian_leg[r, j] * qdd[j]
+    n_free = free.shape[0]
+    rotation, position = np.empty((3, n_free)), np.empty((3, n_free))
+    for r in range(3):
+        for i in range(n_free):
+            position[r, i], rotation[r, i] = jacobian_leg[r, free[i]], jacobian_leg[3 + r, free[i]]
+    rotation_pinv = _damped_pinv(rotation, 1e-6)
+    first = _mul(rotation_pinv, rest[3:].reshape(3, 1))
+    null = np.eye(n_free) - _mul(rotation_pinv, rotation)
+    left = rest[:3].reshape(3, 1) - _mul(position, first)
+    second = _mul(null, _mul(_damped_pinv(_mul(position, null), 1e-4), left))
+    for i in range(n_free):
+        qdd[free[i]] = first[i, 0] + second[i, 0]
+    return _mul(leg_mass_matrix, qdd.reshape(n, 1))[:, 0]

@@ -36,7 +36,7 @@ from tasks.posture import (
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings, SwingTarget
 from tasks.support import SupportLayout
-from tasks.swing_leg import inertia_shaped, saturation_scale
+from tasks.swing_leg import inertia_shaped, saturation_scale, within_ranges
 from tasks.torso_strategy import strategy_field, strategy_moment
 from wbc import kernel_cache
 from wbc.config.scenario import CopLimit
@@ -93,7 +93,8 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "points contact_jacobian soles yaw com com_vel support_centre com_local f_u gaf_des com_des "
     "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
     "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
-    "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing"
+    "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing "
+    "joint_range swing_ranges"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -377,6 +378,14 @@ def posture(ctx, s: int):
         if inertia:
             mass = symmetric_block(ctx.mass_matrix, leg_v)
             pd = inertia_shaped(leg_jacobian, mass, task, max_mass)
+            if ctx.swing_ranges:
+                q_leg, v_leg = np.empty(n_leg), np.empty(n_leg)
+                for j in range(n_leg):
+                    q_leg[j], v_leg[j] = ctx.q[ctx.actuated_q[rows[j]]], v[leg_v[j]]
+                pd = within_ranges(
+                    leg_jacobian, mass, task, pd, q_leg, v_leg, ctx.joint_range[rows, 0],
+                    ctx.joint_range[rows, 1], ctx.effort_limit[rows], 1.0 / frequency,
+                )  # fmt: skip
         else:
             pd = np.zeros(n_leg)
             for c in range(n_leg):
@@ -472,7 +481,7 @@ KERNELS += (posture, torques)
 
 _CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
 _CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
-_CALLEES += (angular_momentum_into, strategy_moment)
+_CALLEES += (angular_momentum_into, strategy_moment, within_ranges)
 _FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
 CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
@@ -623,6 +632,8 @@ class Tick:
             "leg_rows": tuple(rows.astype(np.int64) for rows in robot.leg_rows),
             "damping": np.asarray(settings.damping, dtype=float),
             "effort_limit": robot.effort_limit,
+            "joint_range": np.stack([robot.lower_limit, robot.upper_limit], axis=1),
+            "swing_ranges": stepping is not None and stepping.swing_ranges,
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,

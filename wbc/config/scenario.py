@@ -194,6 +194,11 @@ class SteppingConfig(Frozen):
     """After a touchdown the landed foot's share of the load grows from 0 to 1 over this
     time [s]: the CoP region moves over to it, so the distribution does not press a foot
     that has touched with one corner flat onto the floor in one tick; 0: at once."""
+    swing_ranges: bool = False
+    """The inertia-shaped swing keeps every joint of its leg 2 deg inside its range: a joint
+    moving towards an end no faster than it can brake to rest with half its effort, the
+    others given the sole's rotation first, its position in what is left (a swing hip on
+    its stop leaves the sole tilted at the touchdown)."""
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""

@@ -253,6 +253,7 @@ def stepping_settings(
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
         landing_time=config.landing_time,
+        swing_ranges=config.swing_ranges,
         gated=config.trigger == "gated",
         trunk=AttitudeGains(kp=size["trunk_kp"], kd=size["trunk_kd"])
         if size["trunk_kp"] > 0.0
