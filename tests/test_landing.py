@@ -79,3 +79,32 @@ def test_the_ramp_holds_the_landed_foot_to_its_share_and_softens_the_landing(
     assert np.all(landed_share <= share + 4 * f_min / total + 0.02)
     assert landed_share[-1] > 0.5  # and it does take the load over
     assert summary["peak_foot_force_over_weight"] < 0.6 * at_once["peak_foot_force_over_weight"]
+
+
+def test_landing_depth_zero_ends_the_height_on_the_floor_at_rest(robot) -> None:
+    """`controller.stepping.landing_depth` reaches the swing: at 0 the timed height is
+    above the floor until the planned touchdown and ends on it at rest; at the default
+    0.02 m it crosses the floor before, sinking at more than 0.5 m/s."""
+    from tasks.swing import swing_height_in_time
+    from wbc.config.robot import load_robot
+    from wbc.config.scenario import ScenarioConfig
+    from wbc.runner.run import robot_sizes, stepping_settings
+
+    weight = robot.total_mass * 9.81
+    for depth in (0.0, 0.02):
+        scenario = ScenarioConfig.model_validate(
+            {"duration": 1.0, "controller": {"stepping": {"landing_depth": depth}}}
+        )
+        sizes = robot_sizes(load_robot("cb"), robot, scenario)
+        settings = stepping_settings(scenario.controller.stepping, weight, sizes)
+        assert settings.landing_depth == depth
+        t = settings.swing_time
+        height, rate, _ = swing_height_in_time(t, t, settings.apex, settings.landing_depth)
+        assert height == pytest.approx(-depth, abs=1e-12) and rate == pytest.approx(0.0)
+        times = np.linspace(0.5 * t, t, 2001)[1:-1]
+        curve = np.array([swing_height_in_time(x, t, settings.apex, depth)[:2] for x in times])
+        below = np.flatnonzero(curve[:, 0] <= 0.0)
+        if depth == 0.0:
+            assert below.size == 0
+        else:
+            assert curve[below[0], 1] < -0.5  # [m/s] at the floor

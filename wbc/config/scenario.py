@@ -225,6 +225,10 @@ class SteppingConfig(Frozen):
     """No touchdown is accepted earlier [s]: the lift-off transient of the contact force."""
     max_swing_time: float = Field(1.0, gt=0.0, le=10.0)
     """After this the foot is set down where it is [s] (3 x the planned swing)."""
+    landing_depth: float = Field(0.02, ge=0.0, le=0.2)
+    """The timed swing's height reference reaches this far below the floor at the planned
+    touchdown [m], so that the lagging foot lands on time; 0: it reaches the floor at rest,
+    and `descent_speed` presses the foot down after the planned swing."""
     descent_speed: float = Field(1.0, gt=0.0, le=10.0)
     """Speed at which the foot is pressed down after the planned swing [m/s]: lands within
     20-60 ms from the usual tracking lag of 0.02-0.06 m."""

@@ -237,6 +237,7 @@ def stepping_settings(
         min_swing_time=config.min_swing_time,
         max_swing_time=config.max_swing_time,
         descent_speed=config.descent_speed,
+        landing_depth=config.landing_depth,
         placement=Placement(config.placement),
         swing_time=config.swing_time,
         landing_margin=config.landing_margin,
