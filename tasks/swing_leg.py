@@ -18,6 +18,10 @@ import math
 import numba
 import numpy as np
 
+SATURATION_RESOLUTION = 1e-9
+"""A joint's push counts in `saturation_scale` only above this fraction of its limit: far
+below any torque a motor resolves, far above float64's round-off of the sum."""
+
 
 @numba.njit(cache=True)
 def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
@@ -30,7 +34,9 @@ def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> 
     scale = 1.0
     for i in range(base.shape[0]):
         b, e, lim = base[i], extra[i], limit[i]
-        if e == 0.0:
+        # A push below the limit's own rounding (a torso column of J_S that is zero but for
+        # round-off, on a joint whose base sits exactly at its limit) cannot scale the rest.
+        if abs(e) <= SATURATION_RESOLUTION * lim:
             continue
         bound = (lim - b) / e if e > 0.0 else (-lim - b) / e
         scale = min(scale, max(bound, 0.0))

@@ -463,6 +463,17 @@ def test_saturation_scale_keeps_every_joint_within_its_limit():
     assert saturation_scale(base, 0.1 * extra, np.full(3, limit)) == 1.0
 
 
+def test_a_round_off_push_on_a_saturated_joint_does_not_zero_the_rest():
+    """A joint whose base sits exactly at its limit (a saturated torso hold) and whose
+    share of the distribution is zero but for round-off (1e-14 N m) leaves the others'
+    torques whole (it once zeroed a single support's forces on Talos); a real push on it
+    (1e-3 N m) still scales everything to 0."""
+    limit = np.array([78.0, 160.0])
+    base = np.array([78.0, 10.0])
+    assert saturation_scale(base, np.array([1e-14, 50.0]), limit) == 1.0
+    assert saturation_scale(base, np.array([1e-3, 50.0]), limit) == 0.0
+
+
 # --- MuJoCo: legs touching -----------------------------------------------------------------
 
 
