@@ -464,7 +464,7 @@ def test_saturation_scale_keeps_every_joint_within_its_limit():
 
 
 def test_a_round_off_push_on_a_saturated_joint_does_not_zero_the_rest():
-    """A joint whose base sits exactly at its limit (a saturated torso hold) and whose
+    """A joint whose base sits exactly at its limit (a torso joint clipped there) and whose
     share of the distribution is zero but for round-off (1e-14 N m) leaves the others'
     torques whole (it once zeroed a single support's forces on Talos); a real push on it
     (1e-3 N m) still scales everything to 0."""
