@@ -17,9 +17,11 @@ CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
 deceleration the balance law's feedback then makes up. The balance law comes first: the
 moment acts only while every foot supports and its CoP is inside its limit (at the limit
 the robot is at the edge of what balancing can stop; in single support the CoP is at the
-sole's edge because a step is needed), unless `always` (`controller.balance.
-centroidal_always`): then it acts in every phase, the CoP limited or not, and at the limit
-it trades linear deceleration for angular momentum (docs/equations.md, "Centroidal moment").
+sole's edge because a step is needed), unless `controller.balance.centroidal_scope` says
+otherwise: 'stepping' adds single support and the CoP limit once the capture point has
+left the CoP region (the step gate's test), so that balancing alone is as with 'free';
+'always' adds every phase and every limit. There it trades linear deceleration for
+angular momentum (docs/equations.md, "Centroidal moment").
 """
 
 from __future__ import annotations
@@ -42,8 +44,10 @@ class CentroidalGains:
     kp: np.ndarray
     kd: float
     time_constant: float
-    always: bool = False
-    """Also in single support and at the CoP limit (`tasks/tick.py:balance`)."""
+    scope: int = 0
+    """Where it acts beyond the free double support (`tasks/tick.py:balance`): 0 nowhere
+    ('free'), 1 where a step is coming or under way ('stepping': single support, and the
+    CoP limit once the capture point has left the CoP region), 2 everywhere ('always')."""
 
 
 def pendulum_time_constant(com_height: float) -> float:
@@ -59,11 +63,9 @@ def centroidal_inertia(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     return np.array(data.Ig.inertia)
 
 
-def centroidal_gains(
-    inertia: np.ndarray, time_constant: float, always: bool = False
-) -> CentroidalGains:
-    """K = I_C / (4 T^2) about x and y (the diagonal of I_C), D = 1/T; `always`: the
-    moment acts in every phase and at the CoP limit too.
+def centroidal_gains(inertia: np.ndarray, time_constant: float, scope: int = 0) -> CentroidalGains:
+    """K = I_C / (4 T^2) about x and y (the diagonal of I_C), D = 1/T; `scope` as
+    `CentroidalGains.scope`.
 
     Raises:
         ValueError: T is not a positive time.
@@ -75,5 +77,5 @@ def centroidal_gains(
         kp=diagonal / (4.0 * time_constant**2),
         kd=1.0 / time_constant,
         time_constant=time_constant,
-        always=always,
+        scope=scope,
     )

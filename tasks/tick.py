@@ -74,7 +74,8 @@ class TickContext(KernelContext):
       `polygon` (L, K, 5), its vertex count `layout_m` (L,), and `force_to_torque`
       (L, n_a 3 K), layout s's (n_a, 3 k) map, row-major, in its first n_a 3 k entries.
     - `landing` (2,): the foot that landed last (-1: none) and the share a of the load it
-      may carry (1: any), which shrinks the CoP region (`support`).
+      may carry (1: any), which shrinks the CoP region (`support`); `gate_excess` (1,) the
+      capture point's distance from its CoP region, `support`'s return value.
     - the tick's: `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
       (F,), `foot_load` (F,) each foot's normal force in the last `torques` (the shares of
       the couple on the pelvis); `extra` (inside eq. 16's bias), `superimposed` (after it).
@@ -94,7 +95,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
     "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
     "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing "
-    "joint_range swing_ranges"
+    "joint_range swing_ranges gate_excess"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -176,7 +177,8 @@ def support(ctx, s: int, kinematics: bool) -> float:
                 region[n, 1] = o_y + share * (xy[n, 1] - o_y)
         m = hull_vertices(region, hull, polygon)
     ctx.layout_m[s] = m
-    return math.hypot(c_x - x, c_y - y)
+    ctx.gate_excess[0] = math.hypot(c_x - x, c_y - y)
+    return ctx.gate_excess[0]
 
 
 @numba.njit(cache=True)
@@ -187,8 +189,8 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     the horizontal GAF moves, the CoP kept (the CMP leaves it), so that the ground's moment
     about the CoM, z above the CoP, is `moment_des` = (0, 0, -z) x df: the torso strategy's
     where every foot supports and the CoP is limited (tasks/torso_strategy.py), the
-    centroidal moment's where no foot swings and it is not, or everywhere with its
-    `always` (tasks/centroidal.py).
+    centroidal moment's where no foot swings and it is not, and beyond that by its `scope`
+    (tasks/centroidal.py).
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
@@ -212,7 +214,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     gaf[2] = f_z
     moment = ctx.moment_des
     moment[:] = 0.0
-    on, kp_x, kp_y, kd, always = ctx.centroidal
+    on, kp_x, kp_y, kd, scope = ctx.centroidal
     strategy, row, inertia, lower, upper, effort = ctx.strategy
     every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
     z = max(com[2], MIN_COM_HEIGHT)
@@ -224,7 +226,11 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
             z * (f_u[1] - gaf[1]), -z * (f_u[0] - gaf[0]), ctx.joint_jacobian[3:6, col],
             ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort, 1.0 / kd,
         )  # fmt: skip
-    elif on and (always or (ctx.layout_swing[s] < 0 and not limited)):
+    elif on and (
+        (ctx.layout_swing[s] < 0 and not limited)
+        or scope == 2
+        or (scope == 1 and (ctx.layout_swing[s] >= 0 or ctx.gate_excess[0] > 0.0))
+    ):
         # m = -K theta - D k about x and y, theta the pelvis' tilt from upright at its yaw
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
         tilt = _rotation_error(base, _yaw_rotation(math.atan2(base[1, 0], base[0, 0])))
@@ -490,12 +496,12 @@ cop_region.py's and posture.py's (a test keeps it complete)."""
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
-def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float, bool]:
-    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s], always) of the
+def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float, int]:
+    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s], scope) of the
     centroidal moment (tasks/centroidal.py); off: zeros."""
     if gains is None:
-        return (False, 0.0, 0.0, 0.0, False)
-    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd), gains.always)
+        return (False, 0.0, 0.0, 0.0, 0)
+    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd), int(gains.scope))
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
@@ -586,6 +592,7 @@ class Tick:
         shapes = {"points": (k, 3), "contact_jacobian": (3 * k, nv), "soles": (n_feet, 3)}
         shapes |= dict.fromkeys(("yaw", "foot_load"), (n_feet,))
         shapes |= dict.fromkeys(("cop_des", "cop_unlimited", "cop_des_world", "landing"), (2,))
+        shapes["gate_excess"] = (1,)
         joint = ("extra", "superimposed", "tau_bias", "tau_commanded", "tau")
         shapes |= dict.fromkeys(joint, (n_a,))
         vectors = ("com", "com_vel", "support_centre", "com_local", "f_u", "gaf_des", "com_des")

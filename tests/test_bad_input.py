@@ -48,10 +48,10 @@ CASES = {
         "duration: 1.0\ncontroller:\n  qp: {friction_faces: 3}\n",
         "controller.qp.friction_faces: Input should be greater than or equal to 4",
     ),
-    "centroidal_always_without_the_moment": (
+    "centroidal_scope_without_the_moment": (
         "duration: 1.0\ncontroller:\n  distribution: closed-form\n"
-        "  balance: {centroidal_always: true}\n",
-        "controller.balance.centroidal_always needs the centroidal moment",
+        "  balance: {centroidal_scope: stepping}\n",
+        "controller.balance.centroidal_scope: 'stepping' needs the centroidal moment",
     ),
     "negative_landing_time": (
         "duration: 1.0\ncontroller:\n  stepping: {landing_time: -0.1}\n",

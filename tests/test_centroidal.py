@@ -142,36 +142,51 @@ def test_the_angular_momentum_read_follows_the_plants_moments_about_the_com(side
     assert error[after].max() < 0.01 * np.abs(moment[:-1][after, :2]).max()
 
 
-def test_always_asks_the_moment_at_the_cop_limit_too(robot, stance_q):
-    """The CoM running back at 1 m/s puts the CoP at its limit: there the default asks no
-    moment (the balance law has all of the CoP), `always` asks m = -D k all the same (the
-    pelvis upright, theta = 0), by moving the horizontal GAF off the CoM: the CoP stays."""
+def test_stepping_asks_the_moment_at_the_cop_limit_once_a_step_is_coming(robot, stance_q):
+    """The CoM running back at 1 m/s puts the CoP at its limit and the capture point out of
+    the CoP region: there the default asks no moment (the balance law has all of the CoP),
+    `stepping` asks m = -D k (the pelvis upright, theta = 0), by moving the horizontal GAF
+    off the CoM: the CoP stays. At 0.2 m/s the CoP is still limited but the capture point
+    is inside: balancing alone can stop the CoM, and `stepping` asks nothing either."""
     T = 0.15
     k = np.array([0.0, -6.0, 0.0])  # turning back, as after a push at the chest [N m s]
     inertia = centroidal_inertia(robot, stance_q)
     results = {}
-    for always in (False, True):
-        settings = controller_settings(
-            robot,
-            mu=0.8,
-            cop_limit=CopLimit.SUPPORT_POLYGON,
-            cop_margin=0.01,
-            centroidal=centroidal_gains(inertia, T, always),
-        )
-        tick = DisturbanceRejectionController(robot, ClosedFormDistribution(), settings, None)._tick
-        tick.q[:], tick.v[:] = stance_q, 0.0
-        tick.v[0] = -1.0  # base frame = world at the stance
-        pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
-        support(tick.ctx, 0, True)
-        tick.buffers["angular_momentum"][:] = k
-        assert balance(tick.ctx, 0, 0.85)  # the CoP at its limit
-        b = tick.buffers
-        results[always] = (b["gaf_des"].copy(), b["cop_des"].copy(), b["moment_des"].copy())
-        z = b["com_local"][2]
-    np.testing.assert_array_equal(results[False][2], 0.0)
-    gaf, cop, moment = results[True]
+    for speed in (1.0, 0.2):
+        for stepping in (False, True):
+            settings = controller_settings(
+                robot,
+                mu=0.8,
+                cop_limit=CopLimit.SUPPORT_POLYGON,
+                cop_margin=0.01,
+                centroidal=centroidal_gains(inertia, T, int(stepping)),
+            )
+            controller = DisturbanceRejectionController(
+                robot, ClosedFormDistribution(), settings, None
+            )
+            tick = controller._tick
+            tick.q[:], tick.v[:] = stance_q, 0.0
+            tick.v[0] = -speed  # base frame = world at the stance
+            pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
+            excess = support(tick.ctx, 0, True)
+            tick.buffers["angular_momentum"][:] = k
+            assert balance(tick.ctx, 0, 0.85)  # the CoP at its limit
+            b = tick.buffers
+            results[speed, stepping] = (
+                b["gaf_des"].copy(),
+                b["cop_des"].copy(),
+                b["moment_des"].copy(),
+                excess,
+            )
+            z = b["com_local"][2]
+    np.testing.assert_array_equal(results[1.0, False][2], 0.0)
+    gaf, cop, moment, excess = results[1.0, True]
+    assert excess > 0.0
     np.testing.assert_allclose(moment[:2], -(1.0 / T) * k[:2], atol=1e-9)
     assert moment[1] > 0.0  # turns the body forward
-    np.testing.assert_array_equal(cop, results[False][1])
+    np.testing.assert_array_equal(cop, results[1.0, False][1])
     # f_x less by m_y / z: the GAF's line passes below the CoM (ground moment +y)
-    assert gaf[0] == pytest.approx(results[False][0][0] - moment[1] / z, abs=1e-9)
+    assert gaf[0] == pytest.approx(results[1.0, False][0][0] - moment[1] / z, abs=1e-9)
+    assert results[0.2, True][3] == 0.0  # the capture point inside its region
+    np.testing.assert_array_equal(results[0.2, True][2], 0.0)
+    np.testing.assert_array_equal(results[0.2, True][0], results[0.2, False][0])

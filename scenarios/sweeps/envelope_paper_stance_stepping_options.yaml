@@ -1,7 +1,7 @@
 description: >
   Stepping push-recovery envelope in the paper's stance (envelope_paper_stance.yaml's
-  protocol), QP, with the opt-in stepping options of docs/equations.md one over the other:
-  the centroidal moment in every phase, the swing leg inside its joint ranges, the landing
+  protocol), QP, with the opt-in stepping options of docs/equations.md: the centroidal
+  moment's scope ('stepping', 'always'), the swing leg inside its joint ranges, the landing
   ramp, the height curve ending on the floor. 16 directions, a 0.2 s push on the torso,
   impulse bisected to 2 N s in [0, 160] N s; `criterion: clean` gives the clean table.
 base: paper_stance_base.yaml
@@ -21,30 +21,41 @@ impulse:
   monotonicity_checks: 2
 variants:
   - {name: stepping-qp, stepping: true, distribution: qp}
+  - name: scope-stepping
+    stepping: true
+    distribution: qp
+    overrides: {controller: {balance: {centroidal_scope: stepping}}}
+  - name: scope-stepping-ranges
+    stepping: true
+    distribution: qp
+    overrides:
+      controller:
+        balance: {centroidal_scope: stepping}
+        stepping: {swing_ranges: true}
   - name: always
     stepping: true
     distribution: qp
-    overrides: {controller: {balance: {centroidal_always: true}}}
+    overrides: {controller: {balance: {centroidal_scope: always}}}
   - name: always-ranges
     stepping: true
     distribution: qp
     overrides:
       controller:
-        balance: {centroidal_always: true}
+        balance: {centroidal_scope: always}
         stepping: {swing_ranges: true}
   - name: always-ranges-ramp
     stepping: true
     distribution: qp
     overrides:
       controller:
-        balance: {centroidal_always: true}
+        balance: {centroidal_scope: always}
         stepping: {swing_ranges: true, landing_time: 0.05}
   - name: all-four
     stepping: true
     distribution: qp
     overrides:
       controller:
-        balance: {centroidal_always: true}
+        balance: {centroidal_scope: always}
         stepping:
           swing_ranges: true
           landing_time: 0.05

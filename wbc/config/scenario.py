@@ -67,6 +67,14 @@ class PushConfig(Frozen):
     """[s]; at least one control period (ScenarioConfig), so that it acts on a tick."""
 
 
+class CentroidalScope(StrEnum):
+    """Where the centroidal moment acts (`BalanceConfig.centroidal_scope`)."""
+
+    FREE = "free"
+    STEPPING = "stepping"
+    ALWAYS = "always"
+
+
 class BalanceConfig(Frozen):
     """Eq. (17) gains, as multiples of the total mass (the paper's "x 93")."""
 
@@ -87,10 +95,13 @@ class BalanceConfig(Frozen):
     the pelvis back upright, while every foot supports and the CoP is inside its limit
     (tasks/centroidal.py; not in the paper). null: on with the QP, off with the closed form
     (the paper's balance law, the GAF's line through the CoM)."""
-    centroidal_always: bool = False
-    """The centroidal moment in every phase, in single support and at the CoP limit too:
-    there its horizontal GAF trades the CoM's deceleration for the angular momentum (the
-    body tilts less, the capture-point step lands farther). Needs the centroidal moment."""
+    centroidal_scope: CentroidalScope = CentroidalScope.FREE
+    """Where the centroidal moment acts (tasks/centroidal.py): 'free', where every foot
+    supports and the CoP is inside its limit; 'stepping', also where a step is coming or
+    under way (single support, and the CoP limit once the capture point has left the CoP
+    region: balancing alone is as with 'free'); 'always', in every phase and at every CoP
+    limit (balancing alone stops less). Beyond 'free' the horizontal GAF trades the CoM's
+    deceleration for the angular momentum (docs/equations.md, "Centroidal moment")."""
     torso_strategy: bool = False
     """The torso strategy (tasks/torso_strategy.py; not in the paper): where every foot
     supports and the CoP is at its limit, the horizontal GAF it cannot carry is asked of the

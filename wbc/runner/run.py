@@ -29,6 +29,7 @@ from tasks.trigger import TriggerSettings
 from tasks.warm_up import warm_up
 from wbc.config.robot import RobotConfig, load_robot
 from wbc.config.scenario import (
+    CentroidalScope,
     CopLimit,
     DistributionKind,
     PostureConfig,
@@ -58,6 +59,9 @@ from wbc.runner.summary import (
     max_foot_slip,
 )
 from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, motion_of
+
+SCOPES = (CentroidalScope.FREE, CentroidalScope.STEPPING, CentroidalScope.ALWAYS)
+"""`controller.balance.centroidal_scope`, in the order of `CentroidalGains.scope`."""
 
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
@@ -142,10 +146,13 @@ def controller_settings(
     if on or (on is None and kind is DistributionKind.QP):
         time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
-        centroidal = centroidal_gains(inertia, time_constant, ctrl.balance.centroidal_always)
-    elif ctrl.balance.centroidal_always:
+        centroidal = centroidal_gains(
+            inertia, time_constant, SCOPES.index(ctrl.balance.centroidal_scope)
+        )
+    elif ctrl.balance.centroidal_scope is not CentroidalScope.FREE:
         raise ConfigError(
-            "controller.balance.centroidal_always needs the centroidal moment "
+            f"controller.balance.centroidal_scope: {ctrl.balance.centroidal_scope.value!r} needs "
+            "the centroidal moment "
             "(controller.balance.centroidal_moment, on by default with the QP)"
         )
     strategy = None
