@@ -33,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.balance import GRAVITY
+from wbc.config.scenario import CentroidalScope
 from wbc.model.robot_model import RobotModel
 
 
@@ -44,10 +45,10 @@ class CentroidalGains:
     kp: np.ndarray
     kd: float
     time_constant: float
-    scope: int = 0
-    """Where it acts beyond the free double support (`tasks/tick.py:balance`): 0 nowhere
-    ('free'), 1 where a step is coming or under way ('stepping': single support, and the
-    CoP limit once the capture point has left the CoP region), 2 everywhere ('always')."""
+    scope: CentroidalScope = CentroidalScope.FREE
+    """Where it acts beyond the free double support (`tasks/tick.py:balance`): nowhere
+    (FREE), where a step is coming or under way (STEPPING: single support, and the CoP
+    limit once the capture point has left the CoP region), everywhere (ALWAYS)."""
 
 
 def pendulum_time_constant(com_height: float) -> float:
@@ -63,7 +64,9 @@ def centroidal_inertia(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     return np.array(data.Ig.inertia)
 
 
-def centroidal_gains(inertia: np.ndarray, time_constant: float, scope: int = 0) -> CentroidalGains:
+def centroidal_gains(
+    inertia: np.ndarray, time_constant: float, scope: CentroidalScope = CentroidalScope.FREE
+) -> CentroidalGains:
     """K = I_C / (4 T^2) about x and y (the diagonal of I_C), D = 1/T; `scope` as
     `CentroidalGains.scope`.
 

@@ -39,7 +39,7 @@ from tasks.support import SupportLayout
 from tasks.swing_leg import inertia_shaped, saturation_scale, within_ranges
 from tasks.torso_strategy import strategy_field, strategy_moment
 from wbc import kernel_cache
-from wbc.config.scenario import CopLimit
+from wbc.config.scenario import CentroidalScope, CopLimit
 from wbc.distribution.hull import hull_vertices
 from wbc.distribution.types import DistributionRequest, TorqueMap
 from wbc.kernel_context import ContextType, KernelContext
@@ -165,7 +165,7 @@ def support(ctx, s: int, kinematics: bool) -> float:
     # other feet's and the landing foot's points pulled towards their centre by 1 - a
     # (the points of sum_j w_j r_j with the landing foot's weights summing to a or less).
     landing, share = int(ctx.landing[0]), ctx.landing[1]
-    if landing >= 0 and share < 1.0 and ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0:
+    if landing >= 0 and share < 1.0 and _every_foot(ctx, s):
         o_x, o_y, n_other = 0.0, 0.0, 0
         for n in range(k):
             if ctx.point_foot[index[n]] != landing:
@@ -179,6 +179,21 @@ def support(ctx, s: int, kinematics: bool) -> float:
     ctx.layout_m[s] = m
     ctx.gate_excess[0] = math.hypot(c_x - x, c_y - y)
     return ctx.gate_excess[0]
+
+
+@numba.njit(cache=True)
+def _every_foot(ctx, s: int) -> bool:
+    """Whether every foot supports in layout s."""
+    return ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
+
+
+_FREE, _STEPPING, _ALWAYS = 0, 1, 2
+"""The context's codes of `CentroidalScope` (`centroidal_field`)."""
+_SCOPE_CODES = {
+    CentroidalScope.FREE: _FREE,
+    CentroidalScope.STEPPING: _STEPPING,
+    CentroidalScope.ALWAYS: _ALWAYS,
+}
 
 
 @numba.njit(cache=True)
@@ -216,7 +231,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     moment[:] = 0.0
     on, kp_x, kp_y, kd, scope = ctx.centroidal
     strategy, row, inertia, lower, upper, effort = ctx.strategy
-    every_foot = ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
+    every_foot = _every_foot(ctx, s)
     z = max(com[2], MIN_COM_HEIGHT)
     asked = True
     if strategy and limited and every_foot:
@@ -228,8 +243,8 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
         )  # fmt: skip
     elif on and (
         (ctx.layout_swing[s] < 0 and not limited)
-        or scope == 2
-        or (scope == 1 and (ctx.layout_swing[s] >= 0 or ctx.gate_excess[0] > 0.0))
+        or scope == _ALWAYS
+        or (scope == _STEPPING and (ctx.layout_swing[s] >= 0 or ctx.gate_excess[0] > 0.0))
     ):
         # m = -K theta - D k about x and y, theta the pelvis' tilt from upright at its yaw
         base = _rotation(ctx.placements[ctx.sole_offsets.shape[0] + 1], ctx.base_in_joint)
@@ -482,6 +497,7 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
 
 
 KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error, _yaw_rotation)
+KERNELS += (_every_foot,)
 KERNELS += (posture, torques)
 """The compiled kernels of this module."""
 
@@ -497,11 +513,17 @@ kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
 def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float, float, int]:
-    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s], scope) of the
-    centroidal moment (tasks/centroidal.py); off: zeros."""
+    """The context's `centroidal`: (on, K_x, K_y [N m/rad], D [1/s], the scope's code) of
+    the centroidal moment (tasks/centroidal.py); off: zeros."""
     if gains is None:
-        return (False, 0.0, 0.0, 0.0, 0)
-    return (True, float(gains.kp[0]), float(gains.kp[1]), float(gains.kd), int(gains.scope))
+        return (False, 0.0, 0.0, 0.0, _FREE)
+    return (
+        True,
+        float(gains.kp[0]),
+        float(gains.kp[1]),
+        float(gains.kd),
+        _SCOPE_CODES[gains.scope],
+    )
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:

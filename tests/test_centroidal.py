@@ -19,11 +19,12 @@ from tasks.centroidal import (
 )
 from tasks.controller import DisturbanceRejectionController
 from tasks.tick import balance, support
-from wbc.config.scenario import CopLimit, DistributionKind, load_scenario
+from wbc.config.scenario import CentroidalScope, CopLimit, DistributionKind, load_scenario
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.runner.run import run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+SCOPE = {False: CentroidalScope.FREE, True: CentroidalScope.STEPPING}
 
 
 def test_the_gains_put_both_poles_of_the_tilt_at_minus_one_over_two_t(robot, stance_q):
@@ -159,7 +160,7 @@ def test_stepping_asks_the_moment_at_the_cop_limit_once_a_step_is_coming(robot, 
                 mu=0.8,
                 cop_limit=CopLimit.SUPPORT_POLYGON,
                 cop_margin=0.01,
-                centroidal=centroidal_gains(inertia, T, int(stepping)),
+                centroidal=centroidal_gains(inertia, T, SCOPE[stepping]),
             )
             controller = DisturbanceRejectionController(
                 robot, ClosedFormDistribution(), settings, None

@@ -97,10 +97,11 @@ class RobotModel:
         # The encoders read the held joints too: the model takes them at their measured
         # angles, and the torques of eq. (16) go to the actuated ones only.
         self.held_joints = tuple(config.held_joints)
-        self.held_q = np.array([self._joint(j).idx_q for j in self.held_joints], dtype=int)
-        self.held_v = np.array([self._joint(j).idx_v for j in self.held_joints], dtype=int)
+        held = [self._joint(j) for j in self.held_joints]
+        self.held_q = np.array([joint.idx_q for joint in held], dtype=int)
+        self.held_v = np.array([joint.idx_v for joint in held], dtype=int)
         self.held_angles = np.array([config.held_joints[j] for j in self.held_joints])
-        self._check_held()
+        self._check_held(held)
         sensed = set(config.sensed_joints)
         unsensed = [n for n in self.model.names[2:] if n not in sensed]
         if unsensed:
@@ -123,10 +124,11 @@ class RobotModel:
         self.nq = self.model.nq
         self._init_foot_kinematics()
 
-    def _check_held(self) -> None:
-        """ModelError unless every held joint is a 1-DoF joint held inside its range."""
-        for name, q, angle in zip(self.held_joints, self.held_q, self.held_angles, strict=True):
-            joint = self.model.joints[self.model.getJointId(name)]
+    def _check_held(self, held: list[pin.JointModel]) -> None:
+        """ModelError unless every held joint (`held`, their models) is a 1-DoF joint held
+        inside its range."""
+        angles = zip(self.held_joints, held, self.held_q, self.held_angles, strict=True)
+        for name, joint, q, angle in angles:
             if joint.nq != 1 or joint.nv != 1:
                 raise ModelError(f"held_joints.{name}: a held joint must have one DoF")
             lower, upper = self.model.lowerPositionLimit[q], self.model.upperPositionLimit[q]

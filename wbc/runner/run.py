@@ -60,9 +60,6 @@ from wbc.runner.summary import (
 )
 from wbc.runner.survival import Survival, assess, body_tilts_deg, hardware_of, motion_of
 
-SCOPES = (CentroidalScope.FREE, CentroidalScope.STEPPING, CentroidalScope.ALWAYS)
-"""`controller.balance.centroidal_scope`, in the order of `CentroidalGains.scope`."""
-
 NO_TARGET = np.full(3, np.nan)
 """The swing target logged while no foot swings."""
 
@@ -146,9 +143,7 @@ def controller_settings(
     if on or (on is None and kind is DistributionKind.QP):
         time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
-        centroidal = centroidal_gains(
-            inertia, time_constant, SCOPES.index(ctrl.balance.centroidal_scope)
-        )
+        centroidal = centroidal_gains(inertia, time_constant, ctrl.balance.centroidal_scope)
     elif ctrl.balance.centroidal_scope is not CentroidalScope.FREE:
         raise ConfigError(
             f"controller.balance.centroidal_scope: {ctrl.balance.centroidal_scope.value!r} needs "
