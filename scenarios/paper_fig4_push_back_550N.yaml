@@ -2,8 +2,8 @@ description: >
   The paper's Fig. 4/5: double support with the right foot forward; a 550 N backward
   push on the abdomen at t = 2 s for 0.2 s (110 N s). The paper reports a trigger at
   2.15 s, one step, and balancing again from 2.75 s. The QP (this file's distribution,
-  the default) takes one step, as cleanly with the push 1-2 % softer or 2 % harder,
-  three at 1 % harder (tests/test_scenarios.py). The closed form (--distribution
+  the default) takes one step, and one at each of 0.95, 0.97, 0.99, 1.01, 1.03 and
+  1.05 x this push (tests/test_scenarios.py checks 0.99-1.01). The closed form (--distribution
   closed-form) needs several (one cannot capture: docs/equations.md), a count that can
   move with the push's last percent and the CPU (3 over 0.98-1.02 x this force on an
   AMD EPYC).

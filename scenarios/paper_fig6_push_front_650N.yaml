@@ -1,7 +1,8 @@
 description: >
   The paper's Fig. 6/7: the same stance, pushed from the front by 650 N for 0.2 s (130 N
   s). The paper reports two steps to stop, and so does the QP here (this file's
-  distribution and the default, the same count with the push 1 % softer or harder). The
+  distribution and the default; 1 step at 0.95 x this push, 2 at 0.97-1.0 x, 3 at
+  1.01-1.05 x). The
   closed form (--distribution closed-form) recovers it in several steps, a count that
   moves with the push's last percent and the CPU (4 or 5 over 11 forces of 0.98-1.02 x
   this one on an AMD EPYC), so it is no expected outcome.

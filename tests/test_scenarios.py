@@ -85,14 +85,14 @@ def test_pushes_recovered_without_stepping(name: str, distribution: Distribution
 
 @pytest.mark.parametrize(
     ("name", "paper_steps", "most_steps_near"),
-    [("paper_fig4_push_back_550N", 1, 3), ("paper_fig6_push_front_650N", 2, 2)],
+    [("paper_fig4_push_back_550N", 1, 1), ("paper_fig6_push_front_650N", 2, 3)],
 )
 def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(
     name: str, paper_steps: int, most_steps_near: int, tmp_path
 ):
     """With the QP distribution, Fig. 4's push (110 N s) is stopped by one step and Fig. 6's
     (130 N s) by two, as in the paper, and the legs never touch. With the push 1 % softer or
-    harder the recovery is as clean, in the paper's steps or a few more (Fig. 4 at 1.01 x:
+    harder the recovery is as clean, in the paper's steps or one more (Fig. 6 at 1.01 x:
     3; the closed form's counts move far more: its Fig. 4 test expects a range)."""
     path = SCENARIOS / f"{name}.yaml"
     base = load_scenario(path)

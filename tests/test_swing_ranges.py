@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from tasks.balance import GRAVITY
 from tasks.swing_leg import (
     BRAKE_FRACTION,
     RANGE_MARGIN,
@@ -16,6 +17,9 @@ from tasks.swing_leg import (
     limit_bounds,
     within_ranges,
 )
+from wbc.config.robot import load_robot
+from wbc.config.scenario import CentroidalScope, DistributionKind, ScenarioConfig
+from wbc.runner.run import controller_settings, robot_sizes, stepping_settings
 
 LOWER, UPPER = np.full(6, -1.0), np.full(6, 1.0)
 EFFORT = np.full(6, 100.0)
@@ -69,3 +73,56 @@ def test_a_joint_at_its_end_is_held_and_the_sole_still_turns_as_asked():
     _, high = limit_bounds(q[2], v[2], LOWER[2], UPPER[2], brake, HORIZON)
     assert qdd[2] == pytest.approx(high, rel=1e-9) and high < 0.0
     np.testing.assert_allclose(jacobian[3:] @ qdd, acc[3:], atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("kind", "overrides", "scope", "ranges"),
+    [
+        (DistributionKind.QP, {}, CentroidalScope.STEPPING, True),
+        (DistributionKind.CLOSED_FORM, {}, None, False),
+        (
+            DistributionKind.QP,
+            {"balance": {"centroidal_scope": "free"}},
+            CentroidalScope.FREE,
+            False,
+        ),
+        (
+            DistributionKind.QP,
+            {"balance": {"centroidal_scope": "always"}},
+            CentroidalScope.ALWAYS,
+            True,
+        ),
+        (
+            DistributionKind.QP,
+            {"stepping": {"swing_ranges": False}},
+            CentroidalScope.STEPPING,
+            False,
+        ),
+        (
+            DistributionKind.CLOSED_FORM,
+            {"balance": {"centroidal_moment": True}, "stepping": {"swing_ranges": True}},
+            CentroidalScope.STEPPING,
+            True,
+        ),
+    ],
+)
+def test_the_swing_is_bounded_by_default_where_the_moment_acts_in_single_support(
+    robot, kind, overrides, scope, ranges
+):
+    """By default the centroidal moment acts where a step is coming or under way
+    (scope 'stepping') wherever it is on (the QP's default), and the swing keeps its leg
+    inside its joint ranges exactly where the moment acts in single support: the bounded
+    swing's shorter steps capture only with the swing's angular momentum taken out."""
+    config = load_robot("cb")
+    scenario = ScenarioConfig.model_validate(
+        {"duration": 1.0, "controller": {"distribution": kind.value, **overrides}}
+    )
+    settings = controller_settings(scenario, config, robot, kind)
+    assert (settings.centroidal.scope if settings.centroidal else None) == scope
+    stepping = stepping_settings(
+        scenario.controller.stepping,
+        robot.total_mass * GRAVITY,
+        robot_sizes(config, robot, scenario),
+        settings.centroidal,
+    )
+    assert stepping.swing_ranges is ranges

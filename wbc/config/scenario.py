@@ -92,16 +92,17 @@ class BalanceConfig(Frozen):
     """Region the desired CoP is limited to (Section III-A)."""
     centroidal_moment: bool | None = None
     """The ground's moment about the CoM that takes a push's angular momentum out and turns
-    the pelvis back upright, while every foot supports and the CoP is inside its limit
-    (tasks/centroidal.py; not in the paper). null: on with the QP, off with the closed form
+    the pelvis back upright, where `centroidal_scope` says (tasks/centroidal.py; not in the
+    paper). null: on with the QP, off with the closed form
     (the paper's balance law, the GAF's line through the CoM)."""
-    centroidal_scope: CentroidalScope = CentroidalScope.FREE
+    centroidal_scope: CentroidalScope | None = None
     """Where the centroidal moment acts (tasks/centroidal.py): 'free', where every foot
     supports and the CoP is inside its limit; 'stepping', also where a step is coming or
     under way (single support, and the CoP limit once the capture point has left the CoP
     region: balancing alone is as with 'free'); 'always', in every phase and at every CoP
     limit (balancing alone stops less). Beyond 'free' the horizontal GAF trades the CoM's
-    deceleration for the angular momentum (docs/equations.md, "Centroidal moment")."""
+    deceleration for the angular momentum (docs/equations.md, "Centroidal moment").
+    null: 'stepping' with the centroidal moment, 'free' (no moment) without it."""
     torso_strategy: bool = False
     """The torso strategy (tasks/torso_strategy.py; not in the paper): where every foot
     supports and the CoP is at its limit, the horizontal GAF it cannot carry is asked of the
@@ -205,11 +206,15 @@ class SteppingConfig(Frozen):
     """After a touchdown the landed foot's share of the load grows from 0 to 1 over this
     time [s]: the CoP region moves over to it, so the distribution does not press a foot
     that has touched with one corner flat onto the floor in one tick; 0: at once."""
-    swing_ranges: bool = False
+    swing_ranges: bool | None = None
     """The inertia-shaped swing keeps every joint of its leg 2 deg inside its range: a joint
     moving towards an end no faster than it can brake to rest with half its effort, the
     others given the sole's rotation first, its position in what is left (a swing hip on
-    its stop leaves the sole tilted at the touchdown)."""
+    its stop leaves the sole tilted at the touchdown). null: on where the centroidal moment
+    acts in single support (`balance.centroidal_scope` 'stepping' or 'always'), off
+    otherwise: the bounded swing reaches less far, and without the moment taking the
+    push's angular momentum out in the swing the shorter steps fall (Figs. 4 and 6 with
+    the closed form, docs/equations.md, "Joint ranges in the swing")."""
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""

@@ -19,7 +19,12 @@ from tqdm import tqdm
 
 from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY, BalanceGains
-from tasks.centroidal import centroidal_gains, centroidal_inertia, pendulum_time_constant
+from tasks.centroidal import (
+    CentroidalGains,
+    centroidal_gains,
+    centroidal_inertia,
+    pendulum_time_constant,
+)
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
 from tasks.posture import PostureSettings, com_time_constant
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
@@ -140,13 +145,14 @@ def controller_settings(
     )
     centroidal = None
     on = ctrl.balance.centroidal_moment
+    scope = ctrl.balance.centroidal_scope
     if on or (on is None and kind is DistributionKind.QP):
         time_constant = ctrl.balance.centroidal_time_constant or pendulum_time_constant(com_height)
         inertia = centroidal_inertia(robot, solve_stance(robot, stance))
-        centroidal = centroidal_gains(inertia, time_constant, ctrl.balance.centroidal_scope)
-    elif ctrl.balance.centroidal_scope is not CentroidalScope.FREE:
+        centroidal = centroidal_gains(inertia, time_constant, scope or CentroidalScope.STEPPING)
+    elif scope not in (None, CentroidalScope.FREE):
         raise ConfigError(
-            f"controller.balance.centroidal_scope: {ctrl.balance.centroidal_scope.value!r} needs "
+            f"controller.balance.centroidal_scope: {scope.value!r} needs "
             "the centroidal moment "
             "(controller.balance.centroidal_moment, on by default with the QP)"
         )
@@ -201,10 +207,14 @@ def robot_sizes(
 
 
 def stepping_settings(
-    config: SteppingConfig, weight: float, sizes: RobotSizes
+    config: SteppingConfig,
+    weight: float,
+    sizes: RobotSizes,
+    centroidal: CentroidalGains | None = None,
 ) -> SteppingSettings | None:
-    """Stepping numbers from the scenario, the robot-sized ones it leaves null from `sizes`;
-    None when stepping is disabled."""
+    """Stepping numbers from the scenario, the robot-sized ones it leaves null from `sizes`,
+    `swing_ranges` when null from where the `centroidal` moment acts; None when stepping is
+    disabled."""
     if not config.enabled:
         return None
     size = {
@@ -256,7 +266,9 @@ def stepping_settings(
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
         landing_time=config.landing_time,
-        swing_ranges=config.swing_ranges,
+        swing_ranges=config.swing_ranges
+        if config.swing_ranges is not None
+        else centroidal is not None and centroidal.scope is not CentroidalScope.FREE,
         gated=config.trigger == "gated",
         trunk=AttitudeGains(kp=size["trunk_kp"], kd=size["trunk_kd"])
         if size["trunk_kp"] > 0.0
@@ -317,7 +329,7 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
         robot,
         make_distribution(kind, scenario.controller.qp, sizes),
         settings,
-        stepping_settings(scenario.controller.stepping, weight, sizes),
+        stepping_settings(scenario.controller.stepping, weight, sizes, settings.centroidal),
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
