@@ -53,6 +53,10 @@ CASES = {
         "  balance: {centroidal_scope: stepping}\n",
         "controller.balance.centroidal_scope: 'stepping' needs the centroidal moment",
     ),
+    "impratio_below_one": (
+        "duration: 1.0\nfloor: {impratio: 0.5}\n",
+        "floor.impratio: Input should be greater than or equal to 1",
+    ),
     "negative_landing_time": (
         "duration: 1.0\ncontroller:\n  stepping: {landing_time: -0.1}\n",
         "controller.stepping.landing_time: Input should be greater than or equal to 0",

@@ -337,6 +337,11 @@ class ControllerConfig(Frozen):
 class FloorConfig(Frozen):
     friction: float = Field(1.0, gt=0.0, le=2.0)
     """Coulomb coefficient mu, known to the controller too, (0, 2]."""
+    impratio: float = Field(1.0, ge=1.0, le=100.0)
+    """MuJoCo's `impratio`: the friction constraints' impedance over the normal one's. At 1
+    (MuJoCo's default) friction is soft and a foot loaded well inside its cone creeps (a
+    landed foot at |f_xy| / f_z = 0.4 of mu = 1: 5 cm/s); 10 holds it (docs/plant.md,
+    "Contact"). The plant only; the controller does not see it."""
 
 
 class StepRange(Frozen):

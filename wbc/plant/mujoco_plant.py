@@ -98,9 +98,11 @@ class MujocoPlant:
         friction: float,
         timestep: float,
         held: dict[str, float] | None = None,
+        impratio: float = 1.0,
     ) -> None:
         """`held`: joints the MJCF's position actuators (named as the joints) hold, at these
-        angles [rad]; sensed after the actuated ones, never given a torque."""
+        angles [rad]; sensed after the actuated ones, never given a torque. `impratio`:
+        MuJoCo's friction-to-normal impedance ratio (`FloorConfig.impratio`)."""
         try:
             spec = mujoco.MjSpec.from_file(str(model_path))
         except Exception as err:
@@ -115,6 +117,7 @@ class MujocoPlant:
         floor.rgba = [0.8, 0.8, 0.8, 1.0]
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
         spec.option.timestep = timestep
+        spec.option.impratio = impratio
         try:
             self.model = spec.compile()
         except ValueError as err:  # MuJoCo's compiler: a missing or bad mesh, a bad value
