@@ -8,6 +8,7 @@ projection of p onto a convex polygon iff (p - p*) . (v - p*) <= 0 for every ver
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -244,7 +245,8 @@ def reference_hull(points: np.ndarray, tol: float = 1e-12) -> list[int]:
 
     Stable sort by (x, y); drop points within tol of the previous kept one; monotone
     chain with exact turns; drop the flattest vertex while its turn (an area) is within
-    tol times the extent (at least 1 m), restarting from the lowest (x, y) if any was
+    tol times the extent (at least 1 m) and the boundary goes on past it (not where it
+    turns back, at the end of a sliver), restarting from the lowest (x, y) if any was
     dropped; under 3 vertices, the two points farthest apart (or one).
     """
     xy = [tuple(p) for p in np.asarray(points, dtype=float)[:, :2]]
@@ -271,10 +273,16 @@ def reference_hull(points: np.ndarray, tol: float = 1e-12) -> list[int]:
     hull = chain(uniq) + chain(uniq[::-1])
     ys = [xy[i][1] for i in hull]
     eps = tol * max(xy[uniq[-1]][0] - xy[uniq[0]][0], max(ys) - min(ys), 1.0)
+
+    def flat(o: int, a: int, b: int) -> float:
+        onward = float(np.dot(np.subtract(xy[a], xy[o]), np.subtract(xy[b], xy[a])))
+        t = turn(o, a, b)
+        return t if t <= eps and onward > 0.0 else math.inf
+
     dropped = False
     while len(hull) >= 3:
         m = len(hull)
-        turns = [turn(hull[i - 1], hull[i], hull[(i + 1) % m]) for i in range(m)]
+        turns = [flat(hull[i - 1], hull[i], hull[(i + 1) % m]) for i in range(m)]
         if min(turns) > eps:
             break
         del hull[turns.index(min(turns))]

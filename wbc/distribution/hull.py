@@ -31,13 +31,25 @@ def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
 
 
 @numba.njit(cache=True)
+def _flat(xy: np.ndarray, o: int, a: int, b: int, eps: float) -> float:
+    """The turn at a (`_turn`) if the boundary goes on past a within eps of straight, else
+    inf: a vertex where it turns back (an end of a sliver) is never flat, however small
+    its turn."""
+    ax, ay = xy[a, 0] - xy[o, 0], xy[a, 1] - xy[o, 1]
+    bx, by = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
+    turn = _turn(xy, o, a, b)
+    return turn if turn <= eps and ax * bx + ay * by > 0.0 else math.inf
+
+
+@numba.njit(cache=True)
 def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
     Points within the tolerance of an earlier one in (x, y) order are dropped; Andrew's
     monotone chain with exact turn tests, then the vertices that turn within the
     tolerance dropped, flattest first (a tolerance inside the chain can drop a true
-    corner: sorting by x does not order points along a nearly vertical edge); the vertices
+    corner: sorting by x does not order points along a nearly vertical edge), a vertex
+    only where the boundary goes on past it (the end of a sliver turns back); the vertices
     start from the lowest (x, y). A hull of fewer than 3 vertices is the segment between
     the two points farthest apart, lowest (x, y) first, or a single point.
 
@@ -107,11 +119,12 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
     turns = np.empty(m)
     low_y, high_y = np.inf, -np.inf
     for i in range(m):
-        turns[i] = _turn(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m])
         low_y, high_y = min(low_y, xy[hull[i], 1]), max(high_y, xy[hull[i], 1])
     # Turns are areas: scale the tolerance by the extent to keep it a length.
     width = xy[uniq[-1], 0] - xy[uniq[0], 0]
     eps = HULL_TOLERANCE * max(width, high_y - low_y, 1.0)
+    for i in range(m):
+        turns[i] = _flat(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m], eps)
     dropped = False
     while m >= 3:
         flattest = 0
@@ -127,7 +140,7 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
         m -= 1
         if m >= 3:  # the neighbours of the dropped vertex turn anew
             for i in ((flattest + m - 1) % m, flattest % m):
-                turns[i] = _turn(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m])
+                turns[i] = _flat(xy, hull[(i + m - 1) % m], hull[i], hull[(i + 1) % m], eps)
     if dropped and m >= 3:
         start = 0
         for i in range(1, m):
