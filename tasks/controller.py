@@ -109,7 +109,8 @@ class DisturbanceRejectionController:
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
         self._centre, self._yaw, self._landing = b["support_centre"], b["yaw"], b["landing"]
-        if settings.centroidal is None:
+        yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
+        if settings.centroidal is None and not yaw_moment:
             b["angular_momentum"][:] = np.nan  # not computed: the log says so
         # ControlOutput's first five and last four fields, the tick's buffers
         self._head = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])

@@ -120,6 +120,8 @@ class SteppingSettings:
             1 over this time (the CoP region moves over to it, `landing`) [s]; 0: at once.
         swing_ranges: the inertia-shaped swing keeps its leg's joints inside their ranges
             (`tasks.swing_leg.within_ranges`), the sole's rotation before its position.
+        yaw_momentum_time: T of the torso's yaw moment -k_z / T in single support, in place
+            of the trunk hold's yaw part [s]; 0: off.
     """
 
     trigger: TriggerSettings
@@ -147,6 +149,7 @@ class SteppingSettings:
     gated: bool = True
     landing_time: float = 0.0
     swing_ranges: bool = False
+    yaw_momentum_time: float = 0.0
 
 
 @dataclass

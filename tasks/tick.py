@@ -36,7 +36,13 @@ from tasks.posture import (
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings, SwingTarget
 from tasks.support import SupportLayout
-from tasks.swing_leg import inertia_shaped, saturation_scale, within_ranges
+from tasks.swing_leg import (
+    BRAKE_FRACTION,
+    inertia_shaped,
+    limit_bounds,
+    saturation_scale,
+    within_ranges,
+)
 from tasks.torso_strategy import strategy_field, strategy_moment
 from wbc import kernel_cache
 from wbc.config.scenario import CentroidalScope, CopLimit
@@ -133,7 +139,7 @@ def support(ctx, s: int, kinematics: bool) -> float:
             ctx.com_vel,
         )
         ctx.com[:] = ctx.com_world
-        if ctx.centroidal[0]:
+        if ctx.centroidal[0] or ctx.trunk[3] > 0.0:
             angular_momentum_into(
                 ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
             )
@@ -310,6 +316,11 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
     return out
 
 
+YAW_AXIS_COSINE = math.cos(math.radians(30.0))
+"""A torso joint whose axis is within 30 deg of the vertical is a yaw joint (the yaw
+momentum's, `SteppingSettings.yaw_momentum_time`)."""
+
+
 @numba.njit(cache=True)
 def posture(ctx, s: int):
     """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map.
@@ -420,11 +431,25 @@ def posture(ctx, s: int):
         for j in range(n_leg):
             a = rows[j]
             extra[a] = ctx.gravity[leg_v[j]] + extra[a] + pd[j] * scale
-        trunk_on, trunk_kp, trunk_kd = ctx.trunk
-        if trunk_on:
-            for a in ctx.torso_rows:
-                q_a, v_a = ctx.q[ctx.actuated_q[a]], v[ctx.actuated_v[a]]
-                superimposed[a] = -trunk_kp * q_a - trunk_kd * v_a
+        trunk_on, trunk_kp, trunk_kd, yaw_time = ctx.trunk
+        # The yaw moment on the upper body that takes the robot's yaw momentum (the swing
+        # leg's) off the stance foot: m_z = -k_z / T about the vertical.
+        yaw_moment = -ctx.angular_momentum[2] / yaw_time if yaw_time > 0.0 else 0.0
+        for a in ctx.torso_rows:
+            col = ctx.actuated_v[a]
+            q_a, v_a = ctx.q[ctx.actuated_q[a]], v[col]
+            hold = -trunk_kp * q_a - trunk_kd * v_a if trunk_on else 0.0
+            axis_z = torso_jacobian[2, col]  # the joint's axis in the world, its z
+            if yaw_time > 0.0 and abs(axis_z) > YAW_AXIS_COSINE:
+                # In the trunk hold's stead, within what the joint can brake before its
+                # ends (as the swing's joints, `within_ranges`) over T.
+                inertia = ctx.mass_matrix[col, col]
+                brake = BRAKE_FRACTION * ctx.effort_limit[a] / inertia
+                low, high = limit_bounds(
+                    q_a, v_a, ctx.joint_range[a, 0], ctx.joint_range[a, 1], brake, yaw_time
+                )
+                hold = min(max(axis_z * yaw_moment, inertia * low), inertia * high)
+            superimposed[a] = hold
     # The couple on the pelvis through the supporting legs (tasks/posture.py): the
     # objective's where every foot supports, the yaw hold's while a foot swings (about the
     # vertical only: a tilting couple would tip the stance foot).
@@ -503,7 +528,7 @@ KERNELS += (posture, torques)
 
 _CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
 _CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
-_CALLEES += (angular_momentum_into, strategy_moment, within_ranges)
+_CALLEES += (angular_momentum_into, strategy_moment, within_ranges, limit_bounds)
 _FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
 CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
@@ -529,14 +554,16 @@ def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float,
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
     """The context's `swing` and `trunk` fields: (inertia-shaped, frequency [rad/s],
     damping ratio, max mass [kg], kp, kd, kp_rot, kd_rot) of the swing PD (`SwingGains`),
-    and (on, kp, kd) of the trunk hold (off: zeros)."""
-    off = (False, 0.0, 0.0)
+    and (on, kp, kd, T) of the trunk hold and the torso's yaw moment -k_z / T (T 0: none;
+    off: zeros)."""
+    off = (False, 0.0, 0.0, 0.0)
     if stepping is None:
         return {"swing": (False, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0), "trunk": off}
     g, t = stepping.gains, stepping.trunk
     shaped = g.frequency is not None
     swing = (shaped, g.frequency if shaped else 0.0, g.damping_ratio, g.max_mass, g.kp, g.kd)
-    trunk = off if t is None else (True, t.kp, t.kd)
+    yaw_time = float(stepping.yaw_momentum_time)
+    trunk = (False, 0.0, 0.0, yaw_time) if t is None else (True, t.kp, t.kd, yaw_time)
     return {"swing": (*swing, g.kp_rot, g.kd_rot), "trunk": trunk}
 
 

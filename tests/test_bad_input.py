@@ -57,6 +57,10 @@ CASES = {
         "duration: 1.0\nfloor: {impratio: 0.5}\n",
         "floor.impratio: Input should be greater than or equal to 1",
     ),
+    "negative_yaw_momentum_time": (
+        "duration: 1.0\ncontroller:\n  stepping: {yaw_momentum_time: -0.02}\n",
+        "controller.stepping.yaw_momentum_time: Input should be greater than or equal to 0",
+    ),
     "negative_landing_time": (
         "duration: 1.0\ncontroller:\n  stepping: {landing_time: -0.1}\n",
         "controller.stepping.landing_time: Input should be greater than or equal to 0",

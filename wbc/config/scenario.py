@@ -218,6 +218,11 @@ class SteppingConfig(Frozen):
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""
+    yaw_momentum_time: float = Field(0.0, ge=0.0, le=1.0)
+    """Single support: the torso's yaw joints turn the upper body against the robot's yaw
+    momentum k_z, a moment -k_z / T about the vertical in place of the trunk hold's yaw
+    part, braked before their ends, so that the swing leg's yaw momentum is not the stance
+    foot's to resist [s]; 0: off (docs/equations.md, "Yaw momentum in the swing")."""
     trunk_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
     """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]; 0
     disables; null: the robot's (CB: 2000, 0.1 rad of bend under the torso pitch joint's

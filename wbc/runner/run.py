@@ -266,6 +266,7 @@ def stepping_settings(
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
         landing_time=config.landing_time,
+        yaw_momentum_time=config.yaw_momentum_time,
         swing_ranges=config.swing_ranges
         if config.swing_ranges is not None
         else centroidal is not None and centroidal.scope is not CentroidalScope.FREE,

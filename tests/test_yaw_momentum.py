@@ -1,0 +1,80 @@
+"""The torso's yaw moment in single support (`controller.stepping.yaw_momentum_time`): the
+upper body takes the swing leg's yaw momentum, and the stance foot does not turn on the
+floor under it."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from wbc.config.loading import deep_merge
+from wbc.config.robot import load_robot
+from wbc.config.scenario import ScenarioConfig, load_scenario
+from wbc.runner.run import run_scenario
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def fig6_runs(tmp_path_factory) -> dict[float, tuple]:
+    """Fig. 6 (QP, 650 N from the front) without and with T = 0.02 s: summary and log."""
+    path = SCENARIOS / "paper_fig6_push_front_650N.yaml"
+    base = load_scenario(path).model_dump(mode="json")
+    runs = {}
+    for time in (0.0, 0.02):
+        scenario = ScenarioConfig.model_validate(
+            deep_merge(base, {"controller": {"stepping": {"yaw_momentum_time": time}}})
+        )
+        result = run_scenario(scenario, path.parent, tmp_path_factory.mktemp(f"yaw{time}"))
+        runs[time] = (result.summary, result.log)
+    return runs
+
+
+def first_swing(log) -> slice:
+    """The ticks of the first single support."""
+    phase = log["phase"]
+    start = int(np.argmax(phase != 0))
+    return slice(start, start + int(np.argmax(phase[start:] == 0)))
+
+
+def body_yaw_deg(model: mujoco.MjModel, qpos: np.ndarray, body: str) -> np.ndarray:
+    data, index = mujoco.MjData(model), model.body(body).id
+    out = np.empty(len(qpos))
+    for i, row in enumerate(qpos):
+        data.qpos[:] = row
+        mujoco.mj_kinematics(model, data)
+        rotation = data.xmat[index].reshape(3, 3)
+        out[i] = math.degrees(math.atan2(rotation[1, 0], rotation[0, 0]))
+    return out
+
+
+def test_the_stance_foot_does_not_turn_under_the_swing(fig6_runs):
+    """Without the moment the stance (left) foot turns 24 deg on the floor during Fig. 6's
+    first swing, the robot's yaw momentum reaching -1.4 N m s (the swing leg's, taken by
+    the floor's friction); with it the foot turns under 12 deg and |k_z| stays smaller.
+    Both stop the push in the paper's 2 steps."""
+    config = load_robot("cb")
+    model = mujoco.MjModel.from_xml_path(str(config.model))
+    turned, momentum = {}, {}
+    for time, (summary, log) in fig6_runs.items():
+        assert summary.recovered and summary.steps == 2, (time, summary.steps)
+        swing = first_swing(log)
+        turned[time] = np.abs(body_yaw_deg(model, log["qpos"][swing], "left_foot")).max()
+        momentum[time] = np.abs(log["angular_momentum"][swing, 2]).max()
+    assert turned[0.0] > 18.0 and turned[0.02] < 12.0, turned
+    assert momentum[0.02] < 0.8 * momentum[0.0], momentum
+
+
+def test_the_torso_yaw_stays_inside_its_range(fig6_runs):
+    """The moment is braked before the torso yaw joint's ends (+-30 deg)."""
+    config = load_robot("cb")
+    model = mujoco.MjModel.from_xml_path(str(config.model))
+    joint = model.joint("torso_yaw")
+    q = fig6_runs[0.02][1]["qpos"][:, model.jnt_qposadr[joint.id]]
+    low, high = joint.range
+    assert low <= q.min() and q.max() <= high
+    assert max(abs(q.min()), q.max()) > math.radians(10.0)  # it did turn the upper body
