@@ -102,7 +102,10 @@ class DisturbanceRejectionController:
         self.stepping = None if stepping is None else SteppingController(robot.foot_names, stepping)
         self.layouts = support_layouts(robot, stepping is not None)
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
-        self._inertia_shaped = stepping is not None and stepping.gains.frequency is not None
+        # The swing's inertia shaping and the torso's yaw brake read M in single support.
+        self._needs_mass_matrix = stepping is not None and (
+            stepping.gains.frequency is not None or stepping.yaw_momentum_time > 0.0
+        )
         self._tick = Tick(robot, self.layouts, settings, stepping)
         b = self._tick.buffers
         self._soles, self._com, self._com_vel = b["soles"], b["com"], b["com_vel"]
@@ -177,7 +180,7 @@ class DisturbanceRejectionController:
         if layout.swing >= 0:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)
-            tick.dynamics_pass(self._inertia_shaped)
+            tick.dynamics_pass(self._needs_mass_matrix)
         posture(ctx, s)
         if clock is not None:
             clock.append(time.perf_counter_ns())

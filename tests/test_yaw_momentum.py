@@ -78,3 +78,17 @@ def test_the_torso_yaw_stays_inside_its_range(fig6_runs):
     low, high = joint.range
     assert low <= q.min() and q.max() <= high
     assert max(abs(q.min()), q.max()) > math.radians(10.0)  # it did turn the upper body
+
+
+def test_the_yaw_brake_has_its_inertia_with_the_plain_swing_pd(tmp_path):
+    """The brake reads M's diagonal, which the plain swing PD (`swing_frequency: null`)
+    does not need: the run still computes it, and every torque is finite."""
+    path = SCENARIOS / "side_push_step.yaml"
+    base = load_scenario(path).model_dump(mode="json")
+    stepping = {"yaw_momentum_time": 0.02, "swing_frequency": None}
+    scenario = ScenarioConfig.model_validate(
+        deep_merge(base, {"controller": {"stepping": stepping}})
+    )
+    result = run_scenario(scenario, path.parent, tmp_path)
+    assert result.summary.recovered and result.summary.steps == 1
+    assert np.isfinite(result.log["tau"]).all()
