@@ -102,9 +102,10 @@ class DisturbanceRejectionController:
         self.stepping = None if stepping is None else SteppingController(robot.foot_names, stepping)
         self.layouts = support_layouts(robot, stepping is not None)
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
+        yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
         # The swing's inertia shaping and the torso's yaw brake read M in single support.
-        self._needs_mass_matrix = stepping is not None and (
-            stepping.gains.frequency is not None or stepping.yaw_momentum_time > 0.0
+        self._needs_mass_matrix = yaw_moment or (
+            stepping is not None and stepping.gains.frequency is not None
         )
         self._tick = Tick(robot, self.layouts, settings, stepping)
         b = self._tick.buffers
@@ -112,7 +113,6 @@ class DisturbanceRejectionController:
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
         self._centre, self._yaw, self._landing = b["support_centre"], b["yaw"], b["landing"]
-        yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
         if settings.centroidal is None and not yaw_moment:
             b["angular_momentum"][:] = np.nan  # not computed: the log says so
         # ControlOutput's first five and last four fields, the tick's buffers
