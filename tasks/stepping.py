@@ -18,6 +18,7 @@ import numba
 import numpy as np
 
 from tasks.attitude import AttitudeGains, yaw_rotation
+from tasks.balance import GRAVITY
 from tasks.step_choice import ChoiceNumbers, StepChoice
 from tasks.swing import (
     CrossoverRule,
@@ -367,9 +368,13 @@ class SteppingController:
         # is pressed down, only once the real foot has reached d-bar_xy.
         target_xy = swc_foot_target(com_xy, cop_xy)
         target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
+        omega2 = GRAVITY / max(state.com_height, 1e-3)
+        target_acc = 2.0 * omega2 * (com_xy - cop_xy)  # LIPM: x'' = omega^2 (x - p)
         guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
-        if np.any(guarded != target_xy):
+        # The guard's frame turn rounds off even a target it leaves alone: compare to 1 nm.
+        if np.any(np.abs(guarded - target_xy) > 1e-9):
             target_vel = np.zeros(2)
+            target_acc = np.zeros(2)
         stride = signed_stride(swing_xy, cop_xy, step.heading)
         reached = stride >= s.design_stride or elapsed >= s.max_swing_time
         if reached and step.descending_since is None:
@@ -383,7 +388,8 @@ class SteppingController:
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
-        return SwingTarget(position=position, velocity=velocity, rotation=yaw_rotation(stance_yaw))
+        acceleration = np.array([target_acc[0], target_acc[1], 0.0])
+        return SwingTarget(position, velocity, yaw_rotation(stance_yaw), acceleration)
 
     def _capture_point_reference(self, state: SwingState, stance_yaw: float) -> SwingTarget:
         """Swing-foot reference of the capture-point law (world), framed by `stance_yaw`:

@@ -120,3 +120,21 @@ def test_the_closed_form_stops_fig_4s_push_in_several_steps(results):
     summary = results(path, DistributionKind.CLOSED_FORM).summary
     assert summary.recovered and not summary.fallen, summary.error
     assert 2 <= summary.steps <= 8, summary.steps
+
+
+@pytest.mark.parametrize("name", ["paper_fig4_push_back_550N", "paper_fig6_push_front_650N"])
+def test_swc_with_the_qp_stops_the_papers_pushes(name: str, tmp_path):
+    """The paper's foot placement, eq. (20) (`placement: swc`), with the balance law all the
+    time and the default QP: it keeps the orbital energy, so only the CoP at each new sole's
+    far edge takes it out, step by step (docs/equations.md, "Where to step"): Figs. 4 and 6
+    recovered in several steps."""
+    path = SCENARIOS / f"{name}.yaml"
+    base = load_scenario(path)
+    stepping = base.controller.stepping.model_copy(update={"placement": "swc"})
+    controller = base.controller.model_copy(
+        update={"distribution": DistributionKind.QP, "stepping": stepping}
+    )
+    scenario = base.model_copy(update={"controller": controller})
+    summary = run_scenario(scenario, path.parent, tmp_path).summary
+    assert summary.recovered and not summary.fallen, summary.error
+    assert 2 <= summary.steps <= 8, summary.steps

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from stepping_settings import stepping_settings
 
+from tasks.balance import GRAVITY
 from tasks.stepping import Phase, Placement, SteppingController, SteppingSettings, SwingState
 from tasks.swing import FootGuard, signed_stride, swc_foot_target, swing_height
 
@@ -156,6 +157,34 @@ def test_swc_stride_is_measured_on_the_real_foot_and_ends_the_swing_at_d_bar():
     assert step.descending_since == pytest.approx(0.3)
     assert later.position[0] == pytest.approx(2 * -0.34 - cop[0])
     assert later.position[2] < reached.position[2] <= 0.0
+
+
+@pytest.mark.parametrize("stance_yaw", [0.0, 0.3, -1.1])
+def test_swc_target_moves_with_the_com_unless_guarded(stance_yaw):
+    """Eq. (20) differentiated with the CoP held: the target 2 r_C - r_P moves at 2 v_C and
+    accelerates at 2 omega^2 (r_C - r_P) (LIPM), in any stance heading (the guard turns the
+    target into the stance frame and back, which rounds it off: that must not count as a
+    clamp and zero the rates); a target the guard does clamp is still (rates zero)."""
+    stepping = SteppingController(("left", "right"), settings())
+    soles = np.array([[0.0, 0.09, 0.0], [0.1, -0.09, 0.0]])  # left, right
+    cop, vel = np.array([-0.075, 0.05]), np.array([-0.5, 0.0])
+    for n in range(10):
+        stepping.update_phase(n * 1e-3, {"left": 900.0, "right": 0.0}, soles, np.zeros(2), vel, cop)
+    assert stepping.swing_foot == "right"
+    c, s = np.cos(stance_yaw), np.sin(stance_yaw)
+    back, right = -np.array([c, s]), np.array([s, -c])  # in the stance foot's frame
+    stance = soles[0, :2]
+    com = stance + 0.1 * back + 0.15 * right  # target 0.2 m back, 0.25 m right: unguarded
+    cop = stance + 0.05 * right
+    state = SwingState(0.05, com, 0.8 * back, cop, stance, stance_yaw, 0.85)
+    stepping.steps[-1].frame_yaw = stance_yaw
+    free = stepping.swing_target(state, stance + 0.2 * right)
+    np.testing.assert_allclose(free.position[:2], 2 * com - cop, atol=1e-12)
+    np.testing.assert_allclose(free.velocity[:2], 2 * 0.8 * back, atol=1e-12)
+    np.testing.assert_allclose(free.acceleration[:2], 2 * GRAVITY / 0.85 * (com - cop))
+    crossing = state._replace(com_xy=stance + 0.1 * back - 0.1 * right)  # target across
+    held = stepping.swing_target(crossing, stance + 0.2 * right)
+    assert np.all(held.velocity[:2] == 0.0) and np.all(held.acceleration == 0.0)
 
 
 @pytest.mark.parametrize("crossing", [False, True])
