@@ -69,3 +69,25 @@ def test_an_unknown_preset_is_one_line_naming_the_field(tmp_path: Path):
         load_scenario(scenario_file(tmp_path, "preset: tsid\n"))
     result = CliRunner().invoke(app, ["run", str(scenario_file(tmp_path, "")), "--preset", "tsid"])
     assert result.exit_code == EXIT_BAD_INPUT
+
+
+def test_compare_with_a_preset_runs_the_file_as_written_beside_it(tmp_path: Path):
+    """`wbc compare FILE --preset paper`: the file as written (here the default QP) and the
+    same file under the preset (the closed form), side by side in compare.md, with the
+    step rows the paper reports (trigger, touchdowns, final soles)."""
+    path = scenario_file(tmp_path, "")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["compare", str(path), "--preset", "paper", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    report = (out / "compare.md").read_text()
+    assert "| | as written | preset: paper |" in report
+    assert "| distribution | qp | closed-form |" in report
+    for row in (
+        "| trigger times [s] |",
+        "| touchdown times [s] |",
+        "| final soles (x, y, z) [m] |",
+    ):
+        assert row in report
+    for run in ("as-written", "preset-paper"):
+        assert (out / run / "summary.json").stat().st_size > 0
+    assert (out / "compare.png").stat().st_size > 10_000

@@ -29,24 +29,24 @@ def edge_runs(tmp_path_factory):
 
 
 def test_qp_desired_forces_break_no_hard_constraint(edge_runs):
-    summary = edge_runs.qp.summary.to_json_dict()
+    summary = edge_runs.runs["QP"].summary.to_json_dict()
     assert summary["recovered"]
     for key in CONSTRAINT_TICKS:
         assert summary[key] == 0, key
     assert isinstance(summary["distribution_fallbacks"], int)
     # Checked again here, independently of the audit: unilateral and inside the cone.
-    forces = edge_runs.qp.log["contact_forces_des"]
+    forces = edge_runs.runs["QP"].log["contact_forces_des"]
     fz = forces[:, :, 2]
     ft = np.linalg.norm(forces[:, :, :2], axis=2)
     supporting = ~np.isnan(fz)
     assert np.all(fz[supporting] >= -1e-6)
     assert np.all(ft[supporting] <= 1.0 * fz[supporting] + 1e-6)
-    status = edge_runs.qp.log["distribution_status"]
+    status = edge_runs.runs["QP"].log["distribution_status"]
     assert np.all(status >= 0)
 
 
 def test_closed_form_pulls_on_the_floor_in_the_same_scenario(edge_runs):
-    summary = edge_runs.closed_form.summary.to_json_dict()
+    summary = edge_runs.runs["closed form (eqs. 13-15)"].summary.to_json_dict()
     assert summary["ticks_negative_normal"] > 100
     assert summary["worst_negative_normal_n"] > 10.0
 
@@ -59,7 +59,7 @@ def test_compare_writes_the_report(edge_runs):
 
 
 def test_qp_log_has_the_solver_signals(edge_runs):
-    log = edge_runs.qp.log
+    log = edge_runs.runs["QP"].log
     assert log["qp_iterations"].max() > 0
     assert log["qp_active_constraints"].max() > 0
     solve_us = log.timing["distribution_solve_us"][: log.n]

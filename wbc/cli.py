@@ -279,18 +279,33 @@ def compare(
     ctx: typer.Context,
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
     out: Annotated[
-        Path | None, typer.Option(help="Output directory (default: runs/<name>-compare).")
+        Path | None,
+        typer.Option(help="Output directory (default: runs/<name>-compare, -vs-<preset>)."),
     ] = None,
     solver: Annotated[str | None, typer.Option(help="QP solver (see `wbc run --help`).")] = None,
+    preset: Annotated[
+        Preset | None,
+        typer.Option(help="Compare the file as written against it under this preset instead."),
+    ] = None,
 ) -> None:
-    """Run SCENARIO with the closed form and with the QP; write compare.md and compare.png."""
+    """Run SCENARIO with the closed form and with the QP (or as written and under
+    --preset); write compare.md and compare.png."""
     with reported(ctx):
         config = with_solver(load_scenario(scenario), solver)
-        out_dir = out_directory(out, Path("runs") / f"{config.name or scenario.stem}-compare")
+        # Both files are checked before anything heavy is loaded.
+        under_preset = (
+            None if preset is None else with_solver(load_scenario(scenario, preset), solver)
+        )
+        suffix = "-compare" if preset is None else f"-vs-{preset.value}"
+        out_dir = out_directory(out, Path("runs") / f"{config.name or scenario.stem}{suffix}")
         load_libraries()
         from wbc.runner.compare import compare as run_compare
+        from wbc.runner.compare import preset_arms
 
-        result = run_compare(config, scenario.parent, out_dir)
+        arms = None
+        if preset is not None:
+            arms = preset_arms(config, under_preset, preset.value)
+        result = run_compare(config, scenario.parent, out_dir, arms)
         typer.echo(result.report.read_text())
         typer.echo(f"report in {result.report}, figure in {result.figure}")
 

@@ -1,4 +1,5 @@
-"""Closed form (eqs. 13-15) against the QP on one scenario: compare.md and compare.png."""
+"""Two runs of one scenario side by side, compare.md and compare.png: the closed form (eqs.
+13-15) against the QP, or the scenario as written against `preset: paper`."""
 
 from __future__ import annotations
 
@@ -15,10 +16,18 @@ COMPARE_MARKER = "compare.md"
 """The file that marks a comparison's directory complete, written last."""
 
 ROWS: tuple[tuple[str, str, str], ...] = (
-    # (summary key, label, format)
+    # (summary key, label, format; a list's items each in it)
+    ("distribution", "distribution", "{}"),
     ("recovered", "recovered", "{}"),
     ("fallen", "fallen", "{}"),
+    ("simulated_s", "simulated [s]", "{:.3f}"),
     ("steps", "steps", "{}"),
+    ("trigger_times_s", "trigger times [s]", "{:.3f}"),
+    ("touchdown_times_s", "touchdown times [s]", "{:.3f}"),
+    ("step_lengths_m", "step lengths [m]", "{:.2f}"),
+    ("final_stance", "final soles (x, y, z) [m]", "{:+.2f}"),
+    ("posture_back_after_s", "posture back after the last touchdown or push [s]", "{:.2f}"),
+    ("max_base_tilt_deg", "largest base tilt [deg]", "{:.1f}"),
     ("ticks", "ticks", "{}"),
     ("ticks_negative_normal", "ticks with a pulling (negative) normal force", "{}"),
     ("worst_negative_normal_n", "  worst pulling force [N]", "{:.1f}"),
@@ -46,32 +55,87 @@ ROWS: tuple[tuple[str, str, str], ...] = (
 )
 
 
+@dataclass(frozen=True)
+class Arm:
+    """One run of a comparison.
+
+    Attributes:
+        label: its column heading and legend entry.
+        directory: its run's directory under the comparison's.
+        scenario: what it runs.
+        distribution: the distribution it runs with, or None for the scenario's own.
+        colour: its colour in compare.png.
+    """
+
+    label: str
+    directory: str
+    scenario: ScenarioConfig
+    distribution: DistributionKind | None
+    colour: str
+
+
+def distribution_arms(scenario: ScenarioConfig) -> tuple[Arm, Arm]:
+    """The closed form and the QP on `scenario` (the default comparison)."""
+    return (
+        Arm(
+            "closed form (eqs. 13-15)",
+            "closed-form",
+            scenario,
+            DistributionKind.CLOSED_FORM,
+            "tab:red",
+        ),
+        Arm("QP", "qp", scenario, DistributionKind.QP, "tab:blue"),
+    )
+
+
+def preset_arms(scenario: ScenarioConfig, preset: ScenarioConfig, name: str) -> tuple[Arm, Arm]:
+    """`scenario` as written against the same file under the preset `name` (`preset`)."""
+    return (
+        Arm("as written", "as-written", scenario, None, "tab:blue"),
+        Arm(f"preset: {name}", f"preset-{name}", preset, None, "tab:red"),
+    )
+
+
 @dataclass
 class Comparison:
-    """The two runs and where the report went."""
+    """The runs, by their arm's label, and where the report went."""
 
-    closed_form: RunResult
-    qp: RunResult
+    runs: dict[str, RunResult]
     report: Path
     figure: Path
 
 
-def table(closed_form: dict, qp: dict) -> str:
-    """The side-by-side markdown table of two summaries."""
-    lines = ["| | closed form (eqs. 13-15) | QP |", "| --- | ---: | ---: |"]
+def _cell(value: object, fmt: str) -> str:
+    """One table cell: '-' for none, a list's items joined, a mapping's as name (value)."""
+    if value is None:
+        return "-"
+    if isinstance(value, list):
+        return ", ".join(fmt.format(v) for v in value) or "-"
+    if isinstance(value, dict):
+        return "; ".join(f"{name} ({_cell(v, fmt)})" for name, v in value.items())
+    return fmt.format(value)
+
+
+def table(summaries: dict[str, dict]) -> str:
+    """The side-by-side markdown table of the summaries (by column heading)."""
+    labels = list(summaries)
+    lines = ["| | " + " | ".join(labels) + " |", "| --- |" + " ---: |" * len(labels)]
     for key, label, fmt in ROWS:
-        values = []
-        for summary in (closed_form, qp):
-            value = summary.get(key)
-            values.append("-" if value is None else fmt.format(value))
-        lines.append(f"| {label} | {values[0]} | {values[1]} |")
+        values = [_cell(summaries[name].get(key), fmt) for name in labels]
+        lines.append(f"| {label} | " + " | ".join(values) + " |")
     return "\n".join(lines)
 
 
-def compare(scenario: ScenarioConfig, scenario_dir: Path, out_dir: Path) -> Comparison:
-    """Run `scenario` with each distribution and write the report under `out_dir`.
+def compare(
+    scenario: ScenarioConfig,
+    scenario_dir: Path,
+    out_dir: Path,
+    arms: tuple[Arm, ...] | None = None,
+) -> Comparison:
+    """Run each arm (default: `distribution_arms(scenario)`) and write the report under
+    `out_dir`.
 
-    The scenario is deterministic, so both runs see the same push at the same instant.
+    The scenario is deterministic, so every run sees the same push at the same instant.
     compare.md marks the directory complete: the old one is removed before the runs, the
     new one written last (wbc.runner.outputs); each run's own directory is a set of its own.
 
@@ -79,46 +143,50 @@ def compare(scenario: ScenarioConfig, scenario_dir: Path, out_dir: Path) -> Comp
         KeyboardInterrupt: a run was interrupted (its directory holds its log so far); the
             comparison is not written.
     """
+    arms = distribution_arms(scenario) if arms is None else arms
     begin_set(out_dir, COMPARE_MARKER)
-    runs = {}
-    for kind in (DistributionKind.CLOSED_FORM, DistributionKind.QP):
-        runs[kind] = run_scenario(scenario, scenario_dir, out_dir / kind.value, kind)
-        if runs[kind].summary.interrupted:  # Ctrl-C in its tick loop: the run kept its log
+    runs: dict[str, RunResult] = {}
+    for arm in arms:
+        run = run_scenario(arm.scenario, scenario_dir, out_dir / arm.directory, arm.distribution)
+        runs[arm.label] = run
+        if run.summary.interrupted:  # Ctrl-C in its tick loop: the run kept its log
             raise KeyboardInterrupt
-    closed_form, qp = runs[DistributionKind.CLOSED_FORM], runs[DistributionKind.QP]
-    cf_summary, qp_summary = closed_form.summary.to_json_dict(), qp.summary.to_json_dict()
+    summaries = {label: run.summary.to_json_dict() for label, run in runs.items()}
     report = out_dir / COMPARE_MARKER
     figure = out_dir / "compare.png"
+    directories = ", ".join(f"`{out_dir / arm.directory}`" for arm in arms)
     text = [
-        f"# {scenario.name}: closed-form vs QP contact-force distribution",
+        f"# {scenario.name}: " + " vs ".join(arm.label for arm in arms),
         "",
         scenario.description.strip(),
         "",
-        "Constraint counts audit the *desired* contact forces each distribution commanded,",
+        "Constraint counts audit the *desired* contact forces each run commanded,",
         "against the physical constraints (true friction cone, polygon without margin, effort",
-        f"limits), beyond {1e-6:g}. Runs: `{out_dir / 'closed-form'}`, `{out_dir / 'qp'}`.",
+        f"limits), beyond {1e-6:g}. Runs: {directories}.",
         "",
-        table(cf_summary, qp_summary),
+        table(summaries),
         "",
     ]
-    for name, summary in (("closed form", cf_summary), ("QP", qp_summary)):
+    for label, summary in summaries.items():
         if summary["error"]:
-            text.append(f"- {name} run stopped: {summary['error']}")
+            text.append(f"- {label} run stopped: {summary['error']}")
     mu = scenario.floor.friction
-    write_atomic(figure, lambda path: plot_comparison(closed_form, qp, path, mu))
+    plotted = [(runs[arm.label], arm.label, arm.colour) for arm in arms]
+    write_atomic(figure, lambda path: plot_comparison(plotted, path, mu))
     write_text_atomic(report, "\n".join(text).rstrip() + "\n")
-    return Comparison(closed_form=closed_form, qp=qp, report=report, figure=figure)
+    return Comparison(runs=runs, report=report, figure=figure)
 
 
-def plot_comparison(closed_form: RunResult, qp: RunResult, path: Path, mu: float) -> None:
-    """Four panels over time, both distributions: what the desired forces ask of physics."""
+def plot_comparison(runs: list[tuple[RunResult, str, str]], path: Path, mu: float) -> None:
+    """Four panels over time, each (run, label, colour): what the desired forces ask of
+    physics, and where the CoM went."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for result, label, colour in ((closed_form, "closed form", "tab:red"), (qp, "QP", "tab:blue")):
+    for result, label, colour in runs:
         log = result.log
         t = log["t"]
         forces = log["contact_forces_des"]
@@ -144,7 +212,7 @@ def plot_comparison(closed_form: RunResult, qp: RunResult, path: Path, mu: float
     axes[1, 0].legend(fontsize=7, ncol=2)
     axes[1, 0].set_xlabel("time [s]")
     axes[1, 1].set_xlabel("time [s]")
-    fig.suptitle("closed form (red) vs QP (blue): desired contact forces")
+    fig.suptitle(" vs ".join(label for _, label, _ in runs) + ": desired contact forces")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
