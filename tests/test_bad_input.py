@@ -57,6 +57,10 @@ CASES = {
         "duration: 1.0\nfloor: {impratio: 0.5}\n",
         "floor.impratio: Input should be greater than or equal to 1",
     ),
+    "floor_time_constant_below_two_steps": (
+        "duration: 1.0\nfloor: {time_constant: 0.001}\n",
+        "floor.time_constant: Input should be greater than or equal to 0.002",
+    ),
     "negative_yaw_momentum_time": (
         "duration: 1.0\ncontroller:\n  stepping: {yaw_momentum_time: -0.02}\n",
         "controller.stepping.yaw_momentum_time: Input should be greater than or equal to 0",

@@ -347,6 +347,14 @@ class FloorConfig(Frozen):
     (MuJoCo's default) friction is soft and a foot loaded well inside its cone creeps (a
     landed foot at |f_xy| / f_z = 0.4 of mu = 1: 5 cm/s); 10 holds it (docs/plant.md,
     "Contact"). The plant only; the controller does not see it."""
+    time_constant: float = Field(0.02, ge=0.002, le=0.5)
+    """The floor contact's spring-damper time constant [s] (MuJoCo's solref[0]; 0.02 is
+    MuJoCo's default, nearly rigid: CB sinks 0.6 mm). Larger is softer, a floor of springs
+    and dampers like the paper's (0.1: CB sinks 10 mm). At least 2 control periods' worth
+    of MuJoCo steps (0.002 s) for a stable contact. The plant only."""
+    damping_ratio: float = Field(1.0, gt=0.0, le=10.0)
+    """The floor contact's damping ratio (MuJoCo's solref[1]; 1, critical, is MuJoCo's
+    default). The plant only."""
 
 
 class StepRange(Frozen):

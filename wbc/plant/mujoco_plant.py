@@ -99,10 +99,13 @@ class MujocoPlant:
         timestep: float,
         held: dict[str, float] | None = None,
         impratio: float = 1.0,
+        solref: tuple[float, float] = (0.02, 1.0),
     ) -> None:
         """`held`: joints the MJCF's position actuators (named as the joints) hold, at these
         angles [rad]; sensed after the actuated ones, never given a torque. `impratio`:
-        MuJoCo's friction-to-normal impedance ratio (`FloorConfig.impratio`)."""
+        MuJoCo's friction-to-normal impedance ratio (`FloorConfig.impratio`). `solref`: the
+        floor contact's time constant [s] and damping ratio (`FloorConfig.time_constant`,
+        `damping_ratio`), MuJoCo's defaults unless given."""
         try:
             spec = mujoco.MjSpec.from_file(str(model_path))
         except Exception as err:
@@ -114,6 +117,7 @@ class MujocoPlant:
         # MuJoCo mixes two geoms' friction by taking the maximum unless their priorities
         # differ: the floor's higher priority makes its mu the contact's mu.
         floor.priority = 1
+        floor.solref = list(solref)  # the higher priority's solref is the contact's too
         floor.rgba = [0.8, 0.8, 0.8, 1.0]
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
         spec.option.timestep = timestep
