@@ -138,3 +138,13 @@ def test_swc_with_the_qp_stops_the_papers_pushes(name: str, tmp_path):
     summary = run_scenario(scenario, path.parent, tmp_path).summary
     assert summary.recovered and not summary.fallen, summary.error
     assert 2 <= summary.steps <= 8, summary.steps
+
+
+@pytest.mark.parametrize("name", ["paper_fig4_push_back_550N", "paper_fig6_push_front_650N"])
+def test_the_closed_forms_forces_stay_in_the_friction_cone(name: str, results):
+    """Eq. (15) as written shares the horizontal GAF among the contact points as it shares
+    the normal force (each point's f_t / f_z is the GAF's): through both of the paper's
+    recoveries no desired force leaves the friction cone (the audit, true cone, mu = 1)."""
+    summary = results(SCENARIOS / f"{name}.yaml", DistributionKind.CLOSED_FORM).summary
+    assert summary.recovered, summary.error
+    assert summary.to_json_dict()["ticks_outside_friction_cone"] == 0
