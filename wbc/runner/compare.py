@@ -88,11 +88,13 @@ def distribution_arms(scenario: ScenarioConfig) -> tuple[Arm, Arm]:
     )
 
 
-def preset_arms(scenario: ScenarioConfig, preset: ScenarioConfig, name: str) -> tuple[Arm, Arm]:
-    """`scenario` as written against the same file under the preset `name` (`preset`)."""
+def preset_arms(
+    scenario: ScenarioConfig, under_preset: ScenarioConfig, name: str
+) -> tuple[Arm, Arm]:
+    """`scenario` as written against the same file loaded under the preset `name`."""
     return (
         Arm("as written", "as-written", scenario, None, "tab:blue"),
-        Arm(f"preset: {name}", f"preset-{name}", preset, None, "tab:red"),
+        Arm(f"preset: {name}", f"preset-{name}", under_preset, None, "tab:red"),
     )
 
 
