@@ -211,4 +211,4 @@ def within_ranges(
     second = _mul(null, _mul(_damped_pinv(_mul(position, null), 1e-4), left))
     for i in range(n_free):
         qdd[free[i]] = first[i, 0] + second[i, 0]
-    return _mul(leg_mass_matrix, qdd.reshape(n, 1))[:, 0]
+    return _mul(leg_mass_matrix, qdd.reshape(n, 1))[:, 0].copy()  # C, as pd: one signature

@@ -138,7 +138,8 @@ def support(ctx, s: int, kinematics: bool) -> float:
             ctx.yaw,
             ctx.com_vel,
         )
-        ctx.com[:] = ctx.com_world
+        for i in range(3):
+            ctx.com[i] = ctx.com_world[i]
         if ctx.centroidal[0] or ctx.trunk[3] > 0.0:
             angular_momentum_into(
                 ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
@@ -166,7 +167,8 @@ def support(ctx, s: int, kinematics: bool) -> float:
     c_x = com_local[0] + ctx.com_vel[0] / omega
     c_y = com_local[1] + ctx.com_vel[1] / omega
     x, y = project_cop(ctx.closed_form_region, xy, hull, polygon, m, ctx.cop_margin, c_x, c_y)
-    region[:] = xy
+    for n in range(k):
+        region[n, 0], region[n, 1] = xy[n, 0], xy[n, 1]
     # A foot just landed carries a share a < 1 of the load at most: the CoP region is the
     # other feet's and the landing foot's points pulled towards their centre by 1 - a
     # (the points of sum_j w_j r_j with the landing foot's weights summing to a or less).
@@ -373,7 +375,8 @@ def posture(ctx, s: int):
         pelvis_moment[0] = f_z * (y - ctx.cop_des[1])
         pelvis_moment[1] = -f_z * (x - ctx.cop_des[0])
     if flywheel:
-        torso_moment[:] = ctx.moment_des
+        for i in range(3):
+            torso_moment[i] = ctx.moment_des[i]
     kp, kd = (0.0, 0.0) if acts or flywheel else ctx.attitude
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
@@ -508,7 +511,9 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
             total[a] += force_to_torque[n_rows * a + r] * forces[r // 3, r % 3]
     sigma = saturation_scale(ctx.tau_bias, total, ctx.effort_limit)
     if sigma < 1.0:
-        forces[: ctx.layout_k[s]] *= sigma
+        for n in range(ctx.layout_k[s]):
+            for i in range(3):
+                forces[n, i] *= sigma
     ctx.foot_load[:] = 0.0
     for n in range(ctx.layout_k[s]):
         ctx.foot_load[ctx.point_foot[ctx.layout_points[s][n]]] += forces[n, 2]

@@ -11,6 +11,7 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
+from numba import types
 
 from wbc.distribution.hull import HULL_TOLERANCE, hull_vertices
 
@@ -203,7 +204,14 @@ def project_one(
     return True, bx, by
 
 
-@numba.njit(cache=True)
+# One signature, a ring of any layout: `project_one` passes views of a polygon's table,
+# tasks/cop_region.py contiguous rings; a lazily typed kernel compiled once for each.
+_RING_SIGNATURE = types.UniTuple(types.float64, 2)(
+    types.float64[:, :], types.int64, types.float64, types.float64
+)
+
+
+@numba.njit([_RING_SIGNATURE], cache=True)
 def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
     """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
     nearest (x, y) [m]."""
