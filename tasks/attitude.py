@@ -28,7 +28,7 @@ def yaw_rotation(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def mean_angle(angles: np.ndarray, which: np.ndarray) -> float:
     """Circular mean of angles[which], e.g. the heading of the supporting soles [rad]."""
     if which.shape[0] == 1:
@@ -40,7 +40,7 @@ def mean_angle(angles: np.ndarray, which: np.ndarray) -> float:
     return math.atan2(sin_sum, cos_sum)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def rotation_vector(r: np.ndarray) -> np.ndarray:
     """log(R) as a rotation vector theta * axis, theta in [0, pi] (like pinocchio's log3).
 
@@ -74,7 +74,7 @@ def rotation_vector(r: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _attitude_torques(
     rotation: np.ndarray,
     angular_jacobian: np.ndarray,

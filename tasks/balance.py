@@ -51,7 +51,7 @@ MIN_NORMAL_FORCE = 1.0
 """Floor on f_zP [N], so that the CoP of eq. (19) stays defined."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def gaf_and_cop(
     com: np.ndarray,
     com_vel: np.ndarray,
@@ -75,7 +75,7 @@ def gaf_and_cop(
     return f_u, f_z, cop
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def force_through_com(
     com: np.ndarray, cop_x: float, cop_y: float, f_z: float
 ) -> tuple[float, float]:

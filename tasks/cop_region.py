@@ -20,7 +20,7 @@ from wbc import kernel_cache
 from wbc.distribution.polygon import nearest_on_ring, project_one
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tuple[float, float]:
     """The CoP moved towards the points' centroid until eq. (14) pulls nowhere [m].
 
@@ -67,7 +67,7 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
     return c_x + scale * d_x, c_y + scale * d_y
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
     """The vertices (n, 2) of `polygon`'s table shrunk by `margin` (n = 0: emptied),
     clipped by each inward-shifted edge in turn (Sutherland-Hodgman): for the rare hull
@@ -99,7 +99,7 @@ def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
     return ring
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def project_cop(
     closed_form: bool,
     points_xy: np.ndarray,

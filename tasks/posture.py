@@ -135,7 +135,7 @@ def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
     return PostureGains(stiffness=stiffness, damping=damping)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def posture_moments(
     base_rotation: np.ndarray,
     base_omega: np.ndarray,
@@ -179,7 +179,7 @@ def posture_moments(
     return pelvis, torso
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def pelvis_couple_torques(
     sole_jacobian: np.ndarray, leg_v: np.ndarray, base_rotation: np.ndarray, moment: np.ndarray
 ) -> np.ndarray:

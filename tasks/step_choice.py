@@ -48,7 +48,7 @@ class StepChoice(NamedTuple):
     residual: tuple[float, float]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def step_choice_gaps(
     points_a: np.ndarray,
     centre_a: np.ndarray,

@@ -484,7 +484,7 @@ class SteppingController:
         return s.crossover if s.cross_kept_leg else None
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def heading_of(com_vel_xy: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """Unit direction of the CoM's horizontal motion; `fallback`'s direction when slow."""
     speed = math.hypot(com_vel_xy[0], com_vel_xy[1])

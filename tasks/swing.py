@@ -69,7 +69,7 @@ class FootGuard:
         return np.array(_guard(*target_xy, *stance_xy, stance_yaw, swing_side, gap, reach))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float, float]:
     """`FootGuard.apply` on scalars, the stance foot at (sx, sy) heading `yaw`."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
@@ -87,7 +87,7 @@ def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> n
     return com_xy + com_vel_xy / omega
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, float]:
     """`predict_lipm` on scalars: (x, y, vx, vy) after `horizon` with the CoP at (px, py)."""
     c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
@@ -107,7 +107,7 @@ def predict_lipm(
     return np.array([x, y]), np.array([vx, vy])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def min_jerk(s: float) -> tuple[float, float, float]:
     """Minimum-jerk blend sigma(s) = 10 s^3 - 15 s^4 + 6 s^5, s clipped to [0, 1], and its
     first two derivatives: at rest at both ends (no slip at touchdown)."""
@@ -120,7 +120,7 @@ def min_jerk(s: float) -> tuple[float, float, float]:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def swing_height_in_time(
     elapsed: float, duration: float, apex: float, depth: float = 0.0
 ) -> tuple[float, float, float]:
@@ -200,7 +200,7 @@ def guard_numbers(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
     """`place_foot` on scalars: (x, y, crosses)."""
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
@@ -220,7 +220,7 @@ def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, c
     return sx + along * c - across * s, sy + along * s + across * c, crosses
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _landing(
     x, y, vx, vy, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
     min_lateral_gap, max_reach, may_cross, clearance,
@@ -239,7 +239,7 @@ def _landing(
     return _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def min_jerk_path(
     start: np.ndarray,
     target: np.ndarray,
@@ -278,7 +278,7 @@ def min_jerk_path(
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _touchdown(
     x, y, vx, vy, px, py, com_height, remaining, sx, sy, yaw, side, landing_margin,
     max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
@@ -292,7 +292,7 @@ def _touchdown(
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def touchdown_point(
     com_xy: np.ndarray,
     com_vel_xy: np.ndarray,
@@ -321,7 +321,7 @@ def touchdown_point(
     return out, crosses
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def capture_point_swing(
     com_xy: np.ndarray,
     com_vel_xy: np.ndarray,

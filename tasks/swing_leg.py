@@ -23,7 +23,7 @@ SATURATION_RESOLUTION = 1e-9
 below any torque a motor resolves, far above float64's round-off of the sum."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
     """Largest a in [0, 1] with |base + a extra| <= limit in every joint.
 
@@ -43,7 +43,7 @@ def saturation_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> 
     return scale
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """x with a x = b, a (n, n), b (n, m): Gaussian elimination with partial pivoting on
     copies (for the few small systems here; LAPACK through numpy costs seconds of compile
@@ -75,7 +75,7 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def inertia_shaped(
     jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
 ) -> np.ndarray:
@@ -121,7 +121,7 @@ BRAKE_FRACTION = 0.5
 and the task), as the torso strategy's budget."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def limit_bounds(
     q: float, v: float, lower: float, upper: float, brake: float, horizon: float
 ) -> tuple[float, float]:
@@ -135,7 +135,7 @@ def limit_bounds(
     return (v_down - v) / horizon, (v_up - v) / horizon
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a b, a (r, k), b (k, c) (loops: numba's matmul needs BLAS)."""
     out = np.zeros((a.shape[0], b.shape[1]))
@@ -146,7 +146,7 @@ def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _damped_pinv(a: np.ndarray, damping: float) -> np.ndarray:
     """a^T (a a^T + damping I)^-1, a (r, n)."""
     gram = _mul(a, np.ascontiguousarray(a.T))
@@ -155,7 +155,7 @@ def _damped_pinv(a: np.ndarray, damping: float) -> np.ndarray:
     return np.ascontiguousarray(solve(gram, a).T)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def within_ranges(
     jacobian_leg: np.ndarray,
     leg_mass_matrix: np.ndarray,

@@ -106,13 +106,13 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def bind_tick(*fields):
     """The `TickContext` of `fields`, in the order of `FIELDS` (a cached constructor)."""
     return TickContext(*fields)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def support(ctx, s: int, kinematics: bool) -> float:
     """With `kinematics` (again without it when the decisions change the layout): every
     contact point r_Sj and its rows of J_S = d(r_Sj - r_C)/dv (eq. 16), the soles, their
@@ -189,7 +189,7 @@ def support(ctx, s: int, kinematics: bool) -> float:
     return ctx.gate_excess[0]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _every_foot(ctx, s: int) -> bool:
     """Whether every foot supports in layout s."""
     return ctx.layout_feet[s][ctx.layout_feet.shape[1] - 1] >= 0
@@ -204,7 +204,7 @@ _SCOPE_CODES = {
 }
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def balance(ctx, s: int, com_des_height: float) -> bool:
     """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
     f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
@@ -275,7 +275,7 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
     return limited
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def sole_jacobian(ctx, f: int) -> np.ndarray:
     """(6, nv) world-aligned Jacobian of foot f's sole centre, linear rows first (as
     pinocchio's getFrameJacobian(LOCAL_WORLD_ALIGNED)): under coordinate c in the foot's
@@ -292,7 +292,7 @@ def sole_jacobian(ctx, f: int) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _rotation(placement: np.ndarray, in_joint: np.ndarray) -> np.ndarray:
     """(3, 3) world rotation of a frame: its joint's (placement's) times its own in it."""
     out = np.zeros((3, 3))
@@ -303,13 +303,13 @@ def _rotation(placement: np.ndarray, in_joint: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _rotation_error(rotation: np.ndarray, desired: np.ndarray) -> np.ndarray:
     """log(R R_des^T) of two (3, 3) rotations, as a rotation vector (`rotation_vector`)."""
     return rotation_vector(_rotation(rotation, np.ascontiguousarray(desired.T)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _yaw_rotation(yaw: float) -> np.ndarray:
     """(3, 3) rotation by yaw about world z."""
     out = np.zeros((3, 3))
@@ -323,7 +323,7 @@ YAW_AXIS_COSINE = math.cos(math.radians(30.0))
 momentum's, `SteppingSettings.yaw_momentum_time`)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def posture(ctx, s: int):
     """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map.
 
@@ -492,7 +492,7 @@ def posture(ctx, s: int):
         ctx.tau_bias[a] = min(max(bias, -limit), limit)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def torques(ctx, s: int, forces: np.ndarray) -> None:
     """Eq. (16) for the (k, 3) forces of layout s, within the effort limits e by
     construction, each term in the headroom the one before leaves: (1) tau_bias, saturated

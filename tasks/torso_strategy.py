@@ -73,7 +73,7 @@ def strategy_field(strategy: TorsoStrategy | None) -> tuple[bool, int, float, fl
     return (True, *astuple(strategy))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def strategy_moment(
     wanted_x: float,
     wanted_y: float,

@@ -68,7 +68,7 @@ def write_configuration(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _configuration(
     position: np.ndarray,
     wxyz: np.ndarray,
@@ -94,7 +94,7 @@ def _configuration(
         v[sensed_v[i]] = joint_velocity[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def rotate_into_frame(
     quaternion_wxyz: tuple[float, float, float, float], vector: tuple[float, float, float]
 ) -> tuple[float, float, float]:

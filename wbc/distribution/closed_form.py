@@ -36,7 +36,7 @@ def closed_form_forces(request: DistributionRequest) -> np.ndarray:
     return forces if forces.shape[0] else _least_squares_forces(request)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _eq14(points: np.ndarray, gaf_des: np.ndarray, cop_des: np.ndarray) -> np.ndarray:
     """Eq. (14) about the centroid, as in :func:`closed_form_forces`; (0, 3) if collinear."""
     k = points.shape[0]

@@ -17,20 +17,20 @@ import numpy as np
 HULL_TOLERANCE = 1e-12
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _before(xy: np.ndarray, i: int, j: int) -> bool:
     """Point i before point j in (x, y) order."""
     return xy[i, 0] < xy[j, 0] or (xy[i, 0] == xy[j, 0] and xy[i, 1] < xy[j, 1])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
     """Twice the signed area of the triangle (o, a, b) [m^2], > 0 for a left turn at a."""
     ax, ay = xy[a, 0] - xy[o, 0], xy[a, 1] - xy[o, 1]
     return ax * (xy[b, 1] - xy[o, 1]) - ay * (xy[b, 0] - xy[o, 0])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _flat(xy: np.ndarray, o: int, a: int, b: int, eps: float) -> float:
     """The turn at a (`_turn`) if the boundary goes on past a within eps of straight, else
     inf: a vertex where it turns back (an end of a sliver) is never flat, however small
@@ -41,7 +41,7 @@ def _flat(xy: np.ndarray, o: int, a: int, b: int, eps: float) -> float:
     return turn if turn <= eps and ax * bx + ay * by > 0.0 else math.inf
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
@@ -112,7 +112,7 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     return m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarray) -> int:
     """Drop, flattest first, the vertices of hull[:m] that turn within the tolerance; the
     number left, hull[:m] starting again from the lowest (x, y) if some were dropped."""
@@ -154,7 +154,7 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
     return m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _farthest(xy: np.ndarray, points: np.ndarray, i: int) -> int:
     """The first of `points` farthest from point i."""
     best, far = -1.0, points[0]
@@ -165,7 +165,7 @@ def _farthest(xy: np.ndarray, points: np.ndarray, i: int) -> int:
     return far
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _segment(xy: np.ndarray, uniq: np.ndarray, hull: np.ndarray) -> int:
     """Into hull: the two points of `uniq` farthest apart, lowest (x, y) first, or one."""
     end = _farthest(xy, uniq, uniq[0])

@@ -146,7 +146,7 @@ class Polygon(NamedTuple):
 _SPIKE_COSINE = 1e-9
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _max_excess(normals: np.ndarray, offsets: np.ndarray, x: float, y: float) -> float:
     """max_i (n_i . (x, y) - b_i) [m]; NaN if any term is, like numpy's max."""
     excess = -np.inf
@@ -157,7 +157,7 @@ def _max_excess(normals: np.ndarray, offsets: np.ndarray, x: float, y: float) ->
     return excess
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.ndarray:
     """Vertices (m, 2) of the polygon shrunk by margin when it keeps every edge, else (0, 2).
 
@@ -184,7 +184,7 @@ def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.
     return ring
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def project_one(
     vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, p: np.ndarray, margin: float
 ) -> tuple[bool, float, float]:
@@ -211,7 +211,7 @@ _RING_SIGNATURE = types.UniTuple(types.float64, 2)(
 )
 
 
-@numba.njit([_RING_SIGNATURE], cache=True)
+@numba.njit([_RING_SIGNATURE], cache=True, no_cfunc_wrapper=True)
 def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
     """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
     nearest (x, y) [m]."""

@@ -51,7 +51,7 @@ _FIELDS = "f_min n_feet n_joints relax feet slot rows lower upper lb ub blocks".
 structref.define_proxy(ShapeTick, ShapeTickType, _FIELDS + REQUEST)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def bind_shape(*fields):
     """The `ShapeTick` of `fields` (a cached constructor, see wbc.kernel_context)."""
     return ShapeTick(*fields)
@@ -75,7 +75,7 @@ def _bind_typed(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
     return bind
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def bind_request(st, points, feet_in, cop_des, gaf_des, T, bias, limit):
     """Bind a request's arrays in its shape's context, for `fill`; False, binding nothing,
     for arrays of other numba types than the context's (dtype, layout, writeable)."""
@@ -86,7 +86,7 @@ FILLED, NEW_SHAPE = 0, 1  # a fill's outcomes: written; the request is of anothe
 ACTIVE_TOL = 1e-6  # a bound or inequality this near its limit is active [N, N m]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def fill(st, mu):
     """Write the request bound in `st` into the arrays of its shape, or say it is of
     another shape (points, feet, joints or slacks; then nothing is written)."""
@@ -128,7 +128,9 @@ def fill(st, mu):
     return FILLED
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})  # vectorised row sums
+@numba.njit(
+    cache=True, no_cfunc_wrapper=True, fastmath={"reassoc", "contract"}
+)  # vectorised row sums
 def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_columns, forces):
     """Worst violation by x of the bounds and rows (equalities if `equalities`), active
     bounds and inequalities (within ACTIVE_TOL), largest slack; x's forces into `forces`.

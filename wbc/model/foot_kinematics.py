@@ -51,7 +51,7 @@ def joint_frames(data: pin.Data, joints: tuple[int, ...]) -> JointFrames:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def gather_placements(
     rotations: tuple[np.ndarray, ...], translations: tuple[np.ndarray, ...], placements: np.ndarray
 ) -> None:
@@ -65,7 +65,7 @@ def gather_placements(
             placements[n, i, 3] = translation[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def place_feet_into(
     placements: np.ndarray,
     joint_jacobian: np.ndarray,

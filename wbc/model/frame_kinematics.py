@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def frame_orientation(
     joint_placement: np.ndarray,
     frame_rotation: np.ndarray,

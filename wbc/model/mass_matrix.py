@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def symmetric_block(upper: np.ndarray, indices: np.ndarray) -> np.ndarray:
     """M[indices, indices] of the symmetric M whose upper triangle `upper` holds.
 

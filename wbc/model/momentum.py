@@ -61,7 +61,7 @@ def model_bodies(model: pin.Model, data: pin.Data) -> Bodies:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def angular_momentum_into(bodies, joint_jacobian, v, com, twists, out) -> None:
     """k about the CoM `com` (module docstring) into `out` (3,), world [N m s]; `twists`
     (N, 6) is scratch for each joint's (v_i, w_i)."""

@@ -42,7 +42,7 @@ _SIGNATURE = types.Tuple((types.int64, types.int64, types.boolean))(
 )
 
 
-@numba.njit(_SIGNATURE, cache=True)
+@numba.njit(_SIGNATURE, cache=True, no_cfunc_wrapper=True)
 def read_contacts(
     geom,
     frame,
@@ -172,7 +172,7 @@ _SAMPLE_SIGNATURE = _SIGNATURE.return_type(
 )
 
 
-@numba.njit(_SAMPLE_SIGNATURE, cache=True)
+@numba.njit(_SAMPLE_SIGNATURE, cache=True, no_cfunc_wrapper=True)
 def read_sample(
     qpos,
     qvel,

@@ -471,7 +471,7 @@ class MujocoPlant:
         return self.contacts()[1]
 
 
-@numba.njit(numba.float64(numba.float64[::1]), cache=True)
+@numba.njit(numba.float64(numba.float64[::1]), cache=True, no_cfunc_wrapper=True)
 def _finite_base_height(qpos):
     """qpos[2], or NaN if any coordinate of qpos is not finite."""
     for value in qpos:

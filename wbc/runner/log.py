@@ -83,7 +83,7 @@ def _row_signature(vector: types.Array, matrix: types.Array) -> types.Signature:
 _ROW_SIGNATURES = [_row_signature(types.float64[:], types.float64[:, :])]
 
 
-@numba.njit(_ROW_SIGNATURES, cache=True)
+@numba.njit(_ROW_SIGNATURES, cache=True, no_cfunc_wrapper=True)
 def write_row(
     row,
     t,
@@ -200,7 +200,7 @@ structref.define_proxy(LogBound, LogBoundType, [name for name, _ in _LOG_FIELDS]
 _LOG_BOUND = LogBoundType(list(_LOG_FIELDS))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _bind_log(*fields):
     """The `LogBound` of `fields`, in the order of `_LOG_FIELDS` (a cached constructor: see
     wbc.kernel_context)."""
@@ -225,7 +225,9 @@ def _tick_signature(vector: types.Array, matrix: types.Array) -> types.Signature
     )
 
 
-@numba.njit([_tick_signature(types.float64[:], types.float64[:, :])], cache=True)
+@numba.njit(
+    [_tick_signature(types.float64[:], types.float64[:, :])], cache=True, no_cfunc_wrapper=True
+)
 def record_tick(
     bound,
     i,

@@ -96,7 +96,7 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
         up[row + i] = 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _find_edges(points, slot, edges, per_foot):
     """The counter-clockwise hull edges (`hull_vertices`) of every foot's points
     (per_foot; slot -1: none) or of all points into edges (5, >= k): per edge its points
@@ -234,7 +234,7 @@ def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndar
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _excess_ticks(points, forces, member, out, flat):
     n, k = member.shape
     slot, edges = np.empty(k, np.int64), np.empty((5, max(k, 2)), np.int64)

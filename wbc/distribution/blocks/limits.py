@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def relaxations(force_to_torque, tau_bias, effort_limit, f_min) -> tuple[bool, bool]:
     """(relax f_min, relax the effort limits) for this torque map; see the module."""
     bias_ok = uniform_ok = True  # uniform: the torques of f_zj = f_min, f_t = 0
