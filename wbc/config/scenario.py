@@ -350,8 +350,9 @@ class FloorConfig(Frozen):
     time_constant: float = Field(0.02, ge=0.002, le=0.5)
     """The floor contact's spring-damper time constant [s] (MuJoCo's solref[0]; 0.02 is
     MuJoCo's default, nearly rigid: CB sinks 0.6 mm). Larger is softer, a floor of springs
-    and dampers like the paper's (0.1: CB sinks 10 mm). At least 2 control periods' worth
-    of MuJoCo steps (0.002 s) for a stable contact. The plant only."""
+    and dampers like the paper's (0.1: CB sinks 10 mm). At least 0.002 s, twice MuJoCo's
+    step at the default 1 ms control period and 1 substep: MuJoCo itself raises a time
+    constant below two of its steps to that (its refsafe rule). The plant only."""
     damping_ratio: float = Field(1.0, gt=0.0, le=10.0)
     """The floor contact's damping ratio (MuJoCo's solref[1]; 1, critical, is MuJoCo's
     default). The plant only."""
