@@ -2,11 +2,12 @@ description: >
   The paper's Fig. 4/5: double support with the right foot forward; a 550 N backward
   push on the abdomen at t = 2 s for 0.2 s (110 N s). The paper reports a trigger at
   2.15 s, one step, and balancing again from 2.75 s. The QP (this file's distribution,
-  the default) takes one step, and one at each of 0.95, 0.97, 0.99, 1.01, 1.03 and
-  1.05 x this push (tests/test_scenarios.py checks 0.99-1.01). The closed form (--distribution
-  closed-form) needs several (one cannot capture: docs/equations.md), a count that can
-  move with the push's last percent and the CPU (3 over 0.98-1.02 x this force on an
-  AMD EPYC).
+  the default) takes two: the first, 0.68 m back, is as long as the swing hip's 45 deg
+  extension stop lets it be and leaves the capture point at the new heel (docs/equations.md,
+  "Landing"); two at each of 0.99-1.05 x this push (tests/test_scenarios.py checks
+  0.99-1.01), one at 0.95 and 0.97 x with the front foot dragged 0.3-0.4 m. The closed form
+  (--distribution closed-form) needs several, a count that can move with the push's last
+  percent and the CPU (4 over 0.98-1.02 x this force on an AMD EPYC).
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]
@@ -24,4 +25,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 1
+  steps: 2

@@ -1,11 +1,11 @@
 description: >
   The paper's Fig. 6/7: the same stance, pushed from the front by 650 N for 0.2 s (130 N
-  s). The paper reports two steps to stop, and so does the QP here (this file's
-  distribution and the default; 1 step at 0.95 x this push, 2 at 0.97-1.0 x, 3 at
-  1.01-1.05 x). The
-  closed form (--distribution closed-form) recovers it in several steps, a count that
-  moves with the push's last percent and the CPU (4 or 5 over 11 forces of 0.98-1.02 x
-  this one on an AMD EPYC), so it is no expected outcome.
+  s). The paper reports two steps to stop; the QP here (this file's distribution and the
+  default) takes three, at each of 0.97-1.05 x this push (2 at 0.95 x), the legs inside
+  their ranges (docs/equations.md, "Landing"). The closed form (--distribution
+  closed-form) recovers it in several steps, a count that moves with the push's last
+  percent and the CPU (5 over 0.98-1.01 x this force on an AMD EPYC; at 1.02 x it is still
+  stepping when the run ends), so it is no expected outcome.
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]
@@ -23,4 +23,4 @@ controller:
     enabled: true
 expect:
   recovered: true
-  steps: 2
+  steps: 3

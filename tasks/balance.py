@@ -56,18 +56,22 @@ def gaf_and_cop(
     com: np.ndarray,
     com_vel: np.ndarray,
     com_des: np.ndarray,
+    com_des_rate: float,
     kp: np.ndarray,
     kd: np.ndarray,
     mass: float,
     min_normal_force: float,
 ) -> tuple[np.ndarray, float, np.ndarray]:
     """f_u (3,) of eq. (17) [N], f_zP = M g + f_uz (floored) [N] and the CoP (2,) of eq. (19)
-    [m], support frame: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C' (the target at rest: no
-    feed-forward); the CoP lies on the ground below the CoM (z-bar_P = -z_C):
-    x_P = x_C - z_C f_ux / f_zP."""
+    [m], support frame: f_u = -K_PC (r_C - r_C-bar) - K_DC (r_C' - r_C-bar'), the target's
+    rate r_C-bar' = (0, 0, `com_des_rate`): the paper's target is at rest; the crouch
+    (tasks/stepping.py) lowers it at a constant rate, and a PD on a moving target without
+    its rate lags it and then overshoots (the vertical gains' damping ratio is 0.35). The
+    CoP lies on the ground below the CoM (z-bar_P = -z_C): x_P = x_C - z_C f_ux / f_zP."""
     f_u = np.empty(3)
     for i in range(3):
         f_u[i] = -kp[i] * (com[i] - com_des[i]) - kd[i] * com_vel[i]  # (17)
+    f_u[2] += kd[2] * com_des_rate
     f_z = max(mass * GRAVITY + f_u[2], min_normal_force)
     cop = np.empty(2)
     cop[0] = com[0] - com[2] * f_u[0] / f_z  # (19)

@@ -157,6 +157,7 @@ class DisturbanceRejectionController:
             if clock is not None:
                 clock += [time.perf_counter_ns()] * 2
             com_des_height = self.settings.com_height
+            com_des_rate = 0.0
         else:
             if measured_normal_force is None:
                 raise ValueError("stepping needs the measured normal force of each foot")
@@ -171,12 +172,14 @@ class DisturbanceRejectionController:
                 layout = decided
                 landing[0], landing[1] = stepping.landing(now)
                 support(ctx, layout.index, False)
-            com_des_height = self.settings.com_height - stepping.crouch_depth(now)
+            depth, rate = stepping.crouch_depth(now)
+            com_des_height = self.settings.com_height - depth
+            com_des_rate = -rate
             if clock is not None:
                 clock.append(time.perf_counter_ns())
         s = layout.index
         target = None
-        limited = balance(ctx, s, com_des_height)
+        limited = balance(ctx, s, com_des_height, com_des_rate)
         if layout.swing >= 0:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)

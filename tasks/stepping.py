@@ -227,19 +227,21 @@ class SteppingController:
         self._crouch_time: float | None = None
         self._kept: str | None = None
 
-    def crouch_depth(self, time: float) -> float:
-        """How far the CoM target is lowered now [m]: towards `crouch` while recovering,
-        back to 0 after, at `crouch_rate` (a step in the target would unload the feet)."""
+    def crouch_depth(self, time: float) -> tuple[float, float]:
+        """How far the CoM target is lowered now [m], and how fast [m/s]: towards `crouch`
+        while recovering, back to 0 after, at `crouch_rate` (a step in the target would
+        unload the feet); the rate is 0 once there."""
         if not self.recovering and self._crouch == 0.0:
             self._crouch_time = time
-            return 0.0  # standing: no crouch, none to undo (what the law below gives)
+            return 0.0, 0.0  # standing: no crouch, none to undo (what the law below gives)
         s = self.settings
         dt = 0.0 if self._crouch_time is None else max(time - self._crouch_time, 0.0)
         self._crouch_time = time
         goal = s.crouch if self.recovering else 0.0
         step = s.crouch_rate * dt
         self._crouch += min(max(goal - self._crouch, -step), step)
-        return self._crouch
+        rate = 0.0 if self._crouch == goal else math.copysign(s.crouch_rate, goal - self._crouch)
+        return self._crouch, rate
 
     def landing(self, time: float) -> tuple[int, float]:
         """The foot that landed last (its index, -1 if none is landing) and the share of the

@@ -122,11 +122,14 @@ def min_jerk(s: float) -> tuple[float, float, float]:
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def swing_height_in_time(
-    elapsed: float, duration: float, apex: float, depth: float = 0.0
+    elapsed: float, duration: float, apex: float, depth: float = 0.0, end_speed: float = 0.0
 ) -> tuple[float, float, float]:
     """Height of a timed swing [m], with its rate and acceleration: apex sin^2(pi t / T) up
-    to half time, then a minimum-jerk blend down to `depth` below the floor at t = T, so
-    that the foot meets the floor on time despite the tracking lag."""
+    to half time, then a quintic blend down to `depth` below the floor at t = T, arriving
+    at `end_speed` [m/s] downwards with no acceleration, the speed at which the foot is
+    pressed down after T: apex - (apex + depth) sigma(u) - end_speed (T / 2) h(u), u the
+    second half's phase, sigma the minimum-jerk blend, h(u) = -4 u^3 + 7 u^4 - 3 u^5 (h,
+    h', h'' zero at 0; h(1) = h''(1) = 0, h'(1) = 1)."""
     if elapsed <= 0.0:
         return 0.0, 0.0, 0.0
     half = 0.5 * duration
@@ -138,9 +141,18 @@ def swing_height_in_time(
             apex * 0.5 * rate * math.sin(phase),
             apex * 0.5 * rate * rate * math.cos(phase),
         )
-    sigma, dsigma, ddsigma = min_jerk((elapsed - half) / half)
-    drop = apex + depth
-    return apex - drop * sigma, -drop * dsigma / half, -drop * ddsigma / half**2
+    u = (elapsed - half) / half
+    sigma, dsigma, ddsigma = min_jerk(u)
+    u = min(u, 1.0)
+    h = u * u * u * (-4.0 + u * (7.0 - 3.0 * u))
+    dh = u * u * (-12.0 + u * (28.0 - 15.0 * u))
+    ddh = u * (-24.0 + u * (84.0 - 60.0 * u))
+    drop, lift = apex + depth, end_speed * half
+    return (
+        apex - drop * sigma - lift * h,
+        -drop * dsigma / half - lift * dh / half,
+        -drop * ddsigma / half**2 - lift * ddh / half**2,
+    )
 
 
 @dataclass(frozen=True)
@@ -384,7 +396,9 @@ def capture_point_swing(
         crossing = crosses and may_cross
         delay = lateral_delay if crossing else 0.0
         path = min_jerk_path(lift_off_xy, target, elapsed, swing_time, stance_yaw, crossing, delay)
-        z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, landing_depth)
+        z, z_vel, z_acc = swing_height_in_time(
+            elapsed, swing_time, apex, landing_depth, descent_speed
+        )
         for i in range(2):
             position[i], velocity[i], acceleration[i] = path[0, i], path[1, i], path[2, i]
     else:  # held over the target, pressed down

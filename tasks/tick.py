@@ -205,10 +205,10 @@ _SCOPE_CODES = {
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def balance(ctx, s: int, com_des_height: float) -> bool:
-    """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC r_C',
-    f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where limited,
-    the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. Then
+def balance(ctx, s: int, com_des_height: float, com_des_rate: float) -> bool:
+    """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC (r_C' -
+    r_C-bar'), f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where
+    limited, the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. Then
     the horizontal GAF moves, the CoP kept (the CMP leaves it), so that the ground's moment
     about the CoM, z above the CoP, is `moment_des` = (0, 0, -z) x df: the torso strategy's
     where every foot supports and the CoP is limited (tasks/torso_strategy.py), the
@@ -217,13 +217,15 @@ def balance(ctx, s: int, com_des_height: float) -> bool:
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
+        com_des_rate: its rate [m/s] (the crouch's; `gaf_and_cop`).
     """
     m, k = ctx.layout_m[s], ctx.layout_k[s]
     com, com_des = ctx.com_local, ctx.com_des
     com_des[0], com_des[1], com_des[2] = 0.0, 0.0, com_des_height
     f_u, f_z, cop = gaf_and_cop(
-        com, ctx.com_vel, com_des, ctx.balance_kp, ctx.balance_kd, ctx.mass, MIN_NORMAL_FORCE
-    )
+        com, ctx.com_vel, com_des, com_des_rate, ctx.balance_kp, ctx.balance_kd, ctx.mass,
+        MIN_NORMAL_FORCE,
+    )  # fmt: skip
     p_x, p_y = project_cop(
         ctx.closed_form_region, ctx.region_xy[s][:k], ctx.hull[s][:k], ctx.polygon[s][:k], m,
         ctx.cop_margin, cop[0], cop[1],
@@ -583,8 +585,13 @@ def posture_fields(
     elsewhere or without the hold), and `posture_acts` (L,), whether the posture objective
     may act: while every foot supports (with one, the balance law has put the CoP at that
     sole's edge and a tilting couple would tip it); its K, C `posture_stiffness`,
-    `posture_damping` (6, 6) (zeros when `objective` is None)."""
-    hold = None if stepping is None else stepping.pelvis
+    `posture_damping` (6, 6) (zeros when `objective` is None). With the torso's yaw moment
+    (`yaw_momentum_time`) the upper body takes the swing's yaw momentum and the yaw hold
+    gives way: its couple reaches the floor through the stance sole, whose torsional
+    friction is small, and turned the sole on the floor (docs/equations.md, "Yaw momentum
+    in the swing")."""
+    yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
+    hold = None if stepping is None or yaw_moment else stepping.pelvis
     pelvis = np.zeros((len(layouts), 2))
     acts = np.zeros(len(layouts), dtype=np.bool_)
     for s, layout in enumerate(layouts):

@@ -149,9 +149,10 @@ def assert_contact_kinematics(buffers, robot, q: np.ndarray, v: np.ndarray):
     return reference
 
 
-def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, margin):
-    """Eqs. (17)-(19), the CoP limited to its region and the force line through the CoM."""
-    f_u = -kp * (com - com_des) - kd * com_vel  # (17), no feed-forward
+def balance_law(com, com_vel, com_des, mass, kp, kd, points_xy, closed_form, margin, rate=0.0):
+    """Eqs. (17)-(19), the CoP limited to its region and the force line through the CoM; the
+    target moving up at `rate` [m/s] (the crouch's)."""
+    f_u = -kp * (com - com_des) - kd * (com_vel - np.array([0.0, 0.0, rate]))  # (17)
     f_z = mass * GRAVITY + f_u[2]
     cop = com[:2] - com[2] * f_u[:2] / f_z  # (19), z_P = -z_C
     limited = project_cop(points_xy, cop, closed_form, margin)

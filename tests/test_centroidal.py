@@ -73,7 +73,7 @@ def test_the_ground_is_asked_the_moment_that_turns_the_pelvis_back(robot, stance
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
         support(tick.ctx, 0, True)  # k = 0 at v = 0: the one asked for instead
         tick.buffers["angular_momentum"][:] = k
-        assert not balance(tick.ctx, 0, 0.85)  # the CoP inside its limit
+        assert not balance(tick.ctx, 0, 0.85, 0.0)  # the CoP inside its limit
         b = tick.buffers
         results[on] = (b["gaf_des"].copy(), b["cop_des"].copy(), b["moment_des"].copy())
         com = b["com_local"].copy()
@@ -171,7 +171,7 @@ def test_stepping_asks_the_moment_at_the_cop_limit_once_a_step_is_coming(robot, 
             pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
             excess = support(tick.ctx, 0, True)
             tick.buffers["angular_momentum"][:] = k
-            assert balance(tick.ctx, 0, 0.85)  # the CoP at its limit
+            assert balance(tick.ctx, 0, 0.85, 0.0)  # the CoP at its limit
             b = tick.buffers
             results[speed, stepping] = (
                 b["gaf_des"].copy(),

@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 
 from tasks.stepping import Phase, SteppingController
 from wbc.cli import app
+from wbc.config.scenario import DistributionKind
 
 REPO = Path(__file__).resolve().parents[1]
 RAMP = 0.1
@@ -63,7 +64,7 @@ def test_the_ramp_holds_the_landed_foot_to_its_share_and_softens_the_landing(
 ) -> None:
     """side_push_step (QP, one step of the left foot): during the ramp the desired normal
     force on the landed foot stays within its share of the total (plus the QP's least
-    force f_min on each of its 4 points, plus 2 % of the load: the QP tracks the CoP in its
+    force f_min on each of its 4 points, plus 3 % of the load: the QP tracks the CoP in its
     cost, and friction may borrow a little of the landed foot's normal force); the peak
     measured one-foot force falls from about 4 to about 2 x the weight."""
     at_once, _ = _run(tmp_path, 0.0)
@@ -76,35 +77,73 @@ def test_the_ramp_holds_the_landed_foot_to_its_share_and_softens_the_landing(
     landed_share = forces[ramp, :4, 2].sum(axis=1) / total  # the left foot's 4 points
     share = (t[ramp] - t[touchdown]) / RAMP
     f_min = 10.0  # CB's robot.yaml
-    assert np.all(landed_share <= share + 4 * f_min / total + 0.02)
+    assert np.all(landed_share <= share + 4 * f_min / total + 0.03)
     assert landed_share[-1] > 0.5  # and it does take the load over
     assert summary["peak_foot_force_over_weight"] < 0.6 * at_once["peak_foot_force_over_weight"]
 
 
-def test_landing_depth_zero_ends_the_height_on_the_floor_at_rest(robot) -> None:
-    """`controller.stepping.landing_depth` reaches the swing: at 0 the timed height is
-    above the floor until the planned touchdown and ends on it at rest; at the default
-    0.02 m it crosses the floor before, sinking at more than 0.5 m/s."""
+def test_the_default_height_meets_the_floor_at_the_planned_touchdown(robot) -> None:
+    """`controller.stepping.landing_depth` and `descent_speed` reach the swing: by default
+    (depth 0, 0.3 m/s with the capture-point law) the timed height is above the floor until
+    the planned touchdown and meets it there at the press speed; at 0.02 m and 1 m/s it
+    crosses the floor before, sinking at more than 0.5 m/s."""
     from tasks.swing import swing_height_in_time
     from wbc.config.robot import load_robot
     from wbc.config.scenario import ScenarioConfig
     from wbc.runner.run import robot_sizes, stepping_settings
 
     weight = robot.total_mass * 9.81
-    for depth in (0.0, 0.02):
+    for depth, speed in ((None, None), (0.02, 1.0)):
+        stepping = {} if depth is None else {"landing_depth": depth, "descent_speed": speed}
         scenario = ScenarioConfig.model_validate(
-            {"duration": 1.0, "controller": {"stepping": {"landing_depth": depth}}}
+            {"duration": 1.0, "controller": {"stepping": stepping}}
         )
         sizes = robot_sizes(load_robot("cb"), robot, scenario)
         settings = stepping_settings(scenario.controller.stepping, weight, sizes)
-        assert settings.landing_depth == depth
+        depth, speed = settings.landing_depth, settings.descent_speed
         t = settings.swing_time
-        height, rate, _ = swing_height_in_time(t, t, settings.apex, settings.landing_depth)
-        assert height == pytest.approx(-depth, abs=1e-12) and rate == pytest.approx(0.0)
+        law = (settings.apex, depth, speed)
+        height, rate, _ = swing_height_in_time(t, t, *law)
+        assert height == pytest.approx(-depth, abs=1e-12) and rate == pytest.approx(-speed)
         times = np.linspace(0.5 * t, t, 2001)[1:-1]
-        curve = np.array([swing_height_in_time(x, t, settings.apex, depth)[:2] for x in times])
+        curve = np.array([swing_height_in_time(x, t, *law)[:2] for x in times])
         below = np.flatnonzero(curve[:, 0] <= 0.0)
         if depth == 0.0:
-            assert below.size == 0
+            assert speed == 0.3 and below.size == 0
         else:
             assert curve[below[0], 1] < -0.5  # [m/s] at the floor
+
+
+@pytest.mark.parametrize(
+    ("distribution", "placement", "ramp", "yaw_time", "press"),
+    [
+        (DistributionKind.QP, "capture-point", 0.05, 0.02, 0.3),
+        (DistributionKind.CLOSED_FORM, "capture-point", 0.0, 0.02, 0.3),
+        (DistributionKind.QP, "swc", 0.0, 0.0, 1.0),
+        (DistributionKind.CLOSED_FORM, "swc", 0.0, 0.0, 1.0),
+    ],
+)
+def test_the_landing_defaults_follow_the_placement_and_the_distribution(
+    robot, distribution, placement, ramp, yaw_time, press
+) -> None:
+    """`landing_time`, `yaw_momentum_time` and `descent_speed` left null: the ramp with the
+    QP and the capture-point law only, the torso's yaw moment and the 0.3 m/s press with
+    the capture-point law; SWC keeps the paper's landing (no ramp, no moment, 1 m/s). A
+    value the scenario writes wins."""
+    from wbc.config.robot import load_robot
+    from wbc.config.scenario import ScenarioConfig
+    from wbc.runner.run import robot_sizes, stepping_settings
+
+    weight = robot.total_mass * 9.81
+    for written in (False, True):
+        stepping = {"placement": placement}
+        if written:
+            stepping |= {"landing_time": 0.2, "yaw_momentum_time": 0.1, "descent_speed": 2.0}
+        scenario = ScenarioConfig.model_validate(
+            {"duration": 1.0, "controller": {"stepping": stepping}}
+        )
+        sizes = robot_sizes(load_robot("cb"), robot, scenario)
+        config = scenario.controller.stepping
+        settings = stepping_settings(config, weight, sizes, None, distribution)
+        got = (settings.landing_time, settings.yaw_momentum_time, settings.descent_speed)
+        assert got == ((0.2, 0.1, 2.0) if written else (ramp, yaw_time, press))

@@ -84,16 +84,16 @@ def test_pushes_recovered_without_stepping(name: str, distribution: Distribution
 
 
 @pytest.mark.parametrize(
-    ("name", "paper_steps", "most_steps_near"),
-    [("paper_fig4_push_back_550N", 1, 1), ("paper_fig6_push_front_650N", 2, 3)],
+    ("name", "steps"), [("paper_fig4_push_back_550N", 2), ("paper_fig6_push_front_650N", 3)]
 )
-def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(
-    name: str, paper_steps: int, most_steps_near: int, tmp_path
-):
-    """With the QP distribution, Fig. 4's push (110 N s) is stopped by one step and Fig. 6's
-    (130 N s) by two, as in the paper, and the legs never touch. With the push 1 % softer or
-    harder the recovery is as clean, in the paper's steps or one more (Fig. 6 at 1.01 x:
-    3; the closed form's counts move far more: its Fig. 4 test expects a range)."""
+def test_the_qp_stops_the_papers_pushes_within_the_robots_limits(name: str, steps: int, tmp_path):
+    """With the QP distribution, Fig. 4's push (110 N s) is stopped in two steps and Fig.
+    6's (130 N s) in three, at the push and 1 % softer or harder alike (the paper: one and
+    two; the first step back would need the swing hip past its 45 deg extension stop:
+    docs/equations.md, "Landing"), and the way there is one a robot survives: the legs
+    never touch, no torque asked beyond a limit, every joint within 1.5 deg of its range,
+    the base within 20 deg of upright, no foot loaded beyond 2.5 x the weight, and pelvis,
+    torso and CoM back within 2 s of the last touchdown."""
     path = SCENARIOS / f"{name}.yaml"
     base = load_scenario(path)
     controller = base.controller.model_copy(update={"distribution": DistributionKind.QP})
@@ -104,13 +104,15 @@ def test_the_qp_stops_the_papers_pushes_in_the_papers_steps(
         scenario = base.model_copy(update={"controller": controller, "pushes": (push,)})
         summary = run_scenario(scenario, path.parent, tmp_path / f"{scale}").summary
         assert summary.recovered and not summary.fallen, (scale, summary.error)
-        if scale == 1.0:
-            assert summary.steps == paper_steps
-        else:
-            assert paper_steps <= summary.steps <= most_steps_near, (scale, summary.steps)
-        # A clean recovery: the legs never touch (a front foot dragged over the floor
-        # towards the other, as with the full mu planned, ends with the thighs rubbing).
-        assert summary.extra["leg_collisions"] == 0, scale
+        assert summary.steps == steps, (scale, summary.steps)
+        survival = summary.to_json_dict()
+        assert survival["leg_collisions"] == 0, scale
+        assert survival["ticks_torque_beyond_limit"] == 0, scale
+        assert survival["max_joint_excess_deg"] < 1.5, (scale, survival["max_joint_excess_joint"])
+        assert survival["max_base_tilt_deg"] < 20.0, scale
+        assert survival["peak_foot_force_over_weight"] < 2.5, scale
+        back = survival["posture_back_after_s"]
+        assert back is not None and back < 2.0, (scale, back)
 
 
 def test_the_closed_form_stops_fig_4s_push_in_several_steps(results):

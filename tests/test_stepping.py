@@ -117,6 +117,25 @@ def test_timed_height_rises_to_the_apex_and_aims_below_the_floor_at_touchdown():
     assert swing_height_in_time(crossing, duration, apex, depth)[1] < -0.1
 
 
+def test_timed_height_meets_the_floor_on_time_at_the_press_speed():
+    """With an end speed v (`descent_speed`) and no depth, the height curve stays above the
+    floor until the planned touchdown T and meets it there moving down at v with no
+    acceleration: the press after T (z = -v (t - T)) continues it without a jump in
+    position, rate or acceleration, and the horizontal path, at rest at T, has ended."""
+    duration, apex, speed = 0.25, 0.06, 0.3
+    z, dz, ddz = swing_height_in_time(duration, duration, apex, 0.0, speed)
+    assert z == pytest.approx(0.0, abs=1e-12)
+    assert dz == pytest.approx(-speed) and ddz == pytest.approx(0.0, abs=1e-9)
+    t = np.linspace(1e-4, duration - 1e-4, 2000)
+    curve = np.array([swing_height_in_time(x, duration, apex, 0.0, speed) for x in t])
+    assert np.all(curve[:, 0] > 0.0) and np.all(curve[:, 0] <= apex + 1e-12)
+    assert np.allclose(np.gradient(curve[:, 0], t)[1:-1], curve[1:-1, 1], atol=2e-3)
+    descent = t > duration / 2 + 1e-3  # the sin^2 rise's acceleration ends at T / 2
+    rate_gradient = np.gradient(curve[descent, 1], t[descent])
+    assert np.allclose(rate_gradient[2:-2], curve[descent, 2][2:-2], atol=0.5)
+    assert swing_height_in_time(duration / 2, duration, apex, 0.0, speed)[0] == pytest.approx(apex)
+
+
 # --- foot placement ------------------------------------------------------------------
 
 
@@ -259,10 +278,10 @@ def test_released_foot_is_armed_even_if_it_just_landed():
 def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
     stepping = SteppingController(("left", "right"), settings())
     trigger = lift_right(stepping)
-    # The CoM target goes down at crouch_rate, not at once.
-    assert stepping.crouch_depth(trigger) == pytest.approx(0.0)
-    assert stepping.crouch_depth(trigger + 0.1) == pytest.approx(0.05)
-    assert stepping.crouch_depth(trigger + 0.5) == pytest.approx(0.1)
+    # The CoM target goes down at crouch_rate, not at once, and says how fast.
+    assert stepping.crouch_depth(trigger) == pytest.approx((0.0, 0.5))
+    assert stepping.crouch_depth(trigger + 0.1) == pytest.approx((0.05, 0.5))
+    assert stepping.crouch_depth(trigger + 0.5) == pytest.approx((0.1, 0.0))  # there: at rest
     # Early contact is lift-off noise; later contact is the touchdown.
     soles = np.array([SOLES[0], [-0.45, -0.09, 0.0]])
     args = (soles, np.zeros(2), np.array([-0.3, 0.0]), np.zeros(2))
@@ -282,7 +301,7 @@ def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
         step_needed=False,
     )
     assert not stepping.recovering
-    assert stepping.crouch_depth(trigger + 0.6) == pytest.approx(0.05)  # rising again
+    assert stepping.crouch_depth(trigger + 0.6) == pytest.approx((0.05, -0.5))  # rising again
 
 
 def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
@@ -291,11 +310,12 @@ def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
     since the last tick, not since the first."""
     stepping = SteppingController(("left", "right"), settings())
     for n in range(200):
-        assert stepping.crouch_depth(n * 1e-3) == 0.0
+        assert stepping.crouch_depth(n * 1e-3) == (0.0, 0.0)
     trigger = lift_right(stepping, start=0.2)
     assert stepping.recovering
     rate = stepping.settings.crouch_rate
-    assert stepping.crouch_depth(trigger + 0.01) == pytest.approx(rate * (trigger + 0.01 - 0.199))
+    depth, _ = stepping.crouch_depth(trigger + 0.01)
+    assert depth == pytest.approx(rate * (trigger + 0.01 - 0.199))
 
 
 # --- which foot steps: the capture test of both steps --------------------------------

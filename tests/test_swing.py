@@ -302,7 +302,7 @@ def test_capture_point_swing_is_the_law_of_its_parts(crossing):
             xy, xy_vel, xy_acc = min_jerk_path(
                 lift_off, target, elapsed, swing_time, yaw, on, delay if on else 0.0
             )
-            z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, depth)
+            z, z_vel, z_acc = swing_height_in_time(elapsed, swing_time, apex, depth, descent)
         else:
             xy, xy_vel, xy_acc = target, np.zeros(2), np.zeros(2)
             z, z_vel, z_acc = -(depth + descent * sinking), -descent, 0.0

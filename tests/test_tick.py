@@ -117,19 +117,20 @@ def test_balance_is_eqs_17_to_19(robot, stance_q, closed_form):
     tick, rng = controller._tick, np.random.default_rng(2)
     settings = controller.settings
     limited_seen = 0
-    for _ in range(STATES):
+    for n in range(STATES):
         q, v = random_state(robot, stance_q, rng)
         v[:3] *= 3.0  # fast enough that the CoP leaves its region now and then
+        rate = (-0.5, 0.0, 0.5)[n % 3]  # the crouch lowering the target, at rest, raising it
         for layout in controller.layouts:
             pass_of(controller, q, v)
             support(tick.ctx, layout.index, True)
-            limited = balance(tick.ctx, layout.index, 0.83)
+            limited = balance(tick.ctx, layout.index, 0.83, rate)
             b, view = tick.buffers, tick.views[layout.index]
             com_local = b["com"] - b["support_centre"]
             f_u, gaf, cop, cop_des = ref.balance_law(
                 com_local, b["com_vel"], np.array([0.0, 0.0, 0.83]), robot.total_mass,
                 settings.gains.kp, settings.gains.kd, view.request.contact_points[:, :2],
-                closed_form, settings.cop_margin,
+                closed_form, settings.cop_margin, rate,
             )  # fmt: skip
             np.testing.assert_allclose(b["f_u"], f_u, rtol=1e-12, atol=1e-9)
             np.testing.assert_allclose(b["cop_unlimited"], cop, atol=1e-12)
@@ -191,7 +192,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             pass_of(controller, q, v)
             s = layout.index
             support(tick.ctx, s, True)
-            balance(tick.ctx, s, 0.85)
+            balance(tick.ctx, s, 0.85, 0.0)
             _, jacobian, _, _, _ = ref.contact_kinematics(robot, q, v)
             yaw = [np.arctan2(*robot.data.oMf[f].rotation[[1, 0], 0]) for f in robot.sole_frames]
             heading = np.arctan2(np.sin(yaw)[layout.feet].sum(), np.cos(yaw)[layout.feet].sum())

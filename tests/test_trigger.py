@@ -105,10 +105,10 @@ def _with_grf_trigger(name: str):
 
 
 def test_the_papers_ungated_trigger_steps_when_the_qp_unloads_a_foot():
-    """`trigger: grf` (III-C as written): no capture-point gate. Fig. 4's push lifts the
+    """`trigger: grf` (III-C as written): no capture-point gate. Fig. 6's push lifts the
     rear foot off the floor (the QP still asks f_min of it), and the step begins once its
     measured normal force has stayed below lift_fraction x M g for the debounce time."""
-    scenario, where = _with_grf_trigger("paper_fig4_push_back_550N")
+    scenario, where = _with_grf_trigger("paper_fig6_push_front_650N")
     result = run_scenario(scenario, where, None)
     summary, log = result.summary, result.log
     assert summary.recovered and summary.steps >= 1, summary.error
@@ -121,8 +121,7 @@ def test_the_papers_ungated_trigger_steps_when_the_qp_unloads_a_foot():
     assert window.sum() >= round(stepping.debounce_time / scenario.control_period)
     assert np.all(force[window] < threshold)
     # No gate waited for the capture point: the step begins one debounce time after the
-    # force fell below the threshold (with the gate, Fig. 4's rear foot lifts off the
-    # floor 37 ms before the gate opens).
+    # force fell below the threshold.
     below_since = t[np.flatnonzero((t < first - 1e-9) & (force >= threshold))[-1] + 1]
     assert first - below_since == pytest.approx(stepping.debounce_time, abs=1.5e-3)
     standing = (t > 0.1) & (t < first - 0.05)  # after the first contact settles

@@ -1,9 +1,7 @@
 description: >
   The paper-stance envelope (envelope_paper_stance.yaml's protocol) on MuJoCo's default soft
   friction (impratio 1) and on stiff friction (floor.impratio 10, docs/plant.md, "Contact"),
-  QP: balancing, stepping with the defaults, and stepping with the soft landing
-  (stepping.landing_depth 0, descent_speed 0.3 m/s). `criterion: clean` gives the clean
-  table.
+  QP: balancing and stepping with the defaults. `criterion: clean` gives the clean table.
 base: paper_stance_base.yaml
 duration: 6.0   # stepping needs the time to settle (docs/sweep.md: 3.5 s cut it short)
 directions: 16
@@ -29,13 +27,3 @@ variants:
     stepping: true
     distribution: qp
     overrides: {floor: {impratio: 10.0}}
-  - name: soft-landing
-    stepping: true
-    distribution: qp
-    overrides: {controller: {stepping: {landing_depth: 0.0, descent_speed: 0.3}}}
-  - name: soft-landing-stiff
-    stepping: true
-    distribution: qp
-    overrides:
-      floor: {impratio: 10.0}
-      controller: {stepping: {landing_depth: 0.0, descent_speed: 0.3}}

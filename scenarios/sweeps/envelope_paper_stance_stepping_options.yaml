@@ -1,9 +1,10 @@
 description: >
   Stepping push-recovery envelope in the paper's stance (envelope_paper_stance.yaml's
-  protocol), QP, with the stepping options of docs/equations.md: the centroidal moment's
-  scope ('free', 'stepping' the default, 'always'), the swing leg inside its joint ranges
-  (on by default with the wider scopes), the landing ramp, the height curve ending on the
-  floor. 16 directions, a 0.2 s push on the torso,
+  protocol), QP: the defaults, and each of the capture-point law's landing defaults taken
+  back in turn (docs/equations.md, "Landing"): the touchdown at the planned time (back to
+  the height curve 0.02 m below the floor, a 1 m/s press and a 0.3 s swing), the landing
+  ramp, the torso's yaw moment (the pelvis yaw hold then acts), and the centroidal moment's
+  scope 'free' with the swing unbounded. 16 directions, a 0.2 s push on the torso,
   impulse bisected to 2 N s in [0, 160] N s; `criterion: clean` gives the clean table.
 base: paper_stance_base.yaml
 duration: 6.0
@@ -21,6 +22,20 @@ impulse:
   resolution: 2.0
   monotonicity_checks: 2
 variants:
+  - {name: stepping-qp, stepping: true, distribution: qp}
+  - name: early-touchdown
+    stepping: true
+    distribution: qp
+    overrides:
+      controller: {stepping: {landing_depth: 0.02, descent_speed: 1.0, swing_time: 0.3}}
+  - name: no-ramp
+    stepping: true
+    distribution: qp
+    overrides: {controller: {stepping: {landing_time: 0.0}}}
+  - name: no-yaw-moment
+    stepping: true
+    distribution: qp
+    overrides: {controller: {stepping: {yaw_momentum_time: 0.0}}}
   - name: free
     stepping: true
     distribution: qp
@@ -28,36 +43,3 @@ variants:
       controller:
         balance: {centroidal_scope: free}
         stepping: {swing_ranges: false}
-  - name: scope-stepping
-    stepping: true
-    distribution: qp
-    overrides:
-      controller:
-        balance: {centroidal_scope: stepping}
-        stepping: {swing_ranges: false}
-  - {name: stepping-qp, stepping: true, distribution: qp}
-  - name: always
-    stepping: true
-    distribution: qp
-    overrides:
-      controller:
-        balance: {centroidal_scope: always}
-        stepping: {swing_ranges: false}
-  - name: always-ranges
-    stepping: true
-    distribution: qp
-    overrides: {controller: {balance: {centroidal_scope: always}}}
-  - name: always-ranges-ramp
-    stepping: true
-    distribution: qp
-    overrides:
-      controller:
-        balance: {centroidal_scope: always}
-        stepping: {landing_time: 0.05}
-  - name: all-four
-    stepping: true
-    distribution: qp
-    overrides:
-      controller:
-        balance: {centroidal_scope: always}
-        stepping: {landing_time: 0.05, landing_depth: 0.0, descent_speed: 0.3}

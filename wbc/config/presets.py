@@ -43,6 +43,10 @@ PAPER: dict[str, Any] = {
             "trunk_kd": 0.0,
             "pelvis_kp": 0.0,
             "pelvis_kd": 0.0,
+            # Nor does anything turn the upper body against the swing's yaw momentum, and
+            # a landed foot takes its load at once.
+            "yaw_momentum_time": 0.0,
+            "landing_time": 0.0,
         },
     },
 }

@@ -202,10 +202,14 @@ class SteppingConfig(Frozen):
     foot steps instead (a sideways push: the near foot steps out)."""
     crouch_rate: float = Field(0.5, gt=0.0, le=10.0)
     """Speed of the CoM target going down/up [m/s]: 0.1 m in 0.2 s, within one swing."""
-    landing_time: float = Field(0.0, ge=0.0, le=1.0)
+    landing_time: Annotated[float, Field(ge=0.0, le=1.0)] | None = None
     """After a touchdown the landed foot's share of the load grows from 0 to 1 over this
     time [s]: the CoP region moves over to it, so the distribution does not press a foot
-    that has touched with one corner flat onto the floor in one tick; 0: at once."""
+    that has touched with one corner flat onto the floor in one tick; 0: at once. null:
+    0.05 s with the QP and the capture-point law; 0 with the closed form (eq. (15) has no
+    bound to keep a foot's share, and with the region moved it pulls on the other foot)
+    and with SWC (its new sole's CoP at the far edge is what takes the orbital energy out,
+    from the touchdown on: with the ramp Figs. 4 and 6 fall)."""
     swing_ranges: bool | None = None
     """The inertia-shaped swing keeps every joint of its leg 2 deg inside its range: a joint
     moving towards an end no faster than it can brake to rest with half its effort, the
@@ -218,11 +222,13 @@ class SteppingConfig(Frozen):
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""
-    yaw_momentum_time: float = Field(0.0, ge=0.0, le=1.0)
+    yaw_momentum_time: Annotated[float, Field(ge=0.0, le=1.0)] | None = None
     """Single support: the torso's yaw joints turn the upper body against the robot's yaw
     momentum k_z, a moment -k_z / T about the vertical in place of the trunk hold's yaw
-    part, braked before their ends, so that the swing leg's yaw momentum is not the stance
-    foot's to resist [s]; 0: off (docs/equations.md, "Yaw momentum in the swing")."""
+    part and of the pelvis' yaw hold, braked before their ends, so that the swing leg's
+    yaw momentum is not the stance foot's to resist [s]; 0: off (docs/equations.md, "Yaw
+    momentum in the swing"). null: 0.02 s with the capture-point law, 0 with SWC (with it
+    Fig. 6 falls)."""
     trunk_kp: Annotated[float, Field(ge=0.0, le=1e5)] | None = None
     """Single support: torso-joint PD to zero, torso and pelvis as one body [N m/rad]; 0
     disables; null: the robot's (CB: 2000, 0.1 rad of bend under the torso pitch joint's
@@ -246,18 +252,24 @@ class SteppingConfig(Frozen):
     """No touchdown is accepted earlier [s]: the lift-off transient of the contact force."""
     max_swing_time: float = Field(1.0, gt=0.0, le=10.0)
     """After this the foot is set down where it is [s] (3 x the planned swing)."""
-    landing_depth: float = Field(0.02, ge=0.0, le=0.2)
+    landing_depth: float = Field(0.0, ge=0.0, le=0.2)
     """The timed swing's height reference reaches this far below the floor at the planned
-    touchdown [m], so that the lagging foot lands on time; 0: it reaches the floor at rest,
-    and `descent_speed` presses the foot down after the planned swing."""
-    descent_speed: float = Field(1.0, gt=0.0, le=10.0)
-    """Speed at which the foot is pressed down after the planned swing [m/s]: lands within
-    20-60 ms from the usual tracking lag of 0.02-0.06 m."""
+    touchdown [m]; 0: it reaches the floor at the planned touchdown, at rest, when the
+    horizontal path ends, and `descent_speed` presses the foot down after it. A depth
+    makes the foot meet the floor early, still moving: at 0.02 m and an apex of 0.06 m,
+    at 0.82 of the swing, 0.8 m/s down and at 0.65 of the path's mean speed across."""
+    descent_speed: Annotated[float, Field(gt=0.0, le=10.0)] | None = None
+    """Speed at which the foot is pressed down once its swing is over [m/s]: after the
+    capture-point law's planned swing, the speed its height curve meets the floor with,
+    and that of a foot lagging it; after SWC's stride is reached, from height zero. null:
+    0.3 m/s with the capture-point law (a sole landing at 0.3 m/s is stopped within the
+    landing ramp at about a tenth of the weight), 1 m/s with SWC (whose touchdown is not
+    timed: a slower press lets the CoM run on, and Figs. 4 and 6 fall)."""
     placement: Literal["swc", "capture-point"] = "capture-point"
     """Foot placement: the paper's SWC (eq. 20) or the LIPM capture point (not in the paper)."""
-    swing_time: float = Field(0.3, gt=0.0, le=10.0)
-    """Planned swing duration of the capture-point law [s]: 0.25 s needed more than the
-    250 N m of hip pitch; every 0.1 s longer moves the capture point e^(0.34) = 1.4 x away."""
+    swing_time: float = Field(0.25, gt=0.0, le=10.0)
+    """Planned swing duration of the capture-point law [s], at whose end the foot touches
+    down; every 0.1 s longer moves the capture point e^(0.34) = 1.4 x away."""
     landing_margin: float = Field(0.08, ge=0.0, le=0.5)
     """Capture-point law: sole centre this far beyond the predicted capture point, per axis
     along the motion [m] (about the sole's half length: the heel then lies behind it)."""

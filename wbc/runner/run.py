@@ -211,6 +211,7 @@ def stepping_settings(
     weight: float,
     sizes: RobotSizes,
     centroidal: CentroidalGains | None = None,
+    kind: DistributionKind = DistributionKind.QP,
 ) -> SteppingSettings | None:
     """Stepping numbers from the scenario, the robot-sized ones it leaves null from `sizes`,
     `swing_ranges` when null from where the `centroidal` moment acts; None when stepping is
@@ -222,6 +223,7 @@ def stepping_settings(
         for k, v in sizes._asdict().items()
         if hasattr(config, k)
     }
+    swc = config.placement == "swc"
     if not size["min_lateral_gap"] < size["max_reach"]:
         raise ConfigError(
             f"controller.stepping.min_lateral_gap ({size['min_lateral_gap']}) must be below "
@@ -248,7 +250,9 @@ def stepping_settings(
         touchdown_force=config.touchdown_fraction * weight,
         min_swing_time=config.min_swing_time,
         max_swing_time=config.max_swing_time,
-        descent_speed=config.descent_speed,
+        descent_speed=config.descent_speed
+        if config.descent_speed is not None
+        else (1.0 if swc else 0.3),
         landing_depth=config.landing_depth,
         placement=Placement(config.placement),
         swing_time=config.swing_time,
@@ -265,8 +269,12 @@ def stepping_settings(
         crouch_rate=config.crouch_rate,
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
-        landing_time=config.landing_time,
-        yaw_momentum_time=config.yaw_momentum_time,
+        landing_time=config.landing_time
+        if config.landing_time is not None
+        else (0.05 if kind is DistributionKind.QP and not swc else 0.0),
+        yaw_momentum_time=config.yaw_momentum_time
+        if config.yaw_momentum_time is not None
+        else (0.0 if swc else 0.02),
         swing_ranges=config.swing_ranges
         if config.swing_ranges is not None
         else centroidal is not None and centroidal.scope is not CentroidalScope.FREE,
@@ -332,7 +340,7 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
         robot,
         make_distribution(kind, scenario.controller.qp, sizes),
         settings,
-        stepping_settings(scenario.controller.stepping, weight, sizes, settings.centroidal),
+        stepping_settings(scenario.controller.stepping, weight, sizes, settings.centroidal, kind),
     )
     stance = scenario.stance or robot_config.nominal_stance
     q0 = solve_stance(robot, stance)
