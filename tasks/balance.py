@@ -13,6 +13,10 @@ import numpy as np
 GRAVITY = 9.81
 """[m/s^2]; the magnitude g in f_P = f_u + M g."""
 
+MIN_COM_HEIGHT = 1e-3
+"""Floor on the CoM height in the LIPM's omega = sqrt(g / z_C) and in eq. (18)'s z_C [m]
+(the step gate, the step choice, the capture-point law, SWC's feed-forward)."""
+
 
 @dataclass(frozen=True)
 class BalanceGains:

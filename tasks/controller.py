@@ -16,12 +16,12 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import pinocchio as pin
 
-from tasks.balance import GRAVITY, BalanceCommand
+from tasks.balance import GRAVITY, MIN_COM_HEIGHT, BalanceCommand
 from tasks.settings import ControllerSettings
 from tasks.step_choice import StepChoice, step_choice
 from tasks.stepping import Phase, SteppingController, SteppingSettings, SwingState, SwingTarget
 from tasks.support import SupportLayout, support_layouts
-from tasks.tick import MIN_COM_HEIGHT, Tick, balance, posture, support, torques
+from tasks.tick import Tick, balance, posture, support, torques
 from wbc.config.scenario import CopLimit
 from wbc.distribution.types import DistributionRequest, ForceDistribution
 from wbc.model.robot_model import RobotModel

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from tasks.attitude import AttitudeGains, yaw_rotation
-from tasks.balance import GRAVITY
+from tasks.balance import GRAVITY, MIN_COM_HEIGHT
 from tasks.step_choice import ChoiceNumbers, StepChoice
 from tasks.swing import (
     CrossoverRule,
@@ -370,7 +370,7 @@ class SteppingController:
         # is pressed down, only once the real foot has reached d-bar_xy.
         target_xy = swc_foot_target(com_xy, cop_xy)
         target_vel = 2.0 * com_vel_xy  # the CoP is held still by the balance law's limit
-        omega2 = GRAVITY / max(state.com_height, 1e-3)
+        omega2 = GRAVITY / max(state.com_height, MIN_COM_HEIGHT)
         target_acc = 2.0 * omega2 * (com_xy - cop_xy)  # LIPM: x'' = omega^2 (x - p)
         guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
         # The guard's frame turn rounds off even a target it leaves alone: compare to 1 nm.

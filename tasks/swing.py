@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from tasks.balance import GRAVITY
+from tasks.balance import GRAVITY, MIN_COM_HEIGHT
 
 
 def swc_foot_target(com_xy: np.ndarray, cop_xy: np.ndarray) -> np.ndarray:
@@ -296,7 +296,7 @@ def _touchdown(
     max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
     """`touchdown_point` on scalars: (x, y, crosses)."""
-    omega = math.sqrt(GRAVITY / max(com_height, 1e-3))
+    omega = math.sqrt(GRAVITY / max(com_height, MIN_COM_HEIGHT))
     x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, px, py, omega, remaining)
     return _landing(
         x_td, y_td, vx_td, vy_td, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,

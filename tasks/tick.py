@@ -22,7 +22,14 @@ from numba.experimental import structref
 
 from tasks import cop_region
 from tasks.attitude import AttitudeGains, _attitude_torques, mean_angle, rotation_vector
-from tasks.balance import GRAVITY, MIN_NORMAL_FORCE, BalanceCommand, force_through_com, gaf_and_cop
+from tasks.balance import (
+    GRAVITY,
+    MIN_COM_HEIGHT,
+    MIN_NORMAL_FORCE,
+    BalanceCommand,
+    force_through_com,
+    gaf_and_cop,
+)
 from tasks.centroidal import CentroidalGains
 from tasks.cop_region import project_cop
 from tasks.posture import CALLEE_FILES as POSTURE_CALLEE_FILES
@@ -55,9 +62,6 @@ from wbc.model.mass_matrix import symmetric_block
 from wbc.model.momentum import angular_momentum_into, model_bodies
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance
-
-MIN_COM_HEIGHT = 1e-3
-"""Floor on the CoM height of the step gate's LIPM [m]."""
 
 
 @structref.register
