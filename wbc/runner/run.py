@@ -214,8 +214,9 @@ def stepping_settings(
     kind: DistributionKind = DistributionKind.QP,
 ) -> SteppingSettings | None:
     """Stepping numbers from the scenario, the robot-sized ones it leaves null from `sizes`,
-    `swing_ranges` when null from where the `centroidal` moment acts; None when stepping is
-    disabled."""
+    `swing_ranges` when null from where the `centroidal` moment acts, `landing_time`,
+    `yaw_momentum_time` and `descent_speed` when null from the placement and the
+    distribution `kind` (`SteppingConfig`); None when stepping is disabled."""
     if not config.enabled:
         return None
     size = {
@@ -223,7 +224,8 @@ def stepping_settings(
         for k, v in sizes._asdict().items()
         if hasattr(config, k)
     }
-    swc = config.placement == "swc"
+    placement = Placement(config.placement)
+    swc = placement is Placement.SWC
     if not size["min_lateral_gap"] < size["max_reach"]:
         raise ConfigError(
             f"controller.stepping.min_lateral_gap ({size['min_lateral_gap']}) must be below "
@@ -254,7 +256,7 @@ def stepping_settings(
         if config.descent_speed is not None
         else (1.0 if swc else 0.3),
         landing_depth=config.landing_depth,
-        placement=Placement(config.placement),
+        placement=placement,
         swing_time=config.swing_time,
         landing_margin=config.landing_margin,
         max_step_from_com=size["max_step_from_com"],
