@@ -53,7 +53,8 @@ class ControlOutput(NamedTuple):
         phase, swing_target: the stepping phase; the swing foot's target, if one swings.
         points, soles: (K, 3) every foot's contact points, (F, 3) every sole centre [m].
         angular_momentum: (3,) the centroidal angular momentum k about the CoM [N m s], as
-            the centroidal moment reads it; NaN when that is off.
+            the centroidal moment or the yaw moment reads it; NaN where neither does (the
+            centroidal moment off, and no foot swinging under the yaw moment).
         moment_des: (3,) the centroidal moment asked of the ground (tasks/centroidal.py)
             [N m]; zero when it is off or gives way.
         distribution_call_s: wall time of the distribution call [s] (timing only).
@@ -113,8 +114,6 @@ class DisturbanceRejectionController:
         self._com_xy, self._com_vel_xy = b["com"][:2], b["com_vel"][:2]
         self._com_local, self._last_cop = b["com_local"], b["cop_des_world"]
         self._centre, self._yaw, self._landing = b["support_centre"], b["yaw"], b["landing"]
-        if settings.centroidal is None and not yaw_moment:
-            b["angular_momentum"][:] = np.nan  # not computed: the log says so
         # ControlOutput's first five and last four fields, the tick's buffers
         self._head = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
         self._tail = (b["points"], b["soles"], b["angular_momentum"], b["moment_des"])

@@ -144,10 +144,10 @@ def support(ctx, s: int, kinematics: bool) -> float:
         )
         for i in range(3):
             ctx.com[i] = ctx.com_world[i]
-        if ctx.centroidal[0] or ctx.trunk[3] > 0.0:
-            angular_momentum_into(
-                ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
-            )
+        if ctx.centroidal[0]:
+            _angular_momentum(ctx)
+        else:
+            ctx.angular_momentum[:] = np.nan  # unless the yaw moment needs it (`posture`)
     k, index, weights = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_centre_weights[s]
     soles, points, centre, com_local = ctx.soles, ctx.points, ctx.support_centre, ctx.com_local
     local, xy = ctx.points_local[s][:k], ctx.points_xy[s][:k]
@@ -191,6 +191,15 @@ def support(ctx, s: int, kinematics: bool) -> float:
     ctx.layout_m[s] = m
     ctx.gate_excess[0] = math.hypot(c_x - x, c_y - y)
     return ctx.gate_excess[0]
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
+def _angular_momentum(ctx) -> None:
+    """k, the centroidal angular momentum about the CoM, from pinocchio's pass: every tick
+    for the centroidal moment, only while a foot swings for the yaw moment alone."""
+    angular_momentum_into(
+        ctx.bodies, ctx.joint_jacobian, ctx.v, ctx.com, ctx.twists, ctx.angular_momentum
+    )
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -443,7 +452,11 @@ def posture(ctx, s: int):
         trunk_on, trunk_kp, trunk_kd, yaw_time = ctx.trunk
         # The yaw moment on the upper body that takes the robot's yaw momentum (the swing
         # leg's) off the stance foot: m_z = -k_z / T about the vertical.
-        yaw_moment = -ctx.angular_momentum[2] / yaw_time if yaw_time > 0.0 else 0.0
+        yaw_moment = 0.0
+        if yaw_time > 0.0:
+            if not ctx.centroidal[0]:
+                _angular_momentum(ctx)
+            yaw_moment = -ctx.angular_momentum[2] / yaw_time
         for a in ctx.torso_rows:
             col = ctx.actuated_v[a]
             q_a, v_a = ctx.q[ctx.actuated_q[a]], v[col]
