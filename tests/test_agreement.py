@@ -36,7 +36,8 @@ def test_every_shipped_robot_agrees(robot_yaml: Path) -> None:
     assert max(check.errors[1:]) <= AGREEMENT_TOLERANCE
     assert check.mass == pytest.approx(float(mj_model.body_mass.sum()), abs=1e-9)
     assert (check.nq, check.nv) == (mj_model.nq, mj_model.nv)
-    assert check.actuated == mj_model.nu
+    # A motor per driven joint, a position servo per held one.
+    assert check.actuated + len(check.config.held_joints) == mj_model.nu
     # Every site and body was compared, not only the feet.
     assert check.frames == mj_model.nsite + mj_model.nbody - 1
     # The stance it reports is the robot.yaml's: soles on the floor, CoM at its height.
@@ -142,7 +143,7 @@ def test_missing_frame_is_a_model_error(cb_models) -> None:
 @pytest.mark.parametrize(
     ("robot_yaml", "message"),
     [
-        ("missing.yaml", "missing.yaml' is neither a built-in robot (cb) nor an existing file"),
+        ("missing.yaml", "missing.yaml' is neither a built-in robot (cb, g1) nor an existing file"),
         ("far_stance.yaml", "stance: "),
     ],
 )

@@ -243,6 +243,10 @@ def test_contact_spheres_give_the_contact_points(tmp_path: Path) -> None:
         (["--left-foot", "l_sole_plate"], "--left-foot and --right-foot go together"),
         (["--left-foot", "nose", "--right-foot", "r_sole_plate"], "--left-foot 'nose': no link"),
         (["--sole", "0.2", "-0.1"], "--sole"),
+        (["--armature", "knee"], "--armature: 'knee' is not REGEX=VALUE"),
+        (["--armature", "knee=heavy"], "--armature: 'knee=heavy': 'heavy' is not a number"),
+        (["--armature", "knee=-0.1"], "--armature: 'knee=-0.1': the armature must lie in"),
+        (["--armature", "elbow=0.01"], "--armature 'elbow': matches no joint of"),
     ],
 )
 def test_bad_options_are_one_line_exit_2(tmp_path: Path, extra: list[str], message: str) -> None:

@@ -401,6 +401,14 @@ def robot_import(
         bool,
         typer.Option(help="Keep the collision meshes as visual geoms (absolute file paths)."),
     ] = False,
+    armature: Annotated[
+        list[str] | None,
+        typer.Option(
+            metavar="REGEX=VALUE",
+            help="Rotor inertia [kg m^2] of the joints the expression matches, which a URDF "
+            "cannot carry (repeatable; the first match wins).",
+        ),
+    ] = None,
 ) -> None:
     """Import URDF as a torque-controlled biped: write OUT/NAME.xml (MJCF) and
     OUT/robot.yaml, then check them as `wbc robot check` does."""
@@ -418,6 +426,7 @@ def robot_import(
             right_foot=right_foot,
             sole=sole,
             meshes=meshes,
+            armature=tuple(armature or ()),
         )
         result = import_urdf(options)
         for line in import_report_lines(result):

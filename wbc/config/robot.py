@@ -158,13 +158,19 @@ class RobotConfig(Frozen):
         raise ConfigError(f"joint {joint!r} is in no joint group")
 
 
-BUILTIN_ROBOTS = {"cb": "robots/cb/robot.yaml"}
+BUILTIN_ROBOTS = {
+    entry.name: Path(str(entry / "robot.yaml"))
+    for entry in sorted(resources.files("wbc").joinpath("robots").iterdir(), key=str)
+    if entry.joinpath("robot.yaml").is_file()
+}
+"""The shipped robots by name: each directory of wbc/robots/ with a robot.yaml."""
 
 
 def resolve_robot_path(name_or_path: str, relative_to: Path | None = None) -> Path:
-    """A built-in robot name (e.g. 'cb') or a path to a robot.yaml."""
+    """A built-in robot name (a directory of wbc/robots/, e.g. 'cb') or a path to a
+    robot.yaml."""
     if name_or_path in BUILTIN_ROBOTS:
-        return Path(str(resources.files("wbc") / BUILTIN_ROBOTS[name_or_path]))
+        return BUILTIN_ROBOTS[name_or_path]
     path = Path(name_or_path)
     if not path.is_absolute() and relative_to is not None:
         path = relative_to / path

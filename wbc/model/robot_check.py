@@ -38,6 +38,13 @@ RANDOM_SEED = 0
 
 UNLIMITED_RANGE_RAD = np.pi
 """An unlimited hinge is drawn in [-pi, pi] [rad]; an unlimited slide in +-0.1 [m]."""
+DAMPING_TICK = 1e-3
+"""[s] the tick the damping check assumes: a scenario's default control period."""
+DAMPING_STEP_LIMIT = 1.0
+"""Largest d dt / I before the check warns: eq. (10)'s damping d, computed from the last
+tick's velocity and held for one tick dt, removes d dt / I of a joint's speed per tick (I
+its own inertia, the subtree it moves about its axis plus its motor's armature); above 1 it
+overshoots, above 2 it grows."""
 
 
 class StanceReport(NamedTuple):
@@ -71,6 +78,8 @@ class RobotCheck(NamedTuple):
         stance: the solved nominal stance.
         check_s: how long the whole check took [s].
         setup_check_s: how long the one-configuration check of `wbc run` takes [s].
+        damping_step: the driven joint with the largest d dt / I at the stance and that
+            ratio (`DAMPING_STEP_LIMIT`).
     """
 
     config: RobotConfig
@@ -84,6 +93,7 @@ class RobotCheck(NamedTuple):
     stance: StanceReport
     check_s: float
     setup_check_s: float
+    damping_step: tuple[str, float]
 
 
 def load_mujoco_model(path: Path) -> mujoco.MjModel:
@@ -164,7 +174,18 @@ def check_robot(robot: str, relative_to: Path | None = None) -> RobotCheck:
         stance=_stance_report(model, q),
         check_s=time.perf_counter() - start,
         setup_check_s=setup_s,
+        damping_step=damping_step(model, q),
     )
+
+
+def damping_step(model: RobotModel, q: np.ndarray) -> tuple[str, float]:
+    """The driven joint whose damping removes the largest share d dt / I of its speed in one
+    `DAMPING_TICK` at configuration q, and that share (I: the joint's diagonal entry of the
+    joint-space inertia, armature included)."""
+    inertia = np.diag(pin.crba(model.model, model.model.createData(), q))[model.actuated_v]
+    steps = model.damping * DAMPING_TICK / inertia
+    worst = int(np.argmax(steps))
+    return model.actuated_joints[worst], float(steps[worst])
 
 
 def _stance_report(model: RobotModel, q: np.ndarray) -> StanceReport:
@@ -205,4 +226,20 @@ def report_lines(check: RobotCheck) -> list[str]:
         "stance joints [rad]: " + (", ".join(f"{j} {a:+.3f}" for j, a in bent.items()) or "all 0"),
         f"check {1e3 * check.check_s:.0f} ms; the set-up check of `wbc run` "
         f"{1e3 * check.setup_check_s:.1f} ms",
+        *damping_lines(check.damping_step),
     ]
+
+
+def damping_lines(step: tuple[str, float]) -> list[str]:
+    """The damping check's line, and a warning above `DAMPING_STEP_LIMIT`."""
+    joint, share = step
+    lines = [
+        f"joint damping at a {1e3 * DAMPING_TICK:g} ms tick: largest d dt / I {share:.2f} "
+        f"({joint}; above 1 it overshoots, above 2 it grows)"
+    ]
+    if share > DAMPING_STEP_LIMIT:
+        lines.append(
+            f"warning: {joint}'s damping outruns its inertia: give its motor's armature "
+            "(`wbc robot import --armature`) or lower its group's damping"
+        )
+    return lines

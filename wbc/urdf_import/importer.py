@@ -15,6 +15,7 @@ from wbc.errors import ConfigError, OutputError
 from wbc.model.robot_model import RobotModel
 from wbc.model.stance import solve_stance, to_mujoco_qpos
 from wbc.urdf_import import mjcf, servos
+from wbc.urdf_import.armature import set_armature
 from wbc.urdf_import.options import ImportOptions
 from wbc.urdf_import.robot_yaml import FootSites, Stance, robot_yaml_text
 from wbc.urdf_import.soles import Sole, sole_of
@@ -40,6 +41,7 @@ class ImportResult(NamedTuple):
         excluded: the body pairs whose contacts are excluded.
         stance_error: why the nominal stance could not be solved (None: it was, and it is
             the keyframe `stand`).
+        armature: the joints given a rotor inertia (`--armature`) [kg m^2].
     """
 
     model: Path
@@ -51,6 +53,7 @@ class ImportResult(NamedTuple):
     fused: int
     excluded: list[tuple[str, str]]
     stance_error: str | None
+    armature: dict[str, float]
 
 
 def import_urdf(options: ImportOptions) -> ImportResult:
@@ -65,6 +68,7 @@ def import_urdf(options: ImportOptions) -> ImportResult:
     mjcf.name_geoms(spec)
     locked = lock_joints(spec, options.lock, urdf)
     refuse_couplings(spec, urdf)
+    armature = set_armature(spec, options.armature, urdf)
     mjcf.add_free_joint(spec, urdf)
     efforts = mjcf.take_effort_limits(spec, urdf)
     spec.compiler.fusestatic = False  # MuJoCo's URDF default; the fusing is done below
@@ -126,8 +130,9 @@ def import_urdf(options: ImportOptions) -> ImportResult:
         mjcf.add_key(spec, STAND_KEY, poses[-1], [0.0] * len(ordered) + list(held.values()))
     _write(options.out, model_path, mjcf.xml_text(spec, urdf))
     return ImportResult(
-        model_path, yaml_path, structure, soles, locked, tuple(held), fused, excluded, stance_error
-    )
+        model_path, yaml_path, structure, soles, locked, tuple(held), fused, excluded,
+        stance_error, armature,
+    )  # fmt: skip
 
 
 def without_held(structure: Structure, held: dict[str, float]) -> Structure:
@@ -217,4 +222,9 @@ def import_report_lines(result: ImportResult) -> list[str]:
     ]
     if structure.other_joints:
         lines.append(f"other joints (group 'other'): {', '.join(structure.other_joints)}")
+    if result.armature:
+        values = sorted(set(result.armature.values()))
+        lines.append(
+            f"armature: {len(result.armature)} joints, {values[0]:g} to {values[-1]:g} kg m^2"
+        )
     return lines

@@ -11,6 +11,7 @@ from pydantic import AfterValidator, Field, ValidationError, field_validator, mo
 from wbc.config import limits
 from wbc.config.robot import Frozen
 from wbc.errors import ConfigError
+from wbc.urdf_import.armature import parse_armature
 
 SoleSide = Annotated[float, Field(gt=0.0, le=1.0)]
 """A sole's length or width, (0, 1] [m]."""
@@ -25,6 +26,7 @@ _OPTION_OF_FIELD = {
     "right_foot": "--right-foot",
     "sole": "--sole",
     "meshes": "--meshes",
+    "armature": "--armature",
 }
 """The command-line spelling of each field, for the error messages."""
 
@@ -54,6 +56,17 @@ class ImportOptions(Frozen):
     meshes: bool = False
     """Keep each collision mesh as a visual geom beside the primitive fitted to it (the MJCF
     then names the mesh files by their absolute paths); False: no mesh in the MJCF."""
+    armature: tuple[tuple[str, float], ...] = ()
+    """(regular expression, rotor inertia [kg m^2]) pairs, given as `REGEX=VALUE`: each
+    joint gets the armature of the first that matches its name (wbc/urdf_import/armature.py);
+    the others none."""
+
+    @field_validator("armature", mode="before")
+    @classmethod
+    def _armature_entries(cls, entries: object) -> object:
+        if isinstance(entries, tuple) and all(isinstance(e, str) for e in entries):
+            return parse_armature(entries)
+        return entries
 
     @field_validator("lock", "hold")
     @classmethod
