@@ -97,3 +97,16 @@ def test_a_foot_lighter_than_its_damping_is_warned_of(tmp_path: Path) -> None:
     assert "warning: " in check.output and "damping outruns its inertia" in check.output
     share = float(check.output.split("largest d dt / I ")[1].split()[0])
     assert share > 1.0 and np.isfinite(share)
+
+
+def test_a_run_whose_damping_outruns_a_joint_says_so(capsys, tmp_path: Path) -> None:
+    """`wbc run` makes the same check at its tick (the scenario's damping): CB's legs at
+    250 x their damping are warned of; the robot.yaml's are not."""
+    from wbc.config.scenario import ScenarioConfig
+    from wbc.runner.run import run_scenario
+
+    for damping, warned in ((2.0, False), (500.0, True)):
+        raw = {"duration": 0.01, "controller": {"damping": {"legs": damping}}}
+        run_scenario(ScenarioConfig.model_validate(raw), tmp_path, None)
+        err = capsys.readouterr().err
+        assert ("damping (eq. 10) removes" in err) is warned, err

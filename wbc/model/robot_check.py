@@ -178,12 +178,14 @@ def check_robot(robot: str, relative_to: Path | None = None) -> RobotCheck:
     )
 
 
-def damping_step(model: RobotModel, q: np.ndarray) -> tuple[str, float]:
-    """The driven joint whose damping removes the largest share d dt / I of its speed in one
-    `DAMPING_TICK` at configuration q, and that share (I: the joint's diagonal entry of the
-    joint-space inertia, armature included)."""
+def damping_step(
+    model: RobotModel, q: np.ndarray, tick: float = DAMPING_TICK, damping: np.ndarray | None = None
+) -> tuple[str, float]:
+    """The driven joint whose damping d (default: the robot.yaml's groups') removes the
+    largest share d dt / I of its speed in one tick dt [s] at configuration q, and that
+    share (I: the joint's diagonal entry of the joint-space inertia, armature included)."""
     inertia = np.diag(pin.crba(model.model, model.model.createData(), q))[model.actuated_v]
-    steps = model.damping * DAMPING_TICK / inertia
+    steps = (model.damping if damping is None else damping) * tick / inertia
     worst = int(np.argmax(steps))
     return model.actuated_joints[worst], float(steps[worst])
 

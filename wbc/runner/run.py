@@ -46,6 +46,7 @@ from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.distribution.types import DistributionStatus
 from wbc.errors import ConfigError, DivergenceError
 from wbc.model.agreement import controller_frames, require_agreement, require_same_structure
+from wbc.model.robot_check import DAMPING_STEP_LIMIT, damping_step
 from wbc.model.robot_model import RobotModel, load_pinocchio_model
 from wbc.model.robot_numbers import RobotSizes, derived_sizes
 from wbc.model.stance import solve_stance, to_mujoco_qpos
@@ -403,6 +404,14 @@ def run_scenario(
     if progress:
         print(
             "warming up the controller (the first run after an install compiles its kernels)",
+            file=sys.stderr,
+        )
+    joint, share = damping_step(robot, setup.q0, dt, controller.settings.damping)
+    if share > DAMPING_STEP_LIMIT:
+        print(
+            f"warning: {joint}'s damping (eq. 10) removes {share:.2f} of its speed per tick "
+            "(above 1 it overshoots, above 2 it grows): give its motor's armature or lower "
+            "its group's damping (`wbc robot check` prints it; docs/robots.md)",
             file=sys.stderr,
         )
     warm_up_setup(setup, scenario, kind)
