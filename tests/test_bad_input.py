@@ -57,6 +57,14 @@ CASES = {
         "duration: 1.0\nfloor: {impratio: 0.5}\n",
         "floor.impratio: Input should be greater than or equal to 1",
     ),
+    "negative_noslip_iterations": (
+        "duration: 1.0\nfloor: {noslip_iterations: -1}\n",
+        "floor.noslip_iterations: Input should be greater than or equal to 0",
+    ),
+    "fractional_noslip_iterations": (
+        "duration: 1.0\nfloor: {noslip_iterations: 2.5}\n",
+        "floor.noslip_iterations: Input should be a valid integer",
+    ),
     "floor_time_constant_below_two_steps": (
         "duration: 1.0\nfloor: {time_constant: 0.001}\n",
         "floor.time_constant: Input should be greater than or equal to 0.002",

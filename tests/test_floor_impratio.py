@@ -1,5 +1,6 @@
-"""The floor's friction stiffness (`floor.impratio`, MuJoCo's impratio): a foot loaded well
-inside its friction cone creeps on MuJoCo's soft friction at 1 and holds at 10."""
+"""The floor's friction stiffness (`floor.impratio`, MuJoCo's impratio) and MuJoCo's noslip
+solver (`floor.noslip_iterations`): a foot loaded well inside its friction cone creeps on
+MuJoCo's soft friction at impratio 1, and holds at 10 or with the noslip passes."""
 
 from __future__ import annotations
 
@@ -13,14 +14,14 @@ from wbc.runner.run import run_scenario
 MASS = 93.0  # CB [kg]
 
 
-def creep_mm(impratio: float, tmp_path) -> tuple[float, float]:
+def creep_mm(impratio: float, tmp_path, noslip_iterations: int = 0) -> tuple[float, float]:
     """A steady sideways force of a tenth of the weight on the pelvis from 0.5 s to the end
     (3 s), balancing only: the larger distance either sole moves from 1 s to the end [mm],
     and the left foot's |f_xy| / f_z at the end."""
     scenario = ScenarioConfig.model_validate(
         {
             "duration": 3.0,
-            "floor": {"impratio": impratio},
+            "floor": {"impratio": impratio, "noslip_iterations": noslip_iterations},
             "pushes": [
                 {
                     "body": "pelvis",
@@ -32,7 +33,7 @@ def creep_mm(impratio: float, tmp_path) -> tuple[float, float]:
             "controller": {"stepping": {"enabled": False}},
         }
     )
-    result = run_scenario(scenario, tmp_path, tmp_path / f"{impratio}")
+    result = run_scenario(scenario, tmp_path, tmp_path / f"{impratio}-{noslip_iterations}")
     assert result.summary.recovered
     log, t = result.log, result.log["t"]
     start = int(np.searchsorted(t, 1.0))
@@ -51,3 +52,11 @@ def test_a_foot_well_inside_its_cone_holds_only_with_stiff_friction(impratio, lo
     moved, ratio = creep_mm(impratio, tmp_path)
     assert 0.05 < ratio < 0.12  # the foot is loaded far inside its cone
     assert low <= moved <= high, moved
+
+
+def test_the_noslip_passes_hold_the_foot_on_soft_friction(tmp_path):
+    """The same push at impratio 1 with 10 noslip passes: the soles move about 0.05 mm in 2 s
+    (6 mm without), at the same share of the cone."""
+    moved, ratio = creep_mm(1.0, tmp_path, noslip_iterations=10)
+    assert 0.05 < ratio < 0.12
+    assert moved < 0.5, moved

@@ -1,7 +1,8 @@
 description: >
   The paper-stance envelope (envelope_paper_stance.yaml's protocol) on MuJoCo's default soft
-  friction (impratio 1) and on stiff friction (floor.impratio 10, docs/plant.md, "Contact"),
-  QP: balancing and stepping with the defaults. `criterion: clean` gives the clean table.
+  friction (impratio 1), on stiff friction (floor.impratio 10) and with MuJoCo's noslip
+  solver (floor.noslip_iterations 10; docs/plant.md, "Contact"), QP: balancing and stepping
+  with the defaults. `criterion: clean` gives the clean table.
 base: paper_stance_base.yaml
 duration: 6.0   # stepping needs the time to settle (docs/sweep.md: 3.5 s cut it short)
 directions: 16
@@ -27,3 +28,11 @@ variants:
     stepping: true
     distribution: qp
     overrides: {floor: {impratio: 10.0}}
+  - name: balance-qp-noslip
+    stepping: false
+    distribution: qp
+    overrides: {floor: {noslip_iterations: 10}}
+  - name: stepping-qp-noslip
+    stepping: true
+    distribution: qp
+    overrides: {floor: {noslip_iterations: 10}}

@@ -368,6 +368,10 @@ class FloorConfig(Frozen):
     damping_ratio: float = Field(1.0, gt=0.0, le=10.0)
     """The floor contact's damping ratio (MuJoCo's solref[1]; 1, critical, is MuJoCo's
     default). The plant only."""
+    noslip_iterations: int = Field(0, ge=0, le=100)
+    """MuJoCo's noslip solver: after the main solve, this many passes over the friction
+    forces alone (the normal ones kept) remove what the soft friction lets slip inside the
+    cone (0, MuJoCo's default: off; docs/plant.md, "Contact"). The plant only."""
 
 
 class StepRange(Frozen):

@@ -100,12 +100,14 @@ class MujocoPlant:
         held: dict[str, float] | None = None,
         impratio: float = 1.0,
         solref: tuple[float, float] = (0.02, 1.0),
+        noslip_iterations: int = 0,
     ) -> None:
         """`held`: joints the MJCF's position actuators (named as the joints) hold, at these
         angles [rad]; sensed after the actuated ones, never given a torque. `impratio`:
         MuJoCo's friction-to-normal impedance ratio (`FloorConfig.impratio`). `solref`: the
         floor contact's time constant [s] and damping ratio (`FloorConfig.time_constant`,
-        `damping_ratio`), MuJoCo's defaults unless given."""
+        `damping_ratio`), MuJoCo's defaults unless given. `noslip_iterations`: MuJoCo's
+        noslip passes (`FloorConfig.noslip_iterations`), 0: off."""
         try:
             spec = mujoco.MjSpec.from_file(str(model_path))
         except Exception as err:
@@ -122,6 +124,7 @@ class MujocoPlant:
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
         spec.option.timestep = timestep
         spec.option.impratio = impratio
+        spec.option.noslip_iterations = noslip_iterations
         try:
             self.model = spec.compile()
         except ValueError as err:  # MuJoCo's compiler: a missing or bad mesh, a bad value

@@ -331,6 +331,7 @@ def make_setup(scenario: ScenarioConfig, scenario_dir: Path, kind: DistributionK
         timestep=scenario.control_period / scenario.physics_substeps,
         held=dict(robot_config.held_joints),
         impratio=scenario.floor.impratio,
+        noslip_iterations=scenario.floor.noslip_iterations,
         solref=(scenario.floor.time_constant, scenario.floor.damping_ratio),
     )
     # Before any name is looked up: a part of the tree pinocchio dropped is named as such.
