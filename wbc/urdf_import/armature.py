@@ -16,7 +16,7 @@ from pathlib import Path
 
 import mujoco
 
-from wbc.errors import ConfigError
+from wbc.urdf_import.welds import require_matches
 
 MAX_ARMATURE = 10.0
 """[kg m^2] the largest armature taken (a typo guard: a humanoid's are below 0.1)."""
@@ -57,12 +57,7 @@ def set_armature(
         ConfigError: a pattern matches no joint (the message lists the joints).
     """
     joints = [j for j in spec.joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
-    for pattern, _ in pairs:
-        if not any(re.search(pattern, j.name) for j in joints):
-            names = ", ".join(j.name for j in joints)
-            raise ConfigError(
-                f"--armature {pattern!r}: matches no joint of {urdf}; joints: {names}"
-            )
+    require_matches("--armature", tuple(p for p, _ in pairs), [j.name for j in joints], urdf)
     given = {}
     for joint in joints:
         value = next((v for p, v in pairs if re.search(p, joint.name)), None)

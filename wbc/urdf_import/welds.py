@@ -26,12 +26,7 @@ def lock_joints(spec: mujoco.MjSpec, patterns: tuple[str, ...], urdf: Path) -> t
     """
     expressions = [re.compile(p) for p in patterns]
     joints = [j for j in spec.joints if j.type in _LOCKABLE]
-    for expression in expressions:
-        if not any(expression.search(j.name) for j in joints):
-            names = ", ".join(j.name for j in joints)
-            raise ConfigError(
-                f"--lock {expression.pattern!r}: matches no joint of {urdf}; joints: {names}"
-            )
+    require_matches("--lock", patterns, [j.name for j in joints], urdf)
     locked = []
     for joint in joints:
         if any(e.search(joint.name) for e in expressions):
@@ -43,6 +38,20 @@ def lock_joints(spec: mujoco.MjSpec, patterns: tuple[str, ...], urdf: Path) -> t
         if equality.name1 in locked or equality.name2 in locked:
             spec.delete(equality)
     return tuple(locked)
+
+
+def require_matches(option: str, patterns: tuple[str, ...], names: list[str], urdf: Path) -> None:
+    """Refuse, in one line listing `names`, a pattern of `option` that matches none of them
+    (`re.search`).
+
+    Raises:
+        ConfigError: the first pattern that matches no name.
+    """
+    for pattern in patterns:
+        if not any(re.search(pattern, name) for name in names):
+            raise ConfigError(
+                f"{option} {pattern!r}: matches no joint of {urdf}; joints: {', '.join(names)}"
+            )
 
 
 def locked_position(joint: mujoco.MjsJoint) -> float:
