@@ -10,7 +10,7 @@ import pytest
 
 from wbc.config.robot import BUILTIN_ROBOTS, load_robot
 from wbc.config.scenario import DistributionKind, ScenarioConfig
-from wbc.model.robot_model import load_pinocchio_model
+from wbc.model.robot_model import RobotModel
 from wbc.runner.run import run_scenario
 
 CHANGE_OF_SPEED = 0.2
@@ -29,7 +29,7 @@ def test_stands_and_takes_a_side_push_at_the_base(
     robot: str, distribution: DistributionKind, tmp_path: Path
 ) -> None:
     config = load_robot(robot)
-    mass = sum(inertia.mass for inertia in load_pinocchio_model(config.model).inertias)
+    mass = RobotModel(config).total_mass
     force = CHANGE_OF_SPEED * mass / PUSH_TIME
     push = {"body": config.base_body, "point": [0.0, 0.0, 0.0], "force": [0.0, -force, 0.0]}
     scenario = ScenarioConfig.model_validate(
