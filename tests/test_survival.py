@@ -86,6 +86,8 @@ def test_standing_still_is_clean(stance_q, hardware, model):
     assert survival.max_joint_excess_deg == 0.0 and survival.max_joint_excess_joint is None
     assert survival.peak_foot_force_over_weight == pytest.approx(0.5)
     assert survival.max_loaded_foot_slide_m == 0.0
+    assert survival.max_loaded_foot_slide_foot is None
+    assert survival.max_loaded_foot_slide_loaded_s is None
     assert survival.max_base_tilt_deg == pytest.approx(0.0, abs=1e-6)
     assert survival.posture_back_after_s == 0.0
 
@@ -138,13 +140,33 @@ def test_a_loaded_foot_sliding_counts_and_a_swinging_foot_does_not(stance_q, har
     survival = judged(signals, hardware, model)
     assert survival.max_loaded_foot_slide_m == pytest.approx(0.02)
     assert survival.failures == ("foot_slide",)
+    # loaded since the first tick, the slide largest at the last: a foot creeping
+    assert survival.max_loaded_foot_slide_foot == "left"
+    assert survival.max_loaded_foot_slide_loaded_s == 0.0
+    assert survival.max_loaded_foot_slide_at_s == pytest.approx((N - 1) * DT)
+
+
+def test_a_landing_skid_is_told_by_its_times(stance_q, hardware, model):
+    """The right foot lands at tick 100 moving and skids 1.5 cm in the next 3 ticks."""
+    signals = standing_log(stance_q, hardware)
+    signals["grf_right"][80:100, 2] = 0.0  # in the air
+    signals["foot_right"][100:, 0] = 0.015
+    signals["foot_right"][100:103, 0] = [0.0, 0.006, 0.012]
+    survival = judged(signals, hardware, model)
+    assert survival.max_loaded_foot_slide_m == pytest.approx(0.015)
+    assert survival.max_loaded_foot_slide_foot == "right"
+    assert survival.max_loaded_foot_slide_loaded_s == pytest.approx(100 * DT)
+    assert survival.max_loaded_foot_slide_at_s == pytest.approx(103 * DT)
 
 
 def test_loaded_slide_starts_again_at_each_loading():
     soles = np.zeros((6, 1, 2))
     soles[:, 0, 0] = [0.0, 0.003, 0.5, 0.5, 0.504, 0.506]
     loaded = np.array([[True], [True], [False], [True], [True], [True]])
-    assert loaded_slide(soles, loaded) == pytest.approx(0.006)
+    slide = loaded_slide(soles, loaded)
+    assert slide.distance == pytest.approx(0.006)
+    assert (slide.foot, slide.loaded, slide.at) == (0, 3, 5)
+    assert loaded_slide(soles, np.zeros_like(loaded)) == (0.0, -1, -1, -1)
 
 
 def test_a_tilted_base_is_measured_from_the_vertical(stance_q, hardware, model):
@@ -168,11 +190,21 @@ def test_the_posture_is_back_when_base_torso_and_height_stay_restored(stance_q, 
     survival = judged(signals, hardware, model, reference_s=0.6)
     assert survival.posture_back_after_s == pytest.approx(0.6)
     assert survival.failures == ()
-    # Crouched 2 cm to the end: the CoM height is not back.
+    # Crouched 2 cm to the end: the CoM height is not back, and the last tick says so.
     signals["com"][150:, 2] = 0.83
     survival = judged(signals, hardware, model, reference_s=0.6)
     assert survival.posture_back_after_s is None
     assert survival.failures == ("posture",)
+    assert survival.final_com_height_error_m == pytest.approx(-0.02)
+    assert survival.final_base_tilt_deg == pytest.approx(0.0, abs=1e-6)
+    # Leaning 5 deg at the end: the base's figure names it.
+    signals["com"][150:, 2] = 0.85
+    signals["qpos"][190:, 3:7] = quaternion_about_x(5.0)
+    survival = judged(signals, hardware, model, reference_s=0.6)
+    assert survival.posture_back_after_s is None
+    assert survival.final_base_tilt_deg == pytest.approx(5.0)
+    assert survival.final_com_height_error_m == 0.0
+    signals["qpos"][190:, 3:7] = quaternion_about_x(0.0)
     # Back later than the bound allows.
     late = CleanBounds(posture_within_s=0.5)
     signals["com"][150:, 2] = 0.85

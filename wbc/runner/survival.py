@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -71,6 +72,10 @@ def body_tilts_deg(model: mujoco.MjModel, qpos: np.ndarray, bodies: tuple[int, .
     return np.degrees(np.arccos(np.clip(tilts, -1.0, 1.0)))
 
 
+FEET = ("left", "right")
+"""The feet of a `Motion`, in its columns' order (the log's foot_left, foot_right)."""
+
+
 @dataclass(frozen=True)
 class Motion:
     """A run's motion as the hardware sees it, per tick."""
@@ -100,8 +105,8 @@ def motion_of(signals: dict[str, np.ndarray], hardware: Hardware, tilts_deg: np.
     q = signals["qpos"][:, hardware.joint_qpos]
     margin = np.minimum(q - hardware.joint_lower, hardware.joint_upper - q)
     ratio = np.abs(signals["tau_commanded"]) / hardware.effort_limit
-    grf = np.stack([signals["grf_left"][:, 2], signals["grf_right"][:, 2]], axis=1)
-    soles = np.stack([signals["foot_left"][:, :2], signals["foot_right"][:, :2]], axis=1)
+    grf = np.stack([signals[f"grf_{foot}"][:, 2] for foot in FEET], axis=1)
+    soles = np.stack([signals[f"foot_{foot}"][:, :2] for foot in FEET], axis=1)
     com_z = signals["com"][:, 2]
     n = len(com_z)
     return Motion(
@@ -133,6 +138,13 @@ class Survival:
     max_loaded_foot_slide_m: float
     """Largest horizontal slide of a sole while its foot carries more than the bounds'
     `loaded_share` of the weight, from where it was loaded [m]."""
+    max_loaded_foot_slide_foot: str | None
+    """Which foot slid so (None: none slid)."""
+    max_loaded_foot_slide_loaded_s: float | None
+    """When that foot became loaded [s]: a landing skid begins at its touchdown."""
+    max_loaded_foot_slide_at_s: float | None
+    """When the slide was largest [s]: soon after the loading for a skid, long after it for
+    a foot creeping under its load."""
     max_base_tilt_deg: float
     max_torso_tilt_deg: float
     posture_reference_s: float
@@ -141,6 +153,11 @@ class Survival:
     """From posture_reference_s until base and torso stay within `upright_deg` of the
     vertical and the CoM within `com_height_tolerance_m` of its start height [s]; None if
     that is not so at the end of the run."""
+    final_base_tilt_deg: float
+    final_torso_tilt_deg: float
+    final_com_height_error_m: float
+    """The posture's three figures at the last tick (the CoM's height minus its start's):
+    which of them keeps a posture from coming back."""
     failures: tuple[str, ...]
     """The `clean` bounds broken: joint_range, torque_limit, foot_force, foot_slide,
     base_tilt, posture."""
@@ -151,10 +168,21 @@ class Survival:
         return data
 
 
-def loaded_slide(soles_xy: np.ndarray, loaded: np.ndarray) -> float:
+class Slide(NamedTuple):
+    """The largest slide of a loaded foot (`loaded_slide`): its distance [m], the foot's
+    column (-1: none slid) and the ticks at which the foot was loaded and the slide was
+    largest (-1: none)."""
+
+    distance: float
+    foot: int
+    loaded: int
+    at: int
+
+
+def loaded_slide(soles_xy: np.ndarray, loaded: np.ndarray) -> Slide:
     """Largest horizontal distance of a sole from where its foot was loaded, over every
-    interval in which it stays loaded [m]; soles_xy (n, n_feet, 2), loaded (n, n_feet)."""
-    worst = 0.0
+    interval in which it stays loaded; soles_xy (n, n_feet, 2), loaded (n, n_feet)."""
+    worst = Slide(0.0, -1, -1, -1)
     for foot in range(soles_xy.shape[1]):
         start = None
         for i in range(len(soles_xy)):
@@ -164,7 +192,9 @@ def loaded_slide(soles_xy: np.ndarray, loaded: np.ndarray) -> float:
             if start is None:
                 start = i
             gap = soles_xy[i, foot] - soles_xy[start, foot]
-            worst = max(worst, math.hypot(gap[0], gap[1]))
+            distance = math.hypot(gap[0], gap[1])
+            if distance > worst.distance:
+                worst = Slide(distance, foot, start, i)
     return worst
 
 
@@ -213,13 +243,14 @@ def assess(
         joint_excess, joint = float(excess[worst]), hardware.joint_names[worst[1]]
     force = float(motion.foot_force_over_weight.max()) if n else 0.0
     slide = loaded_slide(motion.soles_xy, motion.foot_force_over_weight > bounds.loaded_share)
+    slid = slide.foot >= 0
     base_tilt = float(motion.base_tilt_deg.max()) if n else 0.0
     back = posture_back_after(motion, reference_s, bounds) if n else None
     broken = {
         "joint_range": joint_excess > bounds.max_joint_excess_deg,
         "torque_limit": torque_ticks > bounds.max_torque_ticks,
         "foot_force": force > bounds.max_foot_force_over_weight,
-        "foot_slide": slide > bounds.max_loaded_slide_m,
+        "foot_slide": slide.distance > bounds.max_loaded_slide_m,
         "base_tilt": base_tilt > bounds.max_base_tilt_deg,
         "posture": back is None or back > bounds.posture_within_s,
     }
@@ -229,10 +260,16 @@ def assess(
         max_torque_ratio=float(motion.torque_ratio.max()) if n else 0.0,
         ticks_torque_at_limit=int(np.count_nonzero(motion.torque_ratio >= 1.0 - 1e-9)),
         peak_foot_force_over_weight=force,
-        max_loaded_foot_slide_m=slide,
+        max_loaded_foot_slide_m=slide.distance,
+        max_loaded_foot_slide_foot=FEET[slide.foot] if slid else None,
+        max_loaded_foot_slide_loaded_s=float(motion.t[slide.loaded]) if slid else None,
+        max_loaded_foot_slide_at_s=float(motion.t[slide.at]) if slid else None,
         max_base_tilt_deg=base_tilt,
         max_torso_tilt_deg=float(motion.torso_tilt_deg.max()) if n else 0.0,
         posture_reference_s=reference_s,
         posture_back_after_s=back,
+        final_base_tilt_deg=float(motion.base_tilt_deg[-1]) if n else 0.0,
+        final_torso_tilt_deg=float(motion.torso_tilt_deg[-1]) if n else 0.0,
+        final_com_height_error_m=float(motion.com_height_error_m[-1]) if n else 0.0,
         failures=tuple(name for name, hit in broken.items() if hit),
     )
