@@ -264,7 +264,8 @@ def run(
             config, scenario.parent, out_dir, distribution, progress=progress, video=video
         )
         summary = result.summary
-        keys = ("recovered", "fallen", "steps", "max_com_error_m", "controller_tick_us_median")
+        keys = ("recovered", "clean", "clean_failures", "fallen", "steps", "max_com_error_m")
+        keys += ("controller_tick_us_median",)
         typer.echo(json.dumps({k: summary.to_json_dict()[k] for k in keys}))
         if summary.error:
             typer.echo(f"run stopped: {summary.error} (log kept in {out_dir})", err=True)
