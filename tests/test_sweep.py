@@ -22,7 +22,7 @@ from wbc.sweep.backends import LocalBackend, SerialBackend
 from wbc.sweep.bisection import Bisection, expected_runs
 from wbc.sweep.config import load_sweep
 from wbc.sweep.driver import run_sweep
-from wbc.sweep.envelope import bounds_of, edge_distance, envelope
+from wbc.sweep.envelope import bounds_of, edge_distance, envelope, markdown
 from wbc.sweep.main import sweep as sweep_main
 from wbc.sweep.oracle import SyntheticOracle
 
@@ -243,6 +243,16 @@ def test_criterion_clean_bisects_on_the_clean_verdict(tmp_path: Path):
             assert row["largest_recovered_Ns"] <= clean_threshold < row["first_failing_Ns"]
             failing = [run for run in row["runs"] if run["impulse_Ns"] == row["first_failing_Ns"]]
             assert failing and not failing[0]["clean"]
+            if failing[0]["recovered"]:  # what it broke, in envelope.json and .md
+                assert row["first_failing_clean_failures"] == ["foot_slide"]
+            else:
+                assert row["first_failing_clean_failures"] is None
+    table = markdown(env)
+    broke = [row for v in env["variants"] for row in v["directions"]]
+    assert table.count(" S / ") == sum(
+        row["first_failing_clean_failures"] is not None for row in broke
+    )
+    assert " S / " in table
 
 
 def test_ray_backend_agrees_with_local(tmp_path: Path):

@@ -140,13 +140,20 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
             b = run.bisections[(v.name, d)]
             best = b.largest_recovered
             j_bound = bound.impulse(d)
-            failing_fell = next(
+            failing = next(
                 (
-                    bool(rec.get("fallen"))
+                    rec
                     for (j, _), rec in zip(b.runs, run.records[(v.name, d)], strict=True)
                     if j == b.failing
                 ),
                 None,
+            )
+            failing_fell = None if failing is None else bool(failing.get("fallen"))
+            # What a first failing run broke, if it recovered (criterion clean)
+            broken = (
+                list(failing.get("clean_failures") or [])
+                if failing is not None and failing.get("recovered")
+                else None
             )
             rows.append(
                 {
@@ -155,6 +162,7 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
                     "delta_v_mps": r(best / bound.mass) if best is not None else None,
                     "first_failing_Ns": r(b.failing),
                     "first_failing_fell": failing_fell,
+                    "first_failing_clean_failures": broken,
                     "censored": b.censored,
                     "bound_Ns": r(j_bound),
                     "ratio_to_bound": r(best / j_bound) if best is not None and j_bound else None,
@@ -227,6 +235,17 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
     }
 
 
+BROKEN_CODES = {
+    "joint_range": "J",
+    "torque_limit": "T",
+    "foot_force": "F",
+    "foot_slide": "S",
+    "base_tilt": "B",
+    "posture": "P",
+}
+"""envelope.md's letter for each `clean` bound a first failing run broke."""
+
+
 def fmt(x: float | None, spec: str = ".1f") -> str:
     return "-" if x is None else format(x, spec)
 
@@ -246,8 +265,10 @@ def markdown(env: dict) -> str:
         "",
         "Each cell: largest recovered impulse [N s] (CoM velocity change [m/s]) / first "
         "failing impulse [N s] (`*`: it did not fall but had not settled by the end of "
-        "the run) / ratio to the LIPM capture-point bound. `>=` marks a variant that "
-        "recovered at the upper bound.",
+        "the run; letters: it recovered but broke these `clean` bounds, J joint range, "
+        "T torque limit, F foot force, S loaded foot's slide, B base tilt, P posture) / "
+        "ratio to the LIPM capture-point bound. `>=` marks a variant that recovered at the "
+        "upper bound.",
         "",
         "| direction [deg] | LIPM bound [N s] | " + " | ".join(names) + " |",
         "| ---: | ---: | " + " | ".join("---" for _ in names) + " |",
@@ -259,7 +280,11 @@ def markdown(env: dict) -> str:
             row = v["directions"][k]
             prefix = ">=" if row["censored"] == "upper" else ""
             flag = " (non-monotone)" if row["non_monotone"] else ""
-            unsettled = "*" if row["first_failing_fell"] is False else ""
+            broken = row.get("first_failing_clean_failures")
+            if broken is not None:  # recovered, not clean
+                unsettled = " " + "".join(BROKEN_CODES.get(name, "?") for name in broken)
+            else:
+                unsettled = "*" if row["first_failing_fell"] is False else ""
             cells.append(
                 f"{prefix}{fmt(row['largest_recovered_Ns'])} ({fmt(row['delta_v_mps'], '.2f')})"
                 f" / {fmt(row['first_failing_Ns'])}{unsettled}"

@@ -11,7 +11,8 @@ from wbc.sweep.adapter import Job
 @dataclass(frozen=True)
 class SyntheticOracle:
     """Recovered iff the impulse <= threshold(variant, direction); clean iff it is at
-    most clean_share of the threshold.
+    most clean_share of the threshold (a recovered run that is not clean broke the slide's
+    bound, `clean_failures`).
 
     threshold = base[variant] * (1 + 0.5 cos(direction)) [N s]; `holes` lists
     (variant, direction_deg, low, high) intervals that fail anyway (non-monotone).
@@ -44,4 +45,12 @@ class SyntheticOracle:
         clean = ok and job.impulse <= self.clean_share * self.threshold(
             job.variant, job.direction_deg
         )
-        return {"recovered": ok, "clean": clean, "fallen": not ok, "steps": 0, "error": None}
+        broken = ["foot_slide"] if ok and not clean else []
+        return {
+            "recovered": ok,
+            "clean": clean,
+            "clean_failures": broken,
+            "fallen": not ok,
+            "steps": 0,
+            "error": None,
+        }
