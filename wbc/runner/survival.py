@@ -72,6 +72,9 @@ def body_tilts_deg(model: mujoco.MjModel, qpos: np.ndarray, bodies: tuple[int, .
     return np.degrees(np.arccos(np.clip(tilts, -1.0, 1.0)))
 
 
+BOUNDS = ("joint_range", "torque_limit", "foot_force", "foot_slide", "base_tilt", "posture")
+"""The `clean` bounds, as `Survival.failures` names them, in its order."""
+
 FEET = ("left", "right")
 """The feet of a `Motion`, in its columns' order (the log's foot_left, foot_right)."""
 
@@ -246,14 +249,14 @@ def assess(
     slid = slide.foot >= 0
     base_tilt = float(motion.base_tilt_deg.max()) if n else 0.0
     back = posture_back_after(motion, reference_s, bounds) if n else None
-    broken = {
-        "joint_range": joint_excess > bounds.max_joint_excess_deg,
-        "torque_limit": torque_ticks > bounds.max_torque_ticks,
-        "foot_force": force > bounds.max_foot_force_over_weight,
-        "foot_slide": slide.distance > bounds.max_loaded_slide_m,
-        "base_tilt": base_tilt > bounds.max_base_tilt_deg,
-        "posture": back is None or back > bounds.posture_within_s,
-    }
+    hits = (
+        joint_excess > bounds.max_joint_excess_deg,
+        torque_ticks > bounds.max_torque_ticks,
+        force > bounds.max_foot_force_over_weight,
+        slide.distance > bounds.max_loaded_slide_m,
+        base_tilt > bounds.max_base_tilt_deg,
+        back is None or back > bounds.posture_within_s,
+    )
     return Survival(
         max_joint_excess_deg=joint_excess,
         max_joint_excess_joint=joint,
@@ -271,5 +274,5 @@ def assess(
         final_base_tilt_deg=float(motion.base_tilt_deg[-1]) if n else 0.0,
         final_torso_tilt_deg=float(motion.torso_tilt_deg[-1]) if n else 0.0,
         final_com_height_error_m=float(motion.com_height_error_m[-1]) if n else 0.0,
-        failures=tuple(name for name, hit in broken.items() if hit),
+        failures=tuple(name for name, hit in zip(BOUNDS, hits, strict=True) if hit),
     )

@@ -22,6 +22,7 @@ from wbc.config.scenario import ScenarioConfig
 from wbc.distribution.polygon import convex_hull
 from wbc.errors import ConfigError
 from wbc.runner.outputs import begin_set, write_atomic, write_text_atomic
+from wbc.runner.survival import BOUNDS
 from wbc.sweep.config import Sweep
 from wbc.sweep.driver import SweepRun
 
@@ -235,14 +236,7 @@ def envelope(run: SweepRun, bounds: dict[str, StanceBound]) -> dict:
     }
 
 
-BROKEN_CODES = {
-    "joint_range": "J",
-    "torque_limit": "T",
-    "foot_force": "F",
-    "foot_slide": "S",
-    "base_tilt": "B",
-    "posture": "P",
-}
+BROKEN_CODES = dict(zip(BOUNDS, "JTFSBP", strict=True))
 """envelope.md's letter for each `clean` bound a first failing run broke."""
 
 
