@@ -344,7 +344,8 @@ def posture(ctx, s: int):
 
     Into `extra`: the torso attitude PD towards the support's heading (the circular mean of
     the supporting soles' yaws) or, in its stead, the posture objective's or the torso
-    strategy's moment on the torso; a swinging foot's PD and gravity; the couple on the
+    strategy's moment on the torso (with the CoP at its limit, the PD and the objective's
+    yaw moment); a swinging foot's PD and gravity; the couple on the
     pelvis through the supporting legs. Into `superimposed`: the trunk hold (torso joints to
     zero), added after the distribution so the QP does not bend the forces to make room for
     it. Eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
@@ -363,13 +364,16 @@ def posture(ctx, s: int):
     base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
     # The balance task keeps its priority: while the balance law holds its CoP at the
     # region's edge the posture objective yields to the PD (or to the torso strategy's
-    # moment, `balance`), and otherwise its couple on the pelvis, which moves the CoP by
+    # moment, `balance`) but for its yaw moment on the torso, which turns the torso against
+    # the pelvis and does not reach the floor (a couple on the pelvis would, through soles
+    # loaded at their edges); otherwise its couple on the pelvis, which moves the CoP by
     # (-m_y, m_x) / f_zP, moves it only within the region.
     free = ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
     flywheel = not free and (ctx.moment_des[0] != 0.0 or ctx.moment_des[1] != 0.0)
     acts = ctx.posture_acts[s] and (free or flywheel)
+    torso_yaw = ctx.posture_acts[s] and not acts  # limited: the torso's yaw alone
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
-    if acts:
+    if acts or torso_yaw:
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
         for i in range(3):
             for j in range(3):
@@ -380,6 +384,9 @@ def posture(ctx, s: int):
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
+        if torso_yaw:
+            pelvis_moment[:] = 0.0
+            torso_moment[0], torso_moment[1] = 0.0, 0.0
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z

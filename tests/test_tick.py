@@ -214,6 +214,11 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
                 extra += ref.pelvis_couple(robot, weights, within_cop_region(tick, s, pelvis, 0.01))
                 attitude = ref.attitude_torques(robot, v, heading, 0.0, 0.0, torso_moment)
+            elif both:  # the CoP at its limit: the PD, and the objective's torso yaw moment
+                _, torso_moment = ref.posture_moments(robot, v, heading, objective)
+                attitude = ref.attitude_torques(
+                    robot, v, heading, 10.0, 10.0, torso_moment * [0.0, 0.0, 1.0]
+                )
             else:
                 attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
             extra[torso] = attitude

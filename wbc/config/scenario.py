@@ -356,9 +356,9 @@ class FloorConfig(Frozen):
     """Coulomb coefficient mu, known to the controller too, (0, 2]."""
     impratio: float = Field(1.0, ge=1.0, le=100.0)
     """MuJoCo's `impratio`: the friction constraints' impedance over the normal one's. At 1
-    (MuJoCo's default) friction is soft and a foot loaded well inside its cone creeps (a
-    landed foot at |f_xy| / f_z = 0.4 of mu = 1: 5 cm/s); 10 holds it (docs/plant.md,
-    "Contact"). The plant only; the controller does not see it."""
+    (MuJoCo's default) friction is soft and, without `noslip_iterations`, a foot loaded
+    well inside its cone creeps (a landed foot at |f_xy| / f_z = 0.4 of mu = 1: 5 cm/s);
+    10 holds it (docs/plant.md, "Contact"). The plant only; the controller does not see it."""
     time_constant: float = Field(0.02, ge=0.002, le=0.5)
     """The floor contact's spring-damper time constant [s] (MuJoCo's solref[0]; 0.02 is
     MuJoCo's default, nearly rigid: CB sinks 0.6 mm). Larger is softer, a floor of springs
@@ -368,10 +368,11 @@ class FloorConfig(Frozen):
     damping_ratio: float = Field(1.0, gt=0.0, le=10.0)
     """The floor contact's damping ratio (MuJoCo's solref[1]; 1, critical, is MuJoCo's
     default). The plant only."""
-    noslip_iterations: int = Field(0, ge=0, le=100)
+    noslip_iterations: int = Field(10, ge=0, le=100)
     """MuJoCo's noslip solver: after the main solve, this many passes over the friction
-    forces alone (the normal ones kept) remove what the soft friction lets slip inside the
-    cone (0, MuJoCo's default: off; docs/plant.md, "Contact"). The plant only."""
+    forces alone (the normal ones kept) remove what MuJoCo's soft friction lets slip
+    inside the cone: 10 leave 0.05 mm of the 6 mm a balancing foot creeps in 2 s with
+    none. 0 is MuJoCo's own default (docs/plant.md, "Contact"). The plant only."""
 
 
 class StepRange(Frozen):
