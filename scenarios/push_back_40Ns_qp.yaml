@@ -1,6 +1,7 @@
 description: >
   The paper's stance (right foot 0.10 m ahead), 200 N backward on the torso for 0.2 s
-  (40 N s, 0.43 m/s), QP distribution; just beyond what balancing alone stops (35 N s).
+  (40 N s, 0.43 m/s), QP distribution; just beyond what balancing alone stops (33.8 N s,
+  docs/sweep.md).
   The capture point leaves the support late and sideways, behind the rear (left) heel
   towards the front foot's side. Keeping the front foot (the nearest sole) would not
   capture: the rear foot, kept 0.2 m on its own side, would land beside the capture
