@@ -14,14 +14,19 @@ from wbc.runner.run import run_scenario
 MASS = 93.0  # CB [kg]
 
 
-def creep_mm(impratio: float, tmp_path, noslip_iterations: int = 0) -> tuple[float, float]:
+def creep_mm(
+    impratio: float, tmp_path, noslip_iterations: int = 0, floor: dict | None = None
+) -> tuple[float, float]:
     """A steady sideways force of a tenth of the weight on the pelvis from 0.5 s to the end
     (3 s), balancing only: the larger distance either sole moves from 1 s to the end [mm],
-    and the left foot's |f_xy| / f_z at the end."""
+    and the left foot's |f_xy| / f_z at the end. `floor` replaces the floor settings (`{}`:
+    the scenario's default floor)."""
+    if floor is None:
+        floor = {"impratio": impratio, "noslip_iterations": noslip_iterations}
     scenario = ScenarioConfig.model_validate(
         {
             "duration": 3.0,
-            "floor": {"impratio": impratio, "noslip_iterations": noslip_iterations},
+            "floor": floor,
             "pushes": [
                 {
                     "body": "pelvis",
@@ -58,5 +63,13 @@ def test_the_noslip_passes_hold_the_foot_on_soft_friction(tmp_path):
     """The same push at impratio 1 with 10 noslip passes: the soles move about 0.05 mm in 2 s
     (6 mm without), at the same share of the cone."""
     moved, ratio = creep_mm(1.0, tmp_path, noslip_iterations=10)
+    assert 0.05 < ratio < 0.12
+    assert moved < 0.5, moved
+
+
+def test_the_default_floor_holds_a_loaded_foot(tmp_path):
+    """A scenario that says nothing of its floor gets the noslip passes: the soles hold."""
+    assert ScenarioConfig.model_validate({"duration": 1.0}).floor.noslip_iterations == 10
+    moved, ratio = creep_mm(1.0, tmp_path, floor={})
     assert 0.05 < ratio < 0.12
     assert moved < 0.5, moved
