@@ -384,9 +384,10 @@ def posture(ctx, s: int):
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
-        if torso_yaw:
-            pelvis_moment[:] = 0.0
-            torso_moment[0], torso_moment[1] = 0.0, 0.0
+    if torso_yaw:  # no couple on the pelvis, the torso's yaw alone
+        pelvis_moment[:] = 0.0
+        torso_moment[0], torso_moment[1] = 0.0, 0.0
+    elif acts:
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z
