@@ -234,3 +234,22 @@ def test_a_small_push_is_recovered_cleanly(distribution, tmp_path):
     written = json.loads((tmp_path / "summary.json").read_text())
     assert written["clean"] is True and written["clean_failures"] == []
     assert written["posture_back_after_s"] == summary.survival.posture_back_after_s
+
+
+def test_a_landing_is_told_by_the_soles_speed_before_it(stance_q, hardware, model):
+    """The right foot is in the air for 0.2 s, moving 0.3 m/s forward and 0.2 m/s down,
+    and lands at tick 100: its landing speeds are those; a contact lost for one tick
+    (10 ms, under `AIRBORNE_S`) within a support is not a landing."""
+    signals = standing_log(stance_q, hardware)
+    assert judged(signals, hardware, model).max_landing_speed_foot is None
+    signals["grf_right"][80:100, 2] = 0.0  # in the air
+    air = np.arange(80, 100)
+    signals["foot_right"][air, 0] = 0.3 * (air - 100) * DT
+    signals["foot_right"][air, 2] = -0.2 * (air - 100) * DT
+    signals["grf_left"][150, 2] = 0.0  # the left foot chatters, fast, for one tick
+    signals["foot_left"][149:152, 1] += [0.0, 0.05, 0.1]
+    survival = judged(signals, hardware, model)
+    assert survival.max_landing_speed_m_s == pytest.approx(0.3)
+    assert survival.max_landing_sink_m_s == pytest.approx(0.2)
+    assert survival.max_landing_speed_foot == "right"
+    assert survival.max_landing_speed_at_s == pytest.approx(100 * DT)

@@ -33,6 +33,8 @@ ROWS: tuple[tuple[str, str, str], ...] = (
     ("max_loaded_foot_slide_m", "  largest slide of a loaded foot [m]", "{:.4f}"),
     ("max_loaded_foot_slide_loaded_s", "    its foot loaded at [s]", "{:.3f}"),
     ("max_loaded_foot_slide_at_s", "    largest at [s]", "{:.3f}"),
+    ("max_landing_speed_m_s", "  fastest landing, horizontal [m/s]", "{:.2f}"),
+    ("max_landing_sink_m_s", "  fastest landing, down [m/s]", "{:.2f}"),
     ("posture_back_after_s", "posture back after the last touchdown or push [s]", "{:.2f}"),
     ("max_base_tilt_deg", "largest base tilt [deg]", "{:.1f}"),
     ("ticks", "ticks", "{}"),

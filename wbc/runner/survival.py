@@ -91,8 +91,8 @@ class Motion:
     """(n,) largest |commanded torque| / effort limit over the joints."""
     foot_force_over_weight: np.ndarray
     """(n, n_feet) measured normal force of each foot / the weight."""
-    soles_xy: np.ndarray
-    """(n, n_feet, 2) sole positions [m]."""
+    soles: np.ndarray
+    """(n, n_feet, 3) sole positions [m]."""
     base_tilt_deg: np.ndarray
     """(n,)"""
     torso_tilt_deg: np.ndarray
@@ -109,7 +109,7 @@ def motion_of(signals: dict[str, np.ndarray], hardware: Hardware, tilts_deg: np.
     margin = np.minimum(q - hardware.joint_lower, hardware.joint_upper - q)
     ratio = np.abs(signals["tau_commanded"]) / hardware.effort_limit
     grf = np.stack([signals[f"grf_{foot}"][:, 2] for foot in FEET], axis=1)
-    soles = np.stack([signals[f"foot_{foot}"][:, :2] for foot in FEET], axis=1)
+    soles = np.stack([signals[f"foot_{foot}"][:, :3] for foot in FEET], axis=1)
     com_z = signals["com"][:, 2]
     n = len(com_z)
     return Motion(
@@ -117,7 +117,7 @@ def motion_of(signals: dict[str, np.ndarray], hardware: Hardware, tilts_deg: np.
         joint_margin_deg=np.degrees(margin),
         torque_ratio=ratio.max(axis=1) if ratio.shape[1] else np.zeros(n),
         foot_force_over_weight=grf / hardware.weight_n,
-        soles_xy=soles,
+        soles=soles,
         base_tilt_deg=tilts_deg[:, 0],
         torso_tilt_deg=tilts_deg[:, 1],
         com_height_error_m=com_z - com_z[0] if n else com_z,
@@ -148,6 +148,15 @@ class Survival:
     max_loaded_foot_slide_at_s: float | None
     """When the slide was largest [s]: soon after the loading for a skid, long after it for
     a foot creeping under its load."""
+    max_landing_speed_m_s: float
+    """Largest horizontal speed of a sole as its foot lands (`landings`) [m/s], 0 if no
+    foot landed: what the foot carries into a skid."""
+    max_landing_sink_m_s: float
+    """Largest downward speed of a sole as its foot lands [m/s]: the impact's."""
+    max_landing_speed_foot: str | None
+    """The foot of the fastest landing (horizontally), None if no foot landed."""
+    max_landing_speed_at_s: float | None
+    """When it landed [s]."""
     max_base_tilt_deg: float
     max_torso_tilt_deg: float
     posture_reference_s: float
@@ -201,6 +210,60 @@ def loaded_slide(soles_xy: np.ndarray, loaded: np.ndarray) -> Slide:
     return worst
 
 
+AIRBORNE_S = 0.02
+"""A foot lands where its measured normal force turns positive after at least this long
+at zero [s] (MuJoCo reports exactly zero without contact): contacts chattering within a
+support are not landings."""
+LANDING_WINDOW_S = 0.005
+"""The sole's velocity at a landing: its mean over this window before the first contact
+tick [s], the approach without the contact's own first reaction."""
+
+
+class Landing(NamedTuple):
+    """The largest horizontal (`speed`) and downward (`sink`) sole speeds of the landings
+    [m/s], and the foot column and tick of the fastest horizontally (-1, -1: none)."""
+
+    speed: float
+    sink: float
+    foot: int
+    at: int
+
+
+def landings(t: np.ndarray, loaded: np.ndarray) -> list[tuple[int, int]]:
+    """(foot, tick) of every landing: a positive normal force after `AIRBORNE_S` or more
+    of none; loaded (n, n_feet) whether each foot carries any force."""
+    out = []
+    for foot in range(loaded.shape[1]):
+        last = None  # the last tick with contact
+        for i in range(len(t)):
+            if not loaded[i, foot]:
+                continue
+            if i > 0 and not loaded[i - 1, foot]:
+                since = t[last] if last is not None else -math.inf
+                if t[i - 1] - since >= AIRBORNE_S - 1e-9:
+                    out.append((foot, i))
+            last = i
+    return out
+
+
+def hardest_landing(motion: Motion) -> Landing:
+    """The `Landing` figures of `motion`'s landings (`landings`)."""
+    t, soles = motion.t, motion.soles
+    speed, sink, worst = 0.0, 0.0, (-1, -1)
+    for foot, i in landings(t, motion.foot_force_over_weight > 0.0):
+        j = int(np.searchsorted(t, t[i - 1] - LANDING_WINDOW_S + 1e-9))
+        if j >= i - 1:
+            j = max(i - 2, 0)
+        if t[i - 1] <= t[j]:
+            continue
+        velocity = (soles[i - 1, foot] - soles[j, foot]) / (t[i - 1] - t[j])
+        horizontal = math.hypot(velocity[0], velocity[1])
+        sink = max(sink, -velocity[2])
+        if horizontal > speed:
+            speed, worst = horizontal, (foot, i)
+    return Landing(speed, sink, *worst)
+
+
 def posture_back_after(motion: Motion, reference_s: float, bounds: CleanBounds) -> float | None:
     """From reference_s until the posture stays restored to the end [s]; None if it is not
     restored at the end (`Survival.posture_back_after_s`)."""
@@ -245,7 +308,8 @@ def assess(
         worst = np.unravel_index(np.argmax(excess), excess.shape)
         joint_excess, joint = float(excess[worst]), hardware.joint_names[worst[1]]
     force = float(motion.foot_force_over_weight.max()) if n else 0.0
-    slide = loaded_slide(motion.soles_xy, motion.foot_force_over_weight > bounds.loaded_share)
+    slide = loaded_slide(motion.soles[..., :2], motion.foot_force_over_weight > bounds.loaded_share)
+    landing = hardest_landing(motion)
     slid = slide.foot >= 0
     base_tilt = float(motion.base_tilt_deg.max()) if n else 0.0
     back = posture_back_after(motion, reference_s, bounds) if n else None
@@ -267,6 +331,10 @@ def assess(
         max_loaded_foot_slide_foot=FEET[slide.foot] if slid else None,
         max_loaded_foot_slide_loaded_s=float(motion.t[slide.loaded]) if slid else None,
         max_loaded_foot_slide_at_s=float(motion.t[slide.at]) if slid else None,
+        max_landing_speed_m_s=landing.speed,
+        max_landing_sink_m_s=landing.sink,
+        max_landing_speed_foot=FEET[landing.foot] if landing.foot >= 0 else None,
+        max_landing_speed_at_s=float(motion.t[landing.at]) if landing.foot >= 0 else None,
         max_base_tilt_deg=base_tilt,
         max_torso_tilt_deg=float(motion.torso_tilt_deg.max()) if n else 0.0,
         posture_reference_s=reference_s,
