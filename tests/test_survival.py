@@ -239,8 +239,11 @@ def test_a_small_push_is_recovered_cleanly(distribution, tmp_path):
 def test_a_landing_is_told_by_the_soles_speed_before_it(stance_q, hardware, model):
     """The right foot is in the air for 0.2 s, moving 0.3 m/s forward and 0.2 m/s down,
     and lands at tick 100: its landing speeds are those; a contact lost for one tick
-    (10 ms, under `AIRBORNE_S`) within a support is not a landing."""
+    (10 ms, under `AIRBORNE_S`) within a support is not a landing, nor a foot's first
+    contact at the start."""
     signals = standing_log(stance_q, hardware)
+    signals["grf_left"][0:2, 2] = 0.0  # settling onto the floor at the start: no landing
+    signals["foot_left"][0:2, 2] = [0.02, 0.01]
     assert judged(signals, hardware, model).max_landing_speed_foot is None
     signals["grf_right"][80:100, 2] = 0.0  # in the air
     air = np.arange(80, 100)

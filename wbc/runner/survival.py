@@ -231,7 +231,8 @@ class Landing(NamedTuple):
 
 def landings(t: np.ndarray, loaded: np.ndarray) -> list[tuple[int, int]]:
     """(foot, tick) of every landing: a positive normal force after `AIRBORNE_S` or more
-    of none; loaded (n, n_feet) whether each foot carries any force."""
+    of none within the log (the first contacts of a robot settling onto the floor at the
+    start are none); loaded (n, n_feet) whether each foot carries any force."""
     out = []
     for foot in range(loaded.shape[1]):
         last = None  # the last tick with contact
@@ -239,7 +240,7 @@ def landings(t: np.ndarray, loaded: np.ndarray) -> list[tuple[int, int]]:
             if not loaded[i, foot]:
                 continue
             if i > 0 and not loaded[i - 1, foot]:
-                since = t[last] if last is not None else -math.inf
+                since = t[last] if last is not None else t[0]  # in the air since the start
                 if t[i - 1] - since >= AIRBORNE_S - 1e-9:
                     out.append((foot, i))
             last = i
