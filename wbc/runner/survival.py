@@ -252,11 +252,8 @@ def hardest_landing(motion: Motion) -> Landing:
     t, soles = motion.t, motion.soles
     speed, sink, worst = 0.0, 0.0, (-1, -1)
     for foot, i in landings(t, motion.foot_force_over_weight > 0.0):
-        j = int(np.searchsorted(t, t[i - 1] - LANDING_WINDOW_S + 1e-9))
-        if j >= i - 1:
-            j = max(i - 2, 0)
-        if t[i - 1] <= t[j]:
-            continue
+        # i >= 2 (a landing follows a tick in the air): at least one tick's difference
+        j = min(int(np.searchsorted(t, t[i - 1] - LANDING_WINDOW_S + 1e-9)), i - 2)
         velocity = (soles[i - 1, foot] - soles[j, foot]) / (t[i - 1] - t[j])
         horizontal = math.hypot(velocity[0], velocity[1])
         sink = max(sink, -velocity[2])
@@ -311,7 +308,7 @@ def assess(
     force = float(motion.foot_force_over_weight.max()) if n else 0.0
     slide = loaded_slide(motion.soles[..., :2], motion.foot_force_over_weight > bounds.loaded_share)
     landing = hardest_landing(motion)
-    slid = slide.foot >= 0
+    slid, landed = slide.foot >= 0, landing.foot >= 0
     base_tilt = float(motion.base_tilt_deg.max()) if n else 0.0
     back = posture_back_after(motion, reference_s, bounds) if n else None
     hits = (
@@ -334,8 +331,8 @@ def assess(
         max_loaded_foot_slide_at_s=float(motion.t[slide.at]) if slid else None,
         max_landing_speed_m_s=landing.speed,
         max_landing_sink_m_s=landing.sink,
-        max_landing_speed_foot=FEET[landing.foot] if landing.foot >= 0 else None,
-        max_landing_speed_at_s=float(motion.t[landing.at]) if landing.foot >= 0 else None,
+        max_landing_speed_foot=FEET[landing.foot] if landed else None,
+        max_landing_speed_at_s=float(motion.t[landing.at]) if landed else None,
         max_base_tilt_deg=base_tilt,
         max_torso_tilt_deg=float(motion.torso_tilt_deg.max()) if n else 0.0,
         posture_reference_s=reference_s,
