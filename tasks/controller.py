@@ -209,7 +209,7 @@ class DisturbanceRejectionController:
         cop = self._last_cop if self._has_cop else self._com_xy
         gated, keep, released = stepping.settings.gated, None, None
         if gated:
-            keep = stepping.foot_to_keep(excess, self._step_choice)
+            keep = stepping.foot_to_keep(now, excess, self._step_choice)
             released = None if keep is None else next(f for f in stepping.supporting if f != keep)
         needed = keep is not None or not gated  # ungated: the paper's trigger (III-C)
         captured = None if gated else excess <= stepping.settings.capture_tolerance

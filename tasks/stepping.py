@@ -436,9 +436,23 @@ class SteppingController:
         """+1 for a step of `feet[0]` (it swings on the stance foot's left), else -1."""
         return 1.0 if step.foot == self.feet[0] else -1.0
 
-    def foot_to_keep(self, excess: float, choose: Callable[[], StepChoice]) -> str | None:
+    def settling(self, time: float) -> bool:
+        """Whether the foot that landed last, its load ramped in (`landing_time` > 0), has
+        been down for less than the trigger's debounce time at `time` [s]: a contact that
+        new is not yet one to hand the whole weight to (released at the touchdown, the
+        other foot leaves the landed one to take it in one impact, past the ramp)."""
+        s = self.settings
+        if self.phase is not Phase.DOUBLE_SUPPORT or not self.steps or s.landing_time <= 0.0:
+            return False
+        landed = self.steps[-1].touchdown_time
+        return landed is not None and time - landed < s.trigger.debounce_time
+
+    def foot_to_keep(
+        self, time: float, excess: float, choose: Callable[[], StepChoice]
+    ) -> str | None:
         """The step gate (III-C's trigger needs it): in double support, the foot that keeps
-        the weight when a step is needed; None when none is, or a foot swings already.
+        the weight when a step is needed; None when none is, a foot swings already, or the
+        foot that landed last is `settling` at `time` [s].
 
         A step is needed when the LIPM capture point x_C + v / omega lies farther than
         `capture_tolerance` from the balance law's CoP region: no CoP in it can stop the
@@ -456,6 +470,8 @@ class SteppingController:
         """
         if self.phase is not Phase.DOUBLE_SUPPORT:
             self._kept = None
+            return None
+        if self.settling(time):
             return None
         if self._kept is not None and excess > 0.0:
             return self._kept  # chosen in this double support: both feet are in it

@@ -92,8 +92,9 @@ def test_the_qp_stops_the_papers_pushes_within_the_robots_limits(name: str, step
     two; the first step back would need the swing hip past its 45 deg extension stop:
     docs/equations.md, "Landing"), and the way there is one a robot survives: the legs
     never touch, no torque asked beyond a limit, every joint within 1.5 deg of its range,
-    the base within 20 deg of upright, no foot loaded beyond 2.5 x the weight, and pelvis,
-    torso and CoM back within 2 s of the last touchdown."""
+    the base within 20 deg of upright, no foot loaded beyond 2 x the weight (the `clean`
+    bound: the kept foot released only once the landed one is down, `settling`), and
+    pelvis, torso and CoM back within 2 s of the last touchdown."""
     path = SCENARIOS / f"{name}.yaml"
     base = load_scenario(path)
     controller = base.controller.model_copy(update={"distribution": DistributionKind.QP})
@@ -110,7 +111,7 @@ def test_the_qp_stops_the_papers_pushes_within_the_robots_limits(name: str, step
         assert survival["ticks_torque_beyond_limit"] == 0, scale
         assert survival["max_joint_excess_deg"] < 1.5, (scale, survival["max_joint_excess_joint"])
         assert survival["max_base_tilt_deg"] < 20.0, scale
-        assert survival["peak_foot_force_over_weight"] < 2.5, scale
+        assert survival["peak_foot_force_over_weight"] <= 2.0, scale
         back = survival["posture_back_after_s"]
         assert back is not None and back < 2.0, (scale, back)
 

@@ -377,7 +377,7 @@ def gate(stepping, com, vel, height, feet, closed_form=False) -> str | None:
     both = np.vstack([foot.points_xy for foot in feet.values()])
     excess = distance_outside(both, capture, closed_form)
     return stepping.foot_to_keep(
-        excess, lambda: choice_of(stepping, feet, com, vel, height, closed_form)
+        0.0, excess, lambda: choice_of(stepping, feet, com, vel, height, closed_form)
     )
 
 
@@ -436,12 +436,40 @@ def test_the_choice_is_asked_for_only_when_a_step_is_needed():
     def no_choice() -> StepChoice:
         raise AssertionError("the gate needed no choice: the capture point is inside")
 
-    assert stepping.foot_to_keep(0.0, no_choice) is None
-    assert stepping.foot_to_keep(0.02, no_choice) is None  # within capture_tolerance
-    assert stepping.foot_to_keep(0.05, lambda: StepChoice((0.1, 0.0), (0.0, 0.0))) == "right"
-    assert stepping.foot_to_keep(0.01, no_choice) == "right"  # held while outside
+    assert stepping.foot_to_keep(1.0, 0.0, no_choice) is None
+    assert stepping.foot_to_keep(1.0, 0.02, no_choice) is None  # within capture_tolerance
+    assert stepping.foot_to_keep(1.0, 0.05, lambda: StepChoice((0.1, 0.0), (0.0, 0.0))) == "right"
+    assert stepping.foot_to_keep(1.0, 0.01, no_choice) == "right"  # held while outside
     stepping.phase = Phase.LEFT_SUPPORT
-    assert stepping.foot_to_keep(0.05, no_choice) is None  # a foot swings: no gate
+    assert stepping.foot_to_keep(1.0, 0.05, no_choice) is None  # a foot swings: no gate
+
+
+def test_no_foot_is_released_before_the_landed_foot_is_down_for_the_debounce_time():
+    """A step that lands with the capture point still outside needs the next at once, but
+    with a landing ramp the kept foot is released only once the landed one has been down
+    for the trigger's debounce time: released in the touchdown's tick, the landed leg
+    takes the weight in one impact (Fig. 6: 2.06 x the weight within 3 ms). Without a
+    ramp (the closed form's) the release is immediate."""
+
+    def needed() -> StepChoice:
+        return StepChoice((0.1, 0.0), (0.0, 0.0))  # keep the right foot: the left steps
+
+    for ramp in (0.05, 0.0):
+        stepping = paper_choice(landing_time=ramp)
+        trigger = lift_right(stepping)
+        soles = np.array([SOLES[0], [-0.45, -0.09, 0.0]])
+        args = (soles, np.zeros(2), np.array([-1.0, 0.0]), np.zeros(2))
+        stepping.update_phase(trigger + 0.3, {"left": 600.0, "right": 300.0}, *args)
+        assert stepping.phase is Phase.DOUBLE_SUPPORT
+        landed = stepping.steps[-1].touchdown_time
+        debounce = stepping.settings.trigger.debounce_time
+        assert debounce > 0.0
+        for dt in (0.0, 0.5 * debounce, 0.999 * debounce):
+            assert stepping.settling(landed + dt) is (ramp > 0.0)
+            keep = stepping.foot_to_keep(landed + dt, 0.2, needed)
+            assert keep == (None if ramp > 0.0 else "right")
+        assert not stepping.settling(landed + debounce)
+        assert stepping.foot_to_keep(landed + debounce, 0.2, needed) == "right"
 
 
 def test_sideways_exit_the_near_foot_steps_out_instead_of_crossing():
