@@ -205,7 +205,9 @@ class SteppingConfig(Frozen):
     landing_time: Annotated[float, Field(ge=0.0, le=1.0)] | None = None
     """After a touchdown the landed foot's share of the load grows from 0 to 1 over this
     time [s]: the CoP region moves over to it, so the distribution does not press a foot
-    that has touched with one corner flat onto the floor in one tick; 0: at once. null:
+    that has touched with one corner flat onto the floor in one tick, and the other foot
+    is released for a next step only once the landed one has been down for
+    `debounce_time` (`SteppingController.settling`); 0: at once. null:
     0.05 s with the QP and the capture-point law; 0 with the closed form (eq. (15) has no
     bound to keep a foot's share, and with the region moved it pulls on the other foot)
     and with SWC (its new sole's CoP at the far edge is what takes the orbital energy out,
