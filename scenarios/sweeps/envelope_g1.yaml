@@ -17,6 +17,7 @@ impulse:
   lower: 0.0
   upper: 40.0
   resolution: 0.25
+  monotonicity_checks: 2   # two runs below each result: stepping backwards is chaotic
 variants:
   - {name: balance-closed-form, stepping: false, distribution: closed-form}
   - {name: balance-qp, stepping: false, distribution: qp}
