@@ -243,17 +243,24 @@ class SteppingController:
         rate = 0.0 if self._crouch == goal else math.copysign(s.crouch_rate, goal - self._crouch)
         return self._crouch, rate
 
+    def _since_landing(self, time: float) -> float | None:
+        """Time since the last step's touchdown at `time` [s], in the double support after it
+        and with a landing ramp (`landing_time` > 0); None otherwise."""
+        if self.phase is not Phase.DOUBLE_SUPPORT or not self.steps:
+            return None
+        landed = self.steps[-1].touchdown_time
+        if landed is None or self.settings.landing_time <= 0.0:
+            return None
+        return time - landed
+
     def landing(self, time: float) -> tuple[int, float]:
         """The foot that landed last (its index, -1 if none is landing) and the share of the
         load it may carry at `time`: (time - touchdown) / landing_time, up to 1."""
-        s = self.settings
-        if self.phase is not Phase.DOUBLE_SUPPORT or not self.steps or s.landing_time <= 0.0:
+        since = self._since_landing(time)
+        if since is None:
             return -1, 1.0
-        step = self.steps[-1]
-        if step.touchdown_time is None:
-            return -1, 1.0
-        share = (time - step.touchdown_time) / s.landing_time
-        return (self.feet.index(step.foot), share) if share < 1.0 else (-1, 1.0)
+        share = since / self.settings.landing_time
+        return (self.feet.index(self.steps[-1].foot), share) if share < 1.0 else (-1, 1.0)
 
     @property
     def swing_foot(self) -> str | None:
@@ -441,11 +448,8 @@ class SteppingController:
         been down for less than the trigger's debounce time at `time` [s]: a contact that
         new is not yet one to hand the whole weight to (released at the touchdown, the
         other foot leaves the landed one to take it in one impact, past the ramp)."""
-        s = self.settings
-        if self.phase is not Phase.DOUBLE_SUPPORT or not self.steps or s.landing_time <= 0.0:
-            return False
-        landed = self.steps[-1].touchdown_time
-        return landed is not None and time - landed < s.trigger.debounce_time
+        since = self._since_landing(time)
+        return since is not None and since < self.settings.trigger.debounce_time
 
     def foot_to_keep(
         self, time: float, excess: float, choose: Callable[[], StepChoice]
