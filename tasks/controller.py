@@ -183,7 +183,7 @@ class DisturbanceRejectionController:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)
             tick.dynamics_pass(self._needs_mass_matrix)
-        posture(ctx, s)
+        posture(ctx, s, stepping is not None and stepping.recovering)
         if clock is not None:
             clock.append(time.perf_counter_ns())
         view = views[s]

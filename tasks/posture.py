@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from tasks.attitude import rotation_vector
-from tasks.balance import BalanceGains
+from tasks.balance import GRAVITY
 from tasks.swing_leg import solve
 from wbc import kernel_cache
 from wbc.model.robot_model import RobotModel
@@ -44,17 +44,10 @@ class PostureSettings:
     time_constant: float
 
 
-def com_time_constant(gains: BalanceGains, mass: float) -> float:
-    """The slow time constant of the horizontal CoM law of eq. (17) with the CoP free [s]:
-    M x'' = -K_PC x - K_DC x' has the roots of s^2 + (K_DC/M) s + K_PC/M = 0, the slower
-    one's 1/|Re s|, the longer of x and y (0.48 s at the paper's 100 and 50 x M)."""
-    longest = 0.0
-    for axis in range(2):
-        kp, kd = gains.kp[axis] / mass, gains.kd[axis] / mass
-        discriminant = kd * kd - 4.0 * kp
-        slow = 0.5 * (kd - math.sqrt(discriminant)) if discriminant > 0.0 else 0.5 * kd
-        longest = max(longest, 1.0 / slow)
-    return longest
+def lipm_time_constant(com_height: float) -> float:
+    """1 / omega = sqrt(z_C / g), the linear inverted pendulum's time constant [s] (0.294 s
+    at CB's 0.85 m): the rate at which the CoM diverges and the step recovers."""
+    return math.sqrt(com_height / GRAVITY)
 
 
 class AttitudeModel(NamedTuple):

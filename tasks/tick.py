@@ -339,18 +339,20 @@ momentum's, `SteppingSettings.yaw_momentum_time`)."""
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def posture(ctx, s: int):
-    """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map.
+def posture(ctx, s: int, recovering: bool):
+    """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map;
+    `recovering`: a step recovery is under way (`SteppingController.recovering`).
 
     Into `extra`: the torso attitude PD towards the support's heading (the circular mean of
     the supporting soles' yaws) or, in its stead, the posture objective's or the torso
     strategy's moment on the torso (with the CoP at its limit, the PD and the objective's
-    yaw moment); a swinging foot's PD and gravity; the couple on the
-    pelvis through the supporting legs. Into `superimposed`: the trunk hold (torso joints to
-    zero), added after the distribution so the QP does not bend the forces to make room for
-    it. Eq. (16)'s map: force_to_torque = -J_S[:, actuated]^T with the layout's zeroed
-    columns, tau_bias = extra - D q' (eq. 10), each joint's saturated at its effort limit
-    (a joint-space term: what the motor can give of it).
+    yaw moment); a swinging foot's PD and gravity; the couple on the pelvis through the
+    supporting legs (with the CoP at its limit, while recovering, the pelvis' damping).
+    Into `superimposed`: the trunk hold (torso joints to zero), added after the
+    distribution so the QP does not bend the forces to make room for it. Eq. (16)'s map:
+    force_to_torque = -J_S[:, actuated]^T with the layout's zeroed columns, tau_bias =
+    extra - D q' (eq. 10), each joint's saturated at its effort limit (a joint-space term:
+    what the motor can give of it).
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
@@ -366,12 +368,16 @@ def posture(ctx, s: int):
     # region's edge the posture objective yields to the PD (or to the torso strategy's
     # moment, `balance`) but for its yaw moment on the torso, which turns the torso against
     # the pelvis and does not reach the floor (a couple on the pelvis would, through soles
-    # loaded at their edges); otherwise its couple on the pelvis, which moves the CoP by
+    # loaded at their edges), and, while a step recovery is under way, for the damping of
+    # the pelvis' own rate: after a touchdown the CoP sits at the new support's edge with
+    # the capture point inside, and nothing else stops the pelvis tipping over the new
+    # foot. Otherwise (or for that damping) its couple on the pelvis, which moves the CoP by
     # (-m_y, m_x) / f_zP, moves it only within the region.
     free = ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
     flywheel = not free and (ctx.moment_des[0] != 0.0 or ctx.moment_des[1] != 0.0)
     acts = ctx.posture_acts[s] and (free or flywheel)
     torso_yaw = ctx.posture_acts[s] and not acts  # limited: the torso's yaw alone
+    damped = torso_yaw and recovering  # and the pelvis' damping
     pelvis_moment, torso_moment = np.zeros(3), np.zeros(3)
     if acts or torso_yaw:
         base_omega, torso_omega = np.zeros(3), np.zeros(3)
@@ -384,10 +390,16 @@ def posture(ctx, s: int):
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
-    if torso_yaw:  # no couple on the pelvis, the torso's yaw alone
+    if torso_yaw:
         pelvis_moment[:] = 0.0
         torso_moment[0], torso_moment[1] = 0.0, 0.0
-    elif acts:
+    if damped:  # -C theta' on the pelvis alone: Q_pelvis + Q_torso less Q_torso, K = 0
+        on_pelvis, on_torso = posture_moments(
+            base_rotation, base_omega, torso_rotation, torso_omega, heading,
+            np.zeros((6, 6)), ctx.posture_damping,
+        )  # fmt: skip
+        pelvis_moment[0], pelvis_moment[1] = on_pelvis[0] - on_torso[0], on_pelvis[1] - on_torso[1]
+    if acts or damped:
         f_z, k = ctx.gaf_des[2], ctx.layout_k[s]
         x = ctx.cop_des[0] - pelvis_moment[1] / f_z
         y = ctx.cop_des[1] + pelvis_moment[0] / f_z
@@ -484,7 +496,7 @@ def posture(ctx, s: int):
     # objective's where every foot supports, the yaw hold's while a foot swings (about the
     # vertical only: a tilting couple would tip the stance foot).
     kp_yaw, kd_yaw = ctx.pelvis[s]
-    if acts or kp_yaw != 0.0:
+    if acts or damped or kp_yaw != 0.0:
         if not acts:
             yaw_error = _rotation_error(base_rotation, _yaw_rotation(heading))[2]
             yaw_rate = 0.0

@@ -3,6 +3,7 @@ gains' time constant, and the pelvis upright after a side push."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -10,17 +11,15 @@ import pinocchio as pin
 import pytest
 
 from tasks.attitude import yaw_rotation
-from tasks.balance import BalanceGains
 from tasks.posture import (
     PostureGains,
     attitude_model,
-    com_time_constant,
     pelvis_couple_torques,
     posture_gains,
     posture_moments,
 )
-from wbc.config.scenario import DistributionKind, load_scenario
-from wbc.runner.run import run_scenario
+from wbc.config.scenario import DistributionKind, PostureConfig, load_scenario
+from wbc.runner.run import posture_settings, run_scenario
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -151,14 +150,14 @@ def test_closed_loop_attitudes_decay_with_the_time_constant(robot, stance_q):
     assert poles.real.max() == pytest.approx(-1.0 / T, abs=1e-6)
 
 
-@pytest.mark.parametrize(("kp", "kd"), [(100.0, 50.0), (100.0, 10.0)])
-def test_default_time_constant_is_the_com_laws(kp, kd):
-    """The CoM law's slower root, x'' + kd x' + kp x = 0 per unit mass, decays as
-    e^(-t / T): overdamped (the paper's gains) or not."""
-    mass = 93.0
-    gains = BalanceGains.per_unit_mass(np.array([kp, kp, 50.0]), np.array([kd, kd, 5.0]), mass)
-    T = com_time_constant(gains, mass)
-    assert np.roots([1.0, kd, kp]).real.max() == pytest.approx(-1.0 / T, rel=1e-12)
+def test_default_time_constant_is_the_pendulums():
+    """Unset, T is the linear inverted pendulum's sqrt(z_C / g), at the controller's CoM
+    height (0.294 s at CB's 0.85 m): a mode of e^(-t / T) keeps pace with the CoM's
+    divergence e^(t / T); set, it is the scenario's."""
+    default = posture_settings(PostureConfig(), 0.85).time_constant
+    assert default == pytest.approx(math.sqrt(0.85 / 9.81), rel=1e-12)
+    assert posture_settings(PostureConfig(time_constant=0.4), 0.85).time_constant == 0.4
+    assert posture_settings(PostureConfig(enabled=False), 0.85) is None
 
 
 def pelvis_tilt_after(posture: bool, after_s: float, kind: DistributionKind) -> float:

@@ -19,7 +19,7 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY
 from tasks.controller import DisturbanceRejectionController
 from tasks.cop_region import project_cop
-from tasks.posture import PostureSettings
+from tasks.posture import PostureGains, PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
 from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
@@ -173,7 +173,8 @@ def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.nda
 @pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
 def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
-    objective in double support, the yaw hold in single support, shared by the last tick's
+    objective in double support, its damping of the pelvis alone at the CoP limit while a
+    step recovery is under way, the yaw hold in single support, shared by the last tick's
     loads), the trunk hold, and eq. (16)'s map with the swing leg's columns zeroed, in
     every layout."""
     controller = make_controller(robot, False, gains, posture=PostureSettings(0.5))
@@ -182,6 +183,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     n_a = len(robot.actuated_v)
     torso = robot.torso_joint_rows
     swings, yielded = 0, {False: 0, True: 0}  # double-support layouts: limited or not
+    damped = 0  # limited while recovering
+    damping_only = PostureGains(np.zeros_like(objective.stiffness), objective.damping)
     for n in range(STATES):
         q, v = random_state(robot, stance_q, rng)
         if n % 2:  # every other state slow, so that the balance law's CoP is not limited
@@ -203,7 +206,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             weights = np.zeros(len(robot.foot_names))
             weights[layout.feet] = loads / loads.sum() if loads.sum() > 0 else 1 / len(loads)
             tick.set_swing_target(target)
-            posture(tick.ctx, s)
+            recovering = n % 4 < 2
+            posture(tick.ctx, s, recovering)
             b = tick.buffers
             extra = np.zeros(n_a)
             limited = np.any(tick.buffers["cop_des"] != tick.buffers["cop_unlimited"])
@@ -219,6 +223,13 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 attitude = ref.attitude_torques(
                     robot, v, heading, 10.0, 10.0, torso_moment * [0.0, 0.0, 1.0]
                 )
+                if recovering:  # and the pelvis' own damping, within the region
+                    damped += 1
+                    on_pelvis, on_torso = ref.posture_moments(robot, v, heading, damping_only)
+                    couple = (on_pelvis - on_torso) * [1.0, 1.0, 0.0]
+                    extra += ref.pelvis_couple(
+                        robot, weights, within_cop_region(tick, s, couple, 0.01)
+                    )
             else:
                 attitude = ref.attitude_torques(robot, v, heading, 10.0, 10.0)
             extra[torso] = attitude
@@ -274,6 +285,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
             assert np.all(np.abs(b["tau"]) <= limit)
     assert swings == 2 * STATES
     assert yielded[False] > 0 and yielded[True] > 0  # the objective acted, and it yielded
+    assert damped > 0
 
 
 def test_a_step_runs_through_every_layout_on_the_one_tick():
@@ -322,7 +334,7 @@ def test_a_request_beyond_the_limits_cannot_reach_the_plant(robot, stance_q):
     tick.dynamics_pass(mass_matrix=True)
     target = swing_target(robot, layout.swing, np.random.default_rng(0))
     tick.set_swing_target(target)
-    posture(tick.ctx, layout.index)
+    posture(tick.ctx, layout.index, False)
     k = len(layout.points)
     asked = np.tile([1500.0, -800.0, 10000.0], (k, 1)) * np.linspace(0.5, 1.5, k)[:, None]
     forces = asked.copy()

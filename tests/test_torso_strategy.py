@@ -69,7 +69,7 @@ def test_with_the_cop_saturated_the_moment_decelerates_the_com(robot, stance_q):
         pin.jacobianCenterOfMass(robot.model, robot.data, tick.q, False)
         support(tick.ctx, 0, True)
         assert balance(tick.ctx, 0, 0.85, 0.0)  # the CoP limited
-        posture(tick.ctx, 0)
+        posture(tick.ctx, 0, False)
         b = tick.buffers
         results[on] = {k: b[k].copy() for k in ("gaf_des", "cop_des", "moment_des", "extra")}
         com = b["com_local"].copy()

@@ -21,12 +21,10 @@ impulse:
 variants:
   - {name: balance-closed-form, stepping: false, distribution: closed-form}
   - {name: balance-qp, stepping: false, distribution: qp}
-  # The torso strategy (tasks/torso_strategy.py) with the posture objective's T at 0.3 s,
-  # which gives the bowed torso back upright within the clean criterion's 2 s.
+  # The torso strategy (tasks/torso_strategy.py; docs/equations.md, "Torso strategy").
   - name: balance-qp-torso
     stepping: false
     distribution: qp
     overrides:
       controller:
         balance: {torso_strategy: true}
-        posture: {time_constant: 0.3}

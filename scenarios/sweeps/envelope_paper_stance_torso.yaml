@@ -22,11 +22,10 @@ impulse:
 variants:
   - {name: balance-closed-form, stepping: false, distribution: closed-form}
   - {name: balance-qp, stepping: false, distribution: qp}
-  # The torso strategy with the posture objective's T at 0.3 s (docs/equations.md).
+  # The torso strategy (tasks/torso_strategy.py; docs/equations.md, "Torso strategy").
   - name: balance-qp-torso
     stepping: false
     distribution: qp
     overrides:
       controller:
         balance: {torso_strategy: true}
-        posture: {time_constant: 0.3}

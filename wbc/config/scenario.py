@@ -137,9 +137,9 @@ class PostureConfig(Frozen):
     `side_push_hip_20Ns`)."""
     time_constant: float | None = Field(None, gt=0.0, le=10.0)
     """Every attitude mode of pelvis and torso decays at least as e^(-t / time_constant)
-    [s] (tasks/posture.py); null: the slow time constant of the horizontal CoM law
-    (`tasks.posture.com_time_constant`, 0.48 s at the default gains), so the posture comes
-    back with the CoM and does not outrun the balance it rides on."""
+    [s] (tasks/posture.py); null: the linear inverted pendulum's sqrt(z_C / g)
+    (`tasks.posture.lipm_time_constant`, 0.294 s at CB's 0.85 m), the rate at which the CoM
+    diverges and a step recovers, so that the posture is back with the recovery."""
 
 
 class SteppingConfig(Frozen):

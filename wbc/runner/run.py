@@ -26,7 +26,7 @@ from tasks.centroidal import (
     pendulum_time_constant,
 )
 from tasks.controller import ControllerSettings, Distribution, DisturbanceRejectionController
-from tasks.posture import PostureSettings, com_time_constant
+from tasks.posture import PostureSettings, lipm_time_constant
 from tasks.stepping import Placement, Step, SteppingSettings, SwingGains
 from tasks.swing import CrossoverRule, FootGuard
 from tasks.torso_strategy import torso_strategy
@@ -173,21 +173,19 @@ def controller_settings(
         damping=damping,
         cop_limit=resolve_cop_limit(ctrl.balance.cop_limit, kind),
         cop_margin=ctrl.qp.cop_margin if kind is DistributionKind.QP else 0.0,
-        posture=posture_settings(ctrl.posture, gains, robot.total_mass),
+        posture=posture_settings(ctrl.posture, com_height),
         centroidal=centroidal,
         torso_strategy=strategy,
     )
 
 
-def posture_settings(
-    config: PostureConfig, gains: BalanceGains, mass: float
-) -> PostureSettings | None:
-    """The posture objective's settings; its time constant by default the CoM law's."""
+def posture_settings(config: PostureConfig, com_height: float) -> PostureSettings | None:
+    """The posture objective's settings; its time constant by default the pendulum's."""
     if not config.enabled:
         return None
     time_constant = config.time_constant
     if time_constant is None:
-        time_constant = com_time_constant(gains, mass)
+        time_constant = lipm_time_constant(com_height)
     return PostureSettings(time_constant=time_constant)
 
 
