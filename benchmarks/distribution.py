@@ -69,7 +69,9 @@ def record(path: Path) -> tuple[list[tuple], QPSettings]:
 
     run.make_setup = recording_setup
     try:
-        run.run_scenario(scenario, path.parent, None, DistributionKind.QP)
+        result = run.run_scenario(scenario, path.parent, None, DistributionKind.QP)
+        if result.failure is not None:
+            raise result.failure
     finally:
         run.make_setup = make_setup
     return seen, run.make_distribution(DistributionKind.QP, scenario.controller.qp).settings

@@ -106,7 +106,10 @@ def machine() -> dict[str, object]:
 def closed_loop(scenario: ScenarioConfig, directory: Path, kind: DistributionKind) -> RunResult:
     """The scenario closed loop, as `wbc run` does it (logging on, no files)."""
     gc.collect()
-    return run_scenario(scenario, directory, None, kind)
+    run = run_scenario(scenario, directory, None, kind)
+    if run.failure is not None:
+        raise run.failure
+    return run
 
 
 def copy_request(request: DistributionRequest) -> DistributionRequest:

@@ -49,6 +49,8 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
     if det <= 1e-12 * (s_xx + s_yy) ** 2:
         # S^+ d = u (u . d) / lambda, u the points' line, lambda = trace(S).
         trace = s_xx + s_yy
+        if not trace > 0.0:  # the points coincide: the region is their point
+            return c_x, c_y
         u_x, u_y = (s_xx / trace, s_xy / trace) if s_xx >= s_yy else (s_xy / trace, s_yy / trace)
         norm = math.hypot(u_x, u_y)
         u_x, u_y = u_x / norm, u_y / norm

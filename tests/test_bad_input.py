@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -287,3 +289,31 @@ def test_internal_error_points_at_debug(tmp_path: Path, monkeypatch):
     assert "wbc --debug run" in result.output
     debug = run_cli(["--debug", "run", str(scenario), "--out", str(tmp_path / "o")])
     assert debug.exit_code == 1 and isinstance(debug.exception, ZeroDivisionError)
+
+
+def test_an_exception_in_the_tick_loop_keeps_the_log(tmp_path: Path, monkeypatch):
+    """A bug raised by the controller's tick at t = 0.1 s: the run writes its outputs with
+    the 100 ticks before it, does not call itself recovered, says where its log is, and
+    exits 1 with the one-line internal error."""
+    from tasks.controller import DisturbanceRejectionController
+
+    step = DisturbanceRejectionController.step
+
+    def broken(self, reading, *args, **kwargs):
+        if reading.time > 0.0995:
+            raise ZeroDivisionError("a bug\nspanning lines")
+        return step(self, reading, *args, **kwargs)
+
+    monkeypatch.setattr(DisturbanceRejectionController, "step", broken)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("duration: 0.3\ncontroller: {stepping: {enabled: false}}\n")
+    out = tmp_path / "o"
+    result = run_cli(["run", str(scenario), "--out", str(out), "--no-progress"])
+    assert result.exit_code == 1, result.output
+    error = "failed at t = 0.100 s: ZeroDivisionError: a bug"
+    assert f"run stopped: {error} (log kept in {out})" in result.output
+    assert "internal error: ZeroDivisionError: a bug" in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["error"] == error and summary["ticks"] == 100
+    assert summary["recovered"] is False and summary["clean"] is False
+    assert np.load(out / "log.npz")["t"].shape == (100,)

@@ -85,3 +85,11 @@ def test_degenerate_hulls_and_vanishing_edges():
         np.testing.assert_allclose(
             projected(needle, p, False, 0.01), ref.project_polygon(needle, p, 0.01), atol=1e-12
         )
+
+
+@pytest.mark.parametrize("closed_form", [True, False])
+def test_coincident_points_give_their_point(closed_form):
+    """A support whose points coincide (a foot's corners on one spot): its region is that
+    point, for either projection, with no division by zero."""
+    points = np.full((4, 2), 0.03)
+    np.testing.assert_array_equal(projected(points, np.array([0.2, -0.1]), closed_form, 0.0), 0.03)

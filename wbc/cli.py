@@ -3,7 +3,8 @@
 Exit status: 0 when the run or sweep completed, whatever its outcome; 2 for an expected
 failure (a bad or unreadable input file or field, a model MuJoCo or pinocchio cannot load,
 a limit, an output directory that cannot be written), reported in one line naming the file
-or field; 1 for an internal error, one line pointing at `--debug`; 130 when interrupted.
+or field; 1 for an internal error, one line pointing at `--debug` (a run it stops keeps
+its log, as a fall does); 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -272,6 +273,8 @@ def run(
         if summary.interrupted:
             _say_interrupted(None)  # its message is the `run stopped` line
             raise typer.Exit(EXIT_INTERRUPTED)
+        if result.failure is not None:  # a bug stopped the run: its log is written
+            raise result.failure
         typer.echo(f"results in {out_dir}")
 
 

@@ -153,6 +153,8 @@ def compare(
     Raises:
         KeyboardInterrupt: a run was interrupted (its directory holds its log so far); the
             comparison is not written.
+        Exception: what an exception of the code that stopped a run raised (its directory
+            holds its log so far; `RunResult.failure`); the comparison is not written.
     """
     arms = distribution_arms(scenario) if arms is None else arms
     begin_set(out_dir, COMPARE_MARKER)
@@ -162,6 +164,8 @@ def compare(
         runs[arm.label] = run
         if run.summary.interrupted:  # Ctrl-C in its tick loop: the run kept its log
             raise KeyboardInterrupt
+        if run.failure is not None:  # a bug stopped it: its log is kept, no comparison
+            raise run.failure
     summaries = {label: run.summary.to_json_dict() for label, run in runs.items()}
     report = out_dir / COMPARE_MARKER
     figure = out_dir / "compare.png"

@@ -57,6 +57,7 @@ from wbc.runner.interrupts import caused_by_interrupt
 from wbc.runner.log import RunLog, record_tick
 from wbc.runner.outputs import write_run_set
 from wbc.runner.summary import (
+    FAILED,
     INTERRUPTED,
     RECOVERED_SPEED_MPS,
     RunSummary,
@@ -81,6 +82,9 @@ class RunResult:
     summary: RunSummary
     log: RunLog
     out_dir: Path | None
+    failure: Exception | None = None
+    """The exception of the code that stopped the run (`RunSummary.failed`), for the
+    caller to raise once what was computed is written."""
 
 
 def make_distribution(kind: DistributionKind, config: QPConfig, sizes: RobotSizes) -> Distribution:
@@ -378,7 +382,8 @@ def run_scenario(
 ) -> RunResult:
     """Simulate `scenario`; write summary.json, log.npz, timing.npz (and plot.png) to out_dir.
 
-    A fall or a non-finite state ends the run early; what was computed is kept.
+    A fall, a non-finite state or an exception of the code (`RunResult.failure`) ends the
+    run early; what was computed is kept.
     """
     kind = distribution or scenario.controller.distribution
     setup = make_setup(scenario, scenario_dir, kind)
@@ -395,6 +400,7 @@ def run_scenario(
         n_ticks, len(robot.actuated_joints), len(robot.point_foot), plant.model.nq, plant.model.nv
     )
     error: str | None = None
+    failure: Exception | None = None
     fallen = False
     leg_collision_ticks = 0
     leg_collision_pairs: set[tuple[str, str]] = set()
@@ -501,10 +507,15 @@ def run_scenario(
                 )
     except DivergenceError as err:
         error = str(err)
-    except (KeyboardInterrupt, SystemError) as err:  # SystemError: Ctrl-C in numba's call
-        if not caused_by_interrupt(err):
-            raise
+    except KeyboardInterrupt:
         error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
+    except Exception as err:
+        if caused_by_interrupt(err):  # Ctrl-C inside a compiled call (numba's SystemError)
+            error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
+        else:  # a bug: the ticks so far are kept, the exception goes to the caller
+            failure = err
+            first = " ".join(str(err).split("\n", 1)[0].split())
+            error = f"{FAILED} at t = {plant.time:.3f} s: {type(err).__name__}: {first}"
     finally:
         gc.unfreeze()
     wall = time.perf_counter() - wall_start
@@ -536,7 +547,7 @@ def run_scenario(
                 render_run(plant, log, summary, directory)
 
         write_run_set(out_dir, summary, log, render, motion)
-    return RunResult(summary=summary, log=log, out_dir=out_dir)
+    return RunResult(summary=summary, log=log, out_dir=out_dir, failure=failure)
 
 
 def posture_reference(scenario: ScenarioConfig, steps: list[Step]) -> float:

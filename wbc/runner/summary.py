@@ -16,6 +16,10 @@ RECOVERED_SPEED_MPS = 0.05
 INTERRUPTED = "interrupted"
 """How the `error` of a run stopped by Ctrl-C begins."""
 
+FAILED = "failed"
+"""How the `error` of a run stopped by an exception of the code begins (a bug, not the
+robot's physics: the run's outcome is not a result)."""
+
 
 @dataclass(frozen=True)
 class RunSummary:
@@ -53,6 +57,12 @@ class RunSummary:
     def interrupted(self) -> bool:
         """Whether the run was stopped by Ctrl-C (its log holds the ticks until then)."""
         return self.error is not None and self.error.startswith(INTERRUPTED)
+
+    @property
+    def failed(self) -> bool:
+        """Whether an exception of the code stopped the run (its log holds the ticks until
+        then)."""
+        return self.error is not None and self.error.startswith(FAILED)
 
     def to_json_dict(self) -> dict:
         """The summary as strict JSON data: NaN and infinities become null."""

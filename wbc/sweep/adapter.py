@@ -97,10 +97,12 @@ def simulate(job: Job) -> dict:
     from wbc.runner.summary import finite_or_none
 
     scenario = ScenarioConfig.model_validate_json(job.scenario_json)
-    summary = run_scenario(scenario, Path(job.scenario_dir), None).summary
-    error = summary.error
+    result = run_scenario(scenario, Path(job.scenario_dir), None)
+    summary, error = result.summary, result.summary.error
     if summary.interrupted:
         raise InterruptedRunError(error)
+    if result.failure is not None:  # a bug, not an outcome: the sweep stops, as on any
+        raise result.failure
     return {
         "recovered": bool(summary.recovered),
         "clean": bool(summary.clean),
