@@ -1,4 +1,5 @@
-"""Support polygon helper: hull, half-planes, containment, shrinking and projection.
+"""Support polygon helper: hull, half-planes, containment; the compiled erosion and the
+projection the tick makes (`tasks.cop_region.project_cop`) on them.
 
 References are brute force: a point is a hull vertex iff it lies in no (possibly
 degenerate) triangle of the other points (Caratheodory in 2-D), and a point p* is the
@@ -16,7 +17,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from wbc.distribution.polygon import Polygon, convex_hull, hull_indices, support_polygon
+from tasks.cop_region import _clipped, project_cop
+from wbc.distribution.hull import hull_vertices
+from wbc.distribution.polygon import (
+    Polygon,
+    convex_hull,
+    hull_indices,
+    offset_ring,
+    support_polygon,
+)
 
 # Micrometre grid: features far above the hull's 1e-12 m tolerance, collinearity exact
 # enough for the brute-force reference.
@@ -130,21 +139,36 @@ def test_contains_matches_brute_force(points: np.ndarray, queries: np.ndarray) -
         assert flag == brute_inside(points, q)
 
 
+def projected(points: np.ndarray, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """p limited to the hull of the points shrunk by `margin` [m], as the tick does it
+    (`project_cop`, the QP's region): the hull itself if the margin empties it."""
+    xy = np.ascontiguousarray(points[:, :2], dtype=float)
+    hull, table = np.empty(len(xy), dtype=np.intp), np.empty((len(xy), 5))
+    m = hull_vertices(xy, hull, table)
+    return np.array(project_cop(False, xy, hull, table, m, margin, float(p[0]), float(p[1])))
+
+
+def eroded(poly: Polygon, margin: float) -> Polygon | None:
+    """The compiled erosion of a proper polygon by `margin` [m] (the offset ring, else the
+    clipped polygon), None if the margin empties it."""
+    table = np.column_stack([poly.vertices, poly.normals, poly.offsets])
+    ring = offset_ring(poly.vertices, poly.normals, margin)
+    if ring.shape[0] == 0:
+        ring = _clipped(table, margin)
+    return support_polygon(ring) if ring.shape[0] else None
+
+
 @settings(max_examples=80, deadline=None)
 @given(point_sets, st.floats(0.0, 0.05))
-def test_shrink_is_the_inward_offset(points: np.ndarray, margin: float) -> None:
+def test_erosion_is_the_inward_offset(points: np.ndarray, margin: float) -> None:
     poly = support_polygon(points)
     if poly.is_degenerate or poly.area < 1e-6:
         return
-    try:
-        inner = poly.shrink(margin)
-    except ValueError:
-        # Only allowed when no point is `margin` inside: check at the vertex centroid's
-        # best case with a fine sample of candidate points.
-        rng = np.random.default_rng(0)
-        w = rng.dirichlet(np.ones(len(poly.vertices)), size=4000)
-        samples = w @ poly.vertices
-        assert not np.any(poly.contains(samples, margin=margin, tol=0.0))
+    inner = eroded(poly, margin)
+    if inner is None:
+        # Only allowed when no point is `margin` inside: a fine sample of the polygon.
+        w = np.random.default_rng(0).dirichlet(np.ones(len(poly.vertices)), size=4000)
+        assert not np.any(poly.contains(w @ poly.vertices, margin=margin, tol=0.0))
         return
     rng = np.random.default_rng(1)
     lo, hi = points.min(axis=0) - 0.01, points.max(axis=0) + 0.01
@@ -165,32 +189,22 @@ def check_projection(target: Polygon, p: np.ndarray, proj: np.ndarray) -> None:
 
 @settings(max_examples=120, deadline=None)
 @given(point_sets, arrays(np.float64, (5, 2), elements=st.floats(-1.0, 1.0, width=64)))
-def test_project_is_the_nearest_point(points: np.ndarray, queries: np.ndarray) -> None:
+def test_projection_is_the_nearest_point(points: np.ndarray, queries: np.ndarray) -> None:
     poly = support_polygon(points)
-    projected = poly.project(queries)
-    assert projected.shape == queries.shape
-    for q, proj in zip(queries, projected, strict=True):
-        check_projection(poly, q, proj)
-        assert np.allclose(poly.project(q), proj)
+    for q in queries:
+        check_projection(poly, q, projected(points, q))
 
 
 @settings(max_examples=60, deadline=None)
 @given(point_sets, st.floats(0.001, 0.03))
-def test_project_with_margin(points: np.ndarray, margin: float) -> None:
+def test_projection_with_margin(points: np.ndarray, margin: float) -> None:
     poly = support_polygon(points)
-    if poly.is_degenerate:
-        with pytest.raises(ValueError, match="degenerate"):
-            poly.project(np.zeros(2), margin=margin)
-        return
-    try:
-        inner = poly.shrink(margin)
-    except ValueError:
-        return
+    inner = None if poly.is_degenerate else eroded(poly, margin)
     rng = np.random.default_rng(2)
     for q in rng.uniform(-1.0, 1.0, size=(10, 2)):
-        proj = poly.project(q, margin=margin)
-        check_projection(inner, q, proj)
-        assert poly.edge_excess(proj) <= -margin + 1e-9
+        # A degenerate hull, or one the margin empties, is itself the region.
+        target = poly if inner is None else inner
+        check_projection(target, q, projected(points, q, margin))
 
 
 def test_rectangle_sole() -> None:
@@ -199,13 +213,13 @@ def test_rectangle_sole() -> None:
     assert poly.area == pytest.approx(0.015)
     assert poly.contains(np.zeros(2), margin=0.049)
     assert not poly.contains(np.zeros(2), margin=0.051)
-    assert poly.inradius_at(np.zeros(2)) == pytest.approx(0.05)
-    assert np.allclose(poly.project(np.array([0.2, 0.0])), [0.075, 0.0])
-    assert np.allclose(poly.project(np.array([0.2, 0.2])), [0.075, 0.05])
-    assert np.allclose(poly.project(np.array([0.2, 0.2]), margin=0.01), [0.065, 0.04])
+    assert -poly.edge_excess(np.zeros(2)) == pytest.approx(0.05)  # the distance inside
+    assert np.allclose(projected(sole, np.array([0.2, 0.0])), [0.075, 0.0])
+    assert np.allclose(projected(sole, np.array([0.2, 0.2])), [0.075, 0.05])
+    assert np.allclose(projected(sole, np.array([0.2, 0.2]), 0.01), [0.065, 0.04])
     assert poly.edge_excess(np.array([0.1, 0.0])) == pytest.approx(0.025)
-    with pytest.raises(ValueError, match="empties"):
-        poly.shrink(0.06)
+    assert eroded(poly, 0.06) is None  # the margin empties it: the sole itself
+    assert np.allclose(projected(sole, np.array([0.2, 0.2]), 0.06), [0.075, 0.05])
 
 
 def test_degenerate_hulls() -> None:
@@ -213,15 +227,16 @@ def test_degenerate_hulls() -> None:
     assert point.is_degenerate and point.vertices.shape == (1, 2) and point.area == 0.0
     assert point.contains(np.array([0.1, 0.2]))
     assert not point.contains(np.array([0.1, 0.2 + 1e-6]))
-    assert np.allclose(point.project(np.array([1.0, 1.0])), [0.1, 0.2])
+    assert np.allclose(projected(point.vertices, np.array([1.0, 1.0])), [0.1, 0.2])
 
     segment = support_polygon(np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]))
     assert segment.vertices.shape == (2, 2)
     assert segment.contains(np.array([0.15, 0.0]))
     assert not segment.contains(np.array([0.15, 1e-6]))
     assert not segment.contains(np.array([0.2 + 1e-6, 0.0]))
-    assert np.allclose(segment.project(np.array([0.05, 0.3])), [0.05, 0.0])
-    assert np.allclose(segment.project(np.array([-1.0, 0.3])), [0.0, 0.0])
+    line = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]])
+    assert np.allclose(projected(line, np.array([0.05, 0.3])), [0.05, 0.0])
+    assert np.allclose(projected(line, np.array([-1.0, 0.3])), [0.0, 0.0])
 
 
 def test_hull_indices_point_into_the_input() -> None:
@@ -383,11 +398,9 @@ def test_corner_of_a_nearly_vertical_edge_is_kept() -> None:
 
 
 @settings(max_examples=80, deadline=None)
-@given(point_sets, st.floats(0.0, 0.05), st.integers(0, 2**32 - 1))
-def test_one_point_paths_agree_with_the_array_paths(
-    points: np.ndarray, margin: float, seed: int
-) -> None:
-    """edge_excess, contains, project of one point (plain floats) against (1, 2) arrays."""
+@given(point_sets, st.integers(0, 2**32 - 1))
+def test_one_point_paths_agree_with_the_array_paths(points: np.ndarray, seed: int) -> None:
+    """edge_excess and contains of one point (plain floats) against (1, 2) arrays."""
     poly = support_polygon(points)
     rng = np.random.default_rng(seed)
     for q in rng.uniform(-0.8, 0.8, (8, 2)):
@@ -395,21 +408,13 @@ def test_one_point_paths_agree_with_the_array_paths(
         assert poly.contains(q, tol=0.0) == poly.contains(q[None], tol=0.0)[0] or (
             abs(poly.edge_excess(q)) < 1e-15
         )
-        m = 0.0 if poly.is_degenerate else margin
-        try:
-            one = poly.project(q, margin=m)
-        except ValueError:
-            with pytest.raises(ValueError):
-                poly.project(q[None], margin=m)
-            continue
-        np.testing.assert_allclose(one, poly.project(q[None], margin=m)[0], rtol=0, atol=1e-12)
 
 
 def test_shrink_keeps_every_edge_or_clips() -> None:
     """The offset vertices are the clipped polygon's while every edge survives."""
     poly = support_polygon(np.array([[0.0, 0.0], [0.3, 0.0], [0.3, 0.2], [0.0, 0.2]]))
-    inner = poly.shrink(0.05)
-    assert {tuple(np.round(v, 12)) for v in inner.vertices} == {
+    inner = offset_ring(poly.vertices, poly.normals, 0.05)
+    assert {tuple(np.round(v, 12)) for v in inner} == {
         (0.05, 0.05),
         (0.25, 0.05),
         (0.25, 0.15),
@@ -417,8 +422,9 @@ def test_shrink_keeps_every_edge_or_clips() -> None:
     }
     # A margin that removes the short edge of a sliver: clipped, one vertex fewer.
     sliver = support_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.02], [0.0, 0.3]]))
-    clipped = sliver.shrink(0.1)
-    assert clipped.vertices.shape[0] == 3
+    assert offset_ring(sliver.vertices, sliver.normals, 0.1).shape[0] == 0
+    clipped = eroded(sliver, 0.1)
+    assert clipped is not None and clipped.vertices.shape[0] == 3
     samples = np.random.default_rng(4).uniform(-0.1, 1.1, (4000, 2))
     near = np.abs(sliver.edge_excess(samples) + 0.1) < 1e-9
     assert np.array_equal(

@@ -66,81 +66,6 @@ class Polygon(NamedTuple):
         within `tol` [m]: a bool for one point, else (n,) bools."""
         return self.edge_excess(p) <= tol - margin
 
-    def inradius_at(self, p: np.ndarray) -> float:
-        """Distance from an inside point p (2,) to the boundary [m]; negative outside."""
-        return -float(self.edge_excess(p))
-
-    def shrink(self, margin: float) -> Polygon:
-        """The polygon eroded by a disc of radius `margin` [m] (every edge moved inward).
-
-        Raises:
-            ValueError: if margin < 0, or if the eroded polygon is empty.
-        """
-        if margin < 0.0:
-            raise ValueError(f"margin must be >= 0 [m], got {margin}")
-        if margin == 0.0:
-            return self
-        if self.is_degenerate:
-            raise ValueError(
-                f"a degenerate polygon ({self.vertices.shape[0]} vertices) is empty once "
-                f"shrunk by margin {margin} m; only margin 0 is valid"
-            )
-        ring = offset_ring(self.vertices, self.normals, margin)
-        if ring.shape[0]:
-            return Polygon(ring, self.normals, self.offsets - margin)
-        # Some edge vanishes: Sutherland-Hodgman, clipping by each inward-shifted
-        # half-plane in turn (m <= 16).
-        poly = self.vertices
-        for normal, offset in zip(self.normals, self.offsets - margin, strict=True):
-            side = poly @ normal - offset
-            nxt = np.roll(poly, -1, axis=0)
-            side_nxt = np.roll(side, -1)
-            out: list[np.ndarray] = []
-            for a, b, sa, sb in zip(poly, nxt, side, side_nxt, strict=True):
-                if sa <= 0.0:
-                    out.append(a)
-                if (sa <= 0.0) != (sb <= 0.0):
-                    out.append(a + (b - a) * (sa / (sa - sb)))
-            poly = np.array(out).reshape(-1, 2)
-            if poly.shape[0] == 0:
-                raise ValueError(
-                    f"margin {margin} m empties the polygon (the largest inscribed disc "
-                    "is smaller); use a smaller margin"
-                )
-        return support_polygon(poly)
-
-    def project(self, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        """Nearest point to p, (2,) or (n, 2) [m], inside the polygon shrunk by `margin`
-        [m], of p's shape (Section III-A's clip of the desired CoP). One point already
-        inside is returned as it is (the same float array, not a copy).
-
-        Raises:
-            ValueError: if the shrunk polygon is empty (see :meth:`shrink`).
-        """
-        p = np.asarray(p, dtype=float)
-        if p.shape == (2,) and not self.is_degenerate:
-            if margin < 0.0:  # invalid, as shrink says, unless nothing is to be shrunk
-                if self.edge_excess(p) <= -margin:
-                    return p.copy()
-            else:
-                done, x, y = project_one(self.vertices, self.normals, self.offsets, p, margin)
-                if done:  # else an edge vanishes once shrunk: clip, below
-                    return p if x == p[0] and y == p[1] else np.array((x, y))
-        target = self.shrink(margin)
-        pts = np.atleast_2d(p)
-        a = target.vertices
-        edge = np.roll(a, -1, axis=0) - a  # zero for a single-point hull
-        length2 = np.einsum("ij,ij->i", edge, edge)
-        rel = pts[:, None, :] - a[None, :, :]  # (n, m, 2)
-        t = np.einsum("nmj,mj->nm", rel, edge) / np.where(length2 > 0.0, length2, 1.0)
-        nearest = a[None] + np.clip(t, 0.0, 1.0)[..., None] * edge[None]  # (n, m, 2)
-        gap = pts[:, None] - nearest
-        dist2 = np.einsum("nmj,nmj->nm", gap, gap)
-        best = nearest[np.arange(pts.shape[0]), np.argmin(dist2, axis=1)]
-        inside = np.asarray(target.contains(pts, tol=0.0))
-        out = np.where(inside[:, None], pts, best)
-        return out[0] if p.ndim == 1 else out
-
 
 #: 1 + cos of the turn at a vertex below which offsetting it is left to the clipping.
 _SPIKE_COSINE = 1e-9
@@ -188,10 +113,11 @@ def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.
 def project_one(
     vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, p: np.ndarray, margin: float
 ) -> tuple[bool, float, float]:
-    """:meth:`Polygon.project` of one point p (2,) for a proper polygon, compiled.
+    """The nearest point to p (2,) [m] of a proper polygon (m >= 3 vertices) shrunk by
+    `margin` [m] (Section III-A's clip of the desired CoP); p itself when it is inside.
 
-    Returns (done, x, y): done is False when an edge vanishes once shrunk (then the
-    clipping of :meth:`Polygon.shrink` is needed).
+    Returns (done, x, y): done is False when an edge vanishes once shrunk, where the
+    offset ring is not the erosion (tasks/cop_region.py then clips).
     """
     x, y = p[0], p[1]
     if _max_excess(normals, offsets, x, y) <= -margin:
