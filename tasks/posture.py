@@ -15,6 +15,14 @@ the CoP moves by the couple over the normal force.
 K and C (`posture_gains`, from the attitudes' inertia M and the damping D of eq. (10) on
 them, `attitude_model`) make every mode decay at least as e^(-t/T) and are symmetric and
 positive (semi-)definite: the objective is passive.
+
+A supporting leg's joint on its stop leaves eq. (16) without authority there: a knee
+stretched onto its extension stop after a wide step makes the leg a strut, J_S^T f has no
+component that bends it, and the CoM stays above its height. The objective holds each
+supporting leg's joint off its stops (`stop_torque`): within `STOP_ZONE` of a range's end,
+a spring K (STOP_ZONE - gap) back into the range and a damper -D q' on the approach, with
+K = I / T^2 and D = 2 I / T (`stop_gains`, I the joint's entry of the joint-space inertia
+at the nominal stance): a critically damped return at the objective's pace.
 """
 
 from __future__ import annotations
@@ -115,6 +123,36 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
     return AttitudeModel(inertia=inertia, damping=modes.T @ (joint_damping[:, None] * modes))
 
 
+STOP_ZONE = math.radians(5.0)
+"""How near the end of its range a supporting leg's joint is pushed back (`stop_torque`)
+[rad]: after a wide side step the posture is back 0.72 s after the touchdown, 1.84 s with
+a 2 deg zone, near the 2 s of the clean bound (docs/equations.md, "Posture")."""
+
+
+def stop_gains(robot: RobotModel, q: np.ndarray, time_constant: float) -> np.ndarray:
+    """(n_a, 2): each actuated joint's (K, D) of `stop_torque`, (I / T^2, 2 I / T) [N m/rad],
+    [N m s/rad], I its entry of the joint-space inertia at configuration q (the nominal
+    stance) [kg m^2], T = time_constant [s]."""
+    mass = pin.crba(robot.model, robot.model.createData(), q)
+    inertia = np.array([mass[v, v] for v in robot.actuated_v])
+    return np.stack([inertia / time_constant**2, 2.0 * inertia / time_constant], axis=1)
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
+def stop_torque(
+    q: float, v: float, lower: float, upper: float, stiffness: float, damping: float
+) -> float:
+    """The torque that holds a supporting leg's joint off its stops [N m]: within
+    `STOP_ZONE` of an end of [lower, upper] (or past it), K (STOP_ZONE - gap) back into the
+    range and -D q' while it moves towards that end; 0 elsewhere."""
+    below, above = q - lower, upper - q
+    if below < STOP_ZONE and below <= above:
+        return stiffness * (STOP_ZONE - below) - (damping * v if v < 0.0 else 0.0)
+    if above < STOP_ZONE:
+        return -stiffness * (STOP_ZONE - above) - (damping * v if v > 0.0 else 0.0)
+    return 0.0
+
+
 def posture_gains(model: AttitudeModel, time_constant: float) -> PostureGains:
     """K and C that make every mode decay at least as e^(-t / time_constant): C the
     positive part of 2 M / T - D, K = (D + C) / T - M / T^2 (docs/equations.md, "Posture")."""
@@ -206,7 +244,7 @@ def pelvis_couple_torques(
     return out
 
 
-KERNELS = (posture_moments, pelvis_couple_torques)
+KERNELS = (posture_moments, pelvis_couple_torques, stop_torque)
 CALLEE_FILES = tuple(
     sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
 )

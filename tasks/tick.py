@@ -39,6 +39,8 @@ from tasks.posture import (
     pelvis_couple_torques,
     posture_gains,
     posture_moments,
+    stop_gains,
+    stop_torque,
 )
 from tasks.settings import ControllerSettings
 from tasks.stepping import SteppingSettings, SwingTarget
@@ -105,7 +107,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
     "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
     "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing "
-    "joint_range swing_ranges gate_excess"
+    "joint_range swing_ranges gate_excess stop_gains"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -347,7 +349,8 @@ def posture(ctx, s: int, recovering: bool):
     the supporting soles' yaws) or, in its stead, the posture objective's or the torso
     strategy's moment on the torso (with the CoP at its limit, the PD and the objective's
     yaw moment); a swinging foot's PD and gravity; the couple on the pelvis through the
-    supporting legs (with the CoP at its limit, while recovering, the pelvis' damping).
+    supporting legs (with the CoP at its limit, while recovering, the pelvis' damping); the
+    objective's hold of the supporting legs' joints off their stops (`stop_torque`).
     Into `superimposed`: the trunk hold (torso joints to zero), added after the
     distribution so the QP does not bend the forces to make room for it. Eq. (16)'s map:
     force_to_torque = -J_S[:, actuated]^T with the layout's zeroed columns, tau_bias =
@@ -517,6 +520,14 @@ def posture(ctx, s: int, recovering: bool):
             hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
             for j in range(hold.shape[0]):
                 extra[ctx.leg_rows[f][j]] += hold[j]
+    for n in range(n_feet_s):  # the posture objective holds the supporting legs off stops
+        rows, leg_v = ctx.leg_rows[feet[n]], ctx.leg_v[feet[n]]
+        for j in range(rows.shape[0]):
+            a = rows[j]
+            extra[a] += stop_torque(
+                ctx.q[ctx.actuated_q[a]], ctx.v[leg_v[j]], ctx.joint_range[a, 0],
+                ctx.joint_range[a, 1], ctx.stop_gains[a, 0], ctx.stop_gains[a, 1],
+            )  # fmt: skip
     k, index, zero_v = ctx.layout_k[s], ctx.layout_points[s], ctx.layout_zero_v[s]
     force_to_torque, jacobian = ctx.force_to_torque[s], ctx.contact_jacobian  # row-major
     for a in range(ctx.actuated_v.shape[0]):
@@ -572,6 +583,7 @@ KERNELS += (posture, torques)
 
 _CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
 _CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
+_CALLEES += (stop_torque,)
 _CALLEES += (angular_momentum_into, strategy_moment, within_ranges, limit_bounds)
 _FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
 CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
@@ -675,10 +687,12 @@ class Tick:
         self.posture_gains: PostureGains | None = None
         """The posture objective's K and C, from the attitudes of pelvis and torso at the
         robot's nominal stance (tasks/posture.py), or None when it is off."""
+        stops = np.zeros((n_a, 2))  # (K, D) of `stop_torque`: zeros with the objective off
         if settings.posture is not None:
             stance = solve_stance(robot, robot.config.nominal_stance)
             attitudes = attitude_model(robot, stance, settings.damping)
             self.posture_gains = posture_gains(attitudes, settings.posture.time_constant)
+            stops = stop_gains(robot, stance, settings.posture.time_constant)
         self.dynamics = model.createData()  # crba and g(q), apart from the pass's Data
         self.q, self.v = np.zeros(robot.nq), np.zeros(nv)
         base_joint = model.frames[robot.base_frame].parentJoint
@@ -738,6 +752,7 @@ class Tick:
             "damping": np.asarray(settings.damping, dtype=float),
             "effort_limit": robot.effort_limit,
             "joint_range": np.stack([robot.lower_limit, robot.upper_limit], axis=1),
+            "stop_gains": stops,
             "swing_ranges": stepping is not None and stepping.swing_ranges,
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),

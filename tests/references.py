@@ -245,3 +245,20 @@ def pelvis_couple(robot, weights, moment) -> np.ndarray:
             jacobian[:, :6].T, wrench
         )
     return out
+
+
+def stop_torques(robot, q, v, feet, gains, zone: float) -> np.ndarray:
+    """The posture objective's hold of the supporting legs' joints off their stops: each
+    joint of a leg in `feet` within `zone` [rad] of an end of its range, K (zone - gap)
+    back into it and -D q' on the approach (gains (n_a, 2), (K, D))."""
+    out = np.zeros(len(robot.actuated_v))
+    for foot in feet:
+        for a in robot.leg_rows[foot]:
+            q_a, v_a = q[robot.actuated_q[a]], v[robot.actuated_v[a]]
+            below, above = q_a - robot.lower_limit[a], robot.upper_limit[a] - q_a
+            stiffness, damping = gains[a]
+            if below < zone and below <= above:
+                out[a] = stiffness * (zone - below) - (damping * v_a if v_a < 0.0 else 0.0)
+            elif above < zone:
+                out[a] = -stiffness * (zone - above) - (damping * v_a if v_a > 0.0 else 0.0)
+    return out

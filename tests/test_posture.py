@@ -1,24 +1,30 @@
 """The posture objective (tasks/posture.py): the couple on the pelvis by virtual work, the
-gains' time constant, and the pelvis upright after a side push."""
+gains' time constant, the supporting legs held off their stops, and the pelvis upright
+after a side push, the CoM back at its height after a wide side step."""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from tasks.attitude import yaw_rotation
 from tasks.posture import (
+    STOP_ZONE,
     PostureGains,
     attitude_model,
     pelvis_couple_torques,
     posture_gains,
     posture_moments,
+    stop_gains,
+    stop_torque,
 )
-from wbc.config.scenario import DistributionKind, PostureConfig, load_scenario
+from wbc.config.robot import load_robot
+from wbc.config.scenario import DistributionKind, PostureConfig, ScenarioConfig, load_scenario
 from wbc.runner.run import posture_settings, run_scenario
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -192,3 +198,69 @@ def test_side_push_pelvis_upright_two_seconds_after(kind):
     of upright 2 s after the push; without it, the push's roll stays in it."""
     assert pelvis_tilt_after(True, 2.0, kind) < 3.0
     assert pelvis_tilt_after(False, 2.0, kind) > 10.0
+
+
+def test_stop_gains_return_a_joint_critically_damped_at_the_time_constant(robot, stance_q):
+    """K = I / T^2 and D = 2 I / T: I q'' = -K q - D q' has its double pole at -1 / T."""
+    T = 0.3
+    gains = stop_gains(robot, stance_q, T)
+    mass = pin.crba(robot.model, robot.model.createData(), stance_q)
+    inertia = np.array([mass[v, v] for v in robot.actuated_v])
+    np.testing.assert_allclose(gains[:, 0], inertia / T**2, rtol=1e-12)
+    np.testing.assert_allclose(gains[:, 1], 2.0 * inertia / T, rtol=1e-12)
+    for (k, d), i in zip(gains, inertia, strict=True):
+        np.testing.assert_allclose(np.roots([i, d, k]), [-1.0 / T, -1.0 / T], rtol=1e-6)
+
+
+def test_stop_torque_pushes_back_into_the_range_and_damps_the_approach():
+    """A knee (range [0, 140] deg) stretched onto its extension stop is bent back, harder
+    the deeper; the damper brakes only the motion towards the stop; nothing acts outside
+    the zone; the upper end alike with the signs turned."""
+    lower, upper, k, d = 0.0, math.radians(140.0), 7.0, 4.0
+    assert stop_torque(0.0, 0.0, lower, upper, k, d) == pytest.approx(k * STOP_ZONE)
+    assert stop_torque(-0.01, 0.0, lower, upper, k, d) == pytest.approx(k * (STOP_ZONE + 0.01))
+    assert stop_torque(0.02, -0.5, lower, upper, k, d) == pytest.approx(
+        k * (STOP_ZONE - 0.02) + d * 0.5
+    )
+    assert stop_torque(0.02, 0.5, lower, upper, k, d) == pytest.approx(k * (STOP_ZONE - 0.02))
+    assert stop_torque(STOP_ZONE + 1e-6, -3.0, lower, upper, k, d) == 0.0
+    assert stop_torque(upper, 0.5, lower, upper, k, d) == pytest.approx(-k * STOP_ZONE - d * 0.5)
+
+
+def test_a_wide_side_step_leaves_no_knee_on_its_stop():
+    """A 52.5 N s push to the right in the paper's stance (the stepping sweep's 270 deg
+    cell, QP): after the side step the kept (left) leg lands straight. Held off its stop
+    by the objective, its knee bends within 1 s of the touchdown and the posture (pelvis
+    and torso within 3 deg, CoM within 1 cm of its height) is back within 2 s; without the
+    hold the knee stayed on its stop and the CoM 1.2 cm high for about 4 s."""
+    scenario = ScenarioConfig.model_validate(
+        {
+            "duration": 4.5,
+            "stance": {
+                "left_foot": [0.0, 0.09, 0.0],
+                "right_foot": [0.10, -0.09, 0.0],
+                "com_height": 0.85,
+            },
+            "pushes": [
+                {
+                    "body": "torso",
+                    "point": [0.0, 0.0, 0.1],
+                    "force": [0.0, -262.5, 0.0],
+                    "start": 1.0,
+                    "duration": 0.2,
+                }
+            ],
+            "controller": {"distribution": "qp", "stepping": {"enabled": True}},
+        }
+    )
+    result = run_scenario(scenario, SCENARIOS, None)
+    summary = result.summary
+    assert summary.recovered and summary.steps == 1
+    assert summary.extra["stepping_feet"] == ["right"]
+    back = summary.survival.posture_back_after_s
+    assert back is not None and back < 2.0
+    model = mujoco.MjModel.from_xml_path(str(load_robot("cb").model))
+    address = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")]
+    t, knee = result.log["t"], result.log["qpos"][:, address]
+    later = t >= summary.touchdown_times_s[0] + 1.0
+    assert knee[later].min() > 0.5 * STOP_ZONE

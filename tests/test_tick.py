@@ -19,7 +19,7 @@ from tasks.attitude import AttitudeGains
 from tasks.balance import GRAVITY
 from tasks.controller import DisturbanceRejectionController
 from tasks.cop_region import project_cop
-from tasks.posture import PostureGains, PostureSettings
+from tasks.posture import STOP_ZONE, PostureGains, PostureSettings
 from tasks.stepping import Phase, SwingGains, SwingTarget
 from tasks.tick import balance, posture, support, torques
 from wbc.config.scenario import CopLimit
@@ -175,8 +175,8 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
     objective in double support, its damping of the pelvis alone at the CoP limit while a
     step recovery is under way, the yaw hold in single support, shared by the last tick's
-    loads), the trunk hold, and eq. (16)'s map with the swing leg's columns zeroed, in
-    every layout."""
+    loads), the objective's hold of the supporting legs off their stops, the trunk hold,
+    and eq. (16)'s map with the swing leg's columns zeroed, in every layout."""
     controller = make_controller(robot, False, gains, posture=PostureSettings(0.5))
     objective = controller._tick.posture_gains
     tick, rng = controller._tick, np.random.default_rng(3)
@@ -185,12 +185,19 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     swings, yielded = 0, {False: 0, True: 0}  # double-support layouts: limited or not
     damped = 0  # limited while recovering
     damping_only = PostureGains(np.zeros_like(objective.stiffness), objective.damping)
+    stop_gains, held_off = tick.values["stop_gains"], 0  # supporting joints near a stop
+    near_stops = np.random.default_rng(4)
     for n in range(STATES):
         q, v = random_state(robot, stance_q, rng)
         if n % 2:  # every other state slow, so that the balance law's CoP is not limited
             q = stance_q + 0.1 * (q - stance_q)
             v *= 0.01
             q[3:7] /= np.linalg.norm(q[3:7])
+        for a in near_stops.choice(np.concatenate(robot.leg_rows), size=n % 3, replace=False):
+            # leg joints near an end of their ranges, or past it (the stops' hold)
+            end = robot.lower_limit[a] if near_stops.random() < 0.5 else robot.upper_limit[a]
+            inward = 1.0 if end == robot.lower_limit[a] else -1.0
+            q[robot.actuated_q[a]] = end + inward * near_stops.uniform(-0.01, 2.0 * STOP_ZONE)
         for layout in controller.layouts:
             pass_of(controller, q, v)
             s = layout.index
@@ -253,6 +260,9 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 hold = ref.pelvis_yaw_hold(robot, v, heading, 150.0, 12.0)
                 extra += ref.pelvis_couple(robot, weights, hold)
                 superimposed[torso] = -300.0 * joint_q[torso] - 20.0 * joint_v[torso]
+            stops = ref.stop_torques(robot, q, v, layout.feet, stop_gains, STOP_ZONE)
+            extra += stops
+            held_off += np.count_nonzero(stops)
             np.testing.assert_allclose(b["extra"], extra, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(b["superimposed"], superimposed, atol=1e-12)
             expected_map = -jacobian[np.ravel(3 * layout.points[:, None] + np.arange(3))][
@@ -286,6 +296,7 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     assert swings == 2 * STATES
     assert yielded[False] > 0 and yielded[True] > 0  # the objective acted, and it yielded
     assert damped > 0
+    assert held_off > 0
 
 
 def test_a_step_runs_through_every_layout_on_the_one_tick():
