@@ -22,7 +22,8 @@ component that bends it, and the CoM stays above its height. The objective holds
 supporting leg's joint off its stops (`stop_torque`): within `STOP_ZONE` of a range's end,
 a spring K (STOP_ZONE - gap) back into the range and a damper -D q' on the approach, with
 K = I / T^2 and D = 2 I / T (`stop_gains`, I the joint's entry of the joint-space inertia
-at the nominal stance): a critically damped return at the objective's pace.
+at the nominal stance): a critically damped return at the objective's pace. The ankles'
+joints are left to eq. (16) (`ankle_rows`).
 """
 
 from __future__ import annotations
@@ -132,10 +133,34 @@ a 2 deg zone, near the 2 s of the clean bound (docs/equations.md, "Posture")."""
 def stop_gains(robot: RobotModel, q: np.ndarray, time_constant: float) -> np.ndarray:
     """(n_a, 2): each actuated joint's (K, D) of `stop_torque`, (I / T^2, 2 I / T) [N m/rad],
     [N m s/rad], I its entry of the joint-space inertia at configuration q (the nominal
-    stance) [kg m^2], T = time_constant [s]."""
+    stance) [kg m^2], T = time_constant [s]; zeros for the ankles' joints (`ankle_rows`)."""
     mass = pin.crba(robot.model, robot.model.createData(), q)
     inertia = np.array([mass[v, v] for v in robot.actuated_v])
+    inertia[ankle_rows(robot, q)] = 0.0
     return np.stack([inertia / time_constant**2, 2.0 * inertia / time_constant], axis=1)
+
+
+def ankle_rows(robot: RobotModel, q: np.ndarray) -> np.ndarray:
+    """The actuated rows of each leg's ankle at configuration q: the leg's joint nearest its
+    sole and every joint of the leg within that joint's distance from the sole of it. The
+    sole's contact takes an ankle's torque directly (eq. (16) sets it from the forces, the
+    CoP in the sole), so a push off an ankle's stop would move the foot's CoP, not bend
+    the leg: on a foot standing on its corner it turned and slid the sole."""
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    joint_of_v = {model.joints[j].idx_v: j for j in range(1, model.njoints)}
+    rows = []
+    for leg, sole_frame in zip(robot.leg_rows, robot.sole_frames, strict=True):
+        sole = data.oMf[sole_frame].translation
+        origins = [data.oMi[joint_of_v[robot.actuated_v[row]]].translation for row in leg]
+        gaps = [float(np.linalg.norm(p - sole)) for p in origins]
+        nearest = origins[int(np.argmin(gaps))]
+        rows += [
+            int(r)
+            for r, p in zip(leg, origins, strict=True)
+            if np.linalg.norm(p - nearest) <= min(gaps)
+        ]
+    return np.array(rows, dtype=np.int64)
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)

@@ -16,6 +16,7 @@ from tasks.attitude import yaw_rotation
 from tasks.posture import (
     STOP_ZONE,
     PostureGains,
+    ankle_rows,
     attitude_model,
     pelvis_couple_torques,
     posture_gains,
@@ -201,15 +202,22 @@ def test_side_push_pelvis_upright_two_seconds_after(kind):
 
 
 def test_stop_gains_return_a_joint_critically_damped_at_the_time_constant(robot, stance_q):
-    """K = I / T^2 and D = 2 I / T: I q'' = -K q - D q' has its double pole at -1 / T."""
+    """K = I / T^2 and D = 2 I / T: I q'' = -K q - D q' has its double pole at -1 / T; the
+    ankles' joints (the two nearest each sole, CB's ankle pitch and roll) get none."""
     T = 0.3
     gains = stop_gains(robot, stance_q, T)
     mass = pin.crba(robot.model, robot.model.createData(), stance_q)
     inertia = np.array([mass[v, v] for v in robot.actuated_v])
+    ankles = ankle_rows(robot, stance_q)
+    assert sorted(robot.actuated_joints[a] for a in ankles) == sorted(
+        f"{side}_ankle_{axis}" for side in ("left", "right") for axis in ("pitch", "roll")
+    )
+    inertia[ankles] = 0.0
     np.testing.assert_allclose(gains[:, 0], inertia / T**2, rtol=1e-12)
     np.testing.assert_allclose(gains[:, 1], 2.0 * inertia / T, rtol=1e-12)
     for (k, d), i in zip(gains, inertia, strict=True):
-        np.testing.assert_allclose(np.roots([i, d, k]), [-1.0 / T, -1.0 / T], rtol=1e-6)
+        if i > 0.0:
+            np.testing.assert_allclose(np.roots([i, d, k]), [-1.0 / T, -1.0 / T], rtol=1e-6)
 
 
 def test_stop_torque_pushes_back_into_the_range_and_damps_the_approach():
