@@ -182,7 +182,10 @@ def test_erosion_is_the_inward_offset(points: np.ndarray, margin: float) -> None
 def check_projection(target: Polygon, p: np.ndarray, proj: np.ndarray) -> None:
     assert target.contains(proj, tol=1e-9)
     if target.contains(p, tol=0.0):
-        assert np.array_equal(proj, p)
+        if target.is_degenerate:  # the nearest point of the segment, to its rounding
+            np.testing.assert_allclose(proj, p, rtol=0.0, atol=1e-15)
+        else:  # a proper polygon gives the point itself
+            assert np.array_equal(proj, p)
     # Variational inequality of the projection onto the convex hull of the vertices.
     assert np.max((target.vertices - proj) @ (p - proj)) <= 1e-12
 
