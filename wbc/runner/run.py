@@ -83,8 +83,8 @@ class RunResult:
     log: RunLog
     out_dir: Path | None
     failure: Exception | None = None
-    """The exception of the code that stopped the run (`RunSummary.failed`), for the
-    caller to raise once what was computed is written."""
+    """The exception of the code that stopped the run (its summary's `error` begins with
+    `FAILED`), for the caller to raise once what was computed is written."""
 
 
 def make_distribution(kind: DistributionKind, config: QPConfig, sizes: RobotSizes) -> Distribution:
@@ -507,10 +507,8 @@ def run_scenario(
                 )
     except DivergenceError as err:
         error = str(err)
-    except KeyboardInterrupt:
-        error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
-    except Exception as err:
-        if caused_by_interrupt(err):  # Ctrl-C inside a compiled call (numba's SystemError)
+    except (KeyboardInterrupt, Exception) as err:
+        if caused_by_interrupt(err):  # Ctrl-C, also inside a compiled call (numba's SystemError)
             error = f"{INTERRUPTED} at t = {plant.time:.3f} s"
         else:  # a bug: the ticks so far are kept, the exception goes to the caller
             failure = err

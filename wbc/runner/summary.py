@@ -58,12 +58,6 @@ class RunSummary:
         """Whether the run was stopped by Ctrl-C (its log holds the ticks until then)."""
         return self.error is not None and self.error.startswith(INTERRUPTED)
 
-    @property
-    def failed(self) -> bool:
-        """Whether an exception of the code stopped the run (its log holds the ticks until
-        then)."""
-        return self.error is not None and self.error.startswith(FAILED)
-
     def to_json_dict(self) -> dict:
         """The summary as strict JSON data: NaN and infinities become null."""
         data = asdict(self)
