@@ -183,6 +183,8 @@ class DisturbanceRejectionController:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)
             tick.dynamics_pass(self._needs_mass_matrix)
+        elif tick.holding[0]:  # the footprint hold's PD needs the leg's inertia
+            tick.dynamics_pass(True)
         posture(ctx, s, stepping is not None and stepping.recovering)
         if clock is not None:
             clock.append(time.perf_counter_ns())

@@ -123,6 +123,10 @@ class SteppingSettings:
             (`tasks.swing_leg.within_ranges`), the sole's rotation before its position.
         yaw_momentum_time: T of the torso's yaw moment -k_z / T in single support, in place
             of the trunk hold's yaw part [s]; 0: off.
+        footprint_hold: in double support a supporting foot off its footprint is pulled
+            back onto it by the swing's PD (`tasks.tick._footing`).
+        touchdown_height: from this height above the floor down the swing foot is held at
+            rest across it [m]; 0: off.
     """
 
     trigger: TriggerSettings
@@ -151,6 +155,8 @@ class SteppingSettings:
     landing_time: float = 0.0
     swing_ranges: bool = False
     yaw_momentum_time: float = 0.0
+    footprint_hold: bool = False
+    touchdown_height: float = 0.0
 
 
 @dataclass

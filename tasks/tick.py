@@ -88,6 +88,11 @@ class TickContext(KernelContext):
     - `landing` (2,): the foot that landed last (-1: none) and the share a of the load it
       may carry (1: any), which shrinks the CoP region (`support`); `gate_excess` (1,) the
       capture point's distance from its CoP region, `support`'s return value.
+    - `footprints` (F, 2): each supporting foot's floor (the height of its lowest point)
+      and yaw when it became a support (NaN: not supporting); `lifted` (F + 1,): 1 where a
+      supporting foot's highest point is more than `footing`'s lift above that floor, and
+      last, 1 when the footprint hold acts this tick (`_footing`); `footing`: (the hold on,
+      that lift [m], the swing's touchdown height [m], `footing_field`).
     - the tick's: `points` (K, 3), `contact_jacobian` (3 K, nv), `soles` (F, 3), `yaw`
       (F,), `foot_load` (F,) each foot's normal force in the last `torques` (the shares of
       the couple on the pelvis); `extra` (inside eq. 16's bias), `superimposed` (after it).
@@ -107,7 +112,7 @@ FIELDS = (  # noqa: SIM905 (one name per line would be 81 lines)
     "com_des_world cop_des cop_unlimited cop_des_world extra superimposed tau_bias tau_commanded "
     "tau foot_load posture_acts posture_stiffness posture_damping angular_momentum moment_des "
     "bodies twists q actuated_q swing_motion swing_rotation strategy region_xy landing "
-    "joint_range swing_ranges gate_excess stop_gains"
+    "joint_range swing_ranges gate_excess stop_gains footprints lifted footing"
 ).split()
 structref.define_proxy(TickContext, TickContextType, FIELDS)
 
@@ -192,7 +197,39 @@ def support(ctx, s: int, kinematics: bool) -> float:
         m = hull_vertices(region, hull, polygon)
     ctx.layout_m[s] = m
     ctx.gate_excess[0] = math.hypot(c_x - x, c_y - y)
+    _footing(ctx, s)
     return ctx.gate_excess[0]
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
+def _footing(ctx, s: int) -> None:
+    """Layout s's supporting feet on their footprints (`footprints`, `lifted`): a foot that
+    becomes a support leaves its footprint where it stands, the floor's height at its
+    lowest point and its yaw; it is lifted while its highest point is more than the lift
+    above that floor. The hold acts (the last entry of `lifted`) where every foot supports,
+    one is lifted and no step is needed (the capture point inside its region)."""
+    hold, lift = ctx.footing[0], ctx.footing[1]
+    feet, n_feet, prints = ctx.layout_feet[s], ctx.soles.shape[0], ctx.footprints
+    holds = hold and _every_foot(ctx, s) and ctx.gate_excess[0] == 0.0
+    ctx.lifted[n_feet] = 0.0
+    for f in range(n_feet):
+        supports = False
+        for n in range(feet.shape[0]):
+            supports = supports or feet[n] == f
+        ctx.lifted[f] = 0.0
+        if not supports:
+            prints[f, :] = np.nan
+            continue
+        lowest, highest = np.inf, -np.inf
+        for p in range(ctx.points.shape[0]):
+            if ctx.point_foot[p] == f:
+                lowest, highest = min(lowest, ctx.points[p, 2]), max(highest, ctx.points[p, 2])
+        if math.isnan(prints[f, 0]):
+            prints[f, 0], prints[f, 1] = lowest, ctx.yaw[f]
+        if highest - prints[f, 0] > lift:
+            ctx.lifted[f] = 1.0
+            if holds:
+                ctx.lifted[n_feet] = 1.0
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -335,6 +372,58 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
     return out
 
 
+@numba.njit(cache=True, no_cfunc_wrapper=True)
+def _sole_pd(ctx, f, position, velocity, acceleration, rotation, floor):
+    """The swing's task-space PD (tasks/swing_leg.py, `swing`'s gains) of foot f's sole
+    towards a pose: position, velocity, acceleration (3,) and rotation (3, 3), world.
+    Within `footing`'s touchdown height above `floor` [m] (NaN: never), going down, it
+    holds the sole at rest across the floor instead (no position error, no feed-forward).
+    Returns the task (6,): a desired acceleration (inertia-shaped) or [force; moment];
+    the leg's torques; the sole Jacobian's leg columns and the leg's mass block (or an
+    empty one, plain PD)."""
+    leg_v, v = ctx.leg_v[f], ctx.v
+    jacobian = sole_jacobian(ctx, f)
+    twist = np.zeros(6)
+    for r in range(6):
+        for c in range(v.shape[0]):
+            twist[r] += jacobian[r, c] * v[c]
+    rot_error = _rotation_error(_rotation(ctx.placements[f], ctx.sole_rotations[f]), rotation)
+    inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
+    lowest = np.inf
+    for p in range(ctx.points.shape[0]):
+        if ctx.point_foot[p] == f:
+            lowest = min(lowest, ctx.points[p, 2])
+    touchdown = ctx.footing[2]
+    alighting = touchdown > 0.0 and lowest - floor < touchdown and twist[2] < 0.0
+    leg_jacobian = jacobian[:, leg_v]
+    task = np.empty(6)
+    ww, zw = frequency * frequency, 2.0 * ratio * frequency
+    for i in range(3):
+        e_pos, e_vel, ahead = position[i] - ctx.soles[f, i], velocity[i] - twist[i], acceleration[i]
+        if alighting and i < 2:
+            e_pos, e_vel, ahead = 0.0, -twist[i], 0.0
+        if inertia:
+            task[i] = ahead + ww * e_pos + zw * e_vel
+            task[3 + i] = -ww * rot_error[i] - zw * twist[3 + i]
+        else:
+            task[i] = kp_pos * e_pos + kd_pos * e_vel
+            task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
+    if inertia:
+        mass = symmetric_block(ctx.mass_matrix, leg_v)
+        return task, inertia_shaped(leg_jacobian, mass, task, max_mass), leg_jacobian, mass
+    pd = np.zeros(leg_v.shape[0])
+    for c in range(leg_v.shape[0]):
+        for r in range(6):
+            pd[c] += leg_jacobian[r, c] * task[r]
+    return task, pd, leg_jacobian, np.zeros((0, 0))
+
+
+FOOTPRINT_LIFT = 0.003
+"""A supporting foot is off its footprint once a point of it is this far above the floor
+under it [m]: three times the spread of CB's and G1's points on a flat floor in double
+support at rest (MuJoCo's contact penetration, under 1 mm)."""
+
+
 YAW_AXIS_COSINE = math.cos(math.radians(30.0))
 """A torso joint whose axis is within 30 deg of the vertical is a yaw joint (the yaw
 momentum's, `SteppingSettings.yaw_momentum_time`)."""
@@ -425,45 +514,24 @@ def posture(ctx, s: int, recovering: bool):
         extra[ctx.torso_rows[n]] = attitude[n]
     swing = ctx.layout_swing[s]
     if swing >= 0:
-        # The swing leg's PD (tasks/swing_leg.py), scaled as a whole to the effort limits.
+        # The swing leg's PD (tasks/swing_leg.py), scaled as a whole to the effort limits;
+        # across the floor at rest from the touchdown height down (`footing`).
         leg_v, rows, v = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v
-        swing_jacobian = sole_jacobian(ctx, swing)
-        twist = np.zeros(6)
-        for r in range(6):
-            for c in range(v.shape[0]):
-                twist[r] += swing_jacobian[r, c] * v[c]
-        sole_rotation = _rotation(ctx.placements[swing], ctx.sole_rotations[swing])
-        rot_error = _rotation_error(sole_rotation, ctx.swing_rotation)
         position, velocity, acceleration = ctx.swing_motion
-        inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
-        n_leg, leg_jacobian = leg_v.shape[0], swing_jacobian[:, leg_v]
-        task = np.empty(6)  # a desired acceleration (inertia-shaped) or [force; moment]
-        ww, zw = frequency * frequency, 2.0 * ratio * frequency
-        for i in range(3):
-            e_pos = position[i] - ctx.soles[swing, i]
-            e_vel = velocity[i] - twist[i]
-            if inertia:
-                task[i] = acceleration[i] + ww * e_pos + zw * e_vel
-                task[3 + i] = -ww * rot_error[i] - zw * twist[3 + i]
-            else:
-                task[i] = kp_pos * e_pos + kd_pos * e_vel
-                task[3 + i] = -kp_rot * rot_error[i] - kd_rot * twist[3 + i]
-        if inertia:
-            mass = symmetric_block(ctx.mass_matrix, leg_v)
-            pd = inertia_shaped(leg_jacobian, mass, task, max_mass)
-            if ctx.swing_ranges:
-                q_leg, v_leg = np.empty(n_leg), np.empty(n_leg)
-                for j in range(n_leg):
-                    q_leg[j], v_leg[j] = ctx.q[ctx.actuated_q[rows[j]]], v[leg_v[j]]
-                pd = within_ranges(
-                    leg_jacobian, mass, task, pd, q_leg, v_leg, ctx.joint_range[rows, 0],
-                    ctx.joint_range[rows, 1], ctx.effort_limit[rows], 1.0 / frequency,
-                )  # fmt: skip
-        else:
-            pd = np.zeros(n_leg)
-            for c in range(n_leg):
-                for r in range(6):
-                    pd[c] += leg_jacobian[r, c] * task[r]
+        floor = ctx.footprints[ctx.layout_stance[s], 0]
+        task, pd, leg_jacobian, mass = _sole_pd(
+            ctx, swing, position, velocity, acceleration, ctx.swing_rotation, floor
+        )
+        if ctx.swing[0] and ctx.swing_ranges:
+            n_leg, frequency = leg_v.shape[0], ctx.swing[1]
+            q_leg, v_leg = np.empty(n_leg), np.empty(n_leg)
+            for j in range(n_leg):
+                q_leg[j], v_leg[j] = ctx.q[ctx.actuated_q[rows[j]]], v[leg_v[j]]
+            pd = within_ranges(
+                leg_jacobian, mass, task, pd, q_leg, v_leg, ctx.joint_range[rows, 0],
+                ctx.joint_range[rows, 1], ctx.effort_limit[rows], 1.0 / frequency,
+            )  # fmt: skip
+        n_leg = leg_v.shape[0]
         base, limit = np.empty(n_leg), ctx.effort_limit[rows]
         for j in range(n_leg):
             a = rows[j]
@@ -520,6 +588,15 @@ def posture(ctx, s: int, recovering: bool):
             hold = pelvis_couple_torques(sole_jacobian(ctx, f), ctx.leg_v[f], base_rotation, share)
             for j in range(hold.shape[0]):
                 extra[ctx.leg_rows[f][j]] += hold[j]
+    if ctx.lifted[n_feet] != 0.0:  # the footprint hold: a lifted supporting foot set down
+        at_rest = np.zeros(3)
+        for f in feet[:n_feet_s]:
+            if ctx.lifted[f] != 0.0:
+                down = np.array([ctx.soles[f, 0], ctx.soles[f, 1], ctx.footprints[f, 0]])
+                flat = _yaw_rotation(ctx.footprints[f, 1])
+                _, hold, _, _ = _sole_pd(ctx, f, down, at_rest, at_rest, flat, np.nan)
+                for j in range(hold.shape[0]):
+                    extra[ctx.leg_rows[f][j]] += hold[j]
     for n in range(n_feet_s):  # the posture objective holds the supporting legs off stops
         rows, leg_v = ctx.leg_rows[feet[n]], ctx.leg_v[feet[n]]
         for j in range(rows.shape[0]):
@@ -623,6 +700,14 @@ def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
     return {"swing": (*swing, g.kp_rot, g.kd_rot), "trunk": trunk}
 
 
+def footing_field(stepping: SteppingSettings | None) -> tuple[bool, float, float]:
+    """The context's `footing`: (the footprint hold on, the lift [m] beyond which a
+    supporting foot is off its footprint, the swing's touchdown height [m], 0: off)."""
+    if stepping is None:
+        return (False, FOOTPRINT_LIFT, 0.0)
+    return (stepping.footprint_hold, FOOTPRINT_LIFT, stepping.touchdown_height)
+
+
 def posture_fields(
     layouts: tuple[SupportLayout, ...],
     paper: AttitudeGains,
@@ -711,6 +796,8 @@ class Tick:
         shapes |= dict.fromkeys((*vectors, "com_des_world", "angular_momentum", "moment_des"), (3,))
         buffers = {name: np.zeros(shape) for name, shape in shapes.items()}
         buffers["landing"][:] = (-1.0, 1.0)  # (foot, share): no foot landing
+        buffers["footprints"] = np.full((n_feet, 2), np.nan)
+        buffers["lifted"] = np.zeros(n_feet + 1)
         per_layout = {
             "points_local": np.zeros((n_layouts, k, 3)),
             "points_xy": np.zeros((n_layouts, k, 2)),
@@ -754,6 +841,7 @@ class Tick:
             "joint_range": np.stack([robot.lower_limit, robot.upper_limit], axis=1),
             "stop_gains": stops,
             "swing_ranges": stepping is not None and stepping.swing_ranges,
+            "footing": footing_field(stepping),
             "balance_kp": np.asarray(settings.gains.kp, dtype=float),
             "balance_kd": np.asarray(settings.gains.kd, dtype=float),
             "mass": robot.total_mass,
@@ -800,6 +888,8 @@ class Tick:
             )
             views.append(LayoutViews(layout, request, commands))
         self.views = tuple(views)
+        self.holding = buffers["lifted"][n_feet:]
+        """(1,): whether the footprint hold acts this tick (`_footing`), set by `support`."""
 
     def set_swing_target(self, target: SwingTarget) -> None:
         """The swing foot's target of this tick, for `posture`."""

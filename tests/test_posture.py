@@ -11,6 +11,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from paper_stance import paper_stance_push
 
 from tasks.attitude import yaw_rotation
 from tasks.posture import (
@@ -25,7 +26,7 @@ from tasks.posture import (
     stop_torque,
 )
 from wbc.config.robot import load_robot
-from wbc.config.scenario import DistributionKind, PostureConfig, ScenarioConfig, load_scenario
+from wbc.config.scenario import DistributionKind, PostureConfig, load_scenario
 from wbc.runner.run import posture_settings, run_scenario
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -241,26 +242,8 @@ def test_a_wide_side_step_leaves_no_knee_on_its_stop():
     by the objective, its knee bends within 1 s of the touchdown and the posture (pelvis
     and torso within 3 deg, CoM within 1 cm of its height) is back within 2 s; without the
     hold the knee stayed on its stop and the CoM 1.2 cm high for about 4 s."""
-    scenario = ScenarioConfig.model_validate(
-        {
-            "duration": 4.5,
-            "stance": {
-                "left_foot": [0.0, 0.09, 0.0],
-                "right_foot": [0.10, -0.09, 0.0],
-                "com_height": 0.85,
-            },
-            "pushes": [
-                {
-                    "body": "torso",
-                    "point": [0.0, 0.0, 0.1],
-                    "force": [0.0, -262.5, 0.0],
-                    "start": 1.0,
-                    "duration": 0.2,
-                }
-            ],
-            "controller": {"distribution": "qp", "stepping": {"enabled": True}},
-        }
-    )
+    controller = {"distribution": "qp", "stepping": {"enabled": True}}
+    scenario = paper_stance_push(270.0, 52.5, 4.5, controller)
     result = run_scenario(scenario, SCENARIOS, None)
     summary = result.summary
     assert summary.recovered and summary.steps == 1

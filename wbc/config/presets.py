@@ -47,6 +47,10 @@ PAPER: dict[str, Any] = {
             # a landed foot takes its load at once.
             "yaw_momentum_time": 0.0,
             "landing_time": 0.0,
+            # Eq. (16) alone holds a supporting foot, and the swing foot lands as its PD
+            # takes it.
+            "footprint_hold": False,
+            "touchdown_height": 0.0,
         },
     },
 }

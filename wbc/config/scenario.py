@@ -221,6 +221,22 @@ class SteppingConfig(Frozen):
     otherwise: the bounded swing reaches less far, and without the moment taking the
     push's angular momentum out in the swing the shorter steps fall (Figs. 4 and 6 with
     the closed form, docs/equations.md, "Joint ranges in the swing")."""
+    footprint_hold: bool | None = None
+    """Double support, no step needed (the capture point inside its CoP region): a
+    supporting foot off its footprint (a point of it more than 3 mm above the floor under
+    it: a stretched leg carried up by the pelvis, a sole rolled onto an edge) is set down,
+    at rest across and flat, by the swing's task-space PD. Eq. (16) takes every supporting
+    foot as flat on the floor; off it, the foot carries next to nothing, goes where the leg
+    takes it and, loaded again, lands sliding (docs/equations.md, "Feet on their
+    footprints"). null: on with the gated trigger, off with 'grf' (which steps the foot
+    that lifts)."""
+    touchdown_height: Annotated[float, Field(ge=0.0, le=0.1)] | None = None
+    """From this height above the floor down [m] the swing foot goes down at rest across
+    it: the swing PD holds the sole's horizontal velocity at zero in place of its position,
+    so that a foot lagging its reference (the pelvis moving under it) meets the floor
+    without sliding on; 0: off (docs/equations.md, "Feet on their footprints"). null: 0.01
+    with the capture-point law and the gated trigger, 0 with SWC (whose target keeps moving
+    down to the floor) or the 'grf' trigger."""
     settle_speed: float = Field(0.1, gt=0.0, le=10.0)
     """Recovery (crouch) ends in double support below this CoM speed [m/s] (capture point
     then within 0.03 m of the CoM)."""

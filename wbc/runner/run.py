@@ -274,6 +274,12 @@ def stepping_settings(
         crouch_rate=config.crouch_rate,
         cross_kept_leg=config.cross_kept_leg,
         settle_speed=config.settle_speed,
+        footprint_hold=config.footprint_hold
+        if config.footprint_hold is not None
+        else config.trigger == "gated",
+        touchdown_height=config.touchdown_height
+        if config.touchdown_height is not None
+        else (0.01 if not swc and config.trigger == "gated" else 0.0),
         landing_time=config.landing_time
         if config.landing_time is not None
         else (0.05 if kind is DistributionKind.QP and not swc else 0.0),
