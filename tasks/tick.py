@@ -420,8 +420,9 @@ def _sole_pd(ctx, f, position, velocity, acceleration, rotation, floor):
 
 FOOTPRINT_LIFT = 0.003
 """A supporting foot is off its footprint once a point of it is this far above the floor
-under it [m]: three times the spread of CB's and G1's points on a flat floor in double
-support at rest (MuJoCo's contact penetration, under 1 mm)."""
+under it [m]: far above what the points of a flat, loaded foot differ by (CB and G1 at
+rest: 0, 0.6 mm into MuJoCo's floor; CB's `side_push_hip_20Ns`: 0.5 mm), far below the
+7-47 mm the lifted feet reached in the paper-stance stepping sweep."""
 
 
 YAW_AXIS_COSINE = math.cos(math.radians(30.0))
