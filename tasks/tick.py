@@ -202,6 +202,16 @@ def support(ctx, s: int, kinematics: bool) -> float:
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
+def _heights(ctx, f: int) -> tuple[float, float]:
+    """The heights of foot f's lowest and highest contact points (world z) [m]."""
+    lowest, highest = np.inf, -np.inf
+    for p in range(ctx.points.shape[0]):
+        if ctx.point_foot[p] == f:
+            lowest, highest = min(lowest, ctx.points[p, 2]), max(highest, ctx.points[p, 2])
+    return lowest, highest
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _footing(ctx, s: int) -> None:
     """Layout s's supporting feet on their footprints (`footprints`, `lifted`): a foot that
     becomes a support leaves its footprint where it stands, the floor's height at its
@@ -220,10 +230,7 @@ def _footing(ctx, s: int) -> None:
         if not supports:
             prints[f, :] = np.nan
             continue
-        lowest, highest = np.inf, -np.inf
-        for p in range(ctx.points.shape[0]):
-            if ctx.point_foot[p] == f:
-                lowest, highest = min(lowest, ctx.points[p, 2]), max(highest, ctx.points[p, 2])
+        lowest, highest = _heights(ctx, f)
         if math.isnan(prints[f, 0]):
             prints[f, 0], prints[f, 1] = lowest, ctx.yaw[f]
         if highest - prints[f, 0] > lift:
@@ -389,12 +396,8 @@ def _sole_pd(ctx, f, position, velocity, acceleration, rotation, floor):
             twist[r] += jacobian[r, c] * v[c]
     rot_error = _rotation_error(_rotation(ctx.placements[f], ctx.sole_rotations[f]), rotation)
     inertia, frequency, ratio, max_mass, kp_pos, kd_pos, kp_rot, kd_rot = ctx.swing
-    lowest = np.inf
-    for p in range(ctx.points.shape[0]):
-        if ctx.point_foot[p] == f:
-            lowest = min(lowest, ctx.points[p, 2])
     touchdown = ctx.footing[2]
-    alighting = touchdown > 0.0 and lowest - floor < touchdown and twist[2] < 0.0
+    alighting = touchdown > 0.0 and twist[2] < 0.0 and _heights(ctx, f)[0] - floor < touchdown
     leg_jacobian = jacobian[:, leg_v]
     task = np.empty(6)
     ww, zw = frequency * frequency, 2.0 * ratio * frequency
