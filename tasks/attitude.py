@@ -75,6 +75,19 @@ def rotation_vector(r: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
+def heading_error(rotation: np.ndarray, heading: float) -> np.ndarray:
+    """log(R R_des^T) (3,), R (3, 3) body to world, R_des the rotation by `heading` about z
+    [rad]: the rotation from upright at `heading` to R, as a rotation vector."""
+    c, s = math.cos(heading), math.sin(heading)
+    error_rotation = np.empty((3, 3))
+    for i in range(3):
+        error_rotation[i, 0] = rotation[i, 0] * c - rotation[i, 1] * s
+        error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
+        error_rotation[i, 2] = rotation[i, 2]
+    return rotation_vector(error_rotation)
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def _attitude_torques(
     rotation: np.ndarray,
     angular_jacobian: np.ndarray,
@@ -85,15 +98,20 @@ def _attitude_torques(
     kd: float,
     added: np.ndarray,
 ) -> np.ndarray:
-    """`attitude_torques`, with the world moment `added` on the torso besides."""
-    c, s = math.cos(heading), math.sin(heading)
-    # R R_des^T with R_des the rotation by `heading` about z: rotation desired -> actual
-    error_rotation = np.empty((3, 3))
-    for i in range(3):
-        error_rotation[i, 0] = rotation[i, 0] * c + rotation[i, 1] * -s
-        error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
-        error_rotation[i, 2] = rotation[i, 2]
-    error = rotation_vector(error_rotation)
+    """Torso joint torques (n_torso,) [N m] that pull the torso's world attitude towards
+    upright at `heading`: moment = added - kp log(R R_des^T) - kd omega (world),
+    tau = J_torso^T moment.
+
+    Args:
+        rotation: (3, 3) torso rotation, world.
+        angular_jacobian: (3, nv) the torso's world angular-velocity Jacobian.
+        v: (nv,) generalized velocity (omega = angular_jacobian @ v).
+        torso_v: (n_torso,) velocity indices of the torso joints.
+        heading: desired yaw, that of the support [rad].
+        kp, kd: `AttitudeGains`'.
+        added: (3,) a world moment on the torso besides [N m].
+    """
+    error = heading_error(rotation, heading)
     moment = np.empty(3)
     for i in range(3):
         omega = 0.0
@@ -105,27 +123,3 @@ def _attitude_torques(
         for i in range(3):
             torques[n] += angular_jacobian[i, torso_v[n]] * moment[i]
     return torques
-
-
-def attitude_torques(
-    rotation: np.ndarray,
-    angular_jacobian: np.ndarray,
-    v: np.ndarray,
-    torso_v: np.ndarray,
-    heading: float,
-    gains: AttitudeGains,
-) -> np.ndarray:
-    """Torso joint torques (n_torso,) [N m] that pull the torso's world attitude towards
-    upright at `heading`: moment = -kp log(R R_des^T) - kd omega (world),
-    tau = J_torso^T moment.
-
-    Args:
-        rotation: (3, 3) torso rotation, world.
-        angular_jacobian: (3, nv) the torso's world angular-velocity Jacobian.
-        v: (nv,) generalized velocity (omega = angular_jacobian @ v).
-        torso_v: (n_torso,) velocity indices of the torso joints.
-        heading: desired yaw, that of the support [rad].
-    """
-    return _attitude_torques(
-        rotation, angular_jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)
-    )

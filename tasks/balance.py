@@ -14,8 +14,7 @@ GRAVITY = 9.81
 """[m/s^2]; the magnitude g in f_P = f_u + M g."""
 
 MIN_COM_HEIGHT = 1e-3
-"""Floor on the CoM height in the LIPM's omega = sqrt(g / z_C) and in eq. (18)'s z_C [m]
-(the step gate, the step choice, the capture-point law, SWC's feed-forward)."""
+"""Floor on the CoM height z_C in the LIPM's omega = sqrt(g / z_C) and in eq. (18) [m]."""
 
 
 @dataclass(frozen=True)
@@ -68,9 +67,7 @@ def gaf_and_cop(
 ) -> tuple[np.ndarray, float, np.ndarray]:
     """f_u (3,) of eq. (17) [N], f_zP = M g + f_uz (floored) [N] and the CoP (2,) of eq. (19)
     [m], support frame: f_u = -K_PC (r_C - r_C-bar) - K_DC (r_C' - r_C-bar'), the target's
-    rate r_C-bar' = (0, 0, `com_des_rate`): the paper's target is at rest; the crouch
-    (tasks/stepping.py) lowers it at a constant rate, and a PD on a moving target without
-    its rate lags it and then overshoots (the vertical gains' damping ratio is 0.35). The
+    rate r_C-bar' = (0, 0, `com_des_rate`) (the crouch, tasks/stepping.py, moves it). The
     CoP lies on the ground below the CoM (z-bar_P = -z_C): x_P = x_C - z_C f_ux / f_zP."""
     f_u = np.empty(3)
     for i in range(3):

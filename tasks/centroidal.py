@@ -2,26 +2,11 @@
 taken out through the ground, and the pelvis turned back upright (docs/equations.md,
 "Centroidal moment").
 
-Eq. (18) puts the line of the GAF through the CoM, so a push's angular momentum k (about
-the CoM) stays in the robot: the body turns. The balance law here asks the ground for
-
-    m = -K theta - D k        (horizontal components; theta the pelvis' tilt)
-
-which, with k ~= I_C theta' (I_C the centroidal inertia of the nominal stance, pinocchio's
-ccrba), makes I_C theta'' + D I_C theta' + K theta = 0 critically damped with both poles at
--1/(2 T): D = 1/T, K = I_C / (4 T^2); by default at the pendulum's own rate
-(`pendulum_time_constant`), as fast as the CoM's divergence and no faster.
-
-`tasks/tick.py:balance` realises m by the horizontal GAF, f_xy += (-m_y, m_x) / z_C at the
-CoP the balance law chose: the CMP leaves the CoP, and the price is the linear
-deceleration the balance law's feedback then makes up. The balance law comes first: the
-moment acts only while every foot supports and its CoP is inside its limit (at the limit
-the robot is at the edge of what balancing can stop; in single support the CoP is at the
-sole's edge because a step is needed), unless `controller.balance.centroidal_scope` says
-otherwise: 'stepping' adds single support and the CoP limit once the capture point has
-left the CoP region (the step gate's test), so that balancing alone is as with 'free';
-'always' adds every phase and every limit. There it trades linear deceleration for
-angular momentum (docs/equations.md, "Centroidal moment").
+The balance law asks the ground for m = -K theta - D k about the CoM (horizontal
+components; theta the pelvis' tilt, k the angular momentum). With k ~= I_C theta' (I_C
+the centroidal inertia of the nominal stance), D = 1/T and K = I_C / (4 T^2) make the
+tilt critically damped, both poles at -1/(2 T). `tasks/tick.py:balance` realises m by
+the horizontal GAF, f_xy += (-m_y, m_x) / z_C, where `CentroidalGains.scope` lets it act.
 """
 
 from __future__ import annotations

@@ -42,8 +42,7 @@ class ControlOutput(NamedTuple):
 
     Attributes:
         tau, tau_commanded: (n_a,) the torques sent and those asked, eq. (16) with the trunk
-            hold: equal, within the effort limits by construction (`tasks.tick.torques`);
-            the audit and the survival metrics check it [N m].
+            hold: equal, within the effort limits by construction (`tasks.tick.torques`) [N m].
         com_world, com_vel, com_des_world: (3,) the CoM, its velocity and the balance
             target [m], [m/s].
         supporting, support_centre: the feet the distribution used and (3,) their centre,
@@ -53,8 +52,7 @@ class ControlOutput(NamedTuple):
         phase, swing_target: the stepping phase; the swing foot's target, if one swings.
         points, soles: (K, 3) every foot's contact points, (F, 3) every sole centre [m].
         angular_momentum: (3,) the centroidal angular momentum k about the CoM [N m s], as
-            the centroidal moment or the yaw moment reads it; NaN where neither does (the
-            centroidal moment off, and no foot swinging under the yaw moment).
+            the centroidal moment or the yaw moment reads it; NaN where neither does.
         moment_des: (3,) the centroidal moment asked of the ground (tasks/centroidal.py)
             [N m]; zero when it is off or gives way.
         distribution_call_s: wall time of the distribution call [s] (timing only).
@@ -97,16 +95,13 @@ class DisturbanceRejectionController:
     ) -> None:
         if settings.cop_limit is CopLimit.REALISABLE:
             raise ValueError("resolve CopLimit.REALISABLE for the distribution first")
-        self.robot = robot
-        self.distribution = distribution
-        self.settings = settings
+        self.robot, self.distribution, self.settings = robot, distribution, settings
         self.stepping = None if stepping is None else SteppingController(robot.foot_names, stepping)
         self.layouts = support_layouts(robot, stepping is not None)
         self._closed_form_region = settings.cop_limit is CopLimit.CLOSED_FORM_NONNEGATIVE
-        yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
         # The swing's inertia shaping and the torso's yaw brake read M in single support.
-        self._needs_mass_matrix = yaw_moment or (
-            stepping is not None and stepping.gains.frequency is not None
+        self._needs_mass_matrix = stepping is not None and (
+            stepping.yaw_momentum_time > 0.0 or stepping.gains.frequency is not None
         )
         self._tick = Tick(robot, self.layouts, settings, stepping)
         b = self._tick.buffers
@@ -155,8 +150,7 @@ class DisturbanceRejectionController:
             support(ctx, 0, True)
             if clock is not None:
                 clock += [time.perf_counter_ns()] * 2
-            com_des_height = self.settings.com_height
-            com_des_rate = 0.0
+            com_des_height, com_des_rate = self.settings.com_height, 0.0
         else:
             if measured_normal_force is None:
                 raise ValueError("stepping needs the measured normal force of each foot")
@@ -172,12 +166,10 @@ class DisturbanceRejectionController:
                 landing[0], landing[1] = stepping.landing(now)
                 support(ctx, layout.index, False)
             depth, rate = stepping.crouch_depth(now)
-            com_des_height = self.settings.com_height - depth
-            com_des_rate = -rate
+            com_des_height, com_des_rate = self.settings.com_height - depth, -rate
             if clock is not None:
                 clock.append(time.perf_counter_ns())
-        s = layout.index
-        target = None
+        s, target = layout.index, None
         limited = balance(ctx, s, com_des_height, com_des_rate)
         if layout.swing >= 0:
             target = self._swing_target(layout, now)
@@ -227,10 +219,8 @@ class DisturbanceRejectionController:
             captured=captured,
         )
         if keep is not None and stepping.phase is Phase.DOUBLE_SUPPORT:
-            # A step is needed: the far foot is released from the distribution (zero
-            # desired force, what the QP gives it anyway with the CoP on the near foot's
-            # edge; the closed form would pull on it). It unloads, and the measured-force
-            # trigger (III-C) lifts it.
+            # A step is needed: the far foot is released from the distribution (zero desired
+            # force); it unloads, and the measured-force trigger (III-C) lifts it.
             return self._kept_layout[keep]
         return self._phase_layout[stepping.phase]
 

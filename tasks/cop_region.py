@@ -36,14 +36,11 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
     k = points_xy.shape[0]
     c_x = c_y = 0.0
     for j in range(k):
-        c_x += points_xy[j, 0] / k
-        c_y += points_xy[j, 1] / k
+        c_x, c_y = c_x + points_xy[j, 0] / k, c_y + points_xy[j, 1] / k
     s_xx = s_xy = s_yy = 0.0  # S = X^T X
     for j in range(k):
         x, y = points_xy[j, 0] - c_x, points_xy[j, 1] - c_y
-        s_xx += x * x
-        s_xy += x * y
-        s_yy += y * y
+        s_xx, s_xy, s_yy = s_xx + x * x, s_xy + x * y, s_yy + y * y
     d_x, d_y = cop_x - c_x, cop_y - c_y
     det = s_xx * s_yy - s_xy * s_xy
     if det <= 1e-12 * (s_xx + s_yy) ** 2:
@@ -54,7 +51,7 @@ def project_along_ray(points_xy: np.ndarray, cop_x: float, cop_y: float) -> tupl
         u_x, u_y = (s_xx / trace, s_xy / trace) if s_xx >= s_yy else (s_xy / trace, s_yy / trace)
         norm = math.hypot(u_x, u_y)
         u_x, u_y = u_x / norm, u_y / norm
-        along = (u_x * d_x + u_y * d_y) / trace if trace > 0.0 else 0.0
+        along = (u_x * d_x + u_y * d_y) / trace
         z_x, z_y = u_x * along, u_y * along
     else:
         z_x, z_y = (s_yy * d_x - s_xy * d_y) / det, (s_xx * d_y - s_xy * d_x) / det
@@ -75,10 +72,7 @@ def _clipped(polygon: np.ndarray, margin: float) -> np.ndarray:
     clipped by each inward-shifted edge in turn (Sutherland-Hodgman): for the rare hull
     whose edge vanishes once shrunk, where `offset_ring` no longer gives the erosion."""
     m = polygon.shape[0]
-    ring = np.empty((m, 2))
-    for i in range(m):
-        ring[i, 0], ring[i, 1] = polygon[i, 0], polygon[i, 1]
-    n = m
+    ring, n = polygon[:, :2].copy(), m
     for e in range(m):
         nx, ny, b = polygon[e, 2], polygon[e, 3], polygon[e, 4] - margin
         out = np.empty((2 * n + 1, 2))
@@ -133,13 +127,9 @@ def project_cop(
     if closed_form:
         return project_along_ray(points_xy, cop_x, cop_y)
     if m < 3:
-        ends = np.empty((m, 2))
-        for i in range(m):
-            ends[i, 0], ends[i, 1] = points_xy[hull[i], 0], points_xy[hull[i], 1]
-        return nearest_on_ring(ends, m, cop_x, cop_y)
+        return nearest_on_ring(points_xy[hull[:m]], m, cop_x, cop_y)
     table = polygon[:m]
-    cop = np.empty(2)
-    cop[0], cop[1] = cop_x, cop_y
+    cop = np.array([cop_x, cop_y])
     done, x, y = project_one(table[:, 0:2], table[:, 2:4], table[:, 4], cop, margin)
     if done:
         return x, y

@@ -1,29 +1,13 @@
 """The posture objective: the floating base (pelvis) and the torso turned back upright,
 in the null space of the balance task (docs/equations.md, "Posture").
 
-Eqs. (16)-(19) leave the pelvis' attitude free (with both soles fixed and the CoM on its
-target the pelvis can still turn, and the torques of eq. (16) do no work along that
-motion), and on pelvis and torso turning as one the paper's attitude PD cancels its own
-reaction. Where every foot supports, the objective is a spring and damper
-Q = -K theta - C theta' on theta, the components of log(R R_des^T) of pelvis and torso in
-the support's heading frame (R_des upright at the heading): 6 coordinates that span every
-motion the soles and the CoM leave. The torso joints carry Q_torso, in the attitude PD's
-stead; the supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis
-(`pelvis_couple_torques`), which reaches the floor as a couple: the GAF is unchanged,
-the CoP moves by the couple over the normal force.
-
-K and C (`posture_gains`, from the attitudes' inertia M and the damping D of eq. (10) on
-them, `attitude_model`) make every mode decay at least as e^(-t/T) and are symmetric and
-positive (semi-)definite: the objective is passive.
-
-A supporting leg's joint on its stop leaves eq. (16) without authority there: a knee
-stretched onto its extension stop after a wide step makes the leg a strut, J_S^T f has no
-component that bends it, and the CoM stays above its height. The objective holds each
-supporting leg's joint off its stops (`stop_torque`): within `STOP_ZONE` of a range's end,
-a spring K (STOP_ZONE - gap) back into the range and a damper -D q' on the approach, with
-K = I / T^2 and D = 2 I / T (`stop_gains`, I the joint's entry of the joint-space inertia
-at the nominal stance): a critically damped return at the objective's pace. The ankles'
-joints are left to eq. (16) (`ankle_rows`).
+Where every foot supports, a spring and damper Q = -K theta - C theta' on theta, the
+components of log(R R_des^T) of pelvis and torso in the support's heading frame (R_des
+upright at the heading). The torso joints carry Q_torso, in the attitude PD's stead; the
+supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis
+(`pelvis_couple_torques`), which moves the CoP, not the GAF. K and C (`posture_gains`,
+from `attitude_model`) make every mode decay at least as e^(-t/T) and are passive. Each
+supporting leg's joint is held off its stops (`stop_torque`), the ankles' excepted.
 """
 
 from __future__ import annotations
@@ -38,7 +22,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import rotation_vector
+from tasks.attitude import heading_error
 from tasks.balance import GRAVITY
 from tasks.swing_leg import solve
 from wbc import kernel_cache
@@ -62,9 +46,7 @@ def lipm_time_constant(com_height: float) -> float:
 class AttitudeModel(NamedTuple):
     """The rotations of pelvis and torso about the world axes with both soles fixed and
     the CoM held: theta, 6 coordinates ordered (pelvis x, torso x, pelvis y, torso y,
-    pelvis z, torso z), which span every motion the soles and the CoM leave (the pelvis'
-    rotation and, for CB, the 3 torso joints; with fewer torso joints they are dependent
-    and M singular).
+    pelvis z, torso z) (dependent, M singular, with fewer than 3 torso joints).
 
     Attributes:
         inertia: (6, 6) M: kinetic energy x 2 = theta'^T M theta' [kg m^2].
@@ -92,19 +74,14 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
         q: (nq,) pinocchio configuration, e.g. the nominal stance.
         damping: (n_a,) the diagonal of D in eq. (10) [N m s/rad].
     """
-    model = robot.model
-    data = model.createData()
+    model, data = robot.model, robot.model.createData()
     world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     mass = pin.crba(model, data, q)
     mass = np.triu(mass) + np.triu(mass, 1).T
-    constraints = np.vstack(
-        [
-            *(pin.getFrameJacobian(model, data, sole, world) for sole in robot.sole_frames),
-            pin.jacobianCenterOfMass(model, data, q),
-        ]
-    )
+    soles = [pin.getFrameJacobian(model, data, sole, world) for sole in robot.sole_frames]
+    constraints = np.vstack([*soles, pin.jacobianCenterOfMass(model, data, q)])
     _, singular, rows = np.linalg.svd(constraints)
     basis = rows[np.count_nonzero(singular > 1e-9 * singular[0]) :].T  # motions keeping them
     bodies = (robot.base_frame, robot.torso_frame)
@@ -126,8 +103,7 @@ def attitude_model(robot: RobotModel, q: np.ndarray, damping: np.ndarray) -> Att
 
 STOP_ZONE = math.radians(5.0)
 """How near the end of its range a supporting leg's joint is pushed back (`stop_torque`)
-[rad]: after a wide side step the posture is back 0.72 s after the touchdown, 1.84 s with
-a 2 deg zone, near the 2 s of the clean bound (docs/equations.md, "Posture")."""
+[rad] (docs/equations.md, "Posture")."""
 
 
 def stop_gains(robot: RobotModel, q: np.ndarray, time_constant: float) -> np.ndarray:
@@ -143,9 +119,8 @@ def stop_gains(robot: RobotModel, q: np.ndarray, time_constant: float) -> np.nda
 def ankle_rows(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     """The actuated rows of each leg's ankle at configuration q: the leg's joint nearest its
     sole and every joint of the leg within that joint's distance from the sole of it. The
-    sole's contact takes an ankle's torque directly (eq. (16) sets it from the forces, the
-    CoP in the sole), so a push off an ankle's stop would move the foot's CoP, not bend
-    the leg: on a foot standing on its corner it turned and slid the sole."""
+    sole's contact takes an ankle's torque directly, so a push off an ankle's stop would
+    move the foot's CoP, not bend the leg."""
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, q)
     joint_of_v = {model.joints[j].idx_v: j for j in range(1, model.njoints)}
@@ -209,14 +184,8 @@ def posture_moments(
     c, s = math.cos(heading), math.sin(heading)
     theta, rate = np.empty(6), np.empty(6)  # (pelvis x, torso x, ...), heading frame
     for b in range(2):
-        rotation = base_rotation if b == 0 else torso_rotation
+        error = heading_error(base_rotation if b == 0 else torso_rotation, heading)
         omega = base_omega if b == 0 else torso_omega
-        error_rotation = np.empty((3, 3))  # R R_des^T
-        for i in range(3):
-            error_rotation[i, 0] = rotation[i, 0] * c - rotation[i, 1] * s
-            error_rotation[i, 1] = rotation[i, 0] * s + rotation[i, 1] * c
-            error_rotation[i, 2] = rotation[i, 2]
-        error = rotation_vector(error_rotation)
         theta[b], theta[2 + b] = c * error[0] + s * error[1], -s * error[0] + c * error[1]
         rate[b], rate[2 + b] = c * omega[0] + s * omega[1], -s * omega[0] + c * omega[1]
         theta[4 + b], rate[4 + b] = error[2], omega[2]
@@ -250,18 +219,10 @@ def pelvis_couple_torques(
         base_rotation: (3, 3) pelvis to world.
         moment: (3,) the couple on the pelvis, world [N m].
     """
-    wrench = np.zeros((6, 1))
+    wrench, r = np.zeros((6, 1)), base_rotation
     for i in range(3):  # R^T m, the couple in the pelvis frame
-        wrench[3 + i, 0] = (
-            base_rotation[0, i] * moment[0]
-            + base_rotation[1, i] * moment[1]
-            + base_rotation[2, i] * moment[2]
-        )
-    base_columns_t = np.empty((6, 6))
-    for r in range(6):
-        for c in range(6):
-            base_columns_t[c, r] = sole_jacobian[r, c]
-    dual = solve(base_columns_t, wrench)  # J_fb^-T W_b
+        wrench[3 + i, 0] = r[0, i] * moment[0] + r[1, i] * moment[1] + r[2, i] * moment[2]
+    dual = solve(np.ascontiguousarray(sole_jacobian[:, :6].T), wrench)  # J_fb^-T W_b
     out = np.zeros(leg_v.shape[0])
     for n in range(leg_v.shape[0]):
         for r in range(6):
@@ -271,7 +232,7 @@ def pelvis_couple_torques(
 
 KERNELS = (posture_moments, pelvis_couple_torques, stop_torque)
 CALLEE_FILES = tuple(
-    sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, rotation_vector)})
+    sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, heading_error)})
 )
 """Source files of the kernels elsewhere that this module's `KERNELS` call."""
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from tasks import cop_region
 from tasks.cop_region import project_cop
-from tasks.swing import _landing, _lipm
+from tasks.swing import _landing, predict_lipm
 from wbc import kernel_cache
 from wbc.distribution.hull import hull_vertices
 
@@ -83,7 +83,7 @@ def step_choice_gaps(
             if stage == 0:  # the kept sole alone, its whole hull
                 points, region, shrink = kept, False, 0.0
             else:  # the kept sole and the swing sole landed
-                x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, c_x, c_y, omega, n.swing_time)
+                x_td, y_td, vx_td, vy_td = predict_lipm(x, y, vx, vy, c_x, c_y, omega, n.swing_time)
                 side = -1.0 if i == 0 else 1.0  # +1: the swing foot is the kept one's left
                 l_x, l_y, _ = _landing(
                     x_td, y_td, vx_td, vy_td, omega, centre[0], centre[1], yaw, side,
@@ -92,13 +92,10 @@ def step_choice_gaps(
                 )  # fmt: skip
                 c, s = math.cos(yaw - swing_yaw), math.sin(yaw - swing_yaw)
                 points = np.empty((k + swing.shape[0], 2))
-                for j in range(points.shape[0]):
-                    if j < k:
-                        points[j, 0], points[j, 1] = kept[j, 0], kept[j, 1]
-                    else:
-                        sx = swing[j - k, 0] - swing_centre[0]
-                        sy = swing[j - k, 1] - swing_centre[1]
-                        points[j, 0], points[j, 1] = l_x + c * sx - s * sy, l_y + s * sx + c * sy
+                points[:k] = kept
+                for j in range(k, points.shape[0]):
+                    sx, sy = swing[j - k, 0] - swing_centre[0], swing[j - k, 1] - swing_centre[1]
+                    points[j, 0], points[j, 1] = l_x + c * sx - s * sy, l_y + s * sx + c * sy
                 p_x, p_y = x_td + vx_td / omega, y_td + vy_td / omega
                 region, shrink = closed_form, margin
             hull, table = np.empty(points.shape[0], dtype=np.intp), np.empty((points.shape[0], 5))

@@ -40,12 +40,10 @@ class Placement(enum.StrEnum):
 
     SWC = "swc"
     """The paper's Symmetric Walking Control, eq. (20): mirror the CoP through the CoM and
-    touch down at the design stride. It keeps the orbital energy (Lyapunov-stable
-    symmetric orbits, III-B); only the balancing controller removes energy."""
+    touch down at the design stride."""
     CAPTURE_POINT = "capture-point"
-    """Not in the paper: the capture point x_C + v/omega of the linear inverted pendulum,
-    predicted to the planned touchdown (CoP held where the balance law puts it), plus a
-    landing margin along the motion, within the leg's reach; minimum-jerk path in time."""
+    """Not in the paper: the LIPM capture point at the planned touchdown plus a landing
+    margin, on a minimum-jerk path in time (docs/equations.md, "Where to step")."""
 
 
 class Phase(enum.IntEnum):
@@ -59,9 +57,8 @@ class Phase(enum.IntEnum):
 
 @dataclass(frozen=True)
 class SwingGains:
-    """Task-space PD of the swing foot through the swing leg's Jacobian transpose, plain
-    (`frequency` None) or inertia-shaped (`frequency` set): the two forms of
-    tasks/swing_leg.py.
+    """Task-space PD of the swing foot through the swing leg's Jacobian transpose
+    (tasks/swing_leg.py), plain (`frequency` None) or inertia-shaped (`frequency` set).
 
     Attributes:
         kp, kd: position gains of the plain form [N/m], [N s/m].
@@ -88,45 +85,38 @@ class SteppingSettings:
     Attributes:
         trigger, guard, gains, placement: the III-C trigger, the feet's guard, the swing
             foot's PD, the foot-placement law.
-        design_stride: d-bar_xy: the stride at which the swing foot touches down [m].
+        design_stride: d-bar_xy, the stride at which the swing foot touches down [m].
         apex: swing-foot height half-way through the step [m].
         touchdown_force: measured normal force on the swing foot that ends the swing [N].
         min_swing_time: no touchdown is accepted earlier (lift-off transients) [s].
         max_swing_time: after this the foot is set down where it is [s].
         descent_speed: speed the target sinks at once the stride is reached [m/s].
         swing_time: planned swing duration for the capture-point law [s].
-        landing_margin: the capture-point law puts the sole centre this far beyond the
-            predicted capture point, along the motion [m].
-        max_step_from_com: largest horizontal distance of the touchdown target from the
-            predicted CoM (leg reach) [m].
-        capture_tolerance: a step is needed (the trigger may fire) only when the capture
-            point lies farther than this from the CoP region the balance law may use [m].
+        landing_margin: the capture-point law's landing beyond the capture point, along the
+            motion [m].
+        max_step_from_com: largest distance of the touchdown from the predicted CoM [m].
+        capture_tolerance: a step is needed only with the capture point farther than this
+            from the balance law's CoP region [m].
         crossover: how a foot crosses the stance foot; None clamps it to its own side.
-        pelvis, trunk: in single support, PD holding the pelvis upright through the stance
-            leg, and the torso joints at zero so that torso and pelvis turn as one body;
-            None leaves them to the joint damping and to the attitude PD.
-        crouch: the CoM height target is lowered by this from the first trigger until
-            the robot has settled (leg reach grows as the hip comes down) [m].
-        cross_kept_leg: whether a step chosen by `foot_to_keep` may cross the kept leg
-            (by `crossover`); off, it is clamped to its own side (`choice_crossover`).
+        pelvis, trunk: single-support PDs holding the pelvis upright through the stance
+            leg and the torso joints at zero; None leaves them to damping and attitude PD.
+        crouch: the CoM target is lowered by this from the first trigger until settled [m].
+        cross_kept_leg: whether a step chosen by `foot_to_keep` may cross the kept leg.
         crouch_rate: speed at which the CoM target goes down and up [m/s].
-        settle_speed: in double support, below this CoM speed with the capture point
-            inside the support the recovery is over and the crouch ends [m/s].
-        gated: the step gate decides when a step is needed and releases a foot for the
-            trigger; False: the paper's trigger as written (III-C), any unloaded foot
-            steps, wherever the capture point is.
-        landing_depth: the timed swing aims this far below the floor at the planned
-            touchdown, so the foot lands on time [m].
-        landing_time: after a touchdown the foot's share of the load may grow from 0 to
-            1 over this time (the CoP region moves over to it, `landing`) [s]; 0: at once.
-        swing_ranges: the inertia-shaped swing keeps its leg's joints inside their ranges
-            (`tasks.swing_leg.within_ranges`), the sole's rotation before its position.
-        yaw_momentum_time: T of the torso's yaw moment -k_z / T in single support, in place
-            of the trunk hold's yaw part [s]; 0: off.
+        settle_speed: below this CoM speed in double support, the capture point inside
+            the support, the recovery is over and the crouch ends [m/s].
+        gated: the step gate decides when a step is needed; False: the paper's trigger as
+            written (III-C), any unloaded foot steps.
+        landing_depth: the timed swing aims this far below the floor at touchdown [m].
+        landing_time: a landed foot's share of the load grows from 0 to 1 over this [s]; 0: at
+            once.
+        swing_ranges: the inertia-shaped swing keeps its leg's joints in their ranges
+            (`tasks.swing_leg.within_ranges`).
+        yaw_momentum_time: T of the torso's yaw moment -k_z / T in single support [s]; 0: off.
         footprint_hold: in double support a supporting foot off its footprint is pulled
             back onto it by the swing's PD (`tasks.tick._footing`).
-        touchdown_height: from this height above the floor down the swing foot is held at
-            rest across it [m]; 0: off.
+        touchdown_height: below this height above the floor the swing foot is held at rest
+            across it [m]; 0: off.
     """
 
     trigger: TriggerSettings
@@ -223,8 +213,7 @@ class SteppingController:
     def __init__(self, feet: tuple[str, ...], settings: SteppingSettings) -> None:
         if len(feet) != 2:
             raise ValueError(f"stepping needs exactly two feet, got {feet}")
-        self.feet = feet
-        self.settings = settings
+        self.feet, self.settings = feet, settings
         self.trigger = StepTrigger(feet, settings.trigger)
         self.phase = Phase.DOUBLE_SUPPORT
         self.steps: list[Step] = []
@@ -269,11 +258,6 @@ class SteppingController:
         return (self.feet.index(self.steps[-1].foot), share) if share < 1.0 else (-1, 1.0)
 
     @property
-    def swing_foot(self) -> str | None:
-        swinging = {Phase.LEFT_SUPPORT: self.feet[1], Phase.RIGHT_SUPPORT: self.feet[0]}
-        return swinging.get(self.phase)
-
-    @property
     def supporting(self) -> tuple[str, ...]:
         standing = {Phase.LEFT_SUPPORT: self.feet[:1], Phase.RIGHT_SUPPORT: self.feet[1:]}
         return standing.get(self.phase, self.feet)
@@ -306,10 +290,8 @@ class SteppingController:
         s = self.settings
         captured = not step_needed if captured is None else captured
         if self.phase is Phase.DOUBLE_SUPPORT:
-            # No step needed and no foot released: the trigger only follows the forces
-            # (its debounce and arming), and the recovery ends once the CoM has settled.
-            hold = not step_needed and released is None
-            settled = captured or hold  # the CoM's speed only then (a norm costs 0.8 us)
+            # Settled: the capture point inside, or no step needed and no foot released.
+            settled = captured or (not step_needed and released is None)
             if self.recovering and settled and np.linalg.norm(com_vel_xy) < s.settle_speed:
                 self.recovering = False
             if released is not None:
@@ -336,8 +318,7 @@ class SteppingController:
                     crossover=s.crossover if self._kept is None else self.choice_crossover,
                 )
             )
-            return
-        if self.touches_down(time, normal_force):
+        elif self.touches_down(time, normal_force):
             self.land(time, soles[self.feet.index(self.steps[-1].foot)])
 
     def land(self, time: float, swing_sole_world: np.ndarray) -> None:
@@ -345,17 +326,14 @@ class SteppingController:
         centre at `swing_sole_world` (world [m]); double support again, the trigger armed
         for the stance foot only (the foot just landed waits to be loaded)."""
         step = self.steps[-1]
-        step.touchdown_time = time
-        step.touchdown_xy = swing_sole_world[:2].copy()
-        stance = tuple(f for f in self.feet if f != step.foot)
+        step.touchdown_time, step.touchdown_xy = time, swing_sole_world[:2].copy()
         self.phase = Phase.DOUBLE_SUPPORT
-        self.trigger.reset(armed=stance)
+        self.trigger.reset(armed=tuple(f for f in self.feet if f != step.foot))
 
     def touches_down(self, time: float, normal_force: dict[str, float]) -> bool:
         """In single support, whether the swing foot touches down now (nothing changes): it
         has swung `min_swing_time` and its measured normal force exceeds `touchdown_force`."""
-        s = self.settings
-        step = self.steps[-1]
+        s, step = self.settings, self.steps[-1]
         elapsed = time - step.trigger_time
         return elapsed >= s.min_swing_time and normal_force[step.foot] > s.touchdown_force
 
@@ -366,8 +344,7 @@ class SteppingController:
             state: the tick's CoM, CoP and stance sole.
             swing_xy: where the swing sole is now [m].
         """
-        s = self.settings
-        step = self.steps[-1]
+        s, step = self.settings, self.steps[-1]
         time, com_xy, com_vel_xy, cop_xy, stance_xy = state[:5]
         step.heading = heading_of(com_vel_xy, step.heading)
         elapsed = time - step.trigger_time
@@ -388,18 +365,15 @@ class SteppingController:
         guarded = s.guard.apply(target_xy, stance_xy, stance_yaw, self._swing_side(step))
         # The guard's frame turn rounds off even a target it leaves alone: compare to 1 nm.
         if np.any(np.abs(guarded - target_xy) > 1e-9):
-            target_vel = np.zeros(2)
-            target_acc = np.zeros(2)
+            target_vel, target_acc = np.zeros(2), np.zeros(2)
         stride = signed_stride(swing_xy, cop_xy, step.heading)
         reached = stride >= s.design_stride or elapsed >= s.max_swing_time
         if reached and step.descending_since is None:
             step.descending_since = time
         if step.descending_since is None:
-            height = swing_height(stride, step.stride_start, s.design_stride, s.apex)
-            z_vel = 0.0
+            height, z_vel = swing_height(stride, step.stride_start, s.design_stride, s.apex), 0.0
         else:  # d_xy >= d-bar_xy: height zero, pressed onto the floor
-            height = -s.descent_speed * (time - step.descending_since)
-            z_vel = -s.descent_speed
+            height, z_vel = -s.descent_speed * (time - step.descending_since), -s.descent_speed
         # The floor is where the swing foot left it (flat ground).
         position = np.array([guarded[0], guarded[1], step.ground_z + height])
         velocity = np.array([target_vel[0], target_vel[1], z_vel])
@@ -410,9 +384,7 @@ class SteppingController:
         """Swing-foot reference of the capture-point law (world), framed by `stance_yaw`:
         `tasks.swing.capture_point_swing`, the step's state (crossing, frozen target,
         descent) kept here."""
-        s = self.settings
-        step = self.steps[-1]
-        time = state.time
+        s, step, time = self.settings, self.steps[-1], state.time
         elapsed = time - step.trigger_time
         descending = elapsed >= s.swing_time
         if descending and step.descending_since is None:
@@ -451,9 +423,8 @@ class SteppingController:
 
     def settling(self, time: float) -> bool:
         """Whether the foot that landed last, its load ramped in (`landing_time` > 0), has
-        been down for less than the trigger's debounce time at `time` [s]: a contact that
-        new is not yet one to hand the whole weight to (released at the touchdown, the
-        other foot leaves the landed one to take it in one impact, past the ramp)."""
+        been down for less than the trigger's debounce time at `time` [s]: not yet a
+        contact to hand the whole weight to."""
         since = self._since_landing(time)
         return since is not None and since < self.settings.trigger.debounce_time
 
@@ -464,15 +435,12 @@ class SteppingController:
         the weight when a step is needed; None when none is, a foot swings already, or the
         foot that landed last is `settling` at `time` [s].
 
-        A step is needed when the LIPM capture point x_C + v / omega lies farther than
-        `capture_tolerance` from the balance law's CoP region: no CoP in it can stop the
-        CoM. The paper's far foot steps (the one nearest the capture point keeps the
-        weight), unless its step cannot capture and the other one can (`choose`,
-        tasks/step_choice.py); if neither can, the one leaving the capture point nearer
-        the new region, the paper's unless the other is nearer by more than
-        `capture_tolerance`. The choice holds until the step begins while the capture
-        point stays outside the region (chosen afresh every tick, it flipped between the
-        feet); docs/equations.md, "Which foot steps".
+        A step is needed when the LIPM capture point lies farther than `capture_tolerance`
+        from the balance law's CoP region. The paper's far foot steps, unless its step
+        cannot capture and the other one can (`choose`); if neither can, the one leaving
+        the capture point nearer the new region, the paper's unless the other is nearer by
+        more than `capture_tolerance`. The choice holds while the capture point stays
+        outside the region (docs/equations.md, "Which foot steps").
 
         Args:
             excess: the capture point's distance from the CoP region of both feet [m].
@@ -490,8 +458,7 @@ class SteppingController:
             self._kept = None
             return None
         choice = choose()
-        near = 0 if choice.sole_distance[0] <= choice.sole_distance[1] else 1
-        far = 1 - near
+        near, far = (0, 1) if choice.sole_distance[0] <= choice.sole_distance[1] else (1, 0)
         r_near, r_far = choice.residual[near], choice.residual[far]
         overrule = (r_near > 0.0 and r_far <= 0.0) or r_far < r_near - tolerance
         self._kept = self.feet[far if overrule else near]
@@ -507,7 +474,7 @@ class SteppingController:
     @property
     def choice_crossover(self) -> CrossoverRule | None:
         """How a step chosen by `foot_to_keep` may cross the kept foot: by `crossover`
-        if `cross_kept_leg`, else not at all (CB's thighs collide in any crossing)."""
+        if `cross_kept_leg`, else not at all."""
         s = self.settings
         return s.crossover if s.cross_kept_leg else None
 

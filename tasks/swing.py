@@ -82,29 +82,14 @@ def _guard(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach) -> tuple[float
     return sx + along * c - across * s, sy + along * s + across * c
 
 
-def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, omega: float) -> np.ndarray:
-    """Instantaneous capture point of the LIPM, x_C + v / omega (world) [m]."""
-    return com_xy + com_vel_xy / omega
-
-
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def _lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, float]:
-    """`predict_lipm` on scalars: (x, y, vx, vy) after `horizon` with the CoP at (px, py)."""
+def predict_lipm(x, y, vx, vy, px, py, omega, horizon) -> tuple[float, float, float, float]:
+    """The LIPM's CoM (x, y) [m] and velocity (vx, vy) [m/s] after `horizon` [s] with the
+    CoP held at (px, py): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t)."""
     c, s = math.cosh(omega * horizon), math.sinh(omega * horizon)
     rx, ry = x - px, y - py
     x_t, y_t = px + rx * c + vx / omega * s, py + ry * c + vy / omega * s
     return x_t, y_t, rx * omega * s + vx * c, ry * omega * s + vy * c
-
-
-def predict_lipm(
-    com_xy: np.ndarray, com_vel_xy: np.ndarray, cop_xy: np.ndarray, omega: float, horizon: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """CoM position and velocity after `horizon` [s] with the CoP held at `cop_xy` (LIPM).
-
-    x'' = omega^2 (x - p): x - p = (x0 - p) cosh(omega t) + v0 / omega sinh(omega t).
-    """
-    x, y, vx, vy = _lipm(*com_xy, *com_vel_xy, *cop_xy, omega, horizon)
-    return np.array([x, y]), np.array([vx, vy])
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -125,11 +110,10 @@ def swing_height_in_time(
     elapsed: float, duration: float, apex: float, depth: float = 0.0, end_speed: float = 0.0
 ) -> tuple[float, float, float]:
     """Height of a timed swing [m], with its rate and acceleration: apex sin^2(pi t / T) up
-    to half time, then a quintic blend down to `depth` below the floor at t = T, arriving
-    at `end_speed` [m/s] downwards with no acceleration, the speed at which the foot is
-    pressed down after T: apex - (apex + depth) sigma(u) - end_speed (T / 2) h(u), u the
-    second half's phase, sigma the minimum-jerk blend, h(u) = -4 u^3 + 7 u^4 - 3 u^5 (h,
-    h', h'' zero at 0; h(1) = h''(1) = 0, h'(1) = 1)."""
+    to half time, then apex - (apex + depth) sigma(u) - end_speed (T / 2) h(u) down to
+    `depth` below the floor at t = T, arriving at `end_speed` [m/s] with no acceleration;
+    u the second half's phase, sigma `min_jerk`, h(u) = -4 u^3 + 7 u^4 - 3 u^5
+    (docs/equations.md, "Swing: timed reference and the swing-leg PD")."""
     if elapsed <= 0.0:
         return 0.0, 0.0, 0.0
     half = 0.5 * duration
@@ -179,26 +163,6 @@ class CrossoverRule:
             )
 
 
-def place_foot(
-    target_xy: np.ndarray,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    guard: FootGuard,
-    crossover: CrossoverRule | None,
-) -> tuple[np.ndarray, bool]:
-    """Guard a touchdown target; returns (target, crosses).
-
-    A target on the own side keeps the guard's lateral gap; one across the stance foot is
-    clamped to the own side (as `FootGuard.apply`) without a `crossover` rule or when it
-    lies more than `crossover.clearance` behind the stance foot, else kept, at least
-    `crossover.clearance` ahead of it. Then the reach limit applies.
-    """
-    numbers = guard_numbers(guard, crossover)
-    x, y, crosses = _guarded(*target_xy, *stance_xy, stance_yaw, swing_side, *numbers)
-    return np.array([x, y]), crosses
-
-
 def guard_numbers(
     guard: FootGuard, crossover: CrossoverRule | None
 ) -> tuple[float, float, bool, float]:
@@ -213,8 +177,14 @@ def guard_numbers(
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
-    """`place_foot` on scalars: (x, y, crosses)."""
+def place_foot(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance):
+    """The touchdown target (tx, ty) guarded: (x, y, crosses), the stance foot at (sx, sy)
+    heading `yaw`, `side` as in `FootGuard.apply`, the rest `guard_numbers`.
+
+    A target on the own side keeps the lateral gap; one across the stance foot is clamped
+    to the own side (`FootGuard.apply`) if it may not cross or lies more than `clearance`
+    behind it, else kept, at least `clearance` ahead of it. Then the reach limit applies.
+    """
     c, s = math.cos(yaw), math.sin(yaw)  # forward (c, s), left (-s, c)
     along, across = (tx - sx) * c + (ty - sy) * s, -(tx - sx) * s + (ty - sy) * c
     crosses = side * across < min_lateral_gap
@@ -240,7 +210,7 @@ def _landing(
     """Capture-point landing (x, y, crosses) for the CoM state (x, y, vx, vy) at touchdown:
     the capture point plus `landing_margin` along the CoM velocity (in full from 0.1 m/s;
     along it, not per axis: docs/equations.md), at most `max_step_from_com` from the CoM,
-    then `_guarded`."""
+    then `place_foot`."""
     speed = max(math.hypot(vx, vy), 0.1)
     tx = x + vx / omega + landing_margin * vx / speed
     ty = y + vy / omega + landing_margin * vy / speed
@@ -248,7 +218,7 @@ def _landing(
     if distance > max_step_from_com:
         tx = x + (tx - x) * (max_step_from_com / distance)
         ty = y + (ty - y) * (max_step_from_com / distance)
-    return _guarded(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
+    return place_foot(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross, clearance)
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -274,8 +244,7 @@ def min_jerk_path(
         # Both blends are functions of (phase - offset) / (1 - delay): the same chain-rule
         # scale 1 / (1 - delay) per derivative.
         stretch = 1.0 - lateral_delay
-        along = min_jerk(phase / stretch)
-        across = min_jerk((phase - lateral_delay) / stretch)
+        along, across = min_jerk(phase / stretch), min_jerk((phase - lateral_delay) / stretch)
         for n in range(3):
             a, b = along[n] * d_along / stretch**n, across[n] * d_across / stretch**n
             out[n, 0], out[n, 1] = a * c - b * s, a * s + b * c
@@ -291,46 +260,19 @@ def min_jerk_path(
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def _touchdown(
+def touchdown_point(
     x, y, vx, vy, px, py, com_height, remaining, sx, sy, yaw, side, landing_margin,
     max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
-    """`touchdown_point` on scalars: (x, y, crosses)."""
+    """The capture-point law's touchdown target (x, y, crosses), world: `_landing` for the
+    LIPM state (omega = sqrt(g / z), z the CoM height above the stance sole, at least
+    1 mm) after the `remaining` swing time [s] with the CoP held at (px, py)."""
     omega = math.sqrt(GRAVITY / max(com_height, MIN_COM_HEIGHT))
-    x_td, y_td, vx_td, vy_td = _lipm(x, y, vx, vy, px, py, omega, remaining)
+    x_td, y_td, vx_td, vy_td = predict_lipm(x, y, vx, vy, px, py, omega, remaining)
     return _landing(
         x_td, y_td, vx_td, vy_td, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
         min_lateral_gap, max_reach, may_cross, clearance,
     )  # fmt: skip
-
-
-@numba.njit(cache=True, no_cfunc_wrapper=True)
-def touchdown_point(
-    com_xy: np.ndarray,
-    com_vel_xy: np.ndarray,
-    cop_xy: np.ndarray,
-    com_height: float,
-    remaining: float,
-    stance_xy: np.ndarray,
-    stance_yaw: float,
-    swing_side: float,
-    landing_margin: float,
-    max_step_from_com: float,
-    min_lateral_gap: float,
-    max_reach: float,
-    may_cross: bool,
-    clearance: float,
-) -> tuple[np.ndarray, bool]:
-    """The capture-point law's touchdown target (world) and whether it crosses: `_landing`
-    for the LIPM state (omega = sqrt(g / z), z the CoM height above the stance sole, at
-    least 1 mm) after the `remaining` swing time [s] with the CoP held at `cop_xy`."""
-    out = np.empty(2)
-    out[0], out[1], crosses = _touchdown(
-        com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1], com_height,
-        remaining, stance_xy[0], stance_xy[1], stance_yaw, swing_side, landing_margin,
-        max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
-    )  # fmt: skip
-    return out, crosses
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -382,7 +324,7 @@ def capture_point_swing(
     swing_time, apex, landing_depth, descent_speed = swing_law
     target = np.empty(2)
     if planned.shape[0] == 0:
-        target[0], target[1], crossing_now = _touchdown(
+        target[0], target[1], crossing_now = touchdown_point(
             com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1], cop_xy[0], cop_xy[1],
             com_height, max(swing_time - elapsed, 0.0), stance_xy[0], stance_xy[1], stance_yaw,
             swing_side, landing_margin, max_step_from_com, min_lateral_gap, max_reach,
@@ -391,7 +333,6 @@ def capture_point_swing(
         crosses = crosses or crossing_now
     else:
         target[0], target[1] = planned[0], planned[1]
-    position, velocity, acceleration = np.empty(3), np.empty(3), np.empty(3)
     if elapsed < swing_time:
         crossing = crosses and may_cross
         delay = lateral_delay if crossing else 0.0
@@ -399,15 +340,13 @@ def capture_point_swing(
         z, z_vel, z_acc = swing_height_in_time(
             elapsed, swing_time, apex, landing_depth, descent_speed
         )
-        for i in range(2):
-            position[i], velocity[i], acceleration[i] = path[0, i], path[1, i], path[2, i]
     else:  # held over the target, pressed down
+        path = np.zeros((3, 2))
+        path[0, 0], path[0, 1] = target[0], target[1]
         z, z_vel, z_acc = -(landing_depth + descent_speed * sinking), -descent_speed, 0.0
-        for i in range(2):
-            position[i], velocity[i], acceleration[i] = target[i], 0.0, 0.0
-    position[2], velocity[2], acceleration[2] = ground_z + z, z_vel, z_acc
+    position = np.array([path[0, 0], path[0, 1], ground_z + z])
+    velocity = np.array([path[1, 0], path[1, 1], z_vel])
+    acceleration = np.array([path[2, 0], path[2, 1], z_acc])
     c, s = math.cos(stance_yaw), math.sin(stance_yaw)  # `yaw_rotation`
-    rotation = np.zeros((3, 3))
-    rotation[0, 0], rotation[0, 1], rotation[1, 0], rotation[1, 1] = c, -s, s, c
-    rotation[2, 2] = 1.0
+    rotation = np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
     return target, crosses, position, velocity, acceleration, rotation

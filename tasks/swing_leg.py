@@ -2,13 +2,10 @@
 
 While a foot swings its leg leaves the supporting chain of eq. (16): its joints get their
 own gravity compensation and a task-space PD of the sole towards the swing target,
-tau = J_leg^T [force; moment], in one of two forms (`SwingGains`):
-
-- plain: [force; moment] = [kp e + kd e'; -kp_rot log(R R_ref^T) - kd_rot omega];
-- inertia-shaped: [force; moment] = Lambda a, a = a_ref + w^2 e + 2 z w e' (and the
-  rotational part alike), Lambda = (J M_leg^-1 J^T)^-1 the sole's task-space inertia of
-  the leg, so every direction tracks with the same natural frequency and the hip-knee
-  coupling no longer lifts the foot when it is pulled back.
+tau = J_leg^T [force; moment], plain (kp, kd) or inertia-shaped (`SwingGains`):
+[force; moment] = Lambda a, a = a_ref + w^2 e + 2 z w e', Lambda the sole's task-space
+inertia of the leg (`inertia_shaped`; docs/equations.md, "Swing: timed reference and the
+swing-leg PD").
 """
 
 from __future__ import annotations
@@ -76,6 +73,17 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
+def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a b, a (r, k), b (k, c) (loops: numba's matmul needs BLAS)."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for j in range(b.shape[1]):
+                out[i, j] += a[i, k] * b[k, j]
+    return out
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
 def inertia_shaped(
     jacobian_leg: np.ndarray, leg_mass_matrix: np.ndarray, acc: np.ndarray, max_mass: float
 ) -> np.ndarray:
@@ -87,30 +95,13 @@ def inertia_shaped(
         leg_mass_matrix: (n_leg, n_leg) the leg's block of M (fixed hip).
         acc: (6,) desired sole acceleration [m/s^2, rad/s^2].
     """
-    n = jacobian_leg.shape[1]
-    jt = np.empty((n, 6))
-    for r in range(6):
-        for c in range(n):
-            jt[c, r] = jacobian_leg[r, c]
-    inverse_mass_jt = solve(leg_mass_matrix, jt)  # M^-1 J^T
-    shaped = np.zeros((6, 6))
-    for r in range(6):
-        for c in range(6):
-            for k in range(n):
-                shaped[r, c] += jacobian_leg[r, k] * inverse_mass_jt[k, c]
+    jt = np.ascontiguousarray(jacobian_leg.T)
+    shaped = _mul(jacobian_leg, solve(leg_mass_matrix, jt))  # J M^-1 J^T
     for i in range(3):
         shaped[i, i] += 1.0 / max_mass
         shaped[3 + i, 3 + i] += 1.0 / (max_mass * 0.01)
-    rhs = np.empty((6, 1))
-    for r in range(6):
-        rhs[r, 0] = acc[r]
     # Lambda a without forming Lambda: one solve with a as its right side.
-    shaped_acc = solve(shaped, rhs)
-    out = np.zeros(n)
-    for c in range(n):
-        for r in range(6):
-            out[c] += jacobian_leg[r, c] * shaped_acc[r, 0]
-    return out
+    return _mul(jt, solve(shaped, acc.copy().reshape(6, 1)))[:, 0].copy()
 
 
 RANGE_MARGIN = math.radians(2.0)
@@ -133,17 +124,6 @@ def limit_bounds(
     v_up = math.sqrt(2.0 * brake * up) if up > 0.0 else up / horizon
     v_down = -math.sqrt(2.0 * brake * down) if down > 0.0 else -down / horizon
     return (v_down - v) / horizon, (v_up - v) / horizon
-
-
-@numba.njit(cache=True, no_cfunc_wrapper=True)
-def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a b, a (r, k), b (k, c) (loops: numba's matmul needs BLAS)."""
-    out = np.zeros((a.shape[0], b.shape[1]))
-    for i in range(a.shape[0]):
-        for k in range(a.shape[1]):
-            for j in range(b.shape[1]):
-                out[i, j] += a[i, k] * b[k, j]
-    return out
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -183,32 +163,20 @@ def within_ranges(
         if qdd[j] > high or qdd[j] < low:
             held[j] = True
             qdd[j] = high if qdd[j] > high else low
-    n_held = 0
-    for j in range(n):
-        n_held += held[j]
-    if n_held == 0:
+    if not held.any():
         return pd
-    free = np.empty(n - n_held, dtype=np.int64)
-    i = 0
-    for j in range(n):
-        if not held[j]:
-            free[i] = j
-            i += 1
+    free = np.flatnonzero(~held)
     rest = acc.copy()  # the task left to the free joints
     for r in range(6):
         for j in range(n):
             if held[j]:
                 rest[r] -= jacobian_leg[r, j] * qdd[j]
     n_free = free.shape[0]
-    rotation, position = np.empty((3, n_free)), np.empty((3, n_free))
-    for r in range(3):
-        for i in range(n_free):
-            position[r, i], rotation[r, i] = jacobian_leg[r, free[i]], jacobian_leg[3 + r, free[i]]
+    position, rotation = jacobian_leg[:3][:, free], jacobian_leg[3:][:, free]
     rotation_pinv = _damped_pinv(rotation, 1e-6)
     first = _mul(rotation_pinv, rest[3:].reshape(3, 1))
     null = np.eye(n_free) - _mul(rotation_pinv, rotation)
     left = rest[:3].reshape(3, 1) - _mul(position, first)
     second = _mul(null, _mul(_damped_pinv(_mul(position, null), 1e-4), left))
-    for i in range(n_free):
-        qdd[free[i]] = first[i, 0] + second[i, 0]
+    qdd[free] = first[:, 0] + second[:, 0]
     return _mul(leg_mass_matrix, qdd.reshape(n, 1))[:, 0].copy()  # C, as pd: one signature

@@ -26,7 +26,7 @@ from wbc.model.robot_numbers import lateral_torso_joint
 
 RANGE_MARGIN = 0.05
 """The torso joint's range is shrunk by this at each end [rad] (3 deg): the rate bound is met
-within T, not at once; within the clean envelope the torso then stays inside its range."""
+within T, not at once."""
 
 BRAKE_FRACTION = 0.5
 """b: the share of the torso joint's effort limit kept to stop it within its range (the rest,
@@ -59,11 +59,10 @@ def torso_strategy(robot: RobotModel, q: np.ndarray) -> TorsoStrategy:
             f"controller.balance.torso_strategy needs a torso joint; {robot.config.name} "
             "names none (robot.yaml torso_joints)"
         )
-    data = robot.model.createData()
-    pin.crba(robot.model, data, q)
     col = robot.actuated_v[row]
+    inertia = float(pin.crba(robot.model, robot.model.createData(), q)[col, col])
     limits = (robot.lower_limit, robot.upper_limit, robot.effort_limit)
-    return TorsoStrategy(row, float(data.M[col, col]), *(float(limit[row]) for limit in limits))
+    return TorsoStrategy(row, inertia, *(float(limit[row]) for limit in limits))
 
 
 def strategy_field(strategy: TorsoStrategy | None) -> tuple[bool, int, float, float, float, float]:

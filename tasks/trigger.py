@@ -1,15 +1,12 @@
 """Trigger to stepping, Section III-C, with the debouncing the paper's experiment lacked.
 
 The paper starts a step with the foot whose *measured* vertical contact force crosses a
-small threshold (its Fig. 12: the to-be-lifted foot chatters after the trigger). Per foot:
+small threshold (its Fig. 12: the foot chatters after the trigger). Per foot:
 
 * armed: a foot that has just touched down may trigger only after its measured normal
-  force has exceeded `rearm_force` (so it cannot trigger while still lightly loaded); the
-  foot that carried the robot through the step is armed at once;
+  force has exceeded `rearm_force`; the foot that carried the step is armed at once;
 * debounced: the force must stay below `lift_force` for `debounce_time` without
-  interruption; one sample above the threshold restarts the count.
-
-The measured force is used for this decision only, never by the balance law.
+  interruption. The measured force is used for this decision only.
 """
 
 from __future__ import annotations
@@ -40,8 +37,7 @@ class StepTrigger:
     """Decides, tick by tick in double support, whether a foot starts a step."""
 
     def __init__(self, feet: tuple[str, ...], settings: TriggerSettings) -> None:
-        self.settings = settings
-        self.feet = feet
+        self.settings, self.feet = settings, feet
         self._armed = dict.fromkeys(feet, True)  # standing: both feet carry weight
         self._below_since: dict[str, float | None] = dict.fromkeys(feet, None)
 

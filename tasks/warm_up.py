@@ -1,13 +1,11 @@
 """Load every compiled kernel a controller's ticks can reach, before the first real tick.
 
-numba compiles or loads a kernel at its first call: tens of milliseconds at the first
-tick, the step gate's first decision and the first swing tick; at 1 kHz a 100 ms tick in
-the middle of a step is a fall. `warm_up` ticks a twin of the controller (the same robot
-model and settings, a fresh distribution, a stepping state of its own) through every
-phase on one reading of the robot standing; the controller is left as it was (the robot
-model's pinocchio Data is rewritten, as by any tick, and each tick computes it again).
-Call it once before the first tick, then `gc.freeze()`, so that the collector's passes
-scan only what the ticks make (the runner does both; docs/performance.md).
+numba compiles or loads a kernel at its first call, tens of milliseconds: at 1 kHz, in the
+middle of a step, a fall. `warm_up` ticks a twin of the controller (the same robot model
+and settings, a fresh distribution and stepping state) through every phase on one reading
+of the robot standing; the controller is left as it was (the robot model's pinocchio Data
+is rewritten, as by any tick). Call it once before the first tick, then `gc.freeze()`
+(the runner does both; docs/performance.md).
 """
 
 from __future__ import annotations
@@ -56,9 +54,8 @@ def warm_up(
         if stepping._kept is not None:
             ticks.append(twin.step(pushed, normal_force))  # the released foot's tick
             break
-    settings = stepping.settings
+    settings, feet = stepping.settings, twin.robot.foot_names
     soles = ticks[0].soles.copy()
-    feet = twin.robot.foot_names
     weight = sum(normal_force.values())
     for phase, swing in ((Phase.LEFT_SUPPORT, 1), (Phase.RIGHT_SUPPORT, 0)):
         stepping.phase = phase

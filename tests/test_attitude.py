@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from tasks.attitude import AttitudeGains, attitude_torques, rotation_vector, yaw_rotation
+from tasks.attitude import AttitudeGains, _attitude_torques, rotation_vector, yaw_rotation
 
 
 def random_rotations(rng: np.random.Generator, n: int) -> list[np.ndarray]:
@@ -41,15 +41,17 @@ def test_attitude_torques_are_the_pd_moment_through_the_jacobian():
         error = pin.log3(rotation @ yaw_rotation(heading).T)
         moment = -gains.kp * error - gains.kd * (jacobian @ v)
         expected = jacobian[:, torso_v].T @ moment
-        got = attitude_torques(rotation, jacobian, v, torso_v, heading, gains)
+        got = _attitude_torques(
+            rotation, jacobian, v, torso_v, heading, gains.kp, gains.kd, np.zeros(3)
+        )
         if np.linalg.norm(error) < np.pi - 1e-5:
             np.testing.assert_allclose(got, expected, atol=1e-8)
 
 
 def test_upright_at_the_heading_gives_no_torque():
     gains = AttitudeGains(kp=10.0, kd=10.0)
-    jacobian = np.eye(3, 21, 6)
-    torques = attitude_torques(
-        yaw_rotation(0.4), jacobian, np.zeros(21), np.array([6, 7, 8]), 0.4, gains
+    jacobian, torso_v = np.eye(3, 21, 6), np.array([6, 7, 8])
+    torques = _attitude_torques(
+        yaw_rotation(0.4), jacobian, np.zeros(21), torso_v, 0.4, gains.kp, gains.kd, np.zeros(3)
     )
     np.testing.assert_allclose(torques, 0.0, atol=1e-12)

@@ -10,7 +10,7 @@ from stepping_settings import stepping_settings
 from tasks.balance import GRAVITY
 from tasks.step_choice import step_choice
 from tasks.stepping import SteppingController
-from tasks.swing import CrossoverRule, FootGuard, place_foot
+from tasks.swing import CrossoverRule, FootGuard, guard_numbers, place_foot
 
 CORNERS = np.array([[0.075, 0.05], [0.075, -0.05], [-0.075, -0.05], [-0.075, 0.05]])
 
@@ -62,7 +62,8 @@ def reference_choice(stepping, feet, com, vel, omega, closed_form, margin):
         if np.linalg.norm(reach) > s.max_step_from_com:
             target = com_td + reach * s.max_step_from_com / np.linalg.norm(reach)
         side = 1.0 if keep == 1 else -1.0  # the swing foot is the kept one's left
-        landing, _ = place_foot(target, kept[1], kept[2], side, s.guard, stepping.choice_crossover)
+        numbers = guard_numbers(s.guard, stepping.choice_crossover)
+        landing = np.array(place_foot(*target, *kept[1], kept[2], side, *numbers)[:2])
         turn = kept[2] - swing[2]
         c, si = np.cos(turn), np.sin(turn)
         landed = landing + (swing[0] - swing[1]) @ np.array([[c, -si], [si, c]]).T

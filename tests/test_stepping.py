@@ -22,7 +22,6 @@ from tasks.stepping import Phase, SteppingController, SwingState, SwingTarget
 from tasks.swing import (
     CrossoverRule,
     FootGuard,
-    capture_point,
     guard_numbers,
     min_jerk,
     place_foot,
@@ -72,19 +71,18 @@ def test_prediction_solves_the_linear_inverted_pendulum():
     for _ in range(int(0.3 / dt)):  # x'' = omega^2 (x - p), semi-implicit Euler
         v = v + OMEGA**2 * (x - p) * dt
         x = x + v * dt
-    px, pv = predict_lipm(x0, v0, p, OMEGA, 0.3)
-    assert np.allclose(px, x, atol=1e-4) and np.allclose(pv, v, atol=1e-3)
+    predicted = np.array(predict_lipm(*x0, *v0, *p, OMEGA, 0.3))  # x, y, vx, vy
+    assert np.allclose(predicted[:2], x, atol=1e-4) and np.allclose(predicted[2:], v, atol=1e-3)
 
 
 def test_cop_on_the_capture_point_brings_the_com_to_rest_there():
     x0, v0 = np.array([0.0, 0.0]), np.array([-1.0, 0.3])
-    xi = capture_point(x0, v0, OMEGA)
-    assert np.allclose(xi, x0 + v0 / OMEGA)
-    x, v = predict_lipm(x0, v0, xi, OMEGA, 3.0)
-    assert np.linalg.norm(x - xi) < 1e-4 and np.linalg.norm(v) < 1e-3
+    xi = x0 + v0 / OMEGA  # the capture point
+    x, y, vx, vy = predict_lipm(*x0, *v0, *xi, OMEGA, 3.0)
+    assert np.linalg.norm([x - xi[0], y - xi[1]]) < 1e-4 and np.linalg.norm([vx, vy]) < 1e-3
     # A CoP short of the capture point lets the CoM run away.
-    x, v = predict_lipm(x0, v0, xi + np.array([0.05, 0.0]), OMEGA, 3.0)
-    assert np.linalg.norm(v) > 1.0
+    _, _, vx, vy = predict_lipm(*x0, *v0, xi[0] + 0.05, xi[1], OMEGA, 3.0)
+    assert np.linalg.norm([vx, vy]) > 1.0
 
 
 def test_min_jerk_starts_and_ends_at_rest_and_its_derivatives_are_consistent():
@@ -139,26 +137,26 @@ def test_timed_height_meets_the_floor_on_time_at_the_press_speed():
 # --- foot placement ------------------------------------------------------------------
 
 
+STANCE = (0.0, 0.09, 0.0, -1.0)  # (sx, sy, yaw, side): the left foot stands, the right swings
+
+
 def test_target_on_the_own_side_keeps_the_lateral_gap():
-    stance = np.array([0.0, 0.09])
-    target, crosses = place_foot(np.array([-0.4, 0.0]), stance, 0.0, -1.0, GUARD, CROSS)
+    x, y, crosses = place_foot(-0.4, 0.0, *STANCE, *guard_numbers(GUARD, CROSS))
     assert not crosses
-    assert target[1] == pytest.approx(0.09 - 0.16) and target[0] == pytest.approx(-0.4)
+    assert y == pytest.approx(0.09 - 0.16) and x == pytest.approx(-0.4)
 
 
 def test_crossing_target_is_moved_ahead_of_the_stance_foot():
-    stance = np.array([0.0, 0.09])
-    target, crosses = place_foot(np.array([0.05, 0.3]), stance, 0.0, -1.0, GUARD, CROSS)
+    x, y, crosses = place_foot(0.05, 0.3, *STANCE, *guard_numbers(GUARD, CROSS))
     assert crosses
-    assert target[0] == pytest.approx(0.2) and target[1] == pytest.approx(0.3)
+    assert x == pytest.approx(0.2) and y == pytest.approx(0.3)
 
 
 def test_crossing_behind_the_stance_leg_is_clamped_to_the_own_side():
-    stance = np.array([0.0, 0.09])
-    target, crosses = place_foot(np.array([-0.4, 0.3]), stance, 0.0, -1.0, GUARD, CROSS)
-    assert not crosses and target[1] == pytest.approx(0.09 - 0.16)
-    target, crosses = place_foot(np.array([0.05, 0.3]), stance, 0.0, -1.0, GUARD, None)
-    assert not crosses and target[1] == pytest.approx(0.09 - 0.16)
+    _, y, crosses = place_foot(-0.4, 0.3, *STANCE, *guard_numbers(GUARD, CROSS))
+    assert not crosses and y == pytest.approx(0.09 - 0.16)
+    _, y, crosses = place_foot(0.05, 0.3, *STANCE, *guard_numbers(GUARD, None))
+    assert not crosses and y == pytest.approx(0.09 - 0.16)
 
 
 def touchdown_target(stepping: SteppingController, state: SwingState):
@@ -166,12 +164,13 @@ def touchdown_target(stepping: SteppingController, state: SwingState):
     the stepping settings, as `capture_point_swing` plans it)."""
     s, step = stepping.settings, stepping.steps[-1]
     side = 1.0 if step.foot == stepping.feet[0] else -1.0
-    return touchdown_point(
-        state.com_xy, state.com_vel_xy, state.cop_xy, state.com_height,
+    x, y, crosses = touchdown_point(
+        *state.com_xy, *state.com_vel_xy, *state.cop_xy, state.com_height,
         max(s.swing_time - (state.time - step.trigger_time), 0.0),
-        state.stance_xy, state.stance_yaw, side, s.landing_margin, s.max_step_from_com,
+        *state.stance_xy, state.stance_yaw, side, s.landing_margin, s.max_step_from_com,
         *guard_numbers(s.guard, step.crossover),
     )  # fmt: skip
+    return np.array([x, y]), crosses
 
 
 def test_capture_point_target_lies_beyond_the_predicted_capture_point():
@@ -181,8 +180,8 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     target, crosses = touchdown_target(
         stepping, SwingState(trigger, com, vel, cop, SOLES[0][:2], 0.0, 0.85)
     )
-    x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
-    xi_td = capture_point(x_td, v_td, OMEGA)
+    x_td, v_td = np.split(np.array(predict_lipm(*com, *vel, *cop, OMEGA, 0.3)), 2)
+    xi_td = x_td + v_td / OMEGA
     assert not crosses
     assert target[0] == pytest.approx(xi_td[0] - 0.08, abs=1e-9)  # margin along -x
     assert target[1] == pytest.approx(0.09 - 0.16)  # lateral gap to the stance foot
@@ -191,8 +190,8 @@ def test_capture_point_target_lies_beyond_the_predicted_capture_point():
     far, _ = touchdown_target(
         stepping, SwingState(trigger, com, fast, cop, SOLES[0][:2], 0.0, 0.85)
     )
-    x_td, v_td = predict_lipm(com, fast, cop, OMEGA, 0.3)
-    assert np.linalg.norm(capture_point(x_td, v_td, OMEGA) - x_td) + 0.08 > 0.4
+    x_td, v_td = np.split(np.array(predict_lipm(*com, *fast, *cop, OMEGA, 0.3)), 2)
+    assert np.linalg.norm(v_td / OMEGA) + 0.08 > 0.4
     assert np.linalg.norm(far - x_td) == pytest.approx(0.4, abs=0.01)
 
 
@@ -207,8 +206,8 @@ def test_landing_margin_lies_along_the_motion_not_per_axis():
     target, _ = touchdown_target(
         stepping, SwingState(trigger, com, vel, cop, SOLES[0][:2], 0.0, 0.85)
     )
-    x_td, v_td = predict_lipm(com, vel, cop, OMEGA, 0.3)
-    xi_td = capture_point(x_td, v_td, OMEGA)
+    x_td, v_td = np.split(np.array(predict_lipm(*com, *vel, *cop, OMEGA, 0.3)), 2)
+    xi_td = x_td + v_td / OMEGA
     along = v_td / np.linalg.norm(v_td)
     assert np.linalg.norm(xi_td + 0.08 * along - x_td) < 0.4  # within reach: not limited
     np.testing.assert_allclose(target, xi_td + 0.08 * along, atol=1e-12)
@@ -272,7 +271,7 @@ def test_released_foot_is_armed_even_if_it_just_landed():
         stepping.update_phase(
             n * 1e-3, forces, SOLES, np.zeros(2), np.zeros(2), np.zeros(2), released="right"
         )
-    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.swing_foot == "right"
+    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.steps[-1].foot == "right"
 
 
 def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
@@ -373,7 +372,7 @@ def choice_of(stepping, feet, com, vel, height, closed_form=False) -> StepChoice
 def gate(stepping, com, vel, height, feet, closed_form=False) -> str | None:
     """`foot_to_keep` on the capture point of (com, vel) against the region of both feet."""
     com, vel = np.asarray(com, float), np.asarray(vel, float)
-    capture = capture_point(com, vel, float(np.sqrt(GRAVITY / height)))
+    capture = com + vel / float(np.sqrt(GRAVITY / height))
     both = np.vstack([foot.points_xy for foot in feet.values()])
     excess = distance_outside(both, capture, closed_form)
     return stepping.foot_to_keep(
@@ -396,7 +395,7 @@ def test_the_other_foot_steps_when_the_far_feet_step_cannot_capture():
     feet = support_feet()
     com, vel = np.array([-0.07, -0.035]), np.array([-0.14, -0.08])
     choice = choice_of(stepping, feet, com, vel, 0.844)
-    capture = capture_point(com, vel, float(np.sqrt(GRAVITY / 0.844)))
+    capture = com + vel / float(np.sqrt(GRAVITY / 0.844))
     distances = [distance_outside(feet[name].points_xy, capture) for name in ("left", "right")]
     np.testing.assert_allclose(choice.sole_distance, distances, rtol=1e-12)
     assert distances[1] < distances[0]  # the right foot is the near one
@@ -411,7 +410,7 @@ def test_the_choice_holds_until_the_capture_point_is_back_inside():
     assert gate(stepping, np.zeros(2), (-0.6, 0.0), 0.85, feet) == "left"
     # Now nearer the right sole, outside by less than the tolerance or by more: kept.
     for vel in ((-0.25, -0.35), (-0.4, -0.3)):
-        capture = capture_point(np.zeros(2), np.array(vel), OMEGA)
+        capture = np.array(vel) / OMEGA  # the CoM at the origin
         assert distance_outside(feet["right"].points_xy, capture) < distance_outside(
             feet["left"].points_xy, capture
         )

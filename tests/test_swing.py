@@ -103,7 +103,7 @@ def test_phase_machine_goes_double_single_double():
     assert stepping.phase is Phase.DOUBLE_SUPPORT
     for n in range(20, 40):
         tick(n * 1e-3, 900.0, 5.0)
-    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.swing_foot == "right"
+    assert stepping.phase is Phase.LEFT_SUPPORT and stepping.steps[-1].foot == "right"
     assert stepping.supporting == ("left",)
     trigger_time = stepping.steps[-1].trigger_time
     assert trigger_time == pytest.approx(0.025)
@@ -133,7 +133,7 @@ def test_swc_stride_is_measured_on_the_real_foot_and_ends_the_swing_at_d_bar():
     cop, vel = np.array([-0.075, 0.05]), np.array([-0.5, 0.0])
     for n in range(10):
         stepping.update_phase(n * 1e-3, {"left": 900.0, "right": 0.0}, soles, np.zeros(2), vel, cop)
-    assert stepping.swing_foot == "right"
+    assert stepping.steps[-1].foot == "right"
     step = stepping.steps[-1]
     assert step.stride_start == pytest.approx(-0.175)  # lift-off foot 0.175 m ahead of the CoP
 
@@ -170,7 +170,7 @@ def test_swc_target_moves_with_the_com_unless_guarded(stance_yaw):
     cop, vel = np.array([-0.075, 0.05]), np.array([-0.5, 0.0])
     for n in range(10):
         stepping.update_phase(n * 1e-3, {"left": 900.0, "right": 0.0}, soles, np.zeros(2), vel, cop)
-    assert stepping.swing_foot == "right"
+    assert stepping.steps[-1].foot == "right"
     c, s = np.cos(stance_yaw), np.sin(stance_yaw)
     back, right = -np.array([c, s]), np.array([s, -c])  # in the stance foot's frame
     stance = soles[0, :2]
@@ -278,13 +278,13 @@ def test_capture_point_swing_is_the_law_of_its_parts(crossing):
             clearance,
         )
         if planned.size == 0:
-            target, now = touchdown_point(
-                com,
-                vel,
-                cop,
+            x, y, now = touchdown_point(
+                *com,
+                *vel,
+                *cop,
                 height,
                 max(swing_time - elapsed, 0.0),
-                stance,
+                *stance,
                 yaw,
                 side,
                 margin,
@@ -294,7 +294,7 @@ def test_capture_point_swing_is_the_law_of_its_parts(crossing):
                 crossing,
                 clearance,
             )
-            crosses = crosses or now
+            target, crosses = np.array([x, y]), crosses or now
         else:
             target = planned
         if elapsed < swing_time:
