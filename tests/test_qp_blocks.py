@@ -17,7 +17,7 @@ from qp_requests import TOL, assert_hard_constraints, requests
 
 from wbc.distribution.blocks.base import Block, BlockSize, Placement, Shape
 from wbc.distribution.blocks.yaw import YawMoment
-from wbc.distribution.problem import ForceQP, build_force_qp
+from wbc.distribution.problem import ForceQP, ForceQPBuilder
 from wbc.distribution.qp import QPDistribution
 from wbc.distribution.settings import ContactConstraints, QPSettings
 from wbc.distribution.types import DistributionStatus
@@ -75,7 +75,7 @@ class OutsideFill(ShearCap):
 def test_a_compiled_fill_outside_the_package_is_refused() -> None:
     req = requests(202, 1)[0]
     with pytest.raises(ValueError, match="outside the wbc package"):
-        build_force_qp(req, QPSettings(extra_blocks=(OutsideFill(),)))
+        ForceQPBuilder(QPSettings(extra_blocks=(OutsideFill(),))).build(req)
 
 
 def test_block_names_are_unique() -> None:
@@ -127,7 +127,7 @@ def test_each_blocks_residual_is_the_violation_of_its_rows() -> None:
     rng = np.random.default_rng(205)
     settings = QPSettings(constraints=ContactConstraints(f_min=8.0), extra_blocks=(YawMoment(),))
     for req in requests(206, 20, saturating=True):
-        qp = build_force_qp(req, settings)
+        qp = ForceQPBuilder(settings).build(req)
         x = rng.normal(0.0, 50.0, qp.q.shape[0])
         residuals = qp.residuals(x)
         assert sorted(residuals) == sorted(b.name for b in qp.blocks)
@@ -140,7 +140,7 @@ def test_each_blocks_residual_is_the_violation_of_its_rows() -> None:
             own = at.variables
             expected = np.concatenate([expected, x[own] - qp.ub[own], qp.lb[own] - x[own]])
             if block.name == "unilateral":  # f_min is a bound on the forces
-                normal = slice(2, 3 * req.n_points, 3)
+                normal = slice(2, 3 * len(req.contact_points), 3)
                 expected = np.concatenate([expected, qp.lb[normal] - x[normal]])
             assert residuals[block.name] == pytest.approx(expected.max(), abs=1e-12)
         assert max(residuals.values()) > 0.0

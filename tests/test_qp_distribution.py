@@ -32,7 +32,7 @@ from qp_requests import (
 from wbc.distribution.blocks.limits import friction_faces
 from wbc.distribution.closed_form import closed_form_forces
 from wbc.distribution.polygon import support_polygon
-from wbc.distribution.problem import ForceQP, ForceQPBuilder, build_force_qp
+from wbc.distribution.problem import ForceQP, ForceQPBuilder, post_check
 from wbc.distribution.qp import QPDistribution
 from wbc.distribution.settings import ContactConstraints, QPSettings, QPWeights, TrackingMode
 from wbc.distribution.solvers import (
@@ -57,7 +57,7 @@ def test_every_solution_meets_the_hard_constraints(solver: str, name: str) -> No
     for req in requests(seed, 100, saturating=True) + requests(seed + 100, 60):
         out = dist.solve(req)
         statuses.append(out.status)
-        assert out.forces.shape == (req.n_points, 3)
+        assert out.forces.shape == (len(req.contact_points), 3)
         assert np.isfinite(out.forces).all()
         if out.status is DistributionStatus.SOLVED:
             assert_hard_constraints(req, out.forces, c, out.slack)
@@ -336,7 +336,7 @@ def test_log_values_describe_the_solution() -> None:
         assert qp is not None and solved is not None and solved.x is not None
         assert out.status is DistributionStatus.SOLVED
         x = solved.x
-        np.testing.assert_array_equal(out.forces.ravel(), x[: 3 * req.n_points])
+        np.testing.assert_array_equal(out.forces.ravel(), x[: 3 * len(req.contact_points)])
         # Bounds and inequality rows within 1e-6 of a limit (absent ones are at 1e30).
         value = np.concatenate([x, qp.rows[qp.n_eq :] @ x])
         lower = np.concatenate([qp.lb, qp.lower[qp.n_eq :]])
@@ -364,17 +364,19 @@ def test_qp_matrices_encode_the_documented_cost() -> None:
     )
     for _ in range(20):
         req = sample_request(rng, torque=True, saturating=True)
-        qp = build_force_qp(req, s)
+        qp = ForceQPBuilder(s).build(req)
         np.testing.assert_array_equal(qp.P, np.diag(np.diag(qp.P)))
         assert np.diag(qp.P).min() > 0.0
-        again = build_force_qp(req._replace(gaf_des=2.0 * req.gaf_des, cop_des=-req.cop_des), s)
+        again = ForceQPBuilder(s).build(
+            req._replace(gaf_des=2.0 * req.gaf_des, cop_des=-req.cop_des)
+        )
         np.testing.assert_array_equal(again.P, qp.P)
         np.testing.assert_array_equal(again.q, qp.q)
         tracking = qp.placement("tracking")
         w = np.array(s.weights.force)
         for _ in range(5):
             x = rng.normal(0.0, 100.0, qp.q.shape[0])
-            f = x[: 3 * req.n_points].reshape(-1, 3)
+            f = x[: 3 * len(req.contact_points)].reshape(-1, 3)
             moment = (req.contact_points[:, :2] - req.cop_des).T @ f[:, 2]
             # The errors as the equalities tie them to the forces.
             x[tracking.variables] = np.concatenate([f.sum(axis=0) - req.gaf_des, moment])
@@ -405,9 +407,9 @@ def test_qp_rows_are_the_physical_constraints() -> None:
     c = ContactConstraints(n_faces=6, friction_share=0.8)
     for _ in range(20):
         req = sample_request(rng, torque=True)
-        qp = build_force_qp(req, QPSettings(constraints=c))
-        f = rng.normal(0.0, 50.0, (req.n_points, 3))
-        f[:, 2] = rng.uniform(0.0, 400.0, req.n_points)
+        qp, k = ForceQPBuilder(QPSettings(constraints=c)).build(req), len(req.contact_points)
+        f = rng.normal(0.0, 50.0, (k, 3))
+        f[:, 2] = rng.uniform(0.0, 400.0, k)
         x = np.zeros(qp.q.shape[0])
         x[: f.size] = f.ravel()
         value = qp.rows @ x
@@ -422,7 +424,7 @@ def test_qp_rows_are_the_physical_constraints() -> None:
         assert not qp.rows[support][~in_use].any()  # the padding reads 0 <= 1
         assert np.all(qp.upper[support][~in_use] == 1.0)
         depth = -poly.edge_excess(req.contact_points[:, :2].mean(axis=0))
-        margin = c.cop_margin if req.n_points == 8 else max(c.cop_margin, c.sole_margin)
+        margin = c.cop_margin if k == 8 else max(c.cop_margin, c.sole_margin)
         margin = min(margin, 0.5 * depth)  # capped
         excess = value[support][in_use] / f[:, 2].sum()
         worst_edge = poly.edge_excess(cop_of(req.contact_points, f)) + margin
@@ -493,10 +495,11 @@ def test_margin_larger_than_the_sole_is_capped_and_still_feasible() -> None:
         # Every polygon kept a non-empty interior: the uniform distribution fits.
         qp = dist.last_qp
         assert qp is not None
+        k = len(req.contact_points)
         for name in ("support_cop", "sole_cop"):
             rows = qp.placement(name).rows
             in_use = qp.upper[rows] == 0.0
-            uniform = qp.rows[rows][in_use][:, 2 : 3 * req.n_points : 3] @ np.ones(req.n_points)
+            uniform = qp.rows[rows][in_use][:, 2 : 3 * k : 3] @ np.ones(k)
             assert np.all(uniform < 0.0)
 
 
@@ -511,7 +514,7 @@ def test_cop_rows_are_the_hulls_of_the_support_and_of_every_sole() -> None:
         if trial % 4 == 0:  # the first foot's points on a line
             points[:4, 1] = points[0, 1]
         req = req._replace(contact_points=points)
-        qp = build_force_qp(req, QPSettings(constraints=c))
+        qp = ForceQPBuilder(QPSettings(constraints=c)).build(req)
         feet = req.foot_of_point
         soles = [feet == f for f in np.unique(feet)]
         expected = {"support_cop": [np.ones(len(feet), bool)] if len(soles) > 1 else soles}
@@ -519,7 +522,7 @@ def test_cop_rows_are_the_hulls_of_the_support_and_of_every_sole() -> None:
         for name, members in expected.items():
             rows = qp.placement(name).rows
             in_use = qp.upper[rows] == 0.0
-            coefficients = qp.rows[rows][in_use][:, 2 : 3 * req.n_points : 3]
+            coefficients = qp.rows[rows][in_use][:, 2 : 3 * len(req.contact_points) : 3]
             edges = [support_polygon(points[m]) for m in members]
             count = sum(0 if e.is_degenerate else len(e.vertices) for e in edges)
             assert coefficients.shape[0] == count
@@ -541,7 +544,7 @@ def test_a_tick_in_place_builds_what_a_fresh_build_builds() -> None:
         base = sample_request(rng, double=s % 3 != 2, torque=True, cop_inside=s % 2 == 0)
         tm = base.torque_map
         assert tm is not None
-        k = base.n_points
+        k = len(base.contact_points)
         if k not in buffers:  # one request object per point count, rewritten in place
             buffers[k] = DistributionRequest(
                 np.zeros((k, 3)),
@@ -570,7 +573,7 @@ def test_a_tick_in_place_builds_what_a_fresh_build_builds() -> None:
                 for a, b in zip(buffer.torque_map, req.torque_map, strict=True):
                     a[:] = b
                 req = buffer
-            qp, fresh = builder.build(req), build_force_qp(req, settings)
+            qp, fresh = builder.build(req), ForceQPBuilder(settings).build(req)
             assert qp.shape == fresh.shape
             for field in ("P", "q", "rows", "limits_lower", "limits_upper", "sense"):
                 assert getattr(qp, field).tobytes() == getattr(fresh, field).tobytes(), field
@@ -602,9 +605,11 @@ def test_settings_are_validated() -> None:
     with pytest.raises(ValueError, match="mode"):
         QPSettings(mode="cost")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="mu"):
-        build_force_qp(requests(1, 1)[0]._replace(mu=0.0))
+        ForceQPBuilder(QPSettings()).build(requests(1, 1)[0]._replace(mu=0.0))
     with pytest.raises(ValueError, match="contact_points"):
-        build_force_qp(requests(1, 1)[0]._replace(contact_points=np.zeros((0, 3))))
+        ForceQPBuilder(QPSettings()).build(
+            requests(1, 1)[0]._replace(contact_points=np.zeros((0, 3)))
+        )
 
 
 def test_the_daqp_model_agrees_with_a_fresh_solve_every_tick() -> None:
@@ -670,21 +675,22 @@ def test_post_check_measures_every_constraint() -> None:
         n, n_eq = qp.q.shape[0], qp.n_eq
         for scale in (1e-3, 1.0, 100.0):
             x = rng.normal(0.0, scale, n)
-            x[2 : 3 * req.n_points : 3] += 50.0
+            x[2 : 3 * len(req.contact_points) : 3] += 50.0
             value = np.concatenate([x, qp.rows @ x])
             worst = max(0.0, np.max(value - qp.limits_upper), np.max(qp.limits_lower - value))
             inequality = np.ones(len(value), bool)
             inequality[n : n + n_eq] = False
             active = np.count_nonzero((qp.limits_upper - value <= 1e-6) & inequality)
             active += np.count_nonzero((value - qp.limits_lower <= 1e-6) & inequality)
-            got_worst, got_active, _, forces = builder.post_check(x)
+            forces = np.empty((len(req.contact_points), 3))
+            got_worst, got_active, _ = post_check(x, *builder.current.check, forces)
             assert got_worst == pytest.approx(worst, rel=1e-9, abs=1e-9)
             assert got_active == active
-            assert forces.tobytes() == x[: 3 * req.n_points].reshape(-1, 3).tobytes()
+            assert forces.tobytes() == x[: 3 * len(req.contact_points)].reshape(-1, 3).tobytes()
             assert not np.shares_memory(forces, x)
         x[0] = np.nan
-        assert builder.post_check(x)[0] == np.inf
-        assert builder.post_check(x[:-1])[0] == np.inf
+        assert post_check(x, *builder.current.check, forces)[0] == np.inf
+        assert post_check(x[:-1], *builder.current.check, forces)[0] == np.inf
 
 
 def test_a_request_object_reused_answers_as_new_objects_do() -> None:
@@ -721,7 +727,7 @@ def _strided(req: DistributionRequest) -> DistributionRequest:
     """`req` with strided (k, 3) points and torque map views and int32 feet."""
     tm = req.torque_map
     assert tm is not None
-    wide = np.zeros((req.n_points, 6))
+    wide = np.zeros((len(req.contact_points), 6))
     wide[:, ::2] = req.contact_points
     big_T = np.zeros((tm.force_to_torque.shape[0], 2 * tm.force_to_torque.shape[1]))
     big_T[:, ::2] = tm.force_to_torque

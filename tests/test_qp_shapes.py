@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from qp_requests import CONSTRAINT_SETS, sample_request
 
-from wbc.distribution.problem import MAX_SHAPES, ForceQP, ForceQPBuilder, build_force_qp
+from wbc.distribution.problem import MAX_SHAPES, ForceQP, ForceQPBuilder
 from wbc.distribution.qp import QPDistribution
 from wbc.distribution.settings import QPSettings
 from wbc.distribution.solvers import DaqpBackend, SolverOutput
@@ -65,9 +65,9 @@ def test_a_shape_met_again_reuses_its_arrays_with_the_bytes_of_new_ones() -> Non
     first: dict[int, np.ndarray] = {}
     for request in alternating_supports(31):
         qp = builder.build(request)
-        rows = first.setdefault(request.n_points, qp.rows)
+        rows = first.setdefault(len(request.contact_points), qp.rows)
         assert qp.rows is rows  # the shape's own arrays, not new ones
-        fresh = build_force_qp(request, settings)
+        fresh = ForceQPBuilder(settings).build(request)
         for name in ARRAYS:
             assert getattr(qp, name).tobytes() == getattr(fresh, name).tobytes(), name
     assert sorted(first) == [4, 8]

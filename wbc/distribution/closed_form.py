@@ -9,29 +9,16 @@ import numpy as np
 
 from wbc.distribution.types import DistributionRequest, DistributionStatus, ForceDistribution
 
-#: Below this value of det(C) / (C_xx C_yy) (one minus the squared correlation of the
-#: points' x and y) the points count as collinear: eq. (14) has no exact solution.
+# Collinear points (no exact eq. 14) below this det(C) / (C_xx C_yy) = 1 - corr(x, y)^2.
 COLLINEAR_TOLERANCE = 1e-12
 
 
 def closed_form_forces(request: DistributionRequest) -> np.ndarray:
-    """Minimum-norm contact forces realising the desired GAF and CoP, eq. (15).
-
-    Eq. (15) as written: f_S = A^# f_P [x_P, y_P, 1]^T, A the permutation of A_x, A_y,
-    A_z, each the distribution matrix of eq. (13), rows [x_Sj], [y_Sj], [1]. Every
-    component c of every point's force is then f_cSj = w_j f_cP with the same weights
-    w = A_z^# [x_P, y_P, 1]^T, A_z^# = A_z^T (A_z A_z^T)^-1: the normal forces of eq.
-    (14), and the horizontal GAF shared in proportion to them, so that each point's force
-    is parallel to the GAF and inside the friction cone whenever the GAF is (for
-    w_j >= 0). Collinear points (A_z A_z^T singular) fall back to the least-squares
-    pseudo-inverse.
-
-    Computed about the points' centroid c, where A_z A_z^T is block diagonal: with
-    d_j = (x_Sj, y_Sj) - c and C = sum_j d_j d_j^T, w_j = 1 / k + d_j . C^-1 (r_P - c)
-    (the same solution, better conditioned), in one compiled pass (:func:`_eq14`). The
-    forces (k, 3) [N], reaction convention, may pull: the closed form knows nothing of
-    unilaterality or friction.
-    """
+    """Minimum-norm contact forces (k, 3) [N] realising the desired GAF and CoP, eq. (15)
+    as written (docs/equations.md): f_cSj = w_j f_cP for every component c, with the
+    weights w = A_z^# [x_P, y_P, 1]^T of eqs. (13)-(14). Computed about the points'
+    centroid c (:func:`_eq14`): w_j = 1 / k + d_j . C^-1 (r_P - c), d_j = (x_Sj, y_Sj) - c,
+    C = sum_j d_j d_j^T; collinear points by the pseudo-inverse. The forces may pull."""
     forces = _eq14(request.contact_points, request.gaf_des, request.cop_des)
     return forces if forces.shape[0] else _least_squares_forces(request)
 
@@ -67,8 +54,7 @@ def _eq14(points: np.ndarray, gaf_des: np.ndarray, cop_des: np.ndarray) -> np.nd
 def _least_squares_forces(request: DistributionRequest) -> np.ndarray:
     """Eq. (15) with the pseudo-inverse of A_z, for collinear (or coincident) points."""
     points = request.contact_points
-    k = points.shape[0]
-    a_z = np.vstack([points[:, 0], points[:, 1], np.ones(k)])
+    a_z = np.vstack([points[:, 0], points[:, 1], np.ones(points.shape[0])])
     weights = np.linalg.pinv(a_z) @ np.array([request.cop_des[0], request.cop_des[1], 1.0])
     return np.outer(weights, request.gaf_des)
 
@@ -81,6 +67,5 @@ class ClosedFormDistribution:
     def solve(self, request: DistributionRequest) -> ForceDistribution:
         start = time.perf_counter()
         forces = closed_form_forces(request)
-        return ForceDistribution(
-            forces, DistributionStatus.CLOSED_FORM, time.perf_counter() - start
-        )
+        elapsed = time.perf_counter() - start
+        return ForceDistribution(forces, DistributionStatus.CLOSED_FORM, elapsed)

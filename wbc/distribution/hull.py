@@ -1,10 +1,6 @@
-"""Convex hull of a few contact points, compiled: the vertices of the support polygon.
-
-The controller (tasks/), the QP's CoP rows (blocks/cop.py), polygon.py and the run's audit
-all take their hulls from `hull_vertices`: a biped's 4 to 16 contact points in about a
-microsecond. Loops only (numba's overloads of slice assignment and np.roll cost seconds
-to compile).
-"""
+"""Convex hull of a few contact points, compiled: the one hull of the controller (tasks/),
+the QP's CoP rows, polygon.py and the audit, 4 to 16 points in about a microsecond. Loops
+only (numba's overloads of slice assignment and np.roll cost seconds to compile)."""
 
 from __future__ import annotations
 
@@ -13,8 +9,7 @@ import math
 import numba
 import numpy as np
 
-#: Collinearity and duplicate threshold of the hull, as a length [m].
-HULL_TOLERANCE = 1e-12
+HULL_TOLERANCE = 1e-12  # collinearity and duplicate threshold of the hull, a length [m]
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -33,8 +28,7 @@ def _turn(xy: np.ndarray, o: int, a: int, b: int) -> float:
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def _flat(xy: np.ndarray, o: int, a: int, b: int, eps: float) -> float:
     """The turn at a (`_turn`) if the boundary goes on past a within eps of straight, else
-    inf: a vertex where it turns back (an end of a sliver) is never flat, however small
-    its turn."""
+    inf: where it turns back (an end of a sliver) a vertex is never flat."""
     ax, ay = xy[a, 0] - xy[o, 0], xy[a, 1] - xy[o, 1]
     bx, by = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
     turn = _turn(xy, o, a, b)
@@ -45,13 +39,11 @@ def _flat(xy: np.ndarray, o: int, a: int, b: int, eps: float) -> float:
 def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     """Convex hull of the (n, 2) points xy: the number m of its vertices, 0 if not finite.
 
-    Points within the tolerance of an earlier one in (x, y) order are dropped; Andrew's
-    monotone chain with exact turn tests, then the vertices that turn within the
-    tolerance dropped, flattest first (a tolerance inside the chain can drop a true
-    corner: sorting by x does not order points along a nearly vertical edge), a vertex
-    only where the boundary goes on past it (the end of a sliver turns back); the vertices
-    start from the lowest (x, y). A hull of fewer than 3 vertices is the segment between
-    the two points farthest apart, lowest (x, y) first, or a single point.
+    Points within the tolerance of an earlier one in (x, y) order dropped, Andrew's
+    monotone chain with exact turn tests, then the flat vertices dropped, flattest first
+    (:func:`_flat`; a tolerance inside the chain can drop a true corner: sorting by x does
+    not order points along a nearly vertical edge); from the lowest (x, y). Fewer than 3
+    vertices: the segment between the two points farthest apart, lowest first, or a point.
 
     Args:
         xy: (n, 2) points [m], any layout.
@@ -67,18 +59,15 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
     for i in range(n):  # stable insertion sort: n is a few contact points
         j = i
         while j > 0 and _before(xy, i, order[j - 1]):
-            order[j] = order[j - 1]
-            j -= 1
+            order[j], j = order[j - 1], j - 1
         order[j] = i
-    uniq = np.empty(n, dtype=np.intp)
+    uniq, count = np.empty(n, dtype=np.intp), 1
     uniq[0] = order[0]
-    count = 1
     for i in order[1:]:
         last = uniq[count - 1]
         dx, dy = abs(xy[i, 0] - xy[last, 0]), abs(xy[i, 1] - xy[last, 1])
         if dx > HULL_TOLERANCE or dy > HULL_TOLERANCE:
-            uniq[count] = i
-            count += 1
+            uniq[count], count = i, count + 1
     uniq = uniq[:count]
     if count <= 2:
         for i in range(count):
@@ -93,8 +82,7 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
             b = uniq[k] if chain == 0 else uniq[count - 1 - k]
             while m - first >= 2 and not _turn(xy, chains[m - 2], chains[m - 1], b) > 0.0:
                 m -= 1
-            chains[m] = b
-            m += 1
+            chains[m], m = b, m + 1
         m -= 1
     m = _drop_flat_vertices(xy, chains, m, uniq)
     if m < 3:
@@ -106,8 +94,7 @@ def hull_vertices(xy: np.ndarray, hull: np.ndarray, table: np.ndarray) -> int:
         ex, ey = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
         inv = 1.0 / math.hypot(ex, ey)
         nx, ny = ey * inv, -ex * inv
-        table[i, 0], table[i, 1] = xy[a, 0], xy[a, 1]
-        table[i, 2], table[i, 3] = nx, ny
+        table[i, 0], table[i, 1], table[i, 2], table[i, 3] = xy[a, 0], xy[a, 1], nx, ny
         table[i, 4] = nx * xy[a, 0] + ny * xy[a, 1]
     return m
 
@@ -135,8 +122,7 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
             break
         dropped = True
         for i in range(flattest, m - 1):
-            hull[i] = hull[i + 1]
-            turns[i] = turns[i + 1]
+            hull[i], turns[i] = hull[i + 1], turns[i + 1]
         m -= 1
         if m >= 3:  # the neighbours of the dropped vertex turn anew
             for i in ((flattest + m - 1) % m, flattest % m):
@@ -146,11 +132,9 @@ def _drop_flat_vertices(xy: np.ndarray, hull: np.ndarray, m: int, uniq: np.ndarr
         for i in range(1, m):
             if _before(xy, hull[i], hull[start]):
                 start = i
-        rolled = np.empty(m, dtype=np.intp)
+        rolled = hull[:m].copy()
         for i in range(m):
-            rolled[i] = hull[(start + i) % m]
-        for i in range(m):
-            hull[i] = rolled[i]
+            hull[i] = rolled[(start + i) % m]
     return m
 
 

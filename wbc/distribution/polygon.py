@@ -1,9 +1,6 @@
-"""Support polygon: the convex hull of the supporting contact points, in half-plane form.
-
-The paper requires the CoP r_P to lie in the "supporting convex hull composed of r_Sj"
-(Section II, Fig. 2), and Section III-A clips the desired CoP to it. Everything here is
-2-D, in the horizontal (x, y) plane of the support frame Sigma_W [m].
-"""
+"""Support polygon: the convex hull of the supporting contact points in half-plane form, in
+the horizontal (x, y) plane of the support frame Sigma_W [m]; the paper's "supporting convex
+hull composed of r_Sj" (Section II, Fig. 2), to which Section III-A clips the desired CoP."""
 
 from __future__ import annotations
 
@@ -17,12 +14,9 @@ from wbc.distribution.hull import HULL_TOLERANCE, hull_vertices
 
 
 class Polygon(NamedTuple):
-    """A convex polygon {p : normals @ p <= offsets}, with its vertices.
-
-    For a proper polygon (3 or more vertices), half-plane i holds edge i, from vertices[i]
-    to vertices[(i + 1) % m], with its outward unit normal. A degenerate hull (a segment
-    or a single point, e.g. a foot on a line contact) is described by four half-planes
-    whose intersection is exactly that segment or point.
+    """A convex polygon {p : normals @ p <= offsets}, with its vertices: half-plane i holds
+    edge i, vertices[i] to vertices[(i + 1) % m]; a degenerate hull (a segment or a point, a
+    foot on a line contact) is the intersection of four half-planes.
 
     Attributes:
         vertices: (m, 2) counter-clockwise, no three collinear [m].
@@ -48,27 +42,20 @@ class Polygon(NamedTuple):
         return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
     def edge_excess(self, p: np.ndarray) -> np.ndarray | float:
-        """max_i (n_i . p - b_i): how far p, (2,) or (n, 2) [m], lies beyond the worst
-        half-plane [m], a float for one point, else (n,).
-
-        Negative inside, where its magnitude is the exact distance to the boundary;
-        positive outside, where it is at most the Euclidean distance to the polygon
-        (equal unless the nearest boundary point is a vertex).
-        """
+        """max_i (n_i . p - b_i) [m] of p, (2,) or (n, 2) [m] (a float, else (n,)): inside,
+        minus the distance to the boundary; outside, at most the distance to the polygon
+        (equal unless the nearest boundary point is a vertex)."""
         p = np.asarray(p, dtype=float)
         if p.shape == (2,):  # the control loop's case, compiled
             return _max_excess(self.normals, self.offsets, p[0], p[1])
-        excess = np.max(p @ self.normals.T - self.offsets, axis=-1)
-        return float(excess) if p.ndim == 1 else excess
+        return np.max(p @ self.normals.T - self.offsets, axis=-1)
 
     def contains(self, p: np.ndarray, margin: float = 0.0, tol: float = 1e-12) -> bool | np.ndarray:
-        """Whether p, (2,) or (n, 2) [m], lies inside the polygon shrunk by `margin` [m],
-        within `tol` [m]: a bool for one point, else (n,) bools."""
+        """Whether p, (2,) or (n, 2), is inside the polygon shrunk by `margin`, within `tol` [m]."""
         return self.edge_excess(p) <= tol - margin
 
 
-#: 1 + cos of the turn at a vertex below which offsetting it is left to the clipping.
-_SPIKE_COSINE = 1e-9
+_SPIKE_COSINE = 1e-9  # 1 + cos of a vertex's turn below which its offset is left to the clipping
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -84,12 +71,9 @@ def _max_excess(normals: np.ndarray, offsets: np.ndarray, x: float, y: float) ->
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.ndarray:
-    """Vertices (m, 2) of the polygon shrunk by margin when it keeps every edge, else (0, 2).
-
-    Vertex i moves to where the shifted lines of edges i - 1 and i meet,
-    v_i - margin (n_(i-1) + n_i) / (1 + n_(i-1) . n_i); the result is the erosion if
-    every edge keeps a positive length along its own direction (-n_y, n_x).
-    """
+    """Vertices (m, 2) of the polygon shrunk by margin, vertex i where the shifted lines of
+    edges i - 1 and i meet, v_i - margin (n_(i-1) + n_i) / (1 + n_(i-1) . n_i): the erosion
+    if every edge keeps a positive length along (-n_y, n_x), else (0, 2)."""
     m = vertices.shape[0]
     ring = np.empty((m, 2))
     for i in range(m):
@@ -113,12 +97,9 @@ def offset_ring(vertices: np.ndarray, normals: np.ndarray, margin: float) -> np.
 def project_one(
     vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, p: np.ndarray, margin: float
 ) -> tuple[bool, float, float]:
-    """The nearest point to p (2,) [m] of a proper polygon (m >= 3 vertices) shrunk by
-    `margin` [m] (Section III-A's clip of the desired CoP); p itself when it is inside.
-
-    Returns (done, x, y): done is False when an edge vanishes once shrunk, where the
-    offset ring is not the erosion (tasks/cop_region.py then clips).
-    """
+    """(done, x, y): the nearest point to p (2,) [m] of a proper polygon (m >= 3 vertices)
+    shrunk by `margin` [m] (Section III-A's clip of the desired CoP), p itself inside; done
+    False where an edge vanishes once shrunk (tasks/cop_region.py then clips)."""
     x, y = p[0], p[1]
     if _max_excess(normals, offsets, x, y) <= -margin:
         return True, x, y  # already inside the shrunk polygon: no need to build it
@@ -139,8 +120,7 @@ _RING_SIGNATURE = types.UniTuple(types.float64, 2)(
 
 @numba.njit([_RING_SIGNATURE], cache=True, no_cfunc_wrapper=True)
 def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float, float]:
-    """The point of the closed polyline ring[:m] (a segment for m = 2, a point for 1)
-    nearest (x, y) [m]."""
+    """The point of the closed polyline ring[:m] (m = 2: a segment, 1: a point) nearest (x, y)."""
     if m == 1:
         return ring[0, 0], ring[0, 1]
     best, bx, by = np.inf, x, y
@@ -159,9 +139,8 @@ def nearest_on_ring(ring: np.ndarray, m: int, x: float, y: float) -> tuple[float
 
 
 def hull_indices(points_xy: np.ndarray) -> np.ndarray:
-    """Indices (m,) into points_xy (n, 2) [m] (n >= 1, extra columns ignored) of the hull
-    vertices, counter-clockwise from the lowest (x, y) (:func:`hull_vertices`);
-    ValueError on a non-finite input."""
+    """Indices (m,) into points_xy (n >= 1, 2) [m] (extra columns ignored) of the hull vertices,
+    counter-clockwise from the lowest (x, y) (:func:`hull_vertices`); ValueError if not finite."""
     return _hull(np.asarray(points_xy, dtype=float))[1]
 
 

@@ -1,13 +1,6 @@
-"""The force QP of one tick, the blocks stacked, apart from any solver (docs/qp.md):
-
-    minimise 1/2 x^T P x + q^T x  s.t.  lower <= rows x <= upper,  lb <= x <= ub
-
-x = [f_S (3 k) | the blocks' variables], the first rows equalities; P and q are constant
-for a :class:`Shape`, so what changes every tick sits in the rows and their limits. The
-per-tick work is compiled: `fill` writes the request bound in a shape's context (once per
-request object, `bind_request`) into its arrays, calling every block's fill; `post_check`
-measures a solution against the rows and bounds.
-"""
+"""The force QP of one tick, the blocks stacked, apart from any solver (docs/qp.md): the
+compiled `fill` writes the request bound in a shape's context (`bind_request`) into its
+arrays, calling every block's fill; `post_check` measures a solution against its rows."""
 
 from __future__ import annotations
 
@@ -27,11 +20,8 @@ from wbc.distribution.settings import QPSettings
 from wbc.distribution.types import DistributionRequest
 from wbc.kernel_context import ContextType, KernelContext
 
-MAX_SHAPES = 16
-"""Shapes whose arrays a builder keeps (a controller meets a few: both feet, each alone)."""
-
-EQUALITY = 5
-"""DAQP's constraint kind of an equality row (active and immutable)."""
+MAX_SHAPES = 16  # shapes whose arrays a builder keeps (a controller meets a few)
+EQUALITY = 5  # DAQP's constraint kind of an equality row (active and immutable)
 
 
 @structref.register
@@ -92,14 +82,9 @@ def fill(st, mu):
     another shape (points, feet, joints or slacks; then nothing is written)."""
     points, feet, cop_des, gaf_des = st.points, st.feet_in, st.cop_des, st.gaf_des
     T, bias, limit, k, na, known = st.T, st.bias, st.limit, st.slot.shape[0], st.n_joints, st.feet
-    if (
-        points.shape[0] != k
-        or feet.shape[0] != k
-        or T.shape[0] != na
-        or T.shape[1] != 3 * k
-        or bias.shape[0] != na
-        or limit.shape[0] != na
-    ):
+    if points.shape[0] != k or feet.shape[0] != k or T.shape[0] != na or T.shape[1] != 3 * k:
+        return NEW_SHAPE
+    if bias.shape[0] != na or limit.shape[0] != na:
         return NEW_SHAPE
     changed = False
     for j in range(k):
@@ -128,9 +113,8 @@ def fill(st, mu):
     return FILLED
 
 
-@numba.njit(
-    cache=True, no_cfunc_wrapper=True, fastmath={"reassoc", "contract"}
-)  # vectorised row sums
+# fastmath: vectorised row sums
+@numba.njit(cache=True, no_cfunc_wrapper=True, fastmath={"reassoc", "contract"})
 def post_check(x, rows, limits_lower, limits_upper, n_eq, equalities, slack_columns, forces):
     """Worst violation by x of the bounds and rows (equalities if `equalities`), active
     bounds and inequalities (within ACTIVE_TOL), largest slack; x's forces into `forces`.
@@ -176,9 +160,8 @@ kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)
 
 
 class ShapeQP:
-    """A shape's QP, its compiled context and the request bound in it, `post_check`'s
-    arguments after x (and without the equalities: for the fallback), its forces' shape
-    and an empty torque map."""
+    """A shape's QP, its compiled context and bound request, `post_check`'s arguments after x
+    (and without the equalities, for the fallback), its forces' shape, an empty torque map."""
 
     __slots__ = ("bound", "check", "check_inequalities", "context", "forces_shape", "no_torque")
     __slots__ += ("qp", "tick")
@@ -190,28 +173,24 @@ class ShapeQP:
         self.forces_shape, self.no_torque = (k, 3), (np.zeros((0, 3 * k)), np.zeros(0), np.zeros(0))
         self.tick = bind_shape(*context, *terms)
 
-    def terms(self, r: DistributionRequest) -> tuple:
-        """The request's arrays, as `bind_request` takes them."""
-        torque = self.no_torque if r.torque_map is None else r.torque_map
-        return (r.contact_points, r.foot_of_point, r.cop_des, r.gaf_des, *torque)
-
-    def bind(self, request: DistributionRequest) -> None:
-        """Bind `request`'s arrays in the context; arrays of other types than the last bound
-        (numba's: dtype, layout, writeable) get a new context, on the same QP arrays."""
-        terms = self.terms(request)
-        if not bind_request(self.tick, *terms):
-            self.tick = bind_shape(*self.context, *terms)
-        self.bound = request
+    def fill(self, r: DistributionRequest) -> bool:
+        """Write `r` into the shape's arrays (False: of another shape), its arrays bound first
+        if new; arrays of other numba types (dtype, layout, writeable): a context of their own."""
+        if r is not self.bound:
+            torque = self.no_torque if r.torque_map is None else r.torque_map
+            terms = (r.contact_points, r.foot_of_point, r.cop_des, r.gaf_des, *torque)
+            if not bind_request(self.tick, *terms):
+                self.tick = bind_shape(*self.context, *terms)
+            self.bound = r
+        return fill(self.tick, r.mu) == FILLED
 
 
 class ForceQPBuilder:
     """Builds each tick's QP (:meth:`build`) in its shape's arrays, made when the shape is
-    first met and kept (the MAX_SHAPES used last); a request object asked again is bound
-    with them once. A shape of several feet comes with those of each foot alone, listed
-    in `prepared` for the solver: a step's release costs what any support change does."""
+    first met and kept (the MAX_SHAPES used last). A shape of several feet comes with those
+    of each foot alone, in `prepared` for the solver: a step's release costs no build."""
 
     def __init__(self, settings: QPSettings) -> None:
-        self.settings = settings
         self.blocks = settings.blocks()
         self._f_min = next((b.f_min for b in self.blocks if isinstance(b, Unilateral)), 0.0)
         self._shapes: dict[Shape, ShapeQP] = {}
@@ -222,18 +201,9 @@ class ForceQPBuilder:
         """The tick's QP: the request written into its shape's arrays (bound in the shape's
         context once per request object: its arrays rewritten in place cost nothing)."""
         current = self.current
-        if current is not None:
-            if request is not current.bound:
-                current.bind(request)
-            if fill(current.tick, request.mu) == FILLED:
-                return current.qp
+        if current is not None and current.fill(request):
+            return current.qp
         return self._switch(request)
-
-    def post_check(self, x: np.ndarray) -> tuple[float, int, float, np.ndarray]:
-        """The last built QP's `post_check` of x, and the (k, 3) forces [N] of x."""
-        current = self.current  # type: ignore[union-attr]
-        forces = np.empty(current.forces_shape)
-        return (*post_check(x, *current.check, forces), forces)
 
     def violation(self, forces: np.ndarray) -> float:
         """The last built QP's worst violation by (k, 3) forces, every block variable 0
@@ -273,9 +243,7 @@ class ForceQPBuilder:
                         self.prepared.append(self._shapes[alone].qp)
         self._keep(shape, current)
         self.current = current
-        if request is not current.bound:
-            current.bind(request)
-        if fill(current.tick, request.mu) != FILLED:
+        if not current.fill(request):
             raise RuntimeError(f"the arrays of shape {shape} refused its own request")
         return current.qp
 
@@ -321,8 +289,3 @@ class ForceQPBuilder:
         check = (qp.rows, qp.limits_lower, qp.limits_upper, n_eq)
         slacks = np.concatenate(slacks).astype(np.int64)
         return ShapeQP(qp, context, (*check, True, slacks), terms)
-
-
-def build_force_qp(request: DistributionRequest, settings: QPSettings | None = None) -> ForceQP:
-    """The QP of one tick in arrays of its own (for tests and tools)."""
-    return ForceQPBuilder(settings or QPSettings()).build(request)

@@ -1,10 +1,5 @@
-"""Constrained-QP contact-force distribution: eq. (15) with the physics it ignores.
-
-:class:`QPDistribution` builds the tick's QP, solves it, checks the answer against the
-QP's own rows and never raises on a solver failure: it falls back to the last good forces
-if they still meet this tick's constraints, else to the closed form repaired into them
-by the blocks, and says so in :attr:`ForceDistribution.status`.
-"""
+"""Constrained-QP contact-force distribution, eq. (15) with the physics it ignores: build,
+solve, post-check, fall back (docs/qp.md, "Never crash on the solver")."""
 
 from __future__ import annotations
 
@@ -50,12 +45,10 @@ class QPDistribution:
         self.last_output: SolverOutput | None = None
 
     def solve(self, request: DistributionRequest) -> ForceDistribution:
-        """Contact forces f_S (k, 3) [N] realising the request's GAF and CoP, eq. (15).
-
-        SOLVED with the QP's forces, or FALLBACK_LAST_GOOD / FALLBACK_PROJECTED if the
-        solver failed, gave non-finite numbers, or broke a QP row by more than
-        ``settings.residual_tol``; ValueError for a malformed request (shapes, mu <= 0).
-        """
+        """Contact forces f_S (k, 3) [N] realising the request's GAF and CoP, eq. (15):
+        SOLVED, or FALLBACK_LAST_GOOD / FALLBACK_PROJECTED if the solver failed, gave
+        non-finite numbers or broke a QP row by more than ``settings.residual_tol``;
+        ValueError for a malformed request (shapes, mu <= 0)."""
         builder = self._builder
         qp = self.last_qp = builder.build(request)
         if builder.prepared:  # shapes made ahead, for the solver to set up too

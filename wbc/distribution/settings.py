@@ -10,10 +10,8 @@ from wbc.distribution.blocks.cop import SoleCop, SupportCop
 from wbc.distribution.blocks.limits import EffortLimits, FrictionPyramid, Unilateral
 from wbc.distribution.blocks.tracking import TrackingMode, WrenchTracking, check_weight
 
-#: The solvers reached without qpsolvers: DAQP through daqp.Model, one per shape...
-DAQP_DIRECT = "daqp_direct"
-#: ... and one proxsuite dense object reused with warm start.
-PROXSUITE = "proxsuite"
+# The solvers reached without qpsolvers (wbc/distribution/solvers.py).
+DAQP_DIRECT, PROXSUITE = "daqp_direct", "proxsuite"
 
 
 @dataclass(frozen=True)
@@ -66,12 +64,10 @@ class ContactConstraints:
 
 @dataclass(frozen=True)
 class QPSettings:
-    """Everything that configures the QP distribution: the solver ("daqp_direct", the
-    default, "proxsuite" or any solver qpsolvers has), the tracking mode, the default
-    blocks' parameters and the weights, blocks stacked after those (`extra_blocks`), the
-    iterative solvers' tolerance (eps_abs [N, N m]: 1e-8, as 1e-9 is near round-off on
-    gradients of ~1e3) and iteration limits (the inner one proxsuite's), and the residual
-    [N, N m] beyond which the post-check rejects a solution."""
+    """Everything that configures the QP distribution: the solver (:func:`available_solvers`),
+    the tracking mode, the default blocks' parameters and the weights, `extra_blocks` stacked
+    after those, the iterative solvers' tolerance (eps_abs [N, N m]; 1e-9 is near round-off on
+    gradients of ~1e3), iteration limits (the inner one proxsuite's), post-check residual_tol."""
 
     solver: str = DAQP_DIRECT
     mode: TrackingMode = TrackingMode.COST

@@ -1,6 +1,5 @@
 """Solver backends of the force QP behind one protocol, each through the solver's own
-interface: DAQP's ``daqp.Model`` (the default), proxsuite's dense QP, any qpsolvers one.
-"""
+interface: DAQP's ``daqp.Model`` (the default), proxsuite's dense QP, any qpsolvers one."""
 
 from __future__ import annotations
 
@@ -38,14 +37,8 @@ def available_solvers() -> list[str]:
 
 
 class DaqpBackend:
-    """DAQP (dual active set: exact, bounded work) through ``daqp.Model``, one per shape.
-
-    A model is set up on the shape's arrays, read in place (daqp.Model keeps pointers to
-    C-contiguous float64 arrays), P at setup only. The usual tick is ``update(A=rows)``,
-    warm from the last working set, and ``solve``; a shape taken up again restarts cold
-    (``update(sense=...)``: a new model's working set), as does the tick after a failure.
-    An unsolved tick is solved again by ``daqp.solve`` from scratch (docs/qp.md).
-    """
+    """DAQP (dual active set: exact, bounded work) through ``daqp.Model``, one per shape,
+    set up on the shape's arrays and reading them in place (docs/qp.md, "Solvers")."""
 
     def __init__(self, settings: QPSettings) -> None:
         self.settings = {"primal_tol": 1e-10, "iter_limit": max(1000, settings.max_iter)}
@@ -57,7 +50,7 @@ class DaqpBackend:
         model, iterations = self._model, 0
         if qp is self._last and model is not None:
             flag = model.update(A=qp.rows)  # P and q constant, the limits read in place
-        else:
+        else:  # cold, from `sense` (a new model's working set), as after a failure
             kept = self._models.get(qp.shape)
             if kept is not None and kept[0] is qp:
                 model, flag = kept[1], kept[1].update(A=qp.rows, sense=qp.sense)
@@ -77,8 +70,7 @@ class DaqpBackend:
         return SolverOutput(x if solved else None, solved, iterations, f"exitflag {exitflag}")
 
     def prepare(self, qp: ForceQP) -> None:
-        """Set the shape's model up on its constant entries, ahead of its first tick
-        (which restarts it cold: the answers of a model set up then)."""
+        """Set the shape's model up ahead of its first tick (which restarts it cold)."""
         if qp.shape not in self._models:
             self._set_up(qp)
 
@@ -91,8 +83,7 @@ class DaqpBackend:
         return model, flag
 
 
-#: proxsuite's proximal parameters at the start of every solve (defaults 1e-6, 1e-1): the
-#: fewest iterations without a max_iter failure (docs/qp.md, "Solvers").
+# proxsuite's proximal parameters at the start of every solve (docs/qp.md, "Solvers").
 PROXSUITE_RHO = 1e-6
 PROXSUITE_MU_IN = 1e-3
 PROXSUITE_MU_EQ = 1e-3
@@ -105,16 +96,14 @@ def _infinite(limits: np.ndarray) -> np.ndarray:
 
 class ProxsuiteBackend:
     """One proxsuite dense QP, reused with warm start: re-initialised only for a new shape
-    or after a failure, else ``update()`` (no new preconditioner). Infeasibility
-    tolerances tightened (proxsuite 0.8's defaults called many of these QPs infeasible)."""
+    or after a failure, else ``update()`` (docs/qp.md, "Solvers")."""
 
     def __init__(self, settings: QPSettings) -> None:
         self._settings = settings
         self._qp: proxqp.dense.QP | None = None
         self._shape: tuple[int, int, int] | None = None
         self._failed = False
-        #: How many times a QP object was created and initialised (for logs and tests).
-        self.init_count = 0
+        self.init_count = 0  # QP objects created and initialised (for logs and tests)
 
     def _new_qp(self, n: int, n_eq: int, n_in: int) -> proxqp.dense.QP:
         qp, s = proxqp.dense.QP(n, n_eq, n_in, True), self._settings
@@ -169,14 +158,12 @@ class QpsolversBackend:
         self._name = settings.solver
         self._options: dict[str, float | bool] = dict(_QPSOLVERS_OPTIONS.get(self._name, {}))
         if self._name in ("proxqp", "osqp", "piqp"):
-            self._options["eps_abs"] = settings.eps_abs
-            self._options["max_iter"] = settings.max_iter
+            self._options.update(eps_abs=settings.eps_abs, max_iter=settings.max_iter)
         self._last_x: np.ndarray | None = None
 
     def solve(self, qp: ForceQP) -> SolverOutput:
-        initvals = self._last_x
-        if initvals is not None and initvals.shape != qp.q.shape:
-            initvals = None
+        last = self._last_x
+        initvals = last if last is not None and last.shape == qp.q.shape else None
         try:
             sol = qpsolvers.solve_problem(
                 qp.problem(), solver=self._name, initvals=initvals, **self._options
@@ -194,8 +181,7 @@ class QpsolversBackend:
 
 
 def make_backend(settings: QPSettings) -> SolverBackend:
-    """The backend named by ``settings.solver`` (ValueError naming the valid choices if
-    it is not installed)."""
+    """The backend named by ``settings.solver`` (ValueError if it is not installed)."""
     if settings.solver == PROXSUITE:
         return ProxsuiteBackend(settings)
     if settings.solver == DAQP_DIRECT:

@@ -1,10 +1,7 @@
-"""Typed inputs and outputs shared by every contact-force distribution.
-
-Sign convention (see docs/equations.md): every force here is the force the ground exerts
-on the robot, world frame, z up, so a supporting normal force is positive. The paper's
-equations (6), (17)-(19) use f_P in this direction (f_P = f_u + M g balances gravity);
-its GAF is the negative of these forces.
-"""
+"""Typed inputs and outputs shared by every contact-force distribution. Every force here is
+the force the ground exerts on the robot (docs/equations.md), world frame, z up: a supporting
+normal force is positive, f_P = f_u + M g balances gravity (eqs. 6, 17-19); the paper's GAF
+is the negative of these forces."""
 
 from __future__ import annotations
 
@@ -33,14 +30,12 @@ class DistributionRequest(NamedTuple):
     """What a distribution needs to know at one control tick.
 
     Attributes:
-        contact_points: (k, 3) world positions of the supporting contact points [m],
-            expressed with the origin at the centre of the support (the paper's Sigma_W).
+        contact_points: (k, 3) supporting points [m], origin at the support centre (Sigma_W).
         foot_of_point: (k,) index of the foot each point belongs to (0, 1, ...).
         gaf_des: (3,) desired total force f_P [N], reaction convention.
         cop_des: (2,) desired centre of pressure (x_P, y_P) [m], same origin.
         mu: Coulomb friction coefficient of the floor.
-        torque_map: the affine force-to-torque map, for constraints on torques; may be
-            None where a distribution does not use it.
+        torque_map: the force-to-torque map, for torque constraints (None: not used).
     """
 
     contact_points: np.ndarray
@@ -49,10 +44,6 @@ class DistributionRequest(NamedTuple):
     cop_des: np.ndarray
     mu: float
     torque_map: TorqueMap | None = None
-
-    @property
-    def n_points(self) -> int:
-        return int(self.contact_points.shape[0])
 
 
 class DistributionStatus(enum.IntEnum):
@@ -82,11 +73,6 @@ class ForceDistribution(NamedTuple):
     iterations: int = 0
     active_constraints: int = 0
     slack: float = 0.0
-
-    @property
-    def total_force(self) -> np.ndarray:
-        """Sum of the contact forces, eq. (11) [N]."""
-        return self.forces.sum(axis=0)
 
 
 def cop_of(contact_points: np.ndarray, forces: np.ndarray) -> np.ndarray:

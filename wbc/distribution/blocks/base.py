@@ -1,7 +1,6 @@
 """A block: one constraint family of the force QP, defined once (docs/qp.md, "Blocks"): it
 sizes and writes its rows in one shape's QP arrays (:class:`ForceQP`), fills them every
-tick (:func:`tick_fill`), checks a solution, repairs the fallback's forces, audits a run.
-"""
+tick (:func:`tick_fill`), checks a solution, repairs the fallback's forces, audits a run."""
 
 from __future__ import annotations
 
@@ -13,8 +12,7 @@ from numba.core import types
 from numba.extending import overload
 from qpsolvers import Problem
 
-INF = 1e30
-"""A limit at or beyond this is absent (DAQP's infinity)."""
+INF = 1e30  # a limit at or beyond this is absent (DAQP's infinity)
 
 
 class Shape(NamedTuple):
@@ -45,11 +43,10 @@ class Placement(NamedTuple):
 
 
 class ForceQP(NamedTuple):
-    """One shape's QP arrays, rewritten in place every tick of that shape: P (n, n)
-    diagonal, q (n,), rows (m, n) (the first n_eq equalities), their limits and the
-    bounds, absent beyond +-INF. DAQP reads `limits_lower` = [lb; lower] and
-    `limits_upper` (lb, lower, ub, upper are views of them) and `sense`, its constraint
-    kinds; `shape`, `blocks`, `placements`: what the QP is of, where each block sits."""
+    """One shape's QP arrays, rewritten in place every tick of that shape: P (n, n) diagonal,
+    q (n,), rows (m, n) (the first n_eq equalities), their limits and the bounds, absent
+    beyond +-INF. DAQP reads `limits_lower` = [lb; lower], `limits_upper` (lb, lower, ub,
+    upper: views of them) and `sense`; `shape`, `blocks`, `placements`: where blocks sit."""
 
     P: np.ndarray
     q: np.ndarray
@@ -89,31 +86,25 @@ class ForceQP(NamedTuple):
         return Problem(P, q, G, h, A, b, lb, ub)
 
 
-TICK = ("pts", "slot", "new_feet", "cop", "gaf", "T", "bias", "limit", "mu", "rows", "lo", "up")
-"""A compiled fill's arguments after its data: the contact points (k, 3), each point's foot
-numbered 0, 1, ... by first appearance, whether the feet changed since the shape's last
-tick, the desired CoP and GAF, the torque map's -J_S^T, tau_bias and effort limits, mu;
-the QP's rows and their lower and upper limits, which it writes. Arguments, not a
-NamedTuple: a field read costs a reference count up and down, an argument nothing."""
-
-
 def fill_block(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up) -> None:
-    """A block's per-tick fill, compiled only (:func:`tick_fill`)."""
+    """A block's per-tick fill, compiled only (:func:`tick_fill`): after its data, the contact
+    points (k, 3), each point's foot numbered 0, 1, ... by first appearance, whether the feet
+    changed since the shape's last tick, the desired CoP and GAF, the torque map's -J_S^T,
+    tau_bias and effort limits, mu; the QP's rows and their limits, which it writes.
+    Arguments, not a NamedTuple: a field read costs a reference count, an argument nothing."""
     raise NotImplementedError("fill_block runs compiled, in the tick's fill kernel")
 
 
 def tick_fill(data_class: type):
-    """Register `impl(data, *TICK)`, compiled inline into the fill kernel, as the fill of
-    the blocks whose :meth:`Block.tick_data` is a `data_class` (a NamedTuple of numbers and
-    arrays; take its arrays out once, before any loop). numba's cache must be able to
-    import `data_class`: a block with a fill lives in the wbc package."""
+    """Register `impl` (:func:`fill_block`'s arguments), compiled inline into the fill kernel,
+    as the fill of the blocks whose :meth:`Block.tick_data` is a `data_class`: a NamedTuple
+    that numba's cache must import, so in the wbc package (docs/qp.md, "Adding a block")."""
 
     def register(impl):
         @overload(fill_block)
         def _dispatch(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up):
             if isinstance(data, types.BaseNamedTuple) and data.instance_class is data_class:
                 return impl
-            return None
 
         return impl
 
@@ -156,15 +147,10 @@ class Block(ABC):
 
     def residual(self, qp: ForceQP, x: np.ndarray, at: Placement) -> float:
         """Worst violation of the block's rows and variable bounds by x (>= 0)."""
-        rows = np.r_[at.equalities, at.rows]
-        value, own = qp.rows[rows] @ x, at.variables
-        parts = (
-            value - qp.upper[rows],
-            qp.lower[rows] - value,
-            x[own] - qp.ub[own],
-            qp.lb[own] - x[own],
-        )
-        return float(np.max(np.concatenate([[0.0], *parts])))
+        rows, own = np.r_[at.equalities, at.rows], at.variables
+        value = qp.rows[rows] @ x
+        above = np.r_[value - qp.upper[rows], x[own] - qp.ub[own]]
+        return float(np.max(np.r_[0.0, above, qp.lower[rows] - value, qp.lb[own] - x[own]]))
 
     def repair(self, forces: np.ndarray, qp: ForceQP, at: Placement) -> None:  # noqa: B027
         """Move (k, 3) forces in place into the rows where a cheap repair exists (the

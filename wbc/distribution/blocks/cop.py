@@ -1,11 +1,6 @@
-"""The CoP in its polygon shrunk by a margin: the total force's in the support polygon,
-each foot's in its sole. A row per hull edge, sum_j (n . p_j - b + m) f_zj <= 0 (eq. 12
-times the load), padded to k rows per family (the padding reads 0 <= 1) so that a hull
-gaining an edge keeps the shape; the edges are kept while every point stays within
-EDGE_REUSE_TOLERANCE inside them. A hull of no area has no row. A margin is at most
-MARGIN_CAP_FRACTION of the point centroid's depth: the uniform distribution meets every
-row, the QP stays feasible.
-"""
+"""The CoP in its polygon shrunk by a margin (eq. 12 times the load; docs/qp.md, the
+`SupportCop` and `SoleCop` rows): the total force's in the support polygon, each foot's in
+its sole, a row per hull edge, sum_j (n . p_j - b + m) f_zj <= 0, padded to k rows per family."""
 
 from __future__ import annotations
 
@@ -27,13 +22,9 @@ from wbc.distribution.types import cop_of
 if TYPE_CHECKING:
     from wbc.distribution.blocks.base import ForceQP, Placement, Shape
 
-MARGIN_CAP_FRACTION = 0.5  # of the depth of the polygon's point centroid
-
-EDGE_REUSE_TOLERANCE = 1e-9
-"""Edges are kept while every point stays within this of their inner side [m]."""
-
-MIN_LOAD = 1.0
-"""The audit places a CoP only for a normal load above this [N]."""
+MARGIN_CAP_FRACTION = 0.5  # of the point centroid's depth: uniform forces meet every row
+EDGE_REUSE_TOLERANCE = 1e-9  # edges are kept while every point is this near their inner side [m]
+MIN_LOAD = 1.0  # the audit places a CoP only for a normal load above this [N]
 
 
 class CopFill(NamedTuple):
@@ -98,10 +89,8 @@ def _fill_cop(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo,
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def _find_edges(points, slot, edges, per_foot):
-    """The counter-clockwise hull edges (`hull_vertices`) of every foot's points
-    (per_foot; slot -1: none) or of all points into edges (5, >= k): per edge its points
-    and foot slot (-1: all points), then the count and 1 if a hull has no area (found
-    again every tick; it has no edge)."""
+    """The counter-clockwise hull edges (`hull_vertices`) of every foot's points (per_foot;
+    slot -1: none) or of all points into edges (5, >= k), laid out as :class:`CopFill`'s."""
     k, count, stale, n_feet = points.shape[0], 0, False, 1
     for j in range(k):
         n_feet = slot[j] + 1 if slot[j] >= n_feet else n_feet
@@ -119,9 +108,8 @@ def _find_edges(points, slot, edges, per_foot):
         first = count
         for i in range(m if m >= 3 else 0):
             tail, head = members[hull[i]], members[hull[(i + 1) % m]]
-            # In order of their tails: the same hull gives the same rows whichever of
-            # its vertices the wrapping started from (the rows of a tick in place are
-            # those of a fresh build).
+            # In order of their tails: the same hull gives the same rows whichever vertex
+            # the wrapping started from (a tick in place builds what a fresh build does).
             at = count
             while at > first and edges[0, at - 1] > tail:
                 edges[0, at], edges[1, at] = edges[0, at - 1], edges[1, at - 1]
@@ -149,8 +137,10 @@ class _InPolygon(Block):
     def write(self, qp: ForceQP, at: Placement, shape: Shape) -> None:
         qp.upper[at.rows] = 1.0  # 0 <= 1 until the first fill
 
-    def _fill(self, at: Placement, margin: float) -> CopFill:
-        n = at.rows.stop - at.rows.start
+    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> CopFill:
+        n, margin = at.rows.stop - at.rows.start, self.margin
+        if shape.n_feet == 1:  # the support is the sole, shrunk by the larger margin
+            margin = max(margin, getattr(self, "sole_margin", 0.0))
         edges = np.zeros((5, max(n, 2)), dtype=np.int64)
         edges[3, 1] = 1  # no edge yet: to be found
         return CopFill(at.rows.start, n, self.per_foot, margin, edges, np.zeros(n))
@@ -179,11 +169,6 @@ class SupportCop(_InPolygon):
     margin: float = 0.01
     sole_margin: float = 0.0
 
-    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> CopFill:
-        return self._fill(
-            at, self.margin if shape.n_feet > 1 else max(self.margin, self.sole_margin)
-        )
-
     @classmethod
     def audit(cls, log: AuditLog) -> np.ndarray:
         """How far each tick's total CoP lies beyond the support polygon [m]."""
@@ -199,9 +184,6 @@ class SoleCop(_InPolygon):
     audit_keys = ("ticks_foot_cop_outside_sole", "worst_foot_cop_outside_m")
     per_foot = True
     margin: float = 0.005
-
-    def tick_data(self, qp: ForceQP, at: Placement, shape: Shape) -> CopFill:
-        return self._fill(at, self.margin)
 
     @classmethod
     def audit(cls, log: AuditLog) -> np.ndarray:
@@ -224,9 +206,8 @@ def polygon_excess(points: np.ndarray, forces: np.ndarray) -> float:
 
 
 def polygon_excess_ticks(points: np.ndarray, forces: np.ndarray, member: np.ndarray) -> np.ndarray:
-    """:func:`polygon_excess` of every tick for the points of `member` (n, k), compiled
-    (points, forces (n, k, 3), NaN allowed outside `member`); by :func:`polygon_excess`
-    for a hull of no area. Fewer than 3 points or a load up to MIN_LOAD: 0."""
+    """:func:`polygon_excess` of every tick for the points of `member` (n, k), compiled: 0
+    below 3 points or MIN_LOAD, a flat hull by :func:`polygon_excess`; forces NaN outside ok."""
     out, flat = np.zeros(member.shape[0]), np.zeros(member.shape[0], dtype=np.bool_)
     _excess_ticks(np.ascontiguousarray(points, dtype=float), forces, member, out, flat)
     for i in np.flatnonzero(flat):
@@ -263,7 +244,6 @@ def _excess_ticks(points, forces, member, out, flat):
 
 
 KERNELS = (_find_edges, _excess_ticks)  # its fill is compiled into problem.fill
-CALLEE_FILES = (Path(inspect.getfile(hull_vertices.py_func)).resolve(),)
-"""Source files of the kernels elsewhere that `KERNELS` call (hull.py's)."""
+CALLEE_FILES = (Path(inspect.getfile(hull_vertices.py_func)).resolve(),)  # hull.py, called
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

@@ -1,14 +1,5 @@
-"""The limits on each contact force and on the torques, and the slacks relaxing them.
-
-f_zj >= f_min: a bound (no row at f_min = 0: the pyramid implies f_zj >= 0, and saying
-it twice made unloaded points degenerate). Friction: per point the inner pyramid of n
-faces in the cone of share x mu, cos t_i f_xj + sin t_i f_yj - share mu cos(pi / n) f_zj
-<= 0 (planning inside the floor's cone: eq. 16 has no leg dynamics). Effort, eq. (16):
--e - tau_bias <= T f <= e - tau_bias, a two-sided row a joint. Where the effort limits
-rule out the uniform distribution (f_zj = f_min, f_t = 0, which meets the rest), f_min
-is relaxed, and the effort limits too if the bias alone breaks one (:func:`relaxations`);
-a slack costs rho s + w s^2, an exact penalty.
-"""
+"""The limits on each contact force and on the torques (eq. 16), and the slacks relaxing
+them where the effort limits rule out the uniform distribution (docs/qp.md, "Formulation")."""
 
 from __future__ import annotations
 
@@ -27,7 +18,8 @@ if TYPE_CHECKING:
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def relaxations(force_to_torque, tau_bias, effort_limit, f_min) -> tuple[bool, bool]:
-    """(relax f_min, relax the effort limits) for this torque map; see the module."""
+    """(relax f_min, relax the effort limits) for this torque map: f_min where the effort
+    limits rule out the uniform distribution, the limits too where the bias breaks one."""
     bias_ok = uniform_ok = True  # uniform: the torques of f_zj = f_min, f_t = 0
     for a in range(tau_bias.shape[0]):
         bias_ok &= abs(tau_bias[a]) <= effort_limit[a]
@@ -49,8 +41,8 @@ def write_slacks(qp: ForceQP, columns: slice, cost: tuple[float, float], upper: 
 
 @dataclass(frozen=True)
 class Unilateral(Block):
-    """f_zj >= f_min [N] (>= 0); slack_cost: (rho [1/N], w [1/N^2]) of relaxing it, rho
-    below the effort limits' so that f_min gives way first."""
+    """f_zj >= f_min [N] (>= 0), a bound (no row at f_min = 0); slack_cost: (rho [1/N], w
+    [1/N^2]) of relaxing it, rho below the effort limits' so that f_min gives way first."""
 
     name = "unilateral"
     audit_keys = ("ticks_negative_normal", "worst_negative_normal_n")
@@ -115,8 +107,8 @@ def _fill_friction(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows
 
 @dataclass(frozen=True)
 class FrictionPyramid(Block):
-    """The inner friction pyramid of every point: n_faces >= 4 faces, in the cone of
-    share x the floor's mu, share in (0, 1]."""
+    """The inner friction pyramid of every point: n_faces >= 4 faces, in the cone of share
+    x the floor's mu, share in (0, 1] (inside the cone: eq. 16 has no legs' dynamics)."""
 
     name = "friction"
     audit_keys = ("ticks_outside_friction_cone", "worst_friction_excess_n")
@@ -186,10 +178,8 @@ def _fill_effort(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, 
 
 @dataclass(frozen=True)
 class EffortLimits(Block):
-    """|tau_bias + T f| <= e for every joint of the torque map. slack_cost: (rho
-    [1/(N m)], w) of exceeding a limit; the linear penalty is exact, the slack 0 while the
-    limit's multiplier is below rho (in COST mode about 2 w_F times the GAF error it buys
-    back per lever arm: the default holds the limits up to a ~500 N GAF error)."""
+    """|tau_bias + T f| <= e for every joint of the torque map, eq. (16); slack_cost: (rho
+    [1/(N m)], w) of exceeding a limit, exact: the default holds up to a ~500 N GAF error."""
 
     name = "effort"
     audit_keys = ("ticks_torque_beyond_limit", "worst_torque_excess_nm")

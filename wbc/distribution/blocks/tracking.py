@@ -1,11 +1,5 @@
-"""The desired GAF and CoP, eqs. (11)-(12): in the cost, or as equalities (eq. 15).
-
-COST (the default) minimises ||e_F||^2_W + w_m ||e_M||^2 + eps ||f_S||^2 over the errors
-e tied to the forces by equality rows sum_j f_Sj - e_F = f-bar_P and
-sum_j (c_Sj - c_P) f_zSj - e_M = 0 (the moment about the desired CoP: eq. 12 times
-f_zP): P diagonal, q zero, the request only in the rows and limits. MIN_NORM drops e:
-the equalities and ||f_S||^2, which returns the closed form whenever it is feasible.
-"""
+"""The desired GAF and CoP, eqs. (11)-(12): in the cost on errors e tied to the forces by
+equality rows, or as equalities (eq. 15); docs/qp.md, "Formulation"."""
 
 from __future__ import annotations
 
@@ -21,9 +15,9 @@ if TYPE_CHECKING:
 
 
 class TrackingMode(enum.Enum):
-    """How the desired GAF and CoP enter the QP (module docstring): COST is always
-    feasible, for control; MIN_NORM, eq. (15)'s criterion, is infeasible (a fallback)
-    where the hard constraints cannot produce the wrench."""
+    """How the desired GAF and CoP enter the QP: COST is always feasible, for control;
+    MIN_NORM (the equalities and ||f_S||^2 alone), eq. (15)'s criterion, is infeasible (a
+    fallback) where the hard constraints cannot produce the wrench."""
 
     COST = "cost"
     MIN_NORM = "min_norm"
@@ -37,9 +31,8 @@ def check_weight(name: str, value: float, positive: bool) -> None:
 
 
 class TrackingFill(NamedTuple):
-    """The tracking's per-tick entries: the limits F_c of the rows from `row` for the GAF
-    components `component`, and the lever arms of the two rows from `moment_row` (-1:
-    none)."""
+    """The limits F_c of the rows from `row` for the GAF components `component`, and the
+    lever arms of the two rows from `moment_row` (-1: none), written every tick."""
 
     row: int
     component: tuple[int, ...]
@@ -98,9 +91,8 @@ class WrenchTracking(Block):
 
     def write(self, qp: ForceQP, at: Placement, shape: Shape) -> None:
         nf3, n = 3 * shape.n_points, qp.q.shape[0]
-        # MIN_NORM: ||f||^2 is the whole force cost, so its weight is only a scale; unit
-        # weight keeps the solution error per unit dual residual of iterative solvers at
-        # 1 / 2 N instead of 1 / (2 eps).
+        # MIN_NORM: ||f||^2 is the whole cost, its weight a scale; 1 keeps an iterative
+        # solver's error per unit dual residual at 1 / 2 N instead of 1 / (2 eps).
         qp.P.flat[: nf3 * (n + 1) : n + 1] = 2.0 * (self.regularisation if self._cost else 1.0)
         component, _ = self._tracked()
         first = at.equalities.start

@@ -1,9 +1,7 @@
 """Each foot's free yaw moment about its points' centroid c, M_z,f = sum_j (x_Sj - c_x)
-f_ySj - (y_Sj - c_y) f_xSj, within torsion x the foot's load: two rows a foot, filled
-every tick. The corners' pyramids bound it near share mu x half the sole's diagonal; a
-smaller torsion [m] keeps a foot from being planned to spin. Not in the default QP:
-``QPSettings(extra_blocks=(YawMoment(torsion=0.02),))``.
-"""
+f_ySj - (y_Sj - c_y) f_xSj, within torsion x the foot's load. The pyramids bound it near
+share mu x half the sole's diagonal; a smaller torsion [m] keeps a foot from being planned
+to spin. Not in the default QP (docs/qp.md, "Adding a block")."""
 
 from __future__ import annotations
 
