@@ -460,15 +460,10 @@ def posture(ctx, s: int, recovering: bool):
         placements[n_feet], ctx.torso_in_joint, ctx.joint_jacobian, ctx.torso_chain
     )
     base_rotation = _rotation(placements[n_feet + 1], ctx.base_in_joint)
-    # The balance task keeps its priority: while the balance law holds its CoP at the
-    # region's edge the posture objective yields to the PD (or to the torso strategy's
-    # moment, `balance`) but for its yaw moment on the torso, which turns the torso against
-    # the pelvis and does not reach the floor (a couple on the pelvis would, through soles
-    # loaded at their edges), and, while a step recovery is under way, for the damping of
-    # the pelvis' own rate: after a touchdown the CoP sits at the new support's edge with
-    # the capture point inside, and nothing else stops the pelvis tipping over the new
-    # foot. Otherwise (or for that damping) its couple on the pelvis, which moves the CoP by
-    # (-m_y, m_x) / f_zP, moves it only within the region.
+    # The balance task first (docs/equations.md, "Posture"): with the CoP at the region's
+    # edge the objective yields to the PD (or the torso strategy) but for its yaw moment on
+    # the torso and, while recovering, the pelvis' damping; its couple on the pelvis moves
+    # the CoP by (-m_y, m_x) / f_zP, only within the region.
     free = ctx.cop_des[0] == ctx.cop_unlimited[0] and ctx.cop_des[1] == ctx.cop_unlimited[1]
     flywheel = not free and (ctx.moment_des[0] != 0.0 or ctx.moment_des[1] != 0.0)
     acts = ctx.posture_acts[s] and (free or flywheel)
@@ -521,10 +516,9 @@ def posture(ctx, s: int, recovering: bool):
         # The swing leg's PD (tasks/swing_leg.py), scaled as a whole to the effort limits;
         # across the floor at rest from the touchdown height down (`footing`).
         leg_v, rows, v = ctx.leg_v[swing], ctx.leg_rows[swing], ctx.v
-        position, velocity, acceleration = ctx.swing_motion
-        floor = ctx.footprints[ctx.layout_stance[s], 0]
+        motion, floor = ctx.swing_motion, ctx.footprints[ctx.layout_stance[s], 0]
         task, pd, leg_jacobian, mass = _sole_pd(
-            ctx, swing, position, velocity, acceleration, ctx.swing_rotation, floor
+            ctx, swing, motion[0], motion[1], motion[2], ctx.swing_rotation, floor
         )
         if ctx.swing[0] and ctx.swing_ranges:
             n_leg, frequency = leg_v.shape[0], ctx.swing[1]
@@ -658,14 +652,12 @@ def torques(ctx, s: int, forces: np.ndarray) -> None:
 
 
 KERNELS = (bind_tick, support, balance, sole_jacobian, _rotation, _rotation_error, _yaw_rotation)
-KERNELS += (_every_foot,)
-KERNELS += (posture, torques)
+KERNELS += (_every_foot, posture, torques)
 """The compiled kernels of this module."""
 
 _CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
 _CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
-_CALLEES += (stop_torque,)
-_CALLEES += (angular_momentum_into, strategy_moment, within_ranges, limit_bounds)
+_CALLEES += (stop_torque, angular_momentum_into, strategy_moment, within_ranges, limit_bounds)
 _FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
 CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
@@ -679,13 +671,8 @@ def centroidal_field(gains: CentroidalGains | None) -> tuple[bool, float, float,
     the centroidal moment (tasks/centroidal.py); off: zeros."""
     if gains is None:
         return (False, 0.0, 0.0, 0.0, _FREE)
-    return (
-        True,
-        float(gains.kp[0]),
-        float(gains.kp[1]),
-        float(gains.kd),
-        _SCOPE_CODES[gains.scope],
-    )
+    kp, kd = gains.kp, float(gains.kd)
+    return (True, float(kp[0]), float(kp[1]), kd, _SCOPE_CODES[gains.scope])
 
 
 def swing_fields(stepping: SteppingSettings | None) -> dict[str, tuple]:
@@ -724,10 +711,8 @@ def posture_fields(
     may act: while every foot supports (with one, the balance law has put the CoP at that
     sole's edge and a tilting couple would tip it); its K, C `posture_stiffness`,
     `posture_damping` (6, 6) (zeros when `objective` is None). With the torso's yaw moment
-    (`yaw_momentum_time`) the upper body takes the swing's yaw momentum and the yaw hold
-    gives way: its couple reaches the floor through the stance sole, whose torsional
-    friction is small, and turned the sole on the floor (docs/equations.md, "Yaw momentum
-    in the swing")."""
+    (`yaw_momentum_time`) the yaw hold gives way (docs/equations.md, "Yaw momentum in the
+    swing")."""
     yaw_moment = stepping is not None and stepping.yaw_momentum_time > 0.0
     hold = None if stepping is None or yaw_moment else stepping.pelvis
     pelvis = np.zeros((len(layouts), 2))
