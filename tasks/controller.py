@@ -113,6 +113,7 @@ class DisturbanceRejectionController:
         self._head = (b["tau"], b["tau_commanded"], b["com"], b["com_vel"], b["com_des_world"])
         self._tail = (b["points"], b["soles"], b["angular_momentum"], b["moment_des"])
         self._has_cop = False  # no desired CoP yet: the phase machine takes the CoM's
+        self._cop_limited = False  # the balance law's CoP at its limit on the last tick
         by_phase = {layout.phase: layout for layout in self.layouts if layout.swing >= 0}
         self._phase_layout = {Phase.DOUBLE_SUPPORT: self.layouts[0], **by_phase}
         self._kept_layout = {
@@ -170,7 +171,7 @@ class DisturbanceRejectionController:
             if clock is not None:
                 clock.append(time.perf_counter_ns())
         s, target = layout.index, None
-        limited = balance(ctx, s, com_des_height, com_des_rate)
+        limited = self._cop_limited = balance(ctx, s, com_des_height, com_des_rate)
         if layout.swing >= 0:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)
@@ -217,6 +218,7 @@ class DisturbanceRejectionController:
             step_needed=needed,
             released=released,
             captured=captured,
+            cop_limited=self._cop_limited,
         )
         if keep is not None and stepping.phase is Phase.DOUBLE_SUPPORT:
             # A step is needed: the far foot is released from the distribution (zero desired

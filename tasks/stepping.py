@@ -104,7 +104,8 @@ class SteppingSettings:
         cross_kept_leg: whether a step chosen by `foot_to_keep` may cross the kept leg.
         crouch_rate: speed at which the CoM target goes down and up [m/s].
         settle_speed: below this CoM speed in double support, the capture point inside
-            the support, the recovery is over and the crouch ends [m/s].
+            the support and the CoP off its limit, the recovery is over and the crouch
+            ends [m/s].
         gated: the step gate decides when a step is needed; False: the paper's trigger as
             written (III-C), any unloaded foot steps.
         landing_depth: the timed swing aims this far below the floor at touchdown [m].
@@ -273,6 +274,7 @@ class SteppingController:
         step_needed: bool = True,
         released: str | None = None,
         captured: bool | None = None,
+        cop_limited: bool = False,
     ) -> None:
         """Advance the phase from the measured normal forces [N] (trigger and touchdown).
 
@@ -286,12 +288,15 @@ class SteppingController:
                 armed at once (a released foot is never loaded to re-arm).
             captured: whether the capture point is inside the support, for the end of
                 the recovery; None: not step_needed.
+            cop_limited: whether the balance law's CoP was at its limit on the last tick:
+                the recovery does not end while it is (docs/equations.md, "Single support").
         """
         s = self.settings
         captured = not step_needed if captured is None else captured
         if self.phase is Phase.DOUBLE_SUPPORT:
-            # Settled: the capture point inside, or no step needed and no foot released.
-            settled = captured or (not step_needed and released is None)
+            # Settled: the capture point inside, or no step needed and no foot released, and
+            # the balance law's CoP off its limit.
+            settled = (captured or (not step_needed and released is None)) and not cop_limited
             if self.recovering and settled and np.linalg.norm(com_vel_xy) < s.settle_speed:
                 self.recovering = False
             if released is not None:

@@ -255,3 +255,22 @@ def test_a_wide_side_step_leaves_no_knee_on_its_stop():
     t, knee = result.log["t"], result.log["qpos"][:, address]
     later = t >= summary.touchdown_times_s[0] + 1.0
     assert knee[later].min() > 0.5 * STOP_ZONE
+
+
+def test_the_crouch_stays_down_until_the_cop_is_free():
+    """A 72.5 N s push forward and to the left (22.5 deg) in the paper's stance, QP: one
+    step, after which the CoM comes to rest near the edge of the diagonal support with the
+    balance law's CoP at its limit until 0.55 s after the touchdown. The recovery (the
+    crouch, the pelvis' damping) lasts until that CoP is free: the pelvis stays within 20
+    deg. Ended at rest with the CoP still at its limit, the CoM rose at 0.5 m/s and the
+    pelvis tipped 21 deg."""
+    controller = {"distribution": "qp", "stepping": {"enabled": True}}
+    result = run_scenario(paper_stance_push(22.5, 72.5, 3.0, controller), SCENARIOS, None)
+    summary = result.summary
+    assert summary.recovered and summary.steps == 1
+    assert summary.survival.max_base_tilt_deg < 20.0
+    log, touchdown = result.log, summary.touchdown_times_s[0]
+    limited = np.any(np.abs(log["cop_des"] - log["cop_des_unlimited"]) > 1e-9, axis=1)
+    free = np.flatnonzero((log["t"] > touchdown) & ~limited)[0]
+    # the CoM target still crouched (0.1 m below 0.85 m) when the CoP comes free
+    assert log["com_des"][free, 2] - log["support_centre"][free, 2] < 0.76

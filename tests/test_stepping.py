@@ -303,6 +303,26 @@ def test_touchdown_ends_the_swing_and_the_crouch_ends_once_settled():
     assert stepping.crouch_depth(trigger + 0.6) == pytest.approx((0.05, -0.5))  # rising again
 
 
+def test_the_recovery_does_not_end_while_the_cop_is_at_its_limit():
+    """Captured and slow, but the balance law's CoP still at its limit: the crouch stays
+    down (rising would ask more of a CoP that has no more to give); once it is free the
+    recovery ends."""
+    stepping = SteppingController(("left", "right"), settings())
+    trigger = lift_right(stepping)
+    stepping.crouch_depth(trigger)
+    soles = np.array([SOLES[0], [-0.45, -0.09, 0.0]])
+    args = (soles, np.zeros(2), np.array([-0.3, 0.0]), np.zeros(2))
+    stepping.update_phase(trigger + 0.3, {"left": 600.0, "right": 300.0}, *args)
+    assert stepping.phase is Phase.DOUBLE_SUPPORT
+    at_rest = (soles, np.zeros(2), np.array([0.02, 0.0]), np.zeros(2))
+    forces = {"left": 450.0, "right": 450.0}
+    stepping.update_phase(trigger + 0.6, forces, *at_rest, step_needed=False, cop_limited=True)
+    assert stepping.recovering
+    assert stepping.crouch_depth(trigger + 0.6) == pytest.approx((0.1, 0.0))  # held down
+    stepping.update_phase(trigger + 0.7, forces, *at_rest, step_needed=False)
+    assert not stepping.recovering
+
+
 def test_standing_has_no_crouch_and_a_crouch_starts_from_the_last_tick():
     """Before any recovery the CoM target is not lowered, and the crouch clock still
     follows the ticks: the first recovering tick lowers it by crouch_rate times the time
