@@ -1,9 +1,5 @@
-"""Superimposed upper-body attitude PD (Section III-A, last paragraph).
-
-A low-gain PD on the world attitude of the torso, mapped onto the torso joints through
-the torso's angular Jacobian and added to the torques of eq. (16). Compiled: it runs
-every tick.
-"""
+"""Superimposed upper-body attitude PD (Section III-A, last paragraph), compiled: a low-gain
+PD on the torso's world attitude, through its angular Jacobian onto the torso joints."""
 
 from __future__ import annotations
 

@@ -38,7 +38,6 @@ class BalanceCommand(NamedTuple):
         gaf_des: (3,) desired f_P = f_u + M g after the CoP limit [N], reaction convention.
         cop_des: (2,) desired CoP, limited to the CoP region [m].
         cop_unlimited: (2,) desired CoP of eq. (19) before the limit [m].
-        cop_limited: whether the limit moved the CoP.
         com_des: (3,) the target r_C-bar the command was computed for [m].
     """
 
@@ -46,7 +45,6 @@ class BalanceCommand(NamedTuple):
     gaf_des: np.ndarray
     cop_des: np.ndarray
     cop_unlimited: np.ndarray
-    cop_limited: bool
     com_des: np.ndarray
 
 

@@ -1,13 +1,6 @@
-"""The centroidal moment of the balance law (not in the paper): the push's angular momentum
-taken out through the ground, and the pelvis turned back upright (docs/equations.md,
-"Centroidal moment").
-
-The balance law asks the ground for m = -K theta - D k about the CoM (horizontal
-components; theta the pelvis' tilt, k the angular momentum). With k ~= I_C theta' (I_C
-the centroidal inertia of the nominal stance), D = 1/T and K = I_C / (4 T^2) make the
-tilt critically damped, both poles at -1/(2 T). `tasks/tick.py:balance` realises m by
-the horizontal GAF, f_xy += (-m_y, m_x) / z_C, where `CentroidalGains.scope` lets it act.
-"""
+"""The centroidal moment of the balance law (not in the paper), m = -K theta - D k about the
+CoM (theta the pelvis' tilt, k the angular momentum), realised by `tasks/tick.py:balance`
+through the horizontal GAF (docs/equations.md, "Centroidal moment")."""
 
 from __future__ import annotations
 

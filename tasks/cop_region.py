@@ -1,11 +1,6 @@
-"""Where the desired CoP may go: the support polygon, or the part of it the closed form can realise.
-
-The paper limits the desired CoP to the convex hull of the supporting points (Section
-III-A). Two regions, one compiled projection (`project_cop`): the support polygon shrunk
-by the QP's own CoP margin, or, for the closed form, the CoPs for which eq. (14) gives
-f_zj >= 0 at every point (f_zj = lambda . [x_j, y_j, 1] is affine in the contact
-positions, so near the hull's edges it pulls); that region lies inside the hull.
-"""
+"""Where the desired CoP may go (Section III-A), one compiled projection (`project_cop`):
+the support polygon shrunk by the QP's CoP margin, or, for the closed form, the CoPs for
+which eq. (14) pulls at no point (docs/equations.md, "CoP limit")."""
 
 from __future__ import annotations
 

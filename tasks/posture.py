@@ -1,13 +1,8 @@
 """The posture objective: the floating base (pelvis) and the torso turned back upright,
-in the null space of the balance task (docs/equations.md, "Posture").
-
-Where every foot supports, a spring and damper Q = -K theta - C theta' on theta, the
-components of log(R R_des^T) of pelvis and torso in the support's heading frame (R_des
-upright at the heading). The torso joints carry Q_torso, in the attitude PD's stead; the
-supporting legs carry Q_pelvis + Q_torso as a pure couple on the pelvis
-(`pelvis_couple_torques`), which moves the CoP, not the GAF. K and C (`posture_gains`,
-from `attitude_model`) make every mode decay at least as e^(-t/T) and are passive. Each
-supporting leg's joint is held off its stops (`stop_torque`), the ankles' excepted.
+in the null space of the balance task (docs/equations.md, "Posture"): Q = -K theta -
+C theta' on the attitudes of pelvis and torso, Q_torso through the torso joints,
+Q_pelvis + Q_torso as a couple on the pelvis through the supporting legs; each supporting
+leg's joint held off its stops (`stop_torque`), the ankles' excepted.
 """
 
 from __future__ import annotations
@@ -231,9 +226,8 @@ def pelvis_couple_torques(
 
 
 KERNELS = (posture_moments, pelvis_couple_torques, stop_torque)
-CALLEE_FILES = tuple(
-    sorted({Path(inspect.getfile(f.py_func)).resolve() for f in (solve, heading_error)})
-)
+_FILES = {Path(inspect.getfile(f.py_func)).resolve() for f in (solve, heading_error)}
+CALLEE_FILES = tuple(sorted(_FILES))
 """Source files of the kernels elsewhere that this module's `KERNELS` call."""
 
 kernel_cache.drop_stale_cache(KERNELS, CALLEE_FILES, __file__)

@@ -1,11 +1,6 @@
-"""Which foot steps (`SteppingController.foot_to_keep`), in one compiled call.
-
-For each way of stepping from double support: the CoP held on the kept sole at the point
-nearest the capture point, the LIPM to the planned touchdown, the landing by the placement
-law, and how far the capture point then lies from the balance law's CoP region of the kept
-sole and the landed one (tasks/cop_region.py: `project_cop`, degenerate soles included).
-The lengths of the gaps are taken by Python's math.hypot.
-"""
+"""Which foot steps (`SteppingController.foot_to_keep`): both ways of stepping from double
+support predicted in one compiled call (docs/equations.md, "Which foot steps"); the lengths
+of the gaps are taken by Python's math.hypot."""
 
 from __future__ import annotations
 
@@ -19,7 +14,7 @@ import numpy as np
 
 from tasks import cop_region
 from tasks.cop_region import project_cop
-from tasks.swing import _landing, predict_lipm
+from tasks.swing import landing_point, predict_lipm
 from wbc import kernel_cache
 from wbc.distribution.hull import hull_vertices
 
@@ -72,10 +67,8 @@ def step_choice_gaps(
     x, y, vx, vy = com_xy[0], com_xy[1], com_vel_xy[0], com_vel_xy[1]
     n = numbers
     for i in range(2):
-        kept, centre, yaw = (points_a, centre_a, yaw_a) if i == 0 else (points_b, centre_b, yaw_b)
-        swing, swing_centre, swing_yaw = (
-            (points_b, centre_b, yaw_b) if i == 0 else (points_a, centre_a, yaw_a)
-        )
+        a, b = (points_a, centre_a, yaw_a), (points_b, centre_b, yaw_b)
+        (kept, centre, yaw), (swing, swing_centre, swing_yaw) = (a, b) if i == 0 else (b, a)
         k = kept.shape[0]
         p_x, p_y = x + vx / omega, y + vy / omega  # the capture point
         c_x, c_y = p_x, p_y  # stage 0's CoP on the kept sole, held during the swing
@@ -85,7 +78,7 @@ def step_choice_gaps(
             else:  # the kept sole and the swing sole landed
                 x_td, y_td, vx_td, vy_td = predict_lipm(x, y, vx, vy, c_x, c_y, omega, n.swing_time)
                 side = -1.0 if i == 0 else 1.0  # +1: the swing foot is the kept one's left
-                l_x, l_y, _ = _landing(
+                l_x, l_y, _ = landing_point(
                     x_td, y_td, vx_td, vy_td, omega, centre[0], centre[1], yaw, side,
                     n.landing_margin, n.max_step_from_com, n.min_lateral_gap, n.max_reach,
                     n.may_cross, n.clearance,
@@ -136,15 +129,9 @@ def step_choice(
 
 
 KERNELS = (step_choice_gaps,)
-CALLEE_FILES = tuple(
-    sorted(
-        {
-            Path(inspect.getfile(kernel.py_func)).resolve()
-            for kernel in (hull_vertices, project_cop, _landing)
-        }
-        | set(cop_region.CALLEE_FILES)
-    )
-)
+_CALLEES = (hull_vertices, project_cop, landing_point)
+_FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
+CALLEE_FILES = tuple(sorted(_FILES | set(cop_region.CALLEE_FILES)))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through
 cop_region.py's (a test keeps it complete)."""
 

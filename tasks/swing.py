@@ -1,9 +1,6 @@
-"""Swing-foot geometry: the paper's SWC (Section III-B, eq. 20) and the capture-point law.
-
-SWC mirrors the CoP through the CoM, its height a curve of the stride. The capture-point
-law (not in the paper) sends the foot a little beyond where the LIPM's capture point
-x_C + v / omega will be at the planned touchdown, along a minimum-jerk path in time; see
-docs/equations.md, "Stepping".
+"""Swing-foot geometry: the paper's SWC (Section III-B, eq. 20), the CoP mirrored through
+the CoM, and the capture-point law (not in the paper), a little beyond the LIPM's capture
+point at the planned touchdown, along a minimum-jerk path (docs/equations.md, "Stepping").
 """
 
 from __future__ import annotations
@@ -53,11 +50,9 @@ class FootGuard:
     max_reach: float
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.min_lateral_gap < self.max_reach:
-            raise ValueError(
-                "need 0 < min_lateral_gap < max_reach, got "
-                f"{self.min_lateral_gap}, {self.max_reach}"
-            )
+        gap, reach = self.min_lateral_gap, self.max_reach
+        if not 0.0 < gap < reach:
+            raise ValueError(f"need 0 < min_lateral_gap < max_reach, got {gap}, {reach}")
 
     def apply(
         self, target_xy: np.ndarray, stance_xy: np.ndarray, stance_yaw: float, swing_side: float
@@ -156,10 +151,10 @@ class CrossoverRule:
     lateral_delay: float
 
     def __post_init__(self) -> None:
-        if self.clearance <= 0.0 or not 0.0 <= self.lateral_delay < 1.0:
+        clearance, delay = self.clearance, self.lateral_delay
+        if clearance <= 0.0 or not 0.0 <= delay < 1.0:
             raise ValueError(
-                "need clearance > 0 and 0 <= lateral_delay < 1, got "
-                f"{self.clearance}, {self.lateral_delay}"
+                f"need clearance > 0 and 0 <= lateral_delay < 1, got {clearance}, {delay}"
             )
 
 
@@ -168,12 +163,8 @@ def guard_numbers(
 ) -> tuple[float, float, bool, float]:
     """The guard and the crossover rule as the kernels take them: min_lateral_gap,
     max_reach [m], may_cross, clearance [m] (0 when it may not cross)."""
-    return (
-        guard.min_lateral_gap,
-        guard.max_reach,
-        crossover is not None,
-        0.0 if crossover is None else crossover.clearance,
-    )
+    clearance = 0.0 if crossover is None else crossover.clearance
+    return guard.min_lateral_gap, guard.max_reach, crossover is not None, clearance
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -203,7 +194,7 @@ def place_foot(tx, ty, sx, sy, yaw, side, min_lateral_gap, max_reach, may_cross,
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
-def _landing(
+def landing_point(
     x, y, vx, vy, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
     min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
@@ -264,12 +255,12 @@ def touchdown_point(
     x, y, vx, vy, px, py, com_height, remaining, sx, sy, yaw, side, landing_margin,
     max_step_from_com, min_lateral_gap, max_reach, may_cross, clearance,
 ):  # fmt: skip
-    """The capture-point law's touchdown target (x, y, crosses), world: `_landing` for the
+    """The capture-point law's touchdown target (x, y, crosses), world: `landing_point` for the
     LIPM state (omega = sqrt(g / z), z the CoM height above the stance sole, at least
     1 mm) after the `remaining` swing time [s] with the CoP held at (px, py)."""
     omega = math.sqrt(GRAVITY / max(com_height, MIN_COM_HEIGHT))
     x_td, y_td, vx_td, vy_td = predict_lipm(x, y, vx, vy, px, py, omega, remaining)
-    return _landing(
+    return landing_point(
         x_td, y_td, vx_td, vy_td, omega, sx, sy, yaw, side, landing_margin, max_step_from_com,
         min_lateral_gap, max_reach, may_cross, clearance,
     )  # fmt: skip

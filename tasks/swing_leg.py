@@ -1,12 +1,6 @@
-"""The swing leg's torques (Section III-B), compiled.
-
-While a foot swings its leg leaves the supporting chain of eq. (16): its joints get their
-own gravity compensation and a task-space PD of the sole towards the swing target,
-tau = J_leg^T [force; moment], plain (kp, kd) or inertia-shaped (`SwingGains`):
-[force; moment] = Lambda a, a = a_ref + w^2 e + 2 z w e', Lambda the sole's task-space
-inertia of the leg (`inertia_shaped`; docs/equations.md, "Swing: timed reference and the
-swing-leg PD").
-"""
+"""The swing leg's torques (Section III-B), compiled: a task-space PD of the sole, tau =
+J_leg^T [force; moment], plain or shaped by the leg's task-space inertia (`inertia_shaped`;
+docs/equations.md, "Swing: timed reference and the swing-leg PD")."""
 
 from __future__ import annotations
 

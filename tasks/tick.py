@@ -1,12 +1,7 @@
-"""The controller tick's numbers, compiled: one implementation for every phase.
-
-A tick (tasks/controller.py; docs/equations.md, "One tick") is a few compiled calls on one
-context, `TickContext`, around what stays Python (pinocchio's pass, the decisions, the
-distribution): `support`, `balance`, `posture` (in single support the swing target, computed
-between the two, needs the desired CoP of the first), `torques`. What differs between the
-phases is the layout's data (tasks/support.py), not the code. `Tick`'s arrays hold the last
-tick until the next one rewrites them.
-"""
+"""The controller tick's numbers, compiled, one implementation for every phase (the phases
+differ in the layout's data, tasks/support.py): `support`, `balance`, `posture`, `torques` on
+one `TickContext` (docs/equations.md, "One tick"). `Tick`'s arrays hold the last tick until
+the next one rewrites them."""
 
 from __future__ import annotations
 
@@ -265,14 +260,11 @@ _SCOPE_CODES = {
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def balance(ctx, s: int, com_des_height: float, com_des_rate: float) -> bool:
-    """Eqs. (17)-(19) on layout s's support: f_u = -K_PC (r_C - r_C-bar) - K_DC (r_C' -
-    r_C-bar'), f_zP = M g + f_uz, the CoP of eq. (19) limited to the CoP region and, where
-    limited, the horizontal GAF of eq. (18) through the CoM; whether the limit moved the CoP. Then
-    the horizontal GAF moves, the CoP kept (the CMP leaves it), so that the ground's moment
-    about the CoM, z above the CoP, is `moment_des` = (0, 0, -z) x df: the torso strategy's
-    where every foot supports and the CoP is limited (tasks/torso_strategy.py), the
-    centroidal moment's where no foot swings and it is not, and beyond that by its `scope`
-    (tasks/centroidal.py).
+    """Eqs. (17)-(19) on layout s's support (`gaf_and_cop`), the CoP limited to its region
+    and, where limited, the GAF of eq. (18) through the CoM; whether the limit moved the CoP.
+    Then the horizontal GAF moves, the CoP kept, so that the ground's moment about the CoM is
+    `moment_des`: the torso strategy's (every foot supporting, the CoP limited) or the
+    centroidal moment's (by its `scope`; docs/equations.md, "Centroidal moment").
 
     Args:
         com_des_height: height of r_C-bar above the support centre [m].
@@ -435,20 +427,14 @@ momentum's, `SteppingSettings.yaw_momentum_time`)."""
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def posture(ctx, s: int, recovering: bool):
-    """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map;
-    `recovering`: a step recovery is under way (`SteppingController.recovering`).
+    """The torques superimposed on eq. (16) for layout s (III-A, III-B), and its map
+    (docs/equations.md, eq. 16's row); `recovering`: a step recovery is under way.
 
-    Into `extra`: the torso attitude PD towards the support's heading (the circular mean of
-    the supporting soles' yaws) or, in its stead, the posture objective's or the torso
-    strategy's moment on the torso (with the CoP at its limit, the PD and the objective's
-    yaw moment); a swinging foot's PD and gravity; the couple on the pelvis through the
-    supporting legs (with the CoP at its limit, while recovering, the pelvis' damping); the
-    objective's hold of the supporting legs' joints off their stops (`stop_torque`).
-    Into `superimposed`: the trunk hold (torso joints to zero), added after the
-    distribution so the QP does not bend the forces to make room for it. Eq. (16)'s map:
-    force_to_torque = -J_S[:, actuated]^T with the layout's zeroed columns, tau_bias =
-    extra - D q' (eq. 10), each joint's saturated at its effort limit (a joint-space term:
-    what the motor can give of it).
+    Into `extra`: the torso attitude PD (or the posture objective's or the torso strategy's
+    moment), a swinging foot's PD and gravity, the couple on the pelvis through the
+    supporting legs, the hold off the stops (`stop_torque`); into `superimposed`, added after
+    the distribution so the QP does not bend the forces for it: the trunk hold. The map:
+    force_to_torque = -J_S[:, actuated]^T, tau_bias = extra - D q' (eq. 10), saturated.
     """
     extra, superimposed, placements = ctx.extra, ctx.superimposed, ctx.placements
     n_feet = ctx.sole_offsets.shape[0]
@@ -619,15 +605,10 @@ def posture(ctx, s: int, recovering: bool):
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
 def torques(ctx, s: int, forces: np.ndarray) -> None:
-    """Eq. (16) for the (k, 3) forces of layout s, within the effort limits e by
-    construction, each term in the headroom the one before leaves: (1) tau_bias, saturated
-    per joint (`posture`); (2) the distribution's torques force_to_torque f, its forces
-    scaled as a whole by the largest sigma <= 1 that keeps |tau_bias + sigma force_to_torque
-    f| <= e (`saturation_scale`): the CoP and the direction of the GAF are kept, only its
-    size gives way; `forces` is scaled in place, so the forces logged are those sent (the
-    QP's effort rows make sigma 1 whenever it solved); (3) the trunk hold (`superimposed`),
-    each joint's saturated to what is left. tau_commanded = tau = their sum, never beyond e.
-    """
+    """Eq. (16) for the (k, 3) forces of layout s, within the effort limits by construction
+    (docs/equations.md, eq. 16's row): tau_bias, then force_to_torque f with `forces` scaled
+    in place by the largest sigma <= 1 that fits (`saturation_scale`; the forces logged are
+    those sent), then the trunk hold in what is left."""
     force_to_torque, n_rows = ctx.force_to_torque[s], 3 * ctx.layout_k[s]  # row-major
     n_a = ctx.tau.shape[0]
     total = np.zeros(n_a)
@@ -735,7 +716,7 @@ def posture_fields(
 class LayoutViews(NamedTuple):
     """One layout's outputs, views of the context's buffers made once: the layout, what the
     distribution is asked (support frame, rewritten every tick), and the balance command
-    with cop_limited False and True."""
+    (twice: tasks/controller.py indexes it by whether the limit moved the CoP)."""
 
     layout: SupportLayout
     request: DistributionRequest
@@ -861,8 +842,7 @@ class Tick:
         self.ctx = bind_tick(*(values[name] for name in FIELDS))
         self.values = values
         self.buffers = b = buffers
-        commanded = (b["f_u"], b["gaf_des"], b["cop_des"], b["cop_unlimited"])
-        commands = tuple(BalanceCommand(*commanded, lim, b["com_des"]) for lim in (False, True))
+        command = BalanceCommand(*(b[name] for name in BalanceCommand._fields))  # the buffers
         views = []
         for s, layout in enumerate(layouts):
             n_rows = 3 * len(layout.points)
@@ -875,7 +855,7 @@ class Tick:
                 settings.mu,
                 TorqueMap(to_torque, b["tau_bias"], robot.effort_limit),
             )
-            views.append(LayoutViews(layout, request, commands))
+            views.append(LayoutViews(layout, request, (command, command)))
         self.views = tuple(views)
         self.holding = buffers["lifted"][n_feet:]
         """(1,): whether the footprint hold acts this tick (`_footing`), set by `support`."""

@@ -87,10 +87,9 @@ class ForceQP(NamedTuple):
 
 
 def fill_block(data, pts, slot, new_feet, cop, gaf, T, bias, limit, mu, rows, lo, up) -> None:
-    """A block's per-tick fill, compiled only (:func:`tick_fill`): after its data, the contact
-    points (k, 3), each point's foot numbered 0, 1, ... by first appearance, whether the feet
-    changed since the shape's last tick, the desired CoP and GAF, the torque map's -J_S^T,
-    tau_bias and effort limits, mu; the QP's rows and their limits, which it writes.
+    """A block's per-tick fill, compiled only (:func:`tick_fill`): its data, the points (k, 3),
+    their foot slots (0, 1, ... by first appearance), whether the feet changed, the desired CoP
+    and GAF, the torque map (-J_S^T, tau_bias, effort limits), mu; the rows and limits it writes.
     Arguments, not a NamedTuple: a field read costs a reference count, an argument nothing."""
     raise NotImplementedError("fill_block runs compiled, in the tick's fill kernel")
 
