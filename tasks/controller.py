@@ -171,7 +171,7 @@ class DisturbanceRejectionController:
             if clock is not None:
                 clock.append(time.perf_counter_ns())
         s, target = layout.index, None
-        limited = self._cop_limited = balance(ctx, s, com_des_height, com_des_rate)
+        self._cop_limited = balance(ctx, s, com_des_height, com_des_rate)
         if layout.swing >= 0:
             target = self._swing_target(layout, now)
             tick.set_swing_target(target)
@@ -189,7 +189,7 @@ class DisturbanceRejectionController:
             clock.append(time.perf_counter_ns())
         torques(ctx, s, distribution.forces)
         self._has_cop = True
-        head = (*self._head, layout.supporting, self._centre, view.balance[limited], distribution)
+        head = (*self._head, layout.supporting, self._centre, view.balance, distribution)
         out = ControlOutput._make((*head, view.request, layout.phase, target, *self._tail, call_s))
         if clock is not None:
             clock.append(time.perf_counter_ns())

@@ -715,12 +715,11 @@ def posture_fields(
 
 class LayoutViews(NamedTuple):
     """One layout's outputs, views of the context's buffers made once: the layout, what the
-    distribution is asked (support frame, rewritten every tick), and the balance command
-    (twice: tasks/controller.py indexes it by whether the limit moved the CoP)."""
+    distribution is asked (support frame, rewritten every tick), and the balance command."""
 
     layout: SupportLayout
     request: DistributionRequest
-    balance: tuple[BalanceCommand, BalanceCommand]
+    balance: BalanceCommand
 
 
 class Tick:
@@ -855,7 +854,7 @@ class Tick:
                 settings.mu,
                 TorqueMap(to_torque, b["tau_bias"], robot.effort_limit),
             )
-            views.append(LayoutViews(layout, request, (command, command)))
+            views.append(LayoutViews(layout, request, command))
         self.views = tuple(views)
         self.holding = buffers["lifted"][n_feet:]
         """(1,): whether the footprint hold acts this tick (`_footing`), set by `support`."""
