@@ -99,11 +99,12 @@ def inertia_shaped(
 
 
 RANGE_MARGIN = math.radians(2.0)
-"""How far inside its range a swing-leg joint is stopped [rad]: the `clean` verdict allows
-1 deg past the range; 2 deg inside leaves MuJoCo's soft limit untouched."""
+"""How far inside its range a swing-leg (or torso, `range_budget`) joint is stopped [rad]:
+the `clean` verdict allows 1 deg past the range; 2 deg inside leaves MuJoCo's soft limit
+untouched."""
 BRAKE_FRACTION = 0.5
 """The share of a joint's effort limit its braking may count on (the rest carries gravity
-and the task), as the torso strategy's budget."""
+and the task; `range_budget`'s 1 - b the strategy's moment or the pelvis' hold)."""
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)
@@ -118,6 +119,26 @@ def limit_bounds(
     v_up = math.sqrt(2.0 * brake * up) if up > 0.0 else up / horizon
     v_down = -math.sqrt(2.0 * brake * down) if down > 0.0 else -down / horizon
     return (v_down - v) / horizon, (v_up - v) / horizon
+
+
+@numba.njit(cache=True, no_cfunc_wrapper=True)
+def range_budget(
+    theta: float, rate: float, inertia: float, lower: float, upper: float, effort: float
+) -> tuple[float, float]:
+    """The bounds (low, high) [N m] on a torque that drives one joint (angle `theta`, rate
+    `rate`, inertia I, range [lower, upper], effort limit tau) so that it can still stop
+    inside its range: `limit_bounds` braking at a = b tau / I, reached within h =
+    sqrt(d / (2 a)) (the lag overshoots by about a h^2 = d / 2, d = RANGE_MARGIN), at most
+    (1 - b) tau, b = BRAKE_FRACTION, but a brake it lags behind takes up to tau. The torso's:
+    its strategy's moment, the pelvis' hold (docs/equations.md, "Torso strategy")."""
+    brake = BRAKE_FRACTION * effort / inertia
+    low, high = limit_bounds(theta, rate, lower, upper, brake, math.sqrt(RANGE_MARGIN / brake / 2))
+    low, high, cap = inertia * low, inertia * high, (1.0 - BRAKE_FRACTION) * effort
+    if high < -cap:  # it must brake: beyond the budget's share, up to the whole effort
+        return max(high, -effort), max(high, -effort)
+    if low > cap:
+        return min(low, effort), min(low, effort)
+    return max(low, -cap), min(high, cap)
 
 
 @numba.njit(cache=True, no_cfunc_wrapper=True)

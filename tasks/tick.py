@@ -44,10 +44,11 @@ from tasks.swing_leg import (
     BRAKE_FRACTION,
     inertia_shaped,
     limit_bounds,
+    range_budget,
     saturation_scale,
     within_ranges,
 )
-from tasks.torso_strategy import strategy_field, strategy_moment
+from tasks.torso_strategy import strategy_field
 from wbc import kernel_cache
 from wbc.config.scenario import CentroidalScope, CopLimit
 from wbc.distribution.hull import hull_vertices
@@ -296,12 +297,16 @@ def balance(ctx, s: int, com_des_height: float, com_des_rate: float) -> bool:
     z = max(com[2], MIN_COM_HEIGHT)
     asked = True
     if strategy and limited and every_foot:
-        # eq. (17)'s horizontal GAF whole at the limited CoP, within the torso's budget
+        # eq. (17)'s horizontal GAF whole at the limited CoP: its moment along the torso
+        # joint's horizontal world axis u, within the joint's budget
         col, q_row = ctx.actuated_v[row], ctx.actuated_q[row]
-        moment[0], moment[1] = strategy_moment(
-            z * (f_u[1] - gaf[1]), -z * (f_u[0] - gaf[0]), ctx.joint_jacobian[3:6, col],
-            ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort, 1.0 / kd,
-        )  # fmt: skip
+        axis = ctx.joint_jacobian[3:6, col]
+        norm = max(math.hypot(axis[0], axis[1]), 1e-12)
+        u_x, u_y = axis[0] / norm, axis[1] / norm
+        low, high = range_budget(ctx.q[q_row], ctx.v[col], inertia, lower, upper, effort)
+        along = z * (f_u[1] - gaf[1]) * u_x - z * (f_u[0] - gaf[0]) * u_y
+        along = min(max(along, low), high)
+        moment[0], moment[1] = along * u_x, along * u_y
     elif on and (
         (ctx.layout_swing[s] < 0 and not limited)
         or scope == _ALWAYS
@@ -467,7 +472,10 @@ def posture(ctx, s: int, recovering: bool):
             base_rotation, base_omega, torso_rotation, torso_omega, heading,
             ctx.posture_stiffness, ctx.posture_damping,
         )  # fmt: skip
-    if torso_yaw:
+    held = np.zeros(3)
+    if torso_yaw:  # the pelvis held upright against the torso: -Q_pelvis on the torso
+        held[0] = torso_moment[0] - pelvis_moment[0]
+        held[1] = torso_moment[1] - pelvis_moment[1]
         pelvis_moment[:] = 0.0
         torso_moment[0], torso_moment[1] = 0.0, 0.0
     if damped:  # -C theta' on the pelvis alone: Q_pelvis + Q_torso less Q_torso, K = 0
@@ -493,6 +501,20 @@ def posture(ctx, s: int, recovering: bool):
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
     )
+    if torso_yaw:  # each torso joint's share within its range budget, I from its stop's gains
+        hold = _attitude_torques(
+            torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, 0.0, 0.0, held
+        )
+        for n in range(ctx.torso_rows.shape[0]):
+            a = ctx.torso_rows[n]
+            stiffness, damping = ctx.stop_gains[a, 0], ctx.stop_gains[a, 1]  # I/T^2, 2 I/T
+            if stiffness > 0.0:
+                low, high = range_budget(
+                    ctx.q[ctx.actuated_q[a]], ctx.v[ctx.torso_v[n]],
+                    damping**2 / (4.0 * stiffness), ctx.joint_range[a, 0],
+                    ctx.joint_range[a, 1], ctx.effort_limit[a],
+                )  # fmt: skip
+                attitude[n] += min(max(hold[n], low), high)
     extra[:] = 0.0
     superimposed[:] = 0.0
     for n in range(ctx.torso_rows.shape[0]):
@@ -638,7 +660,7 @@ KERNELS += (_every_foot, posture, torques)
 
 _CALLEES = (_attitude_torques, gaf_and_cop, project_cop, inertia_shaped, pelvis_couple_torques)
 _CALLEES += (posture_moments, hull_vertices, place_feet_into, frame_orientation, symmetric_block)
-_CALLEES += (stop_torque, angular_momentum_into, strategy_moment, within_ranges, limit_bounds)
+_CALLEES += (stop_torque, angular_momentum_into, within_ranges, limit_bounds, range_budget)
 _FILES = {Path(inspect.getfile(kernel.py_func)).resolve() for kernel in _CALLEES}
 CALLEE_FILES = tuple(sorted(_FILES | {*cop_region.CALLEE_FILES, *POSTURE_CALLEE_FILES}))
 """Source files of the kernels elsewhere that `KERNELS` call, directly or through

@@ -4,33 +4,24 @@ limited CoP, and the torso joint whose axis lies nearest the lateral one (pitch)
 ground's moment about the CoM, z_C above the CoP, along its world axis u, as a flywheel:
 
     m = z_C ((f_u - f)_y, -(f_u - f)_x)        (f eq. (18)'s GAF through the CoM),
-    I (theta'_min - theta') / T <= m_u <= I (theta'_max - theta') / T,  |m_u| <= (1 - b) tau,
+    I (theta'_min - theta') / h <= m_u <= I (theta'_max - theta') / h,  |m_u| <= (1 - b) tau,
     theta'_max = sqrt(2 a (theta_upper - theta)),  theta'_min = -sqrt(2 a (theta - theta_lower)),
 
-a = b tau / I; theta, theta' the joint's angle and rate, I its joint-space inertia, tau its
-effort limit, its range shrunk by `RANGE_MARGIN`, T the centroidal moment's time constant.
+a = b tau / I, h = sqrt(d / (2 a)); theta, theta' the joint's angle and rate, I its
+joint-space inertia, tau its effort limit, its range shrunk by d (`swing_leg.range_budget`,
+which `tasks/tick.py:balance` applies).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import astuple, dataclass
 
-import numba
 import numpy as np
 import pinocchio as pin
 
 from wbc.errors import ConfigError
 from wbc.model.robot_model import RobotModel
 from wbc.model.robot_numbers import lateral_torso_joint
-
-RANGE_MARGIN = 0.05
-"""The torso joint's range is shrunk by this at each end [rad] (3 deg): the rate bound is met
-within T, not at once."""
-
-BRAKE_FRACTION = 0.5
-"""b: the share of the torso joint's effort limit kept to stop it within its range (the rest,
-1 - b, is the strategy's moment)."""
 
 
 @dataclass(frozen=True)
@@ -70,34 +61,3 @@ def strategy_field(strategy: TorsoStrategy | None) -> tuple[bool, int, float, fl
     if strategy is None:
         return (False, 0, 1.0, 0.0, 0.0, 0.0)
     return (True, *astuple(strategy))
-
-
-@numba.njit(cache=True, no_cfunc_wrapper=True)
-def strategy_moment(
-    wanted_x: float,
-    wanted_y: float,
-    axis: np.ndarray,
-    theta: float,
-    rate: float,
-    inertia: float,
-    lower: float,
-    upper: float,
-    effort: float,
-    horizon: float,
-) -> tuple[float, float]:
-    """The moment (x, y, world) [N m] the strategy asks: `wanted`'s component along the
-    joint's `axis` (world, its horizontal part), within the range and effort bounds of the
-    module docstring, T = `horizon` [s]."""
-    norm = math.hypot(axis[0], axis[1])
-    if norm <= 0.0:
-        return 0.0, 0.0
-    u_x, u_y = axis[0] / norm, axis[1] / norm
-    brake = BRAKE_FRACTION * effort / inertia
-    fastest = math.sqrt(2.0 * brake * max(upper - RANGE_MARGIN - theta, 0.0))
-    slowest = -math.sqrt(2.0 * brake * max(theta - lower - RANGE_MARGIN, 0.0))
-    along = wanted_x * u_x + wanted_y * u_y
-    cap = (1.0 - BRAKE_FRACTION) * effort
-    low = max(inertia * (slowest - rate) / horizon, -cap)
-    high = min(inertia * (fastest - rate) / horizon, cap)
-    along = min(max(along, low), high)
-    return along * u_x, along * u_y

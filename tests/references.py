@@ -262,3 +262,33 @@ def stop_torques(robot, q, v, feet, gains, zone: float) -> np.ndarray:
             elif above < zone:
                 out[a] = -stiffness * (zone - above) - (damping * v_a if v_a > 0.0 else 0.0)
     return out
+
+
+def pelvis_hold(robot, q, v, heading, gains, stop_gains) -> np.ndarray:
+    """At the CoP limit, the torso joints' hold of the pelvis: J_torso^T (-Q_pelvis) (x, y),
+    each joint's torque kept where it can still stop inside its range, braking at
+    a = tau / (2 I), the rate bound sqrt(2 a d) (d the gap to its end less 2 deg) reached
+    within h = sqrt(2 deg / (2 a)), at most tau / 2 but a lagging brake, I = D^2 / (4 K)
+    of its stop's gains."""
+    on_pelvis, on_torso = posture_moments(robot, v, heading, gains)
+    wanted = attitude_torques(robot, v, heading, 0.0, 0.0, (on_torso - on_pelvis) * [1, 1, 0])
+    margin = np.radians(2.0)
+    out = np.zeros(len(robot.torso_joint_rows))
+    for n, a in enumerate(robot.torso_joint_rows):
+        stiffness, damping = stop_gains[a]
+        inertia, effort = damping**2 / (4.0 * stiffness), robot.effort_limit[a]
+        brake = 0.5 * effort / inertia
+        horizon = np.sqrt(margin / (2.0 * brake))
+        q_a, v_a = q[robot.actuated_q[a]], v[robot.actuated_v[a]]
+        up, down = robot.upper_limit[a] - margin - q_a, q_a - robot.lower_limit[a] - margin
+        fastest = np.sqrt(2.0 * brake * up) if up > 0 else up / horizon
+        slowest = -np.sqrt(2.0 * brake * down) if down > 0 else -down / horizon
+        low, high = inertia * (slowest - v_a) / horizon, inertia * (fastest - v_a) / horizon
+        if high < -effort / 2:
+            low = high = max(high, -effort)
+        elif low > effort / 2:
+            low = high = min(low, effort)
+        else:
+            low, high = max(low, -effort / 2), min(high, effort / 2)
+        out[n] = min(max(wanted[n], low), high)
+    return out

@@ -155,11 +155,11 @@ def test_the_swing_foot_goes_down_its_last_centimetre_at_rest_across(robot, stan
 
 @pytest.mark.parametrize("hold", [True, False])
 def test_the_hold_keeps_the_kept_foot_from_landing_sliding(hold):
-    """67.5 N s to the back and right in the paper's stance: after the side step the kept
+    """72.5 N s to the back and right in the paper's stance: after the side step the kept
     (left) foot, carrying next to nothing, rolls off the floor; held onto its footprint it
-    slides 5.4 mm once loaded again, without the hold 1.07 cm (the `clean` bound: 1 cm)."""
+    slides 6.6 mm once loaded again, without the hold 1.07 cm (the `clean` bound: 1 cm)."""
     stepping = {"enabled": True, "footprint_hold": hold}
-    scenario = paper_stance_push(292.5, 67.5, 4.0, {"distribution": "qp", "stepping": stepping})
+    scenario = paper_stance_push(292.5, 72.5, 4.0, {"distribution": "qp", "stepping": stepping})
     result = run_scenario(scenario, SCENARIOS, None)
     survival = result.summary.survival
     assert result.summary.recovered and result.summary.steps == 1

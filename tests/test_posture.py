@@ -274,3 +274,20 @@ def test_the_crouch_stays_down_until_the_cop_is_free():
     free = np.flatnonzero((log["t"] > touchdown) & ~limited)[0]
     # the CoM target still crouched (0.1 m below 0.85 m) when the CoP comes free
     assert log["com_des"][free, 2] - log["support_centre"][free, 2] < 0.76
+
+
+def test_at_the_cop_limit_the_torso_joints_hold_the_pelvis(robot):
+    """`side_push_step` (QP): after the touchdown the CoM comes to rest over the new left
+    foot's outer edge with the balance law's CoP at its limit for 0.3 s, where neither the
+    free objective nor the centroidal moment acts. The torso joints carry the pelvis' share
+    of the objective against the torso (its reaction turns the pelvis back, and neither the
+    CoP nor the floor sees it): the pelvis stays within 20 deg (17.0) and every torso joint
+    within its range. Without the hold the pelvis rolled over that foot to 20.5 deg while the
+    paper's attitude PD held the torso at 10 deg."""
+    scenario = load_scenario(SCENARIOS / "side_push_step.yaml")
+    result = run_scenario(scenario, SCENARIOS, None, DistributionKind.QP)
+    assert result.summary.recovered and result.summary.steps == 1
+    assert result.summary.survival.max_base_tilt_deg < 20.0
+    torso = result.log["qpos"][:, robot.actuated_q[robot.torso_joint_rows]]
+    assert np.all(torso >= robot.lower_limit[robot.torso_joint_rows])
+    assert np.all(torso <= robot.upper_limit[robot.torso_joint_rows])

@@ -173,8 +173,9 @@ def within_cop_region(tick, s: int, moment: np.ndarray, margin: float) -> np.nda
 @pytest.mark.parametrize("gains", [PLAIN, SHAPED], ids=["plain", "inertia-shaped"])
 def test_posture_and_map_are_the_reference(robot, stance_q, gains):
     """Attitude PD, swing PD with its gravity and saturation, the pelvis couple (the posture
-    objective in double support, its damping of the pelvis alone at the CoP limit while a
-    step recovery is under way, the yaw hold in single support, shared by the last tick's
+    objective in double support, at the CoP limit the pelvis held against the torso within
+    the torso joints' ranges and its damping of the pelvis alone while a step recovery is
+    under way, the yaw hold in single support, shared by the last tick's
     loads), the objective's hold of the supporting legs off their stops, the trunk hold,
     and eq. (16)'s map with the swing leg's columns zeroed, in every layout."""
     controller = make_controller(robot, False, gains, posture=PostureSettings(0.5))
@@ -225,11 +226,12 @@ def test_posture_and_map_are_the_reference(robot, stance_q, gains):
                 pelvis, torso_moment = ref.posture_moments(robot, v, heading, objective)
                 extra += ref.pelvis_couple(robot, weights, within_cop_region(tick, s, pelvis, 0.01))
                 attitude = ref.attitude_torques(robot, v, heading, 0.0, 0.0, torso_moment)
-            elif both:  # the CoP at its limit: the PD, and the objective's torso yaw moment
+            elif both:  # the CoP at its limit: the PD, the objective's torso yaw moment
                 _, torso_moment = ref.posture_moments(robot, v, heading, objective)
                 attitude = ref.attitude_torques(
                     robot, v, heading, 10.0, 10.0, torso_moment * [0.0, 0.0, 1.0]
-                )
+                )  # and the pelvis held against the torso
+                attitude += ref.pelvis_hold(robot, q, v, heading, objective, stop_gains)
                 if recovering:  # and the pelvis' own damping, within the region
                     damped += 1
                     on_pelvis, on_torso = ref.posture_moments(robot, v, heading, damping_only)

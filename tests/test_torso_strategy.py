@@ -14,8 +14,9 @@ from controller_settings import controller_settings
 
 from tasks.centroidal import centroidal_gains, centroidal_inertia
 from tasks.controller import DisturbanceRejectionController
+from tasks.swing_leg import BRAKE_FRACTION, RANGE_MARGIN, range_budget
 from tasks.tick import balance, posture, support
-from tasks.torso_strategy import BRAKE_FRACTION, RANGE_MARGIN, strategy_moment, torso_strategy
+from tasks.torso_strategy import torso_strategy
 from wbc.config.scenario import CopLimit, DistributionKind, ScenarioConfig
 from wbc.distribution.closed_form import ClosedFormDistribution
 from wbc.model.stance import solve_stance
@@ -87,28 +88,26 @@ def test_with_the_cop_saturated_the_moment_decelerates_the_com(robot, stance_q):
 
 
 def test_the_budget_brakes_the_torso_before_its_range_ends():
-    """The moment along the axis stops the joint within its range: none towards a limit the
-    joint cannot stop before, a braking one at the rate where it can only just stop, and
-    never more than the effort's strategy share."""
-    axis = np.array([0.0, 1.0, 0.0])
-    inertia, lower, upper, effort, horizon = 5.0, -0.35, 0.79, 200.0, 0.15
+    """`range_budget`: the strategy's share of the effort far from the limits, nothing
+    further towards a limit the joint is at, a brake at the rate where it can no longer
+    stop, and back from past an end."""
+    inertia, lower, upper, effort = 5.0, -0.35, 0.79, 200.0
     brake = BRAKE_FRACTION * effort / inertia
-    args = (inertia, lower, upper, effort, horizon)
-    # far from the limits, at rest: the wanted moment, capped at (1 - b) tau
-    assert strategy_moment(0.0, 30.0, axis, 0.0, 0.0, *args) == pytest.approx((0.0, 30.0))
-    assert strategy_moment(0.0, 1e4, axis, 0.0, 0.0, *args)[1] == pytest.approx(
-        (1.0 - BRAKE_FRACTION) * effort
-    )
+    args = (inertia, lower, upper, effort)
+    cap = (1.0 - BRAKE_FRACTION) * effort
+    # far from the limits, at rest: anything within the strategy's share
+    assert range_budget(0.0, 0.0, *args) == pytest.approx((-cap, cap))
     # at the (shrunk) upper limit, at rest: nothing further towards it
-    assert strategy_moment(0.0, 50.0, axis, upper - RANGE_MARGIN, 0.0, *args)[1] <= 0.0
-    # moving towards the upper limit faster than it can stop: a braking moment
+    assert range_budget(upper - RANGE_MARGIN, 0.0, *args)[1] <= 0.0
+    # moving towards the upper limit faster than it can stop: a brake, whatever is asked
     theta = upper - RANGE_MARGIN - 0.1
     stop_rate = math.sqrt(2.0 * brake * 0.1)
-    assert strategy_moment(0.0, 50.0, axis, theta, 1.5 * stop_rate, *args)[1] < 0.0
+    low, high = range_budget(theta, 1.5 * stop_rate, *args)
+    assert low <= high < 0.0 and high >= -effort
     # the other way round about the lower limit
-    assert strategy_moment(0.0, -50.0, axis, lower + RANGE_MARGIN, 0.0, *args)[1] >= 0.0
-    # a moment about the axis' normal is not the torso pitch joint's: none
-    assert strategy_moment(40.0, 0.0, axis, 0.0, 0.0, *args) == pytest.approx((0.0, 0.0))
+    assert range_budget(lower + RANGE_MARGIN, 0.0, *args)[0] >= 0.0
+    # past the upper end at rest: back
+    assert range_budget(upper + 0.01, 0.0, *args)[1] < 0.0
 
 
 def test_the_torso_stays_in_its_range_in_the_largest_clean_forward_push(robot):
@@ -135,3 +134,23 @@ def test_the_torso_stays_in_its_range_in_the_largest_clean_forward_push(robot):
     pitch = result.log["qpos"][:, robot.actuated_q[strategy.row]]  # MuJoCo = pinocchio order
     assert strategy.lower <= pitch.min() and pitch.max() <= strategy.upper
     assert pitch.max() > 0.5 * strategy.upper  # the torso did bow: the strategy acted
+
+
+@pytest.mark.parametrize("inertia", [1.0, 5.0, 50.0])
+def test_a_joint_driven_at_its_budget_stops_inside_its_range(inertia):
+    """`range_budget` integrated at 1 kHz (h 13-130 ms for these I): a joint (I theta'' =
+    tau) driven at the bound towards its upper end from rest, then at the bound towards its
+    lower end, stops inside its range (the lag's overshoot about half the margin) and within
+    the margin of each end. With the bound reached in 0.3 s instead (the centroidal
+    moment's T) it passed the upper end by 41 deg (I 5 kg m^2)."""
+    lower, upper, effort, dt = -0.35, 0.79, 200.0, 1e-3
+    theta, rate = 0.0, 0.0
+    for towards_upper in (True, False):
+        for _ in range(6000):
+            low, high = range_budget(theta, rate, inertia, lower, upper, effort)
+            assert low <= high
+            rate += (high if towards_upper else low) / inertia * dt
+            theta += rate * dt
+            assert lower <= theta <= upper
+        end = upper - RANGE_MARGIN if towards_upper else lower + RANGE_MARGIN
+        assert abs(theta - end) < RANGE_MARGIN
