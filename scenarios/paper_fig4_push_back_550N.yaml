@@ -4,10 +4,10 @@ description: >
   2.15 s, one step, and balancing again from 2.75 s. The QP (this file's distribution,
   the default) takes two: the first, 0.68 m back, is as long as the swing hip's 45 deg
   extension stop lets it be and leaves the capture point at the new heel (docs/equations.md,
-  "Landing"); two at 0.97 x and at each of 0.99-1.05 x this push (tests/test_scenarios.py
-  checks 0.99-1.01), three at 0.98 x, one at 0.95 and 0.96 x. The closed form
+  "Landing"); two at 0.95, 0.96, 0.98 x and at each of 0.99-1.05 x this push
+  (tests/test_scenarios.py checks 0.99-1.01), three at 0.97 x. The closed form
   (--distribution closed-form) needs several, a count that can move with the push's last
-  percent and the CPU (4 over 0.98-1.02 x this force on an AMD EPYC).
+  percent and the CPU (3 over 0.98-1.02 x this force on an AMD EPYC).
 duration: 6.0
 stance:
   left_foot: [0.0, 0.09, 0.0]

@@ -112,15 +112,15 @@ def test_the_budget_brakes_the_torso_before_its_range_ends():
 
 def test_the_torso_stays_in_its_range_in_the_largest_clean_forward_push(robot):
     """The nominal stance's sweep variant with the strategy (envelope_nominal_stance.yaml),
-    pushed forward at 28.6 N s (1.21 x the 23.7 N s LIPM bound, the largest it recovers by
+    pushed forward at 28.1 N s (1.19 x the 23.7 N s LIPM bound, the largest it recovers by
     the sweep's `clean` criterion, docs/sweep.md): recovered, the torso pitch joint bowed
-    past half its range and never past its end. (At 37.5 N s, the largest recovered at
-    all, it passes its end by 0.9 deg.)"""
+    past half its range and never past its end. (At 36.5 N s, near the largest recovered
+    at all, it stops 0.8 deg short of its end, `range_budget`.)"""
     sweep = yaml.safe_load((SWEEPS / "envelope_nominal_stance.yaml").read_text())
     variant = next(v for v in sweep["variants"] if v["name"] == "balance-qp-torso")
     raw = yaml.safe_load((SWEEPS / sweep["base"]).read_text())
     raw["pushes"] = [
-        {"body": "torso", "point": [0.0, 0.0, 0.1], "force": [143.0, 0.0, 0.0]}
+        {"body": "torso", "point": [0.0, 0.0, 0.1], "force": [140.6, 0.0, 0.0]}
         | {"start": 1.0, "duration": 0.2}
     ]
     raw["controller"] = variant["overrides"]["controller"] | {
