@@ -501,12 +501,11 @@ def posture(ctx, s: int, recovering: bool):
     attitude = _attitude_torques(
         torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, kp, kd, torso_moment
     )
-    if torso_yaw:  # each torso joint's share within its range budget, I from its stop's gains
-        hold = _attitude_torques(
-            torso_rotation, torso_jacobian, ctx.v, ctx.torso_v, heading, 0.0, 0.0, held
-        )
+    if torso_yaw:  # each torso joint's share J^T held within its budget, I from its stop
         for n in range(ctx.torso_rows.shape[0]):
-            a = ctx.torso_rows[n]
+            a, hold = ctx.torso_rows[n], 0.0
+            for i in range(3):
+                hold += torso_jacobian[i, ctx.torso_v[n]] * held[i]
             stiffness, damping = ctx.stop_gains[a, 0], ctx.stop_gains[a, 1]  # I/T^2, 2 I/T
             if stiffness > 0.0:
                 low, high = range_budget(
@@ -514,7 +513,7 @@ def posture(ctx, s: int, recovering: bool):
                     damping**2 / (4.0 * stiffness), ctx.joint_range[a, 0],
                     ctx.joint_range[a, 1], ctx.effort_limit[a],
                 )  # fmt: skip
-                attitude[n] += min(max(hold[n], low), high)
+                attitude[n] += min(max(hold, low), high)
     extra[:] = 0.0
     superimposed[:] = 0.0
     for n in range(ctx.torso_rows.shape[0]):
